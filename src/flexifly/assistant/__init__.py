@@ -1,0 +1,1 @@
+"""FlexiFly layer: assistant (see docs/architecture.md)."""

@@ -1,0 +1,439 @@
+"""The rules planner's vocabulary, as tables: every word it knows and what the word means for a plan.
+
+Keys are lemmas (see :func:`flexifly.assistant.planning.text.lemma_candidates`): "warmest" and "warmer" reach
+"warm", "keys" reaches "key", "spilled" reaches "spill". A word may play several roles ("light" is a criterion and a
+state object; "place" is a generic place and an actuation verb); the planner asks each table in turn.
+Numbers (thresholds, durations) and where they come from are documented in ``docs/planning.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from flexifly.assistant.planning.plan import Decision, Modality
+
+MAX, MIN = Decision.MAXIMUM, Decision.MINIMUM
+T, H, L, PM, CO2, ALC, CAM = (
+    Modality.TEMPERATURE,
+    Modality.HUMIDITY,
+    Modality.LIGHT,
+    Modality.PM25,
+    Modality.CO2,
+    Modality.ALCOHOL,
+    Modality.CAMERA,
+)
+
+
+def _expand(table: dict[str, tuple[str, ...]]) -> dict[str, str]:
+    """{canonical: synonyms} -> {word: canonical}, the canonical word included."""
+    out: dict[str, str] = {}
+    for canonical, synonyms in table.items():
+        out[canonical] = canonical
+        for s in synonyms:
+            out[s] = canonical
+    return out
+
+
+# --- criteria: a word that names a quantity and a direction (before negation) ---------------------------------
+_CRITERIA_WORDS: dict[tuple[Modality, Decision], tuple[str, ...]] = {
+    (T, MAX): ("warm", "hot", "toasty", "heated", "cozy", "cosy", "balmy", "temperature", "heat", "warmth", "tepid"),
+    (T, MIN): ("cool", "cold", "chilly", "chill", "freezing", "frigid", "breezy", "drafty", "draughty", "nippy",
+               "icy", "coolness"),
+    (H, MAX): ("humid", "damp", "moist", "wet", "muggy", "steamy", "soggy", "dank", "humidity", "moisture",
+               "dampness", "wetness", "steam"),
+    (H, MIN): ("dry", "arid", "dryness", "parched"),
+    (L, MAX): ("bright", "sunny", "sunlit", "lit", "illuminated", "light", "brightness", "sunlight", "sun",
+               "sunshine", "daylight", "luminous", "lighting"),
+    (L, MIN): ("dark", "dim", "shady", "shaded", "gloomy", "shadowy", "unlit", "shade", "shadow", "darkness"),
+    (PM, MAX): ("smoky", "dusty", "polluted", "hazy", "particulate", "particle", "pm25", "dust", "smog", "sooty"),
+    (PM, MIN): ("clean", "cleanair", "spotless", "unpolluted"),
+    (CO2, MAX): ("stuffy", "stale", "co2", "airless", "crowded"),
+    (CO2, MIN): ("fresh", "freshair", "airy", "ventilated", "breathable"),
+    (ALC, MAX): ("boozy", "alcohol", "ethanol", "fumy"),
+}
+CRITERIA: dict[str, tuple[Modality, Decision]] = {w: key for key, words in _CRITERIA_WORDS.items() for w in words}
+
+CRITERION_WORDS: dict[tuple[Modality, Decision], str] = {
+    (T, MAX): "warmest",
+    (T, MIN): "coolest",
+    (H, MAX): "most humid",
+    (H, MIN): "driest",
+    (L, MAX): "brightest",
+    (L, MIN): "darkest",
+    (PM, MIN): "cleanest air",
+    (CO2, MIN): "freshest air",
+    (PM, MAX): "smokiest",
+    (CO2, MAX): "stuffiest",
+    (ALC, MAX): "most alcohol vapour",
+    (ALC, MIN): "least alcohol vapour",
+}
+"""Plain word for each criterion; the first eight, in this order, are the clarification options."""
+
+CLARIFY_OPTIONS: tuple[tuple[Modality, Decision], ...] = (
+    (T, MAX), (T, MIN), (H, MAX), (H, MIN), (L, MAX), (L, MIN), (PM, MIN), (CO2, MIN),
+)
+
+ADJECTIVES = frozenset(w for words in _CRITERIA_WORDS.values() for w in words)
+"""Criterion words that take -er/-est (used to add inflected forms for typo matching)."""
+
+UNSUPPORTED: dict[str, str] = {
+    "quiet": "sound",
+    "noisy": "sound",
+    "loud": "sound",
+    "silent": "sound",
+    "peaceful": "sound",
+    "noise": "sound",
+    "wifi": "radio signal",
+    "signal": "radio signal",
+    "radiation": "radiation",
+    "radon": "radon",
+    "windy": "air flow",
+}
+"""Criteria no FlexiFly module measures: the planner says so instead of guessing."""
+
+VAGUE = frozenset(
+    {"best", "good", "better", "nice", "great", "comfortable", "comfy", "ideal", "perfect", "pleasant", "optimal",
+     "suitable", "right", "decent", "lovely", "favourite", "favorite", "ok", "okay", "fine", "appropriate"}
+)
+"""Non-specific adjectives (seed: "best" could mean warmest, coolest, ...): they trigger a clarification question."""
+
+NEGATORS = frozenset(
+    {"not", "no", "never", "without", "outof", "awayfrom", "avoid", "avoiding", "least", "less", "lowest", "low",
+     "minimum", "min", "fewest", "lack", "lacking", "free", "nor", "away", "un", "minimal", "reduced", "lower"}
+)
+"""Words that turn the next criterion around ("out of the sunlight" = darkest, "least humid" = driest)."""
+
+NEGATION_WINDOW = 4
+"""A negator applies to a criterion at most this many words after it."""
+
+# --- things the cameras look for -------------------------------------------------------------------------------
+OBJECTS: dict[str, str] = _expand(
+    {
+        "phone": ("mobile", "cellphone", "cell", "smartphone", "iphone", "android", "handy", "telephone", "mobilephone"),
+        "keys": ("key", "keychain", "keyring", "carkey"),
+        "wallet": ("purse", "billfold", "cardholder"),
+        "glasses": ("spectacles", "specs", "eyeglasses", "sunglasses", "eyewear", "reading glasses"),
+        "remote": ("remotecontrol", "clicker", "controller", "tvremote"),
+        "laptop": ("notebookcomputer", "macbook", "computer", "pc"),
+        "headphones": ("earphones", "earbuds", "airpods", "headset", "earpods"),
+        "watch": ("smartwatch", "wristwatch"),
+        "bag": ("backpack", "handbag", "rucksack", "satchel", "tote"),
+        "cup": ("mug",),
+        "bottle": ("flask", "waterbottle"),
+        "book": ("novel",),
+        "charger": ("cable", "powerbank"),
+        "umbrella": (),
+        "pen": ("pencil",),
+        "tablet": ("ipad",),
+        "camera": (),
+        "ball": (),
+        "toy": ("toys",),
+        "shoes": ("shoe", "sneakers", "slippers", "boots"),
+        "jacket": ("coat", "hoodie", "sweater"),
+        "hat": ("cap", "beanie"),
+        "medicine": ("meds", "medication", "pills", "pill", "painkiller", "aspirin", "ibuprofen", "paracetamol",
+                     "vitamins", "prescription", "inhaler", "drugs"),
+        "cat": ("kitten",),
+        "dog": ("puppy",),
+    }
+)
+"""Objects to find with the camera: {synonym: canonical name given to the detector}."""
+
+PEOPLE = frozenset(
+    {"someone", "anyone", "somebody", "anybody", "person", "people", "visitor", "guest", "intruder", "stranger",
+     "kid", "child", "children", "baby", "man", "woman", "human"}
+)
+
+PAYLOADS: dict[str, str] = _expand(
+    {
+        "medicine": ("meds", "medication", "pills", "pill", "tablets", "painkiller", "painkillers", "aspirin",
+                     "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "remedy", "dose"),
+        "snack": ("snacks", "candy", "chocolate", "cookie", "cookies", "biscuit", "biscuits", "chips", "crisps",
+                  "granola", "nuts", "fruit", "apple", "banana", "sweets", "treat", "treats", "cracker", "bar"),
+        "poison": ("ratpoison", "bait", "pesticide", "insecticide", "rodenticide", "trap", "repellent"),
+        "water": ("drink",),
+        "seeds": ("seed", "birdseed"),
+    }
+)
+"""Payloads the actuator module carries, canonicalised so the ground station loads the right one."""
+
+SEATS = ("chair", "sofa", "bench", "stool")
+PLANT_PLACES = ("windowsill", "table", "shelf", "floor")
+WORK_PLACES = ("desk", "table", "chair")
+GENERIC_PLACES = ("table", "desk", "counter", "shelf", "floor")
+"""Default candidate places when a command says only "place", "spot" or "area"."""
+
+FURNITURE = frozenset(
+    {"chair", "sofa", "couch", "bench", "stool", "armchair", "table", "desk", "counter", "shelf", "windowsill",
+     "window", "stove", "oven", "sink", "fridge", "bed", "floor", "corner", "kitchen", "door", "cabinet",
+     "bookshelf", "cupboard", "doorway", "hallway", "bathroom", "bedroom", "office", "couchtable", "nightstand",
+     "workbench", "countertop", "balcony", "wall", "rug", "carpet"}
+)
+"""Place nouns passed to the cameras as they are ("the warmest chair" looks at chairs only)."""
+
+PURPOSES: dict[str, tuple[str, ...]] = {
+    "sit": SEATS,
+    "seat": SEATS,
+    "sitting": SEATS,
+    "rest": SEATS,
+    "relax": SEATS,
+    "plant": PLANT_PLACES,
+    "flower": PLANT_PLACES,
+    "herb": PLANT_PLACES,
+    "grow": PLANT_PLACES,
+    "work": WORK_PLACES,
+    "study": WORK_PLACES,
+    "read": WORK_PLACES,
+    "sleep": ("bed", "sofa"),
+    "nap": ("bed", "sofa"),
+}
+"""A purpose word -> the places where such a spot can be."""
+
+GENERIC_PLACE_WORDS = frozenset(
+    {"place", "spot", "area", "location", "somewhere", "zone", "part", "region", "room", "position", "site",
+     "anywhere", "where"}
+)
+
+MODALITY_HINTS: dict[Modality, tuple[str, ...]] = {
+    T: ("heater", "radiator", "kettle", "window"),
+    H: ("kettle", "sink", "plant"),
+    L: ("window", "lamp"),
+    PM: ("stove", "candle"),
+    CO2: ("desk", "sofa"),
+    ALC: ("bench", "bottle"),
+}
+"""Sources of each quantity worth a look when the command names no place ("the warmest area")."""
+
+
+# --- state questions and surveillance events ---------------------------------------------------------------------
+@dataclass(frozen=True)
+class Condition:
+    """What a state question or a watched event means for a leg."""
+
+    modality: Modality
+    decision: Decision
+    event: str
+    targets: tuple[str, ...]
+
+
+UP, DOWN = Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT
+
+STATE_OBJECTS: dict[str, Condition] = {
+    **{w: Condition(T, UP, "on", (w,)) for w in ("stove", "oven", "hob", "cooker", "burner", "stovetop", "grill",
+                                                 "kettle", "iron", "heater", "radiator", "toaster", "fireplace")},
+    **{w: Condition(H, UP, "running", ("faucet", "sink")) for w in ("faucet", "tap", "sink")},
+    "shower": Condition(H, UP, "running", ("shower",)),
+    "humidifier": Condition(H, UP, "on", ("humidifier",)),
+    **{w: Condition(T, DOWN, "open", ("fridge",)) for w in ("fridge", "refrigerator", "freezer")},
+    **{w: Condition(L, UP, "on", ("lamp",)) for w in ("lamp", "lights")},
+    "light": Condition(L, UP, "on", ("lamp", "ceiling light")),
+}
+"""Objects whose state a sensor can tell (seed: stove -> temperature, faucet -> humidity), and how."""
+
+_BURN = Condition(PM, UP, "food burning", ("stove", "oven", "pan"))
+_SPILL = Condition(ALC, UP, "chemical spill", ("bench", "table"))
+_WATER = Condition(H, UP, "water leak", ("sink", "faucet", "floor"))
+_BOIL = Condition(H, UP, "boiling over", ("kettle", "stove"))
+EVENTS: dict[str, Condition] = {
+    **dict.fromkeys(("burn", "burning", "burnt", "smoke", "smoking", "scorch", "char", "fire", "overcook"), _BURN),
+    **dict.fromkeys(("spill", "chemical", "solvent", "fume", "vapour", "vapor", "gas", "acetone", "leakgas"), _SPILL),
+    **dict.fromkeys(("leak", "drip", "flood", "overflow", "puddle"), _WATER),
+    **dict.fromkeys(("boil", "boilover"), _BOIL),
+    "overheat": Condition(T, UP, "overheating", GENERIC_PLACES),
+    "freeze": Condition(T, DOWN, "freezing", GENERIC_PLACES),
+}
+"""Events a sensor sees (seed: food burning -> PM2.5, chemical spill -> alcohol)."""
+
+THRESHOLDS_ABOVE_AMBIENT: dict[Modality, float] = {
+    T: 5.0,  # °C: a hob or kettle heats nearby air far more; SHT3x accuracy ±0.2 °C makes 5 °C unmistakable
+    H: 10.0,  # % RH: running water raises local RH by tens of points; SHT3x accuracy ±2 % RH
+    L: 50.0,  # lux: a lamp at 1-2 m adds 100+ lux; BH1750 resolves 1 lux
+    PM: 35.0,  # µg/m³: US EPA 24-h PM2.5 standard; cooking smoke spikes reach hundreds
+    CO2: 700.0,  # ppm: ASHRAE 62 indoor-over-outdoor differential for acceptable air
+    ALC: 20.0,  # ppm: MQ-3's lower detection bound, 0.04 mg/L ethanol ≈ 21 ppm
+}
+"""Default margin over the ambient baseline for state and surveillance legs, in the modality's unit."""
+
+DEFAULT_WATCH_S = 600.0
+"""Surveillance watch length when the command gives none: 10 minutes (our choice; the seed gives none)."""
+
+TIME_UNITS_S: dict[str, float] = {
+    "second": 1.0, "sec": 1.0, "s": 1.0, "minute": 60.0, "min": 60.0, "mins": 60.0, "hour": 3600.0, "hr": 3600.0,
+    "hrs": 3600.0, "h": 3600.0, "day": 86400.0,
+}
+
+# --- verbs, function words ---------------------------------------------------------------------------------------
+ACT_VERBS = frozenset(
+    {"bring", "deliver", "fetch", "give", "hand", "drop", "put", "place", "leave", "take", "carry", "send", "get",
+     "set", "lay", "dispense", "distribute", "scatter", "sprinkle", "spread", "deposit"}
+)
+PUT_VERBS = frozenset({"put", "place", "leave", "drop", "set", "lay", "scatter", "sprinkle", "spread", "deposit"})
+"""Actuation verbs that name a place rather than a person as the destination."""
+
+WATCH_VERBS = frozenset({"watch", "monitor", "observe", "guard", "keepeye", "surveil", "supervise"})
+NOTIFY_VERBS = frozenset({"notify", "tell", "alert", "warn", "inform", "ping", "message", "text", "call", "signal",
+                          "remind", "shout", "beep", "wake"})
+CONDITIONS = frozenset({"if", "when", "whenever", "once", "assoonas", "incase", "until", "should"})
+ONGOING = frozenset({"when", "whenever", "once", "assoonas", "until"})
+STATE_STARTS = frozenset({"is", "are", "was", "were", "did", "does", "do", "has", "have", "am", "whether", "check",
+                          "any", "isnt", "arent"})
+NOW_WORDS = frozenset({"still", "now", "currently", "left", "already", "right now"})
+STATE_WORDS = frozenset({"on", "off", "open", "running", "closed", "shut", "working", "left", "going", "dripping",
+                         "leaking", "lit"})
+WH = frozenset({"where", "what", "which", "how", "why", "who", "whats", "wheres"})
+FIND_WORDS = frozenset({"where", "find", "locate", "seen", "see", "lost", "lose", "misplace", "misplaced", "missing",
+                        "search", "look", "wheres", "track"})
+CONJUNCTIONS = frozenset({"and", "then", "also", "plus", "aswellas", "afterwards", "after", "but", "while"})
+PERSON_DEST = frozenset({"me", "us", "him", "her", "them", "mom", "dad", "grandma", "grandpa", "everyone"})
+DETERMINERS = frozenset({"my", "the", "a", "an", "our", "your", "his", "her", "their", "some", "any", "this",
+                         "that", "these", "those", "its", "one", "more", "another", "of", "all"})
+PREPOSITIONS = frozenset({"to", "in", "into", "on", "onto", "at", "near", "by", "beside", "next", "under", "around",
+                          "inside", "over", "behind", "where", "for", "within", "across", "close", "nearby"})
+FILLER = frozenset(
+    {"please", "can", "could", "would", "will", "you", "i", "we", "it", "is", "are", "be", "am", "do", "does",
+     "did", "want", "need", "like", "let", "know", "hey", "hi", "ok", "okay", "just", "quickly", "kindly",
+     "thanks", "thank", "go", "and", "the", "a", "an", "there", "here", "to", "me", "my", "should", "may",
+     "might", "must", "shall", "really", "very", "too", "so", "most", "more", "highest", "high", "maximum", "max",
+     "greatest", "top", "with", "of", "that", "which", "what", "who", "this", "for", "some", "any", "in", "on",
+     "at", "if", "when", "whether", "have", "has", "had", "was", "were", "been", "being", "left", "leave", "put",
+     "keep", "make", "sure", "check", "see", "tell", "find", "where", "spot", "now", "still", "currently", "also",
+     "then", "up", "down", "out", "from", "than", "something", "anything", "thing", "stuff", "one", "ones",
+     "right", "again", "already", "it's", "im", "am", "around", "about", "lot", "bit", "little", "much", "all"}
+)
+"""Words that carry no content for noun extraction and are never typo-corrected."""
+
+PHRASES: dict[str, str] = {
+    "out of": "outof",
+    "away from": "awayfrom",
+    "far from": "awayfrom",
+    "cell phone": "cellphone",
+    "mobile phone": "mobilephone",
+    "car keys": "carkey",
+    "remote control": "remotecontrol",
+    "tv remote": "tvremote",
+    "water bottle": "waterbottle",
+    "power bank": "powerbank",
+    "reading glasses": "glasses",
+    "rat poison": "ratpoison",
+    "let me know": "notify",
+    "let us know": "notify",
+    "give me a shout": "notify",
+    "send me a message": "notify",
+    "keep an eye on": "keepeye",
+    "keep an eye out for": "keepeye",
+    "keep watch": "keepeye",
+    "look out for": "keepeye",
+    "watch out for": "keepeye",
+    "carbon dioxide": "co2",
+    "c02": "co2",
+    "pm2.5": "pm25",
+    "pm 2.5": "pm25",
+    "pm2 5": "pm25",
+    "fresh air": "freshair",
+    "clean air": "cleanair",
+    "as soon as": "assoonas",
+    "in case": "incase",
+    "as well as": "aswellas",
+    "boil over": "boilover",
+    "boils over": "boilover",
+    "boiling over": "boilover",
+    "gas leak": "leakgas",
+    "leaking gas": "leakgas",
+    "turned on": "on",
+    "switched on": "on",
+    "left on": "left on",
+    "right now": "now",
+    "half an hour": "30 minute",
+    "an hour": "1 hour",
+    "a minute": "1 minute",
+    "a day": "1 day",
+    "the sun": "sun",
+    "the dark": "darkness",
+}
+"""Multi-word expressions folded into one token before tokenising (longest first)."""
+
+CONTRACTIONS: dict[str, str] = {
+    "where's": "where is",
+    "what's": "what is",
+    "it's": "it is",
+    "that's": "that is",
+    "isn't": "is not",
+    "aren't": "are not",
+    "don't": "do not",
+    "doesn't": "does not",
+    "didn't": "did not",
+    "can't": "can not",
+    "cannot": "can not",
+    "won't": "will not",
+    "i'm": "i am",
+    "i've": "i have",
+    "there's": "there is",
+    "wasn't": "was not",
+    "haven't": "have not",
+    "hasn't": "has not",
+    "shouldn't": "should not",
+}
+
+IRREGULAR: dict[str, str] = {
+    "brought": "bring",
+    "spilt": "spill",
+    "burnt": "burn",
+    "gave": "give",
+    "given": "give",
+    "took": "take",
+    "taken": "take",
+    "sent": "send",
+    "got": "get",
+    "put": "put",
+    "lit": "lit",
+    "best": "best",
+    "better": "better",
+    "worst": "bad",
+    "hotter": "hot",
+    "hottest": "hot",
+    "wetter": "wet",
+    "wettest": "wet",
+    "dimmer": "dim",
+    "dimmest": "dim",
+    "glasses": "glasses",
+    "keys": "key",
+    "less": "less",
+    "nuts": "nuts",
+    "children": "children",
+    "people": "people",
+    "sunglasses": "sunglasses",
+    "headphones": "headphones",
+    "earphones": "earphones",
+    "shoes": "shoes",
+    "chips": "chips",
+    "crisps": "crisps",
+    "sweets": "sweets",
+    "snacks": "snacks",
+    "pills": "pills",
+    "meds": "meds",
+    "lights": "lights",
+    "tablets": "tablets",
+    "vitamins": "vitamins",
+    "drugs": "drugs",
+    "was": "was",
+    "has": "has",
+    "is": "is",
+    "this": "this",
+    "dress": "dress",
+    "glass": "glass",
+    "specs": "specs",
+    "airpods": "airpods",
+    "earbuds": "earbuds",
+    "toys": "toys",
+    "boots": "boots",
+    "slippers": "slippers",
+    "sneakers": "sneakers",
+    "treats": "treats",
+    "cookies": "cookies",
+    "biscuits": "biscuits",
+    "painkillers": "painkillers",
+    "its": "its",
+    "us": "us",
+    "news": "news",
+}
+"""Forms the suffix rules would get wrong, or that a table lists as they are."""

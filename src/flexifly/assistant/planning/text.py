@@ -1,0 +1,136 @@
+"""Text handling for the rules planner: normalising, tokenising, lemmatisation-lite and typo matching.
+
+Deliberately small and deterministic: suffix rules (-est, -er, -ing, -ed, -s) reduce a word to a lexicon lemma,
+and :mod:`difflib` (ratio cut-offs plus a one-swap rule) repairs typos, so "wamrest", "phne" and "kyes" still land.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+from functools import lru_cache
+
+from flexifly.assistant.planning import lexicon as lx
+
+MAX_COMMAND_CHARS = 500
+"""Longer commands are refused: they are not spoken requests and would only slow the planner and the models."""
+
+
+@dataclass(frozen=True)
+class Word:
+    """One token: as typed (lower-cased) and its lexicon lemma (the token itself when nothing matched)."""
+
+    raw: str
+    lemma: str
+
+    @property
+    def known(self) -> bool:
+        return self.lemma in known_words()
+
+
+def _tables() -> Iterable[Iterable[str]]:
+    return (
+        lx.CRITERIA, lx.UNSUPPORTED, lx.VAGUE, lx.NEGATORS, lx.OBJECTS, lx.PEOPLE, lx.PAYLOADS, lx.FURNITURE,
+        lx.PURPOSES, lx.GENERIC_PLACE_WORDS, lx.STATE_OBJECTS, lx.EVENTS, lx.TIME_UNITS_S, lx.ACT_VERBS,
+        lx.WATCH_VERBS, lx.NOTIFY_VERBS, lx.CONDITIONS, lx.STATE_STARTS, lx.NOW_WORDS, lx.STATE_WORDS, lx.WH,
+        lx.FIND_WORDS, lx.CONJUNCTIONS, lx.PERSON_DEST, lx.DETERMINERS, lx.PREPOSITIONS, lx.FILLER,
+    )
+
+
+@lru_cache(maxsize=1)
+def known_words() -> frozenset[str]:
+    """Every lemma some lexicon table knows."""
+    return frozenset(w for table in _tables() for w in table)
+
+
+@lru_cache(maxsize=1)
+def _fuzzy_forms() -> dict[str, str]:
+    """Spellings typo matching compares against -> their lemma (lemmas plus -er/-est/-ing/-s forms)."""
+    forms: dict[str, str] = {}
+    for w in known_words():
+        if len(w) < 4 or w in lx.FILLER or w in lx.DETERMINERS or w in lx.PREPOSITIONS or " " in w:
+            continue
+        forms[w] = w
+        if w in lx.ADJECTIVES:
+            stem = w[:-1] + "i" if w.endswith("y") else w
+            for suffix in ("er", "est"):
+                forms.setdefault((stem[:-1] if stem.endswith("e") else stem) + suffix, w)
+        if w in lx.ACT_VERBS or w in lx.EVENTS:
+            forms.setdefault((w[:-1] if w.endswith("e") else w) + "ing", w)
+        forms.setdefault(w + "s", w)
+    return forms
+
+
+def normalise(text: str) -> str:
+    """Lower-case, expand contractions, fold multi-word phrases (``lexicon.PHRASES``) into single tokens."""
+    s = text.lower().replace("’", "'").replace("‘", "'")
+    for short, long in lx.CONTRACTIONS.items():
+        s = re.sub(rf"\b{re.escape(short)}", long, s)
+    s = re.sub(r"(\w)'s\b", r"\1", s)  # possessive: "mom's" -> "mom"
+    s = re.sub(r"pm\s*2[.,]\s*5", "pm25", s)
+    s = re.sub(r"[^a-z0-9.\s]", " ", s)
+    s = re.sub(r"(?<!\d)\.|\.(?!\d)", " . ", s)
+    s = " " + re.sub(r"\s+", " ", s).strip() + " "
+    for phrase in sorted(lx.PHRASES, key=len, reverse=True):
+        s = s.replace(f" {phrase} ", f" {lx.PHRASES[phrase]} ")
+        s = s.replace(f" {phrase} ", f" {lx.PHRASES[phrase]} ")  # overlapping repeats
+    return s.strip()
+
+
+def lemma_candidates(token: str) -> list[str]:
+    """Possible lemmas of ``token`` by suffix rules, most literal first ("sunniest" -> ..., "sunny")."""
+    if token in lx.IRREGULAR:
+        return [lx.IRREGULAR[token], token]
+    out = [token]
+
+    def add_stem(stem: str) -> None:
+        if len(stem) < 2:
+            return
+        out.append(stem)
+        if stem.endswith("i"):
+            out.append(stem[:-1] + "y")
+        if len(stem) > 2 and stem[-1] == stem[-2] and stem[-1] not in "ls":
+            out.append(stem[:-1])
+        out.append(stem + "e")
+
+    for suffix in ("iest", "ier", "est", "er", "ing", "ed", "ies", "es", "s", "ly", "ness"):
+        if token.endswith(suffix) and len(token) - len(suffix) >= 2:
+            stem = token[: -len(suffix)]
+            if suffix in ("iest", "ier", "ies"):
+                out.append(stem + "y")
+            else:
+                add_stem(stem)
+    return out
+
+
+def _one_swap(a: str, b: str) -> bool:
+    """True when ``a`` becomes ``b`` by swapping two neighbouring letters ("kyes" -> "keys")."""
+    if len(a) != len(b) or a == b:
+        return False
+    diff = [i for i in range(len(a)) if a[i] != b[i]]
+    return len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]] and a[diff[1]] == b[diff[0]]
+
+
+@lru_cache(maxsize=4096)
+def lemmatise(token: str) -> str:
+    """The lexicon lemma of ``token``; a typo within the cut-offs is corrected; unknown words come back as they are."""
+    known = known_words()
+    for cand in lemma_candidates(token):
+        if cand in known:
+            return cand
+    if len(token) < 4 or not token.isalpha():
+        return token
+    forms = _fuzzy_forms()
+    for form, lemma in forms.items():
+        if _one_swap(token, form):
+            return lemma
+    cutoff = 0.8 if len(token) >= 7 else 0.84
+    match = difflib.get_close_matches(token, list(forms), n=1, cutoff=cutoff)
+    return forms[match[0]] if match else token
+
+
+def tokenise(text: str) -> list[Word]:
+    """Normalised words of ``text`` with their lemmas; '.' and ',' stay as separate tokens."""
+    return [Word(raw=t, lemma=lemmatise(t)) for t in normalise(text).split()]

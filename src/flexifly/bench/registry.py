@@ -1,0 +1,26 @@
+"""The benchmarks ``flexifly bench NAME`` knows, by name -> "module:function".
+
+Each function takes keyword options (``seed: int``, ``quick: bool``, ``out: Path | None``) and returns a JSON-able dict.
+Imported lazily so one benchmark's heavy dependencies never slow another.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from typing import Any
+
+from flexifly.errors import ConfigError
+
+BENCHES: dict[str, str] = {
+    "fields": "flexifly.world.bench:fields_speed",
+}
+
+
+def get_bench(name: str) -> Callable[..., dict[str, Any]]:
+    """The benchmark function registered as ``name``."""
+    target = BENCHES.get(name)
+    if target is None:
+        raise ConfigError(f"unknown benchmark '{name}'; known: {', '.join(sorted(BENCHES))}")
+    module_name, _, attr = target.partition(":")
+    return getattr(importlib.import_module(module_name), attr)

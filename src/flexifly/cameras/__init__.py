@@ -1,0 +1,1 @@
+"""FlexiFly layer: cameras (see docs/architecture.md)."""

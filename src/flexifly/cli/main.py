@@ -1,0 +1,49 @@
+"""The ``flexifly`` command: each layer contributes a sub-command module under ``flexifly.cli``."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from flexifly.cli import bench as bench_cli
+from flexifly.cli import scenario as scenario_cli
+from flexifly.errors import FlexiFlyError
+
+app = typer.Typer(
+    name="flexifly",
+    help="FlexiFly: ask a smart space a question; it zooms in with cameras and a reconfigurable drone.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.add_typer(scenario_cli.app, name="scenario")
+app.command("bench")(bench_cli.bench)
+
+
+def main() -> None:
+    """Entry point: typed errors become a one-line message and a non-zero exit, never a traceback."""
+    try:
+        app(standalone_mode=False)
+    except FlexiFlyError as exc:
+        sys.stderr.write(f"error: {exc}\n")
+        sys.exit(exc.exit_code)
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
+    except typer.Abort:
+        sys.stderr.write("aborted\n")
+        sys.exit(130)
+    except KeyboardInterrupt:
+        sys.stderr.write("interrupted\n")
+        sys.exit(130)
+    except Exception as exc:  # click usage errors and the like
+        import click
+
+        if isinstance(exc, click.ClickException):
+            exc.show()
+            sys.exit(exc.exit_code)
+        raise
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,94 @@
+"""``flexifly scenario list | show NAME | validate FILE | render NAME``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from flexifly.cli.output import emit, log
+from flexifly.errors import ConfigError
+from flexifly.world import Quantity, World, builtin_names, load_scenario
+from flexifly.world.render import render_plan, save_png
+
+app = typer.Typer(help="List, inspect, validate and render scenarios (simulated or real floor plans).", no_args_is_help=True)
+
+
+@app.command("list")
+def list_(as_json: bool = typer.Option(False, "--json", help="print one JSON document")) -> None:
+    """The built-in scenarios."""
+    rows = []
+    for name in builtin_names():
+        sc = load_scenario(name)
+        b = sc.bounds
+        rows.append(
+            {
+                "name": name,
+                "description": sc.description,
+                "size_m": [round(b.x1 - b.x0, 3), round(b.y1 - b.y0, 3)],
+                "rooms": [r.id for r in sc.rooms],
+                "cameras": len(sc.cameras),
+            }
+        )
+    emit({"scenarios": rows}, as_json, lambda d: "\n".join(f"{r['name']:8s} {r['description']}" for r in d["scenarios"]))
+
+
+@app.command("show")
+def show(
+    name: str = typer.Argument(..., help="built-in name or YAML path"),
+    seed: int | None = typer.Option(None, help="a generated trial of this seed (with --task)"),
+    task: str | None = typer.Option(None, help="trial task (see `flexifly scenario tasks`)"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+) -> None:
+    """Everything in a scenario, as validated."""
+    world = _world(name, task, seed)
+    emit(world.scenario, as_json, lambda _: world.scenario.model_dump_json(indent=2))
+
+
+@app.command("validate")
+def validate(
+    path: Path = typer.Argument(..., help="scenario YAML file"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+) -> None:
+    """Check a scenario file; errors name the line, the place and what was expected."""
+    sc = load_scenario(path)
+    doc = {"valid": True, "file": str(path), "name": sc.name, "rooms": len(sc.rooms), "objects": len(sc.objects)}
+    emit(doc, as_json, f"{path}: valid scenario '{sc.name}'")
+
+
+@app.command("render")
+def render(
+    name: str = typer.Argument(..., help="built-in name or YAML path"),
+    out: Path = typer.Option(Path("plan.png"), "--out", help="PNG to write"),
+    seed: int | None = typer.Option(None, help="render a generated trial of this seed (needs --task, default find_phone)"),
+    task: str | None = typer.Option(None, help="trial task for --seed"),
+    field: Quantity | None = typer.Option(None, help="overlay this field as a heat map"),
+    height: float = typer.Option(1.0, help="height of the field slice, m"),
+    t: float = typer.Option(0.0, "--t", help="simulated time, s"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+) -> None:
+    """Top-down plan as PNG: furniture, objects, people, cameras' footprints, and any field as a heat map."""
+    world = _world(name, task, seed)
+    img = render_plan(world, t_s=t, field=field, field_height_m=height)
+    save_png(img, out)
+    log(f"wrote {out}")
+    emit({"out": str(out), "width_px": img.shape[1], "height_px": img.shape[0]}, as_json, f"wrote {out}")
+
+
+@app.command("tasks")
+def tasks(as_json: bool = typer.Option(False, "--json", help="print one JSON document")) -> None:
+    """The trial tasks the scenario generator can place."""
+    from flexifly.world.generator import TASKS
+
+    emit({"tasks": {k: v.doc for k, v in TASKS.items()}}, as_json, lambda d: "\n".join(f"{k:16s} {v}" for k, v in d["tasks"].items()))
+
+
+def _world(name: str, task: str | None, seed: int | None) -> World:
+    if task is None and seed is None:
+        return World.load(name)
+    from flexifly.world.generator import TASKS, make_trial
+
+    task = task or "find_phone"
+    if task not in TASKS:
+        raise ConfigError(f"unknown task '{task}'; known: {', '.join(TASKS)}")
+    return make_trial(task, seed or 0, name).world

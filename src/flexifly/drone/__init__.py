@@ -1,0 +1,1 @@
+"""FlexiFly layer: drone (see docs/architecture.md)."""

@@ -1,0 +1,65 @@
+"""Interim simulated camera localiser: the true pose plus the seed's ceiling-camera error, lost outside coverage.
+
+Seed ("Drone Navigation"): median 2-D error 3.29 cm, no drift over time. The error is an Ornstein-Uhlenbeck process
+per axis (stationary sigma from :class:`~flexifly.drone.params.LocalizationParams`, correlated over a few frames),
+so it is bounded and does not grow with mission length. The cameras layer replaces this with an ArUco localiser that
+implements the same :class:`~flexifly.drone.base.Localizer` protocol.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from flexifly.drone.base import Pose, TruthSource
+from flexifly.drone.params import DEFAULT_PARAMS, LocalizationParams
+from flexifly.errors import ConfigError
+
+Rect = tuple[float, float, float, float]
+"""Axis-aligned floor rectangle x0, y0, x1, y1 (m)."""
+
+
+class SimCameraLocalizer:
+    """Pose estimates with camera-like error inside ``coverage`` (floor rectangles; None = everywhere)."""
+
+    def __init__(
+        self,
+        truth: TruthSource,
+        coverage: Sequence[Rect] | None = None,
+        params: LocalizationParams = DEFAULT_PARAMS.localization,
+        seed: int = 0,
+    ) -> None:
+        for r in coverage or ():
+            if len(r) != 4 or r[0] >= r[2] or r[1] >= r[3]:
+                raise ConfigError(f"coverage rectangle must be (x0, y0, x1, y1) with x0 < x1, y0 < y1; got {r}")
+        self.truth = truth
+        self.coverage = tuple(coverage) if coverage is not None else None
+        self.params = params
+        self.rng = np.random.default_rng(seed)
+        self._err = self.rng.normal(0.0, 1.0, 4) * self._sigmas()
+        self._last_t: float | None = None
+
+    def _sigmas(self) -> np.ndarray:
+        p = self.params
+        return np.array([p.sigma_axis_m, p.sigma_axis_m, p.height_sigma_m, p.yaw_sigma_deg])
+
+    def covers(self, x_m: float, y_m: float) -> bool:
+        if self.coverage is None:
+            return True
+        return any(r[0] <= x_m <= r[2] and r[1] <= y_m <= r[3] for r in self.coverage)
+
+    def estimate(self, t_s: float) -> Pose | None:
+        true = self.truth()
+        dt = 0.0 if self._last_t is None else max(t_s - self._last_t, 0.0)
+        self._last_t = t_s
+        if dt > 0:
+            a = math.exp(-dt / self.params.error_tau_s)
+            self._err = a * self._err + math.sqrt(1.0 - a * a) * self._sigmas() * self.rng.normal(0.0, 1.0, 4)
+        if not self.covers(true.x_m, true.y_m):
+            return None
+        e = self._err
+        return Pose(
+            true.x_m + e[0], true.y_m + e[1], true.z_m + e[2], true.yaw_deg + e[3], t_s=t_s, localised=True
+        )

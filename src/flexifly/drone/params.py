@@ -1,0 +1,268 @@
+"""Every number the drone, sensor and ground-station simulators use, in one place, with where it comes from.
+
+Nothing outside this module hard-codes a simulator constant. Sources are cited per field: "seed" is the FlexiFly
+paper (module table, "Drone Navigation", "Challenges and Design"), datasheets are named, and design estimates are
+marked as such with the reasoning. Units are in the field names.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from flexifly.world.quantities import Quantity
+
+GRAVITY_M_S2 = 9.81
+
+
+@dataclass(frozen=True)
+class BatteryParams:
+    """A 4-cell LiPo pack with an open-circuit-voltage curve and an internal resistance (voltage sag).
+
+    Seed: "3800 Kv [motors] powered by a 4-cell 850mAh battery". The pack's effective capacity is not taken as the
+    label value: it is derived (:func:`flexifly.drone.battery.calibrated_capacity_ah`) so that a constant
+    195.4 W draw (seed, drone only) reaches the under-load cut-off after 227 s (seed, 3 min 47 s). The other modules'
+    flight times then follow from their power and the sag model.
+    """
+
+    cells: int = 4
+    label_capacity_ah: float = 0.850
+    # Resting LiPo cell voltage vs state of charge: the common hobby discharge curve (e.g. RC Groups / Battery
+    # University tables for LiCoO2 polymer cells at rest).
+    ocv_soc: tuple[float, ...] = (0.0, 0.05, 0.10, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 1.00)
+    ocv_cell_v: tuple[float, ...] = (3.27, 3.61, 3.69, 3.73, 3.77, 3.79, 3.82, 3.87, 3.92, 3.98, 4.06, 4.20)
+    # Pack DC internal resistance: ~17 mΩ per cell for a 75C 850 mAh racing pack (typical IR-meter readings).
+    internal_resistance_ohm: float = 0.068
+    # Under-load cut-off 3.3 V/cell (usual LiPo flight cut-off) and the low-battery warning at 3.5 V/cell.
+    cutoff_cell_v: float = 3.30
+    low_cell_v: float = 3.50
+    # Reference point for the capacity derivation (seed module table, drone only).
+    reference_power_w: float = 195.4
+    reference_flight_time_s: float = 227.0
+    # Charging at the station: 1C constant current (LiPo standard charge rate).
+    charge_rate_c: float = 1.0
+
+
+@dataclass(frozen=True)
+class DynamicsParams:
+    """Point-mass translational dynamics with a cascaded position/velocity controller (indoor flight limits)."""
+
+    step_s: float = 0.02  # 50 Hz simulation step (Crazyflie high-level setpoints run at 100 Hz; 50 Hz is enough)
+    max_speed_xy_m_s: float = 0.6  # indoor cruise, Crazyflie high-level commander demos use 0.3-1.0 m/s
+    max_speed_z_m_s: float = 0.4
+    max_accel_m_s2: float = 1.5  # gentle tilt (~9°) suited to rooms with people
+    kp_pos_1_s: float = 1.6  # position gain (m/s per m): time constant ~0.6 s
+    kp_vel_1_s: float = 4.0  # velocity gain (m/s² per m/s)
+    yaw_rate_max_deg_s: float = 90.0
+    kp_yaw_1_s: float = 2.0
+    arrive_tolerance_m: float = 0.05  # go_to is "arrived" when the estimate is within this and nearly still
+    arrive_speed_m_s: float = 0.05
+    # Air gusts and draughts: Ornstein-Uhlenbeck acceleration disturbance (indoor air, HVAC outlets).
+    gust_sigma_m_s2: float = 0.08
+    gust_tau_s: float = 1.5
+    # IMU: velocity estimate error (optical/IMU fusion) and the dead-reckoning bias when camera fixes are lost.
+    imu_velocity_noise_m_s: float = 0.01
+    imu_bias_walk_m_s_sqrt_s: float = 0.01
+    # Estimator: complementary filter time constant blending camera fixes with IMU prediction (Kalman-like).
+    fusion_tau_s: float = 0.8
+    lost_after_s: float = 0.5  # no camera fix for this long -> "lost localisation" event
+    takeoff_height_m: float = 0.5
+    landing_approach_height_m: float = 1.0  # land_on_pad starts from this height above the pad
+    landing_descent_speed_m_s: float = 0.15
+    landing_settle_s: float = 1.0  # hover above the pad before the descent
+    motor_stop_s: float = 0.5
+
+
+@dataclass(frozen=True)
+class GroundEffectParams:
+    """Ground effect close to the pad: more thrust and recirculation turbulence (seed: "nonlinearities in drone
+    stability (ground effect) ... can cause the drone to become misaligned")."""
+
+    rotor_radius_m: float = 0.038  # 3-inch propellers on the seed's brushless conversion
+    # Cheeseman-Bennett thrust ratio 1 / (1 - (R / 4z)^2), clipped below z_min.
+    min_height_m: float = 0.02
+    # Lateral recirculation turbulence: sigma * exp(-h / decay), OU with tau (design estimate: a few rotor diameters).
+    turbulence_sigma_m_s2: float = 1.2
+    turbulence_decay_m: float = 0.08
+    turbulence_tau_s: float = 0.25
+    yaw_turbulence_sigma_deg_s: float = 25.0
+
+
+@dataclass(frozen=True)
+class LocalizationParams:
+    """Interim camera localisation: seed "median 2-D localization error of 3.29cm ... does not increase over time".
+
+    The 2-D error of an isotropic Gaussian is Rayleigh, whose median is sigma * sqrt(2 ln 2); so each axis gets
+    sigma = 3.29 cm / 1.1774 = 2.79 cm. The error is correlated over ``error_tau_s`` (a marker detection error
+    persists for a few frames) but has no drift.
+    """
+
+    median_error_2d_m: float = 0.0329
+    error_tau_s: float = 0.3
+    height_sigma_m: float = 0.03  # seed figure "height localization error" is of the same order
+    yaw_sigma_deg: float = 2.0
+    rate_hz: float = 15.0  # ceiling camera frame rate used for fixes
+
+    @property
+    def sigma_axis_m(self) -> float:
+        return self.median_error_2d_m / math.sqrt(2.0 * math.log(2.0))
+
+
+@dataclass(frozen=True)
+class FunnelParams:
+    """A funnel landing pad: what touchdown error its walls (and grooves) slide back to the centre.
+
+    Design estimates for a ~20 cm funnel under a ~25 cm drone; the seed says only that the grooved funnel has "higher
+    maximum tolerable orientation and offset errors". The drone's lateral speed at touchdown adds to the offset
+    (it skids for ``skid_s``). After sliding, the drone sits within ``residual_m`` / ``residual_yaw_deg``.
+    """
+
+    capture_radius_m: float
+    capture_yaw_deg: float
+    residual_m: float
+    residual_yaw_deg: float
+    skid_s: float = 0.15
+
+
+PLAIN_FUNNEL = FunnelParams(capture_radius_m=0.05, capture_yaw_deg=12.0, residual_m=0.0015, residual_yaw_deg=2.0)
+GROOVED_FUNNEL = FunnelParams(capture_radius_m=0.08, capture_yaw_deg=30.0, residual_m=0.0008, residual_yaw_deg=0.8)
+
+
+@dataclass(frozen=True)
+class StationMechanicsParams:
+    """Ender-3-chassis ground station: conveyor (rack of slots), vertical gripper, magnetic connector."""
+
+    slot_pitch_mm: float = 60.0  # module footprint ~45 mm plus spacing
+    conveyor_feed_mm_min: float = 6000.0  # GT2 belt, Ender-3 X-axis class speed (100 mm/s)
+    gripper_stroke_mm: float = 40.0
+    gripper_feed_mm_min: float = 1500.0  # Ender-3 Z lead screw comfortable max (~25 mm/s)
+    servo_s: float = 0.4  # SG90-class jaw servo, 60° in ~0.1 s/60° plus settle
+    identity_read_s: float = 0.3  # carrier board reads the module EEPROM over I2C after hot plug
+    # Magnetic pogo connector self-alignment capture (design estimate: magnets pull pins in within ~2.5 mm).
+    connector_capture_mm: float = 2.5
+    connector_pin_radius_mm: float = 10.0  # yaw residual turns into lateral pin misalignment at this radius
+    slot_placement_sigma_mm: float = 0.6  # how exactly a module sits in its rack slot
+    attach_retries: int = 2
+    battery_swap_s: float = 25.0  # conveyor-borne battery exchange (same mechanism as a module swap)
+
+
+@dataclass(frozen=True)
+class DropParams:
+    """Payload hatch drop: the payload falls from the drone and drifts in the downwash."""
+
+    hatch_open_s: float = 0.4  # servo opens the hatch
+    drift_sigma_per_m_fall: float = 0.025  # lateral drift per metre of fall (downwash on a light object, estimate)
+
+
+@dataclass(frozen=True)
+class DownwashParams:
+    """How the rotor wash stirs the air at the sensor: a share of the reading comes from the surrounding ring."""
+
+    mix_fraction: float = 0.3  # share of the sample that is air pulled in from around (estimate)
+    ring_radius_m: float = 0.25  # about one drone span
+    sensor_below_m: float = 0.05  # module hangs under the carrier board
+
+
+@dataclass(frozen=True)
+class SensorPart:
+    """A sensor part's behaviour, from its datasheet.
+
+    ``noise_sigma`` is the repeatability (1 sigma) in the quantity's unit; ``tau_s`` the first-order response time
+    constant (tau63); ``period_s`` the interval between readings; ``warmup_s`` the time after power-on before the
+    readings are valid (and ``warmup_tau_s`` the time constant of the warm-up transient).
+    """
+
+    part: str
+    quantity: Quantity
+    range_min: float
+    range_max: float
+    resolution: float
+    noise_sigma: float
+    tau_s: float
+    period_s: float
+    warmup_s: float = 0.0
+    warmup_tau_s: float = 0.0
+    relative_noise: float = 0.0  # extra noise proportional to the reading (fraction)
+
+
+SENSOR_PARTS: dict[str, tuple[SensorPart, ...]] = {
+    # Sensirion SHT3x-DIS datasheet: T range -40..125 °C, resolution 0.01 °C, repeatability (high) 0.04 °C,
+    # tau63 > 2 s; RH 0..100 %, resolution 0.01 %RH, repeatability 0.08 %RH (0.1 typ), tau63 8 s.
+    "SHT3x": (
+        SensorPart("SHT3x", Quantity.TEMPERATURE, -40.0, 125.0, 0.01, 0.04, 2.0, 0.5),
+        SensorPart("SHT3x", Quantity.HUMIDITY, 0.0, 100.0, 0.01, 0.08, 8.0, 0.5),
+    ),
+    # ROHM BH1750FVI: 1..65535 lx, H-resolution mode 1 lx, 120 ms integration; counts jitter ~1 lx plus ~1 %.
+    "BH1750": (SensorPart("BH1750", Quantity.LIGHT, 0.0, 65535.0, 1.0, 1.0, 0.12, 0.2, relative_noise=0.01),),
+    # Sensirion SCD4x (SCD41): output 0..40000 ppm, resolution 1 ppm, repeatability 10 ppm, tau63 60 s,
+    # periodic measurement every 5 s, first reading after ~5 s.
+    "SCD4x": (SensorPart("SCD4x", Quantity.CO2, 0.0, 40000.0, 1.0, 10.0, 60.0, 5.0, warmup_s=5.0),),
+    # Winsen MQ-3 through an ADS1115: response <= 10 s (tau ~3 s), heater warm-up (practical use: ~1 min after
+    # power, transient tau 20 s). Range/resolution are for the converted ppm value (see MQ3Params).
+    "MQ-3": (
+        SensorPart(
+            "MQ-3", Quantity.ALCOHOL, 0.0, 2000.0, 0.1, 0.0, 3.0, 0.5, warmup_s=60.0, warmup_tau_s=20.0
+        ),
+    ),
+    # Plantower PMS5003: 0..500 µg/m³ effective (max 1000), resolution 1 µg/m³, consistency ±10 µg/m³ below 100
+    # (sigma ~5) and ±10 % above; single response < 1 s, total <= 10 s (tau ~3 s); data every ~1 s; stable data
+    # 30 s after the fan wakes.
+    "PMS5003": (
+        SensorPart(
+            "PMS5003", Quantity.PM25, 0.0, 1000.0, 1.0, 3.0, 3.0, 1.0, warmup_s=30.0, relative_noise=0.05
+        ),
+    ),
+}
+
+
+@dataclass(frozen=True)
+class MQ3Params:
+    """MQ-3 gas sensor chain: Rs/R0 = a * C^b (datasheet log-log curve), divider to the ADS1115.
+
+    Datasheet: clean-air Rs/R0 ~ 60; sensitivity curve slope about -0.66 decades per decade of concentration;
+    load resistor 200 kΩ; heater 5 V, 150 mA = 0.75 W (the seed's module power for the alcohol module).
+    ADS1115 at gain 1: ±4.096 V full scale, 16 bit -> 125 µV per count; ~2 counts of noise.
+    """
+
+    r0_ohm: float = 60_000.0
+    curve_a: float = 4.6  # Rs/R0 at 1 ppm-equivalent on the fitted power law (gives ~0.35 at 40 ppm)
+    curve_b: float = -0.66
+    clean_air_ratio: float = 60.0
+    load_ohm: float = 200_000.0
+    supply_v: float = 3.3  # divider output scaled to the Pi's 3.3 V rail
+    adc_lsb_v: float = 4.096 / 32768.0
+    adc_noise_counts: float = 2.0
+    warmup_rs_factor: float = 0.3  # a cold heater reads low resistance: Rs starts at 30 % of its warm value
+
+
+@dataclass(frozen=True)
+class CameraModuleParams:
+    """Close-up camera module: an OV5647 (Raspberry Pi Camera v1.3 class) run at 640x480.
+
+    Raspberry Pi documentation: OV5647 horizontal FoV 53.5°, vertical 41.4°. Mass/power/cost are estimates (see
+    ``flexifly.drone.modules``).
+    """
+
+    hfov_deg: float = 53.5
+    vfov_deg: float = 41.4
+    width_px: int = 640
+    height_px: int = 480
+    capture_s: float = 0.5  # exposure + transfer over the carrier board
+
+
+@dataclass(frozen=True)
+class SimParams:
+    """All simulator parameters together (pass a modified copy to study a variation)."""
+
+    battery: BatteryParams = field(default_factory=BatteryParams)
+    dynamics: DynamicsParams = field(default_factory=DynamicsParams)
+    ground_effect: GroundEffectParams = field(default_factory=GroundEffectParams)
+    localization: LocalizationParams = field(default_factory=LocalizationParams)
+    station: StationMechanicsParams = field(default_factory=StationMechanicsParams)
+    drop: DropParams = field(default_factory=DropParams)
+    downwash: DownwashParams = field(default_factory=DownwashParams)
+    mq3: MQ3Params = field(default_factory=MQ3Params)
+    camera: CameraModuleParams = field(default_factory=CameraModuleParams)
+
+
+DEFAULT_PARAMS = SimParams()

@@ -1,0 +1,191 @@
+"""Simulated magnetic connector and carrier board: what is attached, its sensors, camera and payload hatch."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from flexifly.drone.base import CameraView, CloseUpImage, CloseUpRenderer, DropReport, Pose
+from flexifly.drone.clock import Clock
+from flexifly.drone.modules import ModuleKind, ModuleSpec
+from flexifly.drone.params import GRAVITY_M_S2, SENSOR_PARTS, SimParams
+from flexifly.drone.sensors import Reading, Series, SimSensor
+from flexifly.errors import HardwareError
+from flexifly.world.quantities import FieldSampler, Quantity
+
+
+class MagneticConnector:
+    """The drone's magnetic pogo connector: holds at most one module; seated only if the pins aligned."""
+
+    def __init__(self) -> None:
+        self.module: ModuleSpec | None = None
+        self.seated = False
+        self.payload: str | None = None
+
+    def attach(self, module: ModuleSpec, misalignment_mm: float, capture_mm: float, payload: str | None) -> bool:
+        """Bring ``module`` up to the connector: the magnets pull it in when ``misalignment_mm <= capture_mm``."""
+        if self.module is not None:
+            raise HardwareError(f"connector already holds '{self.module.name}'")
+        self.module = module
+        self.payload = payload if module.kind is ModuleKind.ACTUATOR else None
+        self.seated = misalignment_mm <= capture_mm
+        return self.seated
+
+    def detach(self) -> tuple[ModuleSpec | None, str | None]:
+        module, payload = self.module, self.payload
+        self.module, self.payload, self.seated = None, None, False
+        return module, payload
+
+
+class SimCarrier:
+    """Carrier board of the simulated drone; :meth:`step` is called by the drone every simulation step."""
+
+    def __init__(
+        self,
+        connector: MagneticConnector,
+        clock: Clock,
+        params: SimParams,
+        rng: np.random.Generator,
+        truth: Callable[[], Pose],
+        estimate: Callable[[], Pose],
+        velocity: Callable[[], tuple[float, float, float]],
+        fields: FieldSampler | None = None,
+        renderer: CloseUpRenderer | None = None,
+        floor_z_m: float = 0.0,
+    ) -> None:
+        self.connector = connector
+        self.clock = clock
+        self.params = params
+        self.rng = rng
+        self._truth = truth
+        self._estimate = estimate
+        self._velocity = velocity
+        self.fields = fields
+        self.renderer = renderer
+        self.floor_z_m = floor_z_m
+        self._sensors: dict[Quantity, SimSensor] = {}
+        self._readings: dict[Quantity, list[Reading]] = {}
+        self._module_seen: ModuleSpec | None = None
+        self.drops_true_xy: list[tuple[float, float]] = []  # where each payload really landed (sim only)
+
+    # -- module lifecycle -------------------------------------------------------------------------------------
+    def _sync_module(self) -> None:
+        current = self.connector.module if self.connector.seated else None
+        if current is self._module_seen:
+            return
+        self._module_seen = current
+        self._sensors.clear()
+        self._readings.clear()
+        if current is None or not current.part:
+            return
+        now = self.clock.now_s()
+        for part in SENSOR_PARTS.get(current.part, ()):
+            mq3 = self.params.mq3 if part.part == "MQ-3" else None
+            self._sensors[part.quantity] = SimSensor(part, self.rng, now, mq3)
+            self._readings[part.quantity] = []
+
+    def module_identity(self) -> int | None:
+        self._sync_module()
+        return self._module_seen.module_id if self._module_seen is not None else None
+
+    # -- sensing ----------------------------------------------------------------------------------------------
+    def step(self, motors_on: bool) -> None:
+        """Expose the sensors to the air at the module (stirred by the downwash while the motors run)."""
+        self._sync_module()
+        if not self._sensors or self.fields is None:
+            return
+        t = self.clock.now_s()
+        p = self._truth()
+        dw = self.params.downwash
+        z = p.z_m - dw.sensor_below_m
+        pts = [(p.x_m, p.y_m, z)]
+        if motors_on:
+            for k in range(4):
+                a = k * math.pi / 2.0
+                pts.append((p.x_m + dw.ring_radius_m * math.cos(a), p.y_m + dw.ring_radius_m * math.sin(a), z))
+        points = np.asarray(pts, dtype=float)
+        for q, sensor in self._sensors.items():
+            vals = np.asarray(self.fields.sample(q, points, t), dtype=float)
+            air = float(vals[0])
+            if motors_on:
+                air = (1.0 - dw.mix_fraction) * air + dw.mix_fraction * float(vals[1:].mean())
+            reading = sensor.expose(t, air)
+            if reading is not None:
+                self._readings[q].append(reading)
+
+    def _sensor(self, quantity: Quantity) -> SimSensor:
+        self._sync_module()
+        sensor = self._sensors.get(quantity)
+        if sensor is None:
+            have = self._module_seen.name if self._module_seen else "no module"
+            raise HardwareError(f"the attached module ({have}) does not measure {quantity}")
+        return sensor
+
+    def latest(self, quantity: Quantity) -> Reading | None:
+        self._sensor(quantity)
+        readings = self._readings[quantity]
+        return readings[-1] if readings else None
+
+    def series(self, quantity: Quantity, since_s: float | None = None) -> Series:
+        sensor = self._sensor(quantity)
+        readings = self._readings[quantity]
+        if since_s is not None:
+            readings = [r for r in readings if r.t_s >= since_s]
+        return Series.from_readings(quantity, sensor.part.part, readings)
+
+    def response_time_s(self, quantity: Quantity) -> float:
+        return self._sensor(quantity).part.tau_s
+
+    def ready_at_s(self, quantity: Quantity) -> float:
+        s = self._sensor(quantity)
+        return s.powered_at_s + s.part.warmup_s
+
+    def sensor_period_s(self, quantity: Quantity) -> float:
+        return self._sensor(quantity).part.period_s
+
+    # -- camera and hatch ---------------------------------------------------------------------------------------
+    def _require(self, kind: ModuleKind) -> ModuleSpec:
+        self._sync_module()
+        if self._module_seen is None or self._module_seen.kind is not kind:
+            have = self._module_seen.name if self._module_seen else "no module"
+            raise HardwareError(f"this needs a {kind} module; attached: {have}")
+        return self._module_seen
+
+    def capture(self) -> CloseUpImage:
+        self._require(ModuleKind.CAMERA)
+        if self.renderer is None:
+            raise HardwareError("the simulated camera module has no renderer (pass renderer= to the drone)")
+        c = self.params.camera
+        t = self.clock.now_s()
+        true, est = self._truth(), self._estimate()
+
+        def view(p: Pose) -> CameraView:
+            return CameraView(p.x_m, p.y_m, p.z_m, p.yaw_deg, c.hfov_deg, c.vfov_deg, c.width_px, c.height_px, t)
+
+        image = np.asarray(self.renderer(view(true)), dtype=np.uint8)
+        if image.shape != (c.height_px, c.width_px, 3):
+            raise HardwareError(f"renderer returned shape {image.shape}, expected {(c.height_px, c.width_px, 3)}")
+        return CloseUpImage(image=image, view=view(est))
+
+    @property
+    def payload(self) -> str | None:
+        return self.connector.payload if self.connector.seated else None
+
+    def drop_payload(self) -> DropReport:
+        """Open the hatch: the payload falls from the true position, carried by the drone's velocity and drift."""
+        self._require(ModuleKind.ACTUATOR)
+        if self.connector.payload is None:
+            raise HardwareError("the payload hatch is empty")
+        payload = self.connector.payload
+        self.connector.payload = None
+        true = self._truth()
+        vx, vy, _ = self._velocity()
+        h = max(true.z_m - self.floor_z_m, 0.0)
+        t_fall = math.sqrt(2.0 * h / GRAVITY_M_S2)
+        sigma = self.params.drop.drift_sigma_per_m_fall * h
+        x = true.x_m + vx * t_fall + self.rng.normal(0.0, sigma)
+        y = true.y_m + vy * t_fall + self.rng.normal(0.0, sigma)
+        self.drops_true_xy.append((x, y))
+        return DropReport(t_s=self.clock.now_s(), payload=payload, release=self._estimate())

@@ -1,0 +1,1 @@
+"""FlexiFly layer: mission (see docs/architecture.md)."""

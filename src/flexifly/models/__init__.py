@@ -1,0 +1,1 @@
+"""FlexiFly layer: models (see docs/architecture.md)."""

@@ -1,0 +1,1 @@
+"""FlexiFly layer: store (see docs/architecture.md)."""

@@ -1,0 +1,1 @@
+"""FlexiFly layer: vision (see docs/architecture.md)."""

@@ -1,0 +1,249 @@
+"""Vision benchmarks: ``arck-speed`` (proposal time vs number of masks) and ``regions`` (crops on real photos).
+
+``regions`` reads COCO-format annotations and scores every region method on the objects of small classes: an object
+is *intact* in a crop when >= 90 % of its box lies inside it; it counts for *zoom recall* when some crop holds it
+intact and sqrt(box area) >= MIN_SIDE_PX after that crop's longer side is resized to INPUT_SIDE_PX.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flexifly.errors import ConfigError
+from flexifly.vision.regions import (
+    ASPECT_MAX,
+    ASPECT_MIN,
+    DEFAULT_METHOD,
+    INPUT_SIDE_PX,
+    MIN_SIDE_PX,
+    REGION_METHODS,
+    propose_regions,
+)
+from flexifly.vision.types import MaskSet, Region
+
+DEV_SET = Path("/work/shared/data/coco-indoor-dev")
+SMALL_CLASSES = (
+    "cell phone", "cup", "bottle", "remote", "book", "mouse", "clock", "vase", "potted plant", "laptop",
+    "wine glass", "keyboard", "scissors", "teddy bear", "bowl",
+)  # fmt: skip
+INTACT_FRACTION = 0.9
+
+
+def synthetic_masks(n: int, rng: np.random.Generator, image_wh: tuple[int, int] = (1280, 720)) -> MaskSet:
+    """``n`` mask boxes scattered over a mosaic: clumps of small objects plus a few large background segments."""
+    w, h = image_wh
+    centres = rng.uniform([0, 0], [w, h], size=(8, 2))
+    which = rng.integers(0, 8, size=n)
+    xy = centres[which] + rng.normal(0, 80, size=(n, 2))
+    side = np.exp(rng.normal(np.log(25), 0.8, size=(n, 2)))
+    b = np.concatenate([xy - side / 2, xy + side / 2], axis=1)
+    b = np.clip(b, 0, [w - 1, h - 1, w, h])
+    b[:, 2] = np.maximum(b[:, 2], b[:, 0] + 1)
+    b[:, 3] = np.maximum(b[:, 3], b[:, 1] + 1)
+    return MaskSet.from_boxes(b, image_wh)
+
+
+def _time_ms(fn: Any, repeats: int) -> float:
+    fn()  # warm-up (imports, caches)
+    best = np.inf
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return float(best * 1000)
+
+
+def arck_speed(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str, Any]:
+    """Milliseconds (best of a few runs) to propose k = 5 crops from 100..3000 synthetic masks, per method, with
+    scikit-learn KMeans and SciPy Ward linkage timed on the same centroids as references."""
+    from scipy.cluster.hierarchy import fcluster, linkage
+    from sklearn.cluster import KMeans
+
+    rng = np.random.default_rng(seed)
+    repeats = 2 if quick else 5
+    sizes = (100, 300, 1000, 3000)
+    k = 5
+    result: dict[str, Any] = {"k": k, "method": DEFAULT_METHOD, "masks": {}, "methods": {}, "baselines": {}}
+    for n in sizes:
+        ms = synthetic_masks(n, rng)
+        result["masks"][str(n)] = round(_time_ms(lambda ms=ms: propose_regions(ms, k, DEFAULT_METHOD), repeats), 3)
+        for name in REGION_METHODS:
+            t = _time_ms(lambda ms=ms, name=name: propose_regions(ms, k, name), repeats)
+            result["methods"].setdefault(name, {})[str(n)] = round(t, 3)
+        pts = ms.centroids
+        km = _time_ms(lambda pts=pts: KMeans(n_clusters=k, n_init=1, random_state=seed).fit(pts), repeats)
+        hc = _time_ms(lambda pts=pts: fcluster(linkage(pts, "ward"), k, "maxclust"), repeats)
+        result["baselines"].setdefault("sklearn_kmeans", {})[str(n)] = round(km, 3)
+        result["baselines"].setdefault("scipy_ward", {})[str(n)] = round(hc, 3)
+    return result
+
+
+@dataclass(frozen=True)
+class GtObject:
+    """One annotated object: ``box`` x0, y0, x1, y1 px; ``image_side`` the image's longer side px."""
+
+    box: np.ndarray
+    label: str
+    image_area: float
+
+
+def load_coco(annotations: Path) -> tuple[list[dict[str, Any]], dict[int, list[GtObject]]]:
+    """Images and the small-class objects of each (crowd annotations skipped)."""
+    try:
+        data = json.loads(Path(annotations).read_text())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"cannot read COCO annotations {annotations}: {exc}") from exc
+    cats = {c["id"]: c["name"] for c in data["categories"]}
+    images = {im["id"]: im for im in data["images"]}
+    objs: dict[int, list[GtObject]] = {i: [] for i in images}
+    for a in data["annotations"]:
+        name = cats.get(a["category_id"])
+        if name not in SMALL_CLASSES or a.get("iscrowd", 0):
+            continue
+        x, y, w, h = a["bbox"]
+        if w <= 0 or h <= 0:
+            continue
+        im = images[a["image_id"]]
+        objs[a["image_id"]].append(GtObject(np.array([x, y, x + w, y + h]), name, im["width"] * im["height"]))
+    return list(images.values()), objs
+
+
+def score_crops(crops: list[Region], objects: list[GtObject]) -> tuple[np.ndarray, np.ndarray]:
+    """Per object: intact in some crop (bool), and zoom-recalled (bool)."""
+    if not objects:
+        return np.zeros(0, bool), np.zeros(0, bool)
+    ob = np.array([o.box for o in objects])
+    cb = np.array([c.box for c in crops], dtype=np.float64).reshape(-1, 4)
+    ix = np.clip(np.minimum(cb[:, None, 2], ob[None, :, 2]) - np.maximum(cb[:, None, 0], ob[None, :, 0]), 0, None)
+    iy = np.clip(np.minimum(cb[:, None, 3], ob[None, :, 3]) - np.maximum(cb[:, None, 1], ob[None, :, 1]), 0, None)
+    area = (ob[:, 2] - ob[:, 0]) * (ob[:, 3] - ob[:, 1])
+    intact = ix * iy >= INTACT_FRACTION * area[None, :]
+    crop_side = np.maximum(cb[:, 2] - cb[:, 0], cb[:, 3] - cb[:, 1])
+    big = np.sqrt(area)[None, :] * INPUT_SIDE_PX / crop_side[:, None] >= MIN_SIDE_PX
+    return intact.any(0), (intact & big).any(0)
+
+
+def regions(
+    seed: int = 0,
+    quick: bool = False,
+    out: Path | None = None,
+    images: Path | None = None,
+    annotations: Path | None = None,
+    segmenter: str = "graph://",
+    k: int = 5,
+) -> dict[str, Any]:
+    """Score every region method on real photos (default: the coco-indoor-dev set); see the module docstring."""
+    from flexifly.vision.segmentation import create_segmenter, read_image
+
+    img_dir = Path(images) if images else DEV_SET / "images"
+    ann = Path(annotations) if annotations else (DEV_SET / "instances.json" if not images else None)
+    if ann is None:
+        raise ConfigError("--images needs --annotations (a COCO instances JSON)")
+    image_list, objects = load_coco(ann)
+    image_list = [im for im in image_list if objects[im["id"]]]
+    image_list.sort(key=lambda im: im["file_name"])
+    if quick:
+        image_list = image_list[:8]
+    seg = create_segmenter(segmenter)
+    methods = list(REGION_METHODS)
+    ks = (1, 2, 3, 4, 5, 6, 8, 10) if out else (k,)
+    per: dict[str, dict[int, list[np.ndarray]]] = {m: {kk: [] for kk in ks} for m in methods}
+    stats: dict[str, dict[str, list[float]]] = {m: {"crops": [], "aspect": [], "ms": []} for m in methods}
+    rel_size: list[float] = []
+    seg_ms: list[float] = []
+    for im in image_list:
+        img = read_image(img_dir / im["file_name"])
+        h, w = img.shape[:2]
+        t0 = time.perf_counter()
+        masks = MaskSet.from_masks(seg.segment(img), (w, h))
+        seg_ms.append((time.perf_counter() - t0) * 1000)
+        objs = objects[im["id"]]
+        rel_size.extend(float(np.sqrt((o.box[2] - o.box[0]) * (o.box[3] - o.box[1]) / (w * h))) for o in objs)
+        for m in methods:
+            for kk in ks:
+                t0 = time.perf_counter()
+                crops = propose_regions(masks, kk, m)
+                dt = (time.perf_counter() - t0) * 1000
+                intact, zoom = score_crops(crops, objs)
+                per[m][kk].append(np.stack([intact, zoom]))
+                if kk == k:
+                    stats[m]["ms"].append(dt)
+                    stats[m]["crops"].append(len(crops))
+                    stats[m]["aspect"].extend(ASPECT_MIN <= c.aspect <= ASPECT_MAX for c in crops)
+    n_obj = len(rel_size)
+    doc: dict[str, Any] = {
+        "images": len(image_list),
+        "objects": n_obj,
+        "input_side_px": INPUT_SIDE_PX,
+        "min_side_px": MIN_SIDE_PX,
+        "k": k,
+        "segmenter": segmenter,
+        "segment_ms_per_image": round(float(np.mean(seg_ms)), 2),
+        "methods": {},
+        "data": f"{img_dir} (COCO 2017 images under Flickr licences; annotations CC BY 4.0; see its README)",
+    }
+    for m in methods:
+        arr = np.concatenate(per[m][k], axis=1)
+        doc["methods"][m] = {
+            "zoom_recall": round(float(arr[1].mean()), 4),
+            "intact_rate": round(float(arr[0].mean()), 4),
+            "mean_crops": round(float(np.mean(stats[m]["crops"])), 3),
+            "aspect_ok_rate": round(float(np.mean(stats[m]["aspect"])), 4),
+            "ms_per_image": round(float(np.mean(stats[m]["ms"])), 3),
+        }
+    if out:
+        doc["plots"] = _plots(Path(out), per, ks, k, np.array(rel_size), img_dir)
+    return doc
+
+
+def _plots(
+    out: Path,
+    per: dict[str, dict[int, list[np.ndarray]]],
+    ks: tuple[int, ...],
+    k: int,
+    rel_size: np.ndarray,
+    img_dir: Path,
+) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    credit = "Photos: COCO 2017 (Flickr, CC licences), annotations CC BY 4.0"
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for m, by_k in per.items():
+        ax.plot(ks, [np.concatenate(by_k[kk], axis=1)[1].mean() for kk in ks], marker="o", label=m)
+    ax.set_xlabel("k (crops)")
+    ax.set_ylabel("zoom recall")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=7)
+    ax.set_title("Zoom recall vs number of crops", fontsize=9)
+    fig.text(0.01, 0.01, credit, fontsize=6)
+    p1 = out / "regions_recall_vs_k.png"
+    fig.savefig(p1, dpi=120)
+    plt.close(fig)
+    edges = np.quantile(rel_size, np.linspace(0, 1, 6))
+    bins = np.clip(np.searchsorted(edges, rel_size, side="right") - 1, 0, 4)
+    centres = [(edges[i] + edges[i + 1]) / 2 for i in range(5)]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for m, by_k in per.items():
+        z = np.concatenate(by_k[k], axis=1)[1]
+        ax.plot(centres, [z[bins == b].mean() if np.any(bins == b) else np.nan for b in range(5)], marker="o", label=m)
+    ax.set_xscale("log")
+    ax.set_xlabel("object size relative to the image (sqrt of area fraction)")
+    ax.set_ylabel(f"zoom recall at k = {k}")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=7)
+    fig.text(0.01, 0.01, credit, fontsize=6)
+    p2 = out / "regions_recall_vs_size.png"
+    fig.savefig(p2, dpi=120)
+    plt.close(fig)
+    (out / "ATTRIBUTION.txt").write_text(f"{credit}. Per-image licence and source URL: {img_dir.parent}/instances.json\n")
+    return [str(p1), str(p2)]

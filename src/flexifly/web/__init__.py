@@ -1,0 +1,1 @@
+"""FlexiFly layer: web (see docs/architecture.md)."""

@@ -1,0 +1,435 @@
+"""Environmental fields from physical sources, cheap to sample at many points.
+
+Transported quantities (temperature excess, water vapour, PM2.5, CO2, alcohol vapour) follow a near-field/far-field
+model used in occupational exposure assessment (Nicas 1996; AIHA "Mathematical Models for Estimating Occupational
+Exposure to Chemicals"):
+
+- near field: a point source of rate Q switched on at t0 in air with eddy diffusivity D and first-order loss rate λ
+  gives the closed-form concentration ``C(r, τ) = Q / (8πDr) [e^{-r/L} erfc(r/(2√(Dτ)) - √(λτ)) + e^{r/L}
+  erfc(r/(2√(Dτ)) + √(λτ))]`` with L = √(D/λ) and τ = t - t0, tending to ``Q e^{-r/L} / (4πDr)`` at steady state;
+  r is regularised by the source radius. It only reaches points in the source's own room (walls block the plume).
+- far field: the room's well-mixed build-up ``Q / (Vλ) (1 - e^{-λτ})`` over room volume V; neighbouring rooms get
+  :data:`NEIGHBOUR_COUPLING` of it through doors.
+
+A source that stops at t1 is the superposition of a start at t0 and a negative start at t1, so decay after a source
+stops, and several sources at once, are plain sums. Evaporating spills are piecewise-constant steps of a decaying rate.
+
+Light is not transported: lamps are isotropic downward point sources (E = I cosθ / d², I = Φ / 2π), windows are
+Lambertian area sources of diffuse daylight sampled on a 4 x 3 grid, and direct sun enters through window apertures
+along the sun's direction for the time of day (sun east at 06:00, south at 12:00, west at 18:00, peak elevation
+:data:`SUN_MAX_ELEVATION_DEG`). Sunlit surfaces also warm the air above them (:data:`SUN_WARMING_K_PER_KLUX`).
+
+Humidity is carried as absolute water-vapour density and turned into relative humidity with the local temperature
+(Magnus formula), so a heater dries the air around it as a real one does. Ambient levels drift slowly (a few
+sinusoids of 20-60 min periods) and vary smoothly in space (a few random Fourier modes), seeded by the scenario seed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import erfc, erfcx
+
+from flexifly.world.model import Opening, Room, Scenario
+from flexifly.world.quantities import Quantity
+from flexifly.world.sources import SOURCE_KINDS
+
+
+@dataclass(frozen=True)
+class Transport:
+    """Transport parameters for one quantity: eddy diffusivity D (m²/s) and first-order loss rate λ (1/s)."""
+
+    diffusivity_m2_s: float
+    loss_per_s: float
+
+
+#: Eddy diffusivity: indoor values of 0.05-11 m²/min are reported (Cheng et al. 2011; Nicas); gases and particles use
+#: 0.6 m²/min, heat 3 m²/min because buoyant plumes from warm sources mix faster. Loss: gases 1 air change per hour,
+#: PM2.5 adds deposition (~0.5 /h), vapour adds buffering by surfaces; heat is removed by the building's thermostat
+#: control with an effective time constant of 10 min.
+TRANSPORT: dict[Quantity, Transport] = {
+    Quantity.TEMPERATURE: Transport(0.05, 1 / 600),
+    Quantity.HUMIDITY: Transport(0.01, 1 / 1800),
+    Quantity.PM25: Transport(0.01, 1 / 2400),
+    Quantity.CO2: Transport(0.01, 1 / 3600),
+    Quantity.ALCOHOL: Transport(0.01, 1 / 3600),
+}
+NEIGHBOUR_COUPLING = 0.15  # share of a room's well-mixed build-up that reaches rooms sharing a door with it
+SUN_MAX_ELEVATION_DEG = 45.0  # mid-latitude spring/autumn noon
+SUN_WARMING_K_PER_KLUX = 0.04  # air just above a sunlit surface: ~+2 K at 50 klux (measured sun-patch warming 1-3 K)
+GLAZING_TRANSMISSION = 0.7  # visible transmittance of clear double glazing
+#: amplitude of slow ambient drift (sum of sinusoids) and of smooth spatial variation, per quantity, in its unit
+DRIFT: dict[Quantity, tuple[float, float]] = {
+    Quantity.TEMPERATURE: (0.15, 0.15),
+    Quantity.HUMIDITY: (0.5, 0.4),
+    Quantity.LIGHT: (5.0, 0.03),  # light's spatial term is relative (3 %)
+    Quantity.PM25: (0.8, 0.5),
+    Quantity.CO2: (8.0, 5.0),
+    Quantity.ALCOHOL: (0.0, 0.0),
+}
+_DRIFT_PERIODS_S = (1260.0, 2230.0, 3590.0)
+_EVAPORATION_STEPS = 8  # a decaying emission is split into this many steps over 3 e-folding times
+
+
+def saturation_vapour_g_m3(temp_c: NDArray[np.float64] | float) -> NDArray[np.float64]:
+    """Saturation water-vapour density (g/m³) at ``temp_c`` (°C), Magnus formula (Alduchov & Eskridge 1996)."""
+    t = np.asarray(temp_c, dtype=np.float64)
+    e_s = 610.94 * np.exp(17.625 * t / (t + 243.04))  # Pa
+    return e_s / (461.5 * (t + 273.15)) * 1000.0
+
+
+@dataclass(frozen=True)
+class _Step:
+    """Emission ``rate`` switched on at ``start_s`` (None = steady state long before t = 0)."""
+
+    start_s: float | None
+    rate: float
+
+
+@dataclass(frozen=True)
+class _Emitter:
+    position_m: NDArray[np.float64]
+    radius_m: float
+    room: int
+    quantity: Quantity
+    steps: tuple[_Step, ...]
+
+
+@dataclass(frozen=True)
+class _Lamp:
+    position_m: NDArray[np.float64]
+    intensity_cd: float
+    intervals: tuple[tuple[float | None, float | None], ...]
+    room: int
+
+
+@dataclass(frozen=True)
+class _Window:
+    room: int
+    origin_m: NDArray[np.float64]  # bottom-left corner of the aperture (m)
+    along_m: NDArray[np.float64]  # unit vector along the wall
+    width_m: float
+    sill_m: float
+    head_m: float
+    inward: NDArray[np.float64]  # unit normal pointing into the room
+    grid_m: NDArray[np.float64]  # (12, 3) sample points of the aperture
+    cell_area_m2: float
+
+
+def near_field(q_rate: float, r_m: NDArray[np.float64], tau_s: float | None, t: Transport) -> NDArray[np.float64]:
+    """Eddy-diffusion concentration at distance ``r_m`` a time ``tau_s`` after a source of rate ``q_rate`` started
+    (None: steady state), in the quantity's unit."""
+    d, lam = t.diffusivity_m2_s, t.loss_per_s
+    inv_l = math.sqrt(lam / d)
+    if tau_s is None:
+        return q_rate * np.exp(-r_m * inv_l) / (4 * math.pi * d * r_m)
+    if tau_s <= 0:
+        return np.zeros_like(r_m)
+    a = r_m / (2 * math.sqrt(d * tau_s))
+    b = math.sqrt(lam * tau_s)
+    first = np.exp(-r_m * inv_l) * erfc(a - b)
+    second = np.exp(-(a * a) - lam * tau_s) * erfcx(a + b)
+    return q_rate / (8 * math.pi * d * r_m) * (first + second)
+
+
+def far_field(q_rate: float, volume_m3: float, tau_s: float | None, t: Transport) -> float:
+    """Well-mixed room build-up from a source of rate ``q_rate`` a time ``tau_s`` after it started."""
+    steady = q_rate / (volume_m3 * t.loss_per_s)
+    if tau_s is None:
+        return steady
+    if tau_s <= 0:
+        return 0.0
+    return steady * (1 - math.exp(-t.loss_per_s * tau_s))
+
+
+class FieldModel:
+    """All fields of one scenario. ``sample(quantity, points_m, t_s)`` is vectorised over points.
+
+    Built once from the scenario (sources compiled into steps), then queried many times.
+    """
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.scenario = scenario
+        self._rooms: list[Room] = list(scenario.rooms)
+        self._room_boxes = np.array([r.box for r in self._rooms], dtype=np.float64)
+        self._volumes = np.array([r.rect.area * scenario.ceiling_m for r in self._rooms])
+        self._neighbours = self._door_neighbours()
+        self._emitters: list[_Emitter] = []
+        self._lamps: list[_Lamp] = []
+        self._compile_sources()
+        self._windows = [w for i, r in enumerate(self._rooms) for w in (_window(i, r, o) for o in r.windows)]
+        rng = np.random.default_rng(scenario.seed + 7919)
+        self._drift_phase = {q: rng.uniform(0, 2 * math.pi, len(_DRIFT_PERIODS_S)) for q in Quantity}
+        self._modes = {q: (rng.normal(0, 2 * math.pi / 4.0, (3, 2)), rng.uniform(0, 2 * math.pi, 3)) for q in Quantity}
+
+    # -- compilation ---------------------------------------------------------------------------------------------
+    def _door_neighbours(self) -> list[set[int]]:
+        """Rooms that touch along a wall with a door are neighbours."""
+        n = len(self._rooms)
+        out: list[set[int]] = [set() for _ in range(n)]
+        for i in range(n):
+            for j in range(n):
+                if i != j and self._rooms[i].doors and _touching(self._rooms[i], self._rooms[j]):
+                    out[i].add(j)
+                    out[j].add(i)
+        return out
+
+    def _room_index(self, x: float, y: float) -> int:
+        b = self._room_boxes
+        inside = np.nonzero((b[:, 0] <= x) & (x <= b[:, 2]) & (b[:, 1] <= y) & (y <= b[:, 3]))[0]
+        return int(inside[0]) if len(inside) else -1
+
+    def _compile_sources(self) -> None:
+        sc = self.scenario
+        objects = {o.id: o for o in sc.objects}
+        furniture = {f.id: f for f in sc.furniture}
+        intervals = {s.id: [(iv.start_s, iv.stop_s) for iv in s.active] for s in sc.sources}
+        started: set[str] = set()
+        for e in sorted(sc.events, key=lambda e: e.at_s):
+            ivs = intervals[e.source]
+            if e.action == "start":
+                if e.source not in started:
+                    ivs.clear()  # a source started by an event was off before it
+                    started.add(e.source)
+                ivs.append((e.at_s, None))
+            elif ivs and ivs[-1][1] is None:
+                ivs[-1] = (ivs[-1][0], e.at_s)
+        entries: list[tuple[str, tuple[float, float, float], float, list[tuple[float | None, float | None]]]] = []
+        for s in sc.sources:
+            kind = SOURCE_KINDS[s.kind]
+            if s.on_object is not None:
+                obj = objects[s.on_object]
+                x, y = obj.at
+                base = furniture[obj.on].top_m if obj.on in furniture else 0.0
+                z = base + (s.z_m if s.z_m is not None else obj.dims_m[2])
+            else:
+                x, y = s.at  # type: ignore[misc]
+                z = s.z_m if s.z_m is not None else kind.height_m
+            entries.append((s.kind, (x, y, z), s.strength, intervals[s.id]))
+        for p in sc.people:
+            entries.append(("person", (p.at[0], p.at[1], 1.1 if p.posture == "sitting" else 1.5), 1.0, [(None, None)]))
+        for kind_name, pos, strength, ivs in entries:
+            kind = SOURCE_KINDS[kind_name]
+            position = np.array(pos, dtype=np.float64)
+            room = self._room_index(pos[0], pos[1])
+            for quantity, rate in kind.emissions:
+                steps: list[_Step] = []
+                for start, stop in ivs:
+                    steps.extend(_interval_steps(rate * strength, start, stop, kind.decay_s))
+                self._emitters.append(_Emitter(position, kind.radius_m, room, quantity, tuple(steps)))
+            if kind.light_lm > 0:
+                self._lamps.append(_Lamp(position, kind.light_lm * strength / (2 * math.pi), tuple(ivs), room))
+
+    # -- sampling ------------------------------------------------------------------------------------------------
+    def rooms_of(self, points_m: NDArray[np.float64]) -> NDArray[np.int64]:
+        """Index of the room holding each point (-1 outside every room)."""
+        p = np.asarray(points_m, dtype=np.float64)
+        b = self._room_boxes
+        inside = (
+            (b[None, :, 0] <= p[:, None, 0])
+            & (p[:, None, 0] <= b[None, :, 2])
+            & (b[None, :, 1] <= p[:, None, 1])
+            & (p[:, None, 1] <= b[None, :, 3])
+        )
+        return np.where(inside.any(axis=1), inside.argmax(axis=1), -1)
+
+    def sample(self, quantity: Quantity, points_m: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
+        """Value of ``quantity`` at (N, 3) world points (m) at simulated time ``t_s`` (s), in its unit."""
+        pts = np.atleast_2d(np.asarray(points_m, dtype=np.float64))
+        if pts.shape[-1] != 3:
+            raise ValueError(f"points_m must have shape (N, 3), got {pts.shape}")
+        rooms = self.rooms_of(pts)
+        if quantity is Quantity.HUMIDITY:
+            return self._humidity(pts, rooms, t_s)
+        if quantity is Quantity.LIGHT:
+            return self._light(pts, rooms, t_s)
+        return self._ambient(quantity, pts, t_s) + self._transported(quantity, pts, rooms, t_s)
+
+    def excess(self, quantity: Quantity, points_m: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
+        """What the sources add above ambient at the points (vapour density in g/m³ for humidity)."""
+        pts = np.atleast_2d(np.asarray(points_m, dtype=np.float64))
+        rooms = self.rooms_of(pts)
+        if quantity is Quantity.LIGHT:
+            return self._light(pts, rooms, t_s) - self._ambient(quantity, pts, t_s)
+        total = self._transported(quantity, pts, rooms, t_s)
+        if quantity is Quantity.TEMPERATURE:
+            total = total + self._sun_warming(pts, rooms, t_s)
+        return total
+
+    def _ambient(self, quantity: Quantity, pts: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
+        a = self.scenario.ambient
+        base = {
+            Quantity.TEMPERATURE: a.temperature_c,
+            Quantity.HUMIDITY: a.humidity_pct,
+            Quantity.LIGHT: a.light_lux,
+            Quantity.PM25: a.pm25_ugm3,
+            Quantity.CO2: a.co2_ppm,
+            Quantity.ALCOHOL: a.alcohol_ppm,
+        }[quantity]
+        drift_amp, space_amp = DRIFT[quantity]
+        phases = self._drift_phase[quantity]
+        drift = drift_amp * sum(
+            math.sin(2 * math.pi * t_s / p + ph) for p, ph in zip(_DRIFT_PERIODS_S, phases, strict=True)
+        ) / len(phases)
+        k, ph = self._modes[quantity]
+        spatial = np.cos(pts[:, :2] @ k.T + ph).mean(axis=1)
+        if quantity is Quantity.LIGHT:
+            return (base + drift) * (1 + space_amp * spatial)
+        return base + drift + space_amp * spatial
+
+    def _transported(
+        self, quantity: Quantity, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
+    ) -> NDArray[np.float64]:
+        transport = TRANSPORT[quantity]
+        total = np.zeros(len(pts))
+        for em in self._emitters:
+            if em.quantity is not quantity or em.room < 0:
+                continue
+            d = pts - em.position_m
+            r = np.sqrt(np.einsum("ij,ij->i", d, d) + em.radius_m**2)
+            same = rooms == em.room
+            near = np.zeros(len(pts))
+            far = 0.0
+            for step in em.steps:
+                tau = None if step.start_s is None else t_s - step.start_s
+                if tau is not None and tau <= 0:
+                    continue
+                near += near_field(step.rate, r, tau, transport)
+                far += far_field(step.rate, float(self._volumes[em.room]), tau, transport)
+            total += np.where(same, near + far, 0.0)
+            if far and self._neighbours[em.room]:
+                total += np.where(np.isin(rooms, list(self._neighbours[em.room])), NEIGHBOUR_COUPLING * far, 0.0)
+        return total
+
+    def _humidity(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
+        a = self.scenario.ambient
+        temp = self.sample(Quantity.TEMPERATURE, pts, t_s) + self._sun_warming(pts, rooms, t_s)
+        rh_ambient = self._ambient(Quantity.HUMIDITY, pts, t_s)
+        vapour = rh_ambient / 100.0 * saturation_vapour_g_m3(a.temperature_c)
+        vapour = vapour + self._transported(Quantity.HUMIDITY, pts, rooms, t_s)
+        return np.clip(100.0 * vapour / saturation_vapour_g_m3(temp), 0.0, 100.0)
+
+    # -- light and sun -------------------------------------------------------------------------------------------
+    def sun(self, t_s: float) -> tuple[NDArray[np.float64], float]:
+        """Unit vector towards the sun (x east, y north, z up) and its elevation (deg) at ``t_s``."""
+        hour = (self.scenario.start_hour + t_s / 3600.0) % 24
+        day = (hour - 6.0) / 12.0
+        elevation = SUN_MAX_ELEVATION_DEG * math.sin(math.pi * day) if 0 < day < 1 else -1.0
+        azimuth = math.radians(90.0 + 180.0 * day)  # from north, clockwise: east 90, south 180, west 270
+        el = math.radians(max(elevation, 0.0))
+        direction = np.array([math.sin(azimuth) * math.cos(el), math.cos(azimuth) * math.cos(el), math.sin(el)])
+        return direction, elevation
+
+    def _sunlit_lux(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
+        direction, elevation = self.sun(t_s)
+        out = np.zeros(len(pts))
+        if elevation <= 0 or self.scenario.ambient.sun_lux <= 0:
+            return out
+        beam = self.scenario.ambient.sun_lux * GLAZING_TRANSMISSION * math.sin(math.radians(elevation))
+        for w in self._windows:
+            facing = -float(w.inward @ direction)  # >0 when the sun is outside this window
+            if facing <= 0:
+                continue
+            # distance along the sun ray from each point to the window plane
+            s = ((w.origin_m - pts) @ w.inward) / float(w.inward @ direction)
+            hit = pts + s[:, None] * direction
+            u = (hit - w.origin_m) @ w.along_m
+            lit = (rooms == w.room) & (s > 0) & (u >= 0) & (u <= w.width_m) & (hit[:, 2] >= w.sill_m) & (hit[:, 2] <= w.head_m)
+            out += np.where(lit, beam, 0.0)
+        return out
+
+    def _sun_warming(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
+        return SUN_WARMING_K_PER_KLUX * self._sunlit_lux(pts, rooms, t_s) / 1000.0
+
+    def _light(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
+        total = self._ambient(Quantity.LIGHT, pts, t_s)
+        for lamp in self._lamps:
+            if not _on(lamp.intervals, t_s):
+                continue
+            d = lamp.position_m - pts
+            dist2 = np.einsum("ij,ij->i", d, d) + 0.01
+            cos_t = np.clip(d[:, 2] / np.sqrt(dist2), 0.0, 1.0)
+            total += np.where(rooms == lamp.room, lamp.intensity_cd * cos_t / dist2, 0.0)
+        _, elevation = self.sun(t_s)
+        outside = self.scenario.ambient.daylight_lux * max(math.sin(math.radians(max(elevation, 0.0)) * 2.0), 0.1)
+        luminance = GLAZING_TRANSMISSION * 0.5 * outside / math.pi  # vertical glazing sees half the sky
+        for w in self._windows:
+            d = w.grid_m[None, :, :] - pts[:, None, :]  # (N, 12, 3)
+            dist2 = np.einsum("ijk,ijk->ij", d, d) + 0.01
+            dist = np.sqrt(dist2)
+            cos_w = np.clip(-(d @ w.inward) / dist, 0.0, 1.0)
+            cos_p = np.clip(d[..., 2] / dist, 0.0, 1.0)
+            e = (luminance * w.cell_area_m2 * cos_w * cos_p / dist2).sum(axis=1)
+            total += np.where(rooms == w.room, e, 0.0)
+        return total + self._sunlit_lux(pts, rooms, t_s)
+
+
+def _on(intervals: tuple[tuple[float | None, float | None], ...], t_s: float) -> bool:
+    return any((a is None or t_s >= a) and (b is None or t_s < b) for a, b in intervals)
+
+
+def _interval_steps(rate: float, start: float | None, stop: float | None, decay_s: float) -> list[_Step]:
+    """Steps whose superposition is the emission over [start, stop)."""
+    if decay_s <= 0:
+        steps = [_Step(start, rate)]
+    else:
+        t0 = 0.0 if start is None else start
+        dt = 3 * decay_s / _EVAPORATION_STEPS
+        steps = []
+        previous = 0.0
+        for i in range(_EVAPORATION_STEPS):
+            # mean rate over the step keeps the released mass right
+            mean = rate * decay_s / dt * (math.exp(-i * dt / decay_s) - math.exp(-(i + 1) * dt / decay_s))
+            steps.append(_Step(t0 + i * dt, mean - previous))
+            previous = mean
+        steps.append(_Step(t0 + _EVAPORATION_STEPS * dt, -previous))
+        if stop is not None:
+            steps = [s for s in steps if s.start_s is not None and s.start_s < stop]
+            steps.append(_Step(stop, -sum(s.rate for s in steps)))
+        return steps
+    if stop is not None:
+        steps.append(_Step(stop, -rate))
+    return steps
+
+
+def _touching(a: Room, b: Room, tol: float = 0.05) -> bool:
+    ax0, ay0, ax1, ay1 = a.box
+    bx0, by0, bx1, by1 = b.box
+    share_x = min(ax1, bx1) - max(ax0, bx0) > 0.3
+    share_y = min(ay1, by1) - max(ay0, by0) > 0.3
+    vertical_wall = (abs(ax1 - bx0) < tol or abs(bx1 - ax0) < tol) and share_y
+    horizontal_wall = (abs(ay1 - by0) < tol or abs(by1 - ay0) < tol) and share_x
+    return vertical_wall or horizontal_wall
+
+
+def _window(room_index: int, room: Room, w: Opening) -> _Window:
+    x0, y0, x1, y1 = room.box
+    if w.wall == "south":
+        origin, along, inward = (w.from_m, y0), (1.0, 0.0), (0.0, 1.0)
+    elif w.wall == "north":
+        origin, along, inward = (w.from_m, y1), (1.0, 0.0), (0.0, -1.0)
+    elif w.wall == "west":
+        origin, along, inward = (x0, w.from_m), (0.0, 1.0), (1.0, 0.0)
+    else:
+        origin, along, inward = (x1, w.from_m), (0.0, 1.0), (-1.0, 0.0)
+    o = np.array([origin[0], origin[1], w.sill_m])
+    a = np.array([along[0], along[1], 0.0])
+    width = w.to_m - w.from_m
+    height = w.head_m - w.sill_m
+    us = (np.arange(4) + 0.5) / 4 * width
+    vs = (np.arange(3) + 0.5) / 3 * height
+    grid = np.array([o + u * a + np.array([0, 0, v]) for u in us for v in vs])
+    return _Window(
+        room=room_index,
+        origin_m=o,
+        along_m=a,
+        width_m=width,
+        sill_m=w.sill_m,
+        head_m=w.head_m,
+        inward=np.array([inward[0], inward[1], 0.0]),
+        grid_m=grid,
+        cell_area_m2=width * height / 12,
+    )

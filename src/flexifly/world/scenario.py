@@ -1,0 +1,139 @@
+"""Scenario files: YAML validated on load, with errors that name the file, the line, the place and what was expected.
+
+Built-in scenarios live in ``flexifly/world/scenarios/*.yaml``; ``load_scenario`` takes a built-in name or a path.
+"""
+
+from __future__ import annotations
+
+import re
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+
+from flexifly.errors import ScenarioError
+from flexifly.world.model import Scenario
+
+class _Yaml12Loader(yaml.SafeLoader):
+    """SafeLoader with YAML 1.2 booleans: only true/false are booleans, so ``on``, ``off``, ``yes``, ``no`` stay strings."""
+
+
+_Yaml12Loader.yaml_implicit_resolvers = {
+    key: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for key, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_Yaml12Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF")
+)
+
+_PATH = re.compile(r"^([A-Za-z_]\w*(?:\[\d+\])?(?:\.[A-Za-z_]\w*(?:\[\d+\])?)*)")
+
+
+def builtin_names() -> list[str]:
+    """Names of the scenarios shipped with FlexiFly."""
+    folder = resources.files("flexifly.world") / "scenarios"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def builtin_path(name: str) -> Path:
+    folder = resources.files("flexifly.world") / "scenarios"
+    path = Path(str(folder / f"{name}.yaml"))
+    if not path.is_file():
+        raise ScenarioError(f"no built-in scenario '{name}'; built-in: {', '.join(builtin_names())}")
+    return path
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a built-in scenario by name, or a YAML file by path, and validate it."""
+    text_name = str(name_or_path)
+    path = Path(text_name)
+    if not path.suffix and not path.exists():
+        path = builtin_path(text_name)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read: {exc}") from None
+    return parse_scenario(text, str(path))
+
+
+def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
+    """Parse and validate scenario YAML ``text``; ``source`` names it in errors."""
+    try:
+        node = yaml.compose(text, Loader=_Yaml12Loader)
+        data = yaml.load(text, Loader=_Yaml12Loader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+        raise ScenarioError(f"{where}: YAML syntax error: {exc.problem}") from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{source}: YAML error: {exc}") from None
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{source}: expected a mapping of scenario fields at the top level, got {type(data).__name__}")
+    lines = _line_index(node)
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(_describe(exc, source, lines)) from None
+
+
+def _line_index(node: yaml.Node | None, prefix: str = "") -> dict[str, int]:
+    """Map dotted paths (``objects[2].cls``) to 1-based line numbers."""
+    index: dict[str, int] = {}
+    if node is None:
+        return index
+    index[prefix] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        for key, value in node.value:
+            path = f"{prefix}.{key.value}" if prefix else str(key.value)
+            index.update(_line_index(value, path))
+            index[path] = key.start_mark.line + 1
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            index.update(_line_index(item, f"{prefix}[{i}]"))
+    return index
+
+
+def _loc_path(loc: tuple[Any, ...]) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+def _line_for(path: str, lines: dict[str, int]) -> int | None:
+    while path:
+        if path in lines:
+            return lines[path]
+        path = re.sub(r"(\.[^.\[]*|\[\d+\])$", "", path) if re.search(r"(\.[^.\[]*|\[\d+\])$", path) else ""
+    return None
+
+
+def _describe(exc: ValidationError, source: str, lines: dict[str, int]) -> str:
+    messages: list[str] = []
+    for err in exc.errors():
+        loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p.startswith("function-"))))
+        msg = err["msg"].removeprefix("Value error, ")
+        path = _loc_path(loc)
+        parts = msg.split("; ") if not path else [msg]
+        for part in parts:
+            p = path
+            detail = part
+            if not p:
+                m = _PATH.match(part)
+                if m:
+                    p = m.group(1)
+            if path and err["type"] in ("missing", "extra_forbidden"):
+                detail = "required field is missing" if err["type"] == "missing" else "unknown field"
+            elif path and "input" in err and err["type"] not in ("value_error",):
+                detail = f"{msg} (got {err['input']!r})"
+            line = _line_for(p, lines) if p else None
+            where = f"{source}:{line}" if line else source
+            messages.append(f"{where}: {path + ': ' if path else ''}{detail}")
+    return "\n".join(messages)
