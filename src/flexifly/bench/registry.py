@@ -14,6 +14,8 @@ from flexifly.errors import ConfigError
 
 BENCHES: dict[str, str] = {
     "fields": "flexifly.world.bench:fields_speed",
+    "arck-speed": "flexifly.vision.bench:arck_speed",
+    "regions": "flexifly.vision.bench:regions",
 }
 
 

@@ -7,6 +7,7 @@ import sys
 import typer
 
 from flexifly.cli import bench as bench_cli
+from flexifly.cli import regions as regions_cli
 from flexifly.cli import scenario as scenario_cli
 from flexifly.errors import FlexiFlyError
 
@@ -19,6 +20,7 @@ app = typer.Typer(
 )
 app.add_typer(scenario_cli.app, name="scenario")
 app.command("bench")(bench_cli.bench)
+app.command("regions")(regions_cli.regions)
 
 
 def main() -> None:

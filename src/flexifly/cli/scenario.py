@@ -11,7 +11,9 @@ from flexifly.errors import ConfigError
 from flexifly.world import Quantity, World, builtin_names, load_scenario
 from flexifly.world.render import render_plan, save_png
 
-app = typer.Typer(help="List, inspect, validate and render scenarios (simulated or real floor plans).", no_args_is_help=True)
+app = typer.Typer(
+    help="List, inspect, validate and render scenarios (simulated or real floor plans).", no_args_is_help=True
+)
 
 
 @app.command("list")
@@ -30,7 +32,11 @@ def list_(as_json: bool = typer.Option(False, "--json", help="print one JSON doc
                 "cameras": len(sc.cameras),
             }
         )
-    emit({"scenarios": rows}, as_json, lambda d: "\n".join(f"{r['name']:8s} {r['description']}" for r in d["scenarios"]))
+    emit(
+        {"scenarios": rows},
+        as_json,
+        lambda d: "\n".join(f"{r['name']:8s} {r['description']}" for r in d["scenarios"]),
+    )
 
 
 @app.command("show")
@@ -52,7 +58,13 @@ def validate(
 ) -> None:
     """Check a scenario file; errors name the line, the place and what was expected."""
     sc = load_scenario(path)
-    doc = {"valid": True, "file": str(path), "name": sc.name, "rooms": len(sc.rooms), "objects": len(sc.objects)}
+    doc = {
+        "valid": True,
+        "file": str(path),
+        "name": sc.name,
+        "rooms": len(sc.rooms),
+        "objects": len(sc.objects),
+    }
     emit(doc, as_json, f"{path}: valid scenario '{sc.name}'")
 
 
@@ -60,7 +72,9 @@ def validate(
 def render(
     name: str = typer.Argument(..., help="built-in name or YAML path"),
     out: Path = typer.Option(Path("plan.png"), "--out", help="PNG to write"),
-    seed: int | None = typer.Option(None, help="render a generated trial of this seed (needs --task, default find_phone)"),
+    seed: int | None = typer.Option(
+        None, help="render a generated trial of this seed (needs --task, default find_phone)"
+    ),
     task: str | None = typer.Option(None, help="trial task for --seed"),
     field: Quantity | None = typer.Option(None, help="overlay this field as a heat map"),
     height: float = typer.Option(1.0, help="height of the field slice, m"),
@@ -80,7 +94,11 @@ def tasks(as_json: bool = typer.Option(False, "--json", help="print one JSON doc
     """The trial tasks the scenario generator can place."""
     from flexifly.world.generator import TASKS
 
-    emit({"tasks": {k: v.doc for k, v in TASKS.items()}}, as_json, lambda d: "\n".join(f"{k:16s} {v}" for k, v in d["tasks"].items()))
+    emit(
+        {"tasks": {k: v.doc for k, v in TASKS.items()}},
+        as_json,
+        lambda d: "\n".join(f"{k:16s} {v}" for k, v in d["tasks"].items()),
+    )
 
 
 def _world(name: str, task: str | None, seed: int | None) -> World:

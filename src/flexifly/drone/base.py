@@ -24,6 +24,11 @@ from flexifly.drone.sensors import Reading, Series
 from flexifly.world.quantities import Quantity
 
 
+def wrap_deg(angle_deg: float) -> float:
+    """Angle wrapped to [-180, 180) degrees."""
+    return (angle_deg + 180.0) % 360.0 - 180.0
+
+
 @dataclass(frozen=True)
 class Pose:
     """Position (m, world frame) and yaw (deg) at time ``t_s``; ``localised`` is False for dead reckoning."""

@@ -50,7 +50,8 @@ class DynamicsParams:
     step_s: float = 0.02  # 50 Hz simulation step (Crazyflie high-level setpoints run at 100 Hz; 50 Hz is enough)
     max_speed_xy_m_s: float = 0.6  # indoor cruise, Crazyflie high-level commander demos use 0.3-1.0 m/s
     max_speed_z_m_s: float = 0.4
-    max_accel_m_s2: float = 1.5  # gentle tilt (~9°) suited to rooms with people
+    max_accel_m_s2: float = 1.5  # horizontal: gentle tilt (~9°) suited to rooms with people; vertical up
+    max_descent_accel_m_s2: float = 4.0  # thrust can be cut well below hover to sink
     kp_pos_1_s: float = 1.6  # position gain (m/s per m): time constant ~0.6 s
     kp_vel_1_s: float = 4.0  # velocity gain (m/s² per m/s)
     yaw_rate_max_deg_s: float = 90.0
@@ -62,14 +63,16 @@ class DynamicsParams:
     gust_tau_s: float = 1.5
     # IMU: velocity estimate error (optical/IMU fusion) and the dead-reckoning bias when camera fixes are lost.
     imu_velocity_noise_m_s: float = 0.01
-    imu_bias_walk_m_s_sqrt_s: float = 0.01
+    # The bias is an OU process (the estimator tracks it while fixes arrive, so it stays bounded).
+    imu_bias_sigma_m_s: float = 0.005
+    imu_bias_tau_s: float = 20.0
     # Estimator: complementary filter time constant blending camera fixes with IMU prediction (Kalman-like).
-    fusion_tau_s: float = 0.8
+    fusion_tau_s: float = 1.5
     lost_after_s: float = 0.5  # no camera fix for this long -> "lost localisation" event
     takeoff_height_m: float = 0.5
     landing_approach_height_m: float = 1.0  # land_on_pad starts from this height above the pad
-    landing_descent_speed_m_s: float = 0.15
-    landing_settle_s: float = 1.0  # hover above the pad before the descent
+    landing_descent_speed_m_s: float = 0.18
+    landing_settle_s: float = 0.5  # hover above the pad before the descent
     motor_stop_s: float = 0.5
 
 
@@ -79,10 +82,11 @@ class GroundEffectParams:
     stability (ground effect) ... can cause the drone to become misaligned")."""
 
     rotor_radius_m: float = 0.038  # 3-inch propellers on the seed's brushless conversion
-    # Cheeseman-Bennett thrust ratio 1 / (1 - (R / 4z)^2), clipped below z_min.
-    min_height_m: float = 0.02
+    # Cheeseman-Bennett thrust ratio 1 / (1 - (R / 4z)^2), z clipped at min_height (gain <= ~6 %, as measured
+    # on small quadrotors, which see far less than the single-rotor formula at very low height).
+    min_height_m: float = 0.04
     # Lateral recirculation turbulence: sigma * exp(-h / decay), OU with tau (design estimate: a few rotor diameters).
-    turbulence_sigma_m_s2: float = 1.2
+    turbulence_sigma_m_s2: float = 0.4
     turbulence_decay_m: float = 0.08
     turbulence_tau_s: float = 0.25
     yaw_turbulence_sigma_deg_s: float = 25.0
@@ -124,8 +128,8 @@ class FunnelParams:
     skid_s: float = 0.15
 
 
-PLAIN_FUNNEL = FunnelParams(capture_radius_m=0.05, capture_yaw_deg=12.0, residual_m=0.0015, residual_yaw_deg=2.0)
-GROOVED_FUNNEL = FunnelParams(capture_radius_m=0.08, capture_yaw_deg=30.0, residual_m=0.0008, residual_yaw_deg=0.8)
+PLAIN_FUNNEL = FunnelParams(capture_radius_m=0.06, capture_yaw_deg=12.0, residual_m=0.0015, residual_yaw_deg=2.0)
+GROOVED_FUNNEL = FunnelParams(capture_radius_m=0.09, capture_yaw_deg=30.0, residual_m=0.0008, residual_yaw_deg=0.8)
 
 
 @dataclass(frozen=True)

@@ -71,7 +71,8 @@ def pad_to_aspect(
     box: np.ndarray, image_wh: tuple[int, int], lo: float = ASPECT_MIN, hi: float = ASPECT_MAX
 ) -> np.ndarray:
     """Grow ``box`` (x0, y0, x1, y1 px, float) around its centre until w/h lies in [lo, hi], then shift it inside
-    the image. Boxes never shrink; where the image itself is too narrow the aspect gets as close as the image allows.
+    the image. Where the image is too small to grow into (a box wider than ``hi`` x the image height), the long side
+    is trimmed around the centre instead, so the result always lies in [lo, hi] when the image allows any such box.
     Vectorised over a (M, 4) array as well.
     """
     b = np.array(box, dtype=np.float64, copy=True)
@@ -83,6 +84,8 @@ def pad_to_aspect(
     new_w = np.minimum(np.maximum(w, lo * h), w_img)
     new_h = np.minimum(np.maximum(h, new_w / hi), h_img)
     new_w = np.minimum(np.maximum(new_w, lo * new_h), w_img)
+    new_w = np.minimum(new_w, hi * new_h)  # trim where growing hit the image border
+    new_h = np.minimum(new_h, new_w / lo)
     cx = (b[:, 0] + b[:, 2]) / 2
     cy = (b[:, 1] + b[:, 3]) / 2
     x0 = np.clip(cx - new_w / 2, 0, w_img - new_w)

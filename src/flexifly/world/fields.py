@@ -59,7 +59,9 @@ TRANSPORT: dict[Quantity, Transport] = {
 }
 NEIGHBOUR_COUPLING = 0.15  # share of a room's well-mixed build-up that reaches rooms sharing a door with it
 SUN_MAX_ELEVATION_DEG = 45.0  # mid-latitude spring/autumn noon
-SUN_WARMING_K_PER_KLUX = 0.04  # air just above a sunlit surface: ~+2 K at 50 klux (measured sun-patch warming 1-3 K)
+SUN_WARMING_K_PER_KLUX = (
+    0.04  # air just above a sunlit surface: ~+2 K at 50 klux (measured sun-patch warming 1-3 K)
+)
 GLAZING_TRANSMISSION = 0.7  # visible transmittance of clear double glazing
 #: amplitude of slow ambient drift (sum of sinusoids) and of smooth spatial variation, per quantity, in its unit
 DRIFT: dict[Quantity, tuple[float, float]] = {
@@ -119,7 +121,9 @@ class _Window:
     cell_area_m2: float
 
 
-def near_field(q_rate: float, r_m: NDArray[np.float64], tau_s: float | None, t: Transport) -> NDArray[np.float64]:
+def near_field(
+    q_rate: float, r_m: NDArray[np.float64], tau_s: float | None, t: Transport
+) -> NDArray[np.float64]:
     """Eddy-diffusion concentration at distance ``r_m`` a time ``tau_s`` after a source of rate ``q_rate`` started
     (None: steady state), in the quantity's unit."""
     d, lam = t.diffusivity_m2_s, t.loss_per_s
@@ -163,7 +167,9 @@ class FieldModel:
         self._windows = [w for i, r in enumerate(self._rooms) for w in (_window(i, r, o) for o in r.windows)]
         rng = np.random.default_rng(scenario.seed + 7919)
         self._drift_phase = {q: rng.uniform(0, 2 * math.pi, len(_DRIFT_PERIODS_S)) for q in Quantity}
-        self._modes = {q: (rng.normal(0, 2 * math.pi / 4.0, (3, 2)), rng.uniform(0, 2 * math.pi, 3)) for q in Quantity}
+        self._modes = {
+            q: (rng.normal(0, 2 * math.pi / 4.0, (3, 2)), rng.uniform(0, 2 * math.pi, 3)) for q in Quantity
+        }
 
     # -- compilation ---------------------------------------------------------------------------------------------
     def _door_neighbours(self) -> list[set[int]]:
@@ -197,7 +203,9 @@ class FieldModel:
                 ivs.append((e.at_s, None))
             elif ivs and ivs[-1][1] is None:
                 ivs[-1] = (ivs[-1][0], e.at_s)
-        entries: list[tuple[str, tuple[float, float, float], float, list[tuple[float | None, float | None]]]] = []
+        entries: list[
+            tuple[str, tuple[float, float, float], float, list[tuple[float | None, float | None]]]
+        ] = []
         for s in sc.sources:
             kind = SOURCE_KINDS[s.kind]
             if s.on_object is not None:
@@ -210,7 +218,9 @@ class FieldModel:
                 z = s.z_m if s.z_m is not None else kind.height_m
             entries.append((s.kind, (x, y, z), s.strength, intervals[s.id]))
         for p in sc.people:
-            entries.append(("person", (p.at[0], p.at[1], 1.1 if p.posture == "sitting" else 1.5), 1.0, [(None, None)]))
+            entries.append(
+                ("person", (p.at[0], p.at[1], 1.1 if p.posture == "sitting" else 1.5), 1.0, [(None, None)])
+            )
         for kind_name, pos, strength, ivs in entries:
             kind = SOURCE_KINDS[kind_name]
             position = np.array(pos, dtype=np.float64)
@@ -221,7 +231,9 @@ class FieldModel:
                     steps.extend(_interval_steps(rate * strength, start, stop, kind.decay_s))
                 self._emitters.append(_Emitter(position, kind.radius_m, room, quantity, tuple(steps)))
             if kind.light_lm > 0:
-                self._lamps.append(_Lamp(position, kind.light_lm * strength / (2 * math.pi), tuple(ivs), room))
+                self._lamps.append(
+                    _Lamp(position, kind.light_lm * strength / (2 * math.pi), tuple(ivs), room)
+                )
 
     # -- sampling ------------------------------------------------------------------------------------------------
     def rooms_of(self, points_m: NDArray[np.float64]) -> NDArray[np.int64]:
@@ -246,7 +258,10 @@ class FieldModel:
             return self._humidity(pts, rooms, t_s)
         if quantity is Quantity.LIGHT:
             return self._light(pts, rooms, t_s)
-        return self._ambient(quantity, pts, t_s) + self._transported(quantity, pts, rooms, t_s)
+        total = self._ambient(quantity, pts, t_s) + self._transported(quantity, pts, rooms, t_s)
+        if quantity is Quantity.TEMPERATURE:
+            total = total + self._sun_warming(pts, rooms, t_s)
+        return total
 
     def excess(self, quantity: Quantity, points_m: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
         """What the sources add above ambient at the points (vapour density in g/m³ for humidity)."""
@@ -271,9 +286,13 @@ class FieldModel:
         }[quantity]
         drift_amp, space_amp = DRIFT[quantity]
         phases = self._drift_phase[quantity]
-        drift = drift_amp * sum(
-            math.sin(2 * math.pi * t_s / p + ph) for p, ph in zip(_DRIFT_PERIODS_S, phases, strict=True)
-        ) / len(phases)
+        drift = (
+            drift_amp
+            * sum(
+                math.sin(2 * math.pi * t_s / p + ph) for p, ph in zip(_DRIFT_PERIODS_S, phases, strict=True)
+            )
+            / len(phases)
+        )
         k, ph = self._modes[quantity]
         spatial = np.cos(pts[:, :2] @ k.T + ph).mean(axis=1)
         if quantity is Quantity.LIGHT:
@@ -301,12 +320,16 @@ class FieldModel:
                 far += far_field(step.rate, float(self._volumes[em.room]), tau, transport)
             total += np.where(same, near + far, 0.0)
             if far and self._neighbours[em.room]:
-                total += np.where(np.isin(rooms, list(self._neighbours[em.room])), NEIGHBOUR_COUPLING * far, 0.0)
+                total += np.where(
+                    np.isin(rooms, list(self._neighbours[em.room])), NEIGHBOUR_COUPLING * far, 0.0
+                )
         return total
 
-    def _humidity(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
+    def _humidity(
+        self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
+    ) -> NDArray[np.float64]:
         a = self.scenario.ambient
-        temp = self.sample(Quantity.TEMPERATURE, pts, t_s) + self._sun_warming(pts, rooms, t_s)
+        temp = self.sample(Quantity.TEMPERATURE, pts, t_s)
         rh_ambient = self._ambient(Quantity.HUMIDITY, pts, t_s)
         vapour = rh_ambient / 100.0 * saturation_vapour_g_m3(a.temperature_c)
         vapour = vapour + self._transported(Quantity.HUMIDITY, pts, rooms, t_s)
@@ -320,10 +343,14 @@ class FieldModel:
         elevation = SUN_MAX_ELEVATION_DEG * math.sin(math.pi * day) if 0 < day < 1 else -1.0
         azimuth = math.radians(90.0 + 180.0 * day)  # from north, clockwise: east 90, south 180, west 270
         el = math.radians(max(elevation, 0.0))
-        direction = np.array([math.sin(azimuth) * math.cos(el), math.cos(azimuth) * math.cos(el), math.sin(el)])
+        direction = np.array(
+            [math.sin(azimuth) * math.cos(el), math.cos(azimuth) * math.cos(el), math.sin(el)]
+        )
         return direction, elevation
 
-    def _sunlit_lux(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
+    def _sunlit_lux(
+        self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
+    ) -> NDArray[np.float64]:
         direction, elevation = self.sun(t_s)
         out = np.zeros(len(pts))
         if elevation <= 0 or self.scenario.ambient.sun_lux <= 0:
@@ -337,11 +364,20 @@ class FieldModel:
             s = ((w.origin_m - pts) @ w.inward) / float(w.inward @ direction)
             hit = pts + s[:, None] * direction
             u = (hit - w.origin_m) @ w.along_m
-            lit = (rooms == w.room) & (s > 0) & (u >= 0) & (u <= w.width_m) & (hit[:, 2] >= w.sill_m) & (hit[:, 2] <= w.head_m)
+            lit = (
+                (rooms == w.room)
+                & (s > 0)
+                & (u >= 0)
+                & (u <= w.width_m)
+                & (hit[:, 2] >= w.sill_m)
+                & (hit[:, 2] <= w.head_m)
+            )
             out += np.where(lit, beam, 0.0)
         return out
 
-    def _sun_warming(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
+    def _sun_warming(
+        self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
+    ) -> NDArray[np.float64]:
         return SUN_WARMING_K_PER_KLUX * self._sunlit_lux(pts, rooms, t_s) / 1000.0
 
     def _light(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
@@ -354,7 +390,9 @@ class FieldModel:
             cos_t = np.clip(d[:, 2] / np.sqrt(dist2), 0.0, 1.0)
             total += np.where(rooms == lamp.room, lamp.intensity_cd * cos_t / dist2, 0.0)
         _, elevation = self.sun(t_s)
-        outside = self.scenario.ambient.daylight_lux * max(math.sin(math.radians(max(elevation, 0.0)) * 2.0), 0.1)
+        outside = self.scenario.ambient.daylight_lux * max(
+            math.sin(math.radians(max(elevation, 0.0)) * 2.0), 0.1
+        )
         luminance = GLAZING_TRANSMISSION * 0.5 * outside / math.pi  # vertical glazing sees half the sky
         for w in self._windows:
             d = w.grid_m[None, :, :] - pts[:, None, :]  # (N, 12, 3)

@@ -154,7 +154,9 @@ class WorldObject(_Strict):
         return self.size or OBJECT_CLASSES[self.cls].size_m
 
     def exists_at(self, t_s: float) -> bool:
-        return (self.appear_s is None or t_s >= self.appear_s) and (self.vanish_s is None or t_s < self.vanish_s)
+        return (self.appear_s is None or t_s >= self.appear_s) and (
+            self.vanish_s is None or t_s < self.vanish_s
+        )
 
 
 class Person(_Strict):
@@ -306,7 +308,10 @@ class Scenario(_Strict):
     def bounds(self) -> Box:
         rects = [r.rect for r in self.rooms]
         return Box(
-            x0=min(r.x0 for r in rects), y0=min(r.y0 for r in rects), x1=max(r.x1 for r in rects), y1=max(r.y1 for r in rects)
+            x0=min(r.x0 for r in rects),
+            y0=min(r.y0 for r in rects),
+            x1=max(r.x1 for r in rects),
+            y1=max(r.y1 for r in rects),
         )
 
     def room_of(self, x: float, y: float) -> Room | None:
@@ -320,7 +325,9 @@ class Scenario(_Strict):
         for group in ("rooms", "furniture", "objects", "people", "sources", "cameras", "no_fly"):
             for i, item in enumerate(getattr(self, group)):
                 if item.id in ids:
-                    problems.append(f"{group}[{i}].id: duplicate id '{item.id}' (already used in {ids[item.id]})")
+                    problems.append(
+                        f"{group}[{i}].id: duplicate id '{item.id}' (already used in {ids[item.id]})"
+                    )
                 ids[item.id] = f"{group}[{i}]"
         furniture = {f.id: f for f in self.furniture}
         objects = {o.id: o for o in self.objects}
@@ -336,10 +343,15 @@ class Scenario(_Strict):
                         )
         for i, f in enumerate(self.furniture):
             rect = f.rect
-            if not any(r.rect.contains(rect.x0, rect.y0, 1e-6) and r.rect.contains(rect.x1, rect.y1, 1e-6) for r in self.rooms):
+            if not any(
+                r.rect.contains(rect.x0, rect.y0, 1e-6) and r.rect.contains(rect.x1, rect.y1, 1e-6)
+                for r in self.rooms
+            ):
                 problems.append(f"furniture[{i}] '{f.id}': footprint {_fmt_box(rect)} is not inside any room")
             if f.top_m >= self.ceiling_m:
-                problems.append(f"furniture[{i}] '{f.id}': height {f.top_m} m reaches the ceiling ({self.ceiling_m} m)")
+                problems.append(
+                    f"furniture[{i}] '{f.id}': height {f.top_m} m reaches the ceiling ({self.ceiling_m} m)"
+                )
         for i, a in enumerate(self.furniture):
             for j in range(i + 1, len(self.furniture)):
                 b = self.furniture[j]
@@ -359,7 +371,9 @@ class Scenario(_Strict):
                 if f is None:
                     problems.append(f"objects[{i}].on: unknown furniture '{o.on}'")
                 elif not f.rect.contains(*o.at, 1e-6):
-                    problems.append(f"objects[{i}] '{o.id}': position {list(o.at)} is not on '{o.on}' {_fmt_box(f.rect)}")
+                    problems.append(
+                        f"objects[{i}] '{o.id}': position {list(o.at)} is not on '{o.on}' {_fmt_box(f.rect)}"
+                    )
         for i, p in enumerate(self.people):
             if self.room_of(*p.at) is None:
                 problems.append(f"people[{i}] '{p.id}': position {list(p.at)} is outside every room")
@@ -375,7 +389,9 @@ class Scenario(_Strict):
             problems.append(f"station: position {list(self.station.at)} is outside every room")
         for i, c in enumerate(self.cameras):
             if self.room_of(c.at[0], c.at[1]) is None or not 0 < c.at[2] <= self.ceiling_m:
-                problems.append(f"cameras[{i}] '{c.id}': mount {list(c.at)} is not inside the space below the ceiling")
+                problems.append(
+                    f"cameras[{i}] '{c.id}': mount {list(c.at)} is not inside the space below the ceiling"
+                )
         if problems:
             raise ValueError("; ".join(problems))
         return self

@@ -37,4 +37,6 @@ class FieldSampler(Protocol):
     seconds since the scenario start. Returns an (N,) float array in the quantity's unit (:data:`UNITS`).
     """
 
-    def sample(self, quantity: Quantity, points_m: NDArray[np.float64], t_s: float) -> NDArray[np.float64]: ...
+    def sample(
+        self, quantity: Quantity, points_m: NDArray[np.float64], t_s: float
+    ) -> NDArray[np.float64]: ...

@@ -55,12 +55,14 @@ def render_plan(
     margin = 40
     legend_w = 230
     view = PlanView(b.x0, b.y1, scale_px_per_m, margin)
-    w_px = int(round((b.x1 - b.x0) * scale_px_per_m)) + 2 * margin + legend_w
-    h_px = int(round((b.y1 - b.y0) * scale_px_per_m)) + 2 * margin
+    w_px = round((b.x1 - b.x0) * scale_px_per_m) + 2 * margin + legend_w
+    h_px = round((b.y1 - b.y0) * scale_px_per_m) + 2 * margin
     img = np.full((h_px, w_px, 3), 255, np.uint8)
 
     for room in sc.rooms:
-        cv2.rectangle(img, view.px(room.box[0], room.box[3]), view.px(room.box[2], room.box[1]), (236, 236, 236), -1)
+        cv2.rectangle(
+            img, view.px(room.box[0], room.box[3]), view.px(room.box[2], room.box[1]), (236, 236, 236), -1
+        )
     if field is not None:
         _draw_field(img, world, view, field, field_height_m, t_s, w_px - legend_w + 10)
     for zone in sc.no_fly:
@@ -95,14 +97,31 @@ def render_plan(
         if p.posture == "waving":
             cv2.line(img, (c[0] - rad, c[1]), (c[0] - 2 * rad, c[1] - rad), (0, 0, 0), 2, cv2.LINE_AA)
             cv2.line(img, (c[0] + rad, c[1]), (c[0] + 2 * rad, c[1] - rad), (0, 0, 0), 2, cv2.LINE_AA)
-        cv2.putText(img, f"{p.id} ({p.posture})", (c[0] + rad + 2, c[1] + 4), _FONT, 0.33, (0, 0, 0), 1, cv2.LINE_AA)
+        cv2.putText(
+            img, f"{p.id} ({p.posture})", (c[0] + rad + 2, c[1] + 4), _FONT, 0.33, (0, 0, 0), 1, cv2.LINE_AA
+        )
     if sc.station is not None:
         st = sc.station
         half = 0.3
-        cv2.rectangle(img, view.px(st.at[0] - half, st.at[1] + half), view.px(st.at[0] + half, st.at[1] - half), (0, 90, 0), 2)
+        cv2.rectangle(
+            img,
+            view.px(st.at[0] - half, st.at[1] + half),
+            view.px(st.at[0] + half, st.at[1] - half),
+            (0, 90, 0),
+            2,
+        )
         cv2.circle(img, view.px(*st.at), int(0.18 * scale_px_per_m), (0, 90, 0), 1, cv2.LINE_AA)
         label = f"station ({st.pad})"
-        cv2.putText(img, label, view.px(st.at[0] - half, st.at[1] - half - 0.18), _FONT, 0.35, (0, 90, 0), 1, cv2.LINE_AA)
+        cv2.putText(
+            img,
+            label,
+            view.px(st.at[0] - half, st.at[1] - half - 0.18),
+            _FONT,
+            0.35,
+            (0, 90, 0),
+            1,
+            cv2.LINE_AA,
+        )
     for i, cam in enumerate(sc.cameras):
         color = _CAM_COLORS[i % len(_CAM_COLORS)]
         poly = footprint_m(cam, 0.0)
@@ -150,7 +169,9 @@ def _draw_field(
         values, lo, hi = np.log10(np.maximum(values, 1.0)), np.log10(max(lo, 1.0)), np.log10(max(hi, 10.0))
     hi = max(hi, lo + 1e-6)
     norm = np.clip((values - lo) / (hi - lo), 0, 1)
-    colors = cv2.applyColorMap((np.nan_to_num(norm) * 255).astype(np.uint8).reshape(-1, 1), cv2.COLORMAP_INFERNO)
+    colors = cv2.applyColorMap(
+        (np.nan_to_num(norm) * 255).astype(np.uint8).reshape(-1, 1), cv2.COLORMAP_INFERNO
+    )
     colors = colors.reshape(len(ys_px), len(xs_px), 3)
     tile = np.repeat(np.repeat(colors, step, axis=0), step, axis=1)
     mask = np.repeat(np.repeat(inside.reshape(len(ys_px), len(xs_px)), step, axis=0), step, axis=1)
@@ -167,18 +188,29 @@ def _draw_field(
         cv2.line(img, (legend_x, bar_top + i), (legend_x + 18, bar_top + i), tuple(int(v) for v in c), 1)
     unit = _ASCII_UNITS.get(UNITS[q], UNITS[q])
     fmt = (lambda v: f"{10**v:.0f}") if q is Quantity.LIGHT else (lambda v: f"{v:.1f}")
-    cv2.putText(img, f"{q.value} at z={z_m:.1f} m", (legend_x, bar_top - 22), _FONT, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(img, f"{fmt(hi)} {unit}", (legend_x + 24, bar_top + 8), _FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(img, f"{fmt(lo)} {unit}", (legend_x + 24, bar_top + bar_h), _FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
+    cv2.putText(
+        img, f"{q.value} at z={z_m:.1f} m", (legend_x, bar_top - 22), _FONT, 0.4, (0, 0, 0), 1, cv2.LINE_AA
+    )
+    cv2.putText(
+        img, f"{fmt(hi)} {unit}", (legend_x + 24, bar_top + 8), _FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA
+    )
+    cv2.putText(
+        img, f"{fmt(lo)} {unit}", (legend_x + 24, bar_top + bar_h), _FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA
+    )
 
 
-def _draw_walls(img: NDArray[np.uint8], view: PlanView, room) -> None:  # noqa: ANN001
+def _draw_walls(img: NDArray[np.uint8], view: PlanView, room) -> None:
     x0, y0, x1, y1 = room.box
-    walls = {"south": ((x0, y0), (x1, y0)), "north": ((x0, y1), (x1, y1)), "west": ((x0, y0), (x0, y1)), "east": ((x1, y0), (x1, y1))}
+    walls = {
+        "south": ((x0, y0), (x1, y0)),
+        "north": ((x0, y1), (x1, y1)),
+        "west": ((x0, y0), (x0, y1)),
+        "east": ((x1, y0), (x1, y1)),
+    }
     for a, b in walls.values():
         cv2.line(img, view.px(*a), view.px(*b), (30, 30, 30), 3)
 
-    def seg(o, color: tuple[int, int, int], thick: int) -> None:  # noqa: ANN001
+    def seg(o, color: tuple[int, int, int], thick: int) -> None:
         (ax, ay), _ = walls[o.wall]
         if o.wall in ("north", "south"):
             p, q = (o.from_m, ay), (o.to_m, ay)

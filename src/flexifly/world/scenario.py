@@ -16,6 +16,7 @@ from pydantic import ValidationError
 from flexifly.errors import ScenarioError
 from flexifly.world.model import Scenario
 
+
 class _Yaml12Loader(yaml.SafeLoader):
     """SafeLoader with YAML 1.2 booleans: only true/false are booleans, so ``on``, ``off``, ``yes``, ``no`` stay strings."""
 
@@ -64,7 +65,7 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
     """Parse and validate scenario YAML ``text``; ``source`` names it in errors."""
     try:
         node = yaml.compose(text, Loader=_Yaml12Loader)
-        data = yaml.load(text, Loader=_Yaml12Loader)  # noqa: S506 (a SafeLoader subclass)
+        data = yaml.load(text, Loader=_Yaml12Loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
@@ -72,7 +73,9 @@ def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: YAML error: {exc}") from None
     if not isinstance(data, dict):
-        raise ScenarioError(f"{source}: expected a mapping of scenario fields at the top level, got {type(data).__name__}")
+        raise ScenarioError(
+            f"{source}: expected a mapping of scenario fields at the top level, got {type(data).__name__}"
+        )
     lines = _line_index(node)
     try:
         return Scenario.model_validate(data)
@@ -118,7 +121,9 @@ def _line_for(path: str, lines: dict[str, int]) -> int | None:
 def _describe(exc: ValidationError, source: str, lines: dict[str, int]) -> str:
     messages: list[str] = []
     for err in exc.errors():
-        loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p.startswith("function-"))))
+        loc = tuple(
+            p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p.startswith("function-")))
+        )
         msg = err["msg"].removeprefix("Value error, ")
         path = _loc_path(loc)
         parts = msg.split("; ") if not path else [msg]

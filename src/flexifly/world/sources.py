@@ -83,11 +83,14 @@ _KINDS = [
         0.1,
         doc="ultrasonic humidifier at 300 mL/h = 0.083 g/s",
     ),
+    SourceKind("plant", ((Quantity.HUMIDITY, 0.002),), 0.4, 0.2, doc="potted plant transpiring ~170 g/day"),
     SourceKind(
-        "plant", ((Quantity.HUMIDITY, 0.002),), 0.4, 0.2, doc="potted plant transpiring ~170 g/day"
-    ),
-    SourceKind(
-        "lamp", ((Quantity.TEMPERATURE, watts(8.0)),), 0.45, 0.1, light_lm=800.0, doc="8 W LED desk lamp, 800 lm"
+        "lamp",
+        ((Quantity.TEMPERATURE, watts(8.0)),),
+        0.45,
+        0.1,
+        light_lm=800.0,
+        doc="8 W LED desk lamp, 800 lm",
     ),
     SourceKind(
         "floor_lamp",

@@ -298,7 +298,7 @@ FILLER = frozenset(
      "at", "if", "when", "whether", "have", "has", "had", "was", "were", "been", "being", "left", "leave", "put",
      "keep", "make", "sure", "check", "see", "tell", "find", "where", "spot", "now", "still", "currently", "also",
      "then", "up", "down", "out", "from", "than", "something", "anything", "thing", "stuff", "one", "ones",
-     "right", "again", "already", "it's", "im", "am", "around", "about", "lot", "bit", "little", "much", "all"}
+     "right", "again", "already", "it's", "im", "around", "about", "lot", "bit", "little", "much", "all"}
 )
 """Words that carry no content for noun extraction and are never typo-corrected."""
 
@@ -437,3 +437,16 @@ IRREGULAR: dict[str, str] = {
     "news": "news",
 }
 """Forms the suffix rules would get wrong, or that a table lists as they are."""
+
+NUMBER_WORDS: dict[str, float] = {
+    "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8, "nine": 9, "ten": 10,
+    "fifteen": 15, "twenty": 20, "thirty": 30, "forty": 40, "fortyfive": 45, "fifty": 50, "sixty": 60, "ninety": 90,
+}
+REFERENCES = frozenset({"there", "it", "that", "result", "same"})
+"""Destination words that point back at the previous sensing leg ("find the warmest area and put poison there")."""
+ABSENCE = frozenset({"gone", "missing", "away", "absent", "removed", "taken", "stolen", "leave", "leaves"})
+
+COMMON_WORDS = frozenset(
+    ["food", "meal", "dinner", "lunch", "breakfast", "cooking", "cook", "pan", "pot", "rice", "soup", "pasta", "toast", "bread", "milk", "coffee", "tea", "kettle", "good", "mood", "hood", "wood", "book", "hook", "look", "took", "foot", "boot", "door", "floor", "poor", "moor", "room", "roof", "home", "house", "time", "like", "life", "wire", "fire", "hire", "here", "there", "where", "were", "wear", "year", "near", "dear", "hear", "fear", "test", "rest", "best", "west", "nest", "list", "last", "past", "most", "lost", "cost", "post", "must", "just", "hand", "band", "land", "sand", "stand", "wand", "send", "lend", "bend", "mend", "tend", "light", "night", "right", "fight", "might", "sight", "tight", "eight", "weight", "height", "white", "write", "while", "whole", "phone", "stone", "bone", "tone", "zone", "alone", "seat", "heat", "meat", "neat", "beat", "feat", "treat", "cold", "gold", "bold", "hold", "told", "fold", "sold", "warm", "worm", "form", "farm", "harm", "storm", "dark", "bark", "park", "mark", "damp", "lamp", "camp", "ramp", "sit", "bit", "fit", "hit", "kit", "lit", "pit", "wit", "dry", "cry", "fry", "try", "cool", "pool", "tool", "fool", "wool", "plant", "plan", "planet", "keys", "key", "kiss", "spill", "still", "skill", "will", "pill", "hill", "fill", "kill", "mill", "leak", "lean", "lead", "burn", "turn", "born", "smoke", "stroke", "spoke", "joke", "water", "later", "after", "snack", "stack", "track", "medicine", "sofa", "soda", "come", "comes", "came", "going", "goes", "gone", "went", "thing", "think", "thank", "things", "open", "close", "closed", "hot", "hat", "hut", "wet", "set", "net", "bet", "get", "let", "met", "pet", "yet", "stove", "stone", "store", "sink", "link", "pink", "wink", "think", "drink", "tap", "top", "tip", "map", "cap", "kitchen", "chicken", "garden", "guard", "computer"]
+)
+"""Everyday words that are never typo-corrected into a lexicon word ("food" must not become "flood")."""

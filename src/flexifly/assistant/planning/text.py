@@ -120,7 +120,7 @@ def lemmatise(token: str) -> str:
     for cand in lemma_candidates(token):
         if cand in known:
             return cand
-    if len(token) < 4 or not token.isalpha():
+    if len(token) < 4 or not token.isalpha() or token in lx.COMMON_WORDS:
         return token
     forms = _fuzzy_forms()
     for form, lemma in forms.items():

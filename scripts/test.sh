@@ -1,0 +1,11 @@
+#!/bin/sh
+# Installs FlexiFly with its test extras into .venv and runs the whole test suite plus lint and format checks.
+set -eu
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python3}
+[ -x .venv/bin/python ] || "$PY" -m venv .venv
+.venv/bin/python -m pip install --quiet --upgrade pip
+.venv/bin/python -m pip install --quiet -e '.[test]'
+echo "== ruff check"; .venv/bin/ruff check src tests
+echo "== ruff format --check"; .venv/bin/ruff format --check src tests
+echo "== pytest"; .venv/bin/python -m pytest "$@"

@@ -1,0 +1,165 @@
+"""Clarification: questions with concrete options, and turning a person's answer into a complete plan.
+
+Two kinds (seed, "Prompting users for more context"): a vague criterion ("the best place to sit") asks which concrete
+criterion is meant; an actuation with several plausible delivery spots asks which spot. An answer is an option's
+number ("2"), an ordinal ("the second"), or free text ("somewhere warm", "the sofa by the window").
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Collection, Sequence
+
+from flexifly.assistant.planning import lexicon as lx
+from flexifly.assistant.planning.plan import (
+    ClarificationError,
+    Criterion,
+    Modality,
+    Option,
+    PlanError,
+    Question,
+    Spot,
+    TaskPlan,
+)
+from flexifly.assistant.planning.text import tokenise
+
+ORDINALS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7, "eighth": 8,
+            "last": -1}
+
+
+def criterion(modality: Modality, decision: lx.Decision) -> Criterion:
+    """The :class:`Criterion` for a (modality, decision) pair with its plain word ("warmest")."""
+    return Criterion(modality=modality, decision=decision, word=lx.CRITERION_WORDS[(modality, decision)])
+
+
+def criterion_question(
+    leg: int, vague_word: str | None, modules: Collection[Modality] | None = None
+) -> Question:
+    """Ask which concrete criterion a vague word means; options limited to the ``modules`` the space has."""
+    pairs = [p for p in lx.CLARIFY_OPTIONS if modules is None or p[0] in modules]
+    if not pairs:
+        raise ClarificationError("no sensing module is available to tell places apart")
+    options = [
+        Option(number=i + 1, text=lx.CRITERION_WORDS[p], criterion=criterion(*p)) for i, p in enumerate(pairs)
+    ]
+    if vague_word:
+        text = f'What do you mean by "{vague_word}"? Which should it be?'
+    else:
+        text = "What should the place be like?"
+    return Question(kind="criterion", leg=leg, text=text, options=options, vague_word=vague_word)
+
+
+def spot_question(leg: int, spots: Sequence[Spot | tuple[str, float, float]]) -> Question:
+    """Ask where to deliver when perception found several plausible spots (label, x_m, y_m in the world frame)."""
+    if len(spots) < 2:
+        raise ClarificationError("a delivery-spot question needs at least two spots")
+    items = [s if isinstance(s, Spot) else Spot(label=s[0], x_m=float(s[1]), y_m=float(s[2])) for s in spots]
+    options = [
+        Option(number=i + 1, text=f"{s.label} (x {s.x_m:.2f} m, y {s.y_m:.2f} m)", spot=s) for i, s in enumerate(items)
+    ]
+    return Question(kind="spot", leg=leg, text="Several places fit. Where should I deliver it?", options=options)
+
+
+def ask_spot(plan: TaskPlan, leg: int, spots: Sequence[Spot | tuple[str, float, float]]) -> TaskPlan:
+    """``plan`` with a pending delivery-spot question for actuation leg ``leg``."""
+    question = spot_question(leg, spots)
+    return TaskPlan.model_validate(
+        {**plan.model_dump(), "clarifications": [*plan.model_dump()["clarifications"], question.model_dump()]}
+    )
+
+
+def _option_by_number(question: Question, answer: str) -> Option | None:
+    text = answer.strip().lower().rstrip(".")
+    m = re.fullmatch(r"(?:option|number|no\.?|#)?\s*(\d+)", text)
+    number: int | None = int(m.group(1)) if m else None
+    if number is None:
+        words = re.findall(r"[a-z]+", text)
+        hits = [ORDINALS[w] for w in words if w in ORDINALS]
+        if len(hits) == 1 and len(words) <= 3:
+            number = hits[0] if hits[0] > 0 else len(question.options)
+    if number is None:
+        return None
+    if not 1 <= number <= len(question.options):
+        raise ClarificationError(f"there is no option {number}; {_listing(question)}")
+    return question.options[number - 1]
+
+
+def _listing(question: Question) -> str:
+    return "choose one of: " + ", ".join(f"{o.number}) {o.text}" for o in question.options)
+
+
+def criteria_from_text(text: str) -> list[Criterion]:
+    """Concrete criteria named in free text, negations applied ("not too bright" -> darkest)."""
+    from flexifly.assistant.planning.rules import extract_criteria
+
+    return [criterion(m, d) for m, d in extract_criteria(tokenise(text)).pairs]
+
+
+def _spot_from_text(question: Question, answer: str) -> Option | None:
+    labels = {o.spot.label.lower(): o for o in question.options if o.spot is not None}
+    text = answer.strip().lower()
+    contained = [o for label, o in labels.items() if label in text or text in label]
+    if len(contained) == 1:
+        return contained[0]
+    match = difflib.get_close_matches(text, list(labels), n=1, cutoff=0.6)
+    return labels[match[0]] if match else None
+
+
+def resolve(plan: TaskPlan, answers: Sequence[str]) -> TaskPlan:
+    """Apply ``answers`` to the pending questions in order; returns the plan with those questions answered.
+
+    Answers beyond the pending questions are ignored; questions beyond the answers stay pending. A criterion
+    answer naming several criteria ("warm and dry") adds one sensing leg per extra criterion after the leg asked
+    about. Raises :class:`ClarificationError` when an answer matches nothing.
+    """
+    legs = [leg.model_dump() for leg in plan.legs]
+    pending = [q.model_dump() for q in plan.clarifications]
+    remaining = list(answers)
+    while pending and remaining:
+        q = Question.model_validate(pending.pop(0))
+        answer = remaining.pop(0)
+        if not answer.strip():
+            raise ClarificationError(f"empty answer to: {q.text} {_listing(q)}")
+        option = _option_by_number(q, answer)
+        if q.kind == "spot":
+            option = option or _spot_from_text(q, answer)
+            if option is None or option.spot is None:
+                raise ClarificationError(f'"{answer}" matches none of the places; {_listing(q)}')
+            legs[q.leg]["destination"] = option.spot.model_dump()
+            continue
+        chosen = [option.criterion] if option and option.criterion else criteria_from_text(answer)
+        if not chosen:
+            raise ClarificationError(f'"{answer}" names no criterion I can measure; {_listing(q)}')
+        first, extra = chosen[0], chosen[1:]
+        legs[q.leg].update(modality=first.modality.value, decision=first.decision.value)
+        for k, c in enumerate(extra, start=1):
+            legs.insert(q.leg + k, {**legs[q.leg], "modality": c.modality.value, "decision": c.decision.value})
+        if extra:
+            _shift(legs, pending, after=q.leg, by=len(extra))
+    return TaskPlan.model_validate({"command": plan.command, "legs": legs, "clarifications": pending})
+
+
+def _shift(legs: list[dict], pending: list[dict], after: int, by: int) -> None:
+    """Renumber leg references once ``by`` legs were inserted after index ``after``."""
+    for leg in legs:
+        ref = leg.get("deliver_to_leg")
+        if ref is not None and ref > after:
+            leg["deliver_to_leg"] = ref + by
+    for q in pending:
+        if q["leg"] > after:
+            q["leg"] += by
+
+
+def check_modules(plan: TaskPlan, modules: Collection[Modality]) -> TaskPlan:
+    """Refuse a plan that needs a module the space does not have, naming it and what is available."""
+    for i, leg in enumerate(plan.legs):
+        if leg.modality is not None and leg.modality not in modules:
+            have = ", ".join(sorted(m.value for m in modules)) or "none"
+            raise PlanError(
+                f"leg {i + 1} needs the {leg.modality.value} module, which this space does not have (modules: {have})"
+            )
+    return plan
+
+
+__all__ = ["ask_spot", "check_modules", "criteria_from_text", "criterion_question", "resolve", "spot_question"]

@@ -1,0 +1,536 @@
+"""``rules://``: the embedded offline planner. Deterministic, fast, no model weights.
+
+How a command becomes legs:
+
+1. :func:`~flexifly.assistant.planning.text.tokenise` normalises, folds phrases ("out of" -> one token), lemmatises
+   ("warmest" -> "warm") and repairs typos.
+2. The words are split into segments at conjunctions ("and", "then", ",") and each segment gets a kind: actuation
+   (an imperative delivery verb), surveillance (a watch verb, or "tell me" + "if/when"), state (a yes/no question or
+   "check if"), sensing (a criterion or a vague word about a place), find (an object to look for), or a fragment that
+   continues the segment before it ("bring me my medicine *and a snack*", "most humid *and brightest*").
+3. Each segment's details come from the tables in :mod:`~flexifly.assistant.planning.lexicon`: criteria with
+   negations applied, places, objects, payloads, destinations, events and watch durations.
+4. Segments become legs in order; a destination that needs sensing ("put poison in the warmest area") becomes a
+   sensing leg followed by the actuation leg that delivers to its result; a vague criterion leaves the leg pending
+   with a :class:`~flexifly.assistant.planning.plan.Question`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+from flexifly.assistant.planning import lexicon as lx
+from flexifly.assistant.planning.clarify import check_modules, criterion_question
+from flexifly.assistant.planning.plan import (
+    Decision,
+    Leg,
+    Modality,
+    PlanError,
+    Question,
+    Target,
+    TargetKind,
+    TaskClass,
+    TaskPlan,
+)
+from flexifly.assistant.planning.text import MAX_COMMAND_CHARS, Word, tokenise
+from flexifly.registry import Address
+
+Kind = Literal["act", "surv", "state", "sense", "find", "fragment"]
+_FLIP = {
+    Decision.MAXIMUM: Decision.MINIMUM,
+    Decision.MINIMUM: Decision.MAXIMUM,
+    Decision.ABOVE_AMBIENT: Decision.BELOW_AMBIENT,
+    Decision.BELOW_AMBIENT: Decision.ABOVE_AMBIENT,
+}
+_POLITE = frozenset({"please", "can", "could", "would", "will", "you", "hey", "hi", "ok", "okay", "kindly", "i",
+                     "want", "need", "go", "and", "so", "now", "quickly", "just", "to", "also", "then", "help",
+                     "drone", "flexifly", "robot", "assistant", "may", "like", "we", "well", "um", "uh", "first"})
+_WISH = frozenset({"need", "want", "like"})
+_END_OF_NOUN = lx.PREPOSITIONS | lx.CONDITIONS | lx.CONJUNCTIONS | lx.STATE_WORDS | {".", "is", "are", "was"}
+_SUPPORTED = "temperature, humidity, light, PM2.5, CO2 and alcohol vapour, or look with its camera"
+
+
+def validate_command(command: str) -> str:
+    """The stripped command; :class:`PlanError` when it is empty or too long."""
+    if not isinstance(command, str) or not command.strip():
+        raise PlanError("the command is empty: say what to find, check, watch for or bring")
+    text = " ".join(command.split())
+    if len(text) > MAX_COMMAND_CHARS:
+        raise PlanError(f"the command is {len(text)} characters long; the limit is {MAX_COMMAND_CHARS}")
+    return text
+
+
+@dataclass
+class Criteria:
+    """Criteria found in some words: (modality, decision) pairs in order, one per modality, and any vague word."""
+
+    pairs: list[tuple[Modality, Decision]] = field(default_factory=list)
+    vague: str | None = None
+    unsupported: tuple[str, str] | None = None  # (word as typed, what it would need)
+
+
+def extract_criteria(words: Sequence[Word]) -> Criteria:
+    """Criteria named in ``words``; a negator within ``NEGATION_WINDOW`` words turns the next one around."""
+    out = Criteria()
+    negated_at = -100
+    for i, w in enumerate(words):
+        if w.lemma in lx.NEGATORS:
+            negated_at = i
+            continue
+        if w.lemma in lx.CRITERIA:
+            modality, decision = lx.CRITERIA[w.lemma]
+            if i - negated_at <= lx.NEGATION_WINDOW:
+                decision = _FLIP[decision]
+                negated_at = -100
+            if all(m != modality for m, _ in out.pairs):
+                out.pairs.append((modality, decision))
+        elif w.lemma in lx.VAGUE and out.vague is None:
+            out.vague = w.raw
+        elif w.lemma in lx.UNSUPPORTED and out.unsupported is None:
+            out.unsupported = (w.raw, lx.UNSUPPORTED[w.lemma])
+    return out
+
+
+def _dedupe(targets: list[Target]) -> list[Target]:
+    seen: set[str] = set()
+    out = []
+    for t in targets:
+        if t.label not in seen:
+            seen.add(t.label)
+            out.append(t)
+    return out
+
+
+def _places(words: Sequence[Word]) -> list[Target]:
+    """Named places and the places a purpose implies ("to sit" -> chair, sofa, bench, stool)."""
+    out: list[Target] = []
+    prev_furniture = False
+    for w in words:
+        if w.lemma in lx.FURNITURE:
+            if prev_furniture:  # "kitchen table" is one place
+                out[-1] = Target(label=f"{out[-1].label} {w.lemma}", kind=TargetKind.PLACE)
+            else:
+                out.append(Target(label=w.lemma, kind=TargetKind.PLACE))
+            prev_furniture = True
+            continue
+        prev_furniture = False
+        if w.lemma in lx.PURPOSES:
+            out.extend(Target(label=p, kind=TargetKind.PLACE) for p in lx.PURPOSES[w.lemma])
+    return _dedupe(out)
+
+
+def _has_generic_place(words: Sequence[Word]) -> bool:
+    return any(w.lemma in lx.GENERIC_PLACE_WORDS or w.lemma in lx.PURPOSES for w in words)
+
+
+def _noun(words: Sequence[Word]) -> str | None:
+    """The content noun phrase of ``words`` (up to 3 words), for things no table knows ("my passport")."""
+    phrase: list[str] = []
+    for w in words:
+        if phrase and (w.lemma in _END_OF_NOUN or w.raw in _END_OF_NOUN):
+            break
+        if w.lemma in lx.FILLER or w.lemma in lx.DETERMINERS or w.raw in lx.FILLER or w.lemma in lx.FIND_WORDS:
+            continue
+        if w.lemma in lx.WH or w.lemma in lx.ACT_VERBS or w.lemma in lx.NOTIFY_VERBS or w.lemma in lx.WATCH_VERBS:
+            continue
+        if w.lemma in lx.PREPOSITIONS or w.lemma in lx.CONDITIONS or not w.raw.isalpha():
+            continue
+        phrase.append(w.raw)
+        if len(phrase) == 3:
+            break
+    return " ".join(phrase) if phrase else None
+
+
+def _thing(words: Sequence[Word]) -> Target | None:
+    """The object or person a find/state/surveillance segment is about."""
+    for w in words:
+        if w.lemma in lx.OBJECTS:
+            return Target(label=lx.OBJECTS[w.lemma], kind=TargetKind.OBJECT)
+    for w in words:
+        if w.lemma in lx.PEOPLE:
+            return Target(label="person", kind=TargetKind.PERSON)
+    noun = _noun([w for w in words if w.lemma not in lx.FURNITURE])
+    return Target(label=noun, kind=TargetKind.OBJECT) if noun else None
+
+
+def _watch_s(words: Sequence[Word]) -> float:
+    """Watch length from "for 10 minutes", "for an hour", "the next 30 s"; ``DEFAULT_WATCH_S`` otherwise."""
+    for a, b in zip(words, words[1:], strict=False):
+        unit = lx.TIME_UNITS_S.get(b.lemma) or lx.TIME_UNITS_S.get(b.raw)
+        if unit is None:
+            continue
+        value = 1.0 if a.raw in {"next", "an", "a", "the", "one"} else lx.NUMBER_WORDS.get(a.raw)
+        if value is None:
+            try:
+                value = float(a.raw)
+            except ValueError:
+                continue
+        if value > 0:
+            return min(float(value) * unit, 86400.0)
+    return lx.DEFAULT_WATCH_S
+
+
+@dataclass
+class _Segment:
+    """One clause of the command and what the planner made of it."""
+
+    words: list[Word]
+    kind: Kind = "fragment"
+    act_at: int = -1
+
+    @property
+    def lemmas(self) -> list[str]:
+        return [w.lemma for w in self.words]
+
+    @property
+    def text(self) -> str:
+        return " ".join(w.raw for w in self.words)[:200]
+
+
+def _split(words: list[Word]) -> list[_Segment]:
+    segments: list[list[Word]] = [[]]
+    for w in words:
+        if w.lemma in lx.CONJUNCTIONS or w.raw in {".", ","}:
+            if segments[-1]:
+                segments.append([])
+            continue
+        segments[-1].append(w)
+    return [_Segment(words=s) for s in segments if s]
+
+
+def _classify(seg: _Segment, command_start: str | None) -> None:
+    lem = seg.lemmas
+    content = [w for w in seg.words if w.lemma not in _POLITE]
+    start = content[0].lemma if content else None
+    question_start = (start in lx.WH or start in lx.STATE_STARTS) or (
+        command_start in lx.WH and start not in lx.ACT_VERBS
+    )
+    has = set(lem)
+    if content and not question_start:
+        first = seg.words.index(content[0])
+        nxt = lem[first + 1] if first + 1 < len(lem) else ""
+        if start in lx.ACT_VERBS and (start != "get" or nxt in lx.PERSON_DEST | lx.DETERMINERS):
+            seg.kind, seg.act_at = "act", first
+            return
+        wish = next((i for i, lemma in enumerate(lem) if lemma in _WISH), None)
+        if wish is not None and any(w.lemma in lx.PAYLOADS for w in seg.words[wish:]):
+            seg.kind, seg.act_at = "act", wish
+            return
+    criteria = extract_criteria(seg.words)
+    notify = has & lx.NOTIFY_VERBS and has & lx.CONDITIONS
+    if has & lx.WATCH_VERBS or notify:
+        conditional_now = has & {"if", "incase", "should"} and not has & lx.ONGOING
+        state_like = has & set(lx.STATE_OBJECTS) and has & lx.STATE_WORDS and not has & set(lx.EVENTS)
+        seg.kind = "state" if conditional_now and (has & lx.NOW_WORDS or state_like) else "surv"
+        return
+    checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
+    lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate"})
+    if (start in lx.STATE_STARTS or checks) and not lost:
+        placey = _has_generic_place(seg.words) and (criteria.pairs or criteria.vague)
+        seg.kind = "sense" if placey else "state"
+        return
+    thing = any(w.lemma in lx.OBJECTS for w in seg.words)
+    if criteria.pairs or criteria.unsupported or (criteria.vague and not thing) or (_has_generic_place(seg.words) and not thing and (start in lx.WH or has & lx.FIND_WORDS)):
+        seg.kind = "sense"
+    elif thing or has & lx.FIND_WORDS or start in lx.WH:
+        seg.kind = "find"
+    else:
+        seg.kind = "fragment"
+
+
+@dataclass
+class _Sense:
+    """Locations to compare by criteria (one leg per criterion, sharing targets)."""
+
+    pairs: list[tuple[Modality, Decision]]
+    vague: str | None
+    places: list[Target]
+    text: str
+    generic: bool = False
+
+    def merge(self, other: _Sense) -> None:
+        for p in other.pairs:
+            if all(m != p[0] for m, _ in self.pairs):
+                self.pairs.append(p)
+        self.vague = self.vague or other.vague
+        self.places = _dedupe(self.places + other.places)
+        self.text = f"{self.text} and {other.text}"[:200]
+
+
+@dataclass
+class _Act:
+    payload: str
+    destination: list[Target]
+    sense: _Sense | None
+    refers_back: bool
+    text: str
+
+
+def _sense_of(seg: _Segment) -> _Sense:
+    c = extract_criteria(seg.words)
+    if c.unsupported and not c.pairs:
+        word, what = c.unsupported
+        raise PlanError(f'no FlexiFly module measures {what} ("{word}"); the drone can sense {_SUPPORTED}')
+    return _Sense(pairs=list(c.pairs), vague=c.vague, places=_places(seg.words), text=seg.text)
+
+
+def _payload(words: Sequence[Word]) -> str | None:
+    for w in words:
+        if w.lemma in lx.PAYLOADS:
+            return lx.PAYLOADS[w.lemma]
+    return _noun(words)
+
+
+def _act_of(seg: _Segment, verb_at: int) -> _Act:
+    verb = seg.words[verb_at].lemma
+    after = seg.words[verb_at + 1 :]
+    person = False
+    payload_words: list[Word] = []
+    dest: list[Word] | None = None
+    for i, w in enumerate(after):
+        nxt = after[i + 1].lemma if i + 1 < len(after) else ""
+        if not payload_words and w.lemma in lx.PERSON_DEST and (w.lemma != "her" or nxt in lx.DETERMINERS):
+            person = True
+        elif w.lemma in lx.REFERENCES and w.lemma != "it" and payload_words:
+            dest = [w]
+            break
+        elif w.lemma in lx.PREPOSITIONS and payload_words:
+            dest = [] if w.lemma == "for" else list(after[i + 1 :])
+            break
+        else:
+            payload_words.append(w)
+    payload = _payload(payload_words)
+    if payload is None:
+        raise PlanError(f'what should I {verb}? name the item, e.g. "{verb} me my medicine"')
+    text = seg.text
+    if dest:
+        dest_lemmas = {w.lemma for w in dest}
+        c = extract_criteria(dest)
+        if c.pairs or c.vague or c.unsupported:
+            sense = _sense_of(_Segment(words=dest))
+            sense.generic = not sense.places
+            return _Act(payload, [], sense, False, text)
+        if dest_lemmas & lx.REFERENCES:
+            return _Act(payload, [], None, True, text)
+        if dest_lemmas & (lx.PERSON_DEST | lx.PEOPLE):
+            return _Act(payload, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, text)
+        places = _places(dest)
+        if not places:
+            noun = _noun(dest)
+            places = [Target(label=noun, kind=TargetKind.PLACE)] if noun else []
+        if places:
+            return _Act(payload, places, None, False, text)
+    if verb in lx.PUT_VERBS and not person:
+        return _Act(payload, [Target(label=p) for p in lx.GENERIC_PLACES], None, False, text)
+    return _Act(payload, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, text)
+
+
+def _condition_leg(seg: _Segment, task: TaskClass) -> Leg:
+    """A state or surveillance leg: an event, a state object, a criterion, or a camera check."""
+    words = seg.words
+    if task is TaskClass.SURVEILLANCE:
+        verb = next((i for i, w in enumerate(words) if w.lemma in lx.WATCH_VERBS), None)
+        words = words if verb is None else words[:verb] + words[verb + 1 :]
+    named = _places(words)
+    watch = _watch_s(words) if task is TaskClass.SURVEILLANCE else None
+    cond = next((lx.EVENTS[w.lemma] for w in words if w.lemma in lx.EVENTS), None)
+    if cond is None and task is TaskClass.STATE:
+        cond = next((lx.STATE_OBJECTS[w.lemma] for w in words if w.lemma in lx.STATE_OBJECTS), None)
+    if cond is None:
+        cond = next((lx.STATE_OBJECTS[w.lemma] for w in words if w.lemma in lx.STATE_OBJECTS), None)
+    if cond is not None:
+        targets = [Target(label=t) for t in cond.targets]
+        if cond in lx.EVENTS.values() and named:
+            targets = named  # "tell me if chemicals spill on the table": watch the table only
+        elif named:
+            targets = targets + named
+        return Leg(
+            task_class=task, modality=cond.modality, decision=cond.decision, targets=_dedupe(targets),
+            threshold_above_ambient=lx.THRESHOLDS_ABOVE_AMBIENT[cond.modality], event=cond.event, watch_s=watch,
+            text=seg.text,
+        )
+    c = extract_criteria(words)
+    if c.pairs:
+        modality, decision = c.pairs[0]
+        updown = Decision.ABOVE_AMBIENT if decision is Decision.MAXIMUM else Decision.BELOW_AMBIENT
+        hints = [Target(label=t) for t in lx.MODALITY_HINTS[modality]]
+        return Leg(
+            task_class=task, modality=modality, decision=updown, targets=named or hints,
+            threshold_above_ambient=lx.THRESHOLDS_ABOVE_AMBIENT[modality],
+            event=lx.CRITERION_WORDS[(modality, decision)].replace("est", "er", 1).replace("most ", "more "),
+            watch_s=watch, text=seg.text,
+        )
+    if c.unsupported:
+        word, what = c.unsupported
+        raise PlanError(f'no FlexiFly module measures {what} ("{word}"); the drone can sense {_SUPPORTED}')
+    thing = _thing([w for w in words if w.lemma not in lx.STATE_WORDS | lx.ABSENCE])
+    if thing is None:
+        what = "watch for" if task is TaskClass.SURVEILLANCE else "check"
+        raise PlanError(f'what should I {what}? e.g. "is my stove still on?" or "tell me if any chemicals spill"')
+    absent = bool(set(seg.lemmas) & lx.ABSENCE) or "not" in seg.lemmas
+    return Leg(
+        task_class=task, modality=Modality.CAMERA, decision=Decision.ABSENT if absent else Decision.PRESENT,
+        targets=_dedupe([thing, *named]), watch_s=watch, event="gone" if absent else "there", text=seg.text,
+    )
+
+
+def _find_leg(seg: _Segment) -> Leg:
+    thing = _thing(seg.words)
+    if thing is None:
+        raise PlanError('what should I look for? e.g. "where is my phone?"')
+    return Leg(
+        task_class=TaskClass.ID, modality=Modality.CAMERA, decision=Decision.PRESENT,
+        targets=_dedupe([thing, *_places(seg.words)]), text=seg.text,
+    )
+
+
+class _Builder:
+    """Accumulates legs and questions in order."""
+
+    def __init__(self, modules: Collection[Modality] | None) -> None:
+        self.legs: list[Leg] = []
+        self.questions: list[Question] = []
+        self.modules = modules
+        self.last_sense: int | None = None
+
+    def sense(self, s: _Sense) -> int:
+        """Add one ID leg per criterion (or a pending leg and its question); returns the last leg's index."""
+        if s.places:
+            places = s.places
+        elif s.pairs:
+            hints = [t for m, _ in s.pairs for t in lx.MODALITY_HINTS[m]]
+            places = _dedupe([Target(label=t) for t in (*hints, *lx.GENERIC_PLACES)])
+        else:
+            places = [Target(label=t) for t in lx.GENERIC_PLACES]
+        if not s.pairs:
+            self.legs.append(Leg(task_class=TaskClass.ID, modality=None, decision=None, targets=places, text=s.text))
+            self.questions.append(criterion_question(len(self.legs) - 1, s.vague, self.modules))
+        for modality, decision in s.pairs:
+            self.legs.append(
+                Leg(task_class=TaskClass.ID, modality=modality, decision=decision, targets=places, text=s.text)
+            )
+        self.last_sense = len(self.legs) - 1
+        return self.last_sense
+
+    def act(self, a: _Act) -> None:
+        source = self.sense(a.sense) if a.sense is not None else None
+        if a.refers_back:
+            if self.last_sense is None:
+                raise PlanError(f'"there" refers to no place found before: say where to deliver the {a.payload}')
+            source = self.last_sense
+        self.legs.append(
+            Leg(task_class=TaskClass.ACTUATION, modality=Modality.ACTUATOR, decision=Decision.DELIVER_TO,
+                targets=a.destination, payload=a.payload, deliver_to_leg=source, text=a.text)
+        )
+
+
+class RulesPlanner:
+    """The offline planner (``rules://``). ``modules``: the sensing modules the space has (None = all)."""
+
+    address = "rules://"
+
+    def __init__(self, modules: Collection[Modality] | None = None) -> None:
+        self.modules = frozenset(modules) if modules is not None else None
+
+    def plan(self, command: str) -> TaskPlan:
+        """Turn ``command`` into a :class:`TaskPlan`; :class:`PlanError` when it cannot be understood."""
+        text = validate_command(command)
+        words = tokenise(text)
+        segments = _split(words)
+        content = [w for w in words if w.lemma not in _POLITE]
+        command_start = content[0].lemma if content else None
+        for seg in segments:
+            _classify(seg, command_start)
+        b = _Builder(self.modules)
+        pending_sense: _Sense | None = None
+        prev: _Segment | None = None
+        prev_act: _Act | None = None
+        for seg in segments:
+            kind = seg.kind
+            if kind == "fragment" and prev is not None:
+                kind = prev.kind
+                if kind == "act" and extract_criteria(seg.words).pairs and prev_act and prev_act.sense:
+                    kind = "sense"
+            if kind != "sense" and pending_sense is not None:
+                b.sense(pending_sense)
+                pending_sense = None
+            if kind == "act":
+                act = _act_of(seg, seg.act_at) if seg.act_at >= 0 else self._continuation(seg, prev_act)
+                if prev_act is not None and prev_act.sense is not None and act.sense is None and seg.act_at < 0:
+                    act.sense, act.refers_back = None, True
+                b.act(act)
+                prev_act = act
+            elif kind == "sense":
+                s = _sense_of(seg)
+                if prev_act is not None and prev_act.sense is not None and prev is not None and prev.kind == "act":
+                    # "put poison in the darkest and warmest corner": more criteria for the same destination
+                    self._extend_destination(b, prev_act, s)
+                elif pending_sense is not None and (not pending_sense.places or not s.places or
+                                                    pending_sense.places == s.places):
+                    pending_sense.merge(s)
+                else:
+                    if pending_sense is not None:
+                        b.sense(pending_sense)
+                    pending_sense = s
+            elif kind in ("state", "surv"):
+                task = TaskClass.STATE if kind == "state" else TaskClass.SURVEILLANCE
+                b.legs.append(_condition_leg(seg, task))
+            elif kind == "find":
+                b.legs.append(_find_leg(seg))
+            prev = seg if seg.kind != "fragment" or prev is None else prev
+        if pending_sense is not None:
+            b.sense(pending_sense)
+        if not b.legs:
+            raise PlanError(
+                f'I could not tell what to do from "{text}": ask to find something ("where is my phone?"), '
+                'check a state ("is my stove still on?"), watch for an event ("tell me if any chemicals spill") '
+                'or deliver something ("bring me my medicine")'
+            )
+        plan = TaskPlan(command=text, legs=b.legs, clarifications=b.questions)
+        return check_modules(plan, self.modules) if self.modules is not None else plan
+
+    @staticmethod
+    def _continuation(seg: _Segment, prev: _Act | None) -> _Act:
+        """ "... and a snack": another delivery to the same destination, unless the fragment names its own."""
+        words = seg.words
+        cut = next((i for i, w in enumerate(words) if w.lemma in lx.PREPOSITIONS), len(words))
+        payload = _payload(words[:cut])
+        if payload is None:
+            raise PlanError(f'I could not tell what else to deliver in "{seg.text}"')
+        if cut < len(words):
+            fake = _Segment(words=[Word(raw="bring", lemma="bring"), *words])
+            return _act_of(fake, 0)
+        dest = prev.destination if prev else [Target(label="person waving", kind=TargetKind.PERSON)]
+        return _Act(payload, dest, None, bool(prev and (prev.sense or prev.refers_back)), seg.text)
+
+    @staticmethod
+    def _extend_destination(b: _Builder, act: _Act, extra: _Sense) -> None:
+        """Insert sensing legs for extra destination criteria before the actuation leg that uses them."""
+        act_leg = b.legs.pop()
+        source = act_leg.deliver_to_leg if act_leg.deliver_to_leg is not None else len(b.legs) - 1
+        group = range(source - max(len(act.sense.pairs) if act.sense else 1, 1) + 1, source + 1)
+        if act.sense is not None and act.sense.generic and extra.places:
+            for i in group:  # "in the darkest and warmest corner": the corners, not everywhere
+                b.legs[i] = b.legs[i].model_copy(update={"targets": extra.places})
+        places = b.legs[source].targets
+        for modality, decision in extra.pairs:
+            if all(leg.modality is not modality for leg in b.legs[source:]):
+                b.legs.append(Leg(task_class=TaskClass.ID, modality=modality, decision=decision, targets=places,
+                                  text=extra.text))
+        b.last_sense = len(b.legs) - 1
+        b.legs.append(act_leg.model_copy(update={"deliver_to_leg": b.last_sense}))
+
+
+def from_address(address: Address, **_: object) -> RulesPlanner:
+    """Registry factory for ``rules://``; ``?modules=temperature,light`` limits the sensing modules."""
+    raw = address.query.get("modules")
+    if raw is None:
+        return RulesPlanner()
+    try:
+        modules = [Modality(m.strip()) for m in raw.split(",") if m.strip()]
+    except ValueError as exc:
+        known = ", ".join(m.value for m in Modality)
+        raise PlanError(f"rules://?modules= lists an unknown module ({exc}); known: {known}") from exc
+    return RulesPlanner(modules=modules)

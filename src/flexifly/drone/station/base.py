@@ -1,0 +1,97 @@
+"""The ground station interface: a funnel landing pad, a rack of module slots on a conveyor, a vertical gripper.
+
+A mission lands the drone on :attr:`GroundStation.pad`, calls :meth:`dock` to learn whether the funnel seated it,
+then :meth:`swap_module` (detach, move the conveyor, attach, verify the identity the carrier board reads) and
+:meth:`service_battery`. Results are typed; failures are values with a :class:`SwapFailure` reason, not exceptions,
+so the mission can retry and report.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from enum import StrEnum
+
+from flexifly.drone.base import Drone, PadPose
+
+
+class PadKind(StrEnum):
+    PLAIN = "plain"
+    GROOVED = "grooved"
+
+
+@dataclass(frozen=True)
+class SlotContent:
+    """What sits in one rack slot: a module (catalogue name) and, for the actuator, its payload."""
+
+    module: str | None = None
+    payload: str | None = None
+
+
+@dataclass(frozen=True)
+class DockResult:
+    """After touchdown: did the funnel slide the drone into the docking position? Errors are at touchdown."""
+
+    seated: bool
+    offset_m: float
+    yaw_error_deg: float
+    reason: str = ""
+
+
+class SwapFailure(StrEnum):
+    NOT_DOCKED = "not_docked"  # the drone is not seated in the funnel (landed outside tolerance)
+    NOT_SEATED = "not_seated"  # the new module did not seat on the connector (no identity after retries)
+    EMPTY_SLOT = "empty_slot"  # no slot holds the requested module
+    NO_FREE_SLOT = "no_free_slot"  # nowhere to put the module being removed
+    WRONG_IDENTITY = "wrong_identity"  # the carrier board read another module's identity
+    HARDWARE = "hardware"  # the station's controller reported an error
+
+
+@dataclass(frozen=True)
+class SwapResult:
+    """Outcome of a module swap; ``attached`` is what the carrier board identifies afterwards."""
+
+    ok: bool
+    requested: str | None
+    attached: str | None
+    removed: str | None
+    duration_s: float
+    attempts: int
+    failure: SwapFailure | None = None
+    detail: str = ""
+
+
+class BatteryService(StrEnum):
+    SWAP = "swap"
+    CHARGE = "charge"
+    NONE = "none"
+
+
+@dataclass(frozen=True)
+class BatteryServiceResult:
+    method: BatteryService
+    duration_s: float
+    soc_after: float
+
+
+class GroundStation(ABC):
+    """A docking and reconfiguration station with one landing pad."""
+
+    pad: PadPose
+    pad_kind: PadKind
+
+    @abstractmethod
+    def dock(self, drone: Drone) -> DockResult:
+        """Check how the drone sits after :meth:`Drone.land_on_pad` (seated in the funnel or not)."""
+
+    @abstractmethod
+    def rack(self) -> tuple[SlotContent, ...]:
+        """The slots' contents, in conveyor order."""
+
+    @abstractmethod
+    def swap_module(self, drone: Drone, module: str | None, payload: str | None = None) -> SwapResult:
+        """Replace the drone's module by ``module`` (None: only remove); ``payload`` picks an actuator slot."""
+
+    @abstractmethod
+    def service_battery(self, drone: Drone, min_soc: float = 0.95) -> BatteryServiceResult:
+        """Give the drone a battery with at least ``min_soc`` (swap a charged spare, else charge in place)."""

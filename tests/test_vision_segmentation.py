@@ -1,0 +1,83 @@
+"""Segmentation: graph:// on a synthetic image, label images to masks, bad images, the regions CLI."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexifly.errors import ConfigError, UnknownBackendError
+from flexifly.vision.segmentation import create_segmenter, labels_to_masks, read_image
+
+
+def _image() -> np.ndarray:
+    img = np.full((240, 320, 3), 200, np.uint8)
+    img[40:100, 30:120] = (200, 20, 20)
+    img[150:200, 200:300] = (20, 20, 200)
+    return img
+
+
+def test_graph_finds_the_rectangles() -> None:
+    masks = create_segmenter("graph://?min_size=20").segment(_image())
+    boxes = np.array([m.box for m in masks])
+    for rect in ((30, 40, 120, 100), (200, 150, 300, 200)):  # edges blur by the sigma 0.8 smoothing: +-4 px
+        assert (np.abs(boxes - np.array(rect)).max(1) <= 4).any(), rect
+    for m in masks:
+        assert m.pixels.shape == (m.box[3] - m.box[1], m.box[2] - m.box[0]) and m.pixels.sum() == m.area_px
+
+
+def test_downscaled_segmentation_reports_source_pixels() -> None:
+    masks = create_segmenter("graph://?max_side=160&min_size=10").segment(_image())
+    boxes = np.array([m.box for m in masks])
+    assert boxes[:, 2].max() == 320 and boxes[:, 3].max() == 240  # source frame, not the 160 px working copy
+    assert (np.abs(boxes - np.array((30, 40, 120, 100))).max(1) <= 6).any()
+    assert sum(m.area_px for m in masks) == pytest.approx(320 * 240, rel=0.02)
+
+
+def test_labels_to_masks_exact() -> None:
+    lab = np.zeros((4, 5), np.int32)
+    lab[1:3, 2:5] = 3
+    masks = labels_to_masks(lab)
+    m = next(m for m in masks if m.box == (2, 1, 5, 3))
+    assert m.area_px == 6 and m.centroid_px == pytest.approx((3.0, 1.5))
+
+
+def test_bad_images(tmp_path: Path) -> None:
+    (tmp_path / "empty.png").write_bytes(b"")
+    (tmp_path / "junk.jpg").write_bytes(b"not an image")
+    for name in ("empty.png", "junk.jpg", "missing.png"):
+        with pytest.raises(ConfigError):
+            read_image(tmp_path / name)
+    with pytest.raises(ConfigError):
+        create_segmenter().segment(np.zeros((1, 0, 3), np.uint8))
+    with pytest.raises(ConfigError):
+        create_segmenter().segment(np.zeros((10, 10, 3), np.float32))
+    with pytest.raises(UnknownBackendError):
+        create_segmenter("foo://")
+    with pytest.raises(ConfigError):
+        create_segmenter("graph://?k=abc")
+
+
+def test_regions_cli_json_and_png(tmp_path: Path) -> None:
+    import cv2
+
+    src = tmp_path / "view.png"
+    cv2.imwrite(str(src), _image())
+    out = tmp_path / "annotated.png"
+    proc = subprocess.run(
+        [sys.executable, "-m", "flexifly.cli.main", "regions", str(src), "--k", "3", "--out", str(out), "--json"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert 1 <= len(doc["regions"]) <= 3 and doc["width_px"] == 320
+    assert out.is_file() and cv2.imread(str(out)).shape == (240, 320, 3)
+    bad = subprocess.run(
+        [sys.executable, "-m", "flexifly.cli.main", "regions", str(tmp_path / "nope.png"), "--json"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert bad.returncode != 0 and "not found" in bad.stderr
