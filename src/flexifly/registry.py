@@ -60,8 +60,10 @@ class Registry(Generic[T]):
             known = ", ".join(f"{s}://" for s in self.schemes)
             raise UnknownBackendError(f"unknown {self.kind} scheme '{scheme}://'; known: {known}")
         module_name, _, attr = target.partition(":")
-        module = importlib.import_module(module_name)
-        return getattr(module, attr)
+        obj: Any = importlib.import_module(module_name)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+        return obj
 
     def create(self, address: str | Address, **kwargs: Any) -> T:
         """Build the backend named by ``address``."""
