@@ -94,7 +94,10 @@ IMG = np.zeros((40, 60, 3), np.uint8)
 
 
 def _addresses(port: int) -> list[str]:
-    return [f"ollama://127.0.0.1:{port}/llava:7b", f"openai://gpt-4o?base_url=http://127.0.0.1:{port}/v1&api_key=x"]
+    return [
+        f"ollama://127.0.0.1:{port}/llava:7b",
+        f"openai://gpt-4o?base_url=http://127.0.0.1:{port}/v1&api_key=x",
+    ]
 
 
 @pytest.mark.parametrize("which", [0, 1])
@@ -106,7 +109,10 @@ def test_success_sends_image_schema_and_temperature(server: _Server, which: int)
     if which == 0:
         assert body["options"]["temperature"] == 0
         assert body["format"]["properties"]["present"]["type"] == "boolean"
-        assert body["messages"][-1]["images"] and body["messages"][-1]["content"] == "Is there a cell phone in the image?"
+        assert (
+            body["messages"][-1]["images"]
+            and body["messages"][-1]["content"] == "Is there a cell phone in the image?"
+        )
     else:
         assert body["temperature"] == 0
         assert body["response_format"]["type"] == "json_schema"

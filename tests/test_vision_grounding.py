@@ -55,11 +55,14 @@ def test_pipeline_finds_small_phone_and_counts_calls() -> None:
             )  # fmt: skip
             assert res.vlm_calls == len(res.regions) == vlm.calls <= 5
             assert res.detector_calls == det.calls == sum(a.present for a in res.answers)
-            assert [c.score for c in res.candidates] == sorted((c.score for c in res.candidates), reverse=True)
+            assert [c.score for c in res.candidates] == sorted(
+                (c.score for c in res.candidates), reverse=True
+            )
             for c in res.candidates:
                 assert c.floor_xy_m is not None
                 rx0, ry0, rx1, ry1 = c.region.box
                 assert rx0 <= c.box_px[0] + 1 and c.box_px[2] <= rx1 + 1
+                assert ry0 <= c.box_px[1] + 1 and c.box_px[3] <= ry1 + 1
             hits[method] += _found(res)
     # the mechanism, not a scripted outcome: zooming makes the 16 x 10 px phone large enough to be recognised
     assert min(hits["arck-cover"], hits["arck-zoom"]) > hits["whole"]
@@ -97,7 +100,13 @@ def test_sim_without_labels_and_bad_inputs() -> None:
     with pytest.raises(BackendError, match="label layer"):
         create_vlm("sim://").ask(img, "q", "cup")
     with pytest.raises(ConfigError):
-        ground(np.zeros((0, 0, 3), np.uint8), "cup", segmenter=create_segmenter(), vlm=create_vlm(), detector=create_detector())
+        ground(
+            np.zeros((0, 0, 3), np.uint8),
+            "cup",
+            segmenter=create_segmenter(),
+            vlm=create_vlm(),
+            detector=create_detector(),
+        )
     with pytest.raises(ConfigError):
         ground(img, "", segmenter=create_segmenter(), vlm=create_vlm(), detector=create_detector())
 

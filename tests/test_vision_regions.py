@@ -83,7 +83,9 @@ def test_covering_variants_hold_every_relevant_mask(method: str) -> None:
     cb = np.array([c.box for c in crops], float)
     for i in relevant_index(ms):
         b = ms.boxes[i]
-        inside = (cb[:, 0] <= b[0] + 1) & (cb[:, 1] <= b[1] + 1) & (cb[:, 2] >= b[2] - 1) & (cb[:, 3] >= b[3] - 1)
+        inside = (
+            (cb[:, 0] <= b[0] + 1) & (cb[:, 1] <= b[1] + 1) & (cb[:, 2] >= b[2] - 1) & (cb[:, 3] >= b[3] - 1)
+        )
         assert inside.any(), (method, i)
 
 

@@ -7,6 +7,7 @@ import sys
 import typer
 
 from flexifly.cli import bench as bench_cli
+from flexifly.cli import plan as plan_cli
 from flexifly.cli import regions as regions_cli
 from flexifly.cli import scenario as scenario_cli
 from flexifly.errors import FlexiFlyError
@@ -20,6 +21,7 @@ app = typer.Typer(
 )
 app.add_typer(scenario_cli.app, name="scenario")
 app.command("bench")(bench_cli.bench)
+app.command("plan")(plan_cli.plan)
 app.command("regions")(regions_cli.regions)
 
 

@@ -1,1 +1,11 @@
-"""FlexiFly layer: drone (see docs/architecture.md)."""
+"""FlexiFly layer: drone - the drone interface, its simulated backend, modules, sensors and the ground station.
+
+Backends are chosen by address: ``DRONES.create("sim://", start=PadPose(...), fields=world.fields)``.
+"""
+
+from __future__ import annotations
+
+from flexifly.registry import Registry
+
+DRONES: Registry = Registry("drone", {"sim": "flexifly.drone.sim:from_address"})
+"""Drone backends by scheme (``radio://`` for the Crazyflie joins here later)."""

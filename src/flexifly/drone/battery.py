@@ -6,6 +6,7 @@ state of charge and the load, so a heavier module both draws more and reaches th
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -40,7 +41,9 @@ def _current_a(params: BatteryParams, ocv_v: float, power_w: float) -> float | N
     return (ocv_v - math.sqrt(disc)) / (2.0 * r)
 
 
-def simulate_constant_power(params: BatteryParams, capacity_ah: float, power_w: float, dt_s: float = 0.05) -> float:
+def simulate_constant_power(
+    params: BatteryParams, capacity_ah: float, power_w: float, dt_s: float = 0.05
+) -> float:
     """Seconds a full pack of ``capacity_ah`` supplies ``power_w`` before the under-load cut-off."""
     charge_ah = capacity_ah
     t = 0.0
@@ -127,7 +130,7 @@ class Battery:
         cutoff = self.params.cells * self.params.cutoff_cell_v
         grid = np.linspace(soc, 0.0, 200)
         energy = 0.0
-        for a, b in zip(grid[:-1], grid[1:], strict=True):
+        for a, b in itertools.pairwise(grid):
             ocv = _ocv_v(self.params, a)
             current = _current_a(self.params, ocv, power_w)
             if current is None or ocv - current * self.params.internal_resistance_ohm <= cutoff:

@@ -33,7 +33,9 @@ class SimCameraLocalizer:
     ) -> None:
         for r in coverage or ():
             if len(r) != 4 or r[0] >= r[2] or r[1] >= r[3]:
-                raise ConfigError(f"coverage rectangle must be (x0, y0, x1, y1) with x0 < x1, y0 < y1; got {r}")
+                raise ConfigError(
+                    f"coverage rectangle must be (x0, y0, x1, y1) with x0 < x1, y0 < y1; got {r}"
+                )
         self.truth = truth
         self.coverage = tuple(coverage) if coverage is not None else None
         self.params = params

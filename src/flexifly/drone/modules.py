@@ -74,9 +74,21 @@ TEMP_MOISTURE = ModuleSpec(
 LIGHT = ModuleSpec(
     "light", "Light", 0x0103, ModuleKind.SENSOR, 28.1, 223.0, 199.3, 0.010, 10.0, (Quantity.LIGHT,), "BH1750"
 )
-CO2 = ModuleSpec("co2", "CO2", 0x0104, ModuleKind.SENSOR, 28.1, 222.0, 199.8, 0.086, 16.0, (Quantity.CO2,), "SCD4x")
+CO2 = ModuleSpec(
+    "co2", "CO2", 0x0104, ModuleKind.SENSOR, 28.1, 222.0, 199.8, 0.086, 16.0, (Quantity.CO2,), "SCD4x"
+)
 ALCOHOL = ModuleSpec(
-    "alcohol", "Alcohol", 0x0105, ModuleKind.SENSOR, 31.5, 219.0, 201.7, 0.75, 8.0, (Quantity.ALCOHOL,), "MQ-3"
+    "alcohol",
+    "Alcohol",
+    0x0105,
+    ModuleKind.SENSOR,
+    31.5,
+    219.0,
+    201.7,
+    0.75,
+    8.0,
+    (Quantity.ALCOHOL,),
+    "MQ-3",
 )
 ACTUATOR = ModuleSpec(
     "actuator", "Actuator (payload hatch)", 0x0201, ModuleKind.ACTUATOR, 50.1, 188.0, 235.1, 1.22, 7.0

@@ -47,7 +47,9 @@ class BatteryParams:
 class DynamicsParams:
     """Point-mass translational dynamics with a cascaded position/velocity controller (indoor flight limits)."""
 
-    step_s: float = 0.02  # 50 Hz simulation step (Crazyflie high-level setpoints run at 100 Hz; 50 Hz is enough)
+    step_s: float = (
+        0.02  # 50 Hz simulation step (Crazyflie high-level setpoints run at 100 Hz; 50 Hz is enough)
+    )
     max_speed_xy_m_s: float = 0.6  # indoor cruise, Crazyflie high-level commander demos use 0.3-1.0 m/s
     max_speed_z_m_s: float = 0.4
     max_accel_m_s2: float = 1.5  # horizontal: gentle tilt (~9°) suited to rooms with people; vertical up
@@ -128,8 +130,12 @@ class FunnelParams:
     skid_s: float = 0.15
 
 
-PLAIN_FUNNEL = FunnelParams(capture_radius_m=0.06, capture_yaw_deg=12.0, residual_m=0.0015, residual_yaw_deg=2.0)
-GROOVED_FUNNEL = FunnelParams(capture_radius_m=0.09, capture_yaw_deg=30.0, residual_m=0.0008, residual_yaw_deg=0.8)
+PLAIN_FUNNEL = FunnelParams(
+    capture_radius_m=0.06, capture_yaw_deg=12.0, residual_m=0.0015, residual_yaw_deg=2.0
+)
+GROOVED_FUNNEL = FunnelParams(
+    capture_radius_m=0.09, capture_yaw_deg=30.0, residual_m=0.0008, residual_yaw_deg=0.8
+)
 
 
 @dataclass(frozen=True)
@@ -155,7 +161,9 @@ class DropParams:
     """Payload hatch drop: the payload falls from the drone and drifts in the downwash."""
 
     hatch_open_s: float = 0.4  # servo opens the hatch
-    drift_sigma_per_m_fall: float = 0.025  # lateral drift per metre of fall (downwash on a light object, estimate)
+    drift_sigma_per_m_fall: float = (
+        0.025  # lateral drift per metre of fall (downwash on a light object, estimate)
+    )
 
 
 @dataclass(frozen=True)

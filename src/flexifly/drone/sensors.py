@@ -61,7 +61,11 @@ class Series:
         """The part of the series at or after ``t0_s``."""
         keep = [i for i, t in enumerate(self.t_s) if t >= t0_s]
         return Series(
-            self.quantity, self.unit, self.part, tuple(self.t_s[i] for i in keep), tuple(self.values[i] for i in keep)
+            self.quantity,
+            self.unit,
+            self.part,
+            tuple(self.t_s[i] for i in keep),
+            tuple(self.values[i] for i in keep),
         )
 
 

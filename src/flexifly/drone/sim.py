@@ -104,7 +104,9 @@ class SimDrone(Drone):
         self.path_est: list[tuple[float, float, float, float]] = []
         self._next_path_t = 0.0
         if localizer is None:
-            self.localizer: Localizer = SimCameraLocalizer(self.true_pose, coverage, params.localization, seed + 1)
+            self.localizer: Localizer = SimCameraLocalizer(
+                self.true_pose, coverage, params.localization, seed + 1
+            )
         elif callable(localizer) and not hasattr(localizer, "estimate"):
             self.localizer = localizer(self.true_pose)
         else:
@@ -359,7 +361,9 @@ class SimDrone(Drone):
             accel = a_cmd + self._gust
             accel[:2] += self._ge_turb
             accel[2] = (a_cmd[2] + GRAVITY_M_S2) * k_ge - GRAVITY_M_S2 + self._gust[2] * 0.3
-            thrust_ratio = math.sqrt(a_cmd[0] ** 2 + a_cmd[1] ** 2 + (a_cmd[2] + GRAVITY_M_S2) ** 2) / GRAVITY_M_S2
+            thrust_ratio = (
+                math.sqrt(a_cmd[0] ** 2 + a_cmd[1] ** 2 + (a_cmd[2] + GRAVITY_M_S2) ** 2) / GRAVITY_M_S2
+            )
             power_w += spec.drone_power_w * (thrust_ratio / k_ge) ** 1.5
             self._v += accel * dt
             self._p += self._v * dt
@@ -398,7 +402,9 @@ class SimDrone(Drone):
             fired.append(DroneEventKind.LOST_LOCALISATION)
         if self._flying and self._battery_state.low and not self._low_sent:
             self._low_sent = True
-            self._events.append(DroneEvent(DroneEventKind.LOW_BATTERY, t, f"{self._battery_state.voltage_v:.2f} V"))
+            self._events.append(
+                DroneEvent(DroneEventKind.LOW_BATTERY, t, f"{self._battery_state.voltage_v:.2f} V")
+            )
             fired.append(DroneEventKind.LOW_BATTERY)
         if self._flying and self._battery_state.depleted:
             # Motors cut out: the drone falls to whatever is below it.

@@ -24,7 +24,9 @@ class MagneticConnector:
         self.seated = False
         self.payload: str | None = None
 
-    def attach(self, module: ModuleSpec, misalignment_mm: float, capture_mm: float, payload: str | None) -> bool:
+    def attach(
+        self, module: ModuleSpec, misalignment_mm: float, capture_mm: float, payload: str | None
+    ) -> bool:
         """Bring ``module`` up to the connector: the magnets pull it in when ``misalignment_mm <= capture_mm``."""
         if self.module is not None:
             raise HardwareError(f"connector already holds '{self.module.name}'")
@@ -104,7 +106,9 @@ class SimCarrier:
         if motors_on:
             for k in range(4):
                 a = k * math.pi / 2.0
-                pts.append((p.x_m + dw.ring_radius_m * math.cos(a), p.y_m + dw.ring_radius_m * math.sin(a), z))
+                pts.append(
+                    (p.x_m + dw.ring_radius_m * math.cos(a), p.y_m + dw.ring_radius_m * math.sin(a), z)
+                )
         points = np.asarray(pts, dtype=float)
         for q, sensor in self._sensors.items():
             vals = np.asarray(self.fields.sample(q, points, t), dtype=float)
@@ -162,11 +166,15 @@ class SimCarrier:
         true, est = self._truth(), self._estimate()
 
         def view(p: Pose) -> CameraView:
-            return CameraView(p.x_m, p.y_m, p.z_m, p.yaw_deg, c.hfov_deg, c.vfov_deg, c.width_px, c.height_px, t)
+            return CameraView(
+                p.x_m, p.y_m, p.z_m, p.yaw_deg, c.hfov_deg, c.vfov_deg, c.width_px, c.height_px, t
+            )
 
         image = np.asarray(self.renderer(view(true)), dtype=np.uint8)
         if image.shape != (c.height_px, c.width_px, 3):
-            raise HardwareError(f"renderer returned shape {image.shape}, expected {(c.height_px, c.width_px, 3)}")
+            raise HardwareError(
+                f"renderer returned shape {image.shape}, expected {(c.height_px, c.width_px, 3)}"
+            )
         return CloseUpImage(image=image, view=view(est))
 
     @property

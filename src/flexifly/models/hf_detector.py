@@ -49,10 +49,14 @@ class HfDetector:
             self._model = transformers.Owlv2ForObjectDetection.from_pretrained(str(self.path)).eval()
             self._processor = transformers.Owlv2Processor.from_pretrained(str(self.path))
         else:
-            self._model = transformers.AutoModelForZeroShotObjectDetection.from_pretrained(str(self.path)).eval()
+            self._model = transformers.AutoModelForZeroShotObjectDetection.from_pretrained(
+                str(self.path)
+            ).eval()
             self._processor = transformers.AutoProcessor.from_pretrained(str(self.path))
 
-    def detect(self, image: np.ndarray, phrases: Sequence[str], labels: LabelLayer | None = None) -> Detections:
+    def detect(
+        self, image: np.ndarray, phrases: Sequence[str], labels: LabelLayer | None = None
+    ) -> Detections:
         import torch
 
         self._load()
@@ -86,7 +90,9 @@ class HfDetector:
             det = Detections.from_grounding_dino(res)
         b = np.clip(det.boxes, 0, [w, h, w, h])
         ok = (b[:, 2] - b[:, 0] >= 1) & (b[:, 3] - b[:, 1] >= 1)
-        return Detections(b[ok], det.scores[ok], tuple(lab for lab, k in zip(det.labels, ok, strict=True) if k))
+        return Detections(
+            b[ok], det.scores[ok], tuple(lab for lab, k in zip(det.labels, ok, strict=True) if k)
+        )
 
 
 def create(address: Address) -> HfDetector:
@@ -100,7 +106,10 @@ def create(address: Address) -> HfDetector:
         raise ConfigError(f"hf:// detector at {path} is '{model_type}'; supported: {', '.join(FAMILIES)}")
     try:
         return HfDetector(
-            path, model_type, float(address.query.get("threshold", 0.3)), float(address.query.get("text_threshold", 0.25))
+            path,
+            model_type,
+            float(address.query.get("threshold", 0.3)),
+            float(address.query.get("text_threshold", 0.25)),
         )
     except ValueError as exc:
         raise ConfigError(f"bad hf:// option in {address.raw!r}: {exc}") from exc

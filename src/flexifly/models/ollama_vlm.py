@@ -37,7 +37,9 @@ class OllamaVlm:
             raise MissingExtraError("the ollama:// backend", "ollama", "ollama") from exc
         return ollama.Client(host=f"http://{self.host}", timeout=self.timeout_s)
 
-    def ask(self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None) -> VlmAnswer:
+    def ask(
+        self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None
+    ) -> VlmAnswer:
         import ollama
 
         client = self._client()

@@ -40,12 +40,17 @@ class OpenAiVlm:
         key = self.api_key or os.environ.get("OPENAI_API_KEY") or "none"
         return openai.OpenAI(base_url=self.base_url, api_key=key, timeout=self.timeout_s, max_retries=0)
 
-    def ask(self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None) -> VlmAnswer:
+    def ask(
+        self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None
+    ) -> VlmAnswer:
         import openai
 
         client = self._client()
         url = "data:image/png;base64," + base64.b64encode(png_bytes(image)).decode()
-        fmt = {"type": "json_schema", "json_schema": {"name": "vlm_answer", "schema": VlmAnswer.model_json_schema()}}
+        fmt = {
+            "type": "json_schema",
+            "json_schema": {"name": "vlm_answer", "schema": VlmAnswer.model_json_schema()},
+        }
 
         def call() -> str:
             self.calls += 1
@@ -65,7 +70,9 @@ class OpenAiVlm:
                     ],
                 )
             except openai.APIConnectionError as exc:
-                raise BackendError(f"cannot reach the OpenAI-compatible server for {self.name} ({exc})") from exc
+                raise BackendError(
+                    f"cannot reach the OpenAI-compatible server for {self.name} ({exc})"
+                ) from exc
             except openai.APIStatusError as exc:
                 raise BackendError(f"{self.name} answered HTTP {exc.status_code}: {exc.message}") from exc
             except openai.OpenAIError as exc:

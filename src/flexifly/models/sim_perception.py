@@ -116,7 +116,9 @@ class SimVlm:
     name: str = "sim://"
     calls: int = 0
 
-    def ask(self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None) -> VlmAnswer:
+    def ask(
+        self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None
+    ) -> VlmAnswer:
         self.calls += 1
         hits = self.perception.seen(image, target, labels)
         present = bool(hits) or self.perception.rng.random() < self.perception.params.false_yes_rate
@@ -133,7 +135,9 @@ class SimDetector:
     name: str = "sim://"
     calls: int = 0
 
-    def detect(self, image: np.ndarray, phrases: Sequence[str], labels: LabelLayer | None = None) -> Detections:
+    def detect(
+        self, image: np.ndarray, phrases: Sequence[str], labels: LabelLayer | None = None
+    ) -> Detections:
         self.calls += 1
         found: list[Detection] = []
         for phrase in phrases:

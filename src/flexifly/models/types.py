@@ -37,7 +37,9 @@ class Detections:
     def __post_init__(self) -> None:
         n = len(self.labels)
         if self.boxes.shape != (n, 4) or self.scores.shape != (n,):
-            raise ConfigError(f"detections disagree: boxes {self.boxes.shape}, scores {self.scores.shape}, {n} labels")
+            raise ConfigError(
+                f"detections disagree: boxes {self.boxes.shape}, scores {self.scores.shape}, {n} labels"
+            )
 
     @classmethod
     def empty(cls) -> Detections:
@@ -100,7 +102,9 @@ class VlmAnswer(BaseModel):
             return cls.model_validate_json(text)
         except ValueError as exc:
             snippet = text if len(text) <= 200 else text[:200] + "..."
-            raise BackendError(f"{backend} returned a malformed answer ({exc.__class__.__name__}): {snippet!r}") from exc
+            raise BackendError(
+                f"{backend} returned a malformed answer ({exc.__class__.__name__}): {snippet!r}"
+            ) from exc
 
 
 def _to_numpy(value: Any) -> Any:

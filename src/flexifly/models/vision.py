@@ -58,7 +58,9 @@ class LabelLayer:
 
     def __post_init__(self) -> None:
         if self.labels.ndim != 2 or not np.issubdtype(self.labels.dtype, np.integer):
-            raise ConfigError(f"a label layer must be an integer H x W array, got {self.labels.dtype} {self.labels.shape}")
+            raise ConfigError(
+                f"a label layer must be an integer H x W array, got {self.labels.dtype} {self.labels.shape}"
+            )
         if not self.total_px:
             ids, counts = np.unique(self.labels[self.labels > 0], return_counts=True)
             object.__setattr__(self, "total_px", {int(i): int(c) for i, c in zip(ids, counts, strict=True)})
@@ -74,7 +76,9 @@ class VisionLanguageModel(Protocol):
 
     name: str
 
-    def ask(self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None) -> VlmAnswer:
+    def ask(
+        self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None
+    ) -> VlmAnswer:
         """Answer ``question`` (about ``target``) for ``image`` (H x W x 3 uint8 RGB)."""
         ...
 
@@ -84,7 +88,9 @@ class Detector(Protocol):
 
     name: str
 
-    def detect(self, image: np.ndarray, phrases: Sequence[str], labels: LabelLayer | None = None) -> Detections:
+    def detect(
+        self, image: np.ndarray, phrases: Sequence[str], labels: LabelLayer | None = None
+    ) -> Detections:
         """Boxes (x0, y0, x1, y1 px of ``image``) of objects matching any of ``phrases``."""
         ...
 

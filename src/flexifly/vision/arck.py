@@ -160,8 +160,12 @@ def arck_cover(masks: MaskSet, k: int = 5) -> list[Region]:
     tree = _Tree(masks, rel, COVER_MARGIN_FRACTION)
     cand = tree.boxes
     b = masks.boxes[rel]
-    ix = np.clip(np.minimum(cand[:, None, 2], b[None, :, 2]) - np.maximum(cand[:, None, 0], b[None, :, 0]), 0, None)
-    iy = np.clip(np.minimum(cand[:, None, 3], b[None, :, 3]) - np.maximum(cand[:, None, 1], b[None, :, 1]), 0, None)
+    ix = np.clip(
+        np.minimum(cand[:, None, 2], b[None, :, 2]) - np.maximum(cand[:, None, 0], b[None, :, 0]), 0, None
+    )
+    iy = np.clip(
+        np.minimum(cand[:, None, 3], b[None, :, 3]) - np.maximum(cand[:, None, 1], b[None, :, 1]), 0, None
+    )
     area = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
     intact = ix * iy >= 0.9 * area[None, :]
     ok = intact & (_object_side(masks)[rel][None, :] >= _need_side(cand)[:, None])

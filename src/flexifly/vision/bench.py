@@ -72,7 +72,9 @@ def arck_speed(seed: int = 0, quick: bool = False, out: Path | None = None) -> d
     result: dict[str, Any] = {"k": k, "method": DEFAULT_METHOD, "masks": {}, "methods": {}, "baselines": {}}
     for n in sizes:
         ms = synthetic_masks(n, rng)
-        result["masks"][str(n)] = round(_time_ms(lambda ms=ms: propose_regions(ms, k, DEFAULT_METHOD), repeats), 3)
+        result["masks"][str(n)] = round(
+            _time_ms(lambda ms=ms: propose_regions(ms, k, DEFAULT_METHOD), repeats), 3
+        )
         for name in REGION_METHODS:
             t = _time_ms(lambda ms=ms, name=name: propose_regions(ms, k, name), repeats)
             result["methods"].setdefault(name, {})[str(n)] = round(t, 3)
@@ -120,8 +122,12 @@ def score_crops(crops: list[Region], objects: list[GtObject]) -> tuple[np.ndarra
         return np.zeros(0, bool), np.zeros(0, bool)
     ob = np.array([o.box for o in objects])
     cb = np.array([c.box for c in crops], dtype=np.float64).reshape(-1, 4)
-    ix = np.clip(np.minimum(cb[:, None, 2], ob[None, :, 2]) - np.maximum(cb[:, None, 0], ob[None, :, 0]), 0, None)
-    iy = np.clip(np.minimum(cb[:, None, 3], ob[None, :, 3]) - np.maximum(cb[:, None, 1], ob[None, :, 1]), 0, None)
+    ix = np.clip(
+        np.minimum(cb[:, None, 2], ob[None, :, 2]) - np.maximum(cb[:, None, 0], ob[None, :, 0]), 0, None
+    )
+    iy = np.clip(
+        np.minimum(cb[:, None, 3], ob[None, :, 3]) - np.maximum(cb[:, None, 1], ob[None, :, 1]), 0, None
+    )
     area = (ob[:, 2] - ob[:, 0]) * (ob[:, 3] - ob[:, 1])
     intact = ix * iy >= INTACT_FRACTION * area[None, :]
     crop_side = np.maximum(cb[:, 2] - cb[:, 0], cb[:, 3] - cb[:, 1])
@@ -235,7 +241,12 @@ def _plots(
     fig, ax = plt.subplots(figsize=(6, 4))
     for m, by_k in per.items():
         z = np.concatenate(by_k[k], axis=1)[1]
-        ax.plot(centres, [z[bins == b].mean() if np.any(bins == b) else np.nan for b in range(5)], marker="o", label=m)
+        ax.plot(
+            centres,
+            [z[bins == b].mean() if np.any(bins == b) else np.nan for b in range(5)],
+            marker="o",
+            label=m,
+        )
     ax.set_xscale("log")
     ax.set_xlabel("object size relative to the image (sqrt of area fraction)")
     ax.set_ylabel(f"zoom recall at k = {k}")
@@ -245,5 +256,7 @@ def _plots(
     p2 = out / "regions_recall_vs_size.png"
     fig.savefig(p2, dpi=120)
     plt.close(fig)
-    (out / "ATTRIBUTION.txt").write_text(f"{credit}. Per-image licence and source URL: {img_dir.parent}/instances.json\n")
+    (out / "ATTRIBUTION.txt").write_text(
+        f"{credit}. Per-image licence and source URL: {img_dir.parent}/instances.json\n"
+    )
     return [str(p1), str(p2)]

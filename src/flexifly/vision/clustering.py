@@ -76,13 +76,16 @@ def ward_tree(points: np.ndarray, image_wh: tuple[int, int], max_leaves: int = M
     leaf_of = grid_leaves(points, image_wh, max_leaves)
     n_leaves = int(leaf_of.max()) + 1
     weight = np.bincount(leaf_of, minlength=n_leaves).astype(np.float64)
-    cent = np.stack(
-        [
-            np.bincount(leaf_of, weights=points[:, 0], minlength=n_leaves),
-            np.bincount(leaf_of, weights=points[:, 1], minlength=n_leaves),
-        ],
-        axis=1,
-    ) / weight[:, None]
+    cent = (
+        np.stack(
+            [
+                np.bincount(leaf_of, weights=points[:, 0], minlength=n_leaves),
+                np.bincount(leaf_of, weights=points[:, 1], minlength=n_leaves),
+            ],
+            axis=1,
+        )
+        / weight[:, None]
+    )
     size = 2 * n_leaves - 1
     c = np.zeros((size, 2))
     c[:n_leaves] = cent

@@ -103,6 +103,7 @@ def to_region(box: np.ndarray, image_wh: tuple[int, int], members: np.ndarray, m
     y1 = int(np.clip(np.ceil(box[3]), y0 + 1, h_img))
     return Region(box=(x0, y0, x1, y1), members=tuple(int(i) for i in members), method=method)
 
+
 #: A VLM sees a crop resized so its longer side is this many px (LLaVA-1.5 / CLIP ViT-L/14-336 input).
 INPUT_SIDE_PX = 336
 #: An object needs about this many px (sqrt of box area) at the model's input to be recognised reliably

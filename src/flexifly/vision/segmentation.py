@@ -76,7 +76,7 @@ def labels_to_masks(labels: np.ndarray, scale: float = 1.0, min_area_px: int = 1
     """
     import cv2
 
-    h, w = labels.shape
+    w = labels.shape[1]
     flat = labels.ravel().astype(np.int64)
     n = int(flat.max()) + 1 if flat.size else 0
     counts = np.bincount(flat, minlength=n)

@@ -81,7 +81,9 @@ class MaskSet:
                 f"mask arrays disagree: boxes {self.boxes.shape}, centroids {self.centroids.shape}, "
                 f"areas {self.areas.shape}"
             )
-        if n and (np.any(self.boxes[:, 2] <= self.boxes[:, 0]) or np.any(self.boxes[:, 3] <= self.boxes[:, 1])):
+        if n and (
+            np.any(self.boxes[:, 2] <= self.boxes[:, 0]) or np.any(self.boxes[:, 3] <= self.boxes[:, 1])
+        ):
             raise ConfigError("degenerate mask box (x1 <= x0 or y1 <= y0)")
 
     def __len__(self) -> int:

@@ -191,7 +191,7 @@ PURPOSES: dict[str, tuple[str, ...]] = {
 
 GENERIC_PLACE_WORDS = frozenset(
     {"place", "spot", "area", "location", "somewhere", "zone", "part", "region", "room", "position", "site",
-     "anywhere", "where"}
+     "anywhere"}
 )
 
 MODALITY_HINTS: dict[Modality, tuple[str, ...]] = {

@@ -296,6 +296,9 @@ def _act_of(seg: _Segment, verb_at: int) -> _Act:
         elif w.lemma in lx.REFERENCES and w.lemma != "it" and payload_words:
             dest = [w]
             break
+        elif payload_words and (w.lemma in {"somewhere", "anywhere"} or w.lemma in lx.CRITERIA):
+            dest = list(after[i:])  # "put the plant somewhere warm"
+            break
         elif w.lemma in lx.PREPOSITIONS and payload_words:
             dest = [] if w.lemma == "for" else list(after[i + 1 :])
             break
@@ -523,11 +526,13 @@ class RulesPlanner:
         b.legs.append(act_leg.model_copy(update={"deliver_to_leg": b.last_sense}))
 
 
-def from_address(address: Address, **_: object) -> RulesPlanner:
-    """Registry factory for ``rules://``; ``?modules=temperature,light`` limits the sensing modules."""
+def from_address(
+    address: Address, modules: Collection[Modality] | None = None, **_: object
+) -> RulesPlanner:
+    """Registry factory for ``rules://``; ``modules`` or ``?modules=temperature,light`` limit the modules."""
     raw = address.query.get("modules")
     if raw is None:
-        return RulesPlanner()
+        return RulesPlanner(modules=modules)
     try:
         modules = [Modality(m.strip()) for m in raw.split(",") if m.strip()]
     except ValueError as exc:

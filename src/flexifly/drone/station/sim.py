@@ -59,7 +59,9 @@ class SimStation(GroundStation):
         try:
             self.pad_kind = PadKind(pad_kind)
         except ValueError as exc:
-            raise ConfigError(f"pad kind must be one of {[k.value for k in PadKind]}, got '{pad_kind}'") from exc
+            raise ConfigError(
+                f"pad kind must be one of {[k.value for k in PadKind]}, got '{pad_kind}'"
+            ) from exc
         self.pad = pad
         self.funnel = FUNNELS[self.pad_kind]
         self.params = params
@@ -97,7 +99,9 @@ class SimStation(GroundStation):
         if abs(td.z_m - self.pad.z_m) > 0.02 or effective > self.funnel.capture_radius_m:
             return DockResult(False, offset, yaw_err, f"touchdown {offset * 100:.1f} cm off the pad centre")
         if abs(yaw_err) > self.funnel.capture_yaw_deg:
-            return DockResult(False, offset, yaw_err, f"yaw error {yaw_err:.1f}° beyond the funnel's correction")
+            return DockResult(
+                False, offset, yaw_err, f"yaw error {yaw_err:.1f}° beyond the funnel's correction"
+            )
         r = self.funnel.residual_m * 1000.0 * math.sqrt(self.rng.uniform())
         a = self.rng.uniform(0, 2 * math.pi)
         yaw_res = self.rng.uniform(-self.funnel.residual_yaw_deg, self.funnel.residual_yaw_deg)
@@ -132,18 +136,22 @@ class SimStation(GroundStation):
         t0 = sim.clock.now_s()
         m = self.params.station
 
-        def result(ok: bool, attempts: int, failure: SwapFailure | None = None, detail: str = "", removed=None):
+        def result(
+            ok: bool, attempts: int, failure: SwapFailure | None = None, detail: str = "", removed=None
+        ):
             attached = sim.module.name if sim.module is not None else None
-            return SwapResult(ok, module, attached, removed, sim.clock.now_s() - t0, attempts, failure, detail)
+            return SwapResult(
+                ok, module, attached, removed, sim.clock.now_s() - t0, attempts, failure, detail
+            )
 
         if module is not None:
             get_module(module)
         if sim.flying or self._residual is None:
             return result(False, 0, SwapFailure.NOT_DOCKED, "dock() did not report the drone seated")
         current = sim.connector.module
-        if current is not None and module == current.name and sim.connector.seated:
-            if payload is None or sim.connector.payload == payload:
-                return result(True, 0)
+        same = current is not None and module == current.name and sim.connector.seated
+        if same and (payload is None or sim.connector.payload == payload):
+            return result(True, 0)
         target = None
         if module is not None:
             target = next(
@@ -192,12 +200,16 @@ class SimStation(GroundStation):
             if attempts > m.attach_retries:
                 self._slots[target] = slot
                 self._servo(sim)
-                return result(False, attempts, SwapFailure.NOT_SEATED, "no identity read after retries", removed)
+                return result(
+                    False, attempts, SwapFailure.NOT_SEATED, "no identity read after retries", removed
+                )
         self._servo(sim)
         self._stroke(sim)
         seen = module_by_id(ident)
         if seen is None or seen.name != module:
-            return result(False, attempts, SwapFailure.WRONG_IDENTITY, f"carrier read id {ident:#06x}", removed)
+            return result(
+                False, attempts, SwapFailure.WRONG_IDENTITY, f"carrier read id {ident:#06x}", removed
+            )
         return result(True, attempts, removed=removed)
 
     # -- battery ---------------------------------------------------------------------------------------------------

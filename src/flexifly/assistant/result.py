@@ -1,0 +1,115 @@
+"""What the assistant answers with, and the live state it reports: typed, JSON-able, units in the names."""
+
+from __future__ import annotations
+
+from typing import Any, Literal, Protocol
+
+from pydantic import BaseModel, Field
+
+from flexifly.store.base import Event
+
+AskStatus = Literal["answered", "needs_clarification", "failed", "cancelled"]
+System = Literal["flexifly", "camera", "arck", "sensor"]
+
+
+class Location(BaseModel):
+    """A place in the answer: world frame metres, with a label ("chair3", "phone on desk5")."""
+
+    x_m: float
+    y_m: float
+    z_m: float = 0.0
+    label: str
+    score: float | None = None
+
+
+class SeriesPoint(BaseModel):
+    """One sensor sample: simulated/mission time (s) and value in the leg's unit."""
+
+    t_s: float
+    value: float
+
+
+class CandidateEvidence(BaseModel):
+    """What was found or measured at one candidate spot."""
+
+    label: str
+    x_m: float
+    y_m: float
+    z_m: float = 0.0
+    source: str = Field("", description="why it was a candidate: the crop/detector that proposed it")
+    score: float | None = None
+    value: float | None = Field(None, description="settled reading in `unit` (sensing legs)")
+    unit: str = ""
+    series: list[SeriesPoint] = []
+    image_ids: list[str] = []
+    verdict: bool | None = Field(None, description="confirmed (True) / rejected (False) / not checked (None)")
+
+
+class LegOutcome(BaseModel):
+    """The result of one leg of the plan."""
+
+    index: int
+    task_class: str
+    modality: str
+    status: Literal["done", "failed", "skipped"]
+    summary: str
+    locations: list[Location] = []
+    candidates: list[CandidateEvidence] = []
+    state: bool | None = Field(None, description="state legs: on/open (True) or off (False)")
+    event_s: float | None = Field(None, description="surveillance legs: when the event was detected (s)")
+    ambient: float | None = Field(None, description="ambient reference value in the leg's unit")
+
+
+class AskResult(BaseModel):
+    """The answer to one command."""
+
+    mission_id: str | None = None
+    command: str
+    system: System = "flexifly"
+    status: AskStatus
+    answer: str
+    question: dict[str, Any] | None = None
+    locations: list[Location] = []
+    legs: list[LegOutcome] = []
+    plan: dict[str, Any] | None = None
+    ground_truth: dict[str, Any] | None = None
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+    model_time_s: float = 0.0
+    drone_time_s: float = 0.0
+    model_calls: int = 0
+    prompts: int = 1
+    images: list[str] = []
+    map_image: str | None = None
+    error: str | None = None
+
+
+class DroneState(BaseModel):
+    """The drone as the localisation and the carrier board report it."""
+
+    x_m: float | None
+    y_m: float | None
+    z_m: float | None
+    yaw_deg: float | None
+    localized: bool
+    flying: bool
+    battery_pct: float
+    battery_v: float
+    module: str | None
+
+
+class SystemState(BaseModel):
+    """Live state for the web app: drone, station rack, simulated time."""
+
+    scenario: str
+    sim_time_s: float
+    drone: DroneState
+    station_slots: list[str | None]
+    station_pad: str
+    busy_mission: str | None = None
+
+
+class EventSink(Protocol):
+    """Receives every event as it happens (the store, a WebSocket fan-out)."""
+
+    def __call__(self, event: Event) -> None: ...

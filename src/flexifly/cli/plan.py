@@ -1,0 +1,67 @@
+"""``flexifly plan "<command>"``: show the plan a command becomes, asking or taking answers for vague words."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from flexifly.assistant.planning import DEFAULT_PLANNER, ClarificationError, TaskPlan, create_planner, resolve
+from flexifly.cli.output import emit
+
+
+def render(plan: TaskPlan) -> str:
+    """The plan as readable text: one line per leg, then the open question with its numbered options."""
+    lines = [f'Plan for "{plan.command}":']
+    for i, leg in enumerate(plan.legs, start=1):
+        parts = [leg.task_class.value]
+        parts.append(leg.modality.value if leg.modality else "?")
+        parts.append(leg.decision.value if leg.decision else "(needs an answer)")
+        if leg.threshold_above_ambient is not None:
+            parts.append(f"margin {leg.threshold_above_ambient:g}")
+        if leg.payload:
+            parts.append(f"payload {leg.payload}")
+        if leg.deliver_to_leg is not None:
+            parts.append(f"to the result of leg {leg.deliver_to_leg + 1}")
+        if leg.destination is not None:
+            parts.append(f"to {leg.destination.label} ({leg.destination.x_m:.2f}, {leg.destination.y_m:.2f}) m")
+        if leg.watch_s is not None:
+            parts.append(f"watch {leg.watch_s:g} s for {leg.event}")
+        if leg.targets:
+            parts.append("look at: " + ", ".join(t.label for t in leg.targets))
+        lines.append(f"  {i}. " + " · ".join(parts))
+    q = plan.question
+    if q is not None:
+        lines.append(q.text)
+        lines.extend(f"  {o.number}) {o.text}" for o in q.options)
+        lines.append('(answer with --answer "N" or words, e.g. --answer warmest)')
+    return "\n".join(lines)
+
+
+def _prompt(plan: TaskPlan) -> TaskPlan:
+    """Ask the pending questions on the terminal until the plan is complete."""
+    while plan.question is not None:
+        q = plan.question
+        sys.stderr.write(q.text + "\n" + "".join(f"  {o.number}) {o.text}\n" for o in q.options))
+        answer = typer.prompt("answer", err=True)
+        try:
+            plan = resolve(plan, [answer])
+        except ClarificationError as exc:
+            sys.stderr.write(f"{exc}\n")
+    return plan
+
+
+def plan(
+    command: str = typer.Argument(..., help="the request, e.g. \"where is the warmest place to sit?\""),
+    llm: str = typer.Option(DEFAULT_PLANNER, "--llm", help="planner: rules://, ollama://host:port/model, openai://model"),
+    answer: list[str] = typer.Option(  # noqa: B006 - typer needs a list default
+        [], "--answer", "-a", help="answer to a clarification question (option number or words); repeatable"
+    ),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+) -> None:
+    """Turn COMMAND into a plan (task class, module, targets, decision per leg) without running anything."""
+    result = create_planner(llm).plan(command)
+    result = resolve(result, answer)
+    if result.needs_clarification and not as_json and sys.stdin.isatty():
+        result = _prompt(result)
+    emit(result.report(), as_json, text=lambda _: render(result))

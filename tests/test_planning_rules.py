@@ -1,0 +1,180 @@
+"""The rules:// planner on many phrasings, most of them not in its lexicon verbatim."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from flexifly.assistant.planning import Decision, Modality, PlanError, TaskClass, create_planner
+from flexifly.assistant.planning.rules import RulesPlanner
+
+ID, STATE, SURV, ACT = TaskClass.ID, TaskClass.STATE, TaskClass.SURVEILLANCE, TaskClass.ACTUATION
+CAM, T, H, L, PM, CO2, ALC, A = (
+    Modality.CAMERA, Modality.TEMPERATURE, Modality.HUMIDITY, Modality.LIGHT, Modality.PM25, Modality.CO2,
+    Modality.ALCOHOL, Modality.ACTUATOR,
+)
+MAX, MIN, UP, DOWN, HERE, GONE, DROP = (
+    Decision.MAXIMUM, Decision.MINIMUM, Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT, Decision.PRESENT,
+    Decision.ABSENT, Decision.DELIVER_TO,
+)
+
+CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]] = [
+    # the seed's five example commands
+    ("where is my phone?", [(ID, CAM, HERE)]),
+    ("where is the warmest place to sit?", [(ID, T, MAX)]),
+    ("is my stove still on?", [(STATE, T, UP)]),
+    ("let me know if any chemicals spill", [(SURV, ALC, UP)]),
+    ("bring me my medicine", [(ACT, A, DROP)]),
+    # ID by camera, synonyms and typos
+    ("Where did I leave my mobile?", [(ID, CAM, HERE)]),
+    ("have you seen my cellphone", [(ID, CAM, HERE)]),
+    ("I can't find my car keys", [(ID, CAM, HERE)]),
+    ("wheres my walet", [(ID, CAM, HERE)]),
+    ("where r my kyes", [(ID, CAM, HERE)]),
+    ("find my specs please", [(ID, CAM, HERE)]),
+    ("where is my umbrella", [(ID, CAM, HERE)]),
+    # ID by sensor: synonyms, inflections, negations
+    ("somewhere toasty to sit?", [(ID, T, MAX)]),
+    ("which chair is the hottest", [(ID, T, MAX)]),
+    ("where's the wamrest seat", [(ID, T, MAX)]),
+    ("I want a chilly spot to sit", [(ID, T, MIN)]),
+    ("find me the coolest bench", [(ID, T, MIN)]),
+    ("where is the dampest corner", [(ID, H, MAX)]),
+    ("where is it moist", [(ID, H, MAX)]),
+    ("where's the driest shelf", [(ID, H, MIN)]),
+    ("the spot with the least humidity", [(ID, H, MIN)]),
+    ("a seat out of the sunlight", [(ID, L, MIN)]),
+    ("a seat that is not too bright", [(ID, L, MIN)]),
+    ("where is the dimmest place to read", [(ID, L, MIN)]),
+    ("what's the sunniest spot for my plant", [(ID, L, MAX)]),
+    ("brightest place to work", [(ID, L, MAX)]),
+    ("where is the room with the freshest air", [(ID, CO2, MIN)]),
+    ("where's the stuffiest part of the office", [(ID, CO2, MAX)]),
+    ("where is the air cleanest", [(ID, PM, MIN)]),
+    # sense + sense
+    ("find me the coolest place to sit out of the sunlight", [(ID, T, MIN), (ID, L, MIN)]),
+    ("What is the most humid and brightest location for placing a plant", [(ID, H, MAX), (ID, L, MAX)]),
+    ("a warm and dry place to sit", [(ID, T, MAX), (ID, H, MIN)]),
+    # state
+    ("is the faucet running?", [(STATE, H, UP)]),
+    ("did I leave the oven on?", [(STATE, T, UP)]),
+    ("is the tap still dripping", [(STATE, H, UP)]),
+    ("check if the kettle is on", [(STATE, T, UP)]),
+    ("is the fridge open", [(STATE, T, DOWN)]),
+    ("are the lights still on in the kitchen", [(STATE, L, UP)]),
+    ("is it humid near the window", [(STATE, H, UP)]),
+    ("is my food burning?", [(STATE, PM, UP)]),
+    ("is there a cat on the sofa", [(STATE, CAM, HERE)]),
+    # surveillance
+    ("let me know when my food is burning", [(SURV, PM, UP)]),
+    ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),
+    ("alert me if the sink overflows", [(SURV, H, UP)]),
+    ("warn me when something spills on the bench", [(SURV, ALC, UP)]),
+    ("keep an eye on the oven", [(SURV, T, UP)]),
+    ("notify me when someone comes in", [(SURV, CAM, HERE)]),
+    ("tell me when the kettle boils", [(SURV, H, UP)]),
+    ("let me know if it gets too hot in here", [(SURV, T, UP)]),
+    ("tell me if there is a gas leak", [(SURV, ALC, UP)]),
+    # actuation, multi-leg
+    ("can you please bring me a snack", [(ACT, A, DROP)]),
+    ("I need my pills", [(ACT, A, DROP)]),
+    ("bring me my medicine and a snack", [(ACT, A, DROP), (ACT, A, DROP)]),
+    ("drone, fetch my meds and some chocolate", [(ACT, A, DROP), (ACT, A, DROP)]),
+    ("give grandma her pills", [(ACT, A, DROP)]),
+    ("bring my medicine to the kitchen table", [(ACT, A, DROP)]),
+    ("put poison in the warmest area", [(ID, T, MAX), (ACT, A, DROP)]),
+    ("place rat poison in dark areas", [(ID, L, MIN), (ACT, A, DROP)]),
+    ("put bait in the darkest and warmest corner", [(ID, L, MIN), (ID, T, MAX), (ACT, A, DROP)]),
+    ("find the warmest area and put poison there", [(ID, T, MAX), (ACT, A, DROP)]),
+    ("is my stove still on and tell me if my food burns", [(STATE, T, UP), (SURV, PM, UP)]),
+    # vague: a pending leg
+    ("where is the best place to sit?", [(ID, None, None)]),
+    ("find me a nice spot for my plant", [(ID, None, None)]),
+    ("where should I put my plant?", [(ID, None, None)]),
+    ("put the plant somewhere good", [(ID, None, None), (ACT, A, DROP)]),
+]
+
+
+@pytest.fixture(scope="module")
+def planner() -> RulesPlanner:
+    return RulesPlanner()
+
+
+@pytest.mark.parametrize(("command", "expected"), CASES, ids=[c for c, _ in CASES])
+def test_phrasings(planner: RulesPlanner, command: str, expected: list) -> None:
+    plan = planner.plan(command)
+    got = [(leg.task_class, leg.modality, leg.decision) for leg in plan.legs]
+    assert got == expected
+    assert plan.needs_clarification == any(m is None for _, m, _ in expected)
+
+
+def test_payloads_and_destinations(planner: RulesPlanner) -> None:
+    plan = planner.plan("bring me my medicine and a snack")
+    assert [leg.payload for leg in plan.legs] == ["medicine", "snack"]
+    assert all(leg.targets[0].label == "person waving" and leg.targets[0].kind == "person" for leg in plan.legs)
+    plan = planner.plan("bring my medicine to the kitchen table")
+    assert [t.label for t in plan.legs[0].targets] == ["kitchen table"]
+    plan = planner.plan("place rat poison in dark areas")
+    assert plan.legs[1].payload == "poison" and plan.legs[1].deliver_to_leg == 0
+    plan = planner.plan("put bait in the darkest and warmest corner")
+    assert plan.legs[2].deliver_to_leg == 1
+    assert all([t.label for t in leg.targets] == ["corner"] for leg in plan.legs[:2])
+
+
+def test_targets(planner: RulesPlanner) -> None:
+    seats = {t.label for t in planner.plan("where is the warmest place to sit?").legs[0].targets}
+    assert {"chair", "sofa", "bench"} <= seats
+    assert [t.label for t in planner.plan("is my stove still on?").legs[0].targets] == ["stove"]
+    assert "sink" in {t.label for t in planner.plan("is the faucet running?").legs[0].targets}
+    phone = planner.plan("where is my cellphone").legs[0].targets[0]
+    assert (phone.label, phone.kind) == ("phone", "object")
+    assert [t.label for t in planner.plan("warn me when something spills on the bench").legs[0].targets] == ["bench"]
+
+
+def test_thresholds_and_watch(planner: RulesPlanner) -> None:
+    stove = planner.plan("is my stove still on?").legs[0]
+    assert stove.threshold_above_ambient == pytest.approx(5.0) and stove.event == "on"
+    spill = planner.plan("let me know if any chemicals spill").legs[0]
+    assert spill.watch_s == pytest.approx(600.0) and spill.event == "chemical spill"
+    assert planner.plan("watch the stove for 20 minutes").legs[0].watch_s == pytest.approx(1200.0)
+    assert planner.plan("alert me if the sink overflows in the next hour").legs[0].watch_s == pytest.approx(3600.0)
+    assert planner.plan("tell me if my food burns for half an hour").legs[0].watch_s == pytest.approx(1800.0)
+
+
+@pytest.mark.parametrize(
+    ("command", "needle"),
+    [
+        ("", "empty"),
+        ("   ", "empty"),
+        ("x" * 600, "limit"),
+        ("purple monkey dishwasher", "could not tell"),
+        ("where is the quietest place to sit", "sound"),
+        ("bring me", "what should i bring"),
+        ("where is the", "look for"),
+    ],
+)
+def test_bad_commands(planner: RulesPlanner, command: str, needle: str) -> None:
+    with pytest.raises(PlanError, match=f"(?i){needle}"):
+        planner.plan(command)
+
+
+def test_modules_limit() -> None:
+    planner = create_planner("rules://?modules=temperature,camera,actuator")
+    assert planner.plan("where is the warmest place to sit").legs[0].modality is Modality.TEMPERATURE
+    with pytest.raises(PlanError, match="humidity module"):
+        planner.plan("is the faucet running?")
+    question = planner.plan("where is the best place to sit").question
+    assert question is not None and [o.text for o in question.options] == ["warmest", "coolest"]
+    with pytest.raises(PlanError, match="unknown module"):
+        create_planner("rules://?modules=sonar")
+
+
+def test_deterministic_and_fast(planner: RulesPlanner) -> None:
+    commands = [c for c, _ in CASES]
+    first = [planner.plan(c).model_dump_json() for c in commands]
+    start = time.perf_counter()
+    second = [planner.plan(c).model_dump_json() for c in commands]
+    per_command_s = (time.perf_counter() - start) / len(commands)
+    assert first == second
+    assert per_command_s < 0.02
