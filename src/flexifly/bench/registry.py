@@ -14,8 +14,10 @@ from flexifly.errors import ConfigError
 
 BENCHES: dict[str, str] = {
     "fields": "flexifly.world.bench:fields_speed",
+    "drone": "flexifly.drone.bench:run",
     "arck-speed": "flexifly.vision.bench:arck_speed",
     "regions": "flexifly.vision.bench:regions",
+    "planning": "flexifly.assistant.planning.bench:planning",
 }
 
 

@@ -24,7 +24,9 @@ def render(plan: TaskPlan) -> str:
         if leg.deliver_to_leg is not None:
             parts.append(f"to the result of leg {leg.deliver_to_leg + 1}")
         if leg.destination is not None:
-            parts.append(f"to {leg.destination.label} ({leg.destination.x_m:.2f}, {leg.destination.y_m:.2f}) m")
+            parts.append(
+                f"to {leg.destination.label} ({leg.destination.x_m:.2f}, {leg.destination.y_m:.2f}) m"
+            )
         if leg.watch_s is not None:
             parts.append(f"watch {leg.watch_s:g} s for {leg.event}")
         if leg.targets:
@@ -36,6 +38,11 @@ def render(plan: TaskPlan) -> str:
         lines.extend(f"  {o.number}) {o.text}" for o in q.options)
         lines.append('(answer with --answer "N" or words, e.g. --answer warmest)')
     return "\n".join(lines)
+
+
+def _interactive() -> bool:
+    """True when a person is at the terminal to answer questions."""
+    return sys.stdin is not None and sys.stdin.isatty()
 
 
 def _prompt(plan: TaskPlan) -> TaskPlan:
@@ -52,9 +59,11 @@ def _prompt(plan: TaskPlan) -> TaskPlan:
 
 
 def plan(
-    command: str = typer.Argument(..., help="the request, e.g. \"where is the warmest place to sit?\""),
-    llm: str = typer.Option(DEFAULT_PLANNER, "--llm", help="planner: rules://, ollama://host:port/model, openai://model"),
-    answer: list[str] = typer.Option(  # noqa: B006 - typer needs a list default
+    command: str = typer.Argument(..., help='the request, e.g. "where is the warmest place to sit?"'),
+    llm: str = typer.Option(
+        DEFAULT_PLANNER, "--llm", help="planner: rules://, ollama://host:port/model, openai://model"
+    ),
+    answer: list[str] = typer.Option(
         [], "--answer", "-a", help="answer to a clarification question (option number or words); repeatable"
     ),
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
@@ -62,6 +71,6 @@ def plan(
     """Turn COMMAND into a plan (task class, module, targets, decision per leg) without running anything."""
     result = create_planner(llm).plan(command)
     result = resolve(result, answer)
-    if result.needs_clarification and not as_json and sys.stdin.isatty():
+    if result.needs_clarification and not as_json and _interactive():
         result = _prompt(result)
     emit(result.report(), as_json, text=lambda _: render(result))

@@ -240,5 +240,13 @@ class Drone(ABC):
         """Expected electrical power (W) in steady flight with the attached module (for budgets)."""
 
     @abstractmethod
+    def usable_energy_j(self, power_w: float) -> float:
+        """Energy (J) the battery can still deliver at a steady ``power_w`` before its cut-off."""
+
+    @abstractmethod
+    def energy_used_j(self) -> float:
+        """Electrical energy (J) drawn since the drone was created."""
+
+    @abstractmethod
     def wait(self, duration_s: float) -> None:
         """Let time pass on the ground (motors off), e.g. for a sensor warm-up or a station action."""

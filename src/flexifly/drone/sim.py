@@ -96,10 +96,11 @@ class SimDrone(Drone):
         self._low_sent = False
         self.battery_pack = Battery(params.battery, battery_soc)
         self._battery_state = self.battery_pack.state()
+        self._v_filt = self._battery_state.voltage_v
         self.connector = MagneticConnector()
-        self.touchdown_truth: Pose | None = None
+        self.touchdown_truth: Pose | None = Pose(start.x_m, start.y_m, start.z_m, start.yaw_deg)
         self._touchdown_velocity = np.zeros(3)
-        self.energy_used_j = 0.0
+        self._energy_used_j = 0.0
         self.path_true: list[tuple[float, float, float, float]] = []  # (t, x, y, z) every 0.2 s
         self.path_est: list[tuple[float, float, float, float]] = []
         self._next_path_t = 0.0
@@ -178,6 +179,12 @@ class SimDrone(Drone):
     def flight_power_w(self) -> float:
         spec = self.module or DRONE_ONLY
         return spec.drone_power_w + spec.module_power_w
+
+    def usable_energy_j(self, power_w: float) -> float:
+        return self.battery_pack.usable_energy_j(power_w)
+
+    def energy_used_j(self) -> float:
+        return self._energy_used_j
 
     def wait(self, duration_s: float) -> None:
         if self._flying:
@@ -392,7 +399,7 @@ class SimDrone(Drone):
         if not self._flying:
             self.battery_pack.rest()
             self._battery_state = self.battery_pack.state()
-        self.energy_used_j += power_w * dt
+        self._energy_used_j += power_w * dt
         self.clock.advance(dt)
         t = self.clock.now_s()
         self._fix()
@@ -400,7 +407,11 @@ class SimDrone(Drone):
             self._lost = True
             self._events.append(DroneEvent(DroneEventKind.LOST_LOCALISATION, t, "no camera fix"))
             fired.append(DroneEventKind.LOST_LOCALISATION)
-        if self._flying and self._battery_state.low and not self._low_sent:
+        # Low-battery warning on the voltage low-passed over ~2 s (a climb's brief sag is not a low battery).
+        k = dt / (2.0 + dt)
+        self._v_filt += (self._battery_state.voltage_v - self._v_filt) * k
+        low_v = p.battery.cells * p.battery.low_cell_v
+        if self._flying and self._v_filt < low_v and not self._low_sent:
             self._low_sent = True
             self._events.append(
                 DroneEvent(DroneEventKind.LOW_BATTERY, t, f"{self._battery_state.voltage_v:.2f} V")
@@ -432,6 +443,7 @@ class SimDrone(Drone):
             raise HardwareError("cannot swap the battery in flight")
         old, self.battery_pack = self.battery_pack, battery
         self._battery_state = battery.state()
+        self._v_filt = self._battery_state.voltage_v
         self._low_sent = False
         return old
 

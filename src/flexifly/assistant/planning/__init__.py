@@ -62,15 +62,37 @@ PLANNERS: Registry[Planner] = Registry(
 )
 
 
-def create_planner(address: str | Address = DEFAULT_PLANNER, modules: Collection[Modality] | None = None) -> Planner:
+def create_planner(
+    address: str | Address = DEFAULT_PLANNER, modules: Collection[Modality] | None = None
+) -> Planner:
     """The planner named by ``address``; ``modules`` limits plans to the sensing modules the space has."""
     addr = address if isinstance(address, Address) else Address.parse(address)
     return PLANNERS.create(addr, modules=modules)
 
 
 __all__ = [
-    "DEFAULT_PLANNER", "PLANNERS", "ClarificationError", "Criterion", "Decision", "Leg", "Modality", "Option",
-    "PlanError", "Planner", "Question", "Spot", "Target", "TargetKind", "TaskClass", "TaskPlan", "ask_spot",
-    "check_modules", "create_planner", "criteria_from_text", "criterion_question", "plan_json_schema", "resolve",
+    "DEFAULT_PLANNER",
+    "PLANNERS",
+    "ClarificationError",
+    "Criterion",
+    "Decision",
+    "Leg",
+    "Modality",
+    "Option",
+    "PlanError",
+    "Planner",
+    "Question",
+    "Spot",
+    "Target",
+    "TargetKind",
+    "TaskClass",
+    "TaskPlan",
+    "ask_spot",
+    "check_modules",
+    "create_planner",
+    "criteria_from_text",
+    "criterion_question",
+    "plan_json_schema",
+    "resolve",
     "spot_question",
 ]

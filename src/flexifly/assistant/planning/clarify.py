@@ -24,8 +24,17 @@ from flexifly.assistant.planning.plan import (
 )
 from flexifly.assistant.planning.text import tokenise
 
-ORDINALS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7, "eighth": 8,
-            "last": -1}
+ORDINALS = {
+    "first": 1,
+    "second": 2,
+    "third": 3,
+    "fourth": 4,
+    "fifth": 5,
+    "sixth": 6,
+    "seventh": 7,
+    "eighth": 8,
+    "last": -1,
+}
 
 
 def criterion(modality: Modality, decision: lx.Decision) -> Criterion:
@@ -56,9 +65,12 @@ def spot_question(leg: int, spots: Sequence[Spot | tuple[str, float, float]]) ->
         raise ClarificationError("a delivery-spot question needs at least two spots")
     items = [s if isinstance(s, Spot) else Spot(label=s[0], x_m=float(s[1]), y_m=float(s[2])) for s in spots]
     options = [
-        Option(number=i + 1, text=f"{s.label} (x {s.x_m:.2f} m, y {s.y_m:.2f} m)", spot=s) for i, s in enumerate(items)
+        Option(number=i + 1, text=f"{s.label} (x {s.x_m:.2f} m, y {s.y_m:.2f} m)", spot=s)
+        for i, s in enumerate(items)
     ]
-    return Question(kind="spot", leg=leg, text="Several places fit. Where should I deliver it?", options=options)
+    return Question(
+        kind="spot", leg=leg, text="Several places fit. Where should I deliver it?", options=options
+    )
 
 
 def ask_spot(plan: TaskPlan, leg: int, spots: Sequence[Spot | tuple[str, float, float]]) -> TaskPlan:
@@ -134,7 +146,9 @@ def resolve(plan: TaskPlan, answers: Sequence[str]) -> TaskPlan:
         first, extra = chosen[0], chosen[1:]
         legs[q.leg].update(modality=first.modality.value, decision=first.decision.value)
         for k, c in enumerate(extra, start=1):
-            legs.insert(q.leg + k, {**legs[q.leg], "modality": c.modality.value, "decision": c.decision.value})
+            legs.insert(
+                q.leg + k, {**legs[q.leg], "modality": c.modality.value, "decision": c.decision.value}
+            )
         if extra:
             _shift(legs, pending, after=q.leg, by=len(extra))
     return TaskPlan.model_validate({"command": plan.command, "legs": legs, "clarifications": pending})
@@ -162,4 +176,11 @@ def check_modules(plan: TaskPlan, modules: Collection[Modality]) -> TaskPlan:
     return plan
 
 
-__all__ = ["ask_spot", "check_modules", "criteria_from_text", "criterion_question", "resolve", "spot_question"]
+__all__ = [
+    "ask_spot",
+    "check_modules",
+    "criteria_from_text",
+    "criterion_question",
+    "resolve",
+    "spot_question",
+]

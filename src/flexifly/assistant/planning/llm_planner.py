@@ -58,9 +58,13 @@ def system_prompt() -> str:
     for command in EXAMPLE_COMMANDS:
         plan = rules.plan(command)
         body = plan.model_dump(mode="json", exclude_defaults=True)
-        examples.append(f"Command: {command}\nPlan: {json.dumps(body, ensure_ascii=False, separators=(',', ':'))}")
+        examples.append(
+            f"Command: {command}\nPlan: {json.dumps(body, ensure_ascii=False, separators=(',', ':'))}"
+        )
     thresholds = ", ".join(f"{m.value} {v:g}" for m, v in lx.THRESHOLDS_ABOVE_AMBIENT.items())
-    return SYSTEM_PROMPT.format(watch=lx.DEFAULT_WATCH_S, thresholds=thresholds, examples="\n\n".join(examples))
+    return SYSTEM_PROMPT.format(
+        watch=lx.DEFAULT_WATCH_S, thresholds=thresholds, examples="\n\n".join(examples)
+    )
 
 
 class LlmPlanner:

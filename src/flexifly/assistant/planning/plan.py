@@ -90,7 +90,9 @@ class Target(BaseModel):
 
     model_config = ConfigDict(frozen=True)
 
-    label: str = Field(min_length=1, max_length=60, description="what to look for, e.g. 'phone', 'chair', 'stove'")
+    label: str = Field(
+        min_length=1, max_length=60, description="what to look for, e.g. 'phone', 'chair', 'stove'"
+    )
     kind: TargetKind = Field(TargetKind.PLACE, description="object asked about, candidate place, or person")
 
 
@@ -122,7 +124,9 @@ class Leg(BaseModel):
     """
 
     task_class: TaskClass
-    modality: Modality | None = Field(description="drone module; null only while a question about this leg is pending")
+    modality: Modality | None = Field(
+        description="drone module; null only while a question about this leg is pending"
+    )
     decision: Decision | None = Field(description="how to decide; null only while a question is pending")
     targets: list[Target] = Field(
         default_factory=list,
@@ -135,14 +139,24 @@ class Leg(BaseModel):
         description="for above/below_ambient: the margin over (or under) the ambient baseline, in the modality's unit "
         "(°C, % RH, lux, µg/m³, ppm)",
     )
-    payload: str | None = Field(None, max_length=60, description="actuation: what the hatch carries, e.g. 'medicine'")
-    deliver_to_leg: int | None = Field(
-        None, ge=0, description="actuation: index of an earlier sensing leg whose chosen location is the destination"
+    payload: str | None = Field(
+        None, max_length=60, description="actuation: what the hatch carries, e.g. 'medicine'"
     )
-    destination: Spot | None = Field(None, description="actuation: an explicit destination chosen by the person")
-    watch_s: float | None = Field(None, gt=0.0, le=86400.0, description="surveillance: how long to watch, seconds")
+    deliver_to_leg: int | None = Field(
+        None,
+        ge=0,
+        description="actuation: index of an earlier sensing leg whose chosen location is the destination",
+    )
+    destination: Spot | None = Field(
+        None, description="actuation: an explicit destination chosen by the person"
+    )
+    watch_s: float | None = Field(
+        None, gt=0.0, le=86400.0, description="surveillance: how long to watch, seconds"
+    )
     event: str | None = Field(
-        None, max_length=80, description="surveillance: the event watched for; state: the condition asked about"
+        None,
+        max_length=80,
+        description="surveillance: the event watched for; state: the condition asked about",
     )
     text: str = Field("", max_length=200, description="the part of the command this leg comes from")
 
@@ -154,9 +168,14 @@ class Leg(BaseModel):
     @model_validator(mode="after")
     def _consistent(self) -> Leg:
         if (self.modality is None) != (self.decision is None):
-            raise ValueError("modality and decision must both be set, or both be null while a question is pending")
+            raise ValueError(
+                "modality and decision must both be set, or both be null while a question is pending"
+            )
         if self.task_class is TaskClass.ACTUATION:
-            if self.modality not in (Modality.ACTUATOR, None) or self.decision not in (Decision.DELIVER_TO, None):
+            if self.modality not in (Modality.ACTUATOR, None) or self.decision not in (
+                Decision.DELIVER_TO,
+                None,
+            ):
                 raise ValueError("an actuation leg uses modality 'actuator' and decision 'deliver_to'")
             if not self.payload:
                 raise ValueError("an actuation leg needs a payload")
@@ -171,7 +190,10 @@ class Leg(BaseModel):
                 raise ValueError(
                     f"a {self.modality.value} leg decides by maximum, minimum, above_ambient or below_ambient"
                 )
-            if self.decision in (Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT) and self.threshold_above_ambient is None:
+            if (
+                self.decision in (Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT)
+                and self.threshold_above_ambient is None
+            ):
                 raise ValueError("above_ambient/below_ambient needs threshold_above_ambient")
         if self.task_class is TaskClass.SURVEILLANCE and self.watch_s is None:
             raise ValueError("a surveillance leg needs watch_s (seconds)")

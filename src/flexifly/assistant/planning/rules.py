@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
+from itertools import pairwise
 from typing import Literal
 
 from flexifly.assistant.planning import lexicon as lx
@@ -44,9 +45,45 @@ _FLIP = {
     Decision.ABOVE_AMBIENT: Decision.BELOW_AMBIENT,
     Decision.BELOW_AMBIENT: Decision.ABOVE_AMBIENT,
 }
-_POLITE = frozenset({"please", "can", "could", "would", "will", "you", "hey", "hi", "ok", "okay", "kindly", "i",
-                     "want", "need", "go", "and", "so", "now", "quickly", "just", "to", "also", "then", "help",
-                     "drone", "flexifly", "robot", "assistant", "may", "like", "we", "well", "um", "uh", "first"})
+_POLITE = frozenset(
+    {
+        "please",
+        "can",
+        "could",
+        "would",
+        "will",
+        "you",
+        "hey",
+        "hi",
+        "ok",
+        "okay",
+        "kindly",
+        "i",
+        "want",
+        "need",
+        "go",
+        "and",
+        "so",
+        "now",
+        "quickly",
+        "just",
+        "to",
+        "also",
+        "then",
+        "help",
+        "drone",
+        "flexifly",
+        "robot",
+        "assistant",
+        "may",
+        "like",
+        "we",
+        "well",
+        "um",
+        "uh",
+        "first",
+    }
+)
 _WISH = frozenset({"need", "want", "like"})
 _END_OF_NOUN = lx.PREPOSITIONS | lx.CONDITIONS | lx.CONJUNCTIONS | lx.STATE_WORDS | {".", "is", "are", "was"}
 _SUPPORTED = "temperature, humidity, light, PM2.5, CO2 and alcohol vapour, or look with its camera"
@@ -81,7 +118,8 @@ def extract_criteria(words: Sequence[Word]) -> Criteria:
             continue
         if w.lemma in lx.CRITERIA:
             modality, decision = lx.CRITERIA[w.lemma]
-            if i - negated_at <= lx.NEGATION_WINDOW:
+            feeling = any(p.lemma in lx.FEELING for p in words[max(0, i - 2) : i])
+            if feeling != (i - negated_at <= lx.NEGATION_WINDOW):
                 decision = _FLIP[decision]
                 negated_at = -100
             if all(m != modality for m, _ in out.pairs):
@@ -131,9 +169,19 @@ def _noun(words: Sequence[Word]) -> str | None:
     for w in words:
         if phrase and (w.lemma in _END_OF_NOUN or w.raw in _END_OF_NOUN):
             break
-        if w.lemma in lx.FILLER or w.lemma in lx.DETERMINERS or w.raw in lx.FILLER or w.lemma in lx.FIND_WORDS:
+        if (
+            w.lemma in lx.FILLER
+            or w.lemma in lx.DETERMINERS
+            or w.raw in lx.FILLER
+            or w.lemma in lx.FIND_WORDS
+        ):
             continue
-        if w.lemma in lx.WH or w.lemma in lx.ACT_VERBS or w.lemma in lx.NOTIFY_VERBS or w.lemma in lx.WATCH_VERBS:
+        if (
+            w.lemma in lx.WH
+            or w.lemma in lx.ACT_VERBS
+            or w.lemma in lx.NOTIFY_VERBS
+            or w.lemma in lx.WATCH_VERBS
+        ):
             continue
         if w.lemma in lx.PREPOSITIONS or w.lemma in lx.CONDITIONS or not w.raw.isalpha():
             continue
@@ -157,7 +205,7 @@ def _thing(words: Sequence[Word]) -> Target | None:
 
 def _watch_s(words: Sequence[Word]) -> float:
     """Watch length from "for 10 minutes", "for an hour", "the next 30 s"; ``DEFAULT_WATCH_S`` otherwise."""
-    for a, b in zip(words, words[1:], strict=False):
+    for a, b in pairwise(words):
         unit = lx.TIME_UNITS_S.get(b.lemma) or lx.TIME_UNITS_S.get(b.raw)
         if unit is None:
             continue
@@ -228,13 +276,18 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
     lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate"})
     if (start in lx.STATE_STARTS or checks) and not lost:
-        placey = _has_generic_place(seg.words) and (criteria.pairs or criteria.vague)
+        placey = ("there" in has or has & set(lx.PURPOSES)) and (criteria.pairs or criteria.vague)
         seg.kind = "sense" if placey else "state"
         return
     thing = any(w.lemma in lx.OBJECTS for w in seg.words)
-    if criteria.pairs or criteria.unsupported or (criteria.vague and not thing) or (_has_generic_place(seg.words) and not thing and (start in lx.WH or has & lx.FIND_WORDS)):
+    if (
+        criteria.pairs
+        or criteria.unsupported
+        or (criteria.vague and not thing)
+        or (_has_generic_place(seg.words) and not thing and (start in lx.WH or has & lx.FIND_WORDS))
+    ):
         seg.kind = "sense"
-    elif thing or has & lx.FIND_WORDS or start in lx.WH:
+    elif has & lx.FIND_WORDS or start in lx.WH:
         seg.kind = "find"
     else:
         seg.kind = "fragment"
@@ -350,8 +403,13 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg:
         elif named:
             targets = targets + named
         return Leg(
-            task_class=task, modality=cond.modality, decision=cond.decision, targets=_dedupe(targets),
-            threshold_above_ambient=lx.THRESHOLDS_ABOVE_AMBIENT[cond.modality], event=cond.event, watch_s=watch,
+            task_class=task,
+            modality=cond.modality,
+            decision=cond.decision,
+            targets=_dedupe(targets),
+            threshold_above_ambient=lx.THRESHOLDS_ABOVE_AMBIENT[cond.modality],
+            event=cond.event,
+            watch_s=watch,
             text=seg.text,
         )
     c = extract_criteria(words)
@@ -360,10 +418,14 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg:
         updown = Decision.ABOVE_AMBIENT if decision is Decision.MAXIMUM else Decision.BELOW_AMBIENT
         hints = [Target(label=t) for t in lx.MODALITY_HINTS[modality]]
         return Leg(
-            task_class=task, modality=modality, decision=updown, targets=named or hints,
+            task_class=task,
+            modality=modality,
+            decision=updown,
+            targets=named or hints,
             threshold_above_ambient=lx.THRESHOLDS_ABOVE_AMBIENT[modality],
             event=lx.CRITERION_WORDS[(modality, decision)].replace("est", "er", 1).replace("most ", "more "),
-            watch_s=watch, text=seg.text,
+            watch_s=watch,
+            text=seg.text,
         )
     if c.unsupported:
         word, what = c.unsupported
@@ -371,11 +433,18 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg:
     thing = _thing([w for w in words if w.lemma not in lx.STATE_WORDS | lx.ABSENCE])
     if thing is None:
         what = "watch for" if task is TaskClass.SURVEILLANCE else "check"
-        raise PlanError(f'what should I {what}? e.g. "is my stove still on?" or "tell me if any chemicals spill"')
+        raise PlanError(
+            f'what should I {what}? e.g. "is my stove still on?" or "tell me if any chemicals spill"'
+        )
     absent = bool(set(seg.lemmas) & lx.ABSENCE) or "not" in seg.lemmas
     return Leg(
-        task_class=task, modality=Modality.CAMERA, decision=Decision.ABSENT if absent else Decision.PRESENT,
-        targets=_dedupe([thing, *named]), watch_s=watch, event="gone" if absent else "there", text=seg.text,
+        task_class=task,
+        modality=Modality.CAMERA,
+        decision=Decision.ABSENT if absent else Decision.PRESENT,
+        targets=_dedupe([thing, *named]),
+        watch_s=watch,
+        event="gone" if absent else "there",
+        text=seg.text,
     )
 
 
@@ -384,8 +453,11 @@ def _find_leg(seg: _Segment) -> Leg:
     if thing is None:
         raise PlanError('what should I look for? e.g. "where is my phone?"')
     return Leg(
-        task_class=TaskClass.ID, modality=Modality.CAMERA, decision=Decision.PRESENT,
-        targets=_dedupe([thing, *_places(seg.words)]), text=seg.text,
+        task_class=TaskClass.ID,
+        modality=Modality.CAMERA,
+        decision=Decision.PRESENT,
+        targets=_dedupe([thing, *_places(seg.words)]),
+        text=seg.text,
     )
 
 
@@ -408,11 +480,15 @@ class _Builder:
         else:
             places = [Target(label=t) for t in lx.GENERIC_PLACES]
         if not s.pairs:
-            self.legs.append(Leg(task_class=TaskClass.ID, modality=None, decision=None, targets=places, text=s.text))
+            self.legs.append(
+                Leg(task_class=TaskClass.ID, modality=None, decision=None, targets=places, text=s.text)
+            )
             self.questions.append(criterion_question(len(self.legs) - 1, s.vague, self.modules))
         for modality, decision in s.pairs:
             self.legs.append(
-                Leg(task_class=TaskClass.ID, modality=modality, decision=decision, targets=places, text=s.text)
+                Leg(
+                    task_class=TaskClass.ID, modality=modality, decision=decision, targets=places, text=s.text
+                )
             )
         self.last_sense = len(self.legs) - 1
         return self.last_sense
@@ -421,12 +497,45 @@ class _Builder:
         source = self.sense(a.sense) if a.sense is not None else None
         if a.refers_back:
             if self.last_sense is None:
-                raise PlanError(f'"there" refers to no place found before: say where to deliver the {a.payload}')
+                raise PlanError(
+                    f'"there" refers to no place found before: say where to deliver the {a.payload}'
+                )
             source = self.last_sense
         self.legs.append(
-            Leg(task_class=TaskClass.ACTUATION, modality=Modality.ACTUATOR, decision=Decision.DELIVER_TO,
-                targets=a.destination, payload=a.payload, deliver_to_leg=source, text=a.text)
+            Leg(
+                task_class=TaskClass.ACTUATION,
+                modality=Modality.ACTUATOR,
+                decision=Decision.DELIVER_TO,
+                targets=a.destination,
+                payload=a.payload,
+                deliver_to_leg=source,
+                text=a.text,
+            )
         )
+
+
+def _merge_repeats(legs: list[Leg]) -> None:
+    """Fold a state/surveillance leg into the one before it when both check the same thing the same way
+    ("watch the pan and tell me if there is smoke" is one PM2.5 watch)."""
+    i = 1
+    while i < len(legs):
+        a, b = legs[i - 1], legs[i]
+        same = (a.task_class, a.modality, a.decision) == (b.task_class, b.modality, b.decision)
+        if (
+            same
+            and a.task_class in (TaskClass.STATE, TaskClass.SURVEILLANCE)
+            and a.modality is not Modality.CAMERA
+        ):
+            legs[i - 1] = a.model_copy(
+                update={
+                    "targets": _dedupe(a.targets + b.targets),
+                    "text": f"{a.text} and {b.text}"[:200],
+                    "watch_s": max(a.watch_s or 0, b.watch_s or 0) or None,
+                }
+            )
+            del legs[i]
+        else:
+            i += 1
 
 
 class RulesPlanner:
@@ -452,6 +561,8 @@ class RulesPlanner:
         prev_act: _Act | None = None
         for seg in segments:
             kind = seg.kind
+            if kind == "fragment" and prev is None and any(w.lemma in lx.OBJECTS for w in seg.words):
+                kind = "find"  # "my phone?"
             if kind == "fragment" and prev is not None:
                 kind = prev.kind
                 if kind == "act" and extract_criteria(seg.words).pairs and prev_act and prev_act.sense:
@@ -461,17 +572,28 @@ class RulesPlanner:
                 pending_sense = None
             if kind == "act":
                 act = _act_of(seg, seg.act_at) if seg.act_at >= 0 else self._continuation(seg, prev_act)
-                if prev_act is not None and prev_act.sense is not None and act.sense is None and seg.act_at < 0:
+                if (
+                    prev_act is not None
+                    and prev_act.sense is not None
+                    and act.sense is None
+                    and seg.act_at < 0
+                ):
                     act.sense, act.refers_back = None, True
                 b.act(act)
                 prev_act = act
             elif kind == "sense":
                 s = _sense_of(seg)
-                if prev_act is not None and prev_act.sense is not None and prev is not None and prev.kind == "act":
+                if (
+                    prev_act is not None
+                    and prev_act.sense is not None
+                    and prev is not None
+                    and prev.kind == "act"
+                ):
                     # "put poison in the darkest and warmest corner": more criteria for the same destination
                     self._extend_destination(b, prev_act, s)
-                elif pending_sense is not None and (not pending_sense.places or not s.places or
-                                                    pending_sense.places == s.places):
+                elif pending_sense is not None and (
+                    not pending_sense.places or not s.places or pending_sense.places == s.places
+                ):
                     pending_sense.merge(s)
                 else:
                     if pending_sense is not None:
@@ -485,6 +607,7 @@ class RulesPlanner:
             prev = seg if seg.kind != "fragment" or prev is None else prev
         if pending_sense is not None:
             b.sense(pending_sense)
+        _merge_repeats(b.legs)
         if not b.legs:
             raise PlanError(
                 f'I could not tell what to do from "{text}": ask to find something ("where is my phone?"), '
@@ -520,15 +643,20 @@ class RulesPlanner:
         places = b.legs[source].targets
         for modality, decision in extra.pairs:
             if all(leg.modality is not modality for leg in b.legs[source:]):
-                b.legs.append(Leg(task_class=TaskClass.ID, modality=modality, decision=decision, targets=places,
-                                  text=extra.text))
+                b.legs.append(
+                    Leg(
+                        task_class=TaskClass.ID,
+                        modality=modality,
+                        decision=decision,
+                        targets=places,
+                        text=extra.text,
+                    )
+                )
         b.last_sense = len(b.legs) - 1
         b.legs.append(act_leg.model_copy(update={"deliver_to_leg": b.last_sense}))
 
 
-def from_address(
-    address: Address, modules: Collection[Modality] | None = None, **_: object
-) -> RulesPlanner:
+def from_address(address: Address, modules: Collection[Modality] | None = None, **_: object) -> RulesPlanner:
     """Registry factory for ``rules://``; ``modules`` or ``?modules=temperature,light`` limit the modules."""
     raw = address.query.get("modules")
     if raw is None:

@@ -32,10 +32,33 @@ class Word:
 
 def _tables() -> Iterable[Iterable[str]]:
     return (
-        lx.CRITERIA, lx.UNSUPPORTED, lx.VAGUE, lx.NEGATORS, lx.OBJECTS, lx.PEOPLE, lx.PAYLOADS, lx.FURNITURE,
-        lx.PURPOSES, lx.GENERIC_PLACE_WORDS, lx.STATE_OBJECTS, lx.EVENTS, lx.TIME_UNITS_S, lx.ACT_VERBS,
-        lx.WATCH_VERBS, lx.NOTIFY_VERBS, lx.CONDITIONS, lx.STATE_STARTS, lx.NOW_WORDS, lx.STATE_WORDS, lx.WH,
-        lx.FIND_WORDS, lx.CONJUNCTIONS, lx.PERSON_DEST, lx.DETERMINERS, lx.PREPOSITIONS, lx.FILLER,
+        lx.CRITERIA,
+        lx.UNSUPPORTED,
+        lx.VAGUE,
+        lx.NEGATORS,
+        lx.OBJECTS,
+        lx.PEOPLE,
+        lx.PAYLOADS,
+        lx.FURNITURE,
+        lx.PURPOSES,
+        lx.GENERIC_PLACE_WORDS,
+        lx.STATE_OBJECTS,
+        lx.EVENTS,
+        lx.TIME_UNITS_S,
+        lx.ACT_VERBS,
+        lx.WATCH_VERBS,
+        lx.NOTIFY_VERBS,
+        lx.CONDITIONS,
+        lx.STATE_STARTS,
+        lx.NOW_WORDS,
+        lx.STATE_WORDS,
+        lx.WH,
+        lx.FIND_WORDS,
+        lx.CONJUNCTIONS,
+        lx.PERSON_DEST,
+        lx.DETERMINERS,
+        lx.PREPOSITIONS,
+        lx.FILLER,
     )
 
 

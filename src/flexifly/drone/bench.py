@@ -1,0 +1,211 @@
+"""``flexifly bench drone``: flight time per module, landing tolerance per pad, swaps, drops and tours.
+
+Everything is measured on the simulators (:mod:`flexifly.drone.sim`, :mod:`flexifly.drone.station.sim`,
+:mod:`flexifly.mission`); nothing here sets an outcome.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flexifly.drone.base import PadPose
+from flexifly.drone.modules import CATALOGUE, DRONE_ONLY, get_module
+from flexifly.drone.sim import SimDrone
+from flexifly.drone.station.base import PadKind
+from flexifly.drone.station.sim import SimStation
+from flexifly.mission.route import nearest_first, plan_tour
+from flexifly.world.quantities import Quantity
+
+PAD = PadPose(0.5, 0.5, 0.3)
+SEED_MODULES = ("drone_only", "pm25", "temp_moisture", "light", "co2", "alcohol", "actuator")
+
+
+def flight_time_s(module: str, seed: int = 0) -> float:
+    """Hover at 1 m with ``module`` from take-off until the battery cuts the motors (simulated seconds)."""
+    drone = SimDrone(PAD, seed=seed)
+    drone.connect()
+    if module != DRONE_ONLY.name:
+        drone.connector.attach(get_module(module), 0.0, 1.0, None)
+    t0 = drone.clock.now_s()
+    drone.take_off(1.0 - PAD.z_m)
+    while drone.flying:
+        drone.hover(10.0)
+    return drone.clock.now_s() - t0
+
+
+def _land_once(drone: SimDrone, station: SimStation, aim: PadPose, rng: np.random.Generator) -> bool:
+    """Take off, fly ~1 m away, land aiming at ``aim``; True when the funnel seats the drone."""
+    if drone.battery_pack.soc < 0.35:
+        station.dock(drone)
+        station.service_battery(drone)
+    drone.take_off()
+    a = rng.uniform(0, 2 * math.pi)
+    drone.go_to(PAD.x_m + math.cos(a), PAD.y_m + math.sin(a), 1.0, 0.0)
+    drone.land_on_pad(aim)
+    return station.dock(drone).seated
+
+
+def landing_sweep(kind: PadKind, trials: int, seed: int) -> dict[str, float]:
+    """Largest commanded offset / yaw error still seated in >= 90 % of landings, and the nominal success rate."""
+    rng = np.random.default_rng(seed)
+    station = SimStation(PAD, kind, seed=seed)
+    drone = SimDrone(PAD, seed=seed)
+    drone.connect()
+
+    def rate(dx: float, dyaw: float) -> float:
+        ok = 0
+        for _ in range(trials):
+            a = rng.uniform(0, 2 * math.pi)
+            aim = PadPose(PAD.x_m + dx * math.cos(a), PAD.y_m + dx * math.sin(a), PAD.z_m, dyaw * rng.choice([-1, 1]))
+            ok += _land_once(drone, station, aim, rng)
+        return ok / trials
+
+    max_off = 0.0
+    for dx in np.arange(0.0, 0.161, 0.01):
+        if rate(float(dx), 0.0) < 0.9:
+            break
+        max_off = float(dx)
+    max_yaw = 0.0
+    for dyaw in np.arange(0.0, 60.1, 2.5):
+        if rate(0.0, float(dyaw)) < 0.9:
+            break
+        max_yaw = float(dyaw)
+    return {"max_offset_m": round(max_off, 3), "max_yaw_deg": max_yaw}
+
+
+def swap_trials(kind: PadKind, trials: int, seed: int) -> tuple[float, list[float], int]:
+    """Land and swap ``trials`` times (alternating two modules); landing re-tried up to 3 times as in missions.
+
+    Returns (first-landing seat rate, swap durations of successful swaps, successful swaps).
+    """
+    rng = np.random.default_rng(seed + 100)
+    station = SimStation(PAD, kind, seed=seed + 100)
+    drone = SimDrone(PAD, seed=seed + 100)
+    drone.connect()
+    station.dock(drone)
+    first_ok = 0
+    durations: list[float] = []
+    ok = 0
+    modules = ("light", "temp_moisture")
+    for i in range(trials):
+        seated = False
+        for attempt in range(3):
+            seated = _land_once(drone, station, PAD, rng)
+            first_ok += seated and attempt == 0
+            if seated:
+                break
+        if not seated:
+            continue
+        result = station.swap_module(drone, modules[i % 2])
+        if result.ok:
+            ok += 1
+            durations.append(result.duration_s)
+    return first_ok / trials, durations, ok
+
+
+def drop_offsets(trials: int, seed: int, drop_height_m: float = 0.5, settle_s: float = 2.0) -> list[float]:
+    """Fly to random targets, settle, open the hatch; the offset is where the payload landed vs the target (m)."""
+    rng = np.random.default_rng(seed + 200)
+    out = []
+    for k in range(trials):
+        drone = SimDrone(PAD, seed=seed + 200 + k)
+        drone.connect()
+        drone.connector.attach(get_module("actuator"), 0.0, 1.0, "snack")
+        tx, ty = float(rng.uniform(1.0, 6.0)), float(rng.uniform(1.0, 5.0))
+        drone.take_off(0.9)
+        drone.go_to(tx, ty, drop_height_m, 0.0)
+        drone.hover(settle_s)
+        drone.carrier.drop_payload()
+        x, y = drone.carrier.drops_true_xy[-1]
+        out.append(math.hypot(x - tx, y - ty))
+    return out
+
+
+def route_ratio(tasks: int, seed: int) -> tuple[float, dict[int, float]]:
+    """Mean tour length / closest-point-first length over random tasks with 5-9 candidates in an 8 x 6 m room."""
+    rng = np.random.default_rng(seed + 300)
+    ratios: dict[int, list[float]] = {}
+    start = (PAD.x_m, PAD.y_m, 1.2)
+    for _ in range(tasks):
+        n = int(rng.integers(5, 10))
+        pts = [(float(rng.uniform(0, 8)), float(rng.uniform(0, 6)), 1.2) for _ in range(n)]
+        ratios.setdefault(n, []).append(plan_tour(start, pts).length_m / nearest_first(start, pts).length_m)
+    all_r = [r for v in ratios.values() for r in v]
+    return float(np.mean(all_r)), {n: round(float(np.mean(v)), 3) for n, v in sorted(ratios.items())}
+
+
+def demo_mission(seed: int = 0) -> tuple[Any, SimStation]:
+    """A sense + sense + actuate mission over a small room with a warm, humid, bright corner."""
+    from flexifly.mission.executor import MissionExecutor
+    from flexifly.mission.plan import plan_mission
+    from flexifly.mission.result import Leg, LegKind, Target
+
+    class _Room:
+        def sample(self, quantity: Quantity, points_m: np.ndarray, t_s: float) -> np.ndarray:
+            p = np.asarray(points_m, dtype=float)
+            r2 = (p[:, 0] - 4.0) ** 2 + (p[:, 1] - 3.0) ** 2
+            base, peak = {
+                Quantity.TEMPERATURE: (21.0, 5.0),
+                Quantity.HUMIDITY: (40.0, 25.0),
+                Quantity.LIGHT: (250.0, 900.0),
+                Quantity.PM25: (8.0, 40.0),
+                Quantity.CO2: (450.0, 300.0),
+                Quantity.ALCOHOL: (0.0, 40.0),
+            }[quantity]
+            return base + peak * np.exp(-r2 / (2 * 0.6**2))
+
+    drone = SimDrone(PAD, _Room(), seed=seed)
+    station = SimStation(PAD, PadKind.GROOVED, seed=seed)
+    pts = [(4.0, 3.0), (1.5, 3.5), (6.0, 1.0), (5.0, 4.5), (2.5, 1.5), (6.5, 4.0)]
+    targets = tuple(Target(f"p{i}", x, y, 1.0) for i, (x, y) in enumerate(pts))
+    legs = [
+        Leg("humidity", LegKind.SENSE, targets, (Quantity.HUMIDITY,)),
+        Leg("light", LegKind.SENSE, targets, (Quantity.LIGHT,)),
+        Leg("temperature", LegKind.SENSE, targets, (Quantity.TEMPERATURE,)),
+        Leg("deliver", LegKind.DROP, (Target("plant", 4.0, 3.0, 0.0),), payload="snack", after=("humidity",)),
+    ]
+    plan = plan_mission(legs, PAD, None, no_fly=[(2.8, 2.2, 3.3, 2.7)])
+    return MissionExecutor(drone, station).run(plan), station
+
+
+def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str, Any]:
+    """The ``drone`` benchmark document (see the issue's "Measured")."""
+    flight = {name: round(flight_time_s(name, seed), 1) for name in SEED_MODULES}
+    landing_trials = 5 if quick else 12
+    swaps_per_pad = 15 if quick else 75
+    landing: dict[str, dict[str, float]] = {}
+    all_durations: list[float] = []
+    swap_ok = 0
+    for kind in (PadKind.PLAIN, PadKind.GROOVED):
+        sweep = landing_sweep(kind, landing_trials, seed)
+        first, durations, ok = swap_trials(kind, swaps_per_pad, seed)
+        landing[kind.value] = {**sweep, "success_rate": round(first, 3)}
+        all_durations += durations
+        swap_ok += ok
+    drops = drop_offsets(10 if quick else 40, seed)
+    ratio, by_n = route_ratio(40 if quick else 200, seed)
+    doc: dict[str, Any] = {
+        "flight_time_s": flight,
+        "flight_time_vs_seed": {
+            name: round(flight[name] / (DRONE_ONLY if name == "drone_only" else CATALOGUE[name]).flight_time_s - 1, 4)
+            for name in SEED_MODULES
+        },
+        "landing": landing,
+        "swap_time_median_s": round(float(np.median(all_durations)), 2) if all_durations else None,
+        "swap_success_rate": round(swap_ok / (2 * swaps_per_pad), 3),
+        "drop_offset_median_m": round(float(np.median(drops)), 4),
+        "route_length_vs_nearest": round(ratio, 3),
+        "route_length_vs_nearest_by_n": by_n,
+    }
+    if out is not None:
+        from flexifly.mission.plot import plot_mission
+
+        result, station = demo_mission(seed)
+        png = plot_mission(result, Path(out) / "drone_mission.png", station.pad)
+        doc["mission_plot"] = str(png)
+        doc["mission_status"] = result.status.value
+    return doc

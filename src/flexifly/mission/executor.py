@@ -1,0 +1,334 @@
+"""Fly a :class:`~flexifly.mission.plan.MissionPlan` and record what was measured, whatever happens.
+
+Per stage: swap in the module (retried, then reported), wait out sensor warm-up on the pad, then fly its sorties.
+Per sortie: check the battery can do it with the reserve (else service the battery at the station), take off,
+visit each target at cruise height around no-fly zones, descend, sense until settled / take a close-up / drop the
+payload, and return to land on the pad (landing retried when the funnel does not seat the drone).
+
+Faults: low battery -> return, service the battery and carry on with the remaining points; lost localisation ->
+hold for ``hold_on_lost_s`` hoping for a fix, then land where it is and stop; an empty battery cuts the motors.
+Every path ends in a :class:`~flexifly.mission.result.FinalState` with the points done so far kept.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from flexifly.drone.base import Drone, DroneEventKind, MoveResult
+from flexifly.drone.modules import ModuleKind, get_module
+from flexifly.drone.station.base import BatteryServiceResult, GroundStation, SwapResult
+from flexifly.errors import HardwareError
+from flexifly.mission.plan import FlightModel, MissionPlan, Stage, sortie_energy_ok
+from flexifly.mission.result import (
+    Fault,
+    FaultKind,
+    FinalState,
+    LegKind,
+    MissionResult,
+    MissionStatus,
+    PointResult,
+    PointStatus,
+    Target,
+)
+from flexifly.mission.route import FlightSpace
+from flexifly.mission.settle import DEFAULT_TOLERANCES, Tolerance, sense_until_settled
+from flexifly.world.quantities import Quantity
+
+
+@dataclass(frozen=True)
+class ExecutorConfig:
+    hold_on_lost_s: float = 5.0
+    landing_attempts: int = 3
+    swap_attempts: int = 2  # whole-swap retries after the station's own re-seating attempts
+    drop_height_m: float = 0.5  # release this far above the drop target's surface
+    drop_settle_s: float = 2.0  # hover before release so the position estimate and the drone settle
+    image_settle_s: float = 1.0
+    max_dwell_s: float = 90.0
+    max_sorties: int = 20
+    tolerances: dict[Quantity, Tolerance] = field(default_factory=lambda: dict(DEFAULT_TOLERANCES))
+
+
+class _Stop(Exception):
+    """Internal: the mission cannot continue; the drone is in ``state``."""
+
+    def __init__(self, state: FinalState) -> None:
+        super().__init__(state.value)
+        self.state = state
+
+
+class _ReturnHome(Exception):
+    """Internal: low battery; go back to the pad."""
+
+
+class MissionExecutor:
+    """Runs plans on one drone and one station."""
+
+    def __init__(
+        self,
+        drone: Drone,
+        station: GroundStation,
+        config: ExecutorConfig | None = None,
+        model: FlightModel | None = None,
+    ) -> None:
+        self.drone = drone
+        self.station = station
+        self.config = config or ExecutorConfig()
+        self.model = model or FlightModel()
+
+    # -- bookkeeping -----------------------------------------------------------------------------------------------
+    def _fault(self, kind: FaultKind, detail: str) -> None:
+        self._faults.append(Fault(kind, self.drone.clock.now_s(), detail))
+
+    def _trace(self) -> None:
+        p = self.drone.pose()
+        self._path.append((p.t_s, p.x_m, p.y_m, p.z_m))
+
+    # -- motion with fault handling --------------------------------------------------------------------------------
+    def _check(self, res: MoveResult) -> None:
+        if res.interrupted_by is DroneEventKind.BATTERY_DEPLETED or (
+            not self.drone.flying and self._airborne
+        ):
+            self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery")
+            raise _Stop(FinalState.DOWN)
+        if res.interrupted_by is DroneEventKind.LOST_LOCALISATION:
+            self._hold()
+        elif res.interrupted_by is DroneEventKind.LOW_BATTERY:
+            self._fault(FaultKind.LOW_BATTERY, f"{self.drone.battery().voltage_v:.2f} V under load")
+            if not self._returning:
+                raise _ReturnHome
+
+    def _hold(self) -> None:
+        """Hover in place waiting for localisation; land safely where it is if it does not come back."""
+        self._fault(FaultKind.LOST_LOCALISATION, "holding position")
+        waited = 0.0
+        while waited < self.config.hold_on_lost_s:
+            self.drone.hover(0.5)
+            waited += 0.5
+            if self.drone.pose().localised:
+                return
+        self.drone.land_here()
+        self._trace()
+        self._airborne = False
+        raise _Stop(FinalState.LANDED_AWAY)
+
+    def _go(self, x: float, y: float, z: float, yaw: float = 0.0) -> None:
+        for _ in range(3):
+            res = self.drone.go_to(x, y, z, yaw)
+            self._trace()
+            self._check(res)
+            if res.arrived:
+                return
+        raise HardwareError(f"could not reach ({x:.2f}, {y:.2f}, {z:.2f}) m")
+
+    def _travel(self, target: Target, z: float) -> None:
+        """Cruise height, around no-fly zones, then down to ``z`` above the target."""
+        here = self.drone.pose()
+        cruise = self._plan.cruise_z_m
+        if abs(here.z_m - cruise) > 0.05:
+            self._go(here.x_m, here.y_m, cruise)
+        _, corners = self._space.path((here.x_m, here.y_m), (target.x_m, target.y_m))
+        for cx, cy in corners:
+            self._go(cx, cy, cruise)
+        self._go(target.x_m, target.y_m, cruise)
+        if abs(z - cruise) > 0.02:
+            self._go(target.x_m, target.y_m, z)
+
+    def _return_and_land(self) -> None:
+        self._returning = True
+        try:
+            self._land_at_station()
+        finally:
+            self._returning = False
+
+    def _land_at_station(self) -> None:
+        pad = self.station.pad
+        self._travel(Target("pad", pad.x_m, pad.y_m), self._plan.cruise_z_m)
+        for attempt in range(1, self.config.landing_attempts + 1):
+            report = self.drone.land_on_pad(pad)
+            self._trace()
+            if not report.touched_down:
+                self._check(MoveResult(False, report.touchdown, report.duration_s, report.interrupted_by))
+                continue
+            self._airborne = False
+            dock = self.station.dock(self.drone)
+            if dock.seated:
+                return
+            self._fault(FaultKind.LANDING_FAILED, f"attempt {attempt}: {dock.reason}")
+            if attempt == self.config.landing_attempts:
+                raise _Stop(FinalState.ON_PAD_UNSEATED)
+            self.drone.take_off()
+            self._airborne = True
+            self._go(pad.x_m, pad.y_m, pad.z_m + 1.0, pad.yaw_deg)
+
+    # -- actions at a point ----------------------------------------------------------------------------------------
+    def _act(self, stage: Stage, target: Target, leg_name: str) -> PointResult:
+        kind = stage.kind
+        module = stage.module
+        if kind is LegKind.DROP:
+            self._travel(target, target.z_m + self.config.drop_height_m)
+            self._check(self.drone.hover(self.config.drop_settle_s))
+            arrived = self.drone.pose()
+            drop = self.drone.carrier.drop_payload()
+            self._check(self.drone.hover(0.5))
+            return PointResult(target, leg_name, kind, module, PointStatus.DONE, arrived, drop=drop)
+        self._travel(target, target.z_m)
+        arrived = self.drone.pose()
+        if kind is LegKind.IMAGE:
+            self._check(self.drone.hover(self.config.image_settle_s))
+            image = self.drone.carrier.capture()
+            return PointResult(target, leg_name, kind, module, PointStatus.DONE, arrived, image=image)
+        readings, interrupt = sense_until_settled(
+            self.drone, stage.quantities(), self.config.tolerances, self.config.max_dwell_s
+        )
+        self._trace()
+        status = PointStatus.DONE if interrupt is None else PointStatus.FAILED
+        point = PointResult(target, leg_name, kind, module, status, arrived, readings=readings)
+        if interrupt is not None:
+            try:
+                self._check(MoveResult(False, self.drone.pose(), 0.0, interrupt))
+            except (_ReturnHome, _Stop):
+                self._points.append(point)  # keep the partial series
+                raise
+            # Localisation came back during the hold: sense again from here.
+            readings, _ = sense_until_settled(
+                self.drone, stage.quantities(), self.config.tolerances, self.config.max_dwell_s
+            )
+            point = PointResult(target, leg_name, kind, module, PointStatus.DONE, arrived, readings=readings)
+        return point
+
+    # -- stages ----------------------------------------------------------------------------------------------------
+    def _swap(self, stage: Stage) -> bool:
+        current = self.drone.module
+        if current is not None and current.name == stage.module and stage.payload is None:
+            return True
+        last: SwapResult | None = None
+        for _ in range(self.config.swap_attempts + 1):
+            last = self.station.swap_module(self.drone, stage.module, stage.payload)
+            self._swaps.append(last)
+            if last.ok:
+                return True
+            if last.failure is not None and last.failure.value in (
+                "empty_slot",
+                "no_free_slot",
+                "not_docked",
+            ):
+                break
+        detail = f"{stage.module}: {last.failure if last else '?'} {last.detail if last else ''}".strip()
+        self._fault(FaultKind.SWAP_FAILED, detail)
+        return False
+
+    def _leg_of(self, stage: Stage, target: Target) -> str:
+        for leg in stage.legs:
+            if any(t.id == target.id for t in leg.targets):
+                return leg.name
+        return stage.legs[0].name
+
+    def _fly_stage(self, stage: Stage) -> None:
+        spec = get_module(stage.module)
+        power = spec.drone_power_w + spec.module_power_w
+        if spec.kind is ModuleKind.SENSOR:
+            ready = max(self.drone.carrier.ready_at_s(q) for q in stage.quantities())
+            if ready > self.drone.clock.now_s():
+                self.drone.wait(ready - self.drone.clock.now_s())
+        for sortie in stage.sorties:
+            remaining = list(sortie.targets)
+            while remaining:
+                if self._sorties >= self.config.max_sorties:
+                    self._fault(FaultKind.INFEASIBLE, "sortie limit reached")
+                    raise _Stop(FinalState.DOCKED)
+                need = sortie.energy_j * len(remaining) / max(len(sortie.targets), 1)
+                if not sortie_energy_ok(need, self.drone.usable_energy_j(power), self.model.reserve_fraction):
+                    service: BatteryServiceResult = self.station.service_battery(self.drone)
+                    self._services.append(service)
+                self._sorties += 1
+                try:
+                    res = self.drone.take_off()
+                    self._airborne = True
+                    self._check(res)
+                    while remaining:
+                        target = remaining[0]
+                        point = self._act(stage, target, self._leg_of(stage, target))
+                        self._points.append(point)
+                        remaining.pop(0)
+                except _ReturnHome:
+                    pass
+                except HardwareError as exc:
+                    target = remaining.pop(0)
+                    self._points.append(
+                        PointResult(
+                            target,
+                            self._leg_of(stage, target),
+                            stage.kind,
+                            stage.module,
+                            PointStatus.FAILED,
+                            note=str(exc),
+                        )
+                    )
+                self._return_and_land()
+
+    def run(self, plan: MissionPlan) -> MissionResult:
+        """Fly ``plan``; never raises for flight faults (they are in the result)."""
+        self._plan = plan
+        self._space = FlightSpace(plan.no_fly)
+        self._faults: list[Fault] = []
+        self._points: list[PointResult] = []
+        self._swaps: list[SwapResult] = []
+        self._services: list[BatteryServiceResult] = []
+        self._path: list[tuple[float, float, float, float]] = []
+        self._sorties = 0
+        self._returning = False
+        self._airborne = self.drone.flying
+        t0 = self.drone.clock.now_s()
+        e0 = self.drone.energy_used_j()
+        self.drone.connect()
+        self._trace()
+        final = FinalState.DOCKED
+        stopped = False
+        try:
+            if not self.drone.flying and not self.station.dock(self.drone).seated:
+                self._fault(FaultKind.LANDING_FAILED, "the drone does not sit in the funnel at the start")
+                raise _Stop(FinalState.ON_PAD_UNSEATED)
+            for stage in plan.stages:
+                if not self._swap(stage):
+                    for leg in stage.legs:
+                        for t in leg.targets:
+                            self._points.append(
+                                PointResult(
+                                    t, leg.name, leg.kind, stage.module, PointStatus.SKIPPED, note="module swap failed"
+                                )
+                            )
+                    continue
+                self._fly_stage(stage)
+        except _Stop as stop:
+            final, stopped = stop.state, True
+        done_ids = {(p.leg, p.target.id) for p in self._points}
+        for stage in plan.stages:
+            for leg in stage.legs:
+                for t in leg.targets:
+                    if (leg.name, t.id) not in done_ids and not any(
+                        p.target.id == t.id and p.leg in {lg.name for lg in stage.legs} for p in self._points
+                    ):
+                        self._points.append(
+                            PointResult(
+                                t, leg.name, leg.kind, stage.module, PointStatus.SKIPPED, note="not reached"
+                            )
+                        )
+        n_done = sum(p.status is PointStatus.DONE for p in self._points)
+        if n_done == len(self._points) and not stopped:
+            status = MissionStatus.COMPLETED
+        elif stopped:
+            status = MissionStatus.ABORTED
+        else:
+            status = MissionStatus.PARTIAL
+        return MissionResult(
+            status=status,
+            final_state=final,
+            points=tuple(self._points),
+            faults=tuple(self._faults),
+            swaps=tuple(self._swaps),
+            battery_services=tuple(self._services),
+            sorties=self._sorties,
+            duration_s=self.drone.clock.now_s() - t0,
+            energy_j=self.drone.energy_used_j() - e0,
+            path=tuple(self._path),
+        )

@@ -1,0 +1,252 @@
+"""Mission planning: which module flies which legs, in what order, in how many sorties.
+
+1. Legs that the same module serves are merged into one *stage* (the temperature & moisture module does a
+   temperature leg and a humidity leg in one flight: each point is visited once and both quantities are read).
+   Drops are their own stages (the hatch holds one payload).
+2. Stages are ordered to minimise module swaps first and then estimated time, respecting ``after`` constraints;
+   starting with the module already attached saves a swap.
+3. Each stage's points are toured (:func:`~flexifly.mission.route.plan_tour`) and split into sorties so that no
+   sortie needs more than the usable battery energy minus a reserve; a point that cannot be reached and returned
+   from on a full battery makes the plan raise :class:`InfeasibleMissionError`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from flexifly.drone.base import PadPose
+from flexifly.drone.battery import Battery
+from flexifly.drone.modules import CAMERA, ModuleSpec, get_module, module_for_quantity
+from flexifly.drone.params import DEFAULT_PARAMS, SENSOR_PARTS, SimParams
+from flexifly.errors import ConfigError
+from flexifly.mission.result import Leg, LegKind, Target
+from flexifly.mission.route import FlightSpace, Rect, plan_tour
+from flexifly.world.quantities import Quantity
+
+
+class InfeasibleMissionError(ConfigError):
+    """The mission cannot be flown safely (a point is out of battery range, or constraints conflict)."""
+
+
+@dataclass(frozen=True)
+class FlightModel:
+    """Time model for budgets: cruise speed, fixed overheads and per-point dwell (seconds, metres)."""
+
+    cruise_speed_m_s: float = 0.45  # effective average below the 0.6 m/s limit (acceleration, settling)
+    takeoff_s: float = 4.0
+    landing_s: float = 10.0  # approach and the ~7.8 s landing
+    arrive_s: float = 2.0  # settle at each point
+    image_s: float = 2.0
+    drop_s: float = 3.0
+    reserve_fraction: float = 0.2  # keep 20 % of the usable energy
+
+    def dwell_s(self, module: ModuleSpec) -> float:
+        """Expected sensing dwell at a point: about 3 tau of the slowest channel, capped (the fit settles early)."""
+        if module.name == CAMERA.name:
+            return self.image_s
+        if not module.part:
+            return self.drop_s
+        taus = [p.tau_s for p in SENSOR_PARTS.get(module.part, ())]
+        return min(3.0 * max(taus, default=1.0), 60.0) + 1.0
+
+
+@dataclass(frozen=True)
+class Sortie:
+    """One flight from the pad and back: ``targets`` in flying order, estimated duration and energy."""
+
+    targets: tuple[Target, ...]
+    length_m: float
+    duration_s: float
+    energy_j: float
+
+
+@dataclass(frozen=True)
+class Stage:
+    """Everything flown with one module (and payload): the legs it serves and its sorties."""
+
+    module: str
+    payload: str | None
+    legs: tuple[Leg, ...]
+    sorties: tuple[Sortie, ...]
+
+    def quantities(self) -> tuple[Quantity, ...]:
+        out: list[Quantity] = []
+        for leg in self.legs:
+            out.extend(q for q in leg.quantities if q not in out)
+        return tuple(out)
+
+    @property
+    def kind(self) -> LegKind:
+        return self.legs[0].kind
+
+
+@dataclass(frozen=True)
+class MissionPlan:
+    stages: tuple[Stage, ...]
+    swaps: int
+    estimated_duration_s: float
+    cruise_z_m: float
+    no_fly: tuple[Rect, ...] = ()
+
+
+def module_for_leg(leg: Leg) -> ModuleSpec:
+    if leg.kind is LegKind.IMAGE:
+        return CAMERA
+    if leg.kind is LegKind.DROP:
+        return get_module("actuator")
+    modules = {module_for_quantity(q).name for q in leg.quantities}
+    if len(modules) != 1:
+        raise ConfigError(f"leg '{leg.name}' needs several modules ({sorted(modules)}); split it into legs")
+    return get_module(modules.pop())
+
+
+def _group(legs: Sequence[Leg]) -> list[tuple[ModuleSpec, str | None, list[Leg]]]:
+    groups: list[tuple[ModuleSpec, str | None, list[Leg]]] = []
+    for leg in legs:
+        module = module_for_leg(leg)
+        if leg.kind is LegKind.DROP:
+            groups.append((module, leg.payload, [leg]))
+            continue
+        for m, _, members in groups:
+            if m.name == module.name and members[0].kind is not LegKind.DROP:
+                members.append(leg)
+                break
+        else:
+            groups.append((module, None, [leg]))
+    return groups
+
+
+def _merge_targets(legs: Sequence[Leg]) -> list[Target]:
+    seen: dict[str, Target] = {}
+    for leg in legs:
+        for t in leg.targets:
+            seen.setdefault(t.id, t)
+    return list(seen.values())
+
+
+def _order_ok(order: Sequence[int], groups: Sequence[tuple[ModuleSpec, str | None, list[Leg]]]) -> bool:
+    position: dict[str, int] = {}
+    for pos, gi in enumerate(order):
+        for leg in groups[gi][2]:
+            position[leg.name] = pos
+    for pos, gi in enumerate(order):
+        for leg in groups[gi][2]:
+            for before in leg.after:
+                if before not in position:
+                    raise ConfigError(f"leg '{leg.name}' must come after unknown leg '{before}'")
+                if position[before] > pos:
+                    return False
+    return True
+
+
+def split_sorties(
+    start: tuple[float, float, float],
+    targets: Sequence[Target],
+    module: ModuleSpec,
+    budget_j: float,
+    model: FlightModel,
+    space: FlightSpace,
+    cruise_z_m: float,
+) -> list[Sortie]:
+    """Tour ``targets`` and cut the tour into sorties that each fit ``budget_j`` (J)."""
+    power = module.drone_power_w + module.module_power_w
+
+    def estimate(ts: Sequence[Target]) -> Sortie:
+        pts = [(t.x_m, t.y_m, cruise_z_m) for t in ts]
+        tour = plan_tour(start, pts, space)
+        ordered = tuple(ts[i] for i in tour.order)
+        vertical = sum(2.0 * abs(cruise_z_m - t.z_m) for t in ts)
+        duration = (
+            model.takeoff_s
+            + model.landing_s
+            + (tour.length_m + vertical) / model.cruise_speed_m_s
+            + len(ts) * (model.arrive_s + model.dwell_s(module))
+        )
+        return Sortie(ordered, tour.length_m, duration, duration * power)
+
+    whole = estimate(list(targets))
+    if whole.energy_j <= budget_j:
+        return [whole]
+    for t in targets:
+        if estimate([t]).energy_j > budget_j:
+            raise InfeasibleMissionError(
+                f"target '{t.id}' at ({t.x_m:.2f}, {t.y_m:.2f}) m cannot be reached and returned from with the "
+                f"{module.name} module on one battery (needs {estimate([t]).energy_j / 1000:.1f} kJ, "
+                f"budget {budget_j / 1000:.1f} kJ)"
+            )
+    sorties: list[Sortie] = []
+    current: list[Target] = []
+    for t in whole.targets:
+        trial = [*current, t]
+        if current and estimate(trial).energy_j > budget_j:
+            sorties.append(estimate(current))
+            current = [t]
+        else:
+            current = trial
+    if current:
+        sorties.append(estimate(current))
+    return sorties
+
+
+def plan_mission(
+    legs: Sequence[Leg],
+    pad: PadPose,
+    attached: str | None = None,
+    *,
+    cruise_z_m: float = 1.2,
+    no_fly: Sequence[Rect] = (),
+    model: FlightModel | None = None,
+    params: SimParams = DEFAULT_PARAMS,
+) -> MissionPlan:
+    """Group, order and split ``legs`` into a :class:`MissionPlan` starting from the pad with ``attached`` on."""
+    if not legs:
+        raise ConfigError("a mission needs at least one leg")
+    names = [leg.name for leg in legs]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"leg names must be unique: {names}")
+    model = model or FlightModel()
+    space = FlightSpace(no_fly)
+    groups = _group(legs)
+    start = (pad.x_m, pad.y_m, cruise_z_m)
+    full = Battery(params.battery)
+
+    def budget(module: ModuleSpec) -> float:
+        return full.usable_energy_j(module.drone_power_w + module.module_power_w) * (
+            1.0 - model.reserve_fraction
+        )
+
+    stage_cache: dict[int, Stage] = {}
+    for gi, (module, payload, members) in enumerate(groups):
+        sorties = split_sorties(
+            start, _merge_targets(members), module, budget(module), model, space, cruise_z_m
+        )
+        stage_cache[gi] = Stage(module.name, payload, tuple(members), tuple(sorties))
+
+    best: tuple[tuple[int, float], tuple[int, ...]] | None = None
+    orders = itertools.permutations(range(len(groups))) if len(groups) <= 7 else [tuple(range(len(groups)))]
+    for order in orders:
+        if not _order_ok(order, groups):
+            continue
+        swaps = 0
+        have = attached
+        for gi in order:
+            stage = stage_cache[gi]
+            need_swap = have != stage.module or stage.payload is not None
+            swaps += int(need_swap)
+            have = stage.module
+        time_s = sum(s.duration_s for gi in order for s in stage_cache[gi].sorties)
+        key = (swaps, time_s)
+        if best is None or key < best[0]:
+            best = (key, tuple(order))
+    if best is None:
+        raise InfeasibleMissionError("the legs' 'after' constraints form a cycle")
+    (swaps, time_s), order = best
+    return MissionPlan(tuple(stage_cache[gi] for gi in order), swaps, time_s, cruise_z_m, tuple(no_fly))
+
+
+def sortie_energy_ok(energy_needed_j: float, usable_j: float, reserve_fraction: float) -> bool:
+    """Whether a sortie needing ``energy_needed_j`` fits what the battery can still give, keeping the reserve."""
+    return energy_needed_j <= usable_j * (1.0 - reserve_fraction) and math.isfinite(energy_needed_j)

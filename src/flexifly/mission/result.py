@@ -1,0 +1,141 @@
+"""Typed mission inputs and results: targets, legs, what was measured, faults, and how the mission ended."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+from flexifly.drone.base import CloseUpImage, DropReport, Pose
+from flexifly.drone.sensors import Series
+from flexifly.drone.station.base import BatteryServiceResult, SwapResult
+from flexifly.errors import ConfigError
+from flexifly.world.quantities import Quantity
+
+
+@dataclass(frozen=True)
+class Target:
+    """A point to visit: world-frame metres; ``z_m`` is the height to sense / image / drop from."""
+
+    id: str
+    x_m: float
+    y_m: float
+    z_m: float = 1.0
+
+    def xyz(self) -> tuple[float, float, float]:
+        return (self.x_m, self.y_m, self.z_m)
+
+
+class LegKind(StrEnum):
+    SENSE = "sense"
+    IMAGE = "image"
+    DROP = "drop"
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One part of a task: sense ``quantities`` at, image, or drop ``payload`` at ``targets``.
+
+    ``after`` names legs that must be flown before this one (e.g. a drop chosen from a sensing leg's answer).
+    """
+
+    name: str
+    kind: LegKind
+    targets: tuple[Target, ...]
+    quantities: tuple[Quantity, ...] = ()
+    payload: str | None = None
+    after: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.targets:
+            raise ConfigError(f"leg '{self.name}' has no targets")
+        if self.kind is LegKind.SENSE and not self.quantities:
+            raise ConfigError(f"sensing leg '{self.name}' names no quantities")
+        if self.kind is LegKind.DROP and len(self.targets) != 1:
+            raise ConfigError(
+                f"drop leg '{self.name}' needs exactly one target (the hatch holds one payload)"
+            )
+
+
+class PointStatus(StrEnum):
+    DONE = "done"
+    SKIPPED = "skipped"
+    FAILED = "failed"
+
+
+@dataclass(frozen=True)
+class SettledReading:
+    """The value a sensor settles to at a point (``value`` in ``unit``) and the series it came from.
+
+    ``value`` is the asymptote of a first-order response fitted to the series (with the part's tau); ``settled``
+    says the fit's uncertainty fell below the quantity's tolerance before the dwell limit.
+    """
+
+    quantity: Quantity
+    value: float
+    unit: str
+    uncertainty: float
+    settled: bool
+    dwell_s: float
+    series: Series
+
+
+@dataclass(frozen=True)
+class PointResult:
+    target: Target
+    leg: str
+    kind: LegKind
+    module: str | None
+    status: PointStatus
+    arrived: Pose | None = None
+    readings: tuple[SettledReading, ...] = ()
+    image: CloseUpImage | None = None
+    drop: DropReport | None = None
+    note: str = ""
+
+
+class FaultKind(StrEnum):
+    SWAP_FAILED = "swap_failed"
+    LANDING_FAILED = "landing_failed"
+    LOST_LOCALISATION = "lost_localisation"
+    LOW_BATTERY = "low_battery"
+    BATTERY_DEPLETED = "battery_depleted"
+    INFEASIBLE = "infeasible"
+
+
+@dataclass(frozen=True)
+class Fault:
+    kind: FaultKind
+    t_s: float
+    detail: str
+
+
+class MissionStatus(StrEnum):
+    COMPLETED = "completed"  # every point done
+    PARTIAL = "partial"  # some points done, the drone back in a known state
+    ABORTED = "aborted"  # stopped by a fault before finishing
+
+
+class FinalState(StrEnum):
+    DOCKED = "docked"  # on the pad, seated in the funnel
+    ON_PAD_UNSEATED = "on_pad_unseated"  # on the pad but the funnel did not seat it
+    LANDED_AWAY = "landed_away"  # safe landing away from the pad (lost localisation)
+    DOWN = "down"  # motors cut by an empty battery
+
+
+@dataclass(frozen=True)
+class MissionResult:
+    """Everything a mission did, including partial measurements when it stopped early."""
+
+    status: MissionStatus
+    final_state: FinalState
+    points: tuple[PointResult, ...]
+    faults: tuple[Fault, ...]
+    swaps: tuple[SwapResult, ...]
+    battery_services: tuple[BatteryServiceResult, ...]
+    sorties: int
+    duration_s: float
+    energy_j: float
+    path: tuple[tuple[float, float, float, float], ...] = field(default=())  # (t_s, x_m, y_m, z_m) estimated
+
+    def done(self) -> tuple[PointResult, ...]:
+        return tuple(p for p in self.points if p.status is PointStatus.DONE)

@@ -1,0 +1,233 @@
+"""Language-model backends against a local HTTP server speaking Ollama's and OpenAI's chat wire formats."""
+
+from __future__ import annotations
+
+import json
+import socket
+import threading
+from collections.abc import Iterator
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+
+import pytest
+
+from flexifly.assistant.planning import Modality, PlanError, TaskClass, TaskPlan, create_planner
+from flexifly.assistant.planning.llm_planner import LlmPlanner
+from flexifly.errors import BackendError, ConfigError, UnknownBackendError
+from flexifly.models.llm import Message, create_llm, generate
+
+VALID = json.dumps(
+    {
+        "legs": [
+            {
+                "task_class": "id",
+                "modality": "temperature",
+                "decision": "maximum",
+                "targets": [{"label": "chair", "kind": "place"}],
+            }
+        ]
+    }
+)
+SCHEMA_INVALID = json.dumps({"legs": [{"task_class": "id", "modality": "sonar", "decision": "maximum"}]})
+NOT_JSON = "Sure! The warmest place is probably the sofa."
+
+
+class FakeServer:
+    """Answers /api/chat (Ollama) and /v1/chat/completions (OpenAI) with scripted contents; records requests."""
+
+    def __init__(self) -> None:
+        self.replies: list[str] = []
+        self.requests: list[dict] = []
+        self.status = 200
+        server = self
+
+        class Handler(BaseHTTPRequestHandler):
+            def log_message(self, *args: object) -> None:  # keep test output quiet
+                pass
+
+            def do_POST(self) -> None:
+                body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+                server.requests.append({"path": self.path, "body": body})
+                if server.status != 200:
+                    payload = (
+                        {"error": {"message": "model not found"}}
+                        if "v1" in self.path
+                        else {"error": "model not found"}
+                    )
+                    self._send(server.status, payload)
+                    return
+                content = server.replies.pop(0) if len(server.replies) > 1 else server.replies[0]
+                if self.path == "/api/chat":
+                    self._send(
+                        200,
+                        {
+                            "model": body["model"],
+                            "created_at": "2026-01-01T00:00:00Z",
+                            "message": {"role": "assistant", "content": content},
+                            "done": True,
+                            "done_reason": "stop",
+                        },
+                    )
+                elif self.path == "/v1/chat/completions":
+                    self._send(
+                        200,
+                        {
+                            "id": "c1",
+                            "object": "chat.completion",
+                            "created": 0,
+                            "model": body["model"],
+                            "choices": [
+                                {
+                                    "index": 0,
+                                    "finish_reason": "stop",
+                                    "message": {"role": "assistant", "content": content},
+                                }
+                            ],
+                            "usage": {"prompt_tokens": 1, "completion_tokens": 1, "total_tokens": 2},
+                        },
+                    )
+                else:
+                    self._send(404, {"error": "no such path"})
+
+            def _send(self, status: int, payload: dict) -> None:
+                data = json.dumps(payload).encode()
+                self.send_response(status)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(data)))
+                self.end_headers()
+                self.wfile.write(data)
+
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.port = self.httpd.server_address[1]
+        self.thread = threading.Thread(
+            target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
+        )
+        self.thread.start()
+
+    def close(self) -> None:
+        self.httpd.shutdown()
+        self.httpd.server_close()
+
+
+@pytest.fixture()
+def server() -> Iterator[FakeServer]:
+    s = FakeServer()
+    yield s
+    s.close()
+
+
+def addresses(port: int) -> dict[str, str]:
+    return {
+        "ollama": f"ollama://127.0.0.1:{port}/llama3.1:8b?timeout=5",
+        "openai": f"openai://gpt-4o?base_url=http://127.0.0.1:{port}/v1&timeout=5",
+    }
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("backend", ["ollama", "openai"])
+def test_valid_answer_with_schema_on_the_wire(server: FakeServer, backend: str) -> None:
+    server.replies = [VALID]
+    plan = create_planner(addresses(server.port)[backend]).plan("where is the warmest seat?")
+    assert plan.command == "where is the warmest seat?"
+    assert (plan.legs[0].task_class, plan.legs[0].modality) == (TaskClass.ID, Modality.TEMPERATURE)
+    assert len(server.requests) == 1
+    body = server.requests[0]["body"]
+    assert (
+        body["messages"][0]["role"] == "system"
+        and body["messages"][-1]["content"] == "where is the warmest seat?"
+    )
+    if backend == "ollama":
+        assert body["format"]["title"] == "TaskPlan" and body["options"]["temperature"] == 0
+        assert body["model"] == "llama3.1:8b"
+    else:
+        assert body["response_format"]["type"] == "json_schema"
+        assert body["response_format"]["json_schema"]["schema"]["title"] == "TaskPlan"
+        assert body["model"] == "gpt-4o" and body["temperature"] == 0
+
+
+@pytest.mark.parametrize("backend", ["ollama", "openai"])
+def test_invalid_then_repaired(server: FakeServer, backend: str) -> None:
+    server.replies = [NOT_JSON, SCHEMA_INVALID, VALID]
+    plan = create_planner(addresses(server.port)[backend]).plan("warmest seat")
+    assert plan.legs[0].modality is Modality.TEMPERATURE
+    assert len(server.requests) == 3
+    second = server.requests[1]["body"]["messages"]
+    assert second[-2] == {"role": "assistant", "content": NOT_JSON}
+    assert "not valid" in second[-1]["content"] and "JSON" in second[-1]["content"]
+    third = server.requests[2]["body"]["messages"]
+    assert "modality" in third[-1]["content"]  # the validation error names the bad field
+
+
+@pytest.mark.parametrize("backend", ["ollama", "openai"])
+def test_always_invalid_fails_clearly(server: FakeServer, backend: str) -> None:
+    server.replies = [SCHEMA_INVALID]
+    with pytest.raises(BackendError, match=r"no valid TaskPlan in 3 attempts; last problem: .*modality"):
+        create_planner(addresses(server.port)[backend]).plan("warmest seat")
+    assert len(server.requests) == 3
+    server.requests.clear()
+    with pytest.raises(BackendError, match="in 1 attempts"):
+        create_planner(addresses(server.port)[backend].replace("timeout=5", "timeout=5&repairs=0")).plan(
+            "x y"
+        )
+    assert len(server.requests) == 1
+
+
+@pytest.mark.parametrize("backend", ["ollama", "openai"])
+def test_server_down_fails_clearly(backend: str) -> None:
+    with pytest.raises(BackendError, match="cannot reach"):
+        create_planner(addresses(free_port())[backend]).plan("where is my phone")
+
+
+@pytest.mark.parametrize("backend", ["ollama", "openai"])
+def test_server_refusal_fails_clearly(server: FakeServer, backend: str) -> None:
+    server.status = 404
+    with pytest.raises(BackendError, match="404"):
+        create_llm(addresses(server.port)[backend]).complete([Message("user", "hi")])
+
+
+@pytest.mark.parametrize("backend", ["ollama", "openai"])
+def test_complete_returns_text(server: FakeServer, backend: str) -> None:
+    server.replies = ["Your phone is on the sofa."]
+    llm = create_llm(addresses(server.port)[backend])
+    assert llm.complete([Message("user", "phrase it")]) == "Your phone is on the sofa."
+    assert "format" not in server.requests[0]["body"] or server.requests[0]["body"]["format"] in (None, "")
+    assert "response_format" not in server.requests[0]["body"]
+
+
+def test_semantic_check_is_repaired_too(server: FakeServer) -> None:
+    """A reply that fits the schema but needs a module the space lacks goes back with that error."""
+    humid = json.dumps({"legs": [{"task_class": "id", "modality": "humidity", "decision": "maximum"}]})
+    server.replies = [humid, VALID]
+    planner = create_planner(
+        addresses(server.port)["ollama"], modules=[Modality.TEMPERATURE, Modality.CAMERA]
+    )
+    assert isinstance(planner, LlmPlanner)
+    assert planner.plan("a nice seat").legs[0].modality is Modality.TEMPERATURE
+    assert "humidity module" in server.requests[1]["body"]["messages"][-1]["content"]
+
+
+def test_code_fences_are_accepted(server: FakeServer) -> None:
+    server.replies = [f"```json\n{VALID}\n```"]
+    llm = create_llm(addresses(server.port)["openai"])
+    assert isinstance(generate(llm, [Message("user", "x")], TaskPlan), TaskPlan)
+
+
+def test_bad_addresses() -> None:
+    with pytest.raises(UnknownBackendError, match="rules://"):
+        create_planner("gpt://x")
+    with pytest.raises(ConfigError, match="model name"):
+        create_llm("ollama://127.0.0.1:11434/")
+    with pytest.raises(ConfigError, match="repairs"):
+        create_planner("ollama://127.0.0.1:11434/m?repairs=lots")
+    with pytest.raises(PlanError, match="empty"):
+        create_planner("ollama://127.0.0.1:1/m").plan("  ")
+
+
+def test_openai_needs_key_or_base_url(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    with pytest.raises(ConfigError, match="OPENAI_API_KEY"):
+        create_llm("openai://gpt-4o")
