@@ -17,6 +17,7 @@ BENCHES: dict[str, str] = {
     "drone": "flexifly.drone.bench:run",
     "arck-speed": "flexifly.vision.bench:arck_speed",
     "regions": "flexifly.vision.bench:regions",
+    "localization": "flexifly.cameras.bench:localization",
     "planning": "flexifly.assistant.planning.bench:planning",
 }
 

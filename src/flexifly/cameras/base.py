@@ -49,7 +49,9 @@ class Calibration:
         checks = [("K", self.K, (3, 3)), ("R", self.R, (3, 3)), ("t", self.t, (3,))]
         for name, value, shape in checks:
             if np.asarray(value).shape != shape:
-                raise ConfigError(f"calibration {name} must have shape {shape}, got {np.asarray(value).shape}")
+                raise ConfigError(
+                    f"calibration {name} must have shape {shape}, got {np.asarray(value).shape}"
+                )
         if self.size[0] < 1 or self.size[1] < 1:
             raise ConfigError(f"calibration size must be positive (width, height) px, got {self.size}")
 
@@ -66,7 +68,11 @@ class Calibration:
 
     @classmethod
     def from_extrinsics(
-        cls, K: NDArray[np.float64], dist: NDArray[np.float64], rvec: NDArray[np.float64], tvec: NDArray[np.float64],
+        cls,
+        K: NDArray[np.float64],
+        dist: NDArray[np.float64],
+        rvec: NDArray[np.float64],
+        tvec: NDArray[np.float64],
         size: tuple[int, int],
     ) -> Calibration:
         """From OpenCV's world -> camera ``rvec``, ``tvec`` (as ``solvePnP`` returns them)."""
@@ -74,8 +80,14 @@ class Calibration:
 
         r_cw, _ = cv2.Rodrigues(np.asarray(rvec, dtype=np.float64).reshape(3, 1))
         tv = np.asarray(tvec, dtype=np.float64).reshape(3)
-        return cls(K=np.asarray(K, np.float64), dist=np.asarray(dist, np.float64).reshape(-1), R=r_cw.T,
-                   t=-r_cw.T @ tv, size=size, source="solved")
+        return cls(
+            K=np.asarray(K, np.float64),
+            dist=np.asarray(dist, np.float64).reshape(-1),
+            R=r_cw.T,
+            t=-r_cw.T @ tv,
+            size=size,
+            source="solved",
+        )
 
     @classmethod
     def nominal(cls, size: tuple[int, int], hfov_deg: float = 90.0) -> Calibration:
@@ -86,15 +98,26 @@ class Calibration:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able form (lists), read back by :meth:`from_dict`."""
-        return {"K": self.K.tolist(), "dist": self.dist.tolist(), "R": self.R.tolist(), "t": self.t.tolist(),
-                "size": list(self.size), "source": self.source}
+        return {
+            "K": self.K.tolist(),
+            "dist": self.dist.tolist(),
+            "R": self.R.tolist(),
+            "t": self.t.tolist(),
+            "size": list(self.size),
+            "source": self.source,
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Calibration:
         try:
-            return cls(K=np.array(data["K"], np.float64), dist=np.array(data["dist"], np.float64).reshape(-1),
-                       R=np.array(data["R"], np.float64), t=np.array(data["t"], np.float64),
-                       size=(int(data["size"][0]), int(data["size"][1])), source=str(data.get("source", "file")))
+            return cls(
+                K=np.array(data["K"], np.float64),
+                dist=np.array(data["dist"], np.float64).reshape(-1),
+                R=np.array(data["R"], np.float64),
+                t=np.array(data["t"], np.float64),
+                size=(int(data["size"][0]), int(data["size"][1])),
+                source=str(data.get("source", "file")),
+            )
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise ConfigError(f"calibration needs K, dist, R, t and size: {exc}") from None
 
@@ -125,7 +148,9 @@ class Calibration:
         """Unit world-frame ray directions (N, 3) through undistorted pixels (N, 2)."""
         uv = np.asarray(uv_px, dtype=np.float64).reshape(-1, 2)
         k = self.K
-        d = np.column_stack([(uv[:, 0] - k[0, 2]) / k[0, 0], (uv[:, 1] - k[1, 2]) / k[1, 1], np.ones(len(uv))])
+        d = np.column_stack(
+            [(uv[:, 0] - k[0, 2]) / k[0, 0], (uv[:, 1] - k[1, 2]) / k[1, 1], np.ones(len(uv))]
+        )
         d = d @ self.R.T
         return d / np.linalg.norm(d, axis=1, keepdims=True)
 
@@ -147,7 +172,9 @@ class Calibration:
     def yaw_pitch_deg(self) -> tuple[float, float]:
         """The mount's yaw and pitch (deg) in the convention of :class:`~flexifly.world.model.CameraMount`."""
         right, forward = self.R[:, 0], self.R[:, 2]
-        return math.degrees(math.atan2(right[1], right[0])), math.degrees(math.asin(float(np.clip(forward[2], -1, 1))))
+        return math.degrees(math.atan2(right[1], right[0])), math.degrees(
+            math.asin(float(np.clip(forward[2], -1, 1)))
+        )
 
 
 @dataclass(frozen=True)

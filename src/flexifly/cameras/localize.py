@@ -47,6 +47,7 @@ class LocalizerParams:
     gate_chi2: float = 16.3
     max_reproj_px: float = 2.5
     min_tilt_cos: float = 0.8  # plate normal within ~37 deg of vertical: the drone flies nearly level
+    reacquire_per_step: int = 1  # full-frame searches per step while lost (round robin over the cameras)
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,10 @@ class MarkerLayout:
     def from_look(cls, look: DroneLook = DEFAULT_SIM.drone) -> MarkerLayout:
         half = look.marker_m / 2
         local = np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]], np.float64)
-        corners = {mid: local + [cx, cy, 0] for mid, (cx, cy) in zip(look.marker_ids, look.marker_centers_m(), strict=True)}
+        corners = {
+            mid: local + [cx, cy, 0]
+            for mid, (cx, cy) in zip(look.marker_ids, look.marker_centers_m(), strict=True)
+        }
         return cls(corners, look.marker_m, look.plate_above_center_m, look.plate_m)
 
     @property
@@ -135,21 +139,95 @@ def make_detector() -> cv2.aruco.ArucoDetector:
     return cv2.aruco.ArucoDetector(cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50), params)
 
 
-def detect_markers(detector: cv2.aruco.ArucoDetector, image: NDArray[np.uint8],
-                   origin_px: tuple[int, int] = (0, 0)) -> dict[int, NDArray[np.float64]]:
-    """Marker id -> (4, 2) corners in full-image pixels (OpenCV 5.1 gives an empty ``ids`` when none are found)."""
+def refine_corners(
+    gray: NDArray[np.uint8], quad: NDArray[np.float64], samples: int = 8
+) -> NDArray[np.float64]:
+    """Corners of a dark square as intersections of its four edges, each a line fitted to half-level crossings.
+
+    ArUco's corners come from the contour of the thresholded square, which runs through the centres of its boundary
+    pixels, half a pixel inside the true edge (about 0.5 px radially even after sub-pixel refinement, measured on
+    rendered markers). A blurred step crosses the mid level between dark and light at the true edge for any
+    symmetric blur, so fitting lines to those crossings gives unbiased corners. Falls back to ``quad`` when an edge
+    is too short or its profile too flat.
+    """
+    q = quad.astype(np.float64)
+    side = float(np.mean(np.linalg.norm(q - np.roll(q, -1, axis=0), axis=1)))
+    if side < 12:
+        return q
+    half = float(np.clip(side / 14.0, 1.2, 4.0))  # about a third of a cell each side of the edge
+    steps = np.linspace(-half, half, 9)
+    centre = q.mean(axis=0)
+    lines = []
+    for k in range(4):
+        a, b = q[k], q[(k + 1) % 4]
+        t = np.linspace(0.2, 0.8, samples)
+        pts = a + (b - a) * t[:, None]
+        d = (b - a) / np.linalg.norm(b - a)
+        n = np.array([-d[1], d[0]])
+        if n @ (centre - a) < 0:
+            n = -n  # n points into the (dark) square; profiles run from outside (light) to inside (dark)
+        grid = pts[:, None, :] + n[None, None, :] * steps[None, :, None]
+        prof = cv2.remap(
+            gray,
+            grid[..., 0].astype(np.float32),
+            grid[..., 1].astype(np.float32),
+            cv2.INTER_LINEAR,
+            borderMode=cv2.BORDER_REPLICATE,
+        ).astype(np.float64)
+        light, dark = prof[:, :2].mean(axis=1), prof[:, -2:].mean(axis=1)
+        mid = (light + dark) / 2
+        edge_pts = []
+        for r in np.nonzero(light - dark > 20)[0]:
+            above = prof[r] >= mid[r]
+            idx = np.nonzero(above[:-1] & ~above[1:])[0]
+            if len(idx) != 1:
+                continue
+            j = idx[0]
+            frac = (prof[r, j] - mid[r]) / (prof[r, j] - prof[r, j + 1])
+            edge_pts.append(pts[r] + n * (steps[j] + frac * (steps[j + 1] - steps[j])))
+        if len(edge_pts) < 3:
+            return q
+        e = np.array(edge_pts)
+        c0 = e.mean(axis=0)
+        _, _, vt = np.linalg.svd(e - c0)
+        lines.append((c0, vt[0]))
+    out = np.empty_like(q)
+    for k in range(4):  # corner k joins edge k-1 (ending at it) and edge k (starting at it)
+        (p1, d1), (p2, d2) = lines[(k - 1) % 4], lines[k]
+        m = np.column_stack([d1, -d2])
+        if abs(np.linalg.det(m)) < 1e-6:
+            return q
+        s1, _ = np.linalg.solve(m, p2 - p1)
+        out[k] = p1 + s1 * d1
+    if np.max(np.linalg.norm(out - q, axis=1)) > 2.0:
+        return q
+    return out
+
+
+def detect_markers(
+    detector: cv2.aruco.ArucoDetector, image: NDArray[np.uint8], origin_px: tuple[int, int] = (0, 0)
+) -> dict[int, NDArray[np.float64]]:
+    """Marker id -> (4, 2) corners in full-image pixels, edge-refined (OpenCV 5.1 gives an empty ``ids`` when none
+    are found)."""
     gray = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
     corners, ids, _ = detector.detectMarkers(gray)
     if ids is None or len(ids) == 0:
         return {}
     out: dict[int, NDArray[np.float64]] = {}
     for c, i in zip(corners, ids.reshape(-1), strict=True):
-        out[int(i)] = c.reshape(4, 2).astype(np.float64) + np.asarray(origin_px, np.float64)
+        out[int(i)] = refine_corners(gray, c.reshape(4, 2).astype(np.float64)) + np.asarray(
+            origin_px, np.float64
+        )
     return out
 
 
-def solve_view(cal: Calibration, camera_id: str, found: dict[int, NDArray[np.float64]], layout: MarkerLayout,
-               params: LocalizerParams) -> CameraFix | None:
+def solve_view(
+    cal: Calibration,
+    camera_id: str,
+    found: dict[int, NDArray[np.float64]],
+    layout: MarkerLayout,
+    params: LocalizerParams,
+) -> CameraFix | None:
     """The drone pose from one camera's detected markers, or None when no layout marker gives a level, consistent pose."""
     ids = [i for i in found if i in layout.corners]
     if not ids:
@@ -160,8 +238,12 @@ def solve_view(cal: Calibration, camera_id: str, found: dict[int, NDArray[np.flo
     best: tuple[float, NDArray[np.float64], NDArray[np.float64]] | None = None
     half = layout.marker_m / 2
     sq = np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]], np.float64)
-    for i in ids:  # IPPE_SQUARE per marker: two candidate poses; keep a level one, expressed for the plate centre
-        n, rvecs, tvecs, errs = cv2.solvePnPGeneric(sq, found[i], cal.K, cal.dist, flags=cv2.SOLVEPNP_IPPE_SQUARE)
+    for (
+        i
+    ) in ids:  # IPPE_SQUARE per marker: two candidate poses; keep a level one, expressed for the plate centre
+        n, rvecs, tvecs, errs = cv2.solvePnPGeneric(
+            sq, found[i], cal.K, cal.dist, flags=cv2.SOLVEPNP_IPPE_SQUARE
+        )
         for k in range(n):
             rm, _ = cv2.Rodrigues(rvecs[k])
             up_world = r_world_cam @ rm[:, 2]
@@ -177,7 +259,9 @@ def solve_view(cal: Calibration, camera_id: str, found: dict[int, NDArray[np.flo
     if best is None:
         return None
     _, rvec, tvec = best
-    rvec, tvec = cv2.solvePnPRefineLM(obj, img, cal.K, cal.dist, rvec.reshape(3, 1).copy(), tvec.reshape(3, 1).copy())
+    rvec, tvec = cv2.solvePnPRefineLM(
+        obj, img, cal.K, cal.dist, rvec.reshape(3, 1).copy(), tvec.reshape(3, 1).copy()
+    )
     proj, _ = cv2.projectPoints(obj, rvec, tvec, cal.K, cal.dist)
     reproj = float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - img) ** 2, axis=1))))
     rm, _ = cv2.Rodrigues(rvec)
@@ -221,8 +305,14 @@ def fuse(fixes: Sequence[CameraFix]) -> tuple[NDArray[np.float64], NDArray[np.fl
 class KalmanTrack:
     """Constant-velocity Kalman filter on (x, y, z, vx, vy, vz) plus a constant-rate filter on yaw."""
 
-    def __init__(self, t_s: float, pos: NDArray[np.float64], cov: NDArray[np.float64], yaw: float,
-                 params: LocalizerParams) -> None:
+    def __init__(
+        self,
+        t_s: float,
+        pos: NDArray[np.float64],
+        cov: NDArray[np.float64],
+        yaw: float,
+        params: LocalizerParams,
+    ) -> None:
         self.params = params
         self.t = t_s
         self.x = np.concatenate([pos, np.zeros(3)])
@@ -250,7 +340,9 @@ class KalmanTrack:
         q[3:, 3:] = np.eye(3) * a2 * dt**2
         return f, q
 
-    def update(self, t_s: float, z: NDArray[np.float64], r: NDArray[np.float64], yaw: float, yaw_var: float) -> bool:
+    def update(
+        self, t_s: float, z: NDArray[np.float64], r: NDArray[np.float64], yaw: float, yaw_var: float
+    ) -> bool:
         """Predict to ``t_s`` and fuse measurement ``z`` (cov ``r``); False (state only predicted) when gated out."""
         dt = max(t_s - self.t, 0.0)
         f, q = self._fq(dt)
@@ -264,7 +356,9 @@ class KalmanTrack:
         self.x = x + k @ innov
         self.P = p - k @ p[:3, :]
         fy = np.array([[1.0, dt], [0.0, 1.0]])
-        qy = math.radians(self.params.yaw_rate_sigma_dps2) ** 2 * np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]])
+        qy = math.radians(self.params.yaw_rate_sigma_dps2) ** 2 * np.array(
+            [[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]]
+        )
         y = fy @ self.yaw
         py = fy @ self.Py @ fy.T + qy
         iy = (yaw - y[0] + math.pi) % (2 * math.pi) - math.pi
@@ -292,8 +386,12 @@ class LocalizerStats:
 class ArucoLocalizer:
     """Multi-camera ArUco localiser with region-of-interest tracking; implements ``estimate(t_s)`` (Localizer)."""
 
-    def __init__(self, cameras: Sequence[Camera], layout: MarkerLayout | None = None,
-                 params: LocalizerParams | None = None) -> None:
+    def __init__(
+        self,
+        cameras: Sequence[Camera],
+        layout: MarkerLayout | None = None,
+        params: LocalizerParams | None = None,
+    ) -> None:
         if not cameras:
             raise ConfigError("the localiser needs at least one camera")
         self.cameras = list(cameras)
@@ -304,6 +402,7 @@ class ArucoLocalizer:
         self.health: dict[str, CameraHealth] = {c.id: CameraHealth() for c in self.cameras}
         self.stats = LocalizerStats()
         self.last_fixes: list[CameraFix] = []
+        self._search_next = 0
 
     # --- planning where to look ---------------------------------------------------------------------------------
     def roi_for(self, cal: Calibration, t_s: float) -> BoxPx | None:
@@ -347,7 +446,9 @@ class ArucoLocalizer:
             fix = solve_view(fr.calibration, fr.camera_id, found, self.layout, self.params) if found else None
             if fix is not None:
                 fixes.append(fix)
-                self.stats.per_camera_views[fr.camera_id] = self.stats.per_camera_views.get(fr.camera_id, 0) + 1
+                self.stats.per_camera_views[fr.camera_id] = (
+                    self.stats.per_camera_views.get(fr.camera_id, 0) + 1
+                )
         est = self._fuse_track(fixes, t_s)
         self.stats.process_s += time.perf_counter() - t0
         self.last_fixes = fixes
@@ -369,20 +470,33 @@ class ArucoLocalizer:
         self.stats.updates += 1
         x, p = self.track.x, self.track.P
         std = tuple(float(v) for v in np.sqrt(np.clip(np.diag(p)[:3], 0, None)))
-        return PoseEstimate(float(x[0]), float(x[1]), float(x[2]), math.degrees(float(self.track.yaw[0])), t_s,
-                            (std[0], std[1], std[2]), math.degrees(math.sqrt(max(self.track.Py[0, 0], 0.0))),
-                            tuple(f.camera_id for f in fixes))
+        return PoseEstimate(
+            float(x[0]),
+            float(x[1]),
+            float(x[2]),
+            math.degrees(float(self.track.yaw[0])),
+            t_s,
+            (std[0], std[1], std[2]),
+            math.degrees(math.sqrt(max(self.track.Py[0, 0], 0.0))),
+            tuple(f.camera_id for f in fixes),
+        )
 
-    def step(self, t_s: float, read: Callable[[Camera, BoxPx | None], Frame] | None = None) -> PoseEstimate | None:
+    def step(
+        self, t_s: float, read: Callable[[Camera, BoxPx | None], Frame] | None = None
+    ) -> PoseEstimate | None:
         """Read every camera that can see the drone (a region of interest, or whole frames to re-acquire) and
         update. ``read(camera, roi)`` defaults to ``camera.read(roi)``; failing cameras are marked and skipped."""
         reader = read or (lambda cam, roi: cam.read(roi))
         plan = self.plan(t_s)
         frames: list[Frame] = []
-        for cam in self.cameras:
+        if plan is None:  # lost: search whole frames, a few cameras per step in turn, to bound the cost
+            n = min(self.params.reacquire_per_step, len(self.cameras))
+            picks = [self.cameras[(self._search_next + i) % len(self.cameras)] for i in range(n)]
+            self._search_next = (self._search_next + n) % len(self.cameras)
+        else:
+            picks = [c for c in self.cameras if plan.get(c.id) is not None]
+        for cam in picks:
             roi = None if plan is None else plan.get(cam.id)
-            if plan is not None and roi is None:
-                continue
             try:
                 frames.append(reader(cam, roi))
             except BackendError as exc:

@@ -51,7 +51,7 @@ class OpenCvCamera(Camera):
         self.fps = fps
         self.loop = loop
         self._given = calibration
-        self.calibration = calibration or Calibration.nominal((1, 1))
+        self.calibration = calibration or Calibration.nominal((640, 480))
         self._cap: cv2.VideoCapture | None = None
         self._index = 0
 
@@ -59,7 +59,9 @@ class OpenCvCamera(Camera):
         cap = cv2.VideoCapture(self.source)
         if not cap.isOpened():
             cap.release()
-            raise HardwareError(f"camera '{self.id}': cannot open {self.source!r} (no such device, stream or file)")
+            raise HardwareError(
+                f"camera '{self.id}': cannot open {self.source!r} (no such device, stream or file)"
+            )
         self._cap = cap
         self._index = 0
         w, h = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
@@ -94,14 +96,21 @@ class OpenCvCamera(Camera):
 class ImageFolderCamera(Camera):
     """A recording stored as image files (PNG, JPEG, ...) in name order; frame i is at ``i / fps`` seconds."""
 
-    def __init__(self, folder: Path, camera_id: str, *, calibration: Calibration | None = None, fps: float = 10.0,
-                 loop: bool = False) -> None:
+    def __init__(
+        self,
+        folder: Path,
+        camera_id: str,
+        *,
+        calibration: Calibration | None = None,
+        fps: float = 10.0,
+        loop: bool = False,
+    ) -> None:
         self.folder = folder
         self.id = camera_id
         self.fps = fps
         self.loop = loop
         self._given = calibration
-        self.calibration = calibration or Calibration.nominal((1, 1))
+        self.calibration = calibration or Calibration.nominal((640, 480))
         self._files: list[Path] = []
         self._index = 0
 
@@ -110,7 +119,9 @@ class ImageFolderCamera(Camera):
             raise HardwareError(f"camera '{self.id}': no such image folder {self.folder}")
         self._files = sorted(p for p in self.folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
         if not self._files:
-            raise HardwareError(f"camera '{self.id}': no images ({', '.join(IMAGE_SUFFIXES)}) in {self.folder}")
+            raise HardwareError(
+                f"camera '{self.id}': no images ({', '.join(IMAGE_SUFFIXES)}) in {self.folder}"
+            )
         self._index = 0
 
     def read(self, roi: BoxPx | None = None) -> Frame:
@@ -141,7 +152,9 @@ def _frame(cam: Camera, image: np.ndarray, t_s: float, roi: BoxPx | None) -> Fra
     if roi is None:
         return Frame(image=image, t_s=t_s, camera_id=cam.id, calibration=cam.calibration)
     x0, y0, x1, y1 = clip_box(roi, (image.shape[1], image.shape[0]))
-    return Frame(image=image[y0:y1, x0:x1], t_s=t_s, camera_id=cam.id, calibration=cam.calibration, origin_px=(x0, y0))
+    return Frame(
+        image=image[y0:y1, x0:x1], t_s=t_s, camera_id=cam.id, calibration=cam.calibration, origin_px=(x0, y0)
+    )
 
 
 def load_calibration(path: str | Path, camera_id: str | None = None) -> Calibration:
@@ -163,7 +176,9 @@ def load_calibration(path: str | Path, camera_id: str | None = None) -> Calibrat
     return Calibration.from_dict(data)
 
 
-def create(address: Address, *, calibration: Calibration | None = None, camera_id: str | None = None) -> Camera:
+def create(
+    address: Address, *, calibration: Calibration | None = None, camera_id: str | None = None
+) -> Camera:
     """Build a real camera from its address (see the module docstring)."""
     q = address.query
     try:
@@ -179,11 +194,15 @@ def create(address: Address, *, calibration: Calibration | None = None, camera_i
     if address.scheme == "device":
         path = address.path
         source: int | str = int(path) if path.isdigit() else path
-        return OpenCvCamera(source, cid or f"video{path.rsplit('video', 1)[-1]}", live=True, calibration=calibration)
+        return OpenCvCamera(
+            source, cid or f"video{path.rsplit('video', 1)[-1]}", live=True, calibration=calibration
+        )
     if address.scheme == "file":
         path = Path(address.netloc + address.path)
         if path.is_dir():
             return ImageFolderCamera(path, cid or path.name, calibration=calibration, fps=fps, loop=loop)
-        return OpenCvCamera(str(path), cid or path.stem, live=False, calibration=calibration, fps=fps, loop=loop)
+        return OpenCvCamera(
+            str(path), cid or path.stem, live=False, calibration=calibration, fps=fps, loop=loop
+        )
     url = address.raw.split("?", 1)[0] if {"id", "fps", "loop", "calib"} & set(q) else address.raw
     return OpenCvCamera(url, cid or address.netloc or address.scheme, live=True, calibration=calibration)

@@ -26,7 +26,9 @@ class SensorParams:
     conversion_gain_dn_per_e: float = 0.06
     read_noise_dn: float = 1.5
     exposure_s: float = 0.010
-    frame_rate_hz: float = 15.0  # ceiling cameras stream at 15 fps (as the drone layer's LocalizationParams assumes)
+    frame_rate_hz: float = (
+        15.0  # ceiling cameras stream at 15 fps (as the drone layer's LocalizationParams assumes)
+    )
 
 
 @dataclass(frozen=True)
@@ -95,7 +97,9 @@ class CameraSimParams:
     sensor: SensorParams = field(default_factory=SensorParams)
     look: SceneLook = field(default_factory=SceneLook)
     drone: DroneLook = field(default_factory=DroneLook)
-    light_grid_px: int = 16  # the light field is sampled every 16 px and interpolated (fields vary over decimetres)
+    light_grid_px: int = (
+        16  # the light field is sampled every 16 px and interpolated (fields vary over decimetres)
+    )
     lighting_refresh_s: float = 60.0  # static scene re-rendered when a minute of simulated time has passed
 
 

@@ -10,7 +10,9 @@ sensor noise there. Brightness follows the scenario's light field: pixel = albed
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import cv2
 import numpy as np
@@ -26,6 +28,16 @@ from flexifly.world.world import World
 DRONE_LABEL_KIND = "drone"
 _NEAR_M = 0.01
 _TEX = 512
+
+
+class FloorMarkerLike(Protocol):
+    """An ArUco marker (DICT_4X4_50) printed on paper and laid on the floor: centre (m), side (m), yaw (deg)."""
+
+    id: int
+    x_m: float
+    y_m: float
+    size_m: float
+    yaw_deg: float
 
 
 @dataclass(frozen=True)
@@ -47,9 +59,15 @@ class DronePose:
         if isinstance(pose, DronePose):
             return pose
         try:
-            return cls(float(pose.x_m), float(pose.y_m), float(pose.z_m), float(getattr(pose, "yaw_deg", 0.0)),
-                       float(getattr(pose, "vx_mps", 0.0)), float(getattr(pose, "vy_mps", 0.0)),
-                       float(getattr(pose, "vz_mps", 0.0)))
+            return cls(
+                float(pose.x_m),
+                float(pose.y_m),
+                float(pose.z_m),
+                float(getattr(pose, "yaw_deg", 0.0)),
+                float(getattr(pose, "vx_mps", 0.0)),
+                float(getattr(pose, "vy_mps", 0.0)),
+                float(getattr(pose, "vz_mps", 0.0)),
+            )
         except AttributeError:
             raise ConfigError(f"a drone pose needs x_m, y_m, z_m; got {type(pose).__name__}") from None
 
@@ -122,9 +140,16 @@ class StaticLayer:
 class CameraRenderer:
     """Renders what one calibrated camera sees of ``world``; deterministic for a given ``seed`` and frame index."""
 
-    def __init__(self, world: World, calibration: Calibration, params: CameraSimParams = DEFAULT_SIM,
-                 seed: int = 0) -> None:
+    def __init__(
+        self,
+        world: World,
+        calibration: Calibration,
+        params: CameraSimParams = DEFAULT_SIM,
+        seed: int = 0,
+        floor_markers: Sequence[FloorMarkerLike] = (),
+    ) -> None:
         self.world = world
+        self.floor_markers = list(floor_markers)
         self.cal = calibration
         self.params = params
         self.seed = seed
@@ -171,8 +196,12 @@ class CameraRenderer:
             pc = _clip_near((face.poly - cam) @ r)
             if len(pc) < 3:
                 continue
-            uv = np.column_stack([self.cal.K[0, 0] * pc[:, 0] / pc[:, 2] + self.cal.K[0, 2],
-                                  self.cal.K[1, 1] * pc[:, 1] / pc[:, 2] + self.cal.K[1, 2]])
+            uv = np.column_stack(
+                [
+                    self.cal.K[0, 0] * pc[:, 0] / pc[:, 2] + self.cal.K[0, 2],
+                    self.cal.K[1, 1] * pc[:, 1] / pc[:, 2] + self.cal.K[1, 2],
+                ]
+            )
             x0, y0 = max(int(np.floor(uv[:, 0].min())), 0), max(int(np.floor(uv[:, 1].min())), 0)
             x1, y1 = min(int(np.ceil(uv[:, 0].max())) + 1, w), min(int(np.ceil(uv[:, 1].max())) + 1, h)
             if x1 <= x0 or y1 <= y0:
@@ -194,8 +223,14 @@ class CameraRenderer:
             drawn.append(face)
         return self._shade(fid, inv, drawn, info, light_t_s)
 
-    def _shade(self, fid: NDArray[np.int32], inv: NDArray[np.float32], faces: list[Face], info: dict[int, LabelInfo],
-               light_t_s: float) -> StaticLayer:
+    def _shade(
+        self,
+        fid: NDArray[np.int32],
+        inv: NDArray[np.float32],
+        faces: list[Face],
+        info: dict[int, LabelInfo],
+        light_t_s: float,
+    ) -> StaticLayer:
         look = self.params.look
         sc = self.world.scenario
         nf = len(faces) + 2
@@ -208,7 +243,14 @@ class CameraRenderer:
         albedo[0], amp[0] = look.floor_bgr, look.texture_amp
         albedo[1] = look.ceiling_bgr
         for i, f in enumerate(faces, start=2):
-            albedo[i], shade[i], axis[i], amp[i], label[i], emissive[i] = f.bgr, f.shade, f.axis, f.tex_amp, f.label, f.emissive
+            albedo[i], shade[i], axis[i], amp[i], label[i], emissive[i] = (
+                f.bgr,
+                f.shade,
+                f.axis,
+                f.tex_amp,
+                f.label,
+                f.emissive,
+            )
         depth = 1.0 / np.maximum(inv, 1e-6)
         pts = self.cal.t.astype(np.float32) + self.D * depth[..., None]
         ax = axis[fid]
@@ -233,17 +275,57 @@ class CameraRenderer:
         h, w = fid.shape
         coarse = pts[g // 2 :: g, g // 2 :: g]
         lux = self.world.fields.sample(Quantity.LIGHT, coarse.reshape(-1, 3).astype(np.float64), light_t_s)
-        lux_img = cv2.resize(lux.reshape(coarse.shape[:2]).astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
+        lux_img = cv2.resize(
+            lux.reshape(coarse.shape[:2]).astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR
+        )
         sensor = self.params.sensor
         response = tone(lux_img / sensor.exposure_lux, sensor.highlight_knee)
         response = np.where(emissive[fid], 1.0, response).astype(np.float32)
         color = albedo[fid] * (gain * response)[..., None]
+        if self.floor_markers:
+            self._paint_floor_markers(color, on_floor, response)
         del sc
         return StaticLayer(color=color.astype(np.float32), inv_depth=inv, labels=label[fid], info=info)
 
+    def _paint_floor_markers(
+        self, color: NDArray[np.float32], on_floor: NDArray[np.bool_], response: NDArray[np.float32]
+    ) -> None:
+        """Paper markers on the floor (white paper with a one-cell margin), lit like the floor, hidden where occluded."""
+        d = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
+        r_cw = self.cal.R.T
+        h_world = self.cal.K @ np.column_stack([r_cw[:, 0], r_cw[:, 1], -r_cw @ self.cal.t])
+        w, h = self.cal.size
+        paper = float(self.params.look.ceiling_bgr[0])
+        for m in self.floor_markers:
+            px = 8  # texture px per marker cell (about twice the on-image size: little aliasing)
+            side = 6 * px
+            tex = np.full((side + 2 * px, side + 2 * px), 255, np.uint8)
+            tex[px : px + side, px : px + side] = cv2.aruco.generateImageMarker(d, int(m.id), side)
+            n = tex.shape[0]
+            scale = m.size_m / side
+            c, s_ = math.cos(math.radians(m.yaw_deg)), math.sin(math.radians(m.yaw_deg))
+            # texture px (u right, v down) -> world: centred, +u along the marker's x, +v along its -y
+            t_w = np.array([[c * scale, s_ * scale, 0], [s_ * scale, -c * scale, 0], [0, 0, 1.0]])
+            off = (n - 1) / 2
+            t_w[:2, 2] = [m.x_m - (c * off + s_ * off) * scale, m.y_m - (s_ * off - c * off) * scale]
+            hm = h_world @ t_w
+            warped = cv2.warpPerspective(tex, hm, (w, h), flags=cv2.INTER_LINEAR, borderValue=0)
+            mask = (
+                cv2.warpPerspective(np.ones_like(tex), hm, (w, h), flags=cv2.INTER_NEAREST, borderValue=0) > 0
+            )
+            sel = mask & on_floor
+            val = warped.astype(np.float32) / 255.0 * paper * response
+            color[sel] = val[sel][:, None]
+
     # --- frames -------------------------------------------------------------------------------------------------
-    def render(self, t_s: float, drone: DronePose | None, roi: BoxPx | None = None, frame_index: int = 0,
-               with_labels: bool = True) -> tuple[NDArray[np.uint8], NDArray[np.int32] | None, dict[int, LabelInfo], BoxPx]:
+    def render(
+        self,
+        t_s: float,
+        drone: DronePose | None,
+        roi: BoxPx | None = None,
+        frame_index: int = 0,
+        with_labels: bool = True,
+    ) -> tuple[NDArray[np.uint8], NDArray[np.int32] | None, dict[int, LabelInfo], BoxPx]:
         """The image (and labels) inside ``roi`` (whole image when None) at ``t_s`` with the drone at ``drone``."""
         st = self.static(t_s)
         box = clip_box(roi, self.cal.size) if roi is not None else (0, 0, *self.cal.size)
@@ -278,19 +360,42 @@ class CameraRenderer:
             return np.column_stack([xy, np.full(len(xy), z)])
 
         half = self.plate_side_m / 2
-        plate = lift(np.array([[-half, half], [half, half], [half, -half], [-half, -half]]), p.z_m + look.plate_above_center_m)
+        plate = lift(
+            np.array([[-half, half], [half, half], [half, -half], [-half, -half]]),
+            p.z_m + look.plate_above_center_m,
+        )
         bw, bd, bh = look.body_m
-        body = lift(np.array([[-bw / 2, -bd / 2], [bw / 2, -bd / 2], [bw / 2, bd / 2], [-bw / 2, bd / 2]]), p.z_m + bh / 2)
+        body = lift(
+            np.array([[-bw / 2, -bd / 2], [bw / 2, -bd / 2], [bw / 2, bd / 2], [-bw / 2, bd / 2]]),
+            p.z_m + bh / 2,
+        )
         ang = np.linspace(0, 2 * math.pi, 16, endpoint=False)
         circle = np.column_stack([np.cos(ang), np.sin(ang)]) * look.prop_radius_m
         r = look.arm_reach_m / math.sqrt(2)
-        props = [lift(circle + [sx * r, sy * r], p.z_m + 0.02) for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
-        arms = [lift(np.array([[0.0, 0.0], [sx * r, sy * r]]), p.z_m) for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
-        return {"plate": plate, "body": body, **{f"prop{i}": q for i, q in enumerate(props)},
-                **{f"arm{i}": q for i, q in enumerate(arms)}}
+        props = [
+            lift(circle + [sx * r, sy * r], p.z_m + 0.02) for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
+        ]
+        arms = [
+            lift(np.array([[0.0, 0.0], [sx * r, sy * r]]), p.z_m)
+            for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
+        ]
+        return {
+            "plate": plate,
+            "body": body,
+            **{f"prop{i}": q for i, q in enumerate(props)},
+            **{f"arm{i}": q for i, q in enumerate(arms)},
+        }
 
-    def _composite_drone(self, color: NDArray[np.float32], labels: NDArray[np.int32] | None,
-                         bg_inv: NDArray[np.float32], box: BoxPx, p: DronePose, t_s: float, label: int) -> None:
+    def _composite_drone(
+        self,
+        color: NDArray[np.float32],
+        labels: NDArray[np.int32] | None,
+        bg_inv: NDArray[np.float32],
+        box: BoxPx,
+        p: DronePose,
+        t_s: float,
+        label: int,
+    ) -> None:
         look = self.params.drone
         sensor = self.params.sensor
         parts = self._drone_points(p)
@@ -322,8 +427,12 @@ class CameraRenderer:
         tint = np.zeros((ph * ss, pw * ss, 3), np.float32)
         alpha = np.zeros((ph * ss, pw * ss), np.float32)
 
-        def fill(points_world: NDArray[np.float64], bgr: tuple[int, int, int], convex: bool = True,
-                 thickness: int = 0) -> None:
+        def fill(
+            points_world: NDArray[np.float64],
+            bgr: tuple[int, int, int],
+            convex: bool = True,
+            thickness: int = 0,
+        ) -> None:
             q, _ = self.cal.project(points_world)
             pts = np.round(to_patch(q) * 16).astype(np.int32)
             if convex:
@@ -352,7 +461,9 @@ class CameraRenderer:
         src = np.array([[-0.5, -0.5], [n - 0.5, -0.5], [n - 0.5, n - 0.5], [-0.5, n - 0.5]], np.float32)
         hmat = cv2.getPerspectiveTransform(src, dst)
         size = (pw * ss, ph * ss)
-        tex = cv2.warpPerspective(level, hmat, size, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+        tex = cv2.warpPerspective(
+            level, hmat, size, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0
+        )
         pm = np.zeros((ph * ss, pw * ss), np.float32)
         cv2.fillConvexPoly(pm, np.round(dst * 16).astype(np.int32), 1.0, cv2.LINE_AA, 4)
         plate_col = tex.astype(np.float32) / 255.0
@@ -367,8 +478,14 @@ class CameraRenderer:
             kern = np.zeros((klen, klen), np.float32)
             c0 = klen // 2
             d = blur / max(np.hypot(*blur), 1e-9) * (length / 2)
-            cv2.line(kern, (int(round(c0 - d[0])), int(round(c0 - d[1]))), (int(round(c0 + d[0])), int(round(c0 + d[1]))),
-                     1.0, 1, cv2.LINE_AA)
+            cv2.line(
+                kern,
+                (int(round(c0 - d[0])), int(round(c0 - d[1]))),
+                (int(round(c0 + d[0])), int(round(c0 + d[1]))),
+                1.0,
+                1,
+                cv2.LINE_AA,
+            )
             kern /= max(float(kern.sum()), 1e-9)
             premul = tint * alpha[..., None]
             premul = cv2.filter2D(premul, -1, kern, borderType=cv2.BORDER_CONSTANT)

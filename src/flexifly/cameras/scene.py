@@ -63,16 +63,36 @@ def box_faces(s: Solid, look: SceneLook) -> list[Face]:
         return o + ex * (i * w / 2) + ey * (j * d / 2)
 
     p = [corner(-1, -1), corner(1, -1), corner(1, 1), corner(-1, 1)]
-    faces = [Face(np.array([q + z1 for q in p]), np.array([0, 0, 1.0]), s.bgr, s.label, look.shade_top, AXIS_TOP,
-                  s.tex_amp, s.emissive)]
+    faces = [
+        Face(
+            np.array([q + z1 for q in p]),
+            np.array([0, 0, 1.0]),
+            s.bgr,
+            s.label,
+            look.shade_top,
+            AXIS_TOP,
+            s.tex_amp,
+            s.emissive,
+        )
+    ]
     for k in range(4):
         a, b = p[k], p[(k + 1) % 4]
         n = np.cross(b - a, np.array([0, 0, 1.0]))
         n /= np.linalg.norm(n)
         along_x = abs(n[0]) >= abs(n[1])
         shade = look.shade_side_x if along_x else look.shade_side_y
-        faces.append(Face(np.array([a + z0, b + z0, b + z1, a + z1]), n, s.bgr, s.label, shade,
-                          AXIS_X if along_x else AXIS_Y, s.tex_amp, s.emissive))
+        faces.append(
+            Face(
+                np.array([a + z0, b + z0, b + z1, a + z1]),
+                n,
+                s.bgr,
+                s.label,
+                shade,
+                AXIS_X if along_x else AXIS_Y,
+                s.tex_amp,
+                s.emissive,
+            )
+        )
     return faces
 
 
@@ -83,7 +103,9 @@ def _person_solids(p: Person, label: int, look: SceneLook) -> list[Solid]:
     left = np.array([-fwd[1], fwd[0]])
     at = np.array(p.at)
 
-    def part(f: float, lat: float, size: tuple[float, float, float], base: float, bgr: tuple[int, int, int]) -> Solid:
+    def part(
+        f: float, lat: float, size: tuple[float, float, float], base: float, bgr: tuple[int, int, int]
+    ) -> Solid:
         c = at + fwd * f + left * lat
         return Solid((float(c[0]), float(c[1])), size, base, yaw, bgr, label, 0.05)
 
@@ -103,10 +125,17 @@ def _person_solids(p: Person, label: int, look: SceneLook) -> list[Solid]:
         part(0.0, 0.0, (0.2, 0.17, 0.23), 1.47, skin),
     ]
     if p.posture == "waving":  # arms raised above the head: what a ceiling camera sees of a wave
-        solids += [part(0.0, 0.3, (0.09, 0.09, 0.62), 1.38, shirt), part(0.0, -0.3, (0.09, 0.09, 0.62), 1.38, shirt),
-                   part(0.0, 0.3, (0.1, 0.1, 0.1), 2.0, skin), part(0.0, -0.3, (0.1, 0.1, 0.1), 2.0, skin)]
+        solids += [
+            part(0.0, 0.3, (0.09, 0.09, 0.62), 1.38, shirt),
+            part(0.0, -0.3, (0.09, 0.09, 0.62), 1.38, shirt),
+            part(0.0, 0.3, (0.1, 0.1, 0.1), 2.0, skin),
+            part(0.0, -0.3, (0.1, 0.1, 0.1), 2.0, skin),
+        ]
     else:
-        solids += [part(0.0, 0.27, (0.09, 0.09, 0.6), 0.85, shirt), part(0.0, -0.27, (0.09, 0.09, 0.6), 0.85, shirt)]
+        solids += [
+            part(0.0, 0.27, (0.09, 0.09, 0.6), 0.85, shirt),
+            part(0.0, -0.27, (0.09, 0.09, 0.6), 0.85, shirt),
+        ]
     return solids
 
 
@@ -118,15 +147,22 @@ def _wall_faces(world: World, look: SceneLook) -> list[Face]:
     for room in sc.rooms:
         x0, y0, x1, y1 = room.box
         walls = {
-            "south": Solid(((x0 + x1) / 2, y0 - th / 2), (x1 - x0 + 2 * th, th, top), 0.0, 0.0, look.wall_bgr, 0, 0.03),
-            "north": Solid(((x0 + x1) / 2, y1 + th / 2), (x1 - x0 + 2 * th, th, top), 0.0, 0.0, look.wall_bgr, 0, 0.03),
+            "south": Solid(
+                ((x0 + x1) / 2, y0 - th / 2), (x1 - x0 + 2 * th, th, top), 0.0, 0.0, look.wall_bgr, 0, 0.03
+            ),
+            "north": Solid(
+                ((x0 + x1) / 2, y1 + th / 2), (x1 - x0 + 2 * th, th, top), 0.0, 0.0, look.wall_bgr, 0, 0.03
+            ),
             "west": Solid((x0 - th / 2, (y0 + y1) / 2), (th, y1 - y0, top), 0.0, 0.0, look.wall_bgr, 0, 0.03),
             "east": Solid((x1 + th / 2, (y0 + y1) / 2), (th, y1 - y0, top), 0.0, 0.0, look.wall_bgr, 0, 0.03),
         }
         for s in walls.values():
             faces += box_faces(s, look)
         eps = 0.002
-        for openings, bgr, emissive in ((room.windows, look.window_bgr, True), (room.doors, look.door_bgr, False)):
+        for openings, bgr, emissive in (
+            (room.windows, look.window_bgr, True),
+            (room.doors, look.door_bgr, False),
+        ):
             for o in openings:
                 lo, hi = o.sill_m, min(o.head_m, top)
                 if o.wall in ("south", "north"):
@@ -156,20 +192,48 @@ def scene_faces(world: World, t_s: float, look: SceneLook) -> tuple[list[Face], 
 
     for f in sc.furniture:
         r = f.rect
-        solids.append(Solid(r.center, (r.x1 - r.x0, r.y1 - r.y0, f.top_m), 0.0, 0.0, FURNITURE_KINDS[f.kind].color_bgr,
-                            new_label("furniture", f.id, f.kind), 0.08))
+        solids.append(
+            Solid(
+                r.center,
+                (r.x1 - r.x0, r.y1 - r.y0, f.top_m),
+                0.0,
+                0.0,
+                FURNITURE_KINDS[f.kind].color_bgr,
+                new_label("furniture", f.id, f.kind),
+                0.08,
+            )
+        )
     for o in world.objects_at(t_s):
         w, d, h = o.dims_m
         if o.state == "tipped":
             w, h = h, w
-        solids.append(Solid(o.at, (w, d, h), world.object_base_m(o), o.yaw_deg, OBJECT_CLASSES[o.cls].color_bgr,
-                            new_label("object", o.id, o.cls), 0.1, emissive=o.state == "on"))
+        solids.append(
+            Solid(
+                o.at,
+                (w, d, h),
+                world.object_base_m(o),
+                o.yaw_deg,
+                OBJECT_CLASSES[o.cls].color_bgr,
+                new_label("object", o.id, o.cls),
+                0.1,
+                emissive=o.state == "on",
+            )
+        )
     for p in sc.people:
         solids += _person_solids(p, new_label("person", p.id, p.posture), look)
     if sc.station is not None:
         st = sc.station
-        solids.append(Solid(st.at, (look.station_pad_m, look.station_pad_m, st.pad_height_m), 0.0, 0.0,
-                            look.station_bgr, new_label("station", st.id, st.pad), 0.04))
+        solids.append(
+            Solid(
+                st.at,
+                (look.station_pad_m, look.station_pad_m, st.pad_height_m),
+                0.0,
+                0.0,
+                look.station_bgr,
+                new_label("station", st.id, st.pad),
+                0.04,
+            )
+        )
     faces = _wall_faces(world, look)
     for s in solids:
         faces += box_faces(s, look)

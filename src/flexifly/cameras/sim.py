@@ -7,12 +7,12 @@ simulated models may read. The same seed, time and drone pose give the same pixe
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from flexifly.cameras.base import BoxPx, Calibration, Camera, Frame, LabelLayer
 from flexifly.cameras.params import DEFAULT_SIM, CameraSimParams
-from flexifly.cameras.render import CameraRenderer, DronePose
+from flexifly.cameras.render import CameraRenderer, DronePose, FloorMarkerLike
 from flexifly.errors import BackendError, ConfigError
 from flexifly.registry import Address
 from flexifly.world.model import CameraMount
@@ -34,6 +34,7 @@ class SimScene:
     drone_source: Callable[[], object | None] | None = None
     seed: int = 0
     params: CameraSimParams = field(default_factory=lambda: DEFAULT_SIM)
+    floor_markers: Sequence[FloorMarkerLike] = ()
 
     def now(self) -> float:
         return float(self.clock()) if self.clock is not None else self.t_s
@@ -71,8 +72,13 @@ class SimCamera(Camera):
     def renderer(self) -> CameraRenderer:
         if self._renderer is None:
             index = [m.id for m in self.scene.world.scenario.cameras].index(self.id)
-            self._renderer = CameraRenderer(self.scene.world, Calibration.from_mount(self.mount), self.scene.params,
-                                            seed=self.scene.seed * 1009 + index)
+            self._renderer = CameraRenderer(
+                self.scene.world,
+                Calibration.from_mount(self.mount),
+                self.scene.params,
+                seed=self.scene.seed * 1009 + index,
+                floor_markers=self.scene.floor_markers,
+            )
         return self._renderer
 
     def connect(self) -> None:
@@ -82,22 +88,36 @@ class SimCamera(Camera):
         """Render the scene's current time and drone pose."""
         return self.render(self.scene.now(), self.scene.drone_pose(), roi)
 
-    def render(self, t_s: float, drone: DronePose | None, roi: BoxPx | None = None, with_labels: bool = True) -> Frame:
+    def render(
+        self, t_s: float, drone: DronePose | None, roi: BoxPx | None = None, with_labels: bool = True
+    ) -> Frame:
         """A frame at simulated time ``t_s`` with the drone at ``drone`` (None: no drone in the air)."""
         if self._renderer is None:
             raise BackendError(f"camera '{self.id}' is not connected; call connect() first")
         image, labels, info, box = self.renderer.render(t_s, drone, roi, self._frames, with_labels)
         self._frames += 1
         layer = LabelLayer(labels, info) if labels is not None else None
-        return Frame(image=image, t_s=t_s, camera_id=self.id, calibration=self.calibration, origin_px=box[:2],
-                     labels=layer)
+        return Frame(
+            image=image,
+            t_s=t_s,
+            camera_id=self.id,
+            calibration=self.calibration,
+            origin_px=box[:2],
+            labels=layer,
+        )
 
     def close(self) -> None:
         self._renderer = None
 
 
-def create(address: Address, *, scene: SimScene | None = None, world: World | None = None, seed: int | None = None,
-           calibration: Calibration | None = None) -> SimCamera:
+def create(
+    address: Address,
+    *,
+    scene: SimScene | None = None,
+    world: World | None = None,
+    seed: int | None = None,
+    calibration: Calibration | None = None,
+) -> SimCamera:
     """``sim://camN`` on ``scene`` (or a new scene on ``world`` / the ``scenario=`` query, default the office)."""
     camera_id = address.netloc or address.path.strip("/")
     if not camera_id:

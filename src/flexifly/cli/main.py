@@ -7,9 +7,11 @@ import sys
 import typer
 
 from flexifly.cli import bench as bench_cli
+from flexifly.cli import cameras as cameras_cli
 from flexifly.cli import plan as plan_cli
 from flexifly.cli import regions as regions_cli
 from flexifly.cli import scenario as scenario_cli
+from flexifly.cli import serve as serve_cli
 from flexifly.errors import FlexiFlyError
 
 app = typer.Typer(
@@ -20,9 +22,12 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 app.add_typer(scenario_cli.app, name="scenario")
+app.add_typer(cameras_cli.app, name="cameras")
 app.command("bench")(bench_cli.bench)
 app.command("plan")(plan_cli.plan)
 app.command("regions")(regions_cli.regions)
+app.command("serve")(serve_cli.serve)
+app.command("token")(serve_cli.token)
 
 
 def main() -> None:

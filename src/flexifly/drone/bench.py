@@ -50,7 +50,8 @@ def _land_once(drone: SimDrone, station: SimStation, aim: PadPose, rng: np.rando
 
 
 def landing_sweep(kind: PadKind, trials: int, seed: int) -> dict[str, float]:
-    """Largest commanded offset / yaw error still seated in >= 90 % of landings, and the nominal success rate."""
+    """Largest commanded offset (m) / yaw error (deg) still seated in at least half of the landings (the funnel's
+    tolerance as blurred by the landing scatter)."""
     rng = np.random.default_rng(seed)
     station = SimStation(PAD, kind, seed=seed)
     drone = SimDrone(PAD, seed=seed)
@@ -60,18 +61,20 @@ def landing_sweep(kind: PadKind, trials: int, seed: int) -> dict[str, float]:
         ok = 0
         for _ in range(trials):
             a = rng.uniform(0, 2 * math.pi)
-            aim = PadPose(PAD.x_m + dx * math.cos(a), PAD.y_m + dx * math.sin(a), PAD.z_m, dyaw * rng.choice([-1, 1]))
+            aim = PadPose(
+                PAD.x_m + dx * math.cos(a), PAD.y_m + dx * math.sin(a), PAD.z_m, dyaw * rng.choice([-1, 1])
+            )
             ok += _land_once(drone, station, aim, rng)
         return ok / trials
 
     max_off = 0.0
     for dx in np.arange(0.0, 0.161, 0.01):
-        if rate(float(dx), 0.0) < 0.9:
+        if rate(float(dx), 0.0) < 0.5:
             break
         max_off = float(dx)
     max_yaw = 0.0
     for dyaw in np.arange(0.0, 60.1, 2.5):
-        if rate(0.0, float(dyaw)) < 0.9:
+        if rate(0.0, float(dyaw)) < 0.5:
             break
         max_yaw = float(dyaw)
     return {"max_offset_m": round(max_off, 3), "max_yaw_deg": max_yaw}
@@ -191,7 +194,9 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
     doc: dict[str, Any] = {
         "flight_time_s": flight,
         "flight_time_vs_seed": {
-            name: round(flight[name] / (DRONE_ONLY if name == "drone_only" else CATALOGUE[name]).flight_time_s - 1, 4)
+            name: round(
+                flight[name] / (DRONE_ONLY if name == "drone_only" else CATALOGUE[name]).flight_time_s - 1, 4
+            )
             for name in SEED_MODULES
         },
         "landing": landing,

@@ -237,7 +237,11 @@ class MissionExecutor:
                     self._fault(FaultKind.INFEASIBLE, "sortie limit reached")
                     raise _Stop(FinalState.DOCKED)
                 need = sortie.energy_j * len(remaining) / max(len(sortie.targets), 1)
-                if not sortie_energy_ok(need, self.drone.usable_energy_j(power), self.model.reserve_fraction):
+                enough = sortie_energy_ok(
+                    need, self.drone.usable_energy_j(power), self.model.reserve_fraction
+                )
+                if self._low_battery_return or not enough:
+                    self._low_battery_return = False
                     service: BatteryServiceResult = self.station.service_battery(self.drone)
                     self._services.append(service)
                 self._sorties += 1
@@ -251,7 +255,7 @@ class MissionExecutor:
                         self._points.append(point)
                         remaining.pop(0)
                 except _ReturnHome:
-                    pass
+                    self._low_battery_return = True
                 except HardwareError as exc:
                     target = remaining.pop(0)
                     self._points.append(
@@ -277,6 +281,7 @@ class MissionExecutor:
         self._path: list[tuple[float, float, float, float]] = []
         self._sorties = 0
         self._returning = False
+        self._low_battery_return = False
         self._airborne = self.drone.flying
         t0 = self.drone.clock.now_s()
         e0 = self.drone.energy_used_j()
@@ -294,7 +299,12 @@ class MissionExecutor:
                         for t in leg.targets:
                             self._points.append(
                                 PointResult(
-                                    t, leg.name, leg.kind, stage.module, PointStatus.SKIPPED, note="module swap failed"
+                                    t,
+                                    leg.name,
+                                    leg.kind,
+                                    stage.module,
+                                    PointStatus.SKIPPED,
+                                    note="module swap failed",
                                 )
                             )
                     continue

@@ -32,11 +32,20 @@ def plot_mission(result: MissionResult, path: Path, pad: PadPose | None = None, 
         xs = [p[1] for p in result.path]
         ys = [p[2] for p in result.path]
         ax.plot(xs, ys, "-", color="0.5", lw=1, label="flown (estimated)")
-    colours = {PointStatus.DONE: "tab:green", PointStatus.FAILED: "tab:red", PointStatus.SKIPPED: "tab:orange"}
+    colours = {
+        PointStatus.DONE: "tab:green",
+        PointStatus.FAILED: "tab:red",
+        PointStatus.SKIPPED: "tab:orange",
+    }
     for p in result.points:
         ax.plot(p.target.x_m, p.target.y_m, "o", color=colours[p.status], ms=7)
-        ax.annotate(f"{p.target.id} ({p.leg})", (p.target.x_m, p.target.y_m), fontsize=7, xytext=(4, 4),
-                    textcoords="offset points")
+        ax.annotate(
+            f"{p.target.id} ({p.leg})",
+            (p.target.x_m, p.target.y_m),
+            fontsize=7,
+            xytext=(4, 4),
+            textcoords="offset points",
+        )
     if pad is not None:
         ax.plot(pad.x_m, pad.y_m, "s", color="k", ms=9, label="station pad")
     ax.set_xlabel("x (m, east)")

@@ -79,7 +79,7 @@ def sense_until_settled(
 ) -> tuple[tuple[SettledReading, ...], DroneEventKind | None]:
     """Hover and read ``quantities`` until each has settled (or ``max_dwell_s``); returns readings and any interrupt.
 
-    The dwell is bounded below by three readings of the slowest channel and above by
+    The dwell is bounded below by three readings and half a time constant per channel, and above by
     min(``max_dwell_s``, 5 tau + 2 s).
     """
     tolerances = tolerances or DEFAULT_TOLERANCES
@@ -102,7 +102,9 @@ def sense_until_settled(
             series = carrier.series(q, since_s=t0)
             fit = fit_settled(series, t0, taus[q])
             fits[q] = fit
-            if fit is not None and fit.stderr <= tolerances[q].of(fit.value):
+            # At least half a time constant of data, so the curvature of the response constrains the fit.
+            long_enough = now - t0 >= 0.5 * taus[q]
+            if fit is not None and long_enough and fit.stderr <= tolerances[q].of(fit.value):
                 settled_at[q] = now
         if len(settled_at) == len(quantities) or now - t0 >= limit:
             break

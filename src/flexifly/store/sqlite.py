@@ -148,6 +148,12 @@ class SqliteStore:
             rows = self._db.execute(query, args).fetchall()
         return [Event(r[1], EventKind(r[2]), json.loads(r[5]), r[3], r[0], r[4]) for r in rows]
 
+    def last_seq(self) -> int:
+        """The newest event's seq (0 when there is none): where a reader that wants only new events starts."""
+        with self._lock:
+            row = self._db.execute("SELECT MAX(seq) FROM events").fetchone()
+        return int(row[0] or 0)
+
     # -- images --------------------------------------------------------------------------------------------------
     def add_image(self, mission_id: str, name: str, png: bytes) -> str:
         iid = uuid.uuid4().hex[:16]

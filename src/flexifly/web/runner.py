@@ -83,7 +83,9 @@ class MissionRunner:
             if self._job is not None:
                 raise BusyError(self._job.mission_id)
             self._job = job
-            self._thread = threading.Thread(target=self._run, args=(job,), name="flexifly-mission", daemon=True)
+            self._thread = threading.Thread(
+                target=self._run, args=(job,), name="flexifly-mission", daemon=True
+            )
             self._thread.start()
         job.started.wait(wait_s)
         if job.mission_id is None:
@@ -123,7 +125,9 @@ class MissionRunner:
         except FlexiFlyError as exc:
             job.error = str(exc)
             self._fail(job, str(exc))
-        except Exception as exc:  # a bug in a layer below must not kill the server or leave the mission 'running'
+        except (
+            Exception
+        ) as exc:  # a bug in a layer below must not kill the server or leave the mission 'running'
             log.exception("mission failed")
             job.error = f"internal error: {type(exc).__name__}: {exc}"
             self._fail(job, job.error)

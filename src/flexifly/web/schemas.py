@@ -65,7 +65,9 @@ class ErrorOut(BaseModel):
 
     error: str = Field(examples=["unauthorized", "validation_error", "busy", "not_found"])
     detail: str
-    errors: list[dict[str, Any]] | None = Field(None, description="one entry per invalid field (validation errors)")
+    errors: list[dict[str, Any]] | None = Field(
+        None, description="one entry per invalid field (validation errors)"
+    )
     mission_id: str | None = None
 
 
@@ -137,9 +139,13 @@ class MissionDetail(MissionSummary):
     result: dict[str, Any] | None = None
     question: dict[str, Any] | None = Field(None, description="the pending clarification question, if any")
     answers: list[str] = Field([], description="clarification answers given so far")
-    perception: dict[str, Any] | None = Field(None, description="regions and candidates (last perception event)")
+    perception: dict[str, Any] | None = Field(
+        None, description="regions and candidates (last perception event)"
+    )
     route: dict[str, Any] | None = Field(None, description="the mission plan: route, modules, swaps")
-    readings: list[dict[str, Any]] = Field([], description="sensor readings (reading events' data, with sim_time_s)")
+    readings: list[dict[str, Any]] = Field(
+        [], description="sensor readings (reading events' data, with sim_time_s)"
+    )
     swaps: list[dict[str, Any]] = []
     track: list[TrackPoint] = Field([], description="drone positions from drone events, world frame metres")
     images: list[ImageRef] = []
@@ -149,6 +155,7 @@ class MissionDetail(MissionSummary):
 
 class MissionsOut(BaseModel):
     missions: list[MissionSummary]
+    last_seq: int = Field(0, description="the newest stored event's seq: stream from here for new events only")
 
 
 class CamerasOut(BaseModel):

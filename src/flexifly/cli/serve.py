@@ -1,0 +1,108 @@
+"""``flexifly serve`` (the web app and its API) and ``flexifly token`` (API tokens for it)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import typer
+
+from flexifly.cli.output import emit, log
+from flexifly.errors import ConfigError, MissingExtraError
+
+DEFAULT_DB = Path("flexifly.db")
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+def _tokens(db: Path):  # -> TokenStore (imported lazily: the CLI starts fast without the web extra)
+    from flexifly.web.tokens import TokenStore
+
+    if not db.expanduser().resolve().parent.is_dir():
+        raise ConfigError(f"folder of --db {db} does not exist")
+    return TokenStore(db.expanduser())
+
+
+def serve(
+    scenario: str = typer.Option("office", help="built-in scenario name or YAML file (simulator)"),
+    config: Path | None = typer.Option(None, "--config", help="deployment configuration file (instead of --scenario)"),
+    host: str = typer.Option("127.0.0.1", help="address to bind; anything but loopback exposes the API"),
+    port: int = typer.Option(8000, min=1, max=65535, help="TCP port"),
+    db: Path = typer.Option(DEFAULT_DB, "--db", help="SQLite store (missions, events, images, tokens)"),
+    seed: int = typer.Option(0, help="simulator seed"),
+    open_reads: bool = typer.Option(
+        True, "--open-reads/--no-open-reads", help="let loopback clients read without a token (off behind a proxy)"
+    ),
+    cors: list[str] = typer.Option([], "--cors", help="browser origin allowed to call the API (repeatable)"),
+    log_level: str = typer.Option("info", help="uvicorn log level"),
+) -> None:
+    """Serve the web app and its HTTP API over the assistant (the simulator unless --config says otherwise)."""
+    try:
+        import uvicorn
+    except ImportError:
+        raise MissingExtraError("flexifly serve", "web", "uvicorn") from None
+    try:
+        import fastapi  # noqa: F401
+    except ImportError:
+        raise MissingExtraError("flexifly serve", "web", "fastapi") from None
+    from flexifly.assistant.session import Session
+    from flexifly.store import open_store
+    from flexifly.web.app import WebSettings, create_app
+
+    tokens = _tokens(db)
+    store = open_store(f"sqlite:///{db.expanduser()}")
+    deployment = None
+    if config is not None:
+        from flexifly.assistant.session import load_config
+
+        deployment = load_config(config)
+    session = Session(scenario=scenario, seed=seed, store=store, config=deployment)
+    loopback = host in LOOPBACK
+    settings = WebSettings(
+        open_loopback_reads=open_reads,
+        cors_origins=tuple(cors),
+        allowed_hosts=("127.0.0.1", "localhost") if loopback else None,
+    )
+    app = create_app(session, store, tokens=tokens, settings=settings)
+    shown = host if ":" not in host else f"[{host}]"
+    if tokens.live_count() == 0:
+        info, token = tokens.create("first-start")
+        log(f"API token '{info.id}' (shown once; stored hashed in {db}):\n  {token}")
+        log(f"open http://{shown}:{port}/#token={token}")
+    else:
+        log(f"open http://{shown}:{port}/  (POST requests need a token: flexifly token --db {db})")
+    if not loopback:
+        log(f"warning: serving on {host}: other machines can reach the API (reads need the token from there)")
+    uvicorn.run(app, host=host, port=port, log_level=log_level, proxy_headers=False, server_header=False)
+
+
+def token(
+    db: Path = typer.Option(DEFAULT_DB, "--db", help="SQLite store the server uses"),
+    name: str = typer.Option("cli", help="a note saying who or what the token is for"),
+    list_: bool = typer.Option(False, "--list", help="list tokens (ids, names, last use) instead"),
+    revoke: str | None = typer.Option(None, "--revoke", help="revoke the token with this id"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+) -> None:
+    """Make a new API token for ``flexifly serve`` (printed once), or list or revoke tokens."""
+    tokens = _tokens(db)
+    if list_:
+        rows = [
+            {"id": t.id, "name": t.name, "created": t.created, "last_used": t.last_used, "revoked": t.revoked}
+            for t in tokens.list()
+        ]
+        emit(
+            {"tokens": rows},
+            as_json,
+            lambda d: "\n".join(
+                f"{r['id']}  {r['name']:16s} {'revoked' if r['revoked'] else 'live'}" for r in d["tokens"]
+            )
+            or "no tokens",
+        )
+        return
+    if revoke is not None:
+        tokens.revoke(revoke)
+        emit({"revoked": revoke}, as_json, f"revoked {revoke}")
+        return
+    info, secret = tokens.create(name)
+    if not as_json and sys.stdout.isatty():
+        log(f"token '{info.id}' ({name}); shown once, keep it:")
+    emit({"id": info.id, "name": info.name, "token": secret}, as_json, secret)

@@ -1,0 +1,710 @@
+"""The HTTP API and the page: ``create_app(session, store)`` builds the FastAPI application.
+
+Security model (issue 8): every request that can move the drone or change state (``POST``) needs
+``Authorization: Bearer <token>``; read-only views (``GET``, the event stream) are open to clients on the loopback
+address and need the token from anywhere else. ``flexifly serve`` binds 127.0.0.1 unless told otherwise and, when it
+does, only accepts loopback ``Host`` headers (so a web page elsewhere cannot reach the open views through DNS
+rebinding). CORS is closed unless origins are listed. Bodies are limited to ``max_body_bytes`` and validated, and
+every error answers ``{"error": code, "detail": message}``.
+
+Missions run in a worker thread (:class:`~flexifly.web.runner.MissionRunner`, one at a time; a second submission
+answers 409). Streams tail the store by event ``seq``, so a client that reconnects, or a server that restarted,
+loses nothing.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import ipaddress
+import json
+import struct
+from collections.abc import AsyncIterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+from fastapi import Depends, FastAPI, Query, Request, WebSocket, WebSocketDisconnect
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
+from fastapi.staticfiles import StaticFiles
+from starlette.concurrency import run_in_threadpool
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.middleware.cors import CORSMiddleware
+from starlette.middleware.trustedhost import TrustedHostMiddleware
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+import flexifly
+from flexifly.errors import FlexiFlyError
+from flexifly.store.base import FINAL, Event, EventKind, MissionRecord, MissionStatus, Store
+from flexifly.web.protocol import AssistantSession
+from flexifly.web.runner import BusyError, MissionRunner, SubmitError
+from flexifly.web.schemas import (
+    Accepted,
+    AnswerIn,
+    CamerasOut,
+    CancelOut,
+    CommandIn,
+    ErrorOut,
+    EventOut,
+    EventsOut,
+    HealthOut,
+    ImageRef,
+    MapOut,
+    MissionDetail,
+    MissionsOut,
+    MissionSummary,
+    TrackPoint,
+)
+from flexifly.web.tokens import TokenStore
+
+STATIC = Path(__file__).parent / "static"
+LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
+PLAN_MARGIN_PX = 40.0  # flexifly.world.render.render_plan's margin around the plan
+_PNG = "image/png"
+_ERRORS: dict[int | str, dict[str, Any]] = {
+    c: {"model": ErrorOut} for c in (400, 401, 403, 404, 409, 413, 422)
+}
+
+
+@dataclass(frozen=True)
+class WebSettings:
+    """Server limits and policies; defaults are the safe ones."""
+
+    max_body_bytes: int = 16 * 1024
+    """Largest request body: a command is at most 500 characters, so 16 KiB is generous."""
+    open_loopback_reads: bool = True
+    """Let loopback clients read (GET, streams) without a token. Behind a reverse proxy on the same host every client
+    looks like loopback: turn this off there."""
+    cors_origins: tuple[str, ...] = ()
+    """Origins allowed to call the API from a browser; empty = CORS closed."""
+    allowed_hosts: tuple[str, ...] | None = None
+    """``Host`` headers accepted (DNS-rebinding guard); None accepts any. ``flexifly serve`` sets it on loopback."""
+    submit_wait_s: float = 15.0
+    """How long a submission waits for the assistant to create the mission before answering."""
+    stream_poll_s: float = 0.2
+    """How often a stream looks for new events in the store, s."""
+    heartbeat_s: float = 15.0
+    """Comment line sent on an idle server-sent event stream, s (keeps proxies from closing it)."""
+
+
+class ApiError(Exception):
+    """An error answer: HTTP status, short code, message."""
+
+    def __init__(self, status: int, code: str, detail: str, mission_id: str | None = None) -> None:
+        super().__init__(detail)
+        self.status, self.code, self.detail, self.mission_id = status, code, detail, mission_id
+
+
+class BodyLimit:
+    """ASGI middleware: answer 413 when a request body exceeds ``limit`` bytes (declared or streamed)."""
+
+    def __init__(self, app: ASGIApp, limit: int) -> None:
+        self.app, self.limit = app, limit
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        declared = dict(scope.get("headers") or []).get(b"content-length")
+        if declared is not None and (not declared.isdigit() or int(declared) > self.limit):
+            await _too_large(self.limit, scope, receive, send)
+            return
+        seen = 0
+
+        async def counted() -> Message:
+            nonlocal seen
+            msg = await receive()
+            if msg["type"] == "http.request":
+                seen += len(msg.get("body", b""))
+                if seen > self.limit:
+                    raise ApiError(413, "too_large", f"request body is larger than {self.limit} bytes")
+            return msg
+
+        await self.app(scope, counted, send)
+
+
+async def _too_large(limit: int, scope: Scope, receive: Receive, send: Send) -> None:
+    body = ErrorOut(error="too_large", detail=f"request body is larger than {limit} bytes")
+    await JSONResponse(body.model_dump(exclude_none=True), status_code=413)(scope, receive, send)
+
+
+class SecurityHeaders:
+    """ASGI middleware: a strict Content-Security-Policy (no external assets) and the usual hardening headers."""
+
+    HEADERS = (
+        (
+            b"content-security-policy",
+            b"default-src 'self'; img-src 'self' data: blob:; connect-src 'self'; style-src 'self'; "
+            b"script-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'self'",
+        ),
+        (b"x-content-type-options", b"nosniff"),
+        (b"x-frame-options", b"DENY"),
+        (b"referrer-policy", b"no-referrer"),
+    )
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+
+        async def send_with_headers(msg: Message) -> None:
+            if msg["type"] == "http.response.start":
+                msg["headers"] = [*msg.get("headers", []), *self.HEADERS]
+            await send(msg)
+
+        await self.app(scope, receive, send_with_headers)
+
+
+def is_loopback(host: str | None) -> bool:
+    """True for 127.0.0.0/8, ::1 and IPv4-mapped loopback addresses."""
+    if not host:
+        return False
+    try:
+        ip = ipaddress.ip_address(host)
+    except ValueError:
+        return False
+    if isinstance(ip, ipaddress.IPv6Address) and ip.ipv4_mapped is not None:
+        ip = ip.ipv4_mapped
+    return ip.is_loopback
+
+
+def _bearer(header: str | None) -> str | None:
+    if not header:
+        return None
+    scheme, _, value = header.partition(" ")
+    return value.strip() if scheme.lower() == "bearer" and value.strip() else ""
+
+
+def create_app(
+    session: AssistantSession,
+    store: Store,
+    tokens: TokenStore | None = None,
+    settings: WebSettings | None = None,
+    recover: bool = True,
+) -> FastAPI:
+    """The FlexiFly web application over ``session`` (the assistant) and ``store`` (what it writes).
+
+    ``tokens`` defaults to the ``api_tokens`` table in the store's SQLite file. With ``recover`` (the default), the
+    session marks missions left running by a previous process as interrupted and brings the drone to a safe state.
+    """
+    settings = settings or WebSettings()
+    if tokens is None:
+        tokens = TokenStore(getattr(store, "path", ":memory:"))
+    if recover:
+        session.recover()
+    runner = MissionRunner(session, store)
+    api = _Api(session, store, tokens, runner, settings)
+
+    app = FastAPI(
+        title="FlexiFly",
+        version=flexifly.__version__,
+        description=(
+            "Ask a smart space a question; it zooms in with cameras and a reconfigurable drone.\n\n"
+            "POST requests need `Authorization: Bearer <token>` (`flexifly token` makes one). GET requests are open "
+            "to loopback clients and need the token from elsewhere. Streams accept `?token=` as well. "
+            "One mission runs at a time: a command while one runs answers 409."
+        ),
+        responses=_ERRORS,
+    )
+    app.state.runner = runner
+    app.state.tokens = tokens
+    app.state.settings = settings
+    _handlers(app)
+    _routes(app, api)
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+    if settings.cors_origins:
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=list(settings.cors_origins),
+            allow_methods=["GET", "POST"],
+            allow_headers=["Authorization", "Content-Type"],
+        )
+    app.add_middleware(SecurityHeaders)
+    app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
+    if settings.allowed_hosts is not None:
+        app.add_middleware(TrustedHostMiddleware, allowed_hosts=list(settings.allowed_hosts))
+    return app
+
+
+def _error(status: int, code: str, detail: str, **extra: Any) -> JSONResponse:
+    body = ErrorOut(error=code, detail=detail, **extra).model_dump(exclude_none=True)
+    headers = {"WWW-Authenticate": 'Bearer realm="flexifly"'} if status == 401 else None
+    return JSONResponse(body, status_code=status, headers=headers)
+
+
+def _handlers(app: FastAPI) -> None:
+    @app.exception_handler(ApiError)
+    async def _api_error(_: Request, exc: ApiError) -> JSONResponse:
+        return _error(exc.status, exc.code, exc.detail, mission_id=exc.mission_id)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(_: Request, exc: RequestValidationError) -> JSONResponse:
+        errors = []
+        for e in exc.errors():
+            if e.get("type") == "json_invalid":
+                reason = (e.get("ctx") or {}).get("error", "")
+                errors.append({"field": "body", "message": f"not valid JSON ({reason})".replace(" ()", "")})
+                continue
+            loc = [str(p) for p in e.get("loc", ()) if p not in ("body",)]
+            errors.append({"field": ".".join(loc) or "body", "message": e.get("msg", "invalid")})
+        detail = "; ".join(f"{e['field']}: {e['message']}" for e in errors) or "invalid request"
+        return _error(422, "validation_error", detail, errors=errors)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+        codes = {404: "not_found", 405: "method_not_allowed", 400: "bad_request"}
+        return _error(exc.status_code, codes.get(exc.status_code, "http_error"), str(exc.detail))
+
+    @app.exception_handler(FlexiFlyError)
+    async def _flexifly(_: Request, exc: FlexiFlyError) -> JSONResponse:
+        return _error(400, type(exc).__name__, str(exc))
+
+
+class _Api:
+    """The request handlers' shared state and logic (kept out of the route functions so they stay one-liners)."""
+
+    def __init__(
+        self,
+        session: AssistantSession,
+        store: Store,
+        tokens: TokenStore,
+        runner: MissionRunner,
+        settings: WebSettings,
+    ) -> None:
+        self.session, self.store, self.tokens, self.runner, self.settings = (
+            session,
+            store,
+            tokens,
+            runner,
+            settings,
+        )
+        self._map: MapOut | None = None
+
+    # -- authentication ------------------------------------------------------------------------------------------
+    def check_token(self, authorization: str | None, query_token: str | None = None) -> None:
+        token = _bearer(authorization)
+        if token is None and query_token:
+            token = query_token
+        if token is None:
+            raise ApiError(
+                401, "unauthorized", "this request needs 'Authorization: Bearer <token>' (flexifly token)"
+            )
+        if not token or self.tokens.verify(token) is None:
+            raise ApiError(401, "invalid_token", "the token is not valid (unknown, revoked or malformed)")
+
+    def check_read(self, client_host: str | None, authorization: str | None, query_token: str | None) -> None:
+        if self.settings.open_loopback_reads and is_loopback(client_host):
+            return
+        self.check_token(authorization, query_token)
+
+    # -- missions ------------------------------------------------------------------------------------------------
+    def mission(self, mission_id: str) -> MissionRecord:
+        try:
+            return self.store.get_mission(mission_id)
+        except FlexiFlyError:
+            raise ApiError(404, "not_found", f"no mission '{mission_id}'") from None
+
+    def accepted(self, mission_id: str) -> Accepted:
+        rec = self.mission(mission_id)
+        return Accepted(
+            mission_id=mission_id,
+            status=rec.status,
+            url=f"/api/missions/{mission_id}",
+            events_url=f"/api/events/stream?mission_id={mission_id}",
+        )
+
+    def submit(
+        self, command: str, system: str, answers: list[str] | None = None, mission_id: str | None = None
+    ) -> str:
+        try:
+            return self.runner.submit(
+                command, system, answers, mission_id, wait_s=self.settings.submit_wait_s
+            )
+        except BusyError as exc:
+            raise ApiError(409, "busy", str(exc), mission_id=exc.mission_id) from None
+        except SubmitError as exc:
+            raise ApiError(400, "rejected", str(exc)) from None
+
+    def answers_of(self, mission_id: str) -> list[str]:
+        """Clarification answers given so far (stored as command events, so they survive a restart)."""
+        answers: list[str] = []
+        for e in self._all_events(mission_id):
+            if e.kind is EventKind.COMMAND and isinstance(e.data.get("answers"), list):
+                answers = [str(a) for a in e.data["answers"]]
+        return answers
+
+    def question_of(self, rec: MissionRecord, events: list[Event]) -> dict[str, Any] | None:
+        if rec.status is not MissionStatus.NEEDS_CLARIFICATION:
+            return None
+        q = (rec.result or {}).get("question")
+        if isinstance(q, dict):
+            return q
+        asked = [e.data for e in events if e.kind is EventKind.QUESTION]
+        return asked[-1] if asked else None
+
+    def answer(self, mission_id: str, answer: str) -> str:
+        rec = self.mission(mission_id)
+        if rec.status is not MissionStatus.NEEDS_CLARIFICATION:
+            raise ApiError(
+                409, "not_waiting", f"mission '{mission_id}' is {rec.status.value}, not waiting for an answer"
+            )
+        question = self.question_of(rec, self._all_events(mission_id)) or {}
+        numbers = [o.get("number") for o in question.get("options", []) if isinstance(o, dict)]
+        if answer.isdigit() and numbers and int(answer) not in numbers:
+            raise ApiError(
+                422,
+                "validation_error",
+                f"answer: {answer} is not one of the options {min(numbers)}-{max(numbers)}",
+            )
+        if self.runner.is_busy():
+            raise ApiError(
+                409, "busy", "the drone is busy with another mission", mission_id=self.runner.busy_mission
+            )
+        answers = [*self.answers_of(mission_id), answer]
+        self.store.add_event(Event(mission_id, EventKind.COMMAND, {"answer": answer, "answers": answers}))
+        system = str((rec.result or {}).get("system") or "flexifly")
+        return self.submit(rec.command, system, answers, mission_id)
+
+    def cancel(self, mission_id: str) -> CancelOut:
+        rec = self.mission(mission_id)
+        if rec.status in FINAL:
+            raise ApiError(409, "finished", f"mission '{mission_id}' is already {rec.status.value}")
+        if self.runner.busy_mission == mission_id:
+            ok = self.session.cancel(mission_id)
+            return CancelOut(mission_id=mission_id, cancelled=ok, status=self.mission(mission_id).status)
+        # waiting for an answer (or pending): nothing flies, so cancelling is a change of state only
+        self.store.add_event(Event(mission_id, EventKind.STATUS, {"status": MissionStatus.CANCELLED.value}))
+        rec = self.store.update_mission(mission_id, status=MissionStatus.CANCELLED)
+        return CancelOut(mission_id=mission_id, cancelled=True, status=rec.status)
+
+    def _all_events(self, mission_id: str) -> list[Event]:
+        out: list[Event] = []
+        after = 0
+        while True:
+            chunk = self.store.events(mission_id, after_seq=after, limit=1000)
+            out.extend(chunk)
+            if len(chunk) < 1000:
+                return out
+            after = chunk[-1].seq
+
+    def detail(self, mission_id: str) -> MissionDetail:
+        rec = self.mission(mission_id)
+        events = self._all_events(mission_id)
+        last: dict[EventKind, dict[str, Any]] = {}
+        readings: list[dict[str, Any]] = []
+        swaps: list[dict[str, Any]] = []
+        track: list[TrackPoint] = []
+        for e in events:
+            last[e.kind] = e.data
+            if e.kind is EventKind.READING:
+                readings.append({**e.data, "sim_time_s": e.sim_time_s})
+            elif e.kind is EventKind.SWAP:
+                swaps.append({**e.data, "sim_time_s": e.sim_time_s})
+            elif e.kind is EventKind.DRONE and _num(e.data.get("x_m")) and _num(e.data.get("y_m")):
+                z = e.data.get("z_m")
+                track.append(
+                    TrackPoint(
+                        x_m=e.data["x_m"], y_m=e.data["y_m"], z_m=z if _num(z) else None, t_s=e.sim_time_s
+                    )
+                )
+        listed = getattr(self.store, "images", None)  # SqliteStore lists a mission's images
+        images = [
+            ImageRef(id=i, name=n, url=f"/api/images/{i}") for i, n in (listed(mission_id) if listed else [])
+        ]
+        summary = MissionSummary.of(rec)
+        return MissionDetail(
+            **summary.model_dump(),
+            plan=rec.plan,
+            result=rec.result,
+            question=self.question_of(rec, events),
+            answers=self.answers_of(mission_id),
+            perception=last.get(EventKind.PERCEPTION),
+            route=last.get(EventKind.MISSION_PLANNED),
+            readings=readings,
+            swaps=swaps,
+            track=track,
+            images=images,
+            events=len(events),
+            last_seq=events[-1].seq if events else 0,
+        )
+
+    # -- views ---------------------------------------------------------------------------------------------------
+    def map(self) -> MapOut:
+        if self._map is not None:
+            return self._map
+        from flexifly.world import World
+
+        state = self.session.state()
+        world = getattr(self.session, "world", None)
+        if world is None:
+            world = World.load(state.scenario)
+        sc = world.scenario
+        b = sc.bounds
+        width, height = png_size(self.session.render_plan_png(None))
+        scale = (height - 2 * PLAN_MARGIN_PX) / (b.y1 - b.y0)
+        self._map = MapOut(
+            scenario=sc.name,
+            width_px=width,
+            height_px=height,
+            x0_m=b.x0,
+            y0_m=b.y0,
+            x1_m=b.x1,
+            y1_m=b.y1,
+            scale_px_per_m=scale,
+            margin_px=PLAN_MARGIN_PX,
+            rooms=[{"id": r.id, "box": list(r.box)} for r in sc.rooms],
+            furniture=[
+                {"id": f.id, "kind": f.kind, "box": [f.rect.x0, f.rect.y0, f.rect.x1, f.rect.y1]}
+                for f in sc.furniture
+            ],
+            people=[{"id": p.id, "x_m": p.at[0], "y_m": p.at[1], "posture": p.posture} for p in sc.people],
+            station=(
+                {"x_m": sc.station.at[0], "y_m": sc.station.at[1], "pad": sc.station.pad}
+                if sc.station is not None
+                else None
+            ),
+            cameras=[{"id": c.id, "x_m": c.at[0], "y_m": c.at[1]} for c in sc.cameras],
+        )
+        return self._map
+
+    def camera_png(self, camera_id: str) -> bytes:
+        ids = list(self.session.camera_ids)
+        if camera_id not in ids:
+            raise ApiError(404, "not_found", f"no camera '{camera_id}'; cameras: {', '.join(ids)}")
+        return self.session.snapshot_png(camera_id)
+
+    def image_png(self, image_id: str) -> bytes:
+        try:
+            return self.store.get_image(image_id)
+        except FlexiFlyError:
+            raise ApiError(404, "not_found", f"no image '{image_id}'") from None
+
+    # -- streams -------------------------------------------------------------------------------------------------
+    async def tail(
+        self, after: int, mission_id: str | None, follow: bool, is_gone: Any = None
+    ) -> AsyncIterator[list[Event]]:
+        """Batches of events newer than ``after``; with ``follow`` keeps waiting for more until ``is_gone()``."""
+        while True:
+            batch = await run_in_threadpool(self.store.events, mission_id, after, 200)
+            if batch:
+                after = batch[-1].seq
+                yield batch
+                continue
+            if not follow or (is_gone is not None and await is_gone()):
+                return
+            yield []
+            await asyncio.sleep(self.settings.stream_poll_s)
+
+
+def _num(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def png_size(png: bytes) -> tuple[int, int]:
+    """(width, height) in pixels from a PNG's IHDR chunk."""
+    if len(png) < 24 or png[:8] != b"\x89PNG\r\n\x1a\n":
+        raise FlexiFlyError("the plan image is not a PNG")
+    w, h = struct.unpack(">II", png[16:24])
+    return int(w), int(h)
+
+
+def _png(data: bytes) -> Response:
+    return Response(content=data, media_type=_PNG, headers={"Cache-Control": "no-store"})
+
+
+def _sse(e: Event) -> str:
+    return f"id: {e.seq}\nevent: {e.kind.value}\ndata: {json.dumps(EventOut.of(e).model_dump())}\n\n"
+
+
+def _routes(app: FastAPI, api: _Api) -> None:
+    def write(request: Request) -> None:
+        api.check_token(request.headers.get("authorization"))
+
+    def read(request: Request, token: Annotated[str | None, Query(include_in_schema=False)] = None) -> None:
+        api.check_read(
+            request.client.host if request.client else None, request.headers.get("authorization"), token
+        )
+
+    W = [Depends(write)]
+    R = [Depends(read)]
+
+    @app.get("/", include_in_schema=False)
+    def index() -> FileResponse:
+        return FileResponse(STATIC / "index.html", headers={"Cache-Control": "no-cache"})
+
+    @app.get("/api/health", response_model=HealthOut, tags=["system"])
+    def health() -> HealthOut:
+        """Liveness: always open (no data in it beyond the scenario name and whether a mission runs)."""
+        state = api.session.state()
+        return HealthOut(
+            status="ok",
+            version=flexifly.__version__,
+            scenario=state.scenario,
+            busy_mission=api.runner.busy_mission,
+            auth="POST needs a bearer token; GET is open on loopback"
+            if api.settings.open_loopback_reads
+            else "every request except /api/health needs a bearer token",
+        )
+
+    @app.get("/api/state", dependencies=R, tags=["system"])
+    def state() -> dict[str, Any]:
+        """Drone pose (world frame, m), battery, module, station rack, simulated time, running mission."""
+        s = api.session.state()
+        return {**s.model_dump(mode="json"), "busy_mission": api.runner.busy_mission or s.busy_mission}
+
+    @app.get("/api/map", response_model=MapOut, dependencies=R, tags=["views"])
+    def map_() -> MapOut:
+        """The scenario's geometry and how world metres map to plan pixels (to draw on /api/plan.png)."""
+        return api.map()
+
+    @app.get("/api/plan.png", dependencies=R, tags=["views"], response_class=Response)
+    def plan_png(mission_id: str | None = Query(None, max_length=64)) -> Response:
+        """The floor plan (PNG), with a mission's candidates and route when ``mission_id`` is given."""
+        if mission_id is not None:
+            api.mission(mission_id)
+        return _png(api.session.render_plan_png(mission_id))
+
+    @app.get("/api/cameras", response_model=CamerasOut, dependencies=R, tags=["views"])
+    def cameras() -> CamerasOut:
+        return CamerasOut(cameras=list(api.session.camera_ids))
+
+    @app.get("/api/cameras/{camera_id}.png", dependencies=R, tags=["views"], response_class=Response)
+    def camera_png(camera_id: str) -> Response:
+        """The camera's current view (PNG)."""
+        return _png(api.camera_png(camera_id))
+
+    @app.get("/api/images/{image_id}", dependencies=R, tags=["missions"], response_class=Response)
+    def image(image_id: str) -> Response:
+        """An image a mission stored (crops, drone camera frames, maps)."""
+        return _png(api.image_png(image_id))
+
+    @app.post("/api/commands", status_code=202, response_model=Accepted, dependencies=W, tags=["missions"])
+    def submit(body: CommandIn) -> Accepted:
+        """Start a command. Answers once the mission exists; follow it with its events. 409 while one runs."""
+        return api.accepted(api.submit(body.command, body.system))
+
+    @app.get("/api/missions", response_model=MissionsOut, dependencies=R, tags=["missions"])
+    def missions(limit: int = Query(50, ge=1, le=500), offset: int = Query(0, ge=0)) -> MissionsOut:
+        """History, newest first."""
+        last = getattr(api.store, "last_seq", None)
+        return MissionsOut(
+            missions=[MissionSummary.of(r) for r in api.store.list_missions(limit, offset)],
+            last_seq=last() if last else 0,
+        )
+
+    @app.get("/api/missions/{mission_id}", response_model=MissionDetail, dependencies=R, tags=["missions"])
+    def mission(mission_id: str) -> MissionDetail:
+        """One mission: plan, question, regions and candidates, route, readings, swaps, track, images, answer."""
+        return api.detail(mission_id)
+
+    @app.post(
+        "/api/missions/{mission_id}/answer",
+        status_code=202,
+        response_model=Accepted,
+        dependencies=W,
+        tags=["missions"],
+    )
+    def answer(mission_id: str, body: AnswerIn) -> Accepted:
+        """Answer the mission's clarification question (an option number or a phrase); the mission continues."""
+        return api.accepted(api.answer(mission_id, body.answer))
+
+    @app.post(
+        "/api/missions/{mission_id}/cancel", response_model=CancelOut, dependencies=W, tags=["missions"]
+    )
+    def cancel(mission_id: str) -> CancelOut:
+        """Stop a mission: a flying drone returns to the station and lands; a pending question is dropped."""
+        return api.cancel(mission_id)
+
+    @app.get("/api/missions/{mission_id}/events", response_model=EventsOut, dependencies=R, tags=["events"])
+    def mission_events(
+        mission_id: str, after: int = Query(0, ge=0), limit: int = Query(1000, ge=1, le=5000)
+    ) -> EventsOut:
+        api.mission(mission_id)
+        evs = api.store.events(mission_id, after_seq=after, limit=limit)
+        return EventsOut(events=[EventOut.of(e) for e in evs], last_seq=evs[-1].seq if evs else after)
+
+    @app.get("/api/events", response_model=EventsOut, dependencies=R, tags=["events"])
+    def events(
+        after: int = Query(0, ge=0),
+        mission_id: str | None = Query(None, max_length=64),
+        limit: int = Query(1000, ge=1, le=5000),
+    ) -> EventsOut:
+        """Stored events newer than ``after`` (all missions, or one)."""
+        evs = api.store.events(mission_id, after_seq=after, limit=limit)
+        return EventsOut(events=[EventOut.of(e) for e in evs], last_seq=evs[-1].seq if evs else after)
+
+    @app.get("/api/events/stream", dependencies=R, tags=["events"], response_class=StreamingResponse)
+    async def stream(
+        request: Request,
+        after: int = Query(0, ge=0),
+        mission_id: str | None = Query(None, max_length=64),
+        follow: bool = Query(True, description="keep the stream open for new events"),
+    ) -> StreamingResponse:
+        """Server-sent events (``text/event-stream``): every stored event after ``after`` (or ``Last-Event-ID``),
+        then each new one as it happens. ``id`` is the event's seq, ``event`` its kind, ``data`` the JSON event."""
+        last_id = request.headers.get("last-event-id", "")
+        start = max(after, int(last_id) if last_id.isdigit() else 0)
+
+        async def body() -> AsyncIterator[str]:
+            yield "retry: 1000\n\n"
+            idle = 0.0
+            async for batch in api.tail(start, mission_id, follow, request.is_disconnected):
+                if batch:
+                    idle = 0.0
+                    for e in batch:
+                        yield _sse(e)
+                else:
+                    idle += api.settings.stream_poll_s
+                    if idle >= api.settings.heartbeat_s:
+                        idle = 0.0
+                        yield ": keep-alive\n\n"
+
+        return StreamingResponse(
+            body(),
+            media_type="text/event-stream",
+            headers={"Cache-Control": "no-store", "X-Accel-Buffering": "no"},
+        )
+
+    @app.websocket("/api/ws")
+    async def ws(
+        websocket: WebSocket,
+        after: int = Query(0, ge=0),
+        mission_id: str | None = Query(None, max_length=64),
+        token: str | None = Query(None),
+    ) -> None:
+        """WebSocket: the same events as JSON messages (``EventOut``). Auth as GET (``?token=`` off loopback)."""
+        try:
+            host = websocket.client.host if websocket.client else None
+            await run_in_threadpool(api.check_read, host, websocket.headers.get("authorization"), token)
+        except ApiError as exc:
+            await websocket.close(code=4401 if exc.status == 401 else 4403, reason=exc.detail[:120])
+            return
+        await websocket.accept()
+        closed = asyncio.Event()
+
+        async def watch() -> None:  # the client sends nothing; a receive returns only when it goes away
+            try:
+                while (await websocket.receive())["type"] != "websocket.disconnect":
+                    pass
+            finally:
+                closed.set()
+
+        watcher = asyncio.create_task(watch())
+
+        async def gone() -> bool:
+            return closed.is_set()
+
+        try:
+            async for batch in api.tail(after, mission_id, True, gone):
+                for e in batch:
+                    await websocket.send_json(EventOut.of(e).model_dump())
+        except (WebSocketDisconnect, RuntimeError):
+            pass
+        finally:
+            watcher.cancel()
+
+
+__all__ = ["ApiError", "WebSettings", "create_app", "is_loopback"]

@@ -1,0 +1,86 @@
+"""Simulated ceiling cameras: determinism, speed, labels, lighting, people, drone markers and motion blur."""
+
+from __future__ import annotations
+
+import time
+
+import cv2
+import numpy as np
+import pytest
+
+from flexifly.cameras.base import open_camera
+from flexifly.cameras.localize import detect_markers, make_detector
+from flexifly.cameras.render import DronePose
+from flexifly.cameras.sim import SimScene
+from flexifly.errors import ConfigError
+from flexifly.world.model import Ambient, Person
+from flexifly.world.world import World
+
+
+@pytest.fixture(scope="module")
+def office() -> World:
+    return World.load("office")
+
+
+def test_render_deterministic_fast_and_labelled(office: World) -> None:
+    pose = DronePose(2.6, 2.1, 1.0, 30.0)
+    a = SimScene(office, drone=pose, seed=3).cameras()[0]
+    b = SimScene(office, drone=pose, seed=3).cameras()[0]
+    a.connect()
+    b.connect()
+    fa, fb = a.read(), b.read()
+    assert fa.image.shape == (720, 1280, 3) and fa.image.dtype == np.uint8
+    assert np.array_equal(fa.image, fb.image)
+    t0 = time.perf_counter()
+    a.renderer._render_static(0.0, 0.0)  # the whole static scene, from scratch
+    a.read()
+    assert time.perf_counter() - t0 < 1.0
+    kinds = {fa.labels.info[i].kind for i in np.unique(fa.labels.labels) if i}
+    assert {"furniture", "object", "drone"} <= kinds
+    assert set(detect_markers(make_detector(), fa.image)) == {0, 1, 2, 3}
+
+
+def test_address_and_roi(office: World) -> None:
+    cam = open_camera("sim://cam1?seed=2", world=office)
+    cam.connect()
+    crop = cam.read((100, 50, 300, 250))
+    assert crop.image.shape == (200, 200, 3) and crop.origin_px == (100, 50)
+    with pytest.raises(ConfigError, match="cameras: cam0"):
+        open_camera("sim://cam9", world=office)
+
+
+def test_brightness_follows_light_field(office: World) -> None:
+    dim_sc = office.scenario.model_copy(
+        update={"ambient": Ambient(light_lux=100.0, daylight_lux=0.0, sun_lux=0.0)}
+    )
+    bright_sc = office.scenario.model_copy(
+        update={"ambient": Ambient(light_lux=350.0, daylight_lux=0.0, sun_lux=0.0)}
+    )
+    dim = SimScene(World(dim_sc)).cameras()[3]
+    bright = SimScene(World(bright_sc)).cameras()[3]
+    dim.connect()
+    bright.connect()
+    ratio = bright.read().image.mean() / dim.read().image.mean()
+    assert 2.0 < ratio < 4.0  # pixel value proportional to illuminance below saturation
+
+
+def test_waving_person_shows_raised_arms(office: World) -> None:
+    def person_pixels_far(posture: str) -> int:
+        sc = office.scenario.model_copy(update={"people": [Person(id="p", at=(7.5, 2.0), posture=posture)]})
+        cam = SimScene(World(sc)).cameras()[1]
+        cam.connect()
+        f = cam.read()
+        lid = next(k for k, v in f.labels.info.items() if v.kind == "person")
+        return int((f.labels.labels == lid).sum())
+
+    assert person_pixels_far("waving") > 1.15 * person_pixels_far("standing")
+
+
+def test_motion_blur_smears_the_drone(office: World) -> None:
+    def marker_edge_energy(v: float) -> float:
+        cam = SimScene(office, drone=DronePose(7.5, 2.0, 1.0, 0.0, v, 0.0)).cameras()[1]
+        cam.connect()
+        g = cv2.cvtColor(cam.read((560, 280, 720, 440)).image, cv2.COLOR_BGR2GRAY).astype(np.float32)
+        return float(np.abs(np.diff(g, axis=1)).mean())
+
+    assert marker_edge_energy(4.0) < 0.8 * marker_edge_energy(0.0)

@@ -1,0 +1,209 @@
+"""Ground stations: the simulated funnel/conveyor/gripper, and the Marlin driver against an emulated board."""
+
+from __future__ import annotations
+
+import re
+import socket
+import threading
+
+import pytest
+import serial
+
+from flexifly.drone.base import PadPose
+from flexifly.drone.modules import get_module
+from flexifly.drone.sim import SimDrone
+from flexifly.drone.station import STATIONS
+from flexifly.drone.station.base import BatteryService, PadKind, SlotContent, SwapFailure
+from flexifly.drone.station.marlin import MarlinLink, MarlinStation, MarlinStationConfig, checksum
+from flexifly.drone.station.sim import SimStation
+from flexifly.errors import ConfigError, HardwareError
+from flexifly.registry import Address
+
+PAD = PadPose(0.5, 0.5, 0.3)
+
+
+def _docked(kind: str = "grooved", seed: int = 0, slots=None) -> tuple[SimDrone, SimStation]:
+    d = SimDrone(PAD, seed=seed)
+    d.connect()
+    st = SimStation(PAD, kind, slots=slots, seed=seed)
+    assert st.dock(d).seated
+    return d, st
+
+
+def test_swap_detach_attach_verify_under_15_s() -> None:
+    d, st = _docked()
+    first = st.swap_module(d, "light")
+    assert first.ok and first.attached == "light" and first.removed is None
+    second = st.swap_module(d, "co2")
+    assert second.ok and second.removed == "light" and d.module is not None and d.module.name == "co2"
+    assert second.duration_s < 15.0
+    assert any(s.module == "light" for s in st.rack())
+
+
+def test_swap_failures_are_reported() -> None:
+    d, st = _docked(slots=[SlotContent("light")])
+    assert st.swap_module(d, "light").ok
+    res = st.swap_module(d, "co2")
+    assert not res.ok and res.failure is SwapFailure.EMPTY_SLOT
+    res = st.swap_module(d, "light")  # already on
+    assert res.ok and res.attempts == 0
+    d2, st2 = _docked(slots=[SlotContent("co2")])
+    st2.swap_module(d2, "co2")
+    d2.take_off()
+    assert st2.swap_module(d2, None).failure is SwapFailure.NOT_DOCKED
+
+
+def test_not_seated_when_connector_misaligned() -> None:
+    d = SimDrone(PAD, seed=0)
+    assert not d.connector.attach(get_module("light"), 5.0, 2.5, None)
+    assert d.module is None and d.carrier.module_identity() is None
+
+
+def test_funnel_geometry_grooved_tolerates_more() -> None:
+    results = {}
+    for kind in (PadKind.PLAIN, PadKind.GROOVED):
+        ok = 0
+        for k in range(12):
+            d = SimDrone(PAD, seed=10 + k)
+            d.connect()
+            st = SimStation(PAD, kind, seed=k)
+            d.take_off()
+            d.go_to(1.2, 1.0, 1.0)
+            d.land_on_pad(PadPose(PAD.x_m + 0.07, PAD.y_m, PAD.z_m, 18.0))  # aim 7 cm and 18° off
+            ok += st.dock(d).seated
+        results[kind] = ok
+    assert results[PadKind.GROOVED] > results[PadKind.PLAIN]
+
+
+def test_battery_swap_and_charge() -> None:
+    d, st = _docked()
+    d.battery_pack._charge_ah *= 0.3
+    res = st.service_battery(d)
+    assert res.method is BatteryService.SWAP and res.soc_after > 0.95
+    d2, st2 = _docked(slots=None)
+    st2 = SimStation(PAD, "plain", spare_batteries=0)
+    st2.dock(d2)
+    d2.battery_pack._charge_ah *= 0.5
+    res = st2.service_battery(d2, 0.9)
+    assert res.method is BatteryService.CHARGE and res.soc_after >= 0.9 and res.duration_s > 1000
+    with pytest.raises(ConfigError):
+        SimStation(PAD, "bumpy")
+
+
+# -- Marlin ------------------------------------------------------------------------------------------------------
+
+
+class EmulatedMarlin:
+    """A Marlin board on a TCP socket: numbered lines, checksums, one injected corruption, busy keep-alives.
+
+    It also plays the physics the board drives: raising the closed gripper under the drone presses the module in
+    that slot onto the simulated drone's connector; lowering it pulls the drone's module into the slot.
+    """
+
+    def __init__(self, drone: SimDrone, slots: list[str | None], corrupt_line: int | None = 3) -> None:
+        self.drone = drone
+        self.slots = slots
+        self.corrupt_line = corrupt_line
+        self.z = 0.0
+        self.e = 0.0
+        self.jaws_closed = False
+        self.log: list[str] = []
+        self.srv = socket.socket()
+        self.srv.bind(("127.0.0.1", 0))
+        self.srv.listen(1)
+        self.port = self.srv.getsockname()[1]
+        self.thread = threading.Thread(target=self._serve, daemon=True)
+        self.thread.start()
+
+    def _serve(self) -> None:
+        conn, _ = self.srv.accept()
+        f = conn.makefile("rwb", buffering=0)
+        f.write(b"start\necho: Marlin 2.1.2\n")
+        expected = 1
+        for raw in f:
+            line = raw.decode().strip()
+            m = re.fullmatch(r"N(\d+) (.*)\*(\d+)", line)
+            if m is None:  # unnumbered (M110)
+                f.write(b"ok\n")
+                expected = 1
+                continue
+            n, cmd, cs = int(m.group(1)), m.group(2), int(m.group(3))
+            if n == self.corrupt_line:
+                self.corrupt_line = None
+                cs ^= 1
+            if cs != checksum(f"N{n} {cmd}") or n != expected:
+                f.write(
+                    f"Error:checksum mismatch, Last Line: {expected - 1}\nResend: {expected}\nok\n".encode()
+                )
+                continue
+            expected += 1
+            self.log.append(cmd)
+            f.write(self._run(cmd).encode())
+        conn.close()
+
+    def _slot(self) -> int:
+        return round(self.e / 60.0)
+
+    def _run(self, cmd: str) -> str:
+        word, *args = cmd.split()
+        vals = {a[0]: float(a[1:]) for a in args if len(a) > 1}
+        if word == "M400":
+            return "echo:busy: processing\nok\n"
+        if word == "M114":
+            return f"X:0.00 Y:0.00 Z:{self.z:.2f} E:{self.e:.2f} Count X:0 Y:0 Z:0\nok\n"
+        if word == "M280":
+            self.jaws_closed = vals.get("S", 90) < 45
+        if word == "G28":
+            self.z = self.e = 0.0
+        if word in ("G0", "G1"):
+            if "E" in vals:
+                self.e += vals["E"]
+            if "Z" in vals:
+                up = vals["Z"] > self.z
+                self.z = vals["Z"]
+                slot = self._slot()
+                c = self.drone.connector
+                if up and self.jaws_closed and self.slots[slot] is not None and c.module is None:
+                    c.attach(get_module(self.slots[slot]), 0.5, 2.5, None)
+                    self.slots[slot] = None
+                elif not up and self.jaws_closed and c.module is not None and self.slots[slot] is None:
+                    self.slots[slot] = c.detach()[0].name
+        if word == "M999":
+            return "Error:Printer halted. kill() called!\nok\n"
+        return "ok\n"
+
+
+def _marlin(drone: SimDrone, slots: list[str | None]) -> tuple[EmulatedMarlin, MarlinStation]:
+    board = EmulatedMarlin(drone, slots)
+    port = serial.serial_for_url(f"socket://127.0.0.1:{board.port}", timeout=0.1)
+    link = MarlinLink(port, reply_timeout_s=5.0)
+    assert any("Marlin" in line for line in link.drain_banner())
+    config = MarlinStationConfig(pad=PAD, slots=tuple(SlotContent(s) for s in slots))
+    return board, MarlinStation(link, config)
+
+
+def test_marlin_swap_over_gcode_with_resend() -> None:
+    drone = SimDrone(PAD, seed=1)
+    board, station = _marlin(drone, ["light", None, "co2"])
+    res = station.swap_module(drone, "light")
+    assert res.ok and res.attached == "light", res
+    res = station.swap_module(drone, "co2")
+    assert res.ok and res.removed == "light" and drone.module.name == "co2"
+    assert board.slots == ["light", None, None]  # back into the first free slot
+    assert board.log[:4] == ["G28", "G90", "M302 P1", "M83"]
+    assert any(c.startswith("G1 E") for c in board.log) and "M400" in board.log
+    assert station.link.position()["E"] == pytest.approx(120.0)
+    res = station.swap_module(drone, "pm25")
+    assert res.failure is SwapFailure.EMPTY_SLOT
+    with pytest.raises(HardwareError, match="halted"):
+        station.link.send("M999")
+
+
+def test_serial_address_errors() -> None:
+    with pytest.raises(HardwareError, match="cannot open"):
+        STATIONS.create("serial://127.0.0.1:1", pad=PAD, reset_wait_s=0)
+    with pytest.raises(ConfigError):
+        STATIONS.create("sim://?pad=grooved")
+    st = STATIONS.create("sim://?pad=plain", pad=PAD)
+    assert isinstance(st, SimStation) and st.pad_kind is PadKind.PLAIN
+    assert Address.parse("serial:///dev/ttyUSB0?baud=115200").query["baud"] == "115200"

@@ -1,0 +1,205 @@
+"""Routes, planning (merging, ordering, sorties) and the executor with its faults."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from flexifly.drone.base import PadPose
+from flexifly.drone.sensors import Series
+from flexifly.drone.sim import SimDrone
+from flexifly.drone.station.base import SlotContent
+from flexifly.drone.station.sim import SimStation
+from flexifly.mission.executor import MissionExecutor
+from flexifly.mission.plan import FlightModel, InfeasibleMissionError, plan_mission
+from flexifly.mission.result import FaultKind, FinalState, Leg, LegKind, MissionStatus, PointStatus, Target
+from flexifly.mission.route import FlightSpace, distance_matrix, nearest_first, plan_tour
+from flexifly.mission.settle import fit_settled
+from flexifly.world.quantities import Quantity
+
+PAD = PadPose(0.5, 0.5, 0.3)
+
+
+class HotSpot:
+    def sample(self, quantity: Quantity, points_m: np.ndarray, t_s: float) -> np.ndarray:
+        p = np.asarray(points_m, dtype=float)
+        g = np.exp(-((p[:, 0] - 3.0) ** 2 + (p[:, 1] - 2.0) ** 2) / (2 * 0.5**2))
+        base, peak = {
+            Quantity.TEMPERATURE: (21.0, 6.0),
+            Quantity.HUMIDITY: (40.0, 20.0),
+            Quantity.LIGHT: (300.0, 700.0),
+        }.get(quantity, (0.0, 10.0))
+        return base + peak * g
+
+
+def test_exact_tour_is_optimal_and_beats_nearest_first() -> None:
+    rng = np.random.default_rng(1)
+    start = (0.0, 0.0, 1.0)
+    better = 0
+    for _ in range(6):
+        pts = [(float(rng.uniform(0, 8)), float(rng.uniform(0, 6)), 1.0) for _ in range(6)]
+        tour = plan_tour(start, pts)
+        d = distance_matrix([start, *pts])
+        brute = min(
+            sum(d[a, b] for a, b in itertools.pairwise([0, *perm, 0]))
+            for perm in itertools.permutations(range(1, 7))
+        )
+        assert tour.length_m == pytest.approx(brute)
+        nn = nearest_first(start, pts)
+        assert tour.length_m <= nn.length_m + 1e-9
+        better += tour.length_m < nn.length_m - 1e-6
+    assert better >= 1
+    big = [(float(rng.uniform(0, 8)), float(rng.uniform(0, 6)), 1.0) for _ in range(20)]
+    assert plan_tour(start, big).length_m < 0.95 * nearest_first(start, big).length_m
+
+
+def test_no_fly_zone_detour() -> None:
+    space = FlightSpace([(2.0, 0.0, 3.0, 4.0)], margin_m=0.2)
+    length, corners = space.path((1.0, 2.0), (4.0, 2.0))
+    assert corners and length > 3.0
+    for a, b in itertools.pairwise([(1.0, 2.0), *corners, (4.0, 2.0)]):
+        assert space.clear(a, b)
+    with pytest.raises(Exception, match="no-fly"):
+        distance_matrix([(2.5, 1.0, 1.0), (0.0, 0.0, 1.0)], space)
+
+
+def test_plan_merges_temperature_and_humidity_and_minimises_swaps() -> None:
+    ts = tuple(Target(f"p{i}", 1.0 + i, 2.0) for i in range(3))
+    legs = [
+        Leg("temp", LegKind.SENSE, ts, (Quantity.TEMPERATURE,)),
+        Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,)),
+        Leg("hum", LegKind.SENSE, ts, (Quantity.HUMIDITY,)),
+    ]
+    plan = plan_mission(legs, PAD, attached="light")
+    assert [s.module for s in plan.stages] == ["light", "temp_moisture"]
+    assert plan.swaps == 1
+    assert set(plan.stages[1].quantities()) == {Quantity.TEMPERATURE, Quantity.HUMIDITY}
+    assert sum(len(s.targets) for s in plan.stages[1].sorties) == 3  # each point once for both quantities
+    drop = Leg("drop", LegKind.DROP, (Target("d", 2.0, 2.0, 0.0),), payload="snack", after=("hum",))
+    plan = plan_mission([drop, *legs], PAD, attached="light")
+    assert plan.stages[-1].module == "actuator"
+
+
+def test_long_mission_splits_into_sorties_and_far_point_is_refused() -> None:
+    ts = tuple(Target(f"p{i}", 1.0 + (i % 6), 1.0 + i // 6) for i in range(18))
+    plan = plan_mission([Leg("co2", LegKind.SENSE, ts, (Quantity.CO2,))], PAD)
+    assert len(plan.stages[0].sorties) > 1
+    far = (Target("far", 200.0, 0.0),)
+    with pytest.raises(InfeasibleMissionError, match="far"):
+        plan_mission([Leg("t", LegKind.SENSE, far, (Quantity.TEMPERATURE,))], PAD)
+    with pytest.raises(Exception, match="targets"):
+        Leg("empty", LegKind.SENSE, (), (Quantity.LIGHT,))
+
+
+def test_fit_extrapolates_first_order_response() -> None:
+    t = np.arange(0.5, 6.0, 0.5)
+    y = 60 - 20 * np.exp(-t / 8.0)
+    fit = fit_settled(Series(Quantity.HUMIDITY, "% RH", "SHT3x", tuple(t), tuple(y)), 0.0, 8.0, 0.05)
+    assert fit is not None and fit.value == pytest.approx(60.0, abs=0.2)
+
+
+def _run(legs, seed=0, **drone_kw):
+    drone = SimDrone(PAD, HotSpot(), seed=seed, **drone_kw)
+    station = SimStation(PAD, "grooved", seed=seed)
+    plan = plan_mission(legs, PAD, None)
+    return MissionExecutor(drone, station).run(plan), drone
+
+
+def test_sense_sense_drop_mission_completes() -> None:
+    ts = (Target("hot", 3.0, 2.0), Target("cool", 1.5, 3.0))
+    legs = [
+        Leg("temp", LegKind.SENSE, ts, (Quantity.TEMPERATURE,)),
+        Leg("hum", LegKind.SENSE, ts, (Quantity.HUMIDITY,)),
+        Leg("drop", LegKind.DROP, (Target("d", 3.0, 2.0, 0.0),), payload="snack", after=("temp",)),
+    ]
+    res, drone = _run(legs)
+    assert res.status is MissionStatus.COMPLETED and res.final_state is FinalState.DOCKED
+    hot = next(p for p in res.points if p.target.id == "hot" and p.kind is LegKind.SENSE)
+    values = {r.quantity: r for r in hot.readings}
+    assert values[Quantity.TEMPERATURE].value > 26.0 and values[Quantity.HUMIDITY].value > 55.0
+    assert all(r.settled and r.dwell_s < 30.0 for r in hot.readings)
+    (x, y) = drone.carrier.drops_true_xy[0]
+    assert np.hypot(x - 3.0, y - 2.0) < 0.15
+    assert [s.requested for s in res.swaps] == ["temp_moisture", "actuator"]
+
+
+def test_lost_localisation_holds_then_lands_and_keeps_data() -> None:
+    ts = (Target("a", 1.5, 1.5), Target("b", 5.0, 1.5))
+    res, drone = _run([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], coverage=[(0.0, 0.0, 3.0, 3.0)])
+    assert res.final_state is FinalState.LANDED_AWAY and res.status is MissionStatus.ABORTED
+    assert any(f.kind is FaultKind.LOST_LOCALISATION for f in res.faults)
+    done = res.done()
+    assert [p.target.id for p in done] == ["a"] and done[0].readings
+    assert not drone.flying
+    assert any(p.target.id == "b" and p.status is PointStatus.SKIPPED for p in res.points)
+
+
+def test_failed_swap_is_reported_and_other_legs_fly() -> None:
+    drone = SimDrone(PAD, HotSpot(), seed=2)
+    station = SimStation(PAD, "grooved", slots=[SlotContent("light"), SlotContent()], seed=2)
+    legs = [
+        Leg("co2", LegKind.SENSE, (Target("a", 2.0, 2.0),), (Quantity.CO2,)),
+        Leg("light", LegKind.SENSE, (Target("a", 2.0, 2.0),), (Quantity.LIGHT,)),
+    ]
+    res = MissionExecutor(drone, station).run(plan_mission(legs, PAD))
+    assert res.status is MissionStatus.PARTIAL and res.final_state is FinalState.DOCKED
+    assert any(f.kind is FaultKind.SWAP_FAILED and "co2" in f.detail for f in res.faults)
+    assert [p.leg for p in res.done()] == ["light"]
+
+
+def test_battery_budget_swaps_before_a_sortie_it_cannot_fly() -> None:
+    ts = tuple(Target(f"p{i}", 1.0 + i, 2.0) for i in range(3))
+    res, _ = _run([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], battery_soc=0.12)
+    assert res.status is MissionStatus.COMPLETED and res.battery_services
+    assert res.battery_services[0].method.value == "swap"
+
+
+def test_low_battery_in_flight_returns_then_finishes() -> None:
+    ts = tuple(Target(f"p{i}", 1.0 + (i % 5), 1.5 + i // 5) for i in range(10))
+    drone = SimDrone(PAD, HotSpot(), seed=3, battery_soc=0.45)
+    station = SimStation(PAD, "grooved", seed=3)
+    plan = plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD)
+    res = MissionExecutor(drone, station, model=FlightModel(reserve_fraction=0.0)).run(plan)
+    assert any(f.kind is FaultKind.LOW_BATTERY for f in res.faults)
+    assert res.battery_services and res.sorties >= 2
+    assert res.status is MissionStatus.COMPLETED and res.final_state is FinalState.DOCKED
+    assert len(res.done()) == 10
+
+
+def test_bench_cli_json(tmp_path) -> None:
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "flexifly.cli.main",
+            "bench",
+            "drone",
+            "--quick",
+            "--json",
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    doc = json.loads(out.stdout)
+    assert set(doc["flight_time_s"]) == {
+        "drone_only",
+        "pm25",
+        "temp_moisture",
+        "light",
+        "co2",
+        "alcohol",
+        "actuator",
+    }
+    assert all(abs(v) < 0.05 for v in doc["flight_time_vs_seed"].values())
+    assert doc["landing"]["grooved"]["max_offset_m"] >= doc["landing"]["plain"]["max_offset_m"]
+    assert doc["swap_time_median_s"] <= 15 and doc["swap_success_rate"] >= 0.95
+    assert (tmp_path / "drone_mission.png").stat().st_size > 10_000
