@@ -77,7 +77,7 @@ def test_intrinsics_from_charuco_views() -> None:
         h = cv2.getPerspectiveTransform(corners.astype(np.float32), img_pts.reshape(4, 2).astype(np.float32))
         v = cv2.warpPerspective(board_img, h, (640, 480), borderValue=255)
         views.append(np.clip(v + rng.normal(0, 2, v.shape), 0, 255).astype(np.uint8))
-    k, dist, rms = calibrate_intrinsics(views, spec)
+    k, _dist, rms = calibrate_intrinsics(views, spec)
     assert rms < 1.0
     assert abs(k[0, 0] - 800) < 24 and abs(k[0, 2] - 320) < 12
     with pytest.raises(ConfigError, match="found in"):

@@ -31,7 +31,7 @@ def test_graph_finds_the_rectangles() -> None:
 
 
 def test_downscaled_segmentation_reports_source_pixels() -> None:
-    masks = create_segmenter("graph://?max_side=160&min_size=10").segment(_image())
+    masks = create_segmenter("graph://?max_side=160&min_size=10&half=none").segment(_image())
     boxes = np.array([m.box for m in masks])
     assert boxes[:, 2].max() == 320 and boxes[:, 3].max() == 240  # source frame, not the 160 px working copy
     assert (np.abs(boxes - np.array((30, 40, 120, 100))).max(1) <= 6).any()

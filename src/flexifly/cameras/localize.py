@@ -66,7 +66,7 @@ class MarkerLayout:
         half = look.marker_m / 2
         local = np.array([[-half, half, 0], [half, half, 0], [half, -half, 0], [-half, -half, 0]], np.float64)
         corners = {
-            mid: local + [cx, cy, 0]
+            mid: local + np.array([cx, cy, 0.0])
             for mid, (cx, cy) in zip(look.marker_ids, look.marker_centers_m(), strict=True)
         }
         return cls(corners, look.marker_m, look.plate_above_center_m, look.plate_m)
@@ -241,7 +241,7 @@ def solve_view(
     for (
         i
     ) in ids:  # IPPE_SQUARE per marker: two candidate poses; keep a level one, expressed for the plate centre
-        n, rvecs, tvecs, errs = cv2.solvePnPGeneric(
+        n, rvecs, tvecs, _errs = cv2.solvePnPGeneric(
             sq, found[i], cal.K, cal.dist, flags=cv2.SOLVEPNP_IPPE_SQUARE
         )
         for k in range(n):

@@ -98,13 +98,13 @@ def marker_plate(look: DroneLook, px_per_m: float = 1920.0) -> tuple[NDArray[np.
     Texture (u right, v down) is the plate seen from above with the drone's +x to the right and +y up.
     """
     d = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
-    side = int(round(look.plate_m * px_per_m))
+    side = round(look.plate_m * px_per_m)
     tex = np.full((side, side), 255, np.uint8)
-    m = int(round(look.marker_m * px_per_m))
+    m = round(look.marker_m * px_per_m)
     for mid, (cx, cy) in zip(look.marker_ids, look.marker_centers_m(), strict=True):
         img = cv2.aruco.generateImageMarker(d, mid, m)
-        u0 = int(round(side / 2 + cx * px_per_m - m / 2))
-        v0 = int(round(side / 2 - cy * px_per_m - m / 2))
+        u0 = round(side / 2 + cx * px_per_m - m / 2)
+        v0 = round(side / 2 - cy * px_per_m - m / 2)
         tex[v0 : v0 + m, u0 : u0 + m] = img
     return tex, side / px_per_m
 
@@ -232,7 +232,6 @@ class CameraRenderer:
         light_t_s: float,
     ) -> StaticLayer:
         look = self.params.look
-        sc = self.world.scenario
         nf = len(faces) + 2
         albedo = np.zeros((nf, 3), np.float32)
         shade = np.ones(nf, np.float32)
@@ -284,7 +283,6 @@ class CameraRenderer:
         color = albedo[fid] * (gain * response)[..., None]
         if self.floor_markers:
             self._paint_floor_markers(color, on_floor, response)
-        del sc
         return StaticLayer(color=color.astype(np.float32), inv_depth=inv, labels=label[fid], info=info)
 
     def _paint_floor_markers(
@@ -373,7 +371,8 @@ class CameraRenderer:
         circle = np.column_stack([np.cos(ang), np.sin(ang)]) * look.prop_radius_m
         r = look.arm_reach_m / math.sqrt(2)
         props = [
-            lift(circle + [sx * r, sy * r], p.z_m + 0.02) for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
+            lift(circle + np.array([sx * r, sy * r]), p.z_m + 0.02)
+            for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
         ]
         arms = [
             lift(np.array([[0.0, 0.0], [sx * r, sy * r]]), p.z_m)
@@ -408,7 +407,7 @@ class CameraRenderer:
         centre = np.array([p.x_m, p.y_m, p.z_m])
         ends, _ = self.cal.project(np.vstack([centre - vel * half_t, centre + vel * half_t]))
         blur = ends[1] - ends[0]
-        pad = int(math.ceil(np.abs(blur).max())) + 3
+        pad = math.ceil(np.abs(blur).max()) + 3
         gx0 = int(np.floor(uv[:, 0].min())) - pad
         gy0 = int(np.floor(uv[:, 1].min())) - pad
         gx1 = int(np.ceil(uv[:, 0].max())) + pad + 1
@@ -423,7 +422,6 @@ class CameraRenderer:
         def to_patch(q: NDArray[np.float64]) -> NDArray[np.float64]:
             return (q - [gx0, gy0] + 0.5) * ss - 0.5
 
-        rgb = np.zeros((ph * ss, pw * ss), np.float32)  # grey drone: one channel, then tinted
         tint = np.zeros((ph * ss, pw * ss, 3), np.float32)
         alpha = np.zeros((ph * ss, pw * ss), np.float32)
 
@@ -443,7 +441,7 @@ class CameraRenderer:
                 cv2.polylines(tint, [pts], False, tuple(float(c) for c in bgr), thickness, cv2.LINE_AA, 4)
 
         depth_c = float(self.cal.to_camera(centre[None])[0, 2])
-        arm_px = max(1, int(round(0.015 * self.cal.K[0, 0] / depth_c * ss)))
+        arm_px = max(1, round(0.015 * self.cal.K[0, 0] / depth_c * ss))
         for i in range(4):
             fill(parts[f"arm{i}"], look.body_bgr, convex=False, thickness=arm_px)
         for i in range(4):
@@ -470,18 +468,17 @@ class CameraRenderer:
         base = np.array(look.plate_bgr, np.float32)
         tint = tint * (1 - pm[..., None]) + (plate_col[..., None] * base) * pm[..., None]
         alpha = np.maximum(alpha, pm)
-        del rgb
         # motion blur over the exposure: a line kernel along the image-space displacement
         length = float(np.hypot(*blur)) * ss
         if length > 1.0:
-            klen = int(math.ceil(length)) | 1
+            klen = math.ceil(length) | 1
             kern = np.zeros((klen, klen), np.float32)
             c0 = klen // 2
             d = blur / max(np.hypot(*blur), 1e-9) * (length / 2)
             cv2.line(
                 kern,
-                (int(round(c0 - d[0])), int(round(c0 - d[1]))),
-                (int(round(c0 + d[0])), int(round(c0 + d[1]))),
+                (round(c0 - d[0]), round(c0 - d[1])),
+                (round(c0 + d[0]), round(c0 + d[1])),
                 1.0,
                 1,
                 cv2.LINE_AA,

@@ -242,4 +242,4 @@ def scene_faces(world: World, t_s: float, look: SceneLook) -> tuple[list[Face], 
 
 def static_key(world: World, t_s: float, refresh_s: float) -> tuple[tuple[str, ...], int]:
     """What the static scene depends on: which objects exist and the lighting time bucket."""
-    return tuple(o.id for o in world.objects_at(t_s)), int(math.floor(t_s / refresh_s))
+    return tuple(o.id for o in world.objects_at(t_s)), math.floor(t_s / refresh_s)

@@ -139,7 +139,7 @@ def stitch(
         raise ConfigError(
             f"mosaic bounds must be x0 < x1, y0 < y1 and px_per_m > 0; got {bounds_m}, {px_per_m}"
         )
-    wm, hm = int(round((x1 - x0) * px_per_m)), int(round((y1 - y0) * px_per_m))
+    wm, hm = round((x1 - x0) * px_per_m), round((y1 - y0) * px_per_m)
     acc = np.zeros((hm, wm, 3), np.float32)
     wsum = np.zeros((hm, wm), np.float32)
     best = np.zeros((hm, wm), np.float32)

@@ -150,7 +150,7 @@ def calibrate(
     """Recover each camera's pose from ArUco markers laid on the floor at known positions."""
     import numpy as np
 
-    from flexifly.cameras.base import Calibration, open_camera
+    from flexifly.cameras.base import Calibration, Camera, open_camera
     from flexifly.cameras.calibrate import FloorMarker, floor_marker_layout, solve_camera_pose
     from flexifly.cameras.sim import SimScene
     from flexifly.world.world import World
@@ -165,10 +165,9 @@ def calibrate(
             ) from None
     else:
         floor = floor_marker_layout(world)
-    if camera:
-        cams = [open_camera(a) for a in camera]
-    else:
-        cams = SimScene(world, floor_markers=floor).cameras()  # type: ignore[assignment]
+    cams: list[Camera] = (
+        [open_camera(a) for a in camera] if camera else list(SimScene(world, floor_markers=floor).cameras())
+    )
     results: dict[str, Any] = {}
     for cam in cams:
         with cam:

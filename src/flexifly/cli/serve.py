@@ -24,13 +24,17 @@ def _tokens(db: Path):  # -> TokenStore (imported lazily: the CLI starts fast wi
 
 def serve(
     scenario: str = typer.Option("office", help="built-in scenario name or YAML file (simulator)"),
-    config: Path | None = typer.Option(None, "--config", help="deployment configuration file (instead of --scenario)"),
+    config: Path | None = typer.Option(
+        None, "--config", help="deployment configuration file (instead of --scenario)"
+    ),
     host: str = typer.Option("127.0.0.1", help="address to bind; anything but loopback exposes the API"),
     port: int = typer.Option(8000, min=1, max=65535, help="TCP port"),
     db: Path = typer.Option(DEFAULT_DB, "--db", help="SQLite store (missions, events, images, tokens)"),
     seed: int = typer.Option(0, help="simulator seed"),
     open_reads: bool = typer.Option(
-        True, "--open-reads/--no-open-reads", help="let loopback clients read without a token (off behind a proxy)"
+        True,
+        "--open-reads/--no-open-reads",
+        help="let loopback clients read without a token (off behind a proxy)",
     ),
     cors: list[str] = typer.Option([], "--cors", help="browser origin allowed to call the API (repeatable)"),
     log_level: str = typer.Option("info", help="uvicorn log level"),
@@ -92,10 +96,12 @@ def token(
         emit(
             {"tokens": rows},
             as_json,
-            lambda d: "\n".join(
-                f"{r['id']}  {r['name']:16s} {'revoked' if r['revoked'] else 'live'}" for r in d["tokens"]
-            )
-            or "no tokens",
+            lambda d: (
+                "\n".join(
+                    f"{r['id']}  {r['name']:16s} {'revoked' if r['revoked'] else 'live'}" for r in d["tokens"]
+                )
+                or "no tokens"
+            ),
         )
         return
     if revoke is not None:

@@ -12,6 +12,7 @@ Every path ends in a :class:`~flexifly.mission.result.FinalState` with the point
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from flexifly.drone.base import Drone, DroneEventKind, MoveResult
@@ -69,11 +70,17 @@ class MissionExecutor:
         station: GroundStation,
         config: ExecutorConfig | None = None,
         model: FlightModel | None = None,
+        on_point: Callable[[PointResult], None] | None = None,
+        cancelled: Callable[[], bool] | None = None,
     ) -> None:
+        """``on_point`` hears each point as it is done; ``cancelled`` is polled before each point (the drone then
+        returns, lands and the mission ends as cancelled with what it measured)."""
         self.drone = drone
         self.station = station
         self.config = config or ExecutorConfig()
         self.model = model or FlightModel()
+        self._on_point = on_point
+        self._cancelled = cancelled or (lambda: False)
 
     # -- bookkeeping -----------------------------------------------------------------------------------------------
     def _fault(self, kind: FaultKind, detail: str) -> None:
@@ -249,10 +256,12 @@ class MissionExecutor:
                     res = self.drone.take_off()
                     self._airborne = True
                     self._check(res)
-                    while remaining:
+                    while remaining and not self._cancelled():
                         target = remaining[0]
                         point = self._act(stage, target, self._leg_of(stage, target))
                         self._points.append(point)
+                        if self._on_point is not None:
+                            self._on_point(point)
                         remaining.pop(0)
                 except _ReturnHome:
                     self._low_battery_return = True
@@ -269,6 +278,9 @@ class MissionExecutor:
                         )
                     )
                 self._return_and_land()
+                if self._cancelled():
+                    self._fault(FaultKind.CANCELLED, "cancelled by the user; returned to the station")
+                    raise _Stop(FinalState.DOCKED)
 
     def run(self, plan: MissionPlan) -> MissionResult:
         """Fly ``plan``; never raises for flight faults (they are in the result)."""

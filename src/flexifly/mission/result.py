@@ -100,6 +100,7 @@ class FaultKind(StrEnum):
     LOW_BATTERY = "low_battery"
     BATTERY_DEPLETED = "battery_depleted"
     INFEASIBLE = "infeasible"
+    CANCELLED = "cancelled"
 
 
 @dataclass(frozen=True)

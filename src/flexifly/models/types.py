@@ -56,7 +56,7 @@ class Detections:
     @classmethod
     def from_grounding_dino(cls, result: dict[str, Any]) -> Detections:
         """From one entry of ``GroundingDinoProcessor.post_process_grounded_object_detection`` (``text_labels``)."""
-        labels = result.get("text_labels", result.get("labels", []))
+        labels = result["text_labels"] if "text_labels" in result else result.get("labels", [])
         return cls(
             np.asarray(_to_numpy(result["boxes"]), dtype=np.float64).reshape(-1, 4),
             np.asarray(_to_numpy(result["scores"]), dtype=np.float64).reshape(-1),

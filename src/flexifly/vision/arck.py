@@ -9,6 +9,9 @@
   replaced by its two Ward children, until k crops. Covers every relevant mask, pads to the aspect range.
 * ``arck-cover`` -- greedy maximum coverage over the padded crops of every Ward-tree node: pick the k crops that
   hold the most relevant masks intact and large enough; does not promise to cover every mask.
+* ``arck-window`` (default) -- greedy soft maximum coverage over multi-scale sliding windows in the aspect range
+  (adding the Ward-tree crops as candidates measured no better, docs/vision.md): a mask earns a crop a zoom credit that grows to 1 as it reaches the model's minimum size, so
+  crops shrink onto clusters of small masks instead of spending one on nearly the whole image.
 
 "Relevant" masks are object-sized: background segments (walls, floor, table tops) larger than
 :data:`MAX_OBJECT_FRACTION` of the image are left out of the improved variants, since a crop enclosing them is the
@@ -16,6 +19,8 @@ whole view again. All of it works on boxes and centroids only (see :mod:`flexifl
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 
@@ -181,3 +186,85 @@ def arck_cover(masks: MaskSet, k: int = 5) -> list[Region]:
         chosen.append(best)
         covered |= ok[best]
     return [to_region(cand[n], masks.image_wh, tree.members[n], "arck-cover") for n in chosen]
+
+
+#: ``arck-window`` candidate crops: longer side as these fractions of the image's longer side ...
+WINDOW_SCALES = (0.25, 0.33, 0.42, 0.5, 0.6, 0.72, 0.85, 1.0)
+#: ... at these aspects (w / h, inside the seed's range) ...
+WINDOW_ASPECTS = (0.75, 1.0, 4 / 3)
+#: ... slid by this fraction of the crop's size.
+WINDOW_STRIDE = 0.25
+#: Soft zoom credit of a mask in a crop: (sqrt(area) * 336 / crop side / 32) ** ZOOM_POWER, capped at 1, so a crop
+#: earns most for masks that reach the model's minimum size and a little for those just below it. The power and the
+#: intact credit below were chosen on the even-indexed coco-indoor-dev images and checked on the odd ones.
+ZOOM_POWER = 4.0
+#: Credit for a mask merely intact (whole) in a crop, relative to one that is intact and large enough.
+INTACT_CREDIT = 0.05
+
+
+@functools.lru_cache(maxsize=32)
+def window_boxes(image_wh: tuple[int, int]) -> np.ndarray:
+    """Multi-scale sliding windows (M, 4) px inside the image, every aspect in the seed's range (cached, read-only)."""
+    w, h = image_wh
+    longer = max(w, h)
+    out = []
+    for s in WINDOW_SCALES:
+        for a in WINDOW_ASPECTS:
+            cw, ch = (s * longer, s * longer / a) if a >= 1 else (s * longer * a, s * longer)
+            shrink = min(1.0, w / cw, h / ch)  # keep the aspect, fit inside the image
+            cw, ch = cw * shrink, ch * shrink
+            nx = int(np.ceil((w - cw) / (WINDOW_STRIDE * cw) - 1e-9)) + 1
+            ny = int(np.ceil((h - ch) / (WINDOW_STRIDE * ch) - 1e-9)) + 1
+            xs, ys = np.meshgrid(np.linspace(0, w - cw, nx), np.linspace(0, h - ch, ny))
+            xs, ys = xs.ravel(), ys.ravel()
+            out.append(np.stack([xs, ys, xs + cw, ys + ch], axis=1))
+    boxes = np.unique(np.round(np.concatenate(out), 3), axis=0).astype(np.float32)
+    boxes.setflags(write=False)
+    return boxes
+
+
+def arck_window(masks: MaskSet, k: int = 5) -> list[Region]:
+    """Greedy soft maximum coverage over multi-scale windows (see the module docstring).
+
+    Each object-sized mask earns a crop its soft zoom credit (see :data:`ZOOM_POWER`) when >= 90 % of its box lies
+    inside, plus :data:`INTACT_CREDIT`; a crop's gain is the improvement over the credit the chosen crops already give
+    each mask, and the k crops of largest gain are taken one by one. With multi-scale masks (the ``graph://``
+    default) a cluttered area votes with many masks, so small crops go where many small things are.
+    """
+    check_k(k)
+    rel = relevant_index(masks)
+    cand = window_boxes(masks.image_wh)
+    b = masks.boxes[rel].astype(np.float32)
+    ix = np.minimum(cand[:, 2:3], b[:, 2])
+    ix -= np.maximum(cand[:, 0:1], b[:, 0])
+    iy = np.minimum(cand[:, 3:4], b[:, 3])
+    iy -= np.maximum(cand[:, 1:2], b[:, 1])
+    np.maximum(ix, 0, out=ix)
+    np.maximum(iy, 0, out=iy)
+    ix *= iy
+    area = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
+    intact = ix >= np.float32(0.9) * area
+    side = np.maximum(cand[:, 2] - cand[:, 0], cand[:, 3] - cand[:, 1])
+    sides, which = np.unique(side, return_inverse=True)  # windows share few sizes: power once per size
+    zoom = np.sqrt(area) * np.float32(INPUT_SIDE_PX / MIN_SIDE_PX) / sides[:, None]
+    np.minimum(zoom, 1.0, out=zoom)
+    zoom **= np.float32(ZOOM_POWER)
+    zoom += np.float32(INTACT_CREDIT)
+    credit = zoom[which.ravel()]
+    credit *= intact
+    best = np.zeros(len(rel), dtype=np.float32)
+    chosen: list[int] = []
+    for _ in range(min(k, len(cand))):
+        gain = np.maximum(credit, best).sum(1)  # = sum(best) + improvement; same argmax
+        gain[chosen] = -1
+        j = int(np.argmax(gain))
+        if gain[j] <= best.sum() + 1e-6:
+            break
+        chosen.append(j)
+        best = np.maximum(best, credit[j])
+    boxes = cand.astype(np.float64)
+    return [_window_region(boxes[j], masks, rel[intact[j]]) for j in chosen]
+
+
+def _window_region(box: np.ndarray, masks: MaskSet, members: np.ndarray) -> Region:
+    return to_region(box, masks.image_wh, members, "arck-window")

@@ -12,7 +12,7 @@ height of the surface under the box) and each candidate gets ``floor_xy_m``.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -101,6 +101,7 @@ def ground(
     labels: LabelLayer | None = None,
     to_floor: FloorHook | None = None,
     workers: int = 1,
+    regions: Sequence[Region] | None = None,
 ) -> GroundingResult:
     """Find ``target`` in ``image`` (H x W x 3 uint8 RGB, e.g. a stitched mosaic); see the module docstring.
 
@@ -111,9 +112,14 @@ def ground(
     img = check_image(image)
     h, w = img.shape[:2]
     t0 = time.perf_counter()
-    masks = MaskSet.from_masks(segmenter.segment(img), (w, h))
-    t1 = time.perf_counter()
-    regions = propose_regions(masks, k, method)
+    if regions is None:  # compute once, query many: callers asking several targets pass the regions back in
+        masks = MaskSet.from_masks(segmenter.segment(img), (w, h))
+        n_masks = len(masks)
+        t1 = time.perf_counter()
+        regions = propose_regions(masks, k, method)
+    else:
+        n_masks, t1 = 0, t0
+    regions = list(regions)
     t2 = time.perf_counter()
     crops = [(r.crop(img), labels.crop(r.box) if labels is not None else None) for r in regions]
 
@@ -164,7 +170,7 @@ def ground(
         candidates=candidates,
         regions=regions,
         answers=answers,
-        n_masks=len(masks),
+        n_masks=n_masks,
         vlm_calls=len(crops),
         detector_calls=len(yes),
         timings_ms={

@@ -18,7 +18,7 @@ from flexifly.vision.types import MaskSet, Region
 ASPECT_MIN = 0.67
 ASPECT_MAX = 1.5
 
-DEFAULT_METHOD = "arck-cover"
+DEFAULT_METHOD = "arck-window"
 
 REGION_METHODS: dict[str, str] = {
     "whole": "flexifly.vision.region_baselines:whole",
@@ -29,6 +29,7 @@ REGION_METHODS: dict[str, str] = {
     "arck-pad": "flexifly.vision.arck:arck_pad",
     "arck-zoom": "flexifly.vision.arck:arck_zoom",
     "arck-cover": "flexifly.vision.arck:arck_cover",
+    "arck-window": "flexifly.vision.arck:arck_window",
 }
 
 ProposeFn = Callable[[MaskSet, int], list[Region]]

@@ -1,10 +1,17 @@
-"""``graph://``: Felzenszwalb-Huttenlocher graph-based segmentation (OpenCV contrib ``ximgproc``).
+"""``graph://``: Felzenszwalb-Huttenlocher graph-based segmentation (OpenCV contrib ``ximgproc``), multi-scale.
 
-Address options (query): ``sigma`` (Gaussian pre-smoothing, px, default 0.8), ``k`` (merge threshold; larger gives
-larger segments, default 500), ``min_size`` (smallest segment, px at working resolution, default 80) and
-``max_side`` (the image is downscaled so its longer side is at most this many px before segmenting, default 640;
-0 keeps full size). Defaults: sigma 0.8 as Felzenszwalb & Huttenlocher (2004) suggest; k 500 / min_size 80 gave the best
-zoom recall of k in {150, 300, 500} on coco-indoor-dev (docs/vision.md) and about 150 segments per 640 px photo; ``max_side`` 640 segments a 1280x720 mosaic in about a quarter of the full-size time.
+One graph segmentation partitions the image at one scale, so an object is either one segment or pieces of one, or is
+merged into its surroundings; which happens depends on the merge threshold. The default therefore segments at three
+scales and returns the union of their (overlapping) masks, as selective search does (Uijlings et al. 2013): region
+proposal then sees each object at the scale where it is a segment, and clutter (many small objects) gives many votes.
+
+Address options (query): ``sigma`` (Gaussian pre-smoothing, px, default 0.8), ``k`` (merge threshold of the full
+resolution level; larger gives larger segments, default 300), ``min_size`` (smallest segment, px at working
+resolution, default 40), ``max_side`` (the image is downscaled so its longer side is at most this many px before
+segmenting, default 640; 0 keeps full size), ``half`` (extra levels on a half-size copy as ``k:min_size`` pairs,
+default ``150:10,300:20``; ``none`` for one level). Sources: sigma 0.8 from Felzenszwalb & Huttenlocher (2004); the
+levels were chosen on the even-indexed images of coco-indoor-dev and checked on the odd ones (docs/vision.md). Half-size
+levels cost about a quarter of the full-size one (about 25 ms vs 110 ms at 640 px here).
 """
 
 from __future__ import annotations
@@ -18,42 +25,78 @@ from flexifly.registry import Address
 from flexifly.vision.segmentation import check_image, labels_to_masks
 from flexifly.vision.types import Mask
 
+#: Default extra levels on the half-size copy: (k, min_size px at half resolution).
+DEFAULT_HALF_LEVELS: tuple[tuple[float, int], ...] = ((150.0, 10), (300.0, 20))
+
+
+def _parse_levels(text: str) -> tuple[tuple[float, int], ...]:
+    if text.strip().lower() == "none":
+        return ()
+    levels = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        k, sep, mn = part.partition(":")
+        if not sep:
+            raise ValueError(f"level '{part}' is not k:min_size")
+        levels.append((float(k), int(mn)))
+    return tuple(levels)
+
 
 @dataclass(frozen=True)
 class GraphSegmenter:
-    """Graph-based segmentation; see the module docstring for the parameters."""
+    """Multi-scale graph-based segmentation; see the module docstring for the parameters."""
 
     sigma: float = 0.8
-    k: float = 500.0
-    min_size: int = 80
+    k: float = 300.0
+    min_size: int = 40
     max_side: int = 640
+    half: tuple[tuple[float, int], ...] = DEFAULT_HALF_LEVELS
 
     @classmethod
     def from_address(cls, address: Address) -> GraphSegmenter:
         q = address.query
         try:
-            return cls(
+            seg = cls(
                 sigma=float(q.get("sigma", cls.sigma)),
                 k=float(q.get("k", cls.k)),
                 min_size=int(q.get("min_size", cls.min_size)),
                 max_side=int(q.get("max_side", cls.max_side)),
+                half=_parse_levels(q["half"]) if "half" in q else DEFAULT_HALF_LEVELS,
             )
         except ValueError as exc:
             raise ConfigError(f"bad graph:// option in {address.raw!r}: {exc}") from exc
+        if seg.sigma < 0 or seg.k <= 0 or seg.min_size < 1 or seg.max_side < 0:
+            raise ConfigError(f"graph:// options out of range in {address.raw!r}")
+        if any(k <= 0 or mn < 1 for k, mn in seg.half):
+            raise ConfigError(f"graph:// half levels need k > 0 and min_size >= 1 in {address.raw!r}")
+        return seg
 
     def segment(self, image: np.ndarray) -> list[Mask]:
+        """Masks of every level, in the source frame (they overlap across levels)."""
         import cv2
 
         img = check_image(image)
         h, w = img.shape[:2]
-        scale = 1.0
         if self.max_side and max(h, w) > self.max_side:
-            scale = max(h, w) / self.max_side
-            img = cv2.resize(img, (round(w / scale), round(h / scale)), interpolation=cv2.INTER_AREA)
-            scale = w / img.shape[1]
-        seg = cv2.ximgproc.segmentation.createGraphSegmentation(self.sigma, self.k, self.min_size)
-        labels = seg.processImage(np.ascontiguousarray(img))
-        return labels_to_masks(labels, scale=scale)
+            s = max(h, w) / self.max_side
+            img = cv2.resize(img, (round(w / s), round(h / s)), interpolation=cv2.INTER_AREA)
+        img = np.ascontiguousarray(img)
+        masks = self._level(img, w, self.k, self.min_size)
+        if self.half and min(img.shape[:2]) >= 8:
+            small = cv2.resize(
+                img, (img.shape[1] // 2, img.shape[0] // 2), interpolation=cv2.INTER_AREA
+            )
+            for k, mn in self.half:
+                masks.extend(self._level(small, w, k, mn))
+        return masks
+
+    def _level(self, img: np.ndarray, source_w: int, k: float, min_size: int) -> list[Mask]:
+        import cv2
+
+        seg = cv2.ximgproc.segmentation.createGraphSegmentation(self.sigma, k, min_size)
+        return labels_to_masks(seg.processImage(img), scale=source_w / img.shape[1])
 
 
 def create(address: Address) -> GraphSegmenter:

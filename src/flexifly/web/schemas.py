@@ -155,7 +155,9 @@ class MissionDetail(MissionSummary):
 
 class MissionsOut(BaseModel):
     missions: list[MissionSummary]
-    last_seq: int = Field(0, description="the newest stored event's seq: stream from here for new events only")
+    last_seq: int = Field(
+        0, description="the newest stored event's seq: stream from here for new events only"
+    )
 
 
 class CamerasOut(BaseModel):

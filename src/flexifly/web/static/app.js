@@ -285,6 +285,10 @@ function addEvent(e, live) {
     case "answer": case "status": case "error": if (live) refreshDetail(); break;
   }
   if (typeof d.progress === "number") S.progress = d.progress;
+  if (live && S.detail && !FINAL.includes(S.detail.status) && S.detail.status !== "running" &&
+      ["drone", "reading", "perception", "swap"].includes(e.kind)) {
+    S.detail.status = "running"; renderMission();
+  }
   timelineLine(e);
   if (live) { renderProgress(); queueDraw(); }
 }
@@ -472,6 +476,7 @@ async function sendAnswer(text) {
     await api("/api/missions/" + S.missionId + "/answer", { method: "POST", body: { answer: text } });
     $("clarify").hidden = true; S.question = null; queueDraw();
     msg("Answer sent: " + text);
+    refreshDetail();
   } catch (e) { handleWriteError(e); }
 }
 function handleWriteError(e) {

@@ -1,0 +1,470 @@
+"""Running one plan leg: candidates from the cameras, then (for FlexiFly) the drone zooms in, then a decision.
+
+The four systems differ only in what they may use: ``camera`` asks the VLM about the whole stitched view;
+``arck`` asks about ARCK-Means crops; ``flexifly`` adds the drone (close-up camera, sensors, payload); ``sensor`` is
+the preliminary study's static network of 9 sensors on a grid, interpolated at the candidates.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from flexifly.assistant.analysis import Measured, above_reference, combined_rank, pick_extreme
+from flexifly.assistant.perception import Perception, Place, Snapshot
+from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass
+from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
+from flexifly.assistant.space import SimSpace
+from flexifly.drone.sim import SimDrone
+from flexifly.mission.executor import MissionExecutor
+from flexifly.mission.plan import plan_mission
+from flexifly.mission.result import Leg as MissionLeg
+from flexifly.mission.result import LegKind, MissionResult, PointResult, PointStatus, Target
+from flexifly.store.base import EventKind
+from flexifly.world.quantities import UNITS, Quantity
+
+#: crops asked about by the camera baseline and by the others
+METHOD_BY_SYSTEM = {"camera": "whole", "arck": "arck-window", "flexifly": "arck-window", "sensor": "arck-window"}
+#: what a camera can see that hints at a sensed criterion (the camera-only systems look for these)
+VISUAL_CUES: dict[tuple[Modality, bool], tuple[str, ...]] = {
+    (Modality.TEMPERATURE, True): ("heater", "kettle"),
+    (Modality.TEMPERATURE, False): ("fan",),
+    (Modality.HUMIDITY, True): ("humidifier", "kettle", "plant"),
+    (Modality.HUMIDITY, False): ("heater",),
+    (Modality.LIGHT, True): ("floor lamp", "lamp"),
+    (Modality.LIGHT, False): ("floor lamp", "lamp"),
+    (Modality.PM25, True): ("pan", "pot"),
+    (Modality.ALCOHOL, True): ("puddle",),
+}
+CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
+SENSE_ABOVE_SURFACE_M = {Modality.LIGHT: 0.15}  # light is read just above the surface; air 0.3 m above it
+SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
+CLOSEUP_HEIGHT_M = 0.9  # camera module height above the candidate's surface
+PATROL_PERIOD_S = 30.0  # surveillance: time between patrols (camera snapshots or drone sorties)
+SENSOR_GRID = 3  # the sensor baseline's 3 x 3 static network (seed's preliminary study)
+SENSOR_HEIGHT_M = 1.2
+
+
+@dataclass
+class LegContext:
+    """What running a leg needs: the space, its perception, the system, and how to report."""
+
+    space: SimSpace
+    perception: Perception
+    system: str
+    emit: Callable[[EventKind, dict[str, Any]], None]
+    cancelled: Callable[[], bool]
+    image_sink: Callable[[str, np.ndarray], str]
+    snapshot: Snapshot | None = None
+    drone_time_s: float = 0.0
+    missions: list[MissionResult] = field(default_factory=list)
+
+    @property
+    def now_s(self) -> float:
+        return self.space.drone.clock.now_s()
+
+    @property
+    def uses_drone(self) -> bool:
+        return self.system == "flexifly"
+
+    def look(self, targets: Sequence[str], fresh: bool = False) -> list[Place]:
+        """Snapshot (once per leg unless ``fresh``) and locate ``targets`` with this system's crops."""
+        if self.snapshot is None or fresh:
+            self.snapshot = self.perception.snapshot()
+        method = METHOD_BY_SYSTEM[self.system]
+        places = self.perception.locate(self.snapshot, list(targets), method)
+        self.emit(
+            EventKind.PERCEPTION,
+            {
+                "targets": list(targets),
+                "method": method,
+                "regions": [list(r.box) for r in self.perception.regions(self.snapshot, method)],
+                "candidates": [{"label": p.label, "x_m": p.x_m, "y_m": p.y_m, "score": p.score} for p in places],
+            },
+        )
+        return places
+
+    def fly(self, legs: list[MissionLeg], on_point: Callable[[PointResult], None] | None = None) -> MissionResult:
+        """Plan and fly ``legs`` from the station; every point is reported as it is done."""
+        drone = self.space.drone
+        attached = drone.module.name if drone.module is not None else None
+        plan = plan_mission(legs, self.space.pad, attached, no_fly=self.space.no_fly)
+        self.emit(
+            EventKind.MISSION_PLANNED,
+            {
+                "stages": [
+                    {"module": s.module, "targets": [[t.x_m, t.y_m] for so in s.sorties for t in so.targets]}
+                    for s in plan.stages
+                ],
+                "swaps": plan.swaps,
+                "estimated_s": plan.duration_s,
+            },
+        )
+
+        def point(p: PointResult) -> None:
+            pose = p.arrived
+            self.emit(
+                EventKind.DRONE,
+                {"target": p.target.id, "x_m": pose.x_m if pose else None, "y_m": pose.y_m if pose else None},
+            )
+            for r in p.readings:
+                self.emit(
+                    EventKind.READING,
+                    {"target": p.target.id, "quantity": r.quantity.value, "value": r.value, "unit": r.unit},
+                )
+            if on_point is not None:
+                on_point(p)
+
+        t0 = self.now_s
+        result = MissionExecutor(drone, self.space.station, on_point=point, cancelled=self.cancelled).run(plan)
+        self.drone_time_s += self.now_s - t0
+        for sw in result.swaps:
+            self.emit(EventKind.SWAP, {"ok": sw.ok, "attached": getattr(sw, "attached", None)})
+        self.missions.append(result)
+        return result
+
+    def wait(self, duration_s: float) -> None:
+        """Let simulated time pass with the drone docked."""
+        self.space.drone.wait(duration_s)
+
+
+# -- helpers ------------------------------------------------------------------------------------------------------
+def _quantity(leg: Leg) -> Quantity:
+    q = leg.modality.quantity if leg.modality is not None else None
+    if q is None:
+        raise ValueError(f"leg {leg.task_class.value} has no sensed quantity")
+    return q
+
+
+def _sense_point(ctx: LegContext, place: Place, modality: Modality, seat: bool) -> Target:
+    if seat:
+        return Target(_pid(place), place.x_m, place.y_m, place.z_m + SEAT_HEAD_M)
+    return Target(_pid(place), place.x_m, place.y_m, place.z_m + SENSE_ABOVE_SURFACE_M.get(modality, 0.3))
+
+
+def _pid(place: Place) -> str:
+    return f"{place.label}@{place.x_m:.2f},{place.y_m:.2f}"
+
+
+def _reference_point(ctx: LegContext, places: Sequence[Place], z_m: float) -> Target:
+    """An ambient reference: the free grid point farthest from every candidate and source-like cue."""
+    b = ctx.space.world.scenario.bounds
+    best, best_d = None, -1.0
+    for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7):
+        for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6):
+            if ctx.space.world.surface_height_m(float(x), float(y)) > 0 or ctx.space.world.in_no_fly(float(x), float(y), z_m):
+                continue
+            d = min((math.hypot(x - p.x_m, y - p.y_m) for p in places), default=10.0)
+            if d > best_d:
+                best, best_d = (float(x), float(y)), d
+    if best is None:
+        best = (b.center[0], b.center[1])
+    return Target("ambient", best[0], best[1], z_m)
+
+
+def _evidence(place: Place, point: PointResult | None, q: Quantity | None) -> CandidateEvidence:
+    ev = CandidateEvidence(
+        label=place.label, x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, source="camera", score=place.score
+    )
+    if point is None:
+        return ev
+    for r in point.readings:
+        if q is None or r.quantity is q:
+            t, v = r.series.arrays()
+            ev.value, ev.unit = r.value, r.unit
+            ev.series = [SeriesPoint(t_s=float(a), value=float(b)) for a, b in zip(t, v, strict=True)]
+    return ev
+
+
+def _loc(place: Place, score: float | None = None) -> Location:
+    return Location(x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, label=place.label, score=score)
+
+
+# -- static sensor network (baseline) -------------------------------------------------------------------------------
+class SensorGrid:
+    """The preliminary study's baseline: 9 static sensors on a 3 x 3 grid, values interpolated by inverse distance."""
+
+    def __init__(self, ctx: LegContext, q: Quantity, seed: int) -> None:
+        b = ctx.space.world.scenario.bounds
+        xs = np.linspace(b.x0, b.x1, SENSOR_GRID * 2 + 1)[1::2]
+        ys = np.linspace(b.y0, b.y1, SENSOR_GRID * 2 + 1)[1::2]
+        self.points = np.array([[x, y, SENSOR_HEIGHT_M] for x in xs for y in ys])
+        self.world = ctx.space.world
+        self.q = q
+        self.rng = np.random.default_rng(seed)
+        from flexifly.drone.params import DEFAULT_PARAMS
+
+        part = next(p for p in DEFAULT_PARAMS.sensors if p.quantity is q)
+        self.noise = float(part.noise_sigma)
+
+    def read(self, t_s: float) -> np.ndarray:
+        v = self.world.sample(self.q, self.points, t_s)
+        return v + self.rng.normal(0.0, self.noise, len(v))
+
+    def at(self, xy: Sequence[tuple[float, float]], t_s: float) -> np.ndarray:
+        values = self.read(t_s)
+        out = []
+        for x, y in xy:
+            d = np.hypot(self.points[:, 0] - x, self.points[:, 1] - y) + 0.05
+            w = 1.0 / d**2
+            out.append(float((w * values).sum() / w.sum()))
+        return np.array(out)
+
+
+# -- task classes ---------------------------------------------------------------------------------------------------
+def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
+    """ID with the camera: candidates from the ceiling cameras; FlexiFly confirms each with a close-up."""
+    labels = [t.label for t in leg.targets] or ["object"]
+    places = ctx.look(labels)
+    what = labels[0]
+    if not places:
+        return LegOutcome(index=index, task_class=leg.task_class.value, modality="camera", status="done",
+                          summary=f"I could not see a {what} from the ceiling cameras.")
+    if not ctx.uses_drone:
+        locs = [_loc(p, p.score) for p in places]
+        return LegOutcome(
+            index=index, task_class=leg.task_class.value, modality="camera", status="done",
+            summary=f"The cameras see {len(places)} possible {what} location(s).", locations=locs,
+            candidates=[_evidence(p, None, None) for p in places],
+        )
+    targets = [Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M) for p in places]
+    result = ctx.fly([MissionLeg(f"leg{index}", LegKind.IMAGE, tuple(targets))])
+    by_id = {pt.target.id: pt for pt in result.points}
+    evidence, confirmed = [], []
+    for p in places:
+        pt = by_id.get(_pid(p))
+        ev = _evidence(p, None, None)
+        if pt is not None and pt.image is not None:
+            ev.image_ids = [ctx.image_sink(f"closeup {what}", pt.image.image)]
+            labels_layer = ctx.space.closeups.labels_for(pt.image.view)
+            dets = ctx.perception.detector.detect(pt.image.image, [what], labels_layer)
+            ctx.perception.stats.detector_calls += 1
+            ev.verdict = bool(len(dets) > 0)
+            if ev.verdict:
+                confirmed.append(p)
+        evidence.append(ev)
+    if confirmed:
+        best = max(confirmed, key=lambda p: p.score)
+        summary = f"Your {what} is at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed it."
+        locs = [_loc(best, best.score)]
+    else:
+        summary = f"The drone checked {len(places)} spot(s) and did not find a {what}."
+        locs = []
+    return LegOutcome(index=index, task_class=leg.task_class.value, modality="camera", status="done",
+                      summary=summary, locations=locs, candidates=evidence)
+
+
+def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
+    """ID by sensing (warmest seat; humid and bright spot): measure every candidate, pick the extreme."""
+    first = legs[0][1]
+    labels = [t.label for t in first.targets] or ["chair"]
+    places = ctx.look(labels)
+    seats = all(t.label in ("chair", "sofa", "bench", "stool", "armchair") for t in first.targets)
+    outcomes: list[LegOutcome] = []
+    if not places:
+        return [
+            LegOutcome(index=i, task_class=l.task_class.value, modality=l.modality.value, status="done",
+                       summary=f"The cameras found no {'/'.join(labels)} to compare.")
+            for i, l in legs
+        ]
+    per_leg_values: list[list[float]] = []
+    directions: list[bool] = []
+    for i, leg in legs:
+        q = _quantity(leg)
+        up = leg.decision is Decision.MAXIMUM
+        directions.append(up)
+        if ctx.system == "flexifly":
+            targets = [_sense_point(ctx, p, leg.modality, seats) for p in places]
+            res = ctx.fly([MissionLeg(f"leg{i}", LegKind.SENSE, tuple(targets), (q,))])
+            by_id = {pt.target.id: pt for pt in res.points}
+            measured, evidence = [], []
+            for p in places:
+                pt = by_id.get(_pid(p))
+                rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
+                evidence.append(_evidence(p, pt, q))
+                measured.append(Measured(p.label, rd.value if rd else (-math.inf if up else math.inf),
+                                         rd.uncertainty if rd else math.inf))
+            values = [m.value for m in measured]
+            ext = pick_extreme(measured, up)
+            best = places[ext.index]
+            locs = [_loc(best, None)]
+            word = "highest" if up else "lowest"
+            summary = (f"{best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
+                       f"{measured[ext.index].value:.1f} {UNITS[q]} ({ext.margin_sigmas:.1f} σ ahead).")
+        elif ctx.system == "sensor":
+            grid = SensorGrid(ctx, q, seed=index)
+            values = list(grid.at([(p.x_m, p.y_m) for p in places], ctx.now_s))
+            k = int(np.argmax(values) if up else np.argmin(values))
+            best = places[k]
+            locs = [_loc(best, None)]
+            evidence = [_evidence(p, None, None).model_copy(update={"value": v, "unit": UNITS[q]}) for p, v in zip(places, values, strict=True)]
+            summary = f"The static sensors interpolate the {'highest' if up else 'lowest'} {q.value} at {best.label}."
+        else:
+            cues = ctx.look(VISUAL_CUES.get((leg.modality, up), ()))
+            near = [p for p in places if any(math.hypot(p.x_m - c.x_m, p.y_m - c.y_m) < CUE_RADIUS_M for c in cues)]
+            chosen = near or places
+            values = [1.0 if p in chosen else 0.0 for p in places]
+            locs = [_loc(p, p.score) for p in chosen]
+            evidence = [_evidence(p, None, None) for p in places]
+            summary = (f"From the cameras alone: {len(chosen)} candidate place(s)"
+                       + (f" near a visible {cues[0].label}." if near else "; nothing visible tells them apart."))
+        per_leg_values.append(values)
+        outcomes.append(LegOutcome(index=i, task_class=leg.task_class.value, modality=leg.modality.value,
+                                   status="done", summary=summary, locations=locs, candidates=evidence))
+    if len(legs) > 1 and ctx.system in ("flexifly", "sensor"):
+        finite = [[v if math.isfinite(v) else 0.0 for v in vals] for vals in per_leg_values]
+        k = combined_rank(finite, directions)
+        best = places[k]
+        for o in outcomes:
+            o.locations = [_loc(best, None)]
+        outcomes[-1].summary += f" Best on all criteria: {best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m."
+    return outcomes
+
+
+def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
+    """State: is the stove on / the faucet running? FlexiFly senses above it against an ambient reference."""
+    q = _quantity(leg)
+    labels = [t.label for t in leg.targets] or ["stove"]
+    places = ctx.look(labels)[:1]
+    what = labels[0]
+    if not places:
+        return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
+                          summary=f"I could not find the {what} in the camera view.", state=None)
+    place = places[0]
+    threshold = leg.threshold_above_ambient or 0.0
+    above = leg.decision is not Decision.BELOW_AMBIENT
+    if ctx.system == "flexifly":
+        target = _sense_point(ctx, place, leg.modality, False)
+        ref = _reference_point(ctx, places, target.z_m)
+        res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, (target, ref), (q,))])
+        by_id = {pt.target.id: pt for pt in res.points}
+        pt, rp = by_id.get(target.id), by_id.get("ambient")
+        rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
+        rr = next((r for r in (rp.readings if rp else ()) if r.quantity is q), None)
+        if rd is None or rr is None:
+            return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="failed",
+                              summary=f"The drone could not measure {q.value} at the {what}.")
+        on, excess = above_reference(Measured(what, rd.value, rd.uncertainty), Measured("ambient", rr.value, rr.uncertainty), threshold, above)
+        ev = _evidence(place, pt, q)
+        summary = (f"The {what} is {'ON' if on else 'off'}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
+                   f"{rr.unit} ambient ({excess:+.1f}).")
+        return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
+                          summary=summary, locations=[_loc(place)], candidates=[ev], state=on, ambient=rr.value)
+    if ctx.system == "sensor":
+        grid = SensorGrid(ctx, q, seed=index)
+        value = float(grid.at([(place.x_m, place.y_m)], ctx.now_s)[0])
+        ambient = float(np.median(grid.read(ctx.now_s)))
+        on = (value - ambient > threshold) if above else (ambient - value > threshold)
+        return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
+                          summary=f"Static sensors: {value:.1f} {UNITS[q]} near the {what} vs {ambient:.1f} ambient.",
+                          locations=[_loc(place)], state=on, ambient=ambient)
+    cues = ctx.look(VISUAL_CUES.get((leg.modality, True), ()))
+    on = any(math.hypot(c.x_m - place.x_m, c.y_m - place.y_m) < 0.6 for c in cues) if cues else False
+    return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
+                      summary=f"From the cameras: the {what} looks {'on' if on else 'off'}.", locations=[_loc(place)], state=on)
+
+
+def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
+    """Watch until the event or the end of the watch: patrols with the sensor (FlexiFly) or snapshots."""
+    q = _quantity(leg)
+    labels = [t.label for t in leg.targets] or ["table"]
+    places = ctx.look(labels)[:6]
+    threshold = leg.threshold_above_ambient or 0.0
+    end_s = ctx.now_s + (leg.watch_s or 600.0)
+    grid = SensorGrid(ctx, q, seed=index) if ctx.system == "sensor" else None
+    while ctx.now_s < end_s and not ctx.cancelled():
+        if ctx.system == "flexifly" and places:
+            targets = [_sense_point(ctx, p, leg.modality, False) for p in places]
+            ref = _reference_point(ctx, places, targets[0].z_m)
+            res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))])
+            by_id = {pt.target.id: pt for pt in res.points}
+            rr = next((r for r in (by_id["ambient"].readings if "ambient" in by_id else ()) if r.quantity is q), None)
+            for p, t in zip(places, targets, strict=True):
+                pt = by_id.get(t.id)
+                rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
+                if rd is None or rr is None:
+                    continue
+                hit, excess = above_reference(Measured(p.label, rd.value, rd.uncertainty), Measured("ambient", rr.value, rr.uncertainty), threshold)
+                if hit:
+                    return LegOutcome(
+                        index=index, task_class="surveillance", modality=leg.modality.value, status="done",
+                        summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
+                        f"{rd.value:.0f} {rd.unit} vs {rr.value:.0f} ambient, at t = {rd.series.arrays()[0][-1]:.0f} s.",
+                        locations=[_loc(p)], candidates=[_evidence(p, pt, q)], event_s=ctx.now_s, ambient=rr.value,
+                    )
+        elif grid is not None and places:
+            values = grid.at([(p.x_m, p.y_m) for p in places], ctx.now_s)
+            ambient = float(np.median(grid.read(ctx.now_s)))
+            k = int(np.argmax(values))
+            if values[k] - ambient > threshold:
+                p = places[k]
+                return LegOutcome(index=index, task_class="surveillance", modality=leg.modality.value, status="done",
+                                  summary=f"Static sensors: {leg.event or q.value} near {p.label}.", locations=[_loc(p)],
+                                  event_s=ctx.now_s, ambient=ambient)
+        elif ctx.system in ("camera", "arck"):
+            cues = ctx.look(VISUAL_CUES.get((leg.modality, True), ()), fresh=True)
+            cues = [c for c in cues if c.label == "puddle" or any(math.hypot(c.x_m - p.x_m, c.y_m - p.y_m) < 0.6 for p in places)]
+            if cues and (leg.modality is Modality.ALCOHOL):
+                c = cues[0]
+                return LegOutcome(index=index, task_class="surveillance", modality=leg.modality.value, status="done",
+                                  summary=f"The cameras see a {c.label} at ({c.x_m:.1f}, {c.y_m:.1f}) m.",
+                                  locations=[_loc(c)], event_s=ctx.now_s)
+        ctx.wait(PATROL_PERIOD_S)
+    return LegOutcome(index=index, task_class="surveillance", modality=leg.modality.value, status="done",
+                      summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
+                      locations=[_loc(p) for p in places][:0])
+
+
+def delivery_spots(ctx: LegContext, leg: Leg) -> list[Place]:
+    """Where a payload could go: waving people, or the named place."""
+    labels = [t.label for t in leg.targets] or ["person waving"]
+    places = ctx.look(labels)
+    if labels[0] != "person waving":
+        places = [_beside(ctx, p) for p in places[:1]]
+    return places
+
+
+def _beside(ctx: LegContext, place: Place) -> Place:
+    """A free floor spot just beside the furniture under ``place`` (on the room side)."""
+    world = ctx.space.world
+    kind = place.label.replace(" ", "_")
+    furniture = [f for f in world.scenario.furniture if f.kind == kind] or list(world.scenario.furniture)
+    f = min(furniture, key=lambda f: math.hypot(f.center[0] - place.x_m, f.center[1] - place.y_m))
+    r = f.rect
+    cx, cy = world.scenario.bounds.center
+    options = [(r.x0 - 0.3, f.center[1]), (r.x1 + 0.3, f.center[1]), (f.center[0], r.y0 - 0.3), (f.center[0], r.y1 + 0.3)]
+    free = [o for o in options if world.scenario.room_of(*o) is not None and world.surface_height_m(*o) == 0.0
+            and not world.in_no_fly(o[0], o[1], 0.5)]
+    x, y = min(free or options, key=lambda o: math.hypot(o[0] - cx, o[1] - cy))
+    return Place(place.label, x, y, 0.0, place.score, place.box_px, place.from_detector)
+
+
+def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutcome:
+    """Actuation: fly the payload to ``spot`` and drop it (FlexiFly), or say where it would go."""
+    if not ctx.uses_drone:
+        return LegOutcome(index=index, task_class="actuation", modality="actuator", status="done",
+                          summary=f"Without a drone the {leg.payload} can only be pointed at: ({spot.x_m:.1f}, {spot.y_m:.1f}) m.",
+                          locations=[_loc(spot)])
+    target = Target(f"drop:{leg.payload}", spot.x_m, spot.y_m, spot.z_m)
+    res = ctx.fly([MissionLeg(f"leg{index}", LegKind.DROP, (target,), payload=leg.payload)])
+    drop = next((p.drop for p in res.points if p.drop is not None), None)
+    if drop is None:
+        faults = "; ".join(f.detail for f in res.faults) or "the drop did not happen"
+        return LegOutcome(index=index, task_class="actuation", modality="actuator", status="failed",
+                          summary=f"Could not deliver the {leg.payload}: {faults}.", locations=[_loc(spot)])
+    rel = drop.release
+    return LegOutcome(index=index, task_class="actuation", modality="actuator", status="done",
+                      summary=f"Delivered the {leg.payload} at ({rel.x_m:.2f}, {rel.y_m:.2f}) m.",
+                      locations=[Location(x_m=rel.x_m, y_m=rel.y_m, label=f"{leg.payload} dropped")])
+
+
+def is_sense_id(leg: Leg) -> bool:
+    return leg.task_class is TaskClass.ID and leg.modality not in (Modality.CAMERA, None)
+
+
+def drone_of(ctx: LegContext) -> SimDrone:
+    return ctx.space.drone

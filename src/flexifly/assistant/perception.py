@@ -1,0 +1,186 @@
+"""Zoom-in perception for the assistant: snapshot the cameras, stitch, propose crops once, ask per target.
+
+From the stitched floor mosaic to candidate places in the world frame: each detector box is mapped back along its
+camera's ray to the height of the surface under it (from the floor plan), so a phone on a 0.75 m desk lands at the
+right floor position. Regions are computed once per snapshot and reused for every target asked about.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flexifly.cameras.base import Camera, Frame
+from flexifly.cameras.base import LabelLayer as CameraLabels
+from flexifly.cameras.stitch import FloorMap, stitch
+from flexifly.errors import ConfigError
+from flexifly.models.vision import LabelLayer, create_detector, create_vlm
+from flexifly.vision.grounding import ground
+from flexifly.vision.regions import propose_regions
+from flexifly.vision.segmentation import create_segmenter
+from flexifly.vision.types import MaskSet, Region
+from flexifly.world.world import World
+
+#: segmenter for the 1 cm/px mosaic: no downscale and small segments, so phone-sized objects get their own masks
+MOSAIC_SEGMENTER = "graph://?max_side=0&min_size=40"
+#: candidates closer than this on the floor are one place (the same object seen in two crops or cameras)
+MERGE_RADIUS_M = 0.25
+
+
+@dataclass(frozen=True)
+class Place:
+    """A candidate place: world frame metres (z = height of the surface it rests on), what was asked, the score,
+    and the mosaic box (x0, y0, x1, y1 px) that supports it."""
+
+    label: str
+    x_m: float
+    y_m: float
+    z_m: float
+    score: float
+    box_px: tuple[float, float, float, float]
+    from_detector: bool = True
+
+
+@dataclass
+class PerceptionStats:
+    """Model calls and time spent, accumulated over a command."""
+
+    vlm_calls: int = 0
+    detector_calls: int = 0
+    model_time_s: float = 0.0
+    segment_time_s: float = 0.0
+
+
+@dataclass
+class Snapshot:
+    """One stitched view of the space with its crops (computed once per method, reused for every target)."""
+
+    floor_map: FloorMap
+    t_s: float
+    labels: LabelLayer | None
+    _masks: MaskSet | None = None
+    _regions: dict[str, list[Region]] = field(default_factory=dict)
+
+
+def sim_label_names(layer: CameraLabels, world: World) -> dict[int, str]:
+    """What a simulated model may call each label: furniture kind, object class, 'person waving' for waving people."""
+    people = {p.id: p for p in world.scenario.people}
+    names: dict[int, str] = {}
+    for lid, info in layer.info.items():
+        if info.kind == "person":
+            person = people.get(info.id)
+            names[lid] = "person waving" if person is not None and person.posture == "waving" else "person"
+        else:
+            names[lid] = info.cls.replace("_", " ")
+    return names
+
+
+class Perception:
+    """Cameras -> mosaic -> crops -> VLM question per crop -> detector boxes -> places on the floor."""
+
+    def __init__(
+        self,
+        world: World,
+        cameras: Sequence[Camera],
+        *,
+        segmenter: str = MOSAIC_SEGMENTER,
+        vlm: str = "sim://",
+        detector: str = "sim://",
+        k: int = 5,
+        seed: int = 0,
+    ) -> None:
+        if not cameras:
+            raise ConfigError("perception needs at least one camera")
+        self.world = world
+        self.cameras = list(cameras)
+        self.segmenter = create_segmenter(segmenter)
+        self.vlm = create_vlm(_seeded(vlm, seed))
+        self.detector = create_detector(_seeded(detector, seed + 1))
+        self.k = k
+        self.stats = PerceptionStats()
+        for cam in self.cameras:
+            cam.connect()
+
+    def snapshot(self) -> Snapshot:
+        """Read every camera and stitch the frames into a floor map."""
+        frames: list[Frame] = [cam.read() for cam in self.cameras]
+        b = self.world.scenario.bounds
+        fmap = stitch(frames, (b.x0, b.y0, b.x1, b.y1))
+        labels = None
+        if fmap.labels is not None:
+            layer = CameraLabels(fmap.labels, fmap.label_info)
+            labels = LabelLayer(fmap.labels, sim_label_names(layer, self.world))
+        return Snapshot(fmap, frames[0].t_s, labels)
+
+    def regions(self, snap: Snapshot, method: str) -> list[Region]:
+        """Crops of ``snap`` by ``method`` (``whole`` for the camera baseline, an ``arck`` variant otherwise)."""
+        if method not in snap._regions:
+            t0 = time.perf_counter()
+            if snap._masks is None:
+                img = np.ascontiguousarray(snap.floor_map.image[:, :, ::-1])
+                h, w = img.shape[:2]
+                snap._masks = MaskSet.from_masks(self.segmenter.segment(img), (w, h))
+            snap._regions[method] = propose_regions(snap._masks, self.k, method)
+            self.stats.segment_time_s += time.perf_counter() - t0
+        return snap._regions[method]
+
+    def locate(self, snap: Snapshot, targets: Sequence[str], method: str) -> list[Place]:
+        """Places where any of ``targets`` is, best first, merged across targets, crops and cameras."""
+        regions = self.regions(snap, method)
+        img = np.ascontiguousarray(snap.floor_map.image[:, :, ::-1])
+        places: list[Place] = []
+        for target in targets:
+            t0 = time.perf_counter()
+            res = ground(
+                img,
+                target,
+                segmenter=self.segmenter,
+                vlm=self.vlm,
+                detector=self.detector,
+                k=self.k,
+                labels=snap.labels,
+                regions=regions,
+            )
+            self.stats.model_time_s += time.perf_counter() - t0
+            self.stats.vlm_calls += res.vlm_calls
+            self.stats.detector_calls += res.detector_calls
+            for c in res.candidates:
+                xy = self._to_world(snap.floor_map, c.box_px)
+                if xy is None:
+                    continue
+                x, y, z = xy
+                places.append(Place(target, x, y, z, c.score, c.box_px, c.from_detector))
+        return merge_places(places)
+
+    def _to_world(self, fmap: FloorMap, box: tuple[float, float, float, float]) -> tuple[float, float, float] | None:
+        """World (x, y, surface z) of a mosaic box: follow the ray to the floor, look up the surface there, refine."""
+        try:
+            x, y = fmap.box_to_world(box, 0.0)
+            z = self.world.surface_height_m(x, y)
+            for _ in range(2):
+                x, y = fmap.box_to_world(box, z)
+                z = self.world.surface_height_m(x, y)
+        except ConfigError:
+            return None
+        if self.world.scenario.room_of(x, y) is None:
+            return None
+        return (x, y, z)
+
+
+def merge_places(places: Sequence[Place], radius_m: float = MERGE_RADIUS_M) -> list[Place]:
+    """Greedy merge of places closer than ``radius_m``, keeping the best-scored one; best first."""
+    kept: list[Place] = []
+    for p in sorted(places, key=lambda p: -p.score):
+        if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= radius_m for q in kept):
+            kept.append(p)
+    return kept
+
+
+def _seeded(address: str, seed: int) -> str:
+    if not address.startswith("sim://") or "seed=" in address:
+        return address
+    return address + ("&" if "?" in address else "?") + f"seed={seed}"

@@ -1,0 +1,211 @@
+"""The page in real headless Chromium (Debian's /usr/bin/chromium, driven over the DevTools protocol): type a command,
+answer the clarification by clicking, watch the drone move, see the answer; screenshots at laptop and phone width.
+Skipped when Chromium is not installed. Set FLEXIFLY_SCREENSHOTS=DIR to keep the screenshots."""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import re
+import shutil
+import socket
+import subprocess
+import tempfile
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+if not CHROMIUM.exists():
+    pytest.skip("headless Chromium (/usr/bin/chromium) is not installed", allow_module_level=True)
+pytest.importorskip("fastapi")
+uvicorn = pytest.importorskip("uvicorn")
+ws_client = pytest.importorskip("websockets.sync.client")
+
+from flexifly.assistant.session import Session  # noqa: E402
+
+from flexifly.store import open_store  # noqa: E402
+from flexifly.web.app import create_app  # noqa: E402
+
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--remote-debugging-port=0",
+    "--remote-allow-origins=http://127.0.0.1",
+]
+
+
+class Browser:
+    """A headless Chromium page over the DevTools protocol (what Playwright does, without the dependency)."""
+
+    def __init__(self, width: int, height: int) -> None:
+        self.profile = tempfile.mkdtemp(prefix="ffy-chromium-")
+        self.proc = subprocess.Popen(
+            [
+                str(CHROMIUM),
+                *FLAGS,
+                f"--user-data-dir={self.profile}",
+                f"--window-size={width},{height}",
+                "about:blank",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        url = None
+        deadline = time.time() + 30
+        while url is None and time.time() < deadline:
+            line = self.proc.stderr.readline() if self.proc.stderr else ""
+            m = re.search(r"DevTools listening on (ws://\S+)", line)
+            url = m.group(1) if m else None
+            if not line and self.proc.poll() is not None:
+                break
+        if url is None:
+            self.close()
+            pytest.fail("chromium did not start")
+        port = re.search(r":(\d+)/", url).group(1)  # type: ignore[union-attr]
+        page = next(p for p in httpx.get(f"http://127.0.0.1:{port}/json/list").json() if p["type"] == "page")
+        self.ws = ws_client.connect(page["webSocketDebuggerUrl"], max_size=2**26, origin="http://127.0.0.1")
+        self._id = 0
+        self.call("Page.enable")
+        self.call(
+            "Emulation.setDeviceMetricsOverride",
+            width=width,
+            height=height,
+            deviceScaleFactor=1,
+            mobile=width < 600,
+        )
+
+    def call(self, method: str, **params: Any) -> dict[str, Any]:
+        self._id += 1
+        self.ws.send(json.dumps({"id": self._id, "method": method, "params": params}))
+        while True:
+            msg = json.loads(self.ws.recv(timeout=30))
+            if msg.get("id") == self._id:
+                if "error" in msg:
+                    raise RuntimeError(f"{method}: {msg['error']}")
+                return msg.get("result", {})
+
+    def js(self, expr: str) -> Any:
+        r = self.call("Runtime.evaluate", expression=expr, returnByValue=True, awaitPromise=True)
+        if "exceptionDetails" in r:
+            raise RuntimeError(r["exceptionDetails"].get("text", "script error"))
+        return r["result"].get("value")
+
+    def wait(self, expr: str, timeout_s: float = 30.0) -> Any:
+        deadline = time.time() + timeout_s
+        while time.time() < deadline:
+            value = self.js(expr)
+            if value:
+                return value
+            time.sleep(0.05)
+        raise AssertionError(f"timed out waiting for: {expr}")
+
+    def screenshot(self, path: Path) -> bytes:
+        data = base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
+        path.write_bytes(data)
+        return data
+
+    def close(self) -> None:
+        if getattr(self, "ws", None) is not None:
+            self.ws.close()
+        self.proc.terminate()
+        self.proc.wait(10)
+        shutil.rmtree(self.profile, ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, str]]:
+    db = tmp_path_factory.mktemp("page") / "flexifly.db"
+    store = open_store(f"sqlite:///{db}")
+    app = create_app(Session(scenario="office", seed=0, store=store), store)
+    _, token = app.state.tokens.create("browser")
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    srv = uvicorn.Server(uvicorn.Config(app, log_level="warning"))
+    thread = threading.Thread(target=srv.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    base = f"http://127.0.0.1:{port}"
+    deadline = time.time() + 20
+    while time.time() < deadline:
+        try:
+            if httpx.get(base + "/api/health", timeout=1).status_code == 200:
+                break
+        except httpx.TransportError:
+            time.sleep(0.1)
+    yield base, token
+    srv.should_exit = True
+    thread.join(10)
+    app.state.runner.wait_idle(30)
+
+
+def _shots() -> Path:
+    out = os.environ.get("FLEXIFLY_SCREENSHOTS")
+    if out:
+        Path(out).mkdir(parents=True, exist_ok=True)
+        return Path(out)
+    return Path(tempfile.mkdtemp(prefix="ffy-shots-"))
+
+
+def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
+    base, token = server
+    shots = _shots()
+    b = Browser(1280, 900)
+    try:
+        b.call("Page.navigate", url=f"{base}/#token={token}")
+        b.wait("document.getElementById('plan').complete && document.getElementById('plan').naturalWidth > 0")
+        assert b.js("location.hash") == ""  # the token left the address bar
+        b.js(
+            "document.getElementById('command').value = 'where is the best place to sit?';"
+            "document.getElementById('send').click(); true"
+        )
+        b.wait("!document.getElementById('clarify').hidden")
+        n_options = b.js("document.querySelectorAll('#clarify-options button').length")
+        assert n_options >= 2
+        b.screenshot(shots / "web-clarify.png")
+        b.js("document.querySelector('#clarify-options button').click(); true")
+        # watch the drone move: its marker on the map changes place while the mission runs
+        first = b.wait(
+            "(d => d && d.getAttribute('cx') + ',' + d.getAttribute('cy'))(document.getElementById('drone-dot'))"
+        )
+        b.wait(
+            "(d => d && d.getAttribute('cx') + ',' + d.getAttribute('cy') !== "
+            + json.dumps(first)
+            + ")(document.getElementById('drone-dot'))"
+        )
+        b.wait("document.getElementById('m-status').textContent === 'answered'", timeout_s=60)
+        b.wait(
+            "!document.getElementById('answer').hidden && document.getElementById('answer-text').textContent"
+        )
+        assert b.js("document.querySelectorAll('#timeline li').length") >= 4
+        assert b.js("document.querySelectorAll('#charts canvas').length") >= 1
+        assert b.js("document.querySelectorAll('#history li').length") >= 1
+        png = b.screenshot(shots / "web-laptop.png")
+        assert png[:4] == b"\x89PNG" and len(png) > 20_000
+    finally:
+        b.close()
+    phone = Browser(390, 1400)
+    try:
+        phone.call("Page.navigate", url=f"{base}/")
+        phone.wait(
+            "document.querySelectorAll('#history li').length > 0 && document.getElementById('plan').naturalWidth > 0"
+        )
+        width = phone.js("document.documentElement.scrollWidth")
+        assert width <= 390, f"the page scrolls sideways on a phone ({width} px)"
+        phone.wait("document.getElementById('answer-text').textContent")
+        phone.screenshot(shots / "web-phone.png")
+    finally:
+        phone.close()
