@@ -121,7 +121,7 @@ def test_threshold_filters_and_bad_phrases(tiny_owlv2: Path) -> None:
 
 
 def test_bad_model_folders(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match="config.json"):
+    with pytest.raises(ConfigError, match=r"config\.json"):
         create_detector(f"hf://{tmp_path}")
     (tmp_path / "config.json").write_text(json.dumps({"model_type": "bert"}))
     with pytest.raises(ConfigError, match="supported"):

@@ -44,8 +44,9 @@ def _found(result) -> bool:  # type: ignore[no-untyped-def]
 
 def test_pipeline_finds_small_phone_and_counts_calls() -> None:
     img, labels = scene()
-    seg = create_segmenter("graph://?max_side=0&min_size=40")  # full resolution: the phone is its own segment
-    hits = {"arck-cover": 0, "arck-zoom": 0, "whole": 0}
+    # full resolution, one level: the phone is its own segment
+    seg = create_segmenter("graph://?max_side=0&min_size=40&k=500&half=none")
+    hits = {"arck-cover": 0, "arck-zoom": 0, "arck-window": 0, "whole": 0}
     for method in hits:
         for seed in range(8):
             vlm, det = create_vlm(f"sim://?seed={seed}"), create_detector(f"sim://?seed={seed}")
@@ -65,8 +66,8 @@ def test_pipeline_finds_small_phone_and_counts_calls() -> None:
                 assert ry0 <= c.box_px[1] + 1 and c.box_px[3] <= ry1 + 1
             hits[method] += _found(res)
     # the mechanism, not a scripted outcome: zooming makes the 16 x 10 px phone large enough to be recognised
-    assert min(hits["arck-cover"], hits["arck-zoom"]) > hits["whole"]
-    assert max(hits["arck-cover"], hits["arck-zoom"]) >= 4, hits
+    assert min(hits["arck-cover"], hits["arck-zoom"], hits["arck-window"]) > hits["whole"], hits
+    assert max(hits["arck-cover"], hits["arck-zoom"], hits["arck-window"]) >= 4, hits
 
 
 def test_same_seed_same_answer() -> None:

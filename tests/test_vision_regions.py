@@ -59,7 +59,7 @@ def test_every_method_respects_budget_and_image(method: str) -> None:
 
 def test_improved_variants_keep_aspect_range() -> None:
     ms = _masks(500, seed=3)
-    for method in ("arck-pad", "arck-zoom", "arck-cover"):
+    for method in ("arck-pad", "arck-zoom", "arck-cover", "arck-window"):
         for c in propose_regions(ms, 5, method):
             assert ASPECT_MIN <= c.aspect <= ASPECT_MAX, (method, c)
 
@@ -99,6 +99,32 @@ def test_zoom_variant_zooms_into_small_objects() -> None:
     ms = MaskSet.from_boxes(boxes, (1280, 720))
     crops = propose_regions(ms, 5, "arck-zoom")
     assert max(max(c.width_px, c.height_px) for c in crops) < 400
+
+
+def test_window_variant_zooms_onto_clutter_not_the_whole_view() -> None:
+    # two clumps of 10 px objects in a 1280x720 view: the whole view makes them 2.6 px at 336 px input; the winner
+    # must put small crops (longer side <= 10 * 336 / 32 = 105 px would be ideal; < 400 px is required) on both clumps
+    rng = np.random.default_rng(1)
+    a = rng.uniform([100, 100], [180, 160], (25, 2))
+    b = rng.uniform([1000, 500], [1080, 560], (25, 2))
+    xy = np.concatenate([a, b])
+    ms = MaskSet.from_boxes(np.concatenate([xy, xy + 10], axis=1), (1280, 720))
+    crops = propose_regions(ms, 5)  # the default method
+    assert crops[0].method == "arck-window"
+    for clump in (a, b):
+        holding = [c for c in crops if c.box[0] <= clump[:, 0].min() and c.box[2] >= clump[:, 0].max() + 10]
+        assert holding and min(max(c.width_px, c.height_px) for c in holding) < 400
+    assert all(ASPECT_MIN <= c.aspect <= ASPECT_MAX for c in crops)
+
+
+def test_window_variant_members_are_intact_in_their_crop() -> None:
+    ms = _masks(300, seed=4)
+    for c in propose_regions(ms, 5, "arck-window"):
+        assert c.members, c
+        b = ms.boxes[np.array(c.members)]
+        ix = np.clip(np.minimum(b[:, 2], c.box[2]) - np.maximum(b[:, 0], c.box[0]), 0, None)
+        iy = np.clip(np.minimum(b[:, 3], c.box[3]) - np.maximum(b[:, 1], c.box[1]), 0, None)
+        assert np.all(ix * iy >= 0.9 * (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1]) - 1)
 
 
 def test_zero_masks_fall_back_to_whole_image_and_bad_k() -> None:

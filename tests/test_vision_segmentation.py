@@ -38,6 +38,22 @@ def test_downscaled_segmentation_reports_source_pixels() -> None:
     assert sum(m.area_px for m in masks) == pytest.approx(320 * 240, rel=0.02)
 
 
+def test_multiscale_levels_add_masks_and_bad_levels() -> None:
+    one = create_segmenter("graph://?min_size=20&half=none").segment(_image())
+    multi = create_segmenter("graph://?min_size=20&half=150:10,300:20").segment(_image())
+    assert len(multi) > len(one)
+    for m in multi:  # half-size levels still report source pixels
+        x0, y0, x1, y1 = m.box
+        assert 0 <= x0 < x1 <= 320 and 0 <= y0 < y1 <= 240
+    boxes = np.array([m.box for m in multi[len(one) :]])
+    assert (
+        np.abs(boxes - np.array((30, 40, 120, 100))).max(1) <= 6
+    ).any()  # the red rectangle at half size too
+    for bad in ("graph://?half=150", "graph://?half=0:10", "graph://?k=-1"):
+        with pytest.raises(ConfigError):
+            create_segmenter(bad)
+
+
 def test_labels_to_masks_exact() -> None:
     lab = np.zeros((4, 5), np.int32)
     lab[1:3, 2:5] = 3

@@ -32,7 +32,7 @@ def test_builtins_are_office_home_lab_and_valid() -> None:
     assert {"office", "home", "lab"} <= set(builtin_names())
     office = load_scenario("office")
     b = office.bounds
-    assert (b.x1 - b.x0, b.y1 - b.y0) == (10, 8) and len(office.cameras) == 4 and office.station is not None
+    assert (b.x1 - b.x0, b.y1 - b.y0) == (10, 8) and len(office.cameras) >= 4 and office.station is not None
     home = load_scenario("home")
     assert {"living", "kitchen", "bedroom"} <= {r.id for r in home.rooms}
     lab = load_scenario("lab")

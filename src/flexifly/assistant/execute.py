@@ -23,7 +23,7 @@ from flexifly.drone.sim import SimDrone
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.plan import plan_mission
 from flexifly.mission.result import Leg as MissionLeg
-from flexifly.mission.result import LegKind, MissionResult, PointResult, PointStatus, Target
+from flexifly.mission.result import LegKind, MissionResult, PointResult, Target
 from flexifly.store.base import EventKind
 from flexifly.world.quantities import UNITS, Quantity
 
@@ -101,7 +101,7 @@ class LegContext:
                     for s in plan.stages
                 ],
                 "swaps": plan.swaps,
-                "estimated_s": plan.duration_s,
+                "estimated_s": plan.estimated_duration_s,
             },
         )
 
@@ -123,7 +123,7 @@ class LegContext:
         result = MissionExecutor(drone, self.space.station, on_point=point, cancelled=self.cancelled).run(plan)
         self.drone_time_s += self.now_s - t0
         for sw in result.swaps:
-            self.emit(EventKind.SWAP, {"ok": sw.ok, "attached": getattr(sw, "attached", None)})
+            self.emit(EventKind.SWAP, {"ok": sw.ok, "attached": sw.attached, "duration_s": sw.duration_s})
         self.missions.append(result)
         return result
 
@@ -267,9 +267,9 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     outcomes: list[LegOutcome] = []
     if not places:
         return [
-            LegOutcome(index=i, task_class=l.task_class.value, modality=l.modality.value, status="done",
+            LegOutcome(index=i, task_class=lg.task_class.value, modality=lg.modality.value, status="done",
                        summary=f"The cameras found no {'/'.join(labels)} to compare.")
-            for i, l in legs
+            for i, lg in legs
         ]
     per_leg_values: list[list[float]] = []
     directions: list[bool] = []
@@ -388,7 +388,7 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                 rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
                 if rd is None or rr is None:
                     continue
-                hit, excess = above_reference(Measured(p.label, rd.value, rd.uncertainty), Measured("ambient", rr.value, rr.uncertainty), threshold)
+                hit, _ = above_reference(Measured(p.label, rd.value, rd.uncertainty), Measured("ambient", rr.value, rr.uncertainty), threshold)
                 if hit:
                     return LegOutcome(
                         index=index, task_class="surveillance", modality=leg.modality.value, status="done",

@@ -6,6 +6,7 @@ import sys
 
 import typer
 
+from flexifly.cli import ask as ask_cli
 from flexifly.cli import bench as bench_cli
 from flexifly.cli import cameras as cameras_cli
 from flexifly.cli import plan as plan_cli
@@ -21,6 +22,7 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+app.command("ask")(ask_cli.ask)
 app.add_typer(scenario_cli.app, name="scenario")
 app.add_typer(cameras_cli.app, name="cameras")
 app.command("bench")(bench_cli.bench)

@@ -72,8 +72,9 @@ class HfDetector:
             # OWLv2 pads to a square: boxes are relative to the padded side
             side = max(h, w)
             # transformers >= 4.51 names it post_process_grounded_object_detection; older ones only have the plain name
-            post = getattr(self._processor, "post_process_grounded_object_detection", None) or getattr(
-                self._processor, "post_process_object_detection"
+            post = (
+                getattr(self._processor, "post_process_grounded_object_detection", None)
+                or self._processor.post_process_object_detection
             )
             res = post(out, threshold=self.threshold, target_sizes=torch.tensor([[side, side]]))[0]
             det = Detections.from_owlv2(res, phrases)

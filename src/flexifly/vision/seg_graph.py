@@ -85,9 +85,7 @@ class GraphSegmenter:
         img = np.ascontiguousarray(img)
         masks = self._level(img, w, self.k, self.min_size)
         if self.half and min(img.shape[:2]) >= 8:
-            small = cv2.resize(
-                img, (img.shape[1] // 2, img.shape[0] // 2), interpolation=cv2.INTER_AREA
-            )
+            small = cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2), interpolation=cv2.INTER_AREA)
             for k, mn in self.half:
                 masks.extend(self._level(small, w, k, mn))
         return masks

@@ -305,16 +305,6 @@ def _poison(d: _Draft) -> Callable[[World], Truth]:
     )
 
 
-def _legs(
-    task: str, command: str, *stages: Callable[[_Draft], Callable[[World], Truth]]
-) -> Callable[[_Draft], Callable[[World], Truth]]:
-    def stage(d: _Draft) -> Callable[[World], Truth]:
-        measures = [s(d) for s in stages]
-        return lambda w: Truth(task, command, legs=tuple(m(w) for m in measures))
-
-    return stage
-
-
 def _medicine_snack(d: _Draft) -> Callable[[World], Truth]:
     person = _deliver("medicine", "bring me my medicine")(d)
 
@@ -338,6 +328,17 @@ def _kettle_warm(d: _Draft) -> Callable[[World], Truth]:
         quantity=Quantity.TEMPERATURE,
         direction="max",
     )
+
+
+def _poison_warmest(d: _Draft) -> Callable[[World], Truth]:
+    warm = _kettle_warm(d)
+
+    def measure(w: World) -> Truth:
+        first = warm(w)
+        drop = Truth("deliver_poison", "put poison there", first.targets, first.target_xy_m)
+        return Truth("poison_warmest", "put poison in the warmest area", legs=(first, drop))
+
+    return measure
 
 
 def _plant_spot(d: _Draft) -> Callable[[World], Truth]:
@@ -381,9 +382,7 @@ TASKS: dict[str, TaskSpec] = {
     ),
     "poison": TaskSpec("rat poison to a named place", _poison),
     "medicine_snack": TaskSpec("T1 actuate + actuate", _medicine_snack),
-    "poison_warmest": TaskSpec(
-        "T2 sense + actuate", _legs("poison_warmest", "put poison in the warmest area", _kettle_warm)
-    ),
+    "poison_warmest": TaskSpec("T2 sense + actuate", _poison_warmest),
     "plant_spot": TaskSpec("T3 sense + sense", _plant_spot),
 }
 
@@ -398,5 +397,17 @@ def make_trial(task: str, seed: int, scenario: str | Scenario = "office") -> Tri
     rng = np.random.default_rng([seed, name_hash])
     draft = _Draft(base=base, rng=rng)
     measure = spec.stage(draft)
+    world = World(draft.build())
+    return Trial(world=world, truth=measure(world), seed=seed)
+
+
+def make_find_trial(cls: str, seed: int, scenario: str | Scenario = "office") -> Trial:
+    """A find-the-object trial for any catalogue class (the generic form of ``find_phone``)."""
+    if cls not in OBJECT_CLASSES:
+        raise ConfigError(f"unknown object class '{cls}'; known: {', '.join(sorted(OBJECT_CLASSES))}")
+    base = load_scenario(scenario) if isinstance(scenario, str) else scenario
+    rng = np.random.default_rng([seed, sum(ord(c) * (i + 1) for i, c in enumerate(f"find:{cls}/{base.name}"))])
+    draft = _Draft(base=base, rng=rng)
+    measure = _find(cls, f"where is my {cls}?")(draft)
     world = World(draft.build())
     return Trial(world=world, truth=measure(world), seed=seed)

@@ -9,7 +9,7 @@ const FINAL = ["answered", "failed", "cancelled", "interrupted"];
 const SVGNS = "http://www.w3.org/2000/svg";
 const S = {
   token: null, map: null, lastSeq: 0, missionId: null, detail: null, seen: 0, track: [], readings: [],
-  question: null, drone: null, busy: null, stops: 0, done: 0, cams: [], drawQueued: false,
+  question: null, drone: null, busy: null, stops: 0, done: 0, visited: new Set(), cams: [], drawQueued: false,
 };
 
 // ---------------------------------------------------------------- API
@@ -132,7 +132,8 @@ function candidatesOf(d) {
 function routeOf(d) {
   const r = d && d.route;
   if (!r) return [];
-  const list = r.route || r.points || r.stops || r.targets || r.waypoints || [];
+  let list = r.route || r.points || r.stops || r.targets || r.waypoints || [];
+  if (Array.isArray(r.stages)) list = r.stages.flatMap((s) => s.targets || []);
   return list.map(pt).filter(Boolean);
 }
 
@@ -143,8 +144,10 @@ function drawOverlay() {
   g.replaceChildren();
   const s = m.scale_px_per_m;
   const d = S.detail;
-  for (const r of (d && d.perception && d.perception.regions) || []) {
-    const b = boxM(r);
+  const per = (d && d.perception) || {};
+  const regions = (per.regions_m || []).map((b) => ({ box_m: b })).concat(per.regions || []);
+  for (const r of regions) {
+    const b = Array.isArray(r) ? null : boxM(r); // bare arrays are mosaic pixels: not drawable on the plan
     if (!b) continue;
     const a = px([b[0], b[3]]), c = px([b[2], b[1]]);
     svg("rect", { class: "region", x: a[0], y: a[1], width: c[0] - a[0], height: c[1] - a[1], rx: 4 }, g);
@@ -275,10 +278,11 @@ function addEvent(e, live) {
     case "drone": {
       const p = pt(d);
       if (p) { S.track.push(p); if (live) S.drone = Object.assign({}, S.drone || {}, d, { localized: true }); }
+      if (d.target !== undefined) S.visited.add(d.target);
+      S.done = S.visited.size;
       break;
     }
-    case "reading": S.readings.push(Object.assign({ sim_time_s: e.sim_time_s }, d)); S.done++; if (live) renderCharts(); break;
-    case "image": S.done++; break;
+    case "reading": S.readings.push(Object.assign({ sim_time_s: e.sim_time_s }, d)); if (live) renderCharts(); break;
     case "mission_planned": S.stops = routeOf({ route: d }).length || S.stops; break;
     case "question": S.question = d; if (live) showQuestion(); break;
     case "perception": if (S.detail) { S.detail.perception = d; } break;
@@ -309,14 +313,17 @@ function describe(e) {
     }
     case "mission_planned": {
       const n = routeOf({ route: d }).length;
-      return d.summary || ("Route: " + n + " stop" + (n === 1 ? "" : "s") + (d.modules ? ", modules " + d.modules.join(", ") : ""));
+      const mods = d.modules || (d.stages || []).map((s) => s.module).filter(Boolean);
+      return d.summary || ("Route: " + n + " stop" + (n === 1 ? "" : "s") + (mods.length ? ", module " + mods.join(" then ") : "") +
+        (typeof d.estimated_s === "number" ? ", about " + fmt(d.estimated_s, 0) + " s" : ""));
     }
     case "drone": {
       const p = pt(d);
-      return (d.summary || d.phase || "Drone") + (p ? " at " + fmt(p[0], 2) + ", " + fmt(p[1], 2) + " m" : "");
+      return (d.summary || (d.target ? "Drone reached " + d.target : d.phase || "Drone")) + (p ? " at " + fmt(p[0], 2) + ", " + fmt(p[1], 2) + " m" : "");
     }
-    case "swap": return d.summary || ("Module swap: " + (d.from || d.old || "none") + " → " + (d.to || d.new || d.module || "none") +
-      (typeof d.duration_s === "number" ? " (" + fmt(d.duration_s, 0) + " s)" : ""));
+    case "swap":
+      if (d.attached !== undefined || d.ok !== undefined) return "Module swap" + (d.attached ? ": " + d.attached + " attached" : "") + (d.ok === false ? " (failed)" : "");
+      return d.summary || ("Module swap: " + (d.from || "none") + " → " + (d.to || d.module || "none"));
     case "reading": return (d.label || d.target || "reading") + ": " + fmt(d.value, 2) + " " + (d.unit || "") + (d.quantity ? " (" + d.quantity + ")" : "");
     case "image": return "Image: " + (d.name || d.label || "");
     case "answer": return d.answer || d.text || "answered";
@@ -356,7 +363,25 @@ function renderProgress() {
 function renderCharts() {
   const box = $("charts");
   box.replaceChildren();
+  const byQ = new Map();
   for (const r of S.readings) {
+    if ((r.series || []).length) continue;
+    const q = r.quantity || r.unit || "reading";
+    if (!byQ.has(q)) byQ.set(q, []);
+    byQ.get(q).push(r);
+  }
+  for (const [q, rs] of byQ) {
+    const c = el("div", "chart wide");
+    const head = el("div", "t");
+    head.append(el("span", "", q + " per location"), el("b", "", rs[0].unit || ""));
+    const cv = el("canvas");
+    cv.style.height = Math.max(70, 20 * rs.length + 10) + "px";
+    c.append(head, cv);
+    box.appendChild(c);
+    drawBars(cv, rs);
+  }
+  for (const r of S.readings) {
+    if (!(r.series || []).length) continue;
     const c = el("div", "chart");
     const head = el("div", "t");
     head.append(el("span", "", (r.label || r.target || "?") + (r.quantity ? " · " + r.quantity : "")),
@@ -366,6 +391,30 @@ function renderCharts() {
     box.appendChild(c);
     drawSeries(cv, r.series || [], r.value);
   }
+}
+function drawBars(cv, rs) {
+  const dpr = window.devicePixelRatio || 1;
+  const w = cv.clientWidth || 300, h = cv.clientHeight || 70;
+  cv.width = w * dpr; cv.height = h * dpr;
+  const ctx = cv.getContext("2d");
+  ctx.scale(dpr, dpr);
+  const vals = rs.map((r) => r.value).filter((v) => typeof v === "number" && isFinite(v));
+  if (!vals.length) return;
+  let lo = Math.min(...vals), hi = Math.max(...vals);
+  const pad = (hi - lo) * 0.15 || Math.abs(hi) * 0.05 || 1;
+  lo -= pad; hi += pad;
+  const best = new Set(((S.detail && S.detail.result && S.detail.result.locations) || []).map((l) => l.label));
+  const labelW = Math.min(110, w * 0.4), rowH = (h - 6) / rs.length;
+  ctx.font = "11px system-ui, sans-serif"; ctx.textBaseline = "middle";
+  rs.forEach((r, i) => {
+    const y = 3 + i * rowH, name = String(r.label || r.target || "?");
+    ctx.fillStyle = "#374151"; ctx.fillText(name.slice(0, 16), 2, y + rowH / 2);
+    if (typeof r.value !== "number") return;
+    const bw = (w - labelW - 50) * (r.value - lo) / (hi - lo);
+    ctx.fillStyle = best.has(name) ? "#15803d" : "#1d6fd8";
+    ctx.fillRect(labelW, y + 2, Math.max(2, bw), Math.max(4, rowH - 4));
+    ctx.fillStyle = "#111827"; ctx.fillText(fmt(r.value, 2), labelW + Math.max(2, bw) + 4, y + rowH / 2);
+  });
 }
 function drawSeries(cv, series, settled) {
   const dpr = window.devicePixelRatio || 1;
@@ -396,7 +445,7 @@ function drawSeries(cv, series, settled) {
 // ---------------------------------------------------------------- mission view
 async function selectMission(id) {
   S.missionId = id; S.detail = null; S.seen = 0; S.track = []; S.readings = []; S.question = null;
-  S.stops = 0; S.done = 0; S.progress = undefined;
+  S.stops = 0; S.done = 0; S.visited = new Set(); S.progress = undefined;
   $("timeline").replaceChildren(); $("charts").replaceChildren();
   for (const li of $("history").children) li.classList.toggle("sel", li.dataset.id === id);
   try {

@@ -1,4 +1,4 @@
-# The seed's deployment: an office/lab of 10 x 8 m with a kitchenette, watched by 4 ceiling cameras.
+# The seed's deployment: an office/lab of 10 x 8 m with a kitchenette, watched by ceiling cameras.
 name: office
 description: Open-plan office and lab, 10 x 8 m, with desks, a meeting table, a sofa corner, a lab bench and a kitchenette.
 ceiling_m: 3.0
@@ -64,10 +64,13 @@ station:
   pad: grooved
   slots: [camera, temp_moisture, light, co2, pm25, alcohol, actuator, actuator]
 cameras:
-  - {id: cam0, at: [2.5, 2.0, 2.95], yaw_deg: 0, pitch_deg: -90, hfov_deg: 110}
-  - {id: cam1, at: [7.5, 2.0, 2.95], yaw_deg: 0, pitch_deg: -90, hfov_deg: 110}
-  - {id: cam2, at: [2.5, 6.0, 2.95], yaw_deg: 0, pitch_deg: -90, hfov_deg: 110}
-  - {id: cam3, at: [7.5, 6.0, 2.95], yaw_deg: 0, pitch_deg: -90, hfov_deg: 110}
+  # 6 mounts: with 1280x720 pinhole lenses (no fisheye) the seed's 4 leave gaps at the drone's 1.2-1.5 m flight height
+  - {id: cam0, at: [2.5, 1.4, 2.95], hfov_deg: 120}
+  - {id: cam1, at: [7.5, 1.4, 2.95], hfov_deg: 120}
+  - {id: cam2, at: [2.5, 4.0, 2.95], hfov_deg: 120}
+  - {id: cam3, at: [7.5, 4.0, 2.95], hfov_deg: 120}
+  - {id: cam4, at: [2.5, 6.6, 2.95], hfov_deg: 120}
+  - {id: cam5, at: [7.5, 6.6, 2.95], hfov_deg: 120}
 no_fly:
   - {id: shelf_zone, box: [9.4, 2.8, 10.0, 4.4], z_m: [0.0, 2.2]}
   - {id: fridge_zone, box: [0.0, 7.1, 1.0, 8.0], z_m: [0.0, 2.2]}

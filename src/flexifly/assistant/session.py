@@ -1,0 +1,336 @@
+"""The assistant's session: one space (simulated by default), its drone and station, a store; ``ask`` runs commands.
+
+command -> plan (``rules://`` or a language model) -> clarification -> per leg: cameras -> crops -> VLM/detector ->
+candidates -> mission (module, route, swaps) -> measurements -> decision -> answer with evidence. Every step is stored
+and streamed as an :class:`~flexifly.store.base.Event`. On the simulator a command stages a matching seeded trial
+(a phone to find, a heater near a seat, ...) so that the answer can be scored against the truth.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import cv2
+import numpy as np
+
+from flexifly.assistant import execute as ex
+from flexifly.assistant.perception import Perception
+from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
+from flexifly.assistant.planning.plan import Modality, TaskClass
+from flexifly.assistant.result import AskResult, DroneState, LegOutcome, Location, SystemState
+from flexifly.assistant.space import SimSpace
+from flexifly.assistant.truth import score
+from flexifly.errors import FlexiFlyError
+from flexifly.store.base import Event, EventKind, MissionStatus, Store
+from flexifly.world.catalog import OBJECT_CLASSES
+from flexifly.world.generator import TASKS, Trial, make_trial
+from flexifly.world.render import render_plan
+from flexifly.world.world import World
+
+MAX_COMMAND_CHARS = 500
+SYSTEMS = ("flexifly", "camera", "arck", "sensor")
+
+
+@dataclass(frozen=True)
+class DeploymentConfig:
+    """Which backends to use, by address (see the README); the defaults are the embedded offline ones."""
+
+    llm: str = "rules://"
+    vlm: str = "sim://"
+    detector: str = "sim://"
+    segmenter: str = "graph://?max_side=0&min_size=40"
+    k: int = 5
+
+
+def task_for(plan: TaskPlan) -> str | None:
+    """The generator task that stages a world where ``plan`` has a true answer (None: use the space as it is)."""
+    legs = plan.legs
+    first = legs[0]
+    kinds = [leg.task_class for leg in legs]
+    if kinds == [TaskClass.ACTUATION, TaskClass.ACTUATION]:
+        return "medicine_snack"
+    if len(legs) == 2 and kinds[0] is TaskClass.ID and kinds[1] is TaskClass.ACTUATION:
+        return "poison_warmest"
+    if len(legs) == 2 and all(k is TaskClass.ID for k in kinds) and {leg.modality for leg in legs} == {Modality.HUMIDITY, Modality.LIGHT}:
+        return "plant_spot"
+    labels = [t.label for t in first.targets]
+    if first.task_class is TaskClass.ID and first.modality is Modality.CAMERA:
+        name = labels[0] if labels else ""
+        return {"phone": "find_phone", "keys": "find_key", "key": "find_key"}.get(name, f"find:{name}" if name in OBJECT_CLASSES else None)
+    if first.task_class is TaskClass.ID and first.modality in (Modality.TEMPERATURE, Modality.HUMIDITY, Modality.LIGHT):
+        return f"sit_{first.modality.value}"
+    if first.task_class is TaskClass.STATE:
+        return {Modality.TEMPERATURE: "stove", Modality.HUMIDITY: "faucet"}.get(first.modality)  # type: ignore[arg-type]
+    if first.task_class is TaskClass.SURVEILLANCE:
+        return {Modality.PM25: "food_burning", Modality.ALCOHOL: "chemical_spill"}.get(first.modality)  # type: ignore[arg-type]
+    if first.task_class is TaskClass.ACTUATION:
+        return "medicine" if any(t.label == "person waving" for t in first.targets) or not first.targets else "poison"
+    return None
+
+
+class Session:
+    """One space and its devices; ``ask`` is thread-safe against ``cancel``/``state`` (one command at a time)."""
+
+    def __init__(
+        self,
+        scenario: str = "office",
+        seed: int = 0,
+        store: Store | None = None,
+        config: DeploymentConfig | None = None,
+        stage: bool = True,
+    ) -> None:
+        self.scenario_name = scenario
+        self.seed = seed
+        self.store = store
+        self.config = config or DeploymentConfig()
+        self.stage = stage
+        self.planner = create_planner(self.config.llm)
+        self._lock = threading.Lock()
+        self._cancel: set[str] = set()
+        self._busy: str | None = None
+        self.trial: Trial | None = None
+        self.space = SimSpace.build(World.load(scenario), seed)
+        self._results: dict[str, AskResult] = {}
+
+    # -- live state ------------------------------------------------------------------------------------------------
+    @property
+    def camera_ids(self) -> list[str]:
+        return [c.id for c in self.space.cameras]
+
+    def state(self) -> SystemState:
+        d = self.space.drone
+        p = d.pose()
+        b = d.battery()
+        return SystemState(
+            scenario=self.space.world.name,
+            sim_time_s=d.clock.now_s(),
+            drone=DroneState(
+                x_m=p.x_m if p.localised else None,
+                y_m=p.y_m if p.localised else None,
+                z_m=p.z_m if p.localised else None,
+                yaw_deg=p.yaw_deg if p.localised else None,
+                localized=bool(p.localised),
+                flying=d.flying,
+                battery_pct=100.0 * b.soc,
+                battery_v=b.voltage_v,
+                module=d.module.name if d.module is not None else None,
+            ),
+            station_slots=[s.module for s in self.space.station.rack()],
+            station_pad=self.space.station.pad_kind.value,
+            busy_mission=self._busy,
+        )
+
+    def cancel(self, mission_id: str) -> bool:
+        """Ask the running mission ``mission_id`` to stop; the drone returns and lands. False if it is not running."""
+        with self._lock:
+            if self._busy != mission_id:
+                return False
+            self._cancel.add(mission_id)
+            return True
+
+    def recover(self) -> list[str]:
+        """At start-up: missions left running by a stopped process become interrupted; the drone is on its pad."""
+        return self.store.mark_interrupted() if self.store is not None else []
+
+    def render_plan_png(self, mission_id: str | None = None) -> bytes:
+        """The floor plan (with the mission's answer locations when given) as PNG bytes."""
+        img = render_plan(self.space.world, t_s=self.space.drone.clock.now_s())
+        result = self._results.get(mission_id or "")
+        if result is not None:
+            _mark(img, self.space.world, result.locations)
+        return _png(img)
+
+    def snapshot_png(self, camera_id: str) -> bytes:
+        cams = {c.id: c for c in self.space.cameras}
+        if camera_id not in cams:
+            raise FlexiFlyError(f"no camera '{camera_id}'; cameras: {', '.join(cams)}")
+        cam = cams[camera_id]
+        cam.connect()
+        return _png(cam.read().image)
+
+    # -- the main job ---------------------------------------------------------------------------------------------
+    def plan(self, command: str, answers: Sequence[str] = ()) -> TaskPlan:
+        text = command.strip()
+        if not text:
+            raise PlanError("the command is empty; ask something like 'where is my phone?'")
+        if len(text) > MAX_COMMAND_CHARS:
+            raise PlanError(f"the command is {len(text)} characters long; the limit is {MAX_COMMAND_CHARS}")
+        return resolve(self.planner.plan(text), list(answers))
+
+    def ask(
+        self,
+        command: str,
+        answers: Sequence[str] = (),
+        system: str = "flexifly",
+        mission_id: str | None = None,
+        on_event: Any = None,
+    ) -> AskResult:
+        """Run ``command`` end to end; never raises for a user's mistake (the result says what is wrong)."""
+        if system not in SYSTEMS:
+            raise FlexiFlyError(f"unknown system '{system}'; known: {', '.join(SYSTEMS)}")
+        wall0 = time.perf_counter()
+        record = None
+        if self.store is not None:
+            record = self.store.get_mission(mission_id) if mission_id else self.store.create_mission(
+                command, {"scenario": self.scenario_name, "seed": self.seed, "system": system}
+            )
+        mid = record.id if record else (mission_id or f"local-{int(wall0 * 1000) % 10**9}")
+
+        def emit(kind: EventKind, data: dict[str, Any]) -> None:
+            event = Event(mid, kind, data, self.space.drone.clock.now_s())
+            if self.store is not None:
+                event = self.store.add_event(event)
+            if on_event is not None:
+                on_event(event)
+
+        with self._lock:
+            if self._busy is not None:
+                raise FlexiFlyError(f"busy with mission {self._busy}; wait for it or cancel it")
+            self._busy = mid
+        try:
+            if self.store is not None:
+                self.store.update_mission(mid, MissionStatus.RUNNING)
+            emit(EventKind.COMMAND, {"command": command, "answers": list(answers), "system": system})
+            result = self._run(command, list(answers), system, mid, emit)
+        except FlexiFlyError as exc:
+            result = AskResult(mission_id=mid, command=command, system=system, status="failed", answer=str(exc), error=str(exc))
+            emit(EventKind.ERROR, {"error": str(exc)})
+        finally:
+            with self._lock:
+                self._busy = None
+                self._cancel.discard(mid)
+        result.wall_time_s = time.perf_counter() - wall0
+        result.prompts = 1 + len(answers)
+        self._results[mid] = result
+        if self.store is not None:
+            status = MissionStatus(result.status) if result.status != "needs_clarification" else MissionStatus.NEEDS_CLARIFICATION
+            self.store.update_mission(mid, status, plan=result.plan, result=result.model_dump(mode="json"))
+        emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer})
+        return result
+
+    def _run(self, command: str, answers: list[str], system: str, mid: str, emit: Any) -> AskResult:
+        plan = self.plan(command, answers)
+        emit(EventKind.PLAN, plan.report())
+        if plan.needs_clarification:
+            q = plan.question
+            emit(EventKind.QUESTION, q.model_dump(mode="json"))
+            return AskResult(mission_id=mid, command=command, system=system, status="needs_clarification",
+                             answer=q.text, question=q.model_dump(mode="json"), plan=plan.model_dump(mode="json"))
+        self._stage(plan)
+        space = self.space
+        perception = Perception(space.world, space.cameras, segmenter=self.config.segmenter, vlm=self.config.vlm,
+                                detector=self.config.detector, k=self.config.k, seed=self.seed)
+
+        def image_sink(name: str, rgb: np.ndarray) -> str:
+            if self.store is None:
+                return name
+            return self.store.add_image(mid, name, _png(np.ascontiguousarray(rgb[:, :, ::-1])))
+
+        ctx = ex.LegContext(space, perception, system, emit, lambda: mid in self._cancel, image_sink)
+        t0 = space.drone.clock.now_s()
+        outcomes: list[LegOutcome] = []
+        legs = list(plan.legs)
+        i = 0
+        while i < len(legs):
+            leg = legs[i]
+            if ctx.cancelled():
+                break
+            if ex.is_sense_id(leg):
+                group = [(i, leg)]
+                while i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and legs[i + 1].targets == leg.targets:
+                    i += 1
+                    group.append((i, legs[i]))
+                outcomes.extend(ex.run_sense_id(ctx, group[0][0], group))
+            elif leg.task_class is TaskClass.ID:
+                outcomes.append(ex.run_find(ctx, i, leg))
+            elif leg.task_class is TaskClass.STATE:
+                outcomes.append(ex.run_state(ctx, i, leg))
+            elif leg.task_class is TaskClass.SURVEILLANCE:
+                outcomes.append(ex.run_surveillance(ctx, i, leg))
+            else:
+                spot = self._destination(ctx, plan, i, outcomes)
+                if isinstance(spot, AskResult):
+                    spot.mission_id, spot.command, spot.system = mid, command, system
+                    return spot
+                outcomes.append(ex.run_delivery(ctx, i, leg, spot))
+            i += 1
+        cancelled = ctx.cancelled()
+        locations = [loc for o in outcomes for loc in o.locations]
+        answer = " ".join(o.summary for o in outcomes)
+        result = AskResult(
+            mission_id=mid, command=command, system=system, status="cancelled" if cancelled else "answered",
+            answer=("Cancelled; the drone returned to the station. " if cancelled else "") + answer,
+            locations=locations, legs=outcomes, plan=plan.model_dump(mode="json"),
+            sim_time_s=space.drone.clock.now_s() - t0, drone_time_s=ctx.drone_time_s,
+            model_time_s=perception.stats.model_time_s + perception.stats.segment_time_s,
+            model_calls=perception.stats.vlm_calls + perception.stats.detector_calls,
+        )
+        if self.trial is not None and self.stage:
+            drops = list(getattr(space.drone.carrier, "drops_true_xy", []))
+            result.ground_truth = score(outcomes, self.trial.truth, drops)
+        return result
+
+    def _destination(self, ctx: ex.LegContext, plan: TaskPlan, i: int, outcomes: list[LegOutcome]) -> ex.Place | AskResult:
+        leg = plan.legs[i]
+        if leg.destination is not None:
+            return ex.Place(leg.destination.label, leg.destination.x_m, leg.destination.y_m, 0.0, 1.0, (0, 0, 0, 0))
+        if leg.deliver_to_leg is not None:
+            src = next((o for o in outcomes if o.index == leg.deliver_to_leg), None)
+            if src is None or not src.locations:
+                raise PlanError("the earlier leg found no place to deliver to")
+            loc = src.locations[0]
+            return ex.Place(loc.label, loc.x_m, loc.y_m, 0.0, 1.0, (0, 0, 0, 0))
+        if i > 0 and plan.legs[i - 1].task_class is TaskClass.ACTUATION and outcomes and outcomes[-1].locations:
+            prev = plan.legs[i - 1]
+            if prev.targets == leg.targets or not leg.targets:  # "medicine and a snack": same person
+                loc = outcomes[-1].locations[0]
+                return ex.Place(loc.label, loc.x_m, loc.y_m, 0.0, 1.0, (0, 0, 0, 0))
+        spots = ex.delivery_spots(ctx, leg)
+        if not spots:
+            raise PlanError(f"I cannot see where to deliver the {leg.payload}: nobody is waving and no place was named")
+        if len(spots) > 1:
+            asked = ask_spot(plan, i, [(f"{s.label} {n + 1}", round(s.x_m, 2), round(s.y_m, 2)) for n, s in enumerate(spots)])
+            q = asked.question
+            return AskResult(command="", status="needs_clarification", answer=q.text, question=q.model_dump(mode="json"),
+                             plan=asked.model_dump(mode="json"))
+        return spots[0]
+
+    def _stage(self, plan: TaskPlan) -> None:
+        """On the simulator, put a world behind the command: a seeded trial of the matching task."""
+        if not self.stage:
+            return
+        task = task_for(plan)
+        if task is None:
+            return
+        if task.startswith("find:"):
+            from flexifly.world.generator import make_find_trial
+
+            trial = make_find_trial(task[5:], self.seed, self.space.world.scenario)
+        elif task in TASKS:
+            trial = make_trial(task, self.seed, self.scenario_name)
+        else:
+            return
+        self.trial = trial
+        self.space = SimSpace.build(trial.world, self.seed)
+
+
+def _png(img: np.ndarray) -> bytes:
+    ok, buf = cv2.imencode(".png", img)
+    if not ok:
+        raise FlexiFlyError("could not encode a PNG")
+    return buf.tobytes()
+
+
+def _mark(img: np.ndarray, world: World, locations: list[Location]) -> None:
+    from flexifly.world.render import PlanView
+
+    b = world.scenario.bounds
+    view = PlanView(b.x0, b.y1, 80.0, 40)
+    for loc in locations:
+        c = view.px(loc.x_m, loc.y_m)
+        cv2.circle(img, c, 16, (0, 200, 0), 3, cv2.LINE_AA)
+        cv2.putText(img, loc.label, (c[0] + 18, c[1] - 10), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 120, 0), 1, cv2.LINE_AA)

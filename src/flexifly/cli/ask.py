@@ -1,0 +1,76 @@
+"""``flexifly ask "<command>"``: the main job, on the built-in simulated office by default."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import typer
+
+from flexifly.cli.output import emit, log
+from flexifly.errors import ConfigError
+from flexifly.store.base import Event
+
+
+def ask(
+    command: str = typer.Argument(..., help='what to do, e.g. "where is my phone?"'),
+    scenario: str = typer.Option("office", help="built-in scenario name or YAML file"),
+    seed: int = typer.Option(0, help="seed of the simulated trial"),
+    answer: list[str] = typer.Option([], "--answer", help="answer to a clarification (an option number or text); repeatable"),
+    system: str = typer.Option("flexifly", help="flexifly | camera | arck | sensor"),
+    llm: str = typer.Option("rules://", help="planner: rules:// | ollama://host:port/model | openai://model"),
+    vlm: str = typer.Option("sim://", help="vision-language model address"),
+    detector: str = typer.Option("sim://", help="open-vocabulary detector address"),
+    db: str | None = typer.Option(None, help="store address, e.g. sqlite:///flexifly.db (default: none)"),
+    stage: bool = typer.Option(True, help="on the simulator, stage a seeded trial that matches the command"),
+    out: Path | None = typer.Option(None, help="PNG of the plan with the answer (default: mission.png without --json)"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+) -> None:
+    """Ask the space something; it plans, looks, flies the drone and answers with evidence."""
+    from flexifly.assistant.session import DeploymentConfig, Session
+    from flexifly.store.base import open_store
+
+    store = open_store(db) if db else None
+    config = DeploymentConfig(llm=llm, vlm=vlm, detector=detector)
+    session = Session(scenario=scenario, seed=seed, store=store, config=config, stage=stage)
+    answers = list(answer)
+
+    def progress(event: Event) -> None:
+        if not as_json:
+            log(f"[t={event.sim_time_s:6.1f} s] {event.kind.value}: {_short(event.data)}")
+
+    while True:
+        result = session.ask(command, answers, system=system, on_event=progress)
+        if result.status != "needs_clarification" or as_json or not sys.stdin.isatty():
+            break
+        q = result.question or {}
+        log(q.get("text", "?"))
+        for opt in q.get("options", []):
+            log(f"  {opt['number']}. {opt['text']}")
+        reply = typer.prompt("your answer").strip()
+        if not reply:
+            raise ConfigError("no answer given")
+        answers.append(reply)
+    picture = out if out is not None else (None if as_json else Path("mission.png"))
+    if picture is not None:
+        picture.write_bytes(session.render_plan_png(result.mission_id))
+        log(f"wrote {picture}")
+    emit(result, as_json, lambda r: _text(r))
+    if result.status == "failed":
+        raise typer.Exit(1)
+
+
+def _short(data: dict) -> str:
+    text = ", ".join(f"{k}={v}" for k, v in list(data.items())[:4])
+    return text if len(text) < 140 else text[:137] + "..."
+
+
+def _text(r) -> str:  # noqa: ANN001
+    lines = [r.answer]
+    if r.status == "needs_clarification" and r.question:
+        lines += [f"  {o['number']}. {o['text']}" for o in r.question.get("options", [])]
+        lines.append("answer with --answer N")
+    if r.ground_truth is not None:
+        lines.append(f"(simulated truth: {'correct' if r.ground_truth['correct'] else 'wrong'})")
+    lines.append(f"sim time {r.sim_time_s:.1f} s, wall {r.wall_time_s:.1f} s, {r.model_calls} model calls")
+    return "\n".join(lines)
