@@ -77,7 +77,8 @@ class Browser:
             pytest.fail("chromium did not start")
         port = re.search(r":(\d+)/", url).group(1)  # type: ignore[union-attr]
         page = next(p for p in httpx.get(f"http://127.0.0.1:{port}/json/list").json() if p["type"] == "page")
-        self.ws = ws_client.connect(page["webSocketDebuggerUrl"], max_size=2**26, origin="http://127.0.0.1")
+        self._conn = ws_client.connect(page["webSocketDebuggerUrl"], max_size=2**26, origin="http://127.0.0.1")
+        self.ws = self._conn.__enter__()
         self._id = 0
         self.call("Page.enable")
         self.call(
@@ -107,7 +108,10 @@ class Browser:
     def wait(self, expr: str, timeout_s: float = 30.0) -> Any:
         deadline = time.time() + timeout_s
         while time.time() < deadline:
-            value = self.js(expr)
+            try:
+                value = self.js(expr)
+            except RuntimeError:  # the page is still loading (elements not there yet)
+                value = None
             if value:
                 return value
             time.sleep(0.05)
@@ -119,8 +123,8 @@ class Browser:
         return data
 
     def close(self) -> None:
-        if getattr(self, "ws", None) is not None:
-            self.ws.close()
+        if getattr(self, "_conn", None) is not None:
+            self._conn.__exit__(None, None, None)
         self.proc.terminate()
         self.proc.wait(10)
         shutil.rmtree(self.profile, ignore_errors=True)
@@ -204,7 +208,11 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
             "document.querySelectorAll('#history li').length > 0 && document.getElementById('plan').naturalWidth > 0"
         )
         width = phone.js("document.documentElement.scrollWidth")
-        assert width <= 390, f"the page scrolls sideways on a phone ({width} px)"
+        wide = phone.js(
+            "[...document.querySelectorAll('body *')].filter(e => e.getBoundingClientRect().right > 391)"
+            ".slice(0, 5).map(e => e.tagName + '#' + e.id + '.' + e.className).join(' ')"
+        )
+        assert width <= 390, f"the page scrolls sideways on a phone ({width} px): {wide}"
         phone.wait("document.getElementById('answer-text').textContent")
         phone.screenshot(shots / "web-phone.png")
     finally:

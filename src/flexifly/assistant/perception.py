@@ -157,18 +157,17 @@ class Perception:
         return merge_places(places)
 
     def _to_world(self, fmap: FloorMap, box: tuple[float, float, float, float]) -> tuple[float, float, float] | None:
-        """World (x, y, surface z) of a mosaic box: follow the ray to the floor, look up the surface there, refine."""
-        try:
-            x, y = fmap.box_to_world(box, 0.0)
-            z = self.world.surface_height_m(x, y)
-            for _ in range(2):
+        """World (x, y, surface z) of a mosaic box: the highest surface height whose ray point lies on a surface of
+        that height (the floor plan's furniture tops, then the floor) - a consistent fixed point of the mapping."""
+        heights = sorted({f.top_m for f in self.world.scenario.furniture} | {0.0}, reverse=True)
+        for z in heights:
+            try:
                 x, y = fmap.box_to_world(box, z)
-                z = self.world.surface_height_m(x, y)
-        except ConfigError:
-            return None
-        if self.world.scenario.room_of(x, y) is None:
-            return None
-        return (x, y, z)
+            except ConfigError:
+                return None
+            if abs(self.world.surface_height_m(x, y) - z) < 1e-6 and self.world.scenario.room_of(x, y) is not None:
+                return (x, y, z)
+        return None
 
 
 def merge_places(places: Sequence[Place], radius_m: float = MERGE_RADIUS_M) -> list[Place]:

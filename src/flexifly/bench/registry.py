@@ -14,6 +14,7 @@ from flexifly.errors import ConfigError
 
 BENCHES: dict[str, str] = {
     "fields": "flexifly.world.bench:fields_speed",
+    "perception-calibration": "flexifly.assistant.calibrate:calibrate",
     "drone": "flexifly.drone.bench:run",
     "arck-speed": "flexifly.vision.bench:arck_speed",
     "regions": "flexifly.vision.bench:regions",

@@ -22,6 +22,41 @@ def _tokens(db: Path):  # -> TokenStore (imported lazily: the CLI starts fast wi
     return TokenStore(db.expanduser())
 
 
+def _deployment(path: Path, scenario: str, seed: int):  # -> (DeploymentConfig, scenario, seed)
+    """Read a deployment file: YAML mapping of DeploymentConfig fields (llm, vlm, detector, segmenter, k), plus
+    optional ``scenario`` and ``seed``; unknown keys are errors that list the known ones."""
+    import dataclasses
+
+    import yaml
+
+    from flexifly.assistant.session import DeploymentConfig
+
+    try:
+        doc = yaml.safe_load(path.read_text()) or {}
+    except OSError as exc:
+        raise ConfigError(f"cannot read --config {path}: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"--config {path} is not valid YAML: {exc}") from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"--config {path} must be a mapping of settings")
+    known = {f.name: f for f in dataclasses.fields(DeploymentConfig)}
+    unknown = sorted(set(doc) - set(known) - {"scenario", "seed"})
+    if unknown:
+        raise ConfigError(
+            f"--config {path}: unknown setting(s) {', '.join(unknown)}; known: scenario, seed, {', '.join(known)}"
+        )
+    scenario = str(doc.pop("scenario", scenario))
+    seed = doc.pop("seed", seed)
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise ConfigError(f"--config {path}: seed must be an integer, got {seed!r}")
+    if "k" in doc and (not isinstance(doc["k"], int) or isinstance(doc["k"], bool) or doc["k"] < 1):
+        raise ConfigError(f"--config {path}: k must be a positive integer, got {doc['k']!r}")
+    for key, value in doc.items():
+        if key != "k" and not isinstance(value, str):
+            raise ConfigError(f"--config {path}: {key} must be an address string, got {value!r}")
+    return DeploymentConfig(**doc), scenario, seed
+
+
 def serve(
     scenario: str = typer.Option("office", help="built-in scenario name or YAML file (simulator)"),
     config: Path | None = typer.Option(
@@ -56,9 +91,7 @@ def serve(
     store = open_store(f"sqlite:///{db.expanduser()}")
     deployment = None
     if config is not None:
-        from flexifly.assistant.session import load_config
-
-        deployment = load_config(config)
+        deployment, scenario, seed = _deployment(config, scenario, seed)
     session = Session(scenario=scenario, seed=seed, store=store, config=deployment)
     loopback = host in LOOPBACK
     settings = WebSettings(

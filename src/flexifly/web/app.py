@@ -281,7 +281,7 @@ class _Api:
             runner,
             settings,
         )
-        self._map: MapOut | None = None
+        self._plan_size: tuple[int, int] | None = None
 
     # -- authentication ------------------------------------------------------------------------------------------
     def check_token(self, authorization: str | None, query_token: str | None = None) -> None:
@@ -433,19 +433,22 @@ class _Api:
 
     # -- views ---------------------------------------------------------------------------------------------------
     def map(self) -> MapOut:
-        if self._map is not None:
-            return self._map
-        from flexifly.world import World
-
-        state = self.session.state()
-        world = getattr(self.session, "world", None)
+        """Geometry of the space as it is now (a simulated session stages a new trial per command) and the
+        metre -> pixel mapping of the plan image (its size is measured once)."""
+        world = getattr(getattr(self.session, "space", None), "world", None) or getattr(
+            self.session, "world", None
+        )
         if world is None:
-            world = World.load(state.scenario)
+            from flexifly.world import World
+
+            world = World.load(self.session.state().scenario)
         sc = world.scenario
         b = sc.bounds
-        width, height = png_size(self.session.render_plan_png(None))
+        if self._plan_size is None:
+            self._plan_size = png_size(self.session.render_plan_png(None))
+        width, height = self._plan_size
         scale = (height - 2 * PLAN_MARGIN_PX) / (b.y1 - b.y0)
-        self._map = MapOut(
+        return MapOut(
             scenario=sc.name,
             width_px=width,
             height_px=height,
@@ -468,7 +471,6 @@ class _Api:
             ),
             cameras=[{"id": c.id, "x_m": c.at[0], "y_m": c.at[1]} for c in sc.cameras],
         )
-        return self._map
 
     def camera_png(self, camera_id: str) -> bytes:
         ids = list(self.session.camera_ids)

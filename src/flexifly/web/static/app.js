@@ -81,6 +81,7 @@ function pt(o) {
   if (!o) return null;
   if (Array.isArray(o) && o.length >= 2 && typeof o[0] === "number") return [o[0], o[1]];
   if (typeof o.x_m === "number" && typeof o.y_m === "number") return [o.x_m, o.y_m];
+  if (o.spot) return pt(o.spot);
   if (o.at) return pt(o.at);
   if (o.position) return pt(o.position);
   if (o.pose) return pt(o.pose);
@@ -226,7 +227,7 @@ function renderState(st) {
     el("span", "chip", d.flying ? "flying" : "landed"),
     el("span", "chip", "t = " + fmt(st.sim_time_s, 0) + " s"));
   const rack = (st.station_slots || []).map((x) => x || "·").join(" | ");
-  const r = el("span", "chip", "rack: " + rack);
+  const r = el("span", "chip rack", "rack: " + rack);
   r.title = "ground station module rack (" + st.station_pad + " pad)";
   box.appendChild(r);
 }
@@ -277,6 +278,7 @@ function addEvent(e, live) {
   switch (e.kind) {
     case "drone": {
       const p = pt(d);
+      if (p && !S.track.length && S.map && S.map.station) S.track.push(pt(S.map.station)); // flights start at the pad
       if (p) { S.track.push(p); if (live) S.drone = Object.assign({}, S.drone || {}, d, { localized: true }); }
       if (d.target !== undefined) S.visited.add(d.target);
       S.done = S.visited.size;
