@@ -77,5 +77,5 @@ def test_short_benchmark_flight() -> None:
     assert r["median_error_2d_m"] < 0.02
     assert r["lost_fraction"] < 0.5
     assert r["rate_hz"] > 50
-    assert r["frame_size"] == [1280, 720] and r["cameras"] == 4
+    assert r["frame_size"] == [1280, 720] and r["cameras"] >= 4
     assert np.isfinite(r["drift_m_per_min"])

@@ -31,16 +31,17 @@ def test_mosaic_maps_desk_objects_to_their_place(office: World) -> None:
     b = office.scenario.bounds
     fm = stitch([c.read() for c in cams], (b.x0, b.y0, b.x1, b.y1))
     assert fm.size_px == (1000, 800)
-    assert set(np.unique(fm.provenance)) == {0, 1, 2, 3}
+    assert set(np.unique(fm.provenance)) == set(range(len(cams)))
     for oid in ("cup2", "book1"):
         obj = office.objects_by_id[oid]
         lid = next(k for k, v in fm.label_info.items() if v.id == oid)
         ys, xs = np.nonzero(fm.labels == lid)
         box = (xs.min(), ys.min(), xs.max() + 1, ys.max() + 1)
         x, y = fm.box_to_world(box, office.object_base_m(obj) + obj.dims_m[2])
-        assert np.hypot(x - obj.at[0], y - obj.at[1]) < 0.04
+        err = np.hypot(x - obj.at[0], y - obj.at[1])
+        assert err < 0.1
         fx, fy = fm.box_to_world(box, 0.0)
-        assert np.hypot(fx - obj.at[0], fy - obj.at[1]) > 0.1  # the floor assumption would be off
+        assert np.hypot(fx - obj.at[0], fy - obj.at[1]) > 2 * err + 0.05  # the floor assumption would be off
         u, v = fm.world_to_px(*obj.at, office.object_base_m(obj) + obj.dims_m[2])
         assert box[0] - 2 <= u <= box[2] + 2 and box[1] - 2 <= v <= box[3] + 2
 

@@ -11,8 +11,8 @@ import pytest
 
 pytest.importorskip("fastapi")
 from fastapi.testclient import TestClient
-from flexifly.assistant.session import Session
 
+from flexifly.assistant.session import Session
 from flexifly.store import open_store
 from flexifly.web.app import create_app
 

@@ -29,7 +29,6 @@ uvicorn = pytest.importorskip("uvicorn")
 ws_client = pytest.importorskip("websockets.sync.client")
 
 from flexifly.assistant.session import Session  # noqa: E402
-
 from flexifly.store import open_store  # noqa: E402
 from flexifly.web.app import create_app  # noqa: E402
 
@@ -77,7 +76,9 @@ class Browser:
             pytest.fail("chromium did not start")
         port = re.search(r":(\d+)/", url).group(1)  # type: ignore[union-attr]
         page = next(p for p in httpx.get(f"http://127.0.0.1:{port}/json/list").json() if p["type"] == "page")
-        self._conn = ws_client.connect(page["webSocketDebuggerUrl"], max_size=2**26, origin="http://127.0.0.1")
+        self._conn = ws_client.connect(
+            page["webSocketDebuggerUrl"], max_size=2**26, origin="http://127.0.0.1"
+        )
         self.ws = self._conn.__enter__()
         self._id = 0
         self.call("Page.enable")
@@ -199,6 +200,21 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
         assert b.js("document.querySelectorAll('#history li').length") >= 1
         png = b.screenshot(shots / "web-laptop.png")
         assert png[:4] == b"\x89PNG" and len(png) > 20_000
+        # a delivery with several fitting spots: the spots are numbered on the map; click one
+        b.js(
+            "document.getElementById('command').value = 'bring me my medicine';"
+            "document.getElementById('send').click(); true"
+        )
+        spots = b.wait("document.querySelectorAll('#overlay .spot').length")
+        assert spots == b.js("document.querySelectorAll('#clarify-options button').length") >= 2
+        b.screenshot(shots / "web-delivery.png")
+        b.js(
+            "document.querySelector('#overlay .spot[data-option=\"1\"]')"
+            ".dispatchEvent(new MouseEvent('click', {bubbles: true})); true"
+        )
+        b.wait(
+            "[...document.querySelectorAll('#timeline li')].some(li => li.textContent.includes('You answered: 1'))"
+        )
     finally:
         b.close()
     phone = Browser(390, 1400)

@@ -65,7 +65,9 @@ def test_serve_page_auth_and_restart_mid_mission(tmp_path: Path) -> None:
         found = re.findall(r"ffy_[0-9a-f]{8}_[A-Za-z0-9_\-]+", first.log.read_text())
         assert found, "the first start prints a token on stderr"
         auth = {"Authorization": f"Bearer {found[0]}"}
-        r = httpx.post(first.base + "/api/commands", json={"command": "where is the warmest place to sit?"}, headers=auth)
+        r = httpx.post(
+            first.base + "/api/commands", json={"command": "where is the warmest place to sit?"}, headers=auth
+        )
         assert r.status_code == 202, r.text
         mid = r.json()["mission_id"]
         deadline = time.time() + 30

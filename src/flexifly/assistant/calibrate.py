@@ -2,7 +2,7 @@
 
 DESIGN.md: calibrate the simulated perception on the find-phone scenario only (seed: recall 26 % for the camera
 baseline on the whole view, 84 % with ARCK-Means crops), then leave it alone. This sweeps the size curve
-(``size50_px``, ``size_slope_px``) over staged find-phone trials (snapshots and crops computed once per trial) and
+(``size50_px``) and the clutter penalty (``clutter_per_object``) over staged find-phone trials (snapshots and crops computed once per trial) and
 reports the recall of both systems for each setting, and the setting closest to the seed's pair.
 """
 
@@ -36,11 +36,12 @@ def calibrate(seed: int = 0, quick: bool = False, out: Path | None = None, trial
         for system in ("camera", "arck"):
             perc.regions(snap, METHOD_BY_SYSTEM[system])
         cases.append((trial, perc, snap))
-    size50 = [8.0, 10.0, 12.0, 14.0, 16.0, 20.0] if not quick else [12.0, 20.0]
-    slopes = [2.0, 3.0, 4.0, 5.0] if not quick else [3.0]
+    size50 = [10.0, 12.0, 14.0, 16.0, 18.0] if not quick else [12.0, 20.0]
+    clutter = [0.0, 0.01, 0.02, 0.03] if not quick else [0.03]
+    slope = PARAMS.size_slope_px
     rows = []
-    for s50, slope in itertools.product(size50, slopes):
-        params = replace(PARAMS, size50_px=s50, size_slope_px=slope)
+    for s50, clut in itertools.product(size50, clutter):
+        params = replace(PARAMS, size50_px=s50, clutter_per_object=clut)
         recall = {}
         for system in ("camera", "arck"):
             hits = 0
@@ -53,12 +54,19 @@ def calibrate(seed: int = 0, quick: bool = False, out: Path | None = None, trial
                 hits += any(math.hypot(p.x_m - tx, p.y_m - ty) < 0.5 for p in places)
             recall[system] = hits / len(cases)
         err = math.hypot(recall["camera"] - SEED_RECALL["camera"], recall["arck"] - SEED_RECALL["arck"])
-        rows.append({"size50_px": s50, "size_slope_px": slope, "recall": recall, "distance_to_seed": err})
+        rows.append(
+            {"size50_px": s50, "size_slope_px": slope, "clutter_per_object": clut, "recall": recall, "distance_to_seed": err}
+        )
     best = min(rows, key=lambda r: r["distance_to_seed"])
     return {
         "trials": n,
         "seed_recall": SEED_RECALL,
-        "current": {"size50_px": PARAMS.size50_px, "size_slope_px": PARAMS.size_slope_px},
+        "current": {
+            "input_side_px": PARAMS.input_side_px,
+            "size50_px": PARAMS.size50_px,
+            "size_slope_px": PARAMS.size_slope_px,
+            "clutter_per_object": PARAMS.clutter_per_object,
+        },
         "best": best,
         "sweep": rows,
     }

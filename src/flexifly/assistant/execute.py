@@ -184,6 +184,17 @@ def _loc(place: Place, score: float | None = None) -> Location:
     return Location(x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, label=place.label, score=score)
 
 
+def fixtures(ctx: LegContext, labels: Sequence[str]) -> list[Place]:
+    """Fixed appliances and furniture of these kinds from the floor plan (a stove does not move), when the cameras
+    miss them; a real deployment's floor plan lists them too."""
+    kinds = {label.replace(" ", "_") for label in labels}
+    return [
+        Place(f.kind, f.center[0], f.center[1], f.top_m, 0.5, (0.0, 0.0, 0.0, 0.0), from_detector=False)
+        for f in ctx.space.world.scenario.furniture
+        if f.kind in kinds
+    ]
+
+
 # -- static sensor network (baseline) -------------------------------------------------------------------------------
 class SensorGrid:
     """The preliminary study's baseline: 9 static sensors on a 3 x 3 grid, values interpolated by inverse distance."""
@@ -329,7 +340,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """State: is the stove on / the faucet running? FlexiFly senses above it against an ambient reference."""
     q = _quantity(leg)
     labels = [t.label for t in leg.targets] or ["stove"]
-    places = ctx.look(labels)[:1]
+    places = ctx.look(labels)[:1] or fixtures(ctx, labels)[:1]
     what = labels[0]
     if not places:
         return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
@@ -372,7 +383,7 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """Watch until the event or the end of the watch: patrols with the sensor (FlexiFly) or snapshots."""
     q = _quantity(leg)
     labels = [t.label for t in leg.targets] or ["table"]
-    places = ctx.look(labels)[:6]
+    places = (ctx.look(labels) or fixtures(ctx, labels))[:6]
     threshold = leg.threshold_above_ambient or 0.0
     end_s = ctx.now_s + (leg.watch_s or 600.0)
     grid = SensorGrid(ctx, q, seed=index) if ctx.system == "sensor" else None

@@ -25,8 +25,10 @@ from flexifly.registry import Address
 class SimPerceptionParams:
     """The perception model's parameters (the only place they are set).
 
-    * ``input_side_px`` 336: LLaVA-1.5's CLIP ViT-L/14-336 input; GPT-4o/Grounding DINO see more, set per backend.
-    * ``size50_px`` 20 and ``size_slope_px`` 5: an object whose sqrt(pixel count) at the input is 20 px is recognised
+    * ``input_side_px`` 672: LLaVA-1.6 (the seed's VLM) tiles its input "AnyRes" up to 672 x 672 px; LLaVA-1.5 saw 336.
+    * Calibrated once on find-phone (``flexifly bench perception-calibration``, 40 trials): ``size50_px`` 10 and
+      ``clutter_per_object`` 0 came closest to the seed's pair (measured 0.18 camera / 0.48 ARCK vs 26 % / 84 %).
+    * ``size50_px`` 10 and ``size_slope_px`` 5: an object whose sqrt(pixel count) at the input is 10 px is recognised
       half the time; 32 px (COCO's small/medium bound) about 90 %. Starting values from COCO small-object recall of
       open-vocabulary detectors; to be calibrated on find-phone (seed: 26 % camera baseline, 84 % with ARCK-Means).
     * ``p_max`` 0.95: even large, fully visible objects are sometimes missed (LLaVA's yes/no accuracy on POPE ~ 0.86-0.9).
@@ -38,13 +40,13 @@ class SimPerceptionParams:
     * ``box_jitter`` 0.05: detector box corners jitter by this fraction of the object's size (1 sigma).
     """
 
-    input_side_px: int = 336
-    size50_px: float = 20.0
+    input_side_px: int = 672
+    size50_px: float = 10.0
     size_slope_px: float = 5.0
     p_max: float = 0.95
     visible_lo: float = 0.3
     visible_hi: float = 0.9
-    clutter_per_object: float = 0.03
+    clutter_per_object: float = 0.0
     lookalike_rate: float = 0.15
     false_yes_rate: float = 0.03
     box_jitter: float = 0.05

@@ -19,6 +19,7 @@ import ipaddress
 import json
 import struct
 from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
@@ -85,6 +86,8 @@ class WebSettings:
     """How often a stream looks for new events in the store, s."""
     heartbeat_s: float = 15.0
     """Comment line sent on an idle server-sent event stream, s (keeps proxies from closing it)."""
+    shutdown_wait_s: float = 30.0
+    """On shutdown, how long to wait for a cancelled mission's drone to return and land, s."""
 
 
 class ApiError(Exception):
@@ -198,6 +201,16 @@ def create_app(
     runner = MissionRunner(session, store)
     api = _Api(session, store, tokens, runner, settings)
 
+    @asynccontextmanager
+    async def lifespan(_: FastAPI) -> AsyncIterator[None]:
+        yield
+        # shutting down with a mission in flight: stop it so the drone returns and lands, rather than leave it to
+        # the next start's recovery
+        busy = runner.busy_mission
+        if busy is not None:
+            session.cancel(busy)
+            await run_in_threadpool(runner.wait_idle, settings.shutdown_wait_s)
+
     app = FastAPI(
         title="FlexiFly",
         version=flexifly.__version__,
@@ -208,6 +221,7 @@ def create_app(
             "One mission runs at a time: a command while one runs answers 409."
         ),
         responses=_ERRORS,
+        lifespan=lifespan,
     )
     app.state.runner = runner
     app.state.tokens = tokens

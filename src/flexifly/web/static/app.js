@@ -9,7 +9,7 @@ const FINAL = ["answered", "failed", "cancelled", "interrupted"];
 const SVGNS = "http://www.w3.org/2000/svg";
 const S = {
   token: null, map: null, lastSeq: 0, missionId: null, detail: null, seen: 0, track: [], readings: [],
-  question: null, drone: null, busy: null, stops: 0, done: 0, visited: new Set(), cams: [], drawQueued: false,
+  question: null, drone: null, busy: null, loading: false, pending: [], stops: 0, done: 0, visited: new Set(), cams: [], drawQueued: false,
 };
 
 // ---------------------------------------------------------------- API
@@ -163,12 +163,11 @@ function drawOverlay() {
   }
   const route = routeOf(d);
   if (route.length > 1) svg("polyline", { class: "route", points: route.map((p) => px(p).join(",")).join(" ") }, g);
-  const best = new Set(((d && d.result && d.result.locations) || []).map((l) => l.label));
   for (const c of candidatesOf(d)) {
     const p = pt(c);
     if (!p) continue;
     const q = px(p);
-    const cls = "cand" + (best.has(c.label) || c.verdict === true ? " best" : c.verdict === false ? " no" : "");
+    const cls = "cand" + (isAnswer(c) ? " best" : c.verdict === false ? " no" : "");
     svg("circle", { class: cls, cx: q[0], cy: q[1], r: 0.22 * s }, g).appendChild(titleOf(candText(c)));
     const t = svg("text", { class: "label", x: q[0] + 0.26 * s, y: q[1] - 4 }, g);
     t.textContent = c.label + (typeof c.value === "number" ? " " + fmt(c.value) + " " + (c.unit || "") : "");
@@ -191,6 +190,16 @@ function drawOverlay() {
     svg("circle", { class: "halo", cx: c[0], cy: c[1], r: 0.32 * s }, g);
     svg("circle", { id: "drone-dot", class: "drone", cx: c[0], cy: c[1], r: 0.14 * s }, g).appendChild(titleOf("drone"));
   }
+}
+// Is candidate/reading `c` one of the answer's locations? Matched by position (labels like "chair" repeat).
+function isAnswer(c) {
+  const p = pt(c) || pt(parseAt(c.label || c.target || ""));
+  if (!p) return false;
+  return ((S.detail && S.detail.result && S.detail.result.locations) || []).some((l) => Math.hypot(l.x_m - p[0], l.y_m - p[1]) < 0.15);
+}
+function parseAt(label) { // "chair@3.48,5.74" -> [3.48, 5.74]
+  const m = /@(-?[\d.]+),(-?[\d.]+)/.exec(label);
+  return m ? [Number(m[1]), Number(m[2])] : null;
 }
 function titleOf(text) { const t = document.createElementNS(SVGNS, "title"); t.textContent = text; return t; }
 function candText(c) {
@@ -267,6 +276,7 @@ function onEvent(e) {
     else if (e.kind === "status" || e.kind === "answer") loadHistory();
     return;
   }
+  if (S.loading) { S.pending.push(e); return; } // selectMission replays these once the stored events are in
   if (e.seq <= S.seen) return;
   S.seen = e.seq;
   addEvent(e, true);
@@ -306,7 +316,10 @@ function describe(e) {
     case "command": return d.answer !== undefined ? "You answered: " + d.answer : "Command: " + (d.command || "");
     case "plan": {
       const legs = d.legs || (d.plan && d.plan.legs) || [];
-      return "Plan: " + (legs.length ? legs.map((l) => [l.task_class, l.modality].filter(Boolean).join(" / ")).join(", then ") : (d.summary || "made"));
+      const TASK = { id: "find", state: "check", surveillance: "watch", actuation: "deliver" };
+      const leg = (l) => [TASK[l.task_class] || l.task_class, l.payload, l.modality, l.decision].filter(Boolean).join(" ") +
+        ((l.targets || []).length ? " (" + l.targets.map((t) => t.label).join(", ") + ")" : "");
+      return "Plan: " + (legs.length ? legs.map(leg).join(", then ") : (d.summary || "made")) + (d.clarify ? " — needs a clarification" : "");
     }
     case "question": return "Asked: " + (d.text || "");
     case "perception": {
@@ -328,7 +341,7 @@ function describe(e) {
       return d.summary || ("Module swap: " + (d.from || "none") + " → " + (d.to || d.module || "none"));
     case "reading": return (d.label || d.target || "reading") + ": " + fmt(d.value, 2) + " " + (d.unit || "") + (d.quantity ? " (" + d.quantity + ")" : "");
     case "image": return "Image: " + (d.name || d.label || "");
-    case "answer": return d.answer || d.text || "answered";
+    case "answer": return d.status === "needs_clarification" ? "Waiting for your answer" : d.answer || d.text || "answered";
     case "error": return "Error: " + (d.error || d.message || "");
     case "status": return "Status: " + (d.status || "");
     default: return e.kind;
@@ -405,7 +418,6 @@ function drawBars(cv, rs) {
   let lo = Math.min(...vals), hi = Math.max(...vals);
   const pad = (hi - lo) * 0.15 || Math.abs(hi) * 0.05 || 1;
   lo -= pad; hi += pad;
-  const best = new Set(((S.detail && S.detail.result && S.detail.result.locations) || []).map((l) => l.label));
   const labelW = Math.min(110, w * 0.4), rowH = (h - 6) / rs.length;
   ctx.font = "11px system-ui, sans-serif"; ctx.textBaseline = "middle";
   rs.forEach((r, i) => {
@@ -413,7 +425,7 @@ function drawBars(cv, rs) {
     ctx.fillStyle = "#374151"; ctx.fillText(name.slice(0, 16), 2, y + rowH / 2);
     if (typeof r.value !== "number") return;
     const bw = (w - labelW - 50) * (r.value - lo) / (hi - lo);
-    ctx.fillStyle = best.has(name) ? "#15803d" : "#1d6fd8";
+    ctx.fillStyle = isAnswer(r) ? "#15803d" : "#1d6fd8";
     ctx.fillRect(labelW, y + 2, Math.max(2, bw), Math.max(4, rowH - 4));
     ctx.fillStyle = "#111827"; ctx.fillText(fmt(r.value, 2), labelW + Math.max(2, bw) + 4, y + rowH / 2);
   });
@@ -447,7 +459,7 @@ function drawSeries(cv, series, settled) {
 // ---------------------------------------------------------------- mission view
 async function selectMission(id) {
   S.missionId = id; S.detail = null; S.seen = 0; S.track = []; S.readings = []; S.question = null;
-  S.stops = 0; S.done = 0; S.visited = new Set(); S.progress = undefined;
+  S.stops = 0; S.done = 0; S.visited = new Set(); S.progress = undefined; S.loading = true; S.pending = [];
   $("timeline").replaceChildren(); $("charts").replaceChildren();
   for (const li of $("history").children) li.classList.toggle("sel", li.dataset.id === id);
   try {
@@ -456,8 +468,12 @@ async function selectMission(id) {
     S.detail = detail;
     for (const e of evs.events) { if (e.seq > S.seen) { S.seen = e.seq; addEvent(e, false); } }
     S.question = detail.question || null;
+    S.loading = false;
     renderMission(); renderCharts(); renderProgress(); refreshPlan(); queueDraw();
-  } catch (e) { msg(e.message, true); }
+    const later = S.pending.filter((e) => e.seq > S.seen);
+    S.pending = [];
+    for (const e of later) { S.seen = e.seq; addEvent(e, true); }
+  } catch (e) { S.loading = false; msg(e.message, true); }
   loadHistory();
 }
 async function refreshDetail() {
@@ -467,7 +483,7 @@ async function refreshDetail() {
     const d = await api("/api/missions/" + id);
     if (S.missionId !== id) return;
     S.detail = d; S.question = d.question || null;
-    renderMission(); renderProgress(); refreshPlan(); queueDraw();
+    renderMission(); renderCharts(); renderProgress(); refreshPlan(); queueDraw();
   } catch (_) { /* next event retries */ }
   loadHistory();
 }
@@ -487,12 +503,12 @@ function renderMission() {
   $("answer-text").textContent = res.answer || res.error;
   const ev = $("evidence");
   ev.replaceChildren();
-  const best = new Set((res.locations || []).map((l) => l.label));
   for (const leg of res.legs || []) {
     for (const c of leg.candidates || []) {
       const row = el("div", "ev");
       for (const iid of (c.image_ids || []).slice(0, 1)) { const im = el("img"); im.alt = c.label; setImg(im, "/api/images/" + iid); row.appendChild(im); }
-      const v = c.verdict === true || best.has(c.label) ? el("span", "yes", "yes") : c.verdict === false ? el("span", "no", "no") : el("span", "no", "–");
+      const v = isAnswer(c) ? el("span", "yes", "answer") : c.verdict === true ? el("span", "yes", "seen")
+        : c.verdict === false ? el("span", "no", "not seen") : el("span", "no", "–");
       row.append(v, el("span", "", candText(c)));
       ev.appendChild(row);
     }
