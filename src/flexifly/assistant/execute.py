@@ -77,12 +77,15 @@ class LegContext:
             self.snapshot = self.perception.snapshot()
         method = METHOD_BY_SYSTEM[self.system]
         places = self.perception.locate(self.snapshot, list(targets), method)
+        fmap = self.snapshot.floor_map
+        regions = self.perception.regions(self.snapshot, method)
         self.emit(
             EventKind.PERCEPTION,
             {
                 "targets": list(targets),
                 "method": method,
-                "regions": [list(r.box) for r in self.perception.regions(self.snapshot, method)],
+                "regions": [list(r.box) for r in regions],
+                "regions_m": [[*fmap.px_to_floor(r.box[0], r.box[3]), *fmap.px_to_floor(r.box[2], r.box[1])] for r in regions],
                 "candidates": [{"label": p.label, "x_m": p.x_m, "y_m": p.y_m, "score": p.score} for p in places],
             },
         )

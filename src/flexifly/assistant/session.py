@@ -252,9 +252,10 @@ class Session:
             elif leg.task_class is TaskClass.SURVEILLANCE:
                 outcomes.append(ex.run_surveillance(ctx, i, leg))
             else:
-                spot = self._destination(ctx, plan, i, outcomes)
+                spot = self._destination(ctx, plan, i, outcomes, answers)
                 if isinstance(spot, AskResult):
                     spot.mission_id, spot.command, spot.system = mid, command, system
+                    emit(EventKind.QUESTION, spot.question or {})
                     return spot
                 outcomes.append(ex.run_delivery(ctx, i, leg, spot))
             i += 1
@@ -274,7 +275,9 @@ class Session:
             result.ground_truth = score(outcomes, self.trial.truth, drops)
         return result
 
-    def _destination(self, ctx: ex.LegContext, plan: TaskPlan, i: int, outcomes: list[LegOutcome]) -> ex.Place | AskResult:
+    def _destination(
+        self, ctx: ex.LegContext, plan: TaskPlan, i: int, outcomes: list[LegOutcome], answers: Sequence[str]
+    ) -> ex.Place | AskResult:
         leg = plan.legs[i]
         if leg.destination is not None:
             return ex.Place(leg.destination.label, leg.destination.x_m, leg.destination.y_m, 0.0, 1.0, (0, 0, 0, 0))
@@ -294,6 +297,13 @@ class Session:
             raise PlanError(f"I cannot see where to deliver the {leg.payload}: nobody is waving and no place was named")
         if len(spots) > 1:
             asked = ask_spot(plan, i, [(f"{s.label} {n + 1}", round(s.x_m, 2), round(s.y_m, 2)) for n, s in enumerate(spots)])
+            if answers:  # the latest answer picks the spot (earlier ones resolved the plan's own questions)
+                try:
+                    dest = resolve(asked, [answers[-1]]).legs[i].destination
+                except PlanError:
+                    dest = None
+                if dest is not None:
+                    return ex.Place(dest.label, dest.x_m, dest.y_m, 0.0, 1.0, (0, 0, 0, 0))
             q = asked.question
             return AskResult(command="", status="needs_clarification", answer=q.text, question=q.model_dump(mode="json"),
                              plan=asked.model_dump(mode="json"))
@@ -315,7 +325,7 @@ class Session:
         else:
             return
         self.trial = trial
-        self.space = SimSpace.build(trial.world, self.seed)
+        self.space = SimSpace.build(trial.world, self.seed, t0_s=0.0)
 
 
 def _png(img: np.ndarray) -> bytes:

@@ -17,6 +17,7 @@ from flexifly.cameras.base import LabelLayer as CameraLabels
 from flexifly.cameras.render import CameraRenderer, DronePose
 from flexifly.cameras.sim import SimCamera, SimScene
 from flexifly.drone.base import CameraView, PadPose
+from flexifly.drone.clock import SimClock
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import SlotContent
 from flexifly.drone.station.sim import SimStation
@@ -81,7 +82,8 @@ class SimSpace:
     pad: PadPose
 
     @classmethod
-    def build(cls, world: World, seed: int = 0) -> SimSpace:
+    def build(cls, world: World, seed: int = 0, t0_s: float = 0.0) -> SimSpace:
+        """Assemble the simulated devices on ``world``; simulated time starts at ``t0_s`` (it never runs back)."""
         sc = world.scenario
         if sc.station is None:
             raise ConfigError(f"scenario '{sc.name}' has no ground station; the drone needs one to start from")
@@ -100,7 +102,9 @@ class SimSpace:
             fp = footprint_m(cam, 1.0)
             if np.isfinite(fp).all():
                 coverage.append((float(fp[:, 0].min()), float(fp[:, 1].min()), float(fp[:, 0].max()), float(fp[:, 1].max())))
-        drone = SimDrone(pad, world.fields, coverage=coverage or None, renderer=closeups, seed=seed)
+        drone = SimDrone(
+            pad, world.fields, clock=SimClock(t0_s), coverage=coverage or None, renderer=closeups, seed=seed
+        )
         station = SimStation(pad, st.pad, slots, seed=seed + 17)
         scene = SimScene(world, seed=seed, clock=drone.clock.now_s, drone_source=lambda: _drone_pose(drone))
         cameras = scene.cameras()

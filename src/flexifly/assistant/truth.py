@@ -34,6 +34,8 @@ def score_leg(outcome: LegOutcome, truth: Truth, drops_xy: list[tuple[float, flo
         fn = happened and not tp
         return _counts(tp, fp, fn, tp or (not happened and not detected))
     if truth.task.startswith("deliver_"):
+        if outcome.status != "done":
+            return _counts(False, False, True, False)
         if drops_xy:
             x, y = drops_xy[-1]
         elif outcome.locations:

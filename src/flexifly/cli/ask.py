@@ -51,7 +51,7 @@ def ask(
         if not reply:
             raise ConfigError("no answer given")
         answers.append(reply)
-    picture = out if out is not None else (None if as_json else Path("mission.png"))
+    picture = out if out is not None else (None if as_json or result.status == "failed" else Path("mission.png"))
     if picture is not None:
         picture.write_bytes(session.render_plan_png(result.mission_id))
         log(f"wrote {picture}")

@@ -35,7 +35,9 @@ app.command("token")(serve_cli.token)
 def main() -> None:
     """Entry point: typed errors become a one-line message and a non-zero exit, never a traceback."""
     try:
-        app(standalone_mode=False)
+        rc = app(standalone_mode=False)  # click returns the exit code of typer.Exit here
+        if isinstance(rc, int) and rc:
+            sys.exit(rc)
     except FlexiFlyError as exc:
         sys.stderr.write(f"error: {exc}\n")
         sys.exit(exc.exit_code)

@@ -62,7 +62,7 @@ station:
   id: station
   at: [6.4, 0.7]
   pad: grooved
-  slots: [camera, temp_moisture, light, co2, pm25, alcohol, actuator, actuator]
+  slots: [camera, temp_moisture, light, co2, pm25, alcohol, actuator, actuator, actuator]
 cameras:
   # 6 mounts: with 1280x720 pinhole lenses (no fisheye) the seed's 4 leave gaps at the drone's 1.2-1.5 m flight height
   - {id: cam0, at: [2.5, 1.4, 2.95], hfov_deg: 120}

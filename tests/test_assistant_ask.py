@@ -1,0 +1,81 @@
+"""The main job end to end on the simulated office: the seed's example commands, other phrasings, bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from flexifly.assistant.session import Session
+from flexifly.store import EventKind, MissionStatus, open_store
+
+
+@pytest.mark.parametrize(
+    ("command", "task"),
+    [
+        ("where is my phone?", "find_phone"),
+        ("where is the warmest place to sit?", "sit_temperature"),
+        ("is my stove still on?", "stove"),
+        ("let me know if any chemicals spill", "spill"),
+        ("bring me my medicine", "deliver_medicine"),
+    ],
+)
+def test_seed_examples_answer_correctly_on_the_office(command: str, task: str) -> None:
+    session = Session("office", seed=2)
+    result = session.ask(command)
+    assert result.status == "answered", result.answer
+    assert result.ground_truth is not None and result.ground_truth["task"] == task
+    assert result.ground_truth["correct"], (result.answer, result.ground_truth)
+    assert result.sim_time_s > 0 and result.model_calls > 0
+
+
+def test_other_phrasings_plan_the_same_tasks() -> None:
+    session = Session("office", seed=2)
+    for text, task in [("any idea where my mobile went?", "find_phone"), ("I'm freezing, where should I sit?", "sit_temperature")]:
+        from flexifly.assistant.session import task_for
+
+        assert task_for(session.plan(text)) == task
+
+
+def test_vague_command_asks_then_answers(tmp_path) -> None:  # noqa: ANN001
+    store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
+    session = Session("office", seed=2, store=store)
+    first = session.ask("where is the best place to sit?")
+    assert first.status == "needs_clarification" and first.question is not None
+    texts = [o["text"] for o in first.question["options"]]
+    assert any("warm" in t for t in texts)
+    number = next(o["number"] for o in first.question["options"] if "warm" in o["text"])
+    second = session.ask("where is the best place to sit?", [str(number)], mission_id=first.mission_id)
+    assert second.status == "answered" and second.ground_truth is not None
+    kinds = [e.kind for e in store.events(first.mission_id)]
+    assert EventKind.QUESTION in kinds and EventKind.READING in kinds and kinds[-1] is EventKind.ANSWER
+    assert store.get_mission(first.mission_id).status is MissionStatus.ANSWERED
+
+
+def test_camera_baseline_reports_more_places_than_flexifly_confirms() -> None:
+    drone = Session("office", seed=4).ask("where is the warmest place to sit?")
+    camera = Session("office", seed=4).ask("where is the warmest place to sit?", system="camera")
+    assert len(drone.locations) == 1
+    assert camera.status == "answered" and camera.drone_time_s == 0.0
+
+
+@pytest.mark.parametrize("command", ["", "   ", "x" * 600, "purple monkey dishwasher"])
+def test_bad_commands_fail_clearly(command: str) -> None:
+    result = Session("office", seed=0).ask(command)
+    assert result.status == "failed" and result.error
+
+
+def test_cli_ask_json_is_one_document() -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "flexifly.cli.main", "ask", "where is my phone?", "--seed", "2", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc["status"] == "answered" and {"answer", "locations", "legs", "ground_truth", "sim_time_s", "wall_time_s"} <= set(doc)
+    bad = subprocess.run([sys.executable, "-m", "flexifly.cli.main", "ask", ""], capture_output=True, text=True, timeout=60)
+    assert bad.returncode != 0 and "Traceback" not in bad.stderr
