@@ -33,13 +33,16 @@ def test_seed_examples_answer_correctly_on_the_office(command: str, task: str) -
 
 def test_other_phrasings_plan_the_same_tasks() -> None:
     session = Session("office", seed=2)
-    for text, task in [("any idea where my mobile went?", "find_phone"), ("I'm freezing, where should I sit?", "sit_temperature")]:
+    for text, task in [
+        ("any idea where my mobile went?", "find_phone"),
+        ("I'm freezing, where should I sit?", "sit_temperature"),
+    ]:
         from flexifly.assistant.session import task_for
 
         assert task_for(session.plan(text)) == task
 
 
-def test_vague_command_asks_then_answers(tmp_path) -> None:  # noqa: ANN001
+def test_vague_command_asks_then_answers(tmp_path) -> None:
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
     session = Session("office", seed=2, store=store)
     first = session.ask("where is the best place to sit?")
@@ -76,6 +79,15 @@ def test_cli_ask_json_is_one_document() -> None:
     )
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
-    assert doc["status"] == "answered" and {"answer", "locations", "legs", "ground_truth", "sim_time_s", "wall_time_s"} <= set(doc)
-    bad = subprocess.run([sys.executable, "-m", "flexifly.cli.main", "ask", ""], capture_output=True, text=True, timeout=60)
+    assert doc["status"] == "answered" and {
+        "answer",
+        "locations",
+        "legs",
+        "ground_truth",
+        "sim_time_s",
+        "wall_time_s",
+    } <= set(doc)
+    bad = subprocess.run(
+        [sys.executable, "-m", "flexifly.cli.main", "ask", ""], capture_output=True, text=True, timeout=60
+    )
     assert bad.returncode != 0 and "Traceback" not in bad.stderr

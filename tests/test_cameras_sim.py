@@ -78,7 +78,9 @@ def test_waving_person_shows_raised_arms(office: World) -> None:
 
 def test_motion_blur_smears_the_drone(office: World) -> None:
     def marker_edge_energy(v: float) -> float:
-        mx, my, _ = office.scenario.cameras[1].at  # right under the camera: the drone is in the central window
+        mx, my, _ = office.scenario.cameras[
+            1
+        ].at  # right under the camera: the drone is in the central window
         cam = SimScene(office, drone=DronePose(mx, my, 1.0, 0.0, v, 0.0)).cameras()[1]
         cam.connect()
         g = cv2.cvtColor(cam.read((560, 280, 720, 440)).image, cv2.COLOR_BGR2GRAY).astype(np.float32)

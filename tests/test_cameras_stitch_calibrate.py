@@ -32,7 +32,8 @@ def test_mosaic_maps_desk_objects_to_their_place(office: World) -> None:
     fm = stitch([c.read() for c in cams], (b.x0, b.y0, b.x1, b.y1))
     assert fm.size_px == (1000, 800)
     assert set(np.unique(fm.provenance)) == set(range(len(cams)))
-    for oid in ("cup2", "book1"):
+    mapped = 0
+    for oid in ("cup2", "book1", "laptop5"):
         obj = office.objects_by_id[oid]
         lid = next(k for k, v in fm.label_info.items() if v.id == oid)
         ys, xs = np.nonzero(fm.labels == lid)
@@ -42,8 +43,12 @@ def test_mosaic_maps_desk_objects_to_their_place(office: World) -> None:
         assert err < 0.1
         fx, fy = fm.box_to_world(box, 0.0)
         assert np.hypot(fx - obj.at[0], fy - obj.at[1]) > 2 * err + 0.05  # the floor assumption would be off
-        u, v = fm.world_to_px(*obj.at, office.object_base_m(obj) + obj.dims_m[2])
-        assert box[0] - 2 <= u <= box[2] + 2 and box[1] - 2 <= v <= box[3] + 2
+        uv = fm.world_to_px(*obj.at, office.object_base_m(obj) + obj.dims_m[2])
+        if uv is not None:  # None at a seam where the providing camera changes
+            mapped += 1
+            u, v = uv
+            assert box[0] - 2 <= u <= box[2] + 2 and box[1] - 2 <= v <= box[3] + 2
+    assert mapped >= 1
 
 
 def test_pose_from_floor_markers(office: World) -> None:

@@ -46,7 +46,9 @@ def pick_extreme(values: Sequence[Measured], maximum: bool) -> Extreme:
     return Extreme(best, gap / sigma)
 
 
-def above_reference(value: Measured, reference: Measured, threshold: float, above: bool = True) -> tuple[bool, float]:
+def above_reference(
+    value: Measured, reference: Measured, threshold: float, above: bool = True
+) -> tuple[bool, float]:
     """Whether ``value`` exceeds the ambient ``reference`` by ``threshold`` (or falls below it), and the excess."""
     excess = (value.value - reference.value) if above else (reference.value - value.value)
     sigma = math.hypot(value.uncertainty, reference.uncertainty)

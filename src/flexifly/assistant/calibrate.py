@@ -14,18 +14,20 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from flexifly.assistant.execute import METHOD_BY_SYSTEM
 from flexifly.assistant.perception import Perception
 from flexifly.assistant.space import SimSpace
 from flexifly.models.sim_perception import PARAMS, SimDetector, SimVlm, _Perception
 from flexifly.world.generator import make_trial
 
-import numpy as np
-
 SEED_RECALL = {"camera": 0.26, "arck": 0.84}
 
 
-def calibrate(seed: int = 0, quick: bool = False, out: Path | None = None, trials: int | None = None) -> dict[str, Any]:
+def calibrate(
+    seed: int = 0, quick: bool = False, out: Path | None = None, trials: int | None = None
+) -> dict[str, Any]:
     n = trials or (6 if quick else 40)
     cases = []
     for i in range(n):
@@ -55,7 +57,13 @@ def calibrate(seed: int = 0, quick: bool = False, out: Path | None = None, trial
             recall[system] = hits / len(cases)
         err = math.hypot(recall["camera"] - SEED_RECALL["camera"], recall["arck"] - SEED_RECALL["arck"])
         rows.append(
-            {"size50_px": s50, "size_slope_px": slope, "clutter_per_object": clut, "recall": recall, "distance_to_seed": err}
+            {
+                "size50_px": s50,
+                "size_slope_px": slope,
+                "clutter_per_object": clut,
+                "recall": recall,
+                "distance_to_seed": err,
+            }
         )
     best = min(rows, key=lambda r: r["distance_to_seed"])
     return {

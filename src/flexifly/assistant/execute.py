@@ -28,7 +28,12 @@ from flexifly.store.base import EventKind
 from flexifly.world.quantities import UNITS, Quantity
 
 #: crops asked about by the camera baseline and by the others
-METHOD_BY_SYSTEM = {"camera": "whole", "arck": "arck-window", "flexifly": "arck-window", "sensor": "arck-window"}
+METHOD_BY_SYSTEM = {
+    "camera": "whole",
+    "arck": "arck-window",
+    "flexifly": "arck-window",
+    "sensor": "arck-window",
+}
 #: what a camera can see that hints at a sensed criterion (the camera-only systems look for these)
 VISUAL_CUES: dict[tuple[Modality, bool], tuple[str, ...]] = {
     (Modality.TEMPERATURE, True): ("heater", "kettle"),
@@ -85,13 +90,20 @@ class LegContext:
                 "targets": list(targets),
                 "method": method,
                 "regions": [list(r.box) for r in regions],
-                "regions_m": [[*fmap.px_to_floor(r.box[0], r.box[3]), *fmap.px_to_floor(r.box[2], r.box[1])] for r in regions],
-                "candidates": [{"label": p.label, "x_m": p.x_m, "y_m": p.y_m, "score": p.score} for p in places],
+                "regions_m": [
+                    [*fmap.px_to_floor(r.box[0], r.box[3]), *fmap.px_to_floor(r.box[2], r.box[1])]
+                    for r in regions
+                ],
+                "candidates": [
+                    {"label": p.label, "x_m": p.x_m, "y_m": p.y_m, "score": p.score} for p in places
+                ],
             },
         )
         return places
 
-    def fly(self, legs: list[MissionLeg], on_point: Callable[[PointResult], None] | None = None) -> MissionResult:
+    def fly(
+        self, legs: list[MissionLeg], on_point: Callable[[PointResult], None] | None = None
+    ) -> MissionResult:
         """Plan and fly ``legs`` from the station; every point is reported as it is done."""
         drone = self.space.drone
         attached = drone.module.name if drone.module is not None else None
@@ -123,7 +135,9 @@ class LegContext:
                 on_point(p)
 
         t0 = self.now_s
-        result = MissionExecutor(drone, self.space.station, on_point=point, cancelled=self.cancelled).run(plan)
+        result = MissionExecutor(drone, self.space.station, on_point=point, cancelled=self.cancelled).run(
+            plan
+        )
         self.drone_time_s += self.now_s - t0
         for sw in result.swaps:
             self.emit(EventKind.SWAP, {"ok": sw.ok, "attached": sw.attached, "duration_s": sw.duration_s})
@@ -159,7 +173,9 @@ def _reference_point(ctx: LegContext, places: Sequence[Place], z_m: float) -> Ta
     best, best_d = None, -1.0
     for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7):
         for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6):
-            if ctx.space.world.surface_height_m(float(x), float(y)) > 0 or ctx.space.world.in_no_fly(float(x), float(y), z_m):
+            if ctx.space.world.surface_height_m(float(x), float(y)) > 0 or ctx.space.world.in_no_fly(
+                float(x), float(y), z_m
+            ):
                 continue
             d = min((math.hypot(x - p.x_m, y - p.y_m) for p in places), default=10.0)
             if d > best_d:
@@ -236,13 +252,22 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     places = ctx.look(labels)
     what = labels[0]
     if not places:
-        return LegOutcome(index=index, task_class=leg.task_class.value, modality="camera", status="done",
-                          summary=f"I could not see a {what} from the ceiling cameras.")
+        return LegOutcome(
+            index=index,
+            task_class=leg.task_class.value,
+            modality="camera",
+            status="done",
+            summary=f"I could not see a {what} from the ceiling cameras.",
+        )
     if not ctx.uses_drone:
         locs = [_loc(p, p.score) for p in places]
         return LegOutcome(
-            index=index, task_class=leg.task_class.value, modality="camera", status="done",
-            summary=f"The cameras see {len(places)} possible {what} location(s).", locations=locs,
+            index=index,
+            task_class=leg.task_class.value,
+            modality="camera",
+            status="done",
+            summary=f"The cameras see {len(places)} possible {what} location(s).",
+            locations=locs,
             candidates=[_evidence(p, None, None) for p in places],
         )
     targets = [Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M) for p in places]
@@ -268,8 +293,15 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     else:
         summary = f"The drone checked {len(places)} spot(s) and did not find a {what}."
         locs = []
-    return LegOutcome(index=index, task_class=leg.task_class.value, modality="camera", status="done",
-                      summary=summary, locations=locs, candidates=evidence)
+    return LegOutcome(
+        index=index,
+        task_class=leg.task_class.value,
+        modality="camera",
+        status="done",
+        summary=summary,
+        locations=locs,
+        candidates=evidence,
+    )
 
 
 def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
@@ -281,8 +313,13 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     outcomes: list[LegOutcome] = []
     if not places:
         return [
-            LegOutcome(index=i, task_class=lg.task_class.value, modality=lg.modality.value, status="done",
-                       summary=f"The cameras found no {'/'.join(labels)} to compare.")
+            LegOutcome(
+                index=i,
+                task_class=lg.task_class.value,
+                modality=lg.modality.value,
+                status="done",
+                summary=f"The cameras found no {'/'.join(labels)} to compare.",
+            )
             for i, lg in legs
         ]
     per_leg_values: list[list[float]] = []
@@ -300,35 +337,59 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
                 pt = by_id.get(_pid(p))
                 rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
                 evidence.append(_evidence(p, pt, q))
-                measured.append(Measured(p.label, rd.value if rd else (-math.inf if up else math.inf),
-                                         rd.uncertainty if rd else math.inf))
+                measured.append(
+                    Measured(
+                        p.label,
+                        rd.value if rd else (-math.inf if up else math.inf),
+                        rd.uncertainty if rd else math.inf,
+                    )
+                )
             values = [m.value for m in measured]
             ext = pick_extreme(measured, up)
             best = places[ext.index]
             locs = [_loc(best, None)]
             word = "highest" if up else "lowest"
-            summary = (f"{best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
-                       f"{measured[ext.index].value:.1f} {UNITS[q]} ({ext.margin_sigmas:.1f} σ ahead).")
+            summary = (
+                f"{best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
+                f"{measured[ext.index].value:.1f} {UNITS[q]} ({ext.margin_sigmas:.1f} σ ahead)."
+            )
         elif ctx.system == "sensor":
             grid = SensorGrid(ctx, q, seed=index)
             values = list(grid.at([(p.x_m, p.y_m) for p in places], ctx.now_s))
             k = int(np.argmax(values) if up else np.argmin(values))
             best = places[k]
             locs = [_loc(best, None)]
-            evidence = [_evidence(p, None, None).model_copy(update={"value": v, "unit": UNITS[q]}) for p, v in zip(places, values, strict=True)]
+            evidence = [
+                _evidence(p, None, None).model_copy(update={"value": v, "unit": UNITS[q]})
+                for p, v in zip(places, values, strict=True)
+            ]
             summary = f"The static sensors interpolate the {'highest' if up else 'lowest'} {q.value} at {best.label}."
         else:
             cues = ctx.look(VISUAL_CUES.get((leg.modality, up), ()))
-            near = [p for p in places if any(math.hypot(p.x_m - c.x_m, p.y_m - c.y_m) < CUE_RADIUS_M for c in cues)]
+            near = [
+                p
+                for p in places
+                if any(math.hypot(p.x_m - c.x_m, p.y_m - c.y_m) < CUE_RADIUS_M for c in cues)
+            ]
             chosen = near or places
             values = [1.0 if p in chosen else 0.0 for p in places]
             locs = [_loc(p, p.score) for p in chosen]
             evidence = [_evidence(p, None, None) for p in places]
-            summary = (f"From the cameras alone: {len(chosen)} candidate place(s)"
-                       + (f" near a visible {cues[0].label}." if near else "; nothing visible tells them apart."))
+            summary = f"From the cameras alone: {len(chosen)} candidate place(s)" + (
+                f" near a visible {cues[0].label}." if near else "; nothing visible tells them apart."
+            )
         per_leg_values.append(values)
-        outcomes.append(LegOutcome(index=i, task_class=leg.task_class.value, modality=leg.modality.value,
-                                   status="done", summary=summary, locations=locs, candidates=evidence))
+        outcomes.append(
+            LegOutcome(
+                index=i,
+                task_class=leg.task_class.value,
+                modality=leg.modality.value,
+                status="done",
+                summary=summary,
+                locations=locs,
+                candidates=evidence,
+            )
+        )
     if len(legs) > 1 and ctx.system in ("flexifly", "sensor"):
         finite = [[v if math.isfinite(v) else 0.0 for v in vals] for vals in per_leg_values]
         k = combined_rank(finite, directions)
@@ -346,8 +407,14 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     places = ctx.look(labels)[:1] or fixtures(ctx, labels)[:1]
     what = labels[0]
     if not places:
-        return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
-                          summary=f"I could not find the {what} in the camera view.", state=None)
+        return LegOutcome(
+            index=index,
+            task_class="state",
+            modality=leg.modality.value,
+            status="done",
+            summary=f"I could not find the {what} in the camera view.",
+            state=None,
+        )
     place = places[0]
     threshold = leg.threshold_above_ambient or 0.0
     above = leg.decision is not Decision.BELOW_AMBIENT
@@ -360,26 +427,61 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
         rr = next((r for r in (rp.readings if rp else ()) if r.quantity is q), None)
         if rd is None or rr is None:
-            return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="failed",
-                              summary=f"The drone could not measure {q.value} at the {what}.")
-        on, excess = above_reference(Measured(what, rd.value, rd.uncertainty), Measured("ambient", rr.value, rr.uncertainty), threshold, above)
+            return LegOutcome(
+                index=index,
+                task_class="state",
+                modality=leg.modality.value,
+                status="failed",
+                summary=f"The drone could not measure {q.value} at the {what}.",
+            )
+        on, excess = above_reference(
+            Measured(what, rd.value, rd.uncertainty),
+            Measured("ambient", rr.value, rr.uncertainty),
+            threshold,
+            above,
+        )
         ev = _evidence(place, pt, q)
-        summary = (f"The {what} is {'ON' if on else 'off'}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
-                   f"{rr.unit} ambient ({excess:+.1f}).")
-        return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
-                          summary=summary, locations=[_loc(place)], candidates=[ev], state=on, ambient=rr.value)
+        summary = (
+            f"The {what} is {'ON' if on else 'off'}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
+            f"{rr.unit} ambient ({excess:+.1f})."
+        )
+        return LegOutcome(
+            index=index,
+            task_class="state",
+            modality=leg.modality.value,
+            status="done",
+            summary=summary,
+            locations=[_loc(place)],
+            candidates=[ev],
+            state=on,
+            ambient=rr.value,
+        )
     if ctx.system == "sensor":
         grid = SensorGrid(ctx, q, seed=index)
         value = float(grid.at([(place.x_m, place.y_m)], ctx.now_s)[0])
         ambient = float(np.median(grid.read(ctx.now_s)))
         on = (value - ambient > threshold) if above else (ambient - value > threshold)
-        return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
-                          summary=f"Static sensors: {value:.1f} {UNITS[q]} near the {what} vs {ambient:.1f} ambient.",
-                          locations=[_loc(place)], state=on, ambient=ambient)
+        return LegOutcome(
+            index=index,
+            task_class="state",
+            modality=leg.modality.value,
+            status="done",
+            summary=f"Static sensors: {value:.1f} {UNITS[q]} near the {what} vs {ambient:.1f} ambient.",
+            locations=[_loc(place)],
+            state=on,
+            ambient=ambient,
+        )
     cues = ctx.look(VISUAL_CUES.get((leg.modality, True), ()))
     on = any(math.hypot(c.x_m - place.x_m, c.y_m - place.y_m) < 0.6 for c in cues) if cues else False
-    return LegOutcome(index=index, task_class="state", modality=leg.modality.value, status="done",
-                      summary=f"From the cameras: the {what} looks {'on' if on else 'off'}.", locations=[_loc(place)], state=on)
+    return LegOutcome(
+        index=index,
+        task_class="state",
+        modality=leg.modality.value,
+        status="done",
+        summary=f"From the cameras: the {what} looks {'on' if on else 'off'}.",
+        locations=[_loc(place)],
+        state=on,
+    )
 
 
 def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
@@ -396,19 +498,32 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             ref = _reference_point(ctx, places, targets[0].z_m)
             res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))])
             by_id = {pt.target.id: pt for pt in res.points}
-            rr = next((r for r in (by_id["ambient"].readings if "ambient" in by_id else ()) if r.quantity is q), None)
+            rr = next(
+                (r for r in (by_id["ambient"].readings if "ambient" in by_id else ()) if r.quantity is q),
+                None,
+            )
             for p, t in zip(places, targets, strict=True):
                 pt = by_id.get(t.id)
                 rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
                 if rd is None or rr is None:
                     continue
-                hit, _ = above_reference(Measured(p.label, rd.value, rd.uncertainty), Measured("ambient", rr.value, rr.uncertainty), threshold)
+                hit, _ = above_reference(
+                    Measured(p.label, rd.value, rd.uncertainty),
+                    Measured("ambient", rr.value, rr.uncertainty),
+                    threshold,
+                )
                 if hit:
                     return LegOutcome(
-                        index=index, task_class="surveillance", modality=leg.modality.value, status="done",
+                        index=index,
+                        task_class="surveillance",
+                        modality=leg.modality.value,
+                        status="done",
                         summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
                         f"{rd.value:.0f} {rd.unit} vs {rr.value:.0f} ambient, at t = {rd.series.arrays()[0][-1]:.0f} s.",
-                        locations=[_loc(p)], candidates=[_evidence(p, pt, q)], event_s=ctx.now_s, ambient=rr.value,
+                        locations=[_loc(p)],
+                        candidates=[_evidence(p, pt, q)],
+                        event_s=ctx.now_s,
+                        ambient=rr.value,
                     )
         elif grid is not None and places:
             values = grid.at([(p.x_m, p.y_m) for p in places], ctx.now_s)
@@ -416,21 +531,43 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             k = int(np.argmax(values))
             if values[k] - ambient > threshold:
                 p = places[k]
-                return LegOutcome(index=index, task_class="surveillance", modality=leg.modality.value, status="done",
-                                  summary=f"Static sensors: {leg.event or q.value} near {p.label}.", locations=[_loc(p)],
-                                  event_s=ctx.now_s, ambient=ambient)
+                return LegOutcome(
+                    index=index,
+                    task_class="surveillance",
+                    modality=leg.modality.value,
+                    status="done",
+                    summary=f"Static sensors: {leg.event or q.value} near {p.label}.",
+                    locations=[_loc(p)],
+                    event_s=ctx.now_s,
+                    ambient=ambient,
+                )
         elif ctx.system in ("camera", "arck"):
             cues = ctx.look(VISUAL_CUES.get((leg.modality, True), ()), fresh=True)
-            cues = [c for c in cues if c.label == "puddle" or any(math.hypot(c.x_m - p.x_m, c.y_m - p.y_m) < 0.6 for p in places)]
+            cues = [
+                c
+                for c in cues
+                if c.label == "puddle" or any(math.hypot(c.x_m - p.x_m, c.y_m - p.y_m) < 0.6 for p in places)
+            ]
             if cues and (leg.modality is Modality.ALCOHOL):
                 c = cues[0]
-                return LegOutcome(index=index, task_class="surveillance", modality=leg.modality.value, status="done",
-                                  summary=f"The cameras see a {c.label} at ({c.x_m:.1f}, {c.y_m:.1f}) m.",
-                                  locations=[_loc(c)], event_s=ctx.now_s)
+                return LegOutcome(
+                    index=index,
+                    task_class="surveillance",
+                    modality=leg.modality.value,
+                    status="done",
+                    summary=f"The cameras see a {c.label} at ({c.x_m:.1f}, {c.y_m:.1f}) m.",
+                    locations=[_loc(c)],
+                    event_s=ctx.now_s,
+                )
         ctx.wait(PATROL_PERIOD_S)
-    return LegOutcome(index=index, task_class="surveillance", modality=leg.modality.value, status="done",
-                      summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
-                      locations=[_loc(p) for p in places][:0])
+    return LegOutcome(
+        index=index,
+        task_class="surveillance",
+        modality=leg.modality.value,
+        status="done",
+        summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
+        locations=[_loc(p) for p in places][:0],
+    )
 
 
 def delivery_spots(ctx: LegContext, leg: Leg) -> list[Place]:
@@ -450,9 +587,19 @@ def _beside(ctx: LegContext, place: Place) -> Place:
     f = min(furniture, key=lambda f: math.hypot(f.center[0] - place.x_m, f.center[1] - place.y_m))
     r = f.rect
     cx, cy = world.scenario.bounds.center
-    options = [(r.x0 - 0.3, f.center[1]), (r.x1 + 0.3, f.center[1]), (f.center[0], r.y0 - 0.3), (f.center[0], r.y1 + 0.3)]
-    free = [o for o in options if world.scenario.room_of(*o) is not None and world.surface_height_m(*o) == 0.0
-            and not world.in_no_fly(o[0], o[1], 0.5)]
+    options = [
+        (r.x0 - 0.3, f.center[1]),
+        (r.x1 + 0.3, f.center[1]),
+        (f.center[0], r.y0 - 0.3),
+        (f.center[0], r.y1 + 0.3),
+    ]
+    free = [
+        o
+        for o in options
+        if world.scenario.room_of(*o) is not None
+        and world.surface_height_m(*o) == 0.0
+        and not world.in_no_fly(o[0], o[1], 0.5)
+    ]
     x, y = min(free or options, key=lambda o: math.hypot(o[0] - cx, o[1] - cy))
     return Place(place.label, x, y, 0.0, place.score, place.box_px, place.from_detector)
 
@@ -460,20 +607,36 @@ def _beside(ctx: LegContext, place: Place) -> Place:
 def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutcome:
     """Actuation: fly the payload to ``spot`` and drop it (FlexiFly), or say where it would go."""
     if not ctx.uses_drone:
-        return LegOutcome(index=index, task_class="actuation", modality="actuator", status="done",
-                          summary=f"Without a drone the {leg.payload} can only be pointed at: ({spot.x_m:.1f}, {spot.y_m:.1f}) m.",
-                          locations=[_loc(spot)])
+        return LegOutcome(
+            index=index,
+            task_class="actuation",
+            modality="actuator",
+            status="done",
+            summary=f"Without a drone the {leg.payload} can only be pointed at: ({spot.x_m:.1f}, {spot.y_m:.1f}) m.",
+            locations=[_loc(spot)],
+        )
     target = Target(f"drop:{leg.payload}", spot.x_m, spot.y_m, spot.z_m)
     res = ctx.fly([MissionLeg(f"leg{index}", LegKind.DROP, (target,), payload=leg.payload)])
     drop = next((p.drop for p in res.points if p.drop is not None), None)
     if drop is None:
         faults = "; ".join(f.detail for f in res.faults) or "the drop did not happen"
-        return LegOutcome(index=index, task_class="actuation", modality="actuator", status="failed",
-                          summary=f"Could not deliver the {leg.payload}: {faults}.", locations=[_loc(spot)])
+        return LegOutcome(
+            index=index,
+            task_class="actuation",
+            modality="actuator",
+            status="failed",
+            summary=f"Could not deliver the {leg.payload}: {faults}.",
+            locations=[_loc(spot)],
+        )
     rel = drop.release
-    return LegOutcome(index=index, task_class="actuation", modality="actuator", status="done",
-                      summary=f"Delivered the {leg.payload} at ({rel.x_m:.2f}, {rel.y_m:.2f}) m.",
-                      locations=[Location(x_m=rel.x_m, y_m=rel.y_m, label=f"{leg.payload} dropped")])
+    return LegOutcome(
+        index=index,
+        task_class="actuation",
+        modality="actuator",
+        status="done",
+        summary=f"Delivered the {leg.payload} at ({rel.x_m:.2f}, {rel.y_m:.2f}) m.",
+        locations=[Location(x_m=rel.x_m, y_m=rel.y_m, label=f"{leg.payload} dropped")],
+    )
 
 
 def is_sense_id(leg: Leg) -> bool:

@@ -156,7 +156,9 @@ class Perception:
                 places.append(Place(target, x, y, z, c.score, c.box_px, c.from_detector))
         return merge_places(places)
 
-    def _to_world(self, fmap: FloorMap, box: tuple[float, float, float, float]) -> tuple[float, float, float] | None:
+    def _to_world(
+        self, fmap: FloorMap, box: tuple[float, float, float, float]
+    ) -> tuple[float, float, float] | None:
         """World (x, y, surface z) of a mosaic box: the highest surface height whose ray point lies on a surface of
         that height (the floor plan's furniture tops, then the floor) - a consistent fixed point of the mapping."""
         heights = sorted({f.top_m for f in self.world.scenario.furniture} | {0.0}, reverse=True)
@@ -165,7 +167,10 @@ class Perception:
                 x, y = fmap.box_to_world(box, z)
             except ConfigError:
                 return None
-            if abs(self.world.surface_height_m(x, y) - z) < 1e-6 and self.world.scenario.room_of(x, y) is not None:
+            if (
+                abs(self.world.surface_height_m(x, y) - z) < 1e-6
+                and self.world.scenario.room_of(x, y) is not None
+            ):
                 return (x, y, z)
         return None
 

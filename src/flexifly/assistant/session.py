@@ -55,20 +55,34 @@ def task_for(plan: TaskPlan) -> str | None:
         return "medicine_snack"
     if len(legs) == 2 and kinds[0] is TaskClass.ID and kinds[1] is TaskClass.ACTUATION:
         return "poison_warmest"
-    if len(legs) == 2 and all(k is TaskClass.ID for k in kinds) and {leg.modality for leg in legs} == {Modality.HUMIDITY, Modality.LIGHT}:
+    if (
+        len(legs) == 2
+        and all(k is TaskClass.ID for k in kinds)
+        and {leg.modality for leg in legs} == {Modality.HUMIDITY, Modality.LIGHT}
+    ):
         return "plant_spot"
     labels = [t.label for t in first.targets]
     if first.task_class is TaskClass.ID and first.modality is Modality.CAMERA:
         name = labels[0] if labels else ""
-        return {"phone": "find_phone", "keys": "find_key", "key": "find_key"}.get(name, f"find:{name}" if name in OBJECT_CLASSES else None)
-    if first.task_class is TaskClass.ID and first.modality in (Modality.TEMPERATURE, Modality.HUMIDITY, Modality.LIGHT):
+        return {"phone": "find_phone", "keys": "find_key", "key": "find_key"}.get(
+            name, f"find:{name}" if name in OBJECT_CLASSES else None
+        )
+    if first.task_class is TaskClass.ID and first.modality in (
+        Modality.TEMPERATURE,
+        Modality.HUMIDITY,
+        Modality.LIGHT,
+    ):
         return f"sit_{first.modality.value}"
     if first.task_class is TaskClass.STATE:
         return {Modality.TEMPERATURE: "stove", Modality.HUMIDITY: "faucet"}.get(first.modality)  # type: ignore[arg-type]
     if first.task_class is TaskClass.SURVEILLANCE:
         return {Modality.PM25: "food_burning", Modality.ALCOHOL: "chemical_spill"}.get(first.modality)  # type: ignore[arg-type]
     if first.task_class is TaskClass.ACTUATION:
-        return "medicine" if any(t.label == "person waving" for t in first.targets) or not first.targets else "poison"
+        return (
+            "medicine"
+            if any(t.label == "person waving" for t in first.targets) or not first.targets
+            else "poison"
+        )
     return None
 
 
@@ -175,8 +189,12 @@ class Session:
         wall0 = time.perf_counter()
         record = None
         if self.store is not None:
-            record = self.store.get_mission(mission_id) if mission_id else self.store.create_mission(
-                command, {"scenario": self.scenario_name, "seed": self.seed, "system": system}
+            record = (
+                self.store.get_mission(mission_id)
+                if mission_id
+                else self.store.create_mission(
+                    command, {"scenario": self.scenario_name, "seed": self.seed, "system": system}
+                )
             )
         mid = record.id if record else (mission_id or f"local-{int(wall0 * 1000) % 10**9}")
 
@@ -197,7 +215,14 @@ class Session:
             emit(EventKind.COMMAND, {"command": command, "answers": list(answers), "system": system})
             result = self._run(command, list(answers), system, mid, emit)
         except FlexiFlyError as exc:
-            result = AskResult(mission_id=mid, command=command, system=system, status="failed", answer=str(exc), error=str(exc))
+            result = AskResult(
+                mission_id=mid,
+                command=command,
+                system=system,
+                status="failed",
+                answer=str(exc),
+                error=str(exc),
+            )
             emit(EventKind.ERROR, {"error": str(exc)})
         finally:
             with self._lock:
@@ -207,7 +232,11 @@ class Session:
         result.prompts = 1 + len(answers)
         self._results[mid] = result
         if self.store is not None:
-            status = MissionStatus(result.status) if result.status != "needs_clarification" else MissionStatus.NEEDS_CLARIFICATION
+            status = (
+                MissionStatus(result.status)
+                if result.status != "needs_clarification"
+                else MissionStatus.NEEDS_CLARIFICATION
+            )
             self.store.update_mission(mid, status, plan=result.plan, result=result.model_dump(mode="json"))
         emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer})
         return result
@@ -218,12 +247,26 @@ class Session:
         if plan.needs_clarification:
             q = plan.question
             emit(EventKind.QUESTION, q.model_dump(mode="json"))
-            return AskResult(mission_id=mid, command=command, system=system, status="needs_clarification",
-                             answer=q.text, question=q.model_dump(mode="json"), plan=plan.model_dump(mode="json"))
+            return AskResult(
+                mission_id=mid,
+                command=command,
+                system=system,
+                status="needs_clarification",
+                answer=q.text,
+                question=q.model_dump(mode="json"),
+                plan=plan.model_dump(mode="json"),
+            )
         self._stage(plan)
         space = self.space
-        perception = Perception(space.world, space.cameras, segmenter=self.config.segmenter, vlm=self.config.vlm,
-                                detector=self.config.detector, k=self.config.k, seed=self.seed)
+        perception = Perception(
+            space.world,
+            space.cameras,
+            segmenter=self.config.segmenter,
+            vlm=self.config.vlm,
+            detector=self.config.detector,
+            k=self.config.k,
+            seed=self.seed,
+        )
 
         def image_sink(name: str, rgb: np.ndarray) -> str:
             if self.store is None:
@@ -241,7 +284,9 @@ class Session:
                 break
             if ex.is_sense_id(leg):
                 group = [(i, leg)]
-                while i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and legs[i + 1].targets == leg.targets:
+                while (
+                    i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and legs[i + 1].targets == leg.targets
+                ):
                     i += 1
                     group.append((i, legs[i]))
                 outcomes.extend(ex.run_sense_id(ctx, group[0][0], group))
@@ -263,10 +308,16 @@ class Session:
         locations = [loc for o in outcomes for loc in o.locations]
         answer = " ".join(o.summary for o in outcomes)
         result = AskResult(
-            mission_id=mid, command=command, system=system, status="cancelled" if cancelled else "answered",
+            mission_id=mid,
+            command=command,
+            system=system,
+            status="cancelled" if cancelled else "answered",
             answer=("Cancelled; the drone returned to the station. " if cancelled else "") + answer,
-            locations=locations, legs=outcomes, plan=plan.model_dump(mode="json"),
-            sim_time_s=space.drone.clock.now_s() - t0, drone_time_s=ctx.drone_time_s,
+            locations=locations,
+            legs=outcomes,
+            plan=plan.model_dump(mode="json"),
+            sim_time_s=space.drone.clock.now_s() - t0,
+            drone_time_s=ctx.drone_time_s,
             model_time_s=perception.stats.model_time_s + perception.stats.segment_time_s,
             model_calls=perception.stats.vlm_calls + perception.stats.detector_calls,
         )
@@ -280,23 +331,36 @@ class Session:
     ) -> ex.Place | AskResult:
         leg = plan.legs[i]
         if leg.destination is not None:
-            return ex.Place(leg.destination.label, leg.destination.x_m, leg.destination.y_m, 0.0, 1.0, (0, 0, 0, 0))
+            return ex.Place(
+                leg.destination.label, leg.destination.x_m, leg.destination.y_m, 0.0, 1.0, (0, 0, 0, 0)
+            )
         if leg.deliver_to_leg is not None:
             src = next((o for o in outcomes if o.index == leg.deliver_to_leg), None)
             if src is None or not src.locations:
                 raise PlanError("the earlier leg found no place to deliver to")
             loc = src.locations[0]
             return ex.Place(loc.label, loc.x_m, loc.y_m, 0.0, 1.0, (0, 0, 0, 0))
-        if i > 0 and plan.legs[i - 1].task_class is TaskClass.ACTUATION and outcomes and outcomes[-1].locations:
+        if (
+            i > 0
+            and plan.legs[i - 1].task_class is TaskClass.ACTUATION
+            and outcomes
+            and outcomes[-1].locations
+        ):
             prev = plan.legs[i - 1]
             if prev.targets == leg.targets or not leg.targets:  # "medicine and a snack": same person
                 loc = outcomes[-1].locations[0]
                 return ex.Place(loc.label, loc.x_m, loc.y_m, 0.0, 1.0, (0, 0, 0, 0))
         spots = ex.delivery_spots(ctx, leg)
         if not spots:
-            raise PlanError(f"I cannot see where to deliver the {leg.payload}: nobody is waving and no place was named")
+            raise PlanError(
+                f"I cannot see where to deliver the {leg.payload}: nobody is waving and no place was named"
+            )
         if len(spots) > 1:
-            asked = ask_spot(plan, i, [(f"{s.label} {n + 1}", round(s.x_m, 2), round(s.y_m, 2)) for n, s in enumerate(spots)])
+            asked = ask_spot(
+                plan,
+                i,
+                [(f"{s.label} {n + 1}", round(s.x_m, 2), round(s.y_m, 2)) for n, s in enumerate(spots)],
+            )
             if answers:  # the latest answer picks the spot (earlier ones resolved the plan's own questions)
                 try:
                     dest = resolve(asked, [answers[-1]]).legs[i].destination
@@ -305,8 +369,13 @@ class Session:
                 if dest is not None:
                     return ex.Place(dest.label, dest.x_m, dest.y_m, 0.0, 1.0, (0, 0, 0, 0))
             q = asked.question
-            return AskResult(command="", status="needs_clarification", answer=q.text, question=q.model_dump(mode="json"),
-                             plan=asked.model_dump(mode="json"))
+            return AskResult(
+                command="",
+                status="needs_clarification",
+                answer=q.text,
+                question=q.model_dump(mode="json"),
+                plan=asked.model_dump(mode="json"),
+            )
         return spots[0]
 
     def _stage(self, plan: TaskPlan) -> None:
@@ -343,4 +412,6 @@ def _mark(img: np.ndarray, world: World, locations: list[Location]) -> None:
     for loc in locations:
         c = view.px(loc.x_m, loc.y_m)
         cv2.circle(img, c, 16, (0, 200, 0), 3, cv2.LINE_AA)
-        cv2.putText(img, loc.label, (c[0] + 18, c[1] - 10), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 120, 0), 1, cv2.LINE_AA)
+        cv2.putText(
+            img, loc.label, (c[0] + 18, c[1] - 10), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 120, 0), 1, cv2.LINE_AA
+        )

@@ -51,14 +51,18 @@ class CloseUps:
             hfov_deg=view.hfov_deg,
             resolution=(view.width_px, view.height_px),
         )
-        renderer = CameraRenderer(self.world, Calibration.from_mount(mount), seed=self.seed * 31 + self._frames)
+        renderer = CameraRenderer(
+            self.world, Calibration.from_mount(mount), seed=self.seed * 31 + self._frames
+        )
         image, labels, info, _ = renderer.render(view.t_s, None, None, self._frames, True)
         self._frames += 1
         from flexifly.assistant.perception import sim_label_names
 
         if labels is not None:
             layer = CameraLabels(labels, info)
-            self._labels[(view.t_s, view.x_m, view.y_m)] = LabelLayer(labels, sim_label_names(layer, self.world))
+            self._labels[(view.t_s, view.x_m, view.y_m)] = LabelLayer(
+                labels, sim_label_names(layer, self.world)
+            )
         return np.ascontiguousarray(image[:, :, ::-1])  # RGB
 
     def labels_for(self, view: CameraView) -> LabelLayer | None:
@@ -86,7 +90,9 @@ class SimSpace:
         """Assemble the simulated devices on ``world``; simulated time starts at ``t0_s`` (it never runs back)."""
         sc = world.scenario
         if sc.station is None:
-            raise ConfigError(f"scenario '{sc.name}' has no ground station; the drone needs one to start from")
+            raise ConfigError(
+                f"scenario '{sc.name}' has no ground station; the drone needs one to start from"
+            )
         if not sc.cameras:
             raise ConfigError(f"scenario '{sc.name}' has no cameras")
         st = sc.station
@@ -101,7 +107,14 @@ class SimSpace:
         for cam in sc.cameras:
             fp = footprint_m(cam, 1.0)
             if np.isfinite(fp).all():
-                coverage.append((float(fp[:, 0].min()), float(fp[:, 1].min()), float(fp[:, 0].max()), float(fp[:, 1].max())))
+                coverage.append(
+                    (
+                        float(fp[:, 0].min()),
+                        float(fp[:, 1].min()),
+                        float(fp[:, 0].max()),
+                        float(fp[:, 1].max()),
+                    )
+                )
         drone = SimDrone(
             pad, world.fields, clock=SimClock(t0_s), coverage=coverage or None, renderer=closeups, seed=seed
         )

@@ -19,7 +19,9 @@ HIT_RADIUS_M = 0.5
 DROP_RADIUS_M = 0.6
 
 
-def score_leg(outcome: LegOutcome, truth: Truth, drops_xy: list[tuple[float, float]] | None = None) -> dict[str, Any]:
+def score_leg(
+    outcome: LegOutcome, truth: Truth, drops_xy: list[tuple[float, float]] | None = None
+) -> dict[str, Any]:
     """tp/fp/fn counts and ``correct`` for one leg."""
     if truth.state is not None or (truth.task in ("stove", "faucet")):
         said = bool(outcome.state)

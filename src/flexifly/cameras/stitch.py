@@ -98,7 +98,10 @@ class FloorMap:
             s = cam[2] / (cam[2] - z_m)
             fx, fy = cam[0] + (x_m - cam[0]) * s, cam[1] + (y_m - cam[1]) * s
             u, v = self.floor_to_px(fx, fy)
-            if self.camera_at(u, v) == c:
+            w, h = self.size_px
+            iu, iv = int(np.clip(round(u), 0, w - 1)), int(np.clip(round(v), 0, h - 1))
+            near = self.provenance[max(iv - 3, 0) : iv + 4, max(iu - 3, 0) : iu + 4]
+            if (near == c).any():  # provided by this camera here (or right beside, at a seam)
                 return (u, v)
         return None
 

@@ -16,14 +16,18 @@ def ask(
     command: str = typer.Argument(..., help='what to do, e.g. "where is my phone?"'),
     scenario: str = typer.Option("office", help="built-in scenario name or YAML file"),
     seed: int = typer.Option(0, help="seed of the simulated trial"),
-    answer: list[str] = typer.Option([], "--answer", help="answer to a clarification (an option number or text); repeatable"),
+    answer: list[str] = typer.Option(
+        [], "--answer", help="answer to a clarification (an option number or text); repeatable"
+    ),
     system: str = typer.Option("flexifly", help="flexifly | camera | arck | sensor"),
     llm: str = typer.Option("rules://", help="planner: rules:// | ollama://host:port/model | openai://model"),
     vlm: str = typer.Option("sim://", help="vision-language model address"),
     detector: str = typer.Option("sim://", help="open-vocabulary detector address"),
     db: str | None = typer.Option(None, help="store address, e.g. sqlite:///flexifly.db (default: none)"),
     stage: bool = typer.Option(True, help="on the simulator, stage a seeded trial that matches the command"),
-    out: Path | None = typer.Option(None, help="PNG of the plan with the answer (default: mission.png without --json)"),
+    out: Path | None = typer.Option(
+        None, help="PNG of the plan with the answer (default: mission.png without --json)"
+    ),
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
 ) -> None:
     """Ask the space something; it plans, looks, flies the drone and answers with evidence."""
@@ -51,7 +55,9 @@ def ask(
         if not reply:
             raise ConfigError("no answer given")
         answers.append(reply)
-    picture = out if out is not None else (None if as_json or result.status == "failed" else Path("mission.png"))
+    picture = (
+        out if out is not None else (None if as_json or result.status == "failed" else Path("mission.png"))
+    )
     if picture is not None:
         picture.write_bytes(session.render_plan_png(result.mission_id))
         log(f"wrote {picture}")
@@ -65,7 +71,7 @@ def _short(data: dict) -> str:
     return text if len(text) < 140 else text[:137] + "..."
 
 
-def _text(r) -> str:  # noqa: ANN001
+def _text(r) -> str:
     lines = [r.answer]
     if r.status == "needs_clarification" and r.question:
         lines += [f"  {o['number']}. {o['text']}" for o in r.question.get("options", [])]

@@ -25,7 +25,9 @@ class MissionStatus(StrEnum):
     INTERRUPTED = "interrupted"
 
 
-FINAL = frozenset({MissionStatus.ANSWERED, MissionStatus.FAILED, MissionStatus.CANCELLED, MissionStatus.INTERRUPTED})
+FINAL = frozenset(
+    {MissionStatus.ANSWERED, MissionStatus.FAILED, MissionStatus.CANCELLED, MissionStatus.INTERRUPTED}
+)
 
 
 class EventKind(StrEnum):

@@ -95,7 +95,8 @@ class SqliteStore:
     def get_mission(self, mission_id: str) -> MissionRecord:
         with self._lock:
             row = self._db.execute(
-                "SELECT id, command, status, created, updated, plan, result, config FROM missions WHERE id = ?", (mission_id,)
+                "SELECT id, command, status, created, updated, plan, result, config FROM missions WHERE id = ?",
+                (mission_id,),
             ).fetchone()
         if row is None:
             raise MissionNotFoundError(f"no mission '{mission_id}'")
@@ -115,7 +116,8 @@ class SqliteStore:
         live = (MissionStatus.RUNNING.value, MissionStatus.PENDING.value)
         with self._lock:
             pending = [
-                r[0] for r in self._db.execute("SELECT id FROM missions WHERE status IN (?, ?)", live).fetchall()
+                r[0]
+                for r in self._db.execute("SELECT id FROM missions WHERE status IN (?, ?)", live).fetchall()
             ]
             self._db.execute(
                 "UPDATE missions SET status = ?, updated = ? WHERE status IN (?, ?)",

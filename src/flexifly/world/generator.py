@@ -406,7 +406,9 @@ def make_find_trial(cls: str, seed: int, scenario: str | Scenario = "office") ->
     if cls not in OBJECT_CLASSES:
         raise ConfigError(f"unknown object class '{cls}'; known: {', '.join(sorted(OBJECT_CLASSES))}")
     base = load_scenario(scenario) if isinstance(scenario, str) else scenario
-    rng = np.random.default_rng([seed, sum(ord(c) * (i + 1) for i, c in enumerate(f"find:{cls}/{base.name}"))])
+    rng = np.random.default_rng(
+        [seed, sum(ord(c) * (i + 1) for i, c in enumerate(f"find:{cls}/{base.name}"))]
+    )
     draft = _Draft(base=base, rng=rng)
     measure = _find(cls, f"where is my {cls}?")(draft)
     world = World(draft.build())
