@@ -8,6 +8,7 @@ intact and sqrt(box area) >= MIN_SIDE_PX after that crop's longer side is resize
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,7 +28,17 @@ from flexifly.vision.regions import (
 )
 from flexifly.vision.types import MaskSet, Region
 
-DEV_SET = Path("/work/shared/data/coco-indoor-dev")
+
+def _dev_set() -> Path:
+    """The development photos: $FLEXIFLY_DEV_SET, else ``shared/`` beside the repository, else /work/shared."""
+    env = os.environ.get("FLEXIFLY_DEV_SET")
+    if env:
+        return Path(env)
+    beside = Path(__file__).resolve().parents[3].parent / "shared" / "data" / "coco-indoor-dev"
+    return beside if beside.is_dir() else Path("/work/shared/data/coco-indoor-dev")
+
+
+DEV_SET = _dev_set()
 SMALL_CLASSES = (
     "cell phone", "cup", "bottle", "remote", "book", "mouse", "clock", "vase", "potted plant", "laptop",
     "wine glass", "keyboard", "scissors", "teddy bear", "bowl",
