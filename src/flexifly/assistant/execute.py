@@ -199,6 +199,15 @@ def _evidence(place: Place, point: PointResult | None, q: Quantity | None) -> Ca
     return ev
 
 
+def _outcome(
+    index: int, task_class: str, modality: str, status: str, summary: str, **fields: Any
+) -> LegOutcome:
+    """A leg's outcome; ``fields`` are the rest of :class:`LegOutcome` (locations, candidates, state, ...)."""
+    return LegOutcome(
+        index=index, task_class=task_class, modality=modality, status=status, summary=summary, **fields
+    )
+
+
 def _loc(place: Place, score: float | None = None) -> Location:
     return Location(x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, label=place.label, score=score)
 
@@ -252,20 +261,20 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     places = ctx.look(labels)
     what = labels[0]
     if not places:
-        return LegOutcome(
-            index=index,
-            task_class=leg.task_class.value,
-            modality="camera",
-            status="done",
+        return _outcome(
+            index,
+            leg.task_class.value,
+            "camera",
+            "done",
             summary=f"I could not see a {what} from the ceiling cameras.",
         )
     if not ctx.uses_drone:
         locs = [_loc(p, p.score) for p in places]
-        return LegOutcome(
-            index=index,
-            task_class=leg.task_class.value,
-            modality="camera",
-            status="done",
+        return _outcome(
+            index,
+            leg.task_class.value,
+            "camera",
+            "done",
             summary=f"The cameras see {len(places)} possible {what} location(s).",
             locations=locs,
             candidates=[_evidence(p, None, None) for p in places],
@@ -293,11 +302,11 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     else:
         summary = f"The drone checked {len(places)} spot(s) and did not find a {what}."
         locs = []
-    return LegOutcome(
-        index=index,
-        task_class=leg.task_class.value,
-        modality="camera",
-        status="done",
+    return _outcome(
+        index,
+        leg.task_class.value,
+        "camera",
+        "done",
         summary=summary,
         locations=locs,
         candidates=evidence,
@@ -313,11 +322,11 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     outcomes: list[LegOutcome] = []
     if not places:
         return [
-            LegOutcome(
-                index=i,
-                task_class=lg.task_class.value,
-                modality=lg.modality.value,
-                status="done",
+            _outcome(
+                i,
+                lg.task_class.value,
+                lg.modality.value,
+                "done",
                 summary=f"The cameras found no {'/'.join(labels)} to compare.",
             )
             for i, lg in legs
@@ -380,11 +389,11 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
             )
         per_leg_values.append(values)
         outcomes.append(
-            LegOutcome(
-                index=i,
-                task_class=leg.task_class.value,
-                modality=leg.modality.value,
-                status="done",
+            _outcome(
+                i,
+                leg.task_class.value,
+                leg.modality.value,
+                "done",
                 summary=summary,
                 locations=locs,
                 candidates=evidence,
@@ -407,11 +416,11 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     places = ctx.look(labels)[:1] or fixtures(ctx, labels)[:1]
     what = labels[0]
     if not places:
-        return LegOutcome(
-            index=index,
-            task_class="state",
-            modality=leg.modality.value,
-            status="done",
+        return _outcome(
+            index,
+            "state",
+            leg.modality.value,
+            "done",
             summary=f"I could not find the {what} in the camera view.",
             state=None,
         )
@@ -427,11 +436,11 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
         rr = next((r for r in (rp.readings if rp else ()) if r.quantity is q), None)
         if rd is None or rr is None:
-            return LegOutcome(
-                index=index,
-                task_class="state",
-                modality=leg.modality.value,
-                status="failed",
+            return _outcome(
+                index,
+                "state",
+                leg.modality.value,
+                "failed",
                 summary=f"The drone could not measure {q.value} at the {what}.",
             )
         on, excess = above_reference(
@@ -445,11 +454,11 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             f"The {what} is {'ON' if on else 'off'}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
             f"{rr.unit} ambient ({excess:+.1f})."
         )
-        return LegOutcome(
-            index=index,
-            task_class="state",
-            modality=leg.modality.value,
-            status="done",
+        return _outcome(
+            index,
+            "state",
+            leg.modality.value,
+            "done",
             summary=summary,
             locations=[_loc(place)],
             candidates=[ev],
@@ -461,11 +470,11 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         value = float(grid.at([(place.x_m, place.y_m)], ctx.now_s)[0])
         ambient = float(np.median(grid.read(ctx.now_s)))
         on = (value - ambient > threshold) if above else (ambient - value > threshold)
-        return LegOutcome(
-            index=index,
-            task_class="state",
-            modality=leg.modality.value,
-            status="done",
+        return _outcome(
+            index,
+            "state",
+            leg.modality.value,
+            "done",
             summary=f"Static sensors: {value:.1f} {UNITS[q]} near the {what} vs {ambient:.1f} ambient.",
             locations=[_loc(place)],
             state=on,
@@ -473,11 +482,11 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         )
     cues = ctx.look(VISUAL_CUES.get((leg.modality, True), ()))
     on = any(math.hypot(c.x_m - place.x_m, c.y_m - place.y_m) < 0.6 for c in cues) if cues else False
-    return LegOutcome(
-        index=index,
-        task_class="state",
-        modality=leg.modality.value,
-        status="done",
+    return _outcome(
+        index,
+        "state",
+        leg.modality.value,
+        "done",
         summary=f"From the cameras: the {what} looks {'on' if on else 'off'}.",
         locations=[_loc(place)],
         state=on,
@@ -513,11 +522,11 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                     threshold,
                 )
                 if hit:
-                    return LegOutcome(
-                        index=index,
-                        task_class="surveillance",
-                        modality=leg.modality.value,
-                        status="done",
+                    return _outcome(
+                        index,
+                        "surveillance",
+                        leg.modality.value,
+                        "done",
                         summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
                         f"{rd.value:.0f} {rd.unit} vs {rr.value:.0f} ambient, at t = {rd.series.arrays()[0][-1]:.0f} s.",
                         locations=[_loc(p)],
@@ -531,11 +540,11 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             k = int(np.argmax(values))
             if values[k] - ambient > threshold:
                 p = places[k]
-                return LegOutcome(
-                    index=index,
-                    task_class="surveillance",
-                    modality=leg.modality.value,
-                    status="done",
+                return _outcome(
+                    index,
+                    "surveillance",
+                    leg.modality.value,
+                    "done",
                     summary=f"Static sensors: {leg.event or q.value} near {p.label}.",
                     locations=[_loc(p)],
                     event_s=ctx.now_s,
@@ -550,21 +559,21 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             ]
             if cues and (leg.modality is Modality.ALCOHOL):
                 c = cues[0]
-                return LegOutcome(
-                    index=index,
-                    task_class="surveillance",
-                    modality=leg.modality.value,
-                    status="done",
+                return _outcome(
+                    index,
+                    "surveillance",
+                    leg.modality.value,
+                    "done",
                     summary=f"The cameras see a {c.label} at ({c.x_m:.1f}, {c.y_m:.1f}) m.",
                     locations=[_loc(c)],
                     event_s=ctx.now_s,
                 )
         ctx.wait(PATROL_PERIOD_S)
-    return LegOutcome(
-        index=index,
-        task_class="surveillance",
-        modality=leg.modality.value,
-        status="done",
+    return _outcome(
+        index,
+        "surveillance",
+        leg.modality.value,
+        "done",
         summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
         locations=[_loc(p) for p in places][:0],
     )
@@ -607,11 +616,11 @@ def _beside(ctx: LegContext, place: Place) -> Place:
 def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutcome:
     """Actuation: fly the payload to ``spot`` and drop it (FlexiFly), or say where it would go."""
     if not ctx.uses_drone:
-        return LegOutcome(
-            index=index,
-            task_class="actuation",
-            modality="actuator",
-            status="done",
+        return _outcome(
+            index,
+            "actuation",
+            "actuator",
+            "done",
             summary=f"Without a drone the {leg.payload} can only be pointed at: ({spot.x_m:.1f}, {spot.y_m:.1f}) m.",
             locations=[_loc(spot)],
         )
@@ -620,20 +629,20 @@ def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutco
     drop = next((p.drop for p in res.points if p.drop is not None), None)
     if drop is None:
         faults = "; ".join(f.detail for f in res.faults) or "the drop did not happen"
-        return LegOutcome(
-            index=index,
-            task_class="actuation",
-            modality="actuator",
-            status="failed",
+        return _outcome(
+            index,
+            "actuation",
+            "actuator",
+            "failed",
             summary=f"Could not deliver the {leg.payload}: {faults}.",
             locations=[_loc(spot)],
         )
     rel = drop.release
-    return LegOutcome(
-        index=index,
-        task_class="actuation",
-        modality="actuator",
-        status="done",
+    return _outcome(
+        index,
+        "actuation",
+        "actuator",
+        "done",
         summary=f"Delivered the {leg.payload} at ({rel.x_m:.2f}, {rel.y_m:.2f}) m.",
         locations=[Location(x_m=rel.x_m, y_m=rel.y_m, label=f"{leg.payload} dropped")],
     )
