@@ -173,6 +173,7 @@ class DownwashParams:
     mix_fraction: float = 0.3  # share of the sample that is air pulled in from around (estimate)
     ring_radius_m: float = 0.25  # about one drone span
     sensor_below_m: float = 0.05  # module hangs under the carrier board
+    air_sample_s: float = 0.1  # the air at the module is sampled at 10 Hz (faster than every part's response)
 
 
 @dataclass(frozen=True)

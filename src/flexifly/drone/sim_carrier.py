@@ -70,6 +70,8 @@ class SimCarrier:
         self._sensors: dict[Quantity, SimSensor] = {}
         self._readings: dict[Quantity, list[Reading]] = {}
         self._module_seen: ModuleSpec | None = None
+        self._air: dict[Quantity, float] = {}
+        self._air_t_s = -1e9
         self.drops_true_xy: list[tuple[float, float]] = []  # where each payload really landed (sim only)
 
     # -- module lifecycle -------------------------------------------------------------------------------------
@@ -99,8 +101,15 @@ class SimCarrier:
         if not self._sensors or self.fields is None:
             return
         t = self.clock.now_s()
-        p = self._truth()
         dw = self.params.downwash
+        if t - self._air_t_s < dw.air_sample_s and set(self._air) == set(self._sensors):
+            for q, sensor in self._sensors.items():  # between air samples the element keeps integrating
+                reading = sensor.expose(t, self._air[q])
+                if reading is not None:
+                    self._readings[q].append(reading)
+            return
+        self._air_t_s = t
+        p = self._truth()
         z = p.z_m - dw.sensor_below_m
         pts = [(p.x_m, p.y_m, z)]
         if motors_on:
@@ -115,6 +124,7 @@ class SimCarrier:
             air = float(vals[0])
             if motors_on:
                 air = (1.0 - dw.mix_fraction) * air + dw.mix_fraction * float(vals[1:].mean())
+            self._air[q] = air
             reading = sensor.expose(t, air)
             if reading is not None:
                 self._readings[q].append(reading)
