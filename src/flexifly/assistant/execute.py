@@ -235,10 +235,10 @@ class SensorGrid:
         self.world = ctx.space.world
         self.q = q
         self.rng = np.random.default_rng(seed)
-        from flexifly.drone.params import DEFAULT_PARAMS
+        from flexifly.drone.params import SENSOR_PARTS
 
-        part = next(p for p in DEFAULT_PARAMS.sensors if p.quantity is q)
-        self.noise = float(part.noise_sigma)
+        part = next(p for parts in SENSOR_PARTS.values() for p in parts if p.quantity is q)
+        self.noise = float(part.noise_sigma)  # the same parts as the drone's modules
 
     def read(self, t_s: float) -> np.ndarray:
         v = self.world.sample(self.q, self.points, t_s)

@@ -92,7 +92,10 @@ class Perception:
         detector: str = "sim://",
         k: int = 5,
         seed: int = 0,
+        cache: dict[float, Snapshot] | None = None,
     ) -> None:
+        """``cache`` (simulated time -> snapshot) lets several systems run on one world share its renders, masks and
+        crops (the benchmark runs four systems on every trial)."""
         if not cameras:
             raise ConfigError("perception needs at least one camera")
         self.world = world
@@ -101,12 +104,22 @@ class Perception:
         self.vlm = create_vlm(_seeded(vlm, seed))
         self.detector = create_detector(_seeded(detector, seed + 1))
         self.k = k
+        self.cache = cache
         self.stats = PerceptionStats()
         for cam in self.cameras:
             cam.connect()
 
     def snapshot(self) -> Snapshot:
-        """Read every camera and stitch the frames into a floor map."""
+        """Read every camera and stitch the frames into a floor map (from the cache when one was given)."""
+        t_s = round(float(getattr(getattr(self.cameras[0], "scene", None), "now", lambda: -1.0)()), 6)
+        if self.cache is not None and t_s >= 0 and t_s in self.cache:
+            return self.cache[t_s]
+        snap = self._snapshot()
+        if self.cache is not None and t_s >= 0:
+            self.cache[t_s] = snap
+        return snap
+
+    def _snapshot(self) -> Snapshot:
         frames: list[Frame] = [cam.read() for cam in self.cameras]
         b = self.world.scenario.bounds
         fmap = stitch(frames, (b.x0, b.y0, b.x1, b.y1))

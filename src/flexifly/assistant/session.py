@@ -96,7 +96,11 @@ class Session:
         store: Store | None = None,
         config: DeploymentConfig | None = None,
         stage: bool = True,
+        trial: Trial | None = None,
+        snapshots: dict | None = None,
     ) -> None:
+        """``trial``: run on this generated world and score against its truth (instead of staging one per command);
+        ``snapshots``: a cache shared by sessions on the same trial so they share camera renders and crops."""
         self.scenario_name = scenario
         self.seed = seed
         self.store = store
@@ -106,8 +110,10 @@ class Session:
         self._lock = threading.Lock()
         self._cancel: set[str] = set()
         self._busy: str | None = None
-        self.trial: Trial | None = None
-        self.space = SimSpace.build(World.load(scenario), seed)
+        self.trial: Trial | None = trial
+        self._fixed_trial = trial is not None
+        self.snapshots = snapshots
+        self.space = SimSpace.build(trial.world if trial is not None else World.load(scenario), seed)
         self._results: dict[str, AskResult] = {}
 
     # -- live state ------------------------------------------------------------------------------------------------
@@ -266,6 +272,7 @@ class Session:
             detector=self.config.detector,
             k=self.config.k,
             seed=self.seed,
+            cache=self.snapshots,
         )
 
         def image_sink(name: str, rgb: np.ndarray) -> str:
@@ -380,7 +387,7 @@ class Session:
 
     def _stage(self, plan: TaskPlan) -> None:
         """On the simulator, put a world behind the command: a seeded trial of the matching task."""
-        if not self.stage:
+        if not self.stage or self._fixed_trial:
             return
         task = task_for(plan)
         if task is None:
