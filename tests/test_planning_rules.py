@@ -143,7 +143,7 @@ def test_payloads_and_destinations(planner: RulesPlanner) -> None:
 
 def test_targets(planner: RulesPlanner) -> None:
     seats = {t.label for t in planner.plan("where is the warmest place to sit?").legs[0].targets}
-    assert {"chair", "sofa", "bench"} <= seats
+    assert {"chair", "sofa", "armchair"} <= seats and "bench" not in seats  # benches here are work benches
     assert [t.label for t in planner.plan("is my stove still on?").legs[0].targets] == ["stove"]
     assert "sink" in {t.label for t in planner.plan("is the faucet running?").legs[0].targets}
     phone = planner.plan("where is my cellphone").legs[0].targets[0]

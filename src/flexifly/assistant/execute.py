@@ -7,6 +7,7 @@ the preliminary study's static network of 9 sensors on a grid, interpolated at t
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -15,15 +16,15 @@ from typing import Any
 import numpy as np
 
 from flexifly.assistant.analysis import Measured, above_reference, combined_rank, pick_extreme
-from flexifly.assistant.perception import Perception, Place, Snapshot
+from flexifly.assistant.perception import PER_CAMERA, Perception, Place, Snapshot
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import SimSpace
 from flexifly.drone.sim import SimDrone
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.plan import plan_mission
+from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
 from flexifly.mission.result import Leg as MissionLeg
-from flexifly.mission.result import LegKind, MissionResult, PointResult, Target
 from flexifly.store.base import EventKind
 from flexifly.world.quantities import UNITS, Quantity
 
@@ -45,11 +46,16 @@ VISUAL_CUES: dict[tuple[Modality, bool], tuple[str, ...]] = {
     (Modality.PM25, True): ("pan", "pot"),
     (Modality.ALCOHOL, True): ("puddle",),
 }
+NO_FLY_MARGIN_M = 0.3  # keep targets this far from no-fly zones (the route planner keeps 0.2 m)
+PLAN_MERGE_RADIUS_M = 0.45  # a camera detection this close to a floor-plan item is that item
 CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
 SENSE_ABOVE_SURFACE_M = {Modality.LIGHT: 0.15}  # light is read just above the surface; air 0.3 m above it
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
-CLOSEUP_HEIGHT_M = 0.9  # camera module height above the candidate's surface
-PATROL_PERIOD_S = 30.0  # surveillance: time between patrols (camera snapshots or drone sorties)
+CLOSEUP_HEIGHT_M = 0.9  # camera module height above a candidate's surface
+CONFIRM_SCORE = 0.35  # a close-up confirms at Grounding DINO's usual box threshold
+SEARCH_HEIGHT_M = 1.1  # when searching surfaces: a 1.1 x 0.8 m footprint per close-up, phone ~40 x 80 px
+PATROL_PERIOD_S = 30.0
+MAX_PATROL_POINTS = 12  # surveillance: time between patrols (camera snapshots or drone sorties)
 SENSOR_GRID = 3  # the sensor baseline's 3 x 3 static network (seed's preliminary study)
 SENSOR_HEIGHT_M = 1.2
 
@@ -76,12 +82,25 @@ class LegContext:
     def uses_drone(self) -> bool:
         return self.system == "flexifly"
 
-    def look(self, targets: Sequence[str], fresh: bool = False) -> list[Place]:
-        """Snapshot (once per leg unless ``fresh``) and locate ``targets`` with this system's crops."""
+    def look(
+        self, targets: Sequence[str], fresh: bool = False, places_from_plan: bool = False
+    ) -> list[Place]:
+        """Snapshot (once per leg unless ``fresh``) and locate ``targets`` with this system's crops; with
+        ``places_from_plan`` add the floor plan's furniture of those kinds (seats, the stove, benches), which the
+        crops may cut off, merged with what the cameras found."""
         if self.snapshot is None or fresh:
             self.snapshot = self.perception.snapshot()
         method = METHOD_BY_SYSTEM[self.system]
+        if self.system != "camera" and targets and all(t.startswith("person") for t in targets):
+            method = PER_CAMERA  # people are big: each camera's own view shows them well enough
         places = self.perception.locate(self.snapshot, list(targets), method)
+        if places_from_plan:  # the floor plan's position wins where a camera detection matches a plan item
+            plan = fixtures(self, targets)
+            places = plan + [
+                p
+                for p in places
+                if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= PLAN_MERGE_RADIUS_M for q in plan)
+            ]
         fmap = self.snapshot.floor_map
         regions = self.perception.regions(self.snapshot, method)
         self.emit(
@@ -102,11 +121,22 @@ class LegContext:
         return places
 
     def fly(
-        self, legs: list[MissionLeg], on_point: Callable[[PointResult], None] | None = None
+        self,
+        legs: list[MissionLeg],
+        on_point: Callable[[PointResult], None] | None = None,
+        until: Callable[[], bool] | None = None,
     ) -> MissionResult:
-        """Plan and fly ``legs`` from the station; every point is reported as it is done."""
+        """Plan and fly ``legs`` from the station; every point is reported as it is done; ``until`` ends the
+        mission early (the drone returns) once it is true, e.g. when the search found its target."""
         drone = self.space.drone
         attached = drone.module.name if drone.module is not None else None
+        legs = [
+            dataclasses.replace(leg, targets=kept)
+            for leg in legs
+            if (kept := tuple(t for t in leg.targets if not near_no_fly(self, t.x_m, t.y_m, 0.2)))
+        ]
+        if not legs:
+            return MissionResult(MissionStatus.COMPLETED, FinalState.DOCKED, (), (), (), (), 0, 0.0, 0.0)
         plan = plan_mission(legs, self.space.pad, attached, no_fly=self.space.no_fly)
         self.emit(
             EventKind.MISSION_PLANNED,
@@ -212,15 +242,24 @@ def _loc(place: Place, score: float | None = None) -> Location:
     return Location(x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, label=place.label, score=score)
 
 
-def fixtures(ctx: LegContext, labels: Sequence[str]) -> list[Place]:
+def fixtures(ctx: LegContext, labels: Sequence[str], avoid_no_fly: bool = True) -> list[Place]:
     """Fixed appliances and furniture of these kinds from the floor plan (a stove does not move), when the cameras
     miss them; a real deployment's floor plan lists them too."""
     kinds = {label.replace(" ", "_") for label in labels}
     return [
         Place(f.kind, f.center[0], f.center[1], f.top_m, 0.5, (0.0, 0.0, 0.0, 0.0), from_detector=False)
         for f in ctx.space.world.scenario.furniture
-        if f.kind in kinds
+        if f.kind in kinds and not (avoid_no_fly and near_no_fly(ctx, f.center[0], f.center[1]))
     ]
+
+
+def near_no_fly(ctx: LegContext, x_m: float, y_m: float, margin_m: float = NO_FLY_MARGIN_M) -> bool:
+    """Whether floor point (x, y) lies in (or within ``margin_m`` of) a no-fly zone's footprint."""
+    return any(
+        z.box[0] - margin_m <= x_m <= z.box[2] + margin_m
+        and z.box[1] - margin_m <= y_m <= z.box[3] + margin_m
+        for z in ctx.space.world.scenario.no_fly
+    )
 
 
 # -- static sensor network (baseline) -------------------------------------------------------------------------------
@@ -255,69 +294,135 @@ class SensorGrid:
 
 
 # -- task classes ---------------------------------------------------------------------------------------------------
+def _surface_tiles(ctx: LegContext, skip_near: Sequence[Place]) -> list[Target]:
+    """Close-up viewpoints covering every surface small things are left on (desks, tables, benches, counters,
+    sofas, ...), one tile per close-up footprint, skipping spots the cameras' candidates already cover."""
+    from flexifly.drone.params import DEFAULT_PARAMS
+    from flexifly.world.catalog import FURNITURE_KINDS
+
+    cam = DEFAULT_PARAMS.camera
+    fw = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.hfov_deg) / 2)
+    fh = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.vfov_deg) / 2)
+    tiles: list[Target] = []
+    for f in ctx.space.world.scenario.furniture:
+        kind = FURNITURE_KINDS[f.kind]
+        if not kind.surface or f.top_m > 1.2:
+            continue
+        r = f.rect
+        nx = max(1, math.ceil((r.x1 - r.x0) / (0.9 * fw)))
+        ny = max(1, math.ceil((r.y1 - r.y0) / (0.9 * fh)))
+        for i in range(nx):
+            for j in range(ny):
+                x = r.x0 + (i + 0.5) * (r.x1 - r.x0) / nx
+                y = r.y0 + (j + 0.5) * (r.y1 - r.y0) / ny
+                if any(math.hypot(x - p.x_m, y - p.y_m) < 0.3 for p in skip_near):
+                    continue
+                if ctx.space.world.in_no_fly(x, y, f.top_m + SEARCH_HEIGHT_M):
+                    continue
+                tiles.append(Target(f"search:{f.id}:{i}{j}", x, y, f.top_m + SEARCH_HEIGHT_M))
+    return tiles
+
+
+def _closeup_floor_xy(
+    view: Any, box: tuple[float, float, float, float], surface_z_m: float
+) -> tuple[float, float]:
+    """World (x, y) of a close-up detection box on a surface at ``surface_z_m`` (the view is the drone's estimate)."""
+    from flexifly.world.geometry import pixel_to_plane
+    from flexifly.world.model import CameraMount
+
+    mount = CameraMount(
+        id="closeup",
+        at=(view.x_m, view.y_m, min(view.z_m, 9.0)),
+        yaw_deg=view.yaw_deg,
+        pitch_deg=-90.0,
+        hfov_deg=view.hfov_deg,
+        resolution=(view.width_px, view.height_px),
+    )
+    uv = np.array([[(box[0] + box[2]) / 2, (box[1] + box[3]) / 2]])
+    x, y, _ = pixel_to_plane(mount, uv, surface_z_m)[0]
+    return (float(x), float(y))
+
+
 def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
-    """ID with the camera: candidates from the ceiling cameras; FlexiFly confirms each with a close-up."""
+    """ID with the camera: candidates from the ceiling cameras; FlexiFly confirms them with close-ups and, when
+    none is confirmed, searches the surfaces things are left on until the detector finds the target."""
     labels = [t.label for t in leg.targets] or ["object"]
     places = ctx.look(labels)
     what = labels[0]
-    if not places:
-        return _outcome(
-            index,
-            leg.task_class.value,
-            "camera",
-            "done",
-            summary=f"I could not see a {what} from the ceiling cameras.",
-        )
+    task = leg.task_class.value
     if not ctx.uses_drone:
-        locs = [_loc(p, p.score) for p in places]
+        if not places:
+            return _outcome(
+                index, task, "camera", "done", summary=f"I could not see a {what} from the ceiling cameras."
+            )
         return _outcome(
             index,
-            leg.task_class.value,
+            task,
             "camera",
             "done",
             summary=f"The cameras see {len(places)} possible {what} location(s).",
-            locations=locs,
+            locations=[_loc(p, p.score) for p in places],
             candidates=[_evidence(p, None, None) for p in places],
         )
-    targets = [Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M) for p in places]
-    result = ctx.fly([MissionLeg(f"leg{index}", LegKind.IMAGE, tuple(targets))])
-    by_id = {pt.target.id: pt for pt in result.points}
-    evidence, confirmed = [], []
-    for p in places:
-        pt = by_id.get(_pid(p))
-        ev = _evidence(p, None, None)
-        if pt is not None and pt.image is not None:
-            ev.image_ids = [ctx.image_sink(f"closeup {what}", pt.image.image)]
-            labels_layer = ctx.space.closeups.labels_for(pt.image.view)
-            dets = ctx.perception.detector.detect(pt.image.image, [what], labels_layer)
-            ctx.perception.stats.detector_calls += 1
-            ev.verdict = bool(len(dets) > 0)
-            if ev.verdict:
-                confirmed.append(p)
+    evidence: list[CandidateEvidence] = []
+    found: list[Location] = []
+    surface_z = {_pid(p): p.z_m for p in places}
+
+    def check(pt: PointResult) -> None:
+        if pt.image is None:
+            return
+        z = surface_z.get(pt.target.id, pt.target.z_m - SEARCH_HEIGHT_M)
+        layer = ctx.space.closeups.labels_for(pt.image.view)
+        dets = ctx.perception.detector.detect(pt.image.image, [what], layer)
+        ctx.perception.stats.detector_calls += 1
+        dets = dets[dets.scores >= CONFIRM_SCORE]
+        ev = CandidateEvidence(
+            label=pt.target.id.split("@")[0],
+            x_m=pt.target.x_m,
+            y_m=pt.target.y_m,
+            z_m=z,
+            source="camera" if pt.target.id in surface_z else "search",
+            verdict=len(dets) > 0,
+            image_ids=[ctx.image_sink(f"closeup {what}", pt.image.image)],
+        )
         evidence.append(ev)
-    if confirmed:
-        best = max(confirmed, key=lambda p: p.score)
+        if len(dets):
+            k = int(np.argmax(dets.scores))
+            x, y = _closeup_floor_xy(pt.image.view, tuple(float(v) for v in dets.boxes[k]), z)
+            found.append(Location(x_m=x, y_m=y, z_m=z, label=what, score=float(dets.scores[k])))
+
+    targets = [Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M) for p in places]
+    if targets:
+        ctx.fly(
+            [MissionLeg(f"leg{index}", LegKind.IMAGE, tuple(targets))],
+            on_point=check,
+            until=lambda: bool(found),
+        )
+    searched = 0
+    if not found and not ctx.cancelled():
+        tiles = _surface_tiles(ctx, places)
+        searched = len(tiles)
+        if tiles:
+            ctx.fly(
+                [MissionLeg(f"leg{index}s", LegKind.IMAGE, tuple(tiles))],
+                on_point=check,
+                until=lambda: bool(found),
+            )
+    if found:
+        best = max(found, key=lambda loc: loc.score or 0.0)
         summary = f"Your {what} is at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed it."
-        locs = [_loc(best, best.score)]
+        locs = [best]
     else:
-        summary = f"The drone checked {len(places)} spot(s) and did not find a {what}."
+        summary = f"The drone checked {len(places)} camera candidate(s) and {searched} surface view(s) and did not find a {what}."
         locs = []
-    return _outcome(
-        index,
-        leg.task_class.value,
-        "camera",
-        "done",
-        summary=summary,
-        locations=locs,
-        candidates=evidence,
-    )
+    return _outcome(index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence)
 
 
 def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
     """ID by sensing (warmest seat; humid and bright spot): measure every candidate, pick the extreme."""
     first = legs[0][1]
     labels = [t.label for t in first.targets] or ["chair"]
-    places = ctx.look(labels)
+    places = ctx.look(labels, places_from_plan=True)
     seats = all(t.label in ("chair", "sofa", "bench", "stool", "armchair") for t in first.targets)
     outcomes: list[LegOutcome] = []
     if not places:
@@ -413,7 +518,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """State: is the stove on / the faucet running? FlexiFly senses above it against an ambient reference."""
     q = _quantity(leg)
     labels = [t.label for t in leg.targets] or ["stove"]
-    places = ctx.look(labels)[:1] or fixtures(ctx, labels)[:1]
+    places = ctx.look(labels, places_from_plan=True)[:1]
     what = labels[0]
     if not places:
         return _outcome(
@@ -497,7 +602,7 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """Watch until the event or the end of the watch: patrols with the sensor (FlexiFly) or snapshots."""
     q = _quantity(leg)
     labels = [t.label for t in leg.targets] or ["table"]
-    places = (ctx.look(labels) or fixtures(ctx, labels))[:6]
+    places = ctx.look(labels, places_from_plan=True)[:MAX_PATROL_POINTS]
     threshold = leg.threshold_above_ambient or 0.0
     end_s = ctx.now_s + (leg.watch_s or 600.0)
     grid = SensorGrid(ctx, q, seed=index) if ctx.system == "sensor" else None
@@ -582,35 +687,46 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
 def delivery_spots(ctx: LegContext, leg: Leg) -> list[Place]:
     """Where a payload could go: waving people, or the named place."""
     labels = [t.label for t in leg.targets] or ["person waving"]
-    places = ctx.look(labels)
-    if labels[0] != "person waving":
-        places = [_beside(ctx, p) for p in places[:1]]
+    if labels[0] == "person waving":
+        return ctx.look(labels)
+    # a named place: the floor plan's item of that kind (even one inside a no-fly zone: we drop beside it)
+    places = fixtures(ctx, labels, avoid_no_fly=False) or ctx.look(labels)
+    return [_beside(ctx, p) for p in places[:1]]
     return places
 
 
 def _beside(ctx: LegContext, place: Place) -> Place:
-    """A free floor spot just beside the furniture under ``place`` (on the room side)."""
+    """A free floor spot just beside the furniture under ``place``: the nearest point 0.3-0.9 m off its footprint
+    that is on the floor, in a room and clear of no-fly zones (preferring the side facing the room's centre)."""
     world = ctx.space.world
     kind = place.label.replace(" ", "_")
     furniture = [f for f in world.scenario.furniture if f.kind == kind] or list(world.scenario.furniture)
     f = min(furniture, key=lambda f: math.hypot(f.center[0] - place.x_m, f.center[1] - place.y_m))
     r = f.rect
     cx, cy = world.scenario.bounds.center
-    options = [
-        (r.x0 - 0.3, f.center[1]),
-        (r.x1 + 0.3, f.center[1]),
-        (f.center[0], r.y0 - 0.3),
-        (f.center[0], r.y1 + 0.3),
-    ]
-    free = [
-        o
-        for o in options
-        if world.scenario.room_of(*o) is not None
-        and world.surface_height_m(*o) == 0.0
-        and not world.in_no_fly(o[0], o[1], 0.5)
-    ]
-    x, y = min(free or options, key=lambda o: math.hypot(o[0] - cx, o[1] - cy))
-    return Place(place.label, x, y, 0.0, place.score, place.box_px, place.from_detector)
+    for off in (0.3, 0.5, 0.7, 0.9):
+        options = [
+            (min(max(x, r.x0 - off), r.x1 + off), min(max(y, r.y0 - off), r.y1 + off))
+            for x, y in [
+                (r.x0 - off, f.center[1]),
+                (r.x1 + off, f.center[1]),
+                (f.center[0], r.y0 - off),
+                (f.center[0], r.y1 + off),
+            ]
+        ]
+        free = [
+            o
+            for o in options
+            if world.scenario.room_of(*o) is not None
+            and world.surface_height_m(*o) == 0.0
+            and not near_no_fly(ctx, o[0], o[1], NO_FLY_MARGIN_M)
+        ]
+        if free:
+            x, y = min(free, key=lambda o: math.hypot(o[0] - cx, o[1] - cy))
+            return Place(place.label, x, y, 0.0, place.score, place.box_px, place.from_detector)
+    return Place(
+        place.label, f.center[0], f.center[1], f.top_m, place.score, place.box_px, place.from_detector
+    )
 
 
 def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutcome:

@@ -29,6 +29,7 @@ from flexifly.world.world import World
 MOSAIC_SEGMENTER = "graph://?max_side=0&min_size=40"
 #: candidates closer than this on the floor are one place (the same object seen in two crops or cameras)
 MERGE_RADIUS_M = 0.25
+PER_CAMERA = "per-camera"
 
 
 @dataclass(frozen=True)
@@ -130,7 +131,26 @@ class Perception:
         return Snapshot(fmap, frames[0].t_s, labels)
 
     def regions(self, snap: Snapshot, method: str) -> list[Region]:
-        """Crops of ``snap`` by ``method`` (``whole`` for the camera baseline, an ``arck`` variant otherwise)."""
+        """Crops of ``snap`` by ``method`` (``whole`` for the camera baseline, an ``arck`` variant otherwise;
+        ``per-camera``: each camera's own area, for big targets such as people waving at a camera)."""
+        if method == PER_CAMERA and method not in snap._regions:
+            prov = snap.floor_map.provenance
+            boxes = []
+            for c in range(len(snap.floor_map.camera_ids)):
+                ys, xs = np.nonzero(prov == c)
+                if len(xs):
+                    boxes.append(
+                        Region(
+                            (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1),
+                            (),
+                            PER_CAMERA,
+                        )
+                    )
+            w, h = snap.floor_map.size_px
+            boxes.append(
+                Region((0, 0, w, h), (), PER_CAMERA)
+            )  # and the whole view, for someone across a seam
+            snap._regions[method] = boxes
         if method not in snap._regions:
             t0 = time.perf_counter()
             if snap._masks is None:
@@ -162,7 +182,9 @@ class Perception:
             self.stats.vlm_calls += res.vlm_calls
             self.stats.detector_calls += res.detector_calls
             for c in res.candidates:
-                xy = self._to_world(snap.floor_map, c.box_px)
+                if not c.from_detector:  # a yes-crop without a box names no place (its centre is arbitrary)
+                    continue
+                xy = self._to_world(snap.floor_map, c.box_px, person=target.startswith("person"))
                 if xy is None:
                     continue
                 x, y, z = xy
@@ -170,10 +192,18 @@ class Perception:
         return merge_places(places)
 
     def _to_world(
-        self, fmap: FloorMap, box: tuple[float, float, float, float]
+        self, fmap: FloorMap, box: tuple[float, float, float, float], person: bool = False
     ) -> tuple[float, float, float] | None:
         """World (x, y, surface z) of a mosaic box: the highest surface height whose ray point lies on a surface of
         that height (the floor plan's furniture tops, then the floor) - a consistent fixed point of the mapping."""
+        if person:  # a person: the feet are the box point nearest the providing camera's nadir
+            c = fmap.camera_at((box[0] + box[2]) / 2, (box[1] + box[3]) / 2)
+            if c < 0:
+                return None
+            cam = fmap.calibrations[c].t
+            nu, nv = fmap.floor_to_px(float(cam[0]), float(cam[1]))
+            x, y = fmap.px_to_floor(min(max(nu, box[0]), box[2]), min(max(nv, box[1]), box[3]))
+            return (x, y, 0.0) if self.world.scenario.room_of(x, y) is not None else None
         heights = sorted({f.top_m for f in self.world.scenario.furniture} | {0.0}, reverse=True)
         for z in heights:
             try:

@@ -279,7 +279,9 @@ class MissionExecutor:
                     )
                 self._return_and_land()
                 if self._cancelled():
-                    self._fault(FaultKind.CANCELLED, "cancelled by the user; returned to the station")
+                    self._fault(
+                        FaultKind.CANCELLED, "stopped on request (cancelled, or its goal was reached)"
+                    )
                     raise _Stop(FinalState.DOCKED)
 
     def run(self, plan: MissionPlan) -> MissionResult:

@@ -76,6 +76,13 @@ class Detections:
     def __len__(self) -> int:
         return len(self.labels)
 
+    def __getitem__(self, keep: np.ndarray) -> Detections:
+        """The detections where the boolean mask (or index array) ``keep`` selects, like supervision's indexing."""
+        idx = np.arange(len(self))[np.asarray(keep)]
+        return Detections(
+            self.boxes[idx].reshape(-1, 4), self.scores[idx], tuple(self.labels[i] for i in idx)
+        )
+
     def __iter__(self) -> Iterator[Detection]:
         for b, s, lab in zip(self.boxes, self.scores, self.labels, strict=True):
             yield Detection((float(b[0]), float(b[1]), float(b[2]), float(b[3])), float(s), lab)

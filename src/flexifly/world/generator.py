@@ -207,7 +207,8 @@ def _sit(q: Quantity) -> Callable[[_Draft], Callable[[World], Truth]]:
     }[q]
 
     def stage(d: _Draft) -> Callable[[World], Truth]:
-        direction = "max" if q is Quantity.HUMIDITY or d.rng.random() < 0.5 else "min"
+        # a lamp or humidifier can only add, so those trials ask for the brightest / most humid seat
+        direction = "max" if q is not Quantity.TEMPERATURE or d.rng.random() < 0.5 else "min"
         kind, word = words[direction]
         seat, spot = _near_seat(d)
         cls = "fan" if kind == "cooler" else kind
@@ -293,15 +294,20 @@ def _poison(d: _Draft) -> Callable[[World], Truth]:
         raise ConfigError(f"scenario '{d.base.name}' has nowhere to put poison")
     f = targets[int(d.rng.integers(len(targets)))]
     r = f.rect
-    spot = (
-        (round(r.x0 - 0.25, 3), round(f.center[1], 3))
-        if r.x0 > d.base.bounds.x0 + 0.5
-        else (round(r.x1 + 0.25, 3), round(f.center[1], 3))
-    )
-    if d.base.room_of(*spot) is None or any(g.rect.contains(*spot) for g in d.base.furniture):
-        spot = d.free_floor(near=f.center, radius_m=1.2)
+    # "next to" it: any free floor spot 0.3 m off the middle of one of its sides
+    sides = [
+        (r.x0 - 0.3, f.center[1]),
+        (r.x1 + 0.3, f.center[1]),
+        (f.center[0], r.y0 - 0.3),
+        (f.center[0], r.y1 + 0.3),
+    ]
+    spots = tuple(
+        (round(x, 3), round(y, 3))
+        for x, y in sides
+        if d.base.room_of(x, y) is not None and not any(g.rect.contains(x, y) for g in d.base.furniture)
+    ) or (d.free_floor(near=f.center, radius_m=1.2),)
     return lambda w: Truth(
-        "deliver_poison", f"put rat poison next to the {f.kind.replace('_', ' ')}", (f.id,), (spot,)
+        "deliver_poison", f"put rat poison next to the {f.kind.replace('_', ' ')}", (f.id,), spots
     )
 
 

@@ -346,10 +346,11 @@ PAYLOADS: dict[str, str] = _expand(
 )
 """Payloads the actuator module carries, canonicalised so the ground station loads the right one."""
 
-SEATS = ("chair", "sofa", "bench", "stool")
-PLANT_PLACES = ("windowsill", "table", "shelf", "floor")
+SEATS = ("chair", "sofa", "armchair", "stool")  # a "bench" in a lab or office is a work bench, not a seat
+PLANT_PLACES = ("windowsill", "table", "desk", "shelf", "counter", "coffee table", "bench")
 WORK_PLACES = ("desk", "table", "chair")
-GENERIC_PLACES = ("table", "desk", "counter", "shelf", "floor")
+GENERIC_PLACES = ("table", "desk", "counter", "shelf", "bench", "coffee table")
+"""Surfaces things stand on; "floor" is no candidate spot (the whole floor is not a place to fly to)."""
 """Default candidate places when a command says only "place", "spot" or "area"."""
 
 FURNITURE = frozenset(
@@ -486,7 +487,7 @@ STATE_OBJECTS: dict[str, Condition] = {
 """Objects whose state a sensor can tell (seed: stove -> temperature, faucet -> humidity), and how."""
 
 _BURN = Condition(PM, UP, "food burning", ("stove", "oven", "pan"))
-_SPILL = Condition(ALC, UP, "chemical spill", ("bench", "table"))
+_SPILL = Condition(ALC, UP, "chemical spill", ("bench", "table", "counter", "desk"))
 _WATER = Condition(H, UP, "water leak", ("sink", "faucet", "floor"))
 _BOIL = Condition(H, UP, "boiling over", ("kettle", "stove"))
 EVENTS: dict[str, Condition] = {
