@@ -7,5 +7,12 @@ from __future__ import annotations
 
 from flexifly.registry import Registry
 
-DRONES: Registry = Registry("drone", {"sim": "flexifly.drone.sim:from_address"})
-"""Drone backends by scheme (``radio://`` for the Crazyflie joins here later)."""
+DRONES: Registry = Registry(
+    "drone",
+    {
+        "sim": "flexifly.drone.sim:from_address",
+        "radio": "flexifly.drone.crazyflie:from_address",
+        "udp": "flexifly.drone.crazyflie:from_address",
+    },
+)
+"""Drone backends by scheme: ``sim://``, and ``radio://`` / ``udp://`` (CrazySim) for a real Crazyflie."""
