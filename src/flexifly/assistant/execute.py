@@ -400,7 +400,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         )
     searched = 0
     if not found and not ctx.cancelled():
-        tiles = _surface_tiles(ctx, places)
+        tiles = _surface_tiles(ctx, ())  # candidates' surfaces too: a second look from another framing
         searched = len(tiles)
         if tiles:
             ctx.fly(

@@ -20,6 +20,7 @@ BENCHES: dict[str, str] = {
     "regions": "flexifly.vision.bench:regions",
     "localization": "flexifly.cameras.bench:localization",
     "planning": "flexifly.assistant.planning.bench:planning",
+    "tasks": "flexifly.bench.tasks:run",
 }
 
 

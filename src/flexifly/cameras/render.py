@@ -137,6 +137,22 @@ class StaticLayer:
     info: dict[int, LabelInfo]
 
 
+@dataclass
+class _Surfaces:
+    """The light-independent part of a static layer (which face each pixel sees, its albedo, texture gain, labels)
+    for one set of existing objects; relit when only the lighting interval changes."""
+
+    objects: tuple[str, ...]
+    inv_depth: NDArray[np.float32]
+    on_floor: NDArray[np.bool_]
+    albedo: NDArray[np.float32]  # (H, W, 3) albedo of the face seen at each pixel
+    gain: NDArray[np.float32]  # (H, W) shading x texture (x floor tiles)
+    emissive: NDArray[np.bool_]
+    labels: NDArray[np.int32]
+    coarse_pts: NDArray[np.float32]  # visible surface points on the light-sampling grid
+    info: dict[int, LabelInfo]
+
+
 class CameraRenderer:
     """Renders what one calibrated camera sees of ``world``; deterministic for a given ``seed`` and frame index."""
 
@@ -166,18 +182,25 @@ class CameraRenderer:
             self._plate_levels.append(cv2.pyrDown(self._plate_levels[-1]))
         self._static: StaticLayer | None = None
         self._static_key: tuple[tuple[str, ...], int] | None = None
+        self._surfaces: _Surfaces | None = None
 
     # --- static scene -------------------------------------------------------------------------------------------
     def static(self, t_s: float) -> StaticLayer:
         """The static layer valid at ``t_s`` (re-rendered when objects appear/vanish or the lighting interval ends)."""
         key = static_key(self.world, t_s, self.params.lighting_refresh_s)
         if self._static is None or key != self._static_key:
-            self._static = self._render_static(key[1] * self.params.lighting_refresh_s, t_s)
+            light_t_s = key[1] * self.params.lighting_refresh_s
+            if self._surfaces is not None and self._surfaces.objects == key[0]:
+                self._static = self._light(self._surfaces, light_t_s)  # same geometry: relight only
+            else:
+                self._static = self._render_static(light_t_s, t_s)
             self._static_key = key
         return self._static
 
     def _render_static(self, light_t_s: float, t_s: float) -> StaticLayer:
+        """The static layer from scratch: rasterise the faces, shade them, light them."""
         look = self.params.look
+        objects = tuple(o.id for o in self.world.objects_at(t_s))
         faces, info = scene_faces(self.world, t_s, look)
         w, h = self.cal.size
         cam = self.cal.t.astype(np.float64)
@@ -221,7 +244,8 @@ class CameraRenderer:
             sub[sel] = finv[sel]
             fid[y0:y1, x0:x1][sel] = len(drawn) + 2
             drawn.append(face)
-        return self._shade(fid, inv, drawn, info, light_t_s)
+        self._surfaces = self._shade(fid, inv, drawn, info, objects)
+        return self._light(self._surfaces, light_t_s)
 
     def _shade(
         self,
@@ -229,8 +253,9 @@ class CameraRenderer:
         inv: NDArray[np.float32],
         faces: list[Face],
         info: dict[int, LabelInfo],
-        light_t_s: float,
-    ) -> StaticLayer:
+        objects: tuple[str, ...],
+    ) -> _Surfaces:
+        """Per-pixel albedo, texture and tile gain, emissive flags and labels: everything but the light."""
         look = self.params.look
         nf = len(faces) + 2
         albedo = np.zeros((nf, 3), np.float32)
@@ -269,21 +294,27 @@ class CameraRenderer:
         on_seam = (fx < seam) | (fx > 1 - seam) | (fy < seam) | (fy > 1 - seam)
         floor_gain = tile_tone * np.where(on_seam, look.seam_factor, 1.0)
         gain = np.where(on_floor, gain * floor_gain, gain).astype(np.float32)
-        # light field, sampled on a coarse grid at the visible surfaces and interpolated
         g = self.params.light_grid_px
-        h, w = fid.shape
-        coarse = pts[g // 2 :: g, g // 2 :: g]
+        coarse = pts[g // 2 :: g, g // 2 :: g].copy()
+        return _Surfaces(objects, inv, on_floor, albedo[fid], gain, emissive[fid], label[fid], coarse, info)
+
+    def _light(self, s: _Surfaces, light_t_s: float) -> StaticLayer:
+        """Light the surfaces: the light field sampled on a coarse grid at the visible surfaces, interpolated."""
+        h, w = s.on_floor.shape
+        coarse = s.coarse_pts
         lux = self.world.fields.sample(Quantity.LIGHT, coarse.reshape(-1, 3).astype(np.float64), light_t_s)
         lux_img = cv2.resize(
             lux.reshape(coarse.shape[:2]).astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR
         )
         sensor = self.params.sensor
         response = tone(lux_img / sensor.exposure_lux, sensor.highlight_knee)
-        response = np.where(emissive[fid], 1.0, response).astype(np.float32)
-        color = albedo[fid] * (gain * response)[..., None]
+        response = np.where(s.emissive, 1.0, response).astype(np.float32)
+        color = s.albedo * (s.gain * response)[..., None]
         if self.floor_markers:
-            self._paint_floor_markers(color, on_floor, response)
-        return StaticLayer(color=color.astype(np.float32), inv_depth=inv, labels=label[fid], info=info)
+            self._paint_floor_markers(color, s.on_floor, response)
+        return StaticLayer(
+            color=color.astype(np.float32, copy=False), inv_depth=s.inv_depth, labels=s.labels, info=s.info
+        )
 
     def _paint_floor_markers(
         self, color: NDArray[np.float32], on_floor: NDArray[np.bool_], response: NDArray[np.float32]
@@ -328,7 +359,9 @@ class CameraRenderer:
         st = self.static(t_s)
         box = clip_box(roi, self.cal.size) if roi is not None else (0, 0, *self.cal.size)
         x0, y0, x1, y1 = box
-        color = st.color[y0:y1, x0:x1].copy()
+        color = st.color[y0:y1, x0:x1]
+        if drone is not None:
+            color = color.copy()  # the drone is composited into it; the noise step never writes to it
         labels = st.labels[y0:y1, x0:x1].copy() if with_labels else None
         info = dict(st.info)
         if drone is not None:
@@ -343,9 +376,15 @@ class CameraRenderer:
     def _noise(color: NDArray[np.float32], rng: np.random.Generator, s: SensorParams) -> NDArray[np.uint8]:
         """Shot noise (Poisson, as Gaussian of variance gain x signal) plus read noise, then 8-bit quantisation."""
         sig = np.clip(color, 0.0, 255.0)
-        sigma = np.sqrt(s.read_noise_dn**2 + sig * s.conversion_gain_dn_per_e)
-        noisy = sig + sigma * rng.standard_normal(sig.shape, dtype=np.float32)
-        return np.clip(noisy + 0.5, 0, 255).astype(np.uint8)
+        sigma = sig * s.conversion_gain_dn_per_e  # in place from here: the same arithmetic, fewer temporaries
+        sigma += s.read_noise_dn**2
+        np.sqrt(sigma, out=sigma)
+        noisy = rng.standard_normal(sig.shape, dtype=np.float32)
+        noisy *= sigma
+        noisy += sig
+        noisy += 0.5
+        np.clip(noisy, 0, 255, out=noisy)
+        return noisy.astype(np.uint8)
 
     def _drone_points(self, p: DronePose) -> dict[str, NDArray[np.float64]]:
         look = self.params.drone

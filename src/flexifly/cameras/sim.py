@@ -7,6 +7,8 @@ simulated models may read. The same seed, time and drone pose give the same pixe
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -17,6 +19,42 @@ from flexifly.errors import BackendError, ConfigError
 from flexifly.registry import Address
 from flexifly.world.model import CameraMount
 from flexifly.world.world import World
+
+#: renderers of the most recently used worlds, shared by every scene on the same world object (the benchmark runs
+#: four systems, each with its own session, on one generated world). A renderer's output is a pure function of its
+#: inputs (world, mount, parameters, seed, markers; then time, pose, window and frame index), so sharing it only
+#: saves the set-up and the static layer. Renderers refer to their world, so this is a small LRU (not a weak map,
+#: whose values would keep their keys alive).
+_RENDERERS: OrderedDict[int, tuple[World, dict[tuple, CameraRenderer]]] = OrderedDict()
+_RENDERER_WORLDS = 2
+_RENDERER_LOCK = threading.Lock()
+
+
+def shared_renderer(
+    world: World,
+    mount: CameraMount,
+    params: CameraSimParams,
+    seed: int,
+    floor_markers: Sequence[FloorMarkerLike] = (),
+) -> CameraRenderer:
+    """The renderer of ``mount`` on ``world`` with these parameters, built once per world."""
+    markers = tuple((m.id, m.x_m, m.y_m, m.size_m, m.yaw_deg) for m in floor_markers)
+    key = (mount.model_dump_json(), params, seed, markers)
+    with _RENDERER_LOCK:
+        entry = _RENDERERS.get(id(world))
+        if entry is None or entry[0] is not world:
+            entry = (world, {})
+            _RENDERERS[id(world)] = entry
+            while len(_RENDERERS) > _RENDERER_WORLDS:
+                _RENDERERS.popitem(last=False)
+        _RENDERERS.move_to_end(id(world))
+        renderer = entry[1].get(key)
+        if renderer is None:
+            renderer = CameraRenderer(
+                world, Calibration.from_mount(mount), params, seed=seed, floor_markers=floor_markers
+            )
+            entry[1][key] = renderer
+    return renderer
 
 
 @dataclass
@@ -72,12 +110,12 @@ class SimCamera(Camera):
     def renderer(self) -> CameraRenderer:
         if self._renderer is None:
             index = [m.id for m in self.scene.world.scenario.cameras].index(self.id)
-            self._renderer = CameraRenderer(
+            self._renderer = shared_renderer(
                 self.scene.world,
-                Calibration.from_mount(self.mount),
+                self.mount,
                 self.scene.params,
-                seed=self.scene.seed * 1009 + index,
-                floor_markers=self.scene.floor_markers,
+                self.scene.seed * 1009 + index,
+                self.scene.floor_markers,
             )
         return self._renderer
 

@@ -11,6 +11,8 @@ frames is stitched alongside (nearest camera, no blending).
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -131,6 +133,47 @@ def _weights(cal: Calibration) -> NDArray[np.float32]:
     return (np.minimum(border, 200.0) * cos).astype(np.float32)
 
 
+#: warped feathering weights by (calibration, mosaic geometry), with the box where they are non-zero: a camera's
+#: weights on the mosaic never change, so they are warped once
+_WARPED_WEIGHTS: OrderedDict[tuple, tuple[NDArray[np.float32], tuple[slice, slice]]] = OrderedDict()
+_WARPED_WEIGHTS_MAX = 48
+_WARPED_LOCK = threading.Lock()
+
+
+def _warped_weights(
+    cal: Calibration, hmat: NDArray[np.float64], size: tuple[int, int], flags: int
+) -> tuple[NDArray[np.float32], tuple[slice, slice]]:
+    """``_weights(cal)`` warped onto the mosaic by ``hmat`` (read-only) and the (rows, columns) box of its support."""
+    key = (
+        cal.K.tobytes(),
+        cal.dist.tobytes(),
+        cal.R.tobytes(),
+        cal.t.tobytes(),
+        cal.size,
+        hmat.tobytes(),
+        size,
+        flags,
+    )
+    with _WARPED_LOCK:
+        hit = _WARPED_WEIGHTS.get(key)
+        if hit is not None:
+            _WARPED_WEIGHTS.move_to_end(key)
+            return hit
+    wt = cv2.warpPerspective(_weights(cal), hmat, size, flags=flags, borderMode=cv2.BORDER_CONSTANT)
+    wt.setflags(write=False)
+    rows, cols = np.flatnonzero(wt.any(axis=1)), np.flatnonzero(wt.any(axis=0))
+    box = (
+        (slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1))
+        if len(rows)
+        else (slice(0, 0), slice(0, 0))
+    )
+    with _WARPED_LOCK:
+        _WARPED_WEIGHTS[key] = (wt, box)
+        while len(_WARPED_WEIGHTS) > _WARPED_WEIGHTS_MAX:
+            _WARPED_WEIGHTS.popitem(last=False)
+    return wt, box
+
+
 def stitch(
     frames: Sequence[Frame], bounds_m: tuple[float, float, float, float], px_per_m: float = DEFAULT_PX_PER_M
 ) -> FloorMap:
@@ -155,13 +198,15 @@ def stitch(
         hmat = _floor_homography(fr.calibration, x0, y1, px_per_m)
         flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
         img = cv2.warpPerspective(fr.image, hmat, (wm, hm), flags=flags, borderMode=cv2.BORDER_CONSTANT)
-        wt = cv2.warpPerspective(
-            _weights(fr.calibration), hmat, (wm, hm), flags=flags, borderMode=cv2.BORDER_CONSTANT
-        )
-        acc += img.astype(np.float32) * wt[..., None]
-        wsum += wt
-        better = wt > best
-        best = np.where(better, wt, best)
+        wt, (ys, xs) = _warped_weights(fr.calibration, hmat, (wm, hm), flags)
+        # only where this camera has weight (elsewhere it adds exactly zero and is never "better")
+        img, wt_c = img[ys, xs], wt[ys, xs]
+        acc[ys, xs] += img.astype(np.float32) * wt_c[..., None]
+        wsum[ys, xs] += wt_c
+        better_c = wt_c > best[ys, xs]
+        best[ys, xs] = np.where(better_c, wt_c, best[ys, xs])
+        better = np.zeros((hm, wm), bool)
+        better[ys, xs] = better_c
         prov[better] = i
         if labels is not None and fr.labels is not None:
             lab = cv2.warpPerspective(

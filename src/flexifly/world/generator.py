@@ -150,6 +150,14 @@ class _Draft:
         for _ in range(n):
             self.place_on_random_surface(pool[int(self.rng.integers(len(pool)))])
 
+    def preview(self) -> Scenario:
+        """The scenario as staged so far, without drawing from the random stream."""
+        state = self.rng.bit_generator.state
+        try:
+            return self.build()
+        finally:
+            self.rng.bit_generator.state = state
+
     def build(self) -> Scenario:
         data = self.base.model_dump(mode="python")
         data["objects"] = [o for o in data["objects"] if o["id"] not in self.removed_objects] + self.objects
@@ -191,6 +199,20 @@ def _seat_truth(task: str, command: str, q: Quantity, direction: str) -> Callabl
     return measure
 
 
+#: a sitting trial is staged until its best seat leads the next by a margin a sensor can resolve (SHT3x ±0.2 °C,
+#: ±2 % RH; BH1750 ±20 %), at most STAGING_ATTEMPTS times; the truth is still measured from the world
+SEAT_MARGIN = {Quantity.TEMPERATURE: 0.4, Quantity.HUMIDITY: 2.0, Quantity.LIGHT: 60.0}
+STAGING_ATTEMPTS = 8
+
+
+def _seat_margin(w: World, q: Quantity, direction: str) -> float:
+    seats = w.seats()
+    values = np.sort(w.sample(q, np.array([w.seat_point_m(s) for s in seats]), 0.0))
+    if len(values) < 2:
+        return float("inf")
+    return float(values[-1] - values[-2]) if direction == "max" else float(values[1] - values[0])
+
+
 def _near_seat(d: _Draft) -> tuple[Furniture, tuple[float, float]]:
     seats = [f for f in d.base.furniture if f.is_seat]
     if not seats:
@@ -210,19 +232,24 @@ def _sit(q: Quantity) -> Callable[[_Draft], Callable[[World], Truth]]:
         # a lamp or humidifier can only add, so those trials ask for the brightest / most humid seat
         direction = "max" if q is not Quantity.TEMPERATURE or d.rng.random() < 0.5 else "min"
         kind, word = words[direction]
-        seat, spot = _near_seat(d)
         cls = "fan" if kind == "cooler" else kind
-        oid = d.add_object(cls, None, spot)
-        d.sources.append(
-            {"id": f"{oid}_src", "kind": kind, "on_object": oid, "z_m": 0.4 if kind != "floor_lamp" else None}
-        )
-        # a weaker decoy elsewhere, as people leave things around
-        if d.rng.random() < 0.5:
-            seat2, spot2 = _near_seat(d)
-            if seat2.id != seat.id:
-                did = d.add_object(cls, None, spot2)
-                d.sources.append({"id": f"{did}_src", "kind": kind, "on_object": did, "strength": 0.35})
-        return _seat_truth(f"sit_{q.value}", f"where is the {word} place to sit?", q, direction)
+        truth = _seat_truth(f"sit_{q.value}", f"where is the {word} place to sit?", q, direction)
+        n_objects, n_sources = len(d.objects), len(d.sources)
+        for _ in range(STAGING_ATTEMPTS):
+            del d.objects[n_objects:], d.sources[n_sources:]
+            seat, spot = _near_seat(d)
+            oid = d.add_object(cls, None, spot)
+            z = 0.4 if kind != "floor_lamp" else None
+            d.sources.append({"id": f"{oid}_src", "kind": kind, "on_object": oid, "z_m": z})
+            # a weaker decoy elsewhere, as people leave things around
+            if d.rng.random() < 0.5:
+                seat2, spot2 = _near_seat(d)
+                if seat2.id != seat.id:
+                    did = d.add_object(cls, None, spot2)
+                    d.sources.append({"id": f"{did}_src", "kind": kind, "on_object": did, "strength": 0.35})
+            if _seat_margin(World(d.preview()), q, direction) >= SEAT_MARGIN[q]:
+                break  # the seed staged a clear winner ("placing space heaters or fans nearby")
+        return truth
 
     return stage
 

@@ -1,0 +1,474 @@
+"""Writing a ``bench tasks`` run: results.md (the seed's tables with the seed's values beside ours), CSVs, PNG plots.
+
+The "disagreements" section is generated from the numbers: every metric that differs from the seed's by more than
+:data:`DISAGREE_ABS` (absolute, on 0..1 fractions) or, for times and counts, by more than :data:`DISAGREE_REL`
+(relative), stated with both values and the difference. Nothing is tuned or explained away here.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from flexifly.bench import seed_values as paper
+from flexifly.bench.metrics import TrialRecord
+
+DISAGREE_ABS = 0.10
+DISAGREE_REL = 0.30
+SYSTEM_TITLES = {
+    "camera": "Camera baseline",
+    "arck": "Camera + ARCK-Means only",
+    "flexifly": "Camera + FlexiFly",
+    "sensor": "Static sensor baseline (3 x 3 grid, interpolated)",
+}
+SCENARIO_TITLES = {
+    "find_phone": "Find Phone",
+    "find_key": "Find Key",
+    "sit_temperature": "Sit - Temperature",
+    "sit_humidity": "Sit - Humidity",
+    "sit_light": "Sit - Light",
+    "faucet": "Faucet Open",
+    "stove": "Stove Open",
+    "food_burning": "Food Burning",
+    "chemical_spill": "Chemical Spill",
+    "medicine": "Medicine",
+    "poison": "Poison",
+    "T1": "T1: Actuate + Actuate (medicine and snack)",
+    "T2": "T2: Sense + Actuate (poison in the warmest area)",
+    "T3": "T3: Sense + Sense (humid and bright place for a plant)",
+}
+CLASS_TITLES = {
+    "ID": "Object / Location Identification",
+    "State": "State of Object / Location",
+    "Surveillance": "Surveillance",
+}
+METRICS = ("precision", "recall", "f1", "accuracy")
+
+
+def _pct(v: float | None) -> str:
+    return "—" if v is None else f"{100 * v:.2f}%"
+
+
+def _num(v: float | None, fmt: str = "{:.2f}") -> str:
+    return "—" if v is None else fmt.format(v)
+
+
+def _seed_metrics(system: str, row: str) -> tuple[float, float, float, float] | None:
+    if row in paper.END_TO_END:
+        return paper.END_TO_END[row].get(system)
+    return paper.END_TO_END_AVERAGES.get(system, {}).get(row)
+
+
+def _end_to_end_rows(doc: dict[str, Any]) -> list[tuple[str, str | None, str]]:
+    """(row key, class, title) in the seed's order: scenarios of a class, then its average; then the overall one."""
+    scs = [s for s in doc["scenarios"] if s in paper.END_TO_END]
+    rows: list[tuple[str, str | None, str]] = []
+    from flexifly.bench.tasks import SENSING
+
+    for cls, title in CLASS_TITLES.items():
+        members = [s for s in scs if SENSING[s] == cls]
+        if not members:
+            continue
+        rows.append(("", cls, title))
+        rows.extend((s, None, SCENARIO_TITLES[s]) for s in members)
+        rows.append((cls, None, f"Average ({cls})"))
+    if rows:
+        rows.append(("all", None, "Average (all)"))
+    return rows
+
+
+def _ours(doc: dict[str, Any], system: str, row: str) -> dict[str, float] | None:
+    s = doc["systems"].get(system)
+    if s is None:
+        return None
+    if row == "all":
+        return s["average"]
+    return s["classes"].get(row) or s["scenarios"].get(row)
+
+
+def end_to_end_table(doc: dict[str, Any], system: str) -> str:
+    """One system's block of the seed's end-to-end table: ours and the seed's value side by side."""
+    head = (
+        "| Scenario | "
+        + " | ".join(f"{m.capitalize() if m != 'f1' else 'F-1'} | seed" for m in METRICS)
+        + " |"
+    )
+    lines = [head, "|---|" + "---:|" * (2 * len(METRICS))]
+    if system == "flexifly":
+        lines[0] = head.replace("| Scenario |", "| Scenario | Sensor used (seed) |")
+        lines[1] = "|---|---|" + "---:|" * (2 * len(METRICS))
+    for key, cls, title in _end_to_end_rows(doc):
+        if cls is not None:
+            lines.append(f"| **{title}** |" + " |" * (2 * len(METRICS) + (1 if system == "flexifly" else 0)))
+            continue
+        ours = _ours(doc, system, key)
+        seed = _seed_metrics(system, key)
+        cells = []
+        for i, m in enumerate(METRICS):
+            cells += [_pct(ours[m] if ours else None), _pct(seed[i] if seed else None)]
+        sensor = f" {paper.SENSOR_USED.get(key, '')} |" if system == "flexifly" else ""
+        name = f"**{title}**" if key in ("ID", "State", "Surveillance", "all") else title
+        lines.append(f"| {name} |{sensor} " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def performance_table(doc: dict[str, Any]) -> str:
+    """The seed's system-performance table (FlexiFly), ours beside the seed's, with the time split."""
+    perf = doc.get("performance") or {}
+    if not perf:
+        return "_FlexiFly was not run._"
+    lines = [
+        "| Scenario | prompts / execution | seed | executions / battery | seed | execution time (s) | seed | "
+        "model time (s) | drone time (s) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    from flexifly.bench.tasks import ACTUATION, MIDMISSION, SENSING
+
+    def row(key: str, title: str, p: dict[str, Any] | None) -> None:
+        if p is None:
+            return
+        s = paper.PERFORMANCE.get(key)
+        lines.append(
+            f"| {title} | {_num(p['prompts_per_execution'], '{:.1f}')} | {_num(s[0] if s else None, '{:.1f}')} | "
+            f"{_num(p['executions_per_battery'], '{:.1f}')} | {_num(s[1] if s else None, '{:.1f}')} | "
+            f"{_num(p['execution_time_s'], '{:.1f}')} | {_num(s[2] if s else None, '{:.1f}')} | "
+            f"{_num(p['model_time_s'], '{:.2f}')} | {_num(p['drone_time_s'], '{:.1f}')} |"
+        )
+
+    scs = perf.get("scenarios", {})
+    for cls, title in CLASS_TITLES.items():
+        members = [s for s in scs if SENSING.get(s) == cls]
+        if not members:
+            continue
+        lines.append(f"| **{title}** |" + " |" * 9)
+        for s in members:
+            row(s, SCENARIO_TITLES[s], scs[s])
+        row(cls, f"**Average ({cls})**", perf["classes"].get(cls))
+    if any(s in SENSING for s in scs):
+        row("all", "**Average (all sensing)**", perf.get("average"))
+    extra = [s for s in scs if s in ACTUATION or s in MIDMISSION]
+    if extra:
+        lines.append("| **Actuation and mid-mission (not in the seed's table)** |" + " |" * 9)
+        for s in extra:
+            row(s, SCENARIO_TITLES[s], scs[s])
+    return "\n".join(lines)
+
+
+def actuation_table(doc: dict[str, Any]) -> str:
+    act = doc.get("actuation") or {}
+    if not act:
+        return "_No actuation task was run._"
+    lines = [
+        "| Task | trials | delivered within 0.6 m | median drop offset | seed | mean offset | 90th percentile |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for sc, a in act.items():
+        seed = paper.ACTUATION_MEDIAN_OFFSET_M.get(sc)
+        lines.append(
+            f"| {SCENARIO_TITLES[sc]} | {a['n']} | {_pct(a['success'])} | {_cm(a['median_offset_m'])} | {_cm(seed)} | "
+            f"{_cm(a['mean_offset_m'])} | {_cm(a['p90_offset_m'])} |"
+        )
+    return "\n".join(lines)
+
+
+def _cm(v: float | None) -> str:
+    return "—" if v is None else f"{100 * v:.1f} cm"
+
+
+def midmission_table(doc: dict[str, Any]) -> str:
+    mm = doc.get("midmission") or {}
+    if not mm:
+        return "_No mid-mission task was run._"
+    lines = [
+        "| Category | trials | Success P1 | seed | Success P2 | seed | Success total | seed |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for sc, m in mm.items():
+        s = paper.MIDMISSION[sc]
+        lines.append(
+            f"| {SCENARIO_TITLES[sc]} | {m['n']} | {m['p1']:.2f} | {s[0]:.2f} | {m['p2']:.2f} | {s[1]:.2f} | "
+            f"{m['total']:.2f} | {s[2]:.2f} |"
+        )
+    return "\n".join(lines)
+
+
+def disagreements(doc: dict[str, Any]) -> list[str]:
+    """Every place where our number differs from the seed's by more than the thresholds, with both values."""
+    out: list[str] = []
+    for system in ("camera", "arck", "flexifly"):
+        if system not in doc["systems"]:
+            continue
+        for key, cls, title in _end_to_end_rows(doc):
+            if cls is not None:
+                continue
+            ours, seed = _ours(doc, system, key), _seed_metrics(system, key)
+            if not ours or not seed:
+                continue
+            diffs = [
+                f"{m} {_pct(ours[m])} vs {_pct(seed[i])} ({100 * (ours[m] - seed[i]):+.1f} pt)"
+                for i, m in enumerate(METRICS)
+                if abs(ours[m] - seed[i]) > DISAGREE_ABS
+            ]
+            if diffs:
+                out.append(f"{SYSTEM_TITLES[system]}, {title.replace('**', '')}: " + "; ".join(diffs) + ".")
+    for sc, a in (doc.get("actuation") or {}).items():
+        seed = paper.ACTUATION_MEDIAN_OFFSET_M.get(sc)
+        med = a.get("median_offset_m")
+        if seed is not None and (med is None or abs(med - seed) > DISAGREE_REL * seed):
+            out.append(
+                f"{SCENARIO_TITLES[sc]}: median drop offset {_cm(med)} vs {_cm(seed)} in the seed"
+                + (f" ({100 * (med - seed):+.1f} cm)." if med is not None else ".")
+            )
+        if a.get("success") is not None and a["success"] < 1.0 - DISAGREE_ABS:
+            out.append(
+                f"{SCENARIO_TITLES[sc]}: delivered in {_pct(a['success'])} of trials (the seed reports effective "
+                'delivery "in most cases" and 31/31 actuation tasks in the wild).'
+            )
+    for sc, m in (doc.get("midmission") or {}).items():
+        s = paper.MIDMISSION[sc]
+        diffs = [
+            f"{name} {m[k]:.2f} vs {s[i]:.2f} ({m[k] - s[i]:+.2f})"
+            for i, (k, name) in enumerate((("p1", "P1"), ("p2", "P2"), ("total", "total")))
+            if abs(m[k] - s[i]) > DISAGREE_ABS
+        ]
+        if diffs:
+            out.append(f"{SCENARIO_TITLES[sc]}: " + "; ".join(diffs) + ".")
+    perf = doc.get("performance") or {}
+    rows = {**perf.get("scenarios", {}), **perf.get("classes", {}), "all": perf.get("average")}
+    for key, p in rows.items():
+        s = paper.PERFORMANCE.get(key)
+        if not s or not p:
+            continue
+        title = SCENARIO_TITLES.get(key, f"Average ({key})")
+        for name, ours, theirs in (
+            ("prompts per execution", p["prompts_per_execution"], s[0]),
+            ("executions per battery", p["executions_per_battery"], s[1]),
+            ("execution time", p["execution_time_s"], s[2]),
+        ):
+            if ours is None or abs(ours - theirs) > DISAGREE_REL * theirs:
+                unit = " s" if name == "execution time" else ""
+                shown = "—" if ours is None else f"{ours:.1f}{unit}"
+                out.append(f"{title}: {name} {shown} vs {theirs:g}{unit} in the seed.")
+    return out
+
+
+def results_markdown(doc: dict[str, Any]) -> str:
+    """The whole results.md."""
+    parts = [
+        "# FlexiFly benchmark: the seed's evaluation on simulated trials",
+        "",
+        f"Generated by `flexifly bench tasks --trials {doc['trials']} --seed {doc['seed']}`: {doc['trials']} "
+        f"randomised trials per scenario (the seed: 70; mid-mission 20), systems {', '.join(doc['systems_run'])}, "
+        f"wall time {doc['wall_time_s']:.0f} s. Our value first, the seed's own value in the next column "
+        '(copied from its tables; "—" where the seed prints none). Precision, recall and F1 from tp/fp/fn summed '
+        "over a scenario's trials; accuracy = fraction of trials judged correct; averages are macro means over "
+        "scenarios like the seed's. Model time is measured wall-clock time of the simulated models and segmentation "
+        "on this machine; drone time is simulated flight time (the drone is localised by the camera-localisation "
+        "error model measured by `flexifly bench localization`).",
+        "",
+        '## End-to-end performance (seed: Table "Summary of end-to-end performance")',
+    ]
+    for system in ("camera", "arck", "flexifly", "sensor"):
+        if system in doc["systems"]:
+            parts += ["", f"### {SYSTEM_TITLES[system]}", "", end_to_end_table(doc, system)]
+    parts += [
+        "",
+        "The static sensor baseline appears in the seed only in a figure of its preliminary study, without printed "
+        "numbers.",
+        "",
+        "## Actuation (seed: median drop offsets 9.1 cm poison, 10.3 cm medicine)",
+        "",
+        actuation_table(doc),
+        "",
+        '## Reconfiguring mid-mission (seed: Table "Summary of success rate for tasks that require reconfiguring")',
+        "",
+        midmission_table(doc),
+        "",
+        "P1 and P2 are the fractions of all trials whose first and second leg succeeded; total = both.",
+        "",
+        '## System performance, FlexiFly (seed: Table "System performance metrics")',
+        "",
+        performance_table(doc),
+        "",
+        "Executions per battery = 1 / (mean fraction of a full battery one execution drains). Execution time = "
+        "model time + drone time. The seed splits time only in its in-the-wild table: "
+        + ", ".join(f"{c} {m:.2f} s + {d:.2f} s" for c, (m, d) in paper.TIME_SPLIT_IN_THE_WILD.items())
+        + " (model + drone).",
+        "",
+        "## Disagreements with the seed",
+        "",
+        f"Every number above that differs from the seed's by more than {100 * DISAGREE_ABS:.0f} points (fractions) "
+        f"or {100 * DISAGREE_REL:.0f} % (times, counts):",
+        "",
+    ]
+    dis = disagreements(doc)
+    parts += [f"- {d}" for d in dis] if dis else ["- none beyond the thresholds."]
+    errs = doc.get("errors") or []
+    parts += [
+        "",
+        "## Run status",
+        "",
+        "Trial statuses (all systems): "
+        + ", ".join(f"{k} {v}" for k, v in doc.get("statuses", {}).items())
+        + ".",
+    ]
+    if errs:
+        shown = errs[:20]
+        parts += [""] + [
+            f"- {e['scenario']} #{e['index']} {e['system']}: {e['status']}: {e['error']}" for e in shown
+        ]
+        if len(errs) > len(shown):
+            parts.append(f"- ... and {len(errs) - len(shown)} more (see trials.csv)")
+    return "\n".join(parts) + "\n"
+
+
+def write_csvs(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -> tuple[Path, Path]:
+    """results.csv (one row per scenario, system and metric: ours and the seed's) and trials.csv (raw records)."""
+    summary = out / "results.csv"
+    with summary.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["table", "row", "system", "metric", "ours", "seed"])
+        for system, s in doc["systems"].items():
+            rows = {**s["scenarios"], **s["classes"], "all": s["average"]}
+            for key, vals in rows.items():
+                seed = _seed_metrics(system, key)
+                for i, m in enumerate(METRICS):
+                    w.writerow(["end_to_end", key, system, m, vals[m], seed[i] if seed else ""])
+        for sc, a in (doc.get("actuation") or {}).items():
+            w.writerow(["actuation", sc, "flexifly", "success", a["success"], ""])
+            w.writerow(
+                [
+                    "actuation",
+                    sc,
+                    "flexifly",
+                    "median_offset_m",
+                    a["median_offset_m"],
+                    paper.ACTUATION_MEDIAN_OFFSET_M.get(sc, ""),
+                ]
+            )
+        for sc, m in (doc.get("midmission") or {}).items():
+            for i, k in enumerate(("p1", "p2", "total")):
+                w.writerow(["midmission", sc, "flexifly", k, m[k], paper.MIDMISSION[sc][i]])
+        perf = doc.get("performance") or {}
+        prow = {**perf.get("scenarios", {}), **perf.get("classes", {})}
+        if perf.get("average"):
+            prow["all"] = perf["average"]
+        for key, p in prow.items():
+            s = paper.PERFORMANCE.get(key)
+            for i, k in enumerate(("prompts_per_execution", "executions_per_battery", "execution_time_s")):
+                w.writerow(["performance", key, "flexifly", k, p[k], s[i] if s else ""])
+            for k in ("model_time_s", "drone_time_s"):
+                w.writerow(["performance", key, "flexifly", k, p[k], ""])
+    raw = out / "trials.csv"
+    with raw.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        cols = [
+            "scenario", "index", "seed", "system", "status", "correct", "tp", "fp", "fn", "legs_correct",
+            "offsets_m", "prompts", "model_time_s", "drone_time_s", "sim_time_s", "wall_time_s", "soc_used", "error",
+        ]  # fmt: skip
+        w.writerow(cols)
+        for r in records:
+            d = asdict(r)
+            w.writerow(
+                [
+                    r.scenario,
+                    r.index,
+                    r.seed,
+                    r.system,
+                    r.status,
+                    int(r.correct),
+                    sum(leg.tp for leg in r.legs),
+                    sum(leg.fp for leg in r.legs),
+                    sum(leg.fn for leg in r.legs),
+                    ";".join(str(int(leg.correct)) for leg in r.legs),
+                    ";".join(f"{leg.offset_m:.4f}" for leg in r.legs if leg.offset_m is not None),
+                    r.prompts,
+                    f"{r.model_time_s:.4f}",
+                    f"{r.drone_time_s:.2f}",
+                    f"{r.sim_time_s:.2f}",
+                    f"{r.wall_time_s:.4f}",
+                    f"{r.soc_used:.5f}",
+                    d["error"] or "",
+                ]
+            )
+    return summary, raw
+
+
+def write_plots(doc: dict[str, Any], out: Path) -> dict[str, Path]:
+    """accuracy.png (per scenario and system, seed values as markers) and precision_recall.png."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    systems = [s for s in ("camera", "arck", "flexifly", "sensor") if s in doc["systems"]]
+    scs = [s for s in doc["scenarios"] if s in paper.END_TO_END]
+    paths: dict[str, Path] = {}
+    if not systems or not scs:
+        return paths
+    colors = {"camera": "tab:gray", "arck": "tab:blue", "flexifly": "tab:green", "sensor": "tab:orange"}
+    fig, ax = plt.subplots(figsize=(11, 4.2))
+    width = 0.8 / len(systems)
+    x = np.arange(len(scs))
+    for j, system in enumerate(systems):
+        per = doc["systems"][system]["scenarios"]
+        vals = [per.get(s, {}).get("accuracy", np.nan) for s in scs]
+        pos = x - 0.4 + width * (j + 0.5)
+        ax.bar(pos, vals, width, label=SYSTEM_TITLES[system], color=colors[system])
+        seed = [(paper.END_TO_END[s].get(system) or (np.nan,) * 4)[3] for s in scs]
+        if not all(np.isnan(seed)):
+            ax.scatter(pos, seed, marker="_", s=160, color="black", zorder=3)
+    ax.scatter([], [], marker="_", s=160, color="black", label="seed's value")
+    ax.set_xticks(x, [SCENARIO_TITLES[s] for s in scs], rotation=25, ha="right")
+    ax.set_ylabel("accuracy")
+    ax.set_ylim(0, 1.05)
+    ax.set_title(f"Accuracy per scenario ({doc['trials']} trials each)")
+    ax.legend(fontsize=8, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.32))
+    fig.tight_layout()
+    paths["accuracy_png"] = out / "accuracy.png"
+    fig.savefig(paths["accuracy_png"], dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 5.5))
+    for system in systems:
+        per = doc["systems"][system]["scenarios"]
+        ax.scatter(
+            [per[s]["recall"] for s in scs if s in per],
+            [per[s]["precision"] for s in scs if s in per],
+            color=colors[system],
+            label=f"{SYSTEM_TITLES[system]} (ours)",
+        )
+        seed = [paper.END_TO_END[s].get(system) for s in scs]
+        pts = [v for v in seed if v]
+        if pts:
+            ax.scatter([v[1] for v in pts], [v[0] for v in pts], color=colors[system], marker="x", alpha=0.6,
+                       label=f"{SYSTEM_TITLES[system]} (seed)")  # fmt: skip
+    ax.set_xlabel("recall")
+    ax.set_ylabel("precision")
+    ax.set_xlim(0, 1.05)
+    ax.set_ylim(0, 1.05)
+    ax.set_title("Precision vs recall, one point per scenario")
+    ax.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    paths["precision_recall_png"] = out / "precision_recall.png"
+    fig.savefig(paths["precision_recall_png"], dpi=110)
+    plt.close(fig)
+    return paths
+
+
+def write_all(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -> dict[str, Path]:
+    """Write every output into ``out`` (created); returns what was written, by name."""
+    import json
+
+    out.mkdir(parents=True, exist_ok=True)
+    paths: dict[str, Path] = {"results_md": out / "results.md"}
+    paths["results_md"].write_text(results_markdown(doc))
+    paths["results_csv"], paths["trials_csv"] = write_csvs(doc, records, out)
+    paths["results_json"] = out / "results.json"
+    paths["results_json"].write_text(json.dumps(doc, indent=2) + "\n")
+    paths.update(write_plots(doc, out))
+    return paths

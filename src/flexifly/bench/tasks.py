@@ -1,0 +1,501 @@
+"""``flexifly bench tasks``: the seed's end-to-end evaluation reproduced on randomised simulated trials.
+
+Each trial is a freshly generated world (:func:`flexifly.world.generator.make_trial`) with its truth; every system
+under test answers the trial's command on its own session of that same world, the sessions sharing the trial's
+camera snapshots (renders, masks, crops). A question from the assistant is answered by a simulated user who knows the
+truth (the delivery spot nearest the true target; the criterion the command meant), and counts as one more prompt.
+
+One unit of work is one trial with all its systems, so a worker process runs a whole trial and the snapshot cache is
+shared. A trial's seed is derived from (seed, scenario, index) only and the records are sorted before they are
+aggregated, so the report is the same whatever the number of workers (except measured wall-clock times).
+
+Sensing scenarios run every requested system; actuation and mid-mission tasks need the drone, so they run FlexiFly
+only (the camera-only systems cannot deliver anything).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing as mp
+import os
+import statistics
+import sys
+import time
+import zlib
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from flexifly.bench.metrics import (
+    LegScore,
+    Performance,
+    Scores,
+    TrialRecord,
+    aggregate,
+    leg_success,
+    macro,
+    macro_performance,
+    offsets_m,
+    performance,
+)
+from flexifly.errors import ConfigError, FlexiFlyError
+
+#: the nine sensing scenarios of the seed's end-to-end table -> task class (row group in the seed's table)
+SENSING: dict[str, str] = {
+    "find_phone": "ID",
+    "find_key": "ID",
+    "sit_temperature": "ID",
+    "sit_humidity": "ID",
+    "sit_light": "ID",
+    "faucet": "State",
+    "stove": "State",
+    "food_burning": "Surveillance",
+    "chemical_spill": "Surveillance",
+}
+#: the two actuation tasks (drop offsets reported by the seed)
+ACTUATION: tuple[str, ...] = ("medicine", "poison")
+#: the mid-mission table: seed's task name -> generator task
+MIDMISSION: dict[str, str] = {"T1": "medicine_snack", "T2": "poison_warmest", "T3": "plant_spot"}
+#: every scenario name the harness knows, in report order
+SCENARIOS: tuple[str, ...] = (*SENSING, *ACTUATION, *MIDMISSION)
+#: the systems, in the order they run on a trial (fixed, so that the shared snapshot cache fills the same way)
+SYSTEMS: tuple[str, ...] = ("flexifly", "camera", "arck", "sensor")
+CLASSES: tuple[str, ...] = ("ID", "State", "Surveillance")
+#: scenario groups accepted by ``--scenarios``
+GROUPS: dict[str, tuple[str, ...]] = {
+    "sensing": tuple(SENSING),
+    "actuation": ACTUATION,
+    "midmission": tuple(MIDMISSION),
+    "all": SCENARIOS,
+}
+DEFAULT_TRIALS = 70  # the seed: "For each task, we issued 70 different trials"
+QUICK_TRIALS = 3
+MAX_PROMPTS = 4  # the command plus at most three answers from the simulated user
+#: rough relative cost of one trial (all systems), used only to start the slow ones first (better load balance)
+_COST = {"food_burning": 10.0, "chemical_spill": 4.0, **{t: 2.0 for t in MIDMISSION}}
+#: fields measured in wall-clock time (the only ones that differ between two runs with the same seed)
+WALL_CLOCK_FIELDS = frozenset({"wall_time_s", "model_time_s", "execution_time_s"})
+
+
+@dataclass(frozen=True)
+class Unit:
+    """One trial to run: scenario, index (0..trials-1), derived trial seed, the systems to run on it."""
+
+    scenario: str
+    index: int
+    seed: int
+    systems: tuple[str, ...]
+
+    @property
+    def task(self) -> str:
+        return MIDMISSION.get(self.scenario, self.scenario)
+
+
+def trial_seed(seed: int, scenario: str, index: int) -> int:
+    """The world seed of trial ``index`` of ``scenario``: a function of (seed, scenario, index) only."""
+    return zlib.crc32(f"flexifly-bench/{seed}/{scenario}/{index}".encode()) & 0x7FFFFFFF
+
+
+def parse_names(
+    value: str | Sequence[str] | None, known: Sequence[str], what: str, groups: dict | None = None
+) -> tuple[str, ...]:
+    """Comma-separated (or listed) names, validated against ``known`` (with group names expanded), in known order."""
+    if value is None:
+        return tuple(known)
+    items = value.split(",") if isinstance(value, str) else [p for v in value for p in str(v).split(",")]
+    wanted: set[str] = set()
+    aliases = {v: k for k, v in MIDMISSION.items()}
+    for raw in items:
+        name = raw.strip()
+        if not name:
+            continue
+        if groups and name in groups:
+            wanted.update(groups[name])
+        elif name in known:
+            wanted.add(name)
+        elif name in aliases and aliases[name] in known:
+            wanted.add(aliases[name])
+        else:
+            extra = f"; groups: {', '.join(groups)}" if groups else ""
+            raise ConfigError(f"unknown {what} '{name}'; known: {', '.join(known)}{extra}")
+    if not wanted:
+        raise ConfigError(f"no {what} given; known: {', '.join(known)}")
+    return tuple(n for n in known if n in wanted)
+
+
+def plan_units(trials: int, scenarios: Sequence[str], systems: Sequence[str], seed: int) -> list[Unit]:
+    """Every trial of the run in the order to run them (the order never changes the results)."""
+    units = []
+    for sc in scenarios:
+        run_systems = tuple(systems) if sc in SENSING else tuple(s for s in systems if s == "flexifly")
+        if not run_systems:
+            continue
+        units.extend(Unit(sc, i, trial_seed(seed, sc, i), run_systems) for i in range(trials))
+    # trial by trial across scenarios (a stopped run has the first trials of every scenario), slowest first
+    return sorted(units, key=lambda u: (u.index, -_COST.get(u.scenario, 1.0), SCENARIOS.index(u.scenario)))
+
+
+# --- running one trial -------------------------------------------------------------------------------------------
+def _truth_for_leg(truth: Any, leg: int) -> Any:
+    legs = list(truth.legs)
+    return legs[leg] if leg < len(legs) else truth
+
+
+def answer_question(question: dict[str, Any], truth: Any) -> str:
+    """What a person who knows the truth answers: the spot nearest the true target, or the criterion meant."""
+    options = question.get("options") or []
+    if not options:
+        return "1"
+    t = _truth_for_leg(truth, int(question.get("leg", 0)))
+    if question.get("kind") == "spot":
+        targets = list(t.target_xy_m) or list(truth.target_xy_m)
+        if not targets:
+            return str(options[0]["number"])
+
+        def dist(o: dict[str, Any]) -> float:
+            s = o.get("spot") or {}
+            return min(math.hypot(s.get("x_m", 0.0) - x, s.get("y_m", 0.0) - y) for x, y in targets)
+
+        return str(min(options, key=dist)["number"])
+    quantity = getattr(getattr(t, "quantity", None), "value", None)
+    direction = {"max": "maximum", "min": "minimum"}.get(getattr(t, "direction", None) or "")
+    for o in options:
+        c = o.get("criterion") or {}
+        if c.get("modality") == quantity and (direction is None or c.get("decision") == direction):
+            return str(o["number"])
+    return str(options[0]["number"])
+
+
+def _run_system(trial: Any, seed: int, system: str, cache: dict) -> TrialRecord:
+    from flexifly.assistant.session import Session
+
+    truth = trial.truth
+    answers: list[str] = []
+    wall = 0.0
+    while True:
+        session = Session(trial=trial, seed=seed, snapshots=cache)
+        soc0 = session.space.drone.battery().soc
+        result = session.ask(truth.command, answers, system=system)
+        soc_used = max(0.0, soc0 - session.space.drone.battery().soc)
+        wall += result.wall_time_s
+        if (
+            result.status != "needs_clarification"
+            or result.question is None
+            or len(answers) + 1 >= MAX_PROMPTS
+        ):
+            break
+        answers.append(answer_question(result.question, truth))
+    gt = result.ground_truth
+    n_legs = max(1, len(truth.legs))
+    if gt is None:
+        legs = tuple(LegScore(0, 0, 1, False) for _ in range(n_legs))
+        correct = False
+    else:
+        legs = tuple(LegScore.from_truth(leg) for leg in gt["legs"])
+        correct = bool(gt["correct"])
+    return TrialRecord(
+        scenario="",
+        index=0,
+        seed=seed,
+        system=system,
+        status=result.status,
+        correct=correct,
+        legs=legs,
+        prompts=result.prompts,
+        model_time_s=result.model_time_s,
+        drone_time_s=result.drone_time_s,
+        sim_time_s=result.sim_time_s,
+        wall_time_s=wall,
+        soc_used=soc_used,
+        error=result.error,
+    )
+
+
+def run_unit(unit: Unit) -> list[TrialRecord]:
+    """One trial: generate its world, run each system on it (sharing snapshots), score against the truth.
+
+    An unexpected exception in a system is recorded as that system's failed trial (status ``error``) so that one
+    bug does not lose a long run; the report counts and lists them.
+    """
+    from flexifly.world.generator import make_trial
+
+    trial = make_trial(unit.task, unit.seed, "office")
+    cache: dict = {}
+    out = []
+    for system in unit.systems:
+        try:
+            rec = _run_system(trial, unit.seed, system, cache)
+        except Exception as exc:
+            n_legs = max(1, len(trial.truth.legs))
+            rec = TrialRecord(
+                "", 0, unit.seed, system, "error", False,
+                tuple(LegScore(0, 0, 1, False) for _ in range(n_legs)),
+                error=f"{type(exc).__name__}: {exc}",
+            )  # fmt: skip
+        out.append(_with_place(rec, unit))
+    return out
+
+
+def _with_place(rec: TrialRecord, unit: Unit) -> TrialRecord:
+    from dataclasses import replace
+
+    return replace(rec, scenario=unit.scenario, index=unit.index)
+
+
+# --- running many ------------------------------------------------------------------------------------------------
+class Progress:
+    """A one-line progress bar on stderr (a new line every 2 % when stderr is not a terminal)."""
+
+    def __init__(self, total: int, label: str = "trials", stream: Any = None) -> None:
+        self.total = max(total, 1)
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.done = 0
+        self.t0 = time.perf_counter()
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._last_decile = -1
+
+    def step(self, n: int = 1) -> None:
+        self.done += n
+        frac = self.done / self.total
+        el = time.perf_counter() - self.t0
+        eta = el / frac - el if frac > 0 else 0.0
+        bar = "#" * int(30 * frac)
+        line = f"[{bar:<30}] {self.done}/{self.total} {self.label}  {el:5.0f} s elapsed, ~{eta:4.0f} s left"
+        if self.tty:
+            self.stream.write("\r" + line + ("\n" if self.done >= self.total else ""))
+            self.stream.flush()
+        elif int(50 * frac) != self._last_decile:
+            self._last_decile = int(50 * frac)
+            self.stream.write(line + "\n")
+            self.stream.flush()
+
+
+def default_workers() -> int:
+    """The CPUs this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:
+        return max(1, os.cpu_count() or 1)
+
+
+def run_units(
+    units: Sequence[Unit], workers: int, progress: bool = True, journal: Path | None = None
+) -> list[TrialRecord]:
+    """Run ``units`` in ``workers`` processes (in this process when 1); records sorted by (scenario, index, system).
+
+    With ``journal``, every record is also appended to that JSON-lines file as its trial finishes, so a long run
+    that is stopped still leaves its measurements (:func:`load_records` reads them back).
+    """
+    bar = Progress(len(units)) if progress else None
+    records: list[TrialRecord] = []
+    fh = journal.open("w") if journal is not None else None
+
+    def done(recs: list[TrialRecord]) -> None:
+        records.extend(recs)
+        if fh is not None:
+            for r in recs:
+                fh.write(json.dumps(asdict(r)) + "\n")
+            fh.flush()
+        if bar:
+            bar.step()
+
+    try:
+        if workers <= 1 or len(units) <= 1:
+            for u in units:
+                done(run_unit(u))
+        else:
+            method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+            with mp.get_context(method).Pool(min(workers, len(units))) as pool:
+                for recs in pool.imap_unordered(run_unit, units, chunksize=1):
+                    done(recs)
+    finally:
+        if fh is not None:
+            fh.close()
+    return sort_records(records)
+
+
+def sort_records(records: Sequence[TrialRecord]) -> list[TrialRecord]:
+    """Records in report order: scenario, trial index, system."""
+    return sorted(records, key=lambda r: (SCENARIOS.index(r.scenario), r.index, SYSTEMS.index(r.system)))
+
+
+def load_records(path: Path) -> list[TrialRecord]:
+    """The records of a journal written by :func:`run_units` (complete or not), sorted."""
+    out = []
+    for line in Path(path).read_text().splitlines():
+        if line.strip():
+            d = json.loads(line)
+            d["legs"] = tuple(LegScore(**leg) for leg in d["legs"])
+            out.append(TrialRecord(**d))
+    return sort_records(out)
+
+
+# --- the report document -----------------------------------------------------------------------------------------
+def _select(records: Sequence[TrialRecord], scenario: str, system: str) -> list[TrialRecord]:
+    return [r for r in records if r.scenario == scenario and r.system == system]
+
+
+def summarize(
+    records: Sequence[TrialRecord], trials: int, scenarios: Sequence[str], systems: Sequence[str]
+) -> dict[str, Any]:
+    """The JSON document (without run metadata) from sorted per-trial records."""
+    doc: dict[str, Any] = {
+        "trials": trials,
+        "systems": {},
+        "actuation": {},
+        "midmission": {},
+        "performance": {},
+    }
+    sensing = [s for s in scenarios if s in SENSING]
+    for system in systems:
+        per: dict[str, Scores] = {}
+        for sc in sensing:
+            recs = _select(records, sc, system)
+            if recs:
+                per[sc] = aggregate(recs)
+        if not per:
+            continue
+        classes = {
+            c: macro([per[s] for s in per if SENSING[s] == c]).as_dict(counts=False)
+            for c in CLASSES
+            if any(SENSING[s] == c for s in per)
+        }
+        doc["systems"][system] = {
+            "scenarios": {s: v.as_dict() for s, v in per.items()},
+            "classes": classes,
+            "average": macro(list(per.values())).as_dict(counts=False),
+        }
+    for sc in (s for s in scenarios if s in ACTUATION):
+        recs = _select(records, sc, "flexifly")
+        if not recs:
+            continue
+        offs = offsets_m(recs)
+        doc["actuation"][sc] = {
+            "n": len(recs),
+            "success": round(statistics.fmean(r.correct for r in recs), 4),
+            "drops": len(offs),
+            "median_offset_m": round(statistics.median(offs), 4) if offs else None,
+            "mean_offset_m": round(statistics.fmean(offs), 4) if offs else None,
+            "p90_offset_m": round(_quantile(offs, 0.9), 4) if offs else None,
+            "offsets_m": [round(o, 4) for o in offs],
+        }
+    for sc in (s for s in scenarios if s in MIDMISSION):
+        recs = _select(records, sc, "flexifly")
+        if not recs:
+            continue
+        doc["midmission"][sc] = {
+            "task": MIDMISSION[sc],
+            "n": len(recs),
+            "p1": round(leg_success(recs, 0), 4),
+            "p2": round(leg_success(recs, 1), 4),
+            "total": round(statistics.fmean(r.correct for r in recs), 4),
+        }
+    if "flexifly" in systems:
+        doc["performance"] = _performance(records, scenarios)
+    statuses: dict[str, int] = {}
+    for r in records:
+        statuses[r.status] = statuses.get(r.status, 0) + 1
+    doc["statuses"] = dict(sorted(statuses.items()))
+    doc["errors"] = [
+        {"scenario": r.scenario, "index": r.index, "system": r.system, "status": r.status, "error": r.error}
+        for r in records
+        if r.status in ("error", "failed")
+    ]
+    return doc
+
+
+def _performance(records: Sequence[TrialRecord], scenarios: Sequence[str]) -> dict[str, Any]:
+    """FlexiFly's performance per scenario, per task class (macro means like the seed), and over sensing tasks."""
+    per: dict[str, Performance] = {}
+    for sc in scenarios:
+        recs = _select(records, sc, "flexifly")
+        if recs:
+            per[sc] = performance(recs)
+    groups = {
+        **{c: [s for s in per if SENSING.get(s) == c] for c in CLASSES},
+        "Actuation": [s for s in per if s in ACTUATION],
+        "Mid-mission": [s for s in per if s in MIDMISSION],
+    }
+    return {
+        "system": "flexifly",
+        "scenarios": {s: p.as_dict() for s, p in per.items()},
+        "classes": {c: macro_performance([per[s] for s in ss]).as_dict() for c, ss in groups.items() if ss},
+        "average": macro_performance([per[s] for s in per if s in SENSING]).as_dict(),
+    }
+
+
+def _quantile(values: Sequence[float], q: float) -> float:
+    xs = sorted(values)
+    pos = q * (len(xs) - 1)
+    lo, hi = math.floor(pos), math.ceil(pos)
+    return xs[lo] + (xs[hi] - xs[lo]) * (pos - lo)
+
+
+def strip_wall_clock(doc: Any) -> Any:
+    """``doc`` without the fields measured in wall-clock time (for comparing two runs with the same seed)."""
+    if isinstance(doc, dict):
+        return {
+            k: strip_wall_clock(v) for k, v in doc.items() if k not in WALL_CLOCK_FIELDS and k != "outputs"
+        }
+    if isinstance(doc, list):
+        return [strip_wall_clock(v) for v in doc]
+    return doc
+
+
+def run(
+    seed: int = 0,
+    quick: bool = False,
+    out: Path | None = None,
+    trials: int | None = None,
+    scenarios: str | Sequence[str] | None = None,
+    systems: str | Sequence[str] | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Run the benchmark and return its JSON document; with ``out``, also write results.md, CSVs and PNG plots.
+
+    ``trials`` per scenario (default 70 like the seed; 3 with ``quick``); ``scenarios`` and ``systems`` as names or
+    comma-separated lists (scenario groups: sensing, actuation, midmission, all); ``workers`` processes (default: the
+    CPUs available).
+    """
+    n = trials if trials is not None else (QUICK_TRIALS if quick else DEFAULT_TRIALS)
+    if not isinstance(n, int) or n < 1:
+        raise ConfigError(f"--trials must be a positive integer; got {n!r}")
+    scs = parse_names(scenarios, SCENARIOS, "scenario", GROUPS)
+    sys_ = parse_names(systems, SYSTEMS, "system")
+    w = default_workers() if workers is None else workers
+    if w < 1:
+        raise ConfigError(f"--workers must be at least 1; got {w}")
+    units = plan_units(n, scs, sys_, seed)
+    if not units:
+        raise ConfigError("nothing to run: actuation and mid-mission scenarios need the 'flexifly' system")
+    sys.stderr.write(
+        f"bench tasks: {len(units)} trials ({n} per scenario, {len(scs)} scenarios, systems {', '.join(sys_)}) "
+        f"on {w} worker{'s' if w != 1 else ''}\n"
+    )
+    t0 = time.perf_counter()
+    journal = None
+    if out is not None:
+        Path(out).mkdir(parents=True, exist_ok=True)
+        journal = Path(out) / "trials.jsonl"
+    records = run_units(units, w, progress, journal)
+    wall = time.perf_counter() - t0
+    doc = {
+        "trials": n,
+        "seed": seed,
+        "scenarios": list(scs),
+        "systems_run": list(sys_),
+        "wall_time_s": round(wall, 2),
+        **{k: v for k, v in summarize(records, n, scs, sys_).items() if k != "trials"},
+    }
+    if out is not None:
+        from flexifly.bench.report import write_all
+
+        try:
+            doc["outputs"] = {k: str(p) for k, p in write_all(doc, records, Path(out)).items()}
+        except OSError as exc:
+            raise FlexiFlyError(f"could not write the results to {out}: {exc}") from exc
+    return doc
