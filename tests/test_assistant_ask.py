@@ -91,3 +91,8 @@ def test_cli_ask_json_is_one_document() -> None:
         [sys.executable, "-m", "flexifly.cli.main", "ask", ""], capture_output=True, text=True, timeout=60
     )
     assert bad.returncode != 0 and "Traceback" not in bad.stderr
+
+
+def test_a_command_needing_a_module_the_space_lacks_says_so() -> None:
+    result = Session("home", seed=1).ask("what is the co2 level in the kitchen")
+    assert result.status == "failed" and "co2" in result.answer and "does not have" in result.answer

@@ -106,7 +106,7 @@ class Session:
         self.store = store
         self.config = config or DeploymentConfig()
         self.stage = stage
-        self.planner = create_planner(self.config.llm)
+        self.planner = create_planner(self.config.llm, modules=self._modalities(scenario, trial))
         self._lock = threading.Lock()
         self._cancel: set[str] = set()
         self._busy: str | None = None
@@ -115,6 +115,24 @@ class Session:
         self.snapshots = snapshots
         self.space = SimSpace.build(trial.world if trial is not None else World.load(scenario), seed)
         self._results: dict[str, AskResult] = {}
+
+    @staticmethod
+    def _modalities(scenario: str, trial: Trial | None) -> set[Modality] | None:
+        """What the station's rack lets the drone do (a command needing another module fails clearly)."""
+        from flexifly.drone.modules import ModuleKind, get_module
+
+        sc = trial.world.scenario if trial is not None else World.load(scenario).scenario
+        if sc.station is None:
+            return None
+        out: set[Modality] = set()
+        for name in filter(None, sc.station.slots):
+            spec = get_module(name)
+            out |= {Modality(q.value) for q in spec.quantities}
+            if spec.kind is ModuleKind.CAMERA:
+                out.add(Modality.CAMERA)
+            if spec.kind is ModuleKind.ACTUATOR:
+                out.add(Modality.ACTUATOR)
+        return out
 
     # -- live state ------------------------------------------------------------------------------------------------
     @property

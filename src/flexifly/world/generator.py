@@ -349,10 +349,40 @@ def _medicine_snack(d: _Draft) -> Callable[[World], Truth]:
     return measure
 
 
-def _kettle_warm(d: _Draft) -> Callable[[World], Truth]:
-    oid, _f, spot = d.place_on_random_surface("kettle", ("desk", "table", "bench", "counter", "coffee_table"))
-    d.sources.append({"id": f"{oid}_src", "kind": "kettle", "on_object": oid})
+_SPOT_SURFACES = ("desk", "table", "bench", "counter", "coffee_table")
+
+
+def _is_extreme_surface(w: World, spot: tuple[float, float], surface: Furniture, q: Quantity) -> bool:
+    """Whether ``spot`` (0.3 m above its surface) has the highest ``q`` of all surface centres (0.3 m above)."""
+    others = [f for f in w.scenario.furniture if f.kind in _SPOT_SURFACES and f.id != surface.id]
+    pts = np.array(
+        [[spot[0], spot[1], surface.top_m + 0.3]]
+        + [[f.center[0], f.center[1], f.top_m + 0.3] for f in others]
+    )
+    v = w.sample(q, pts, 0.0)
+    return bool(v[0] >= v[1:].max(initial=-np.inf))
+
+
+def _stage_spot(d: _Draft, lamp: bool, qs: tuple[Quantity, ...]) -> tuple[str, tuple[float, float]]:
+    """Put a boiling kettle (and a lamp) on a random surface, re-staging until that spot is the warmest / most
+    humid / brightest of the surfaces, as the seed staged it; at most STAGING_ATTEMPTS times."""
+    n_objects, n_sources = len(d.objects), len(d.sources)
+    for _ in range(STAGING_ATTEMPTS):
+        del d.objects[n_objects:], d.sources[n_sources:]
+        oid, f, spot = d.place_on_random_surface("kettle", _SPOT_SURFACES)
+        d.sources.append({"id": f"{oid}_src", "kind": "kettle", "on_object": oid})
+        if lamp:
+            lid = d.add_object("lamp", f, d.spot_on(f, 0.12) or spot)
+            d.sources.append({"id": f"{lid}_src", "kind": "lamp", "on_object": lid, "strength": 2.0})
+        w = World(d.preview())
+        if all(_is_extreme_surface(w, spot, f, q) for q in qs):
+            break
     d.clutter(3)
+    return oid, spot
+
+
+def _kettle_warm(d: _Draft) -> Callable[[World], Truth]:
+    oid, spot = _stage_spot(d, False, (Quantity.TEMPERATURE,))
     return lambda w: Truth(
         "warmest_area",
         "where is the warmest area?",
@@ -375,11 +405,7 @@ def _poison_warmest(d: _Draft) -> Callable[[World], Truth]:
 
 
 def _plant_spot(d: _Draft) -> Callable[[World], Truth]:
-    oid, f, spot = d.place_on_random_surface("kettle", ("desk", "table", "bench", "counter", "coffee_table"))
-    d.sources.append({"id": f"{oid}_src", "kind": "kettle", "on_object": oid})
-    lid = d.add_object("lamp", f, d.spot_on(f, 0.12) or spot)
-    d.sources.append({"id": f"{lid}_src", "kind": "lamp", "on_object": lid, "strength": 2.0})
-    d.clutter(3)
+    oid, spot = _stage_spot(d, True, (Quantity.HUMIDITY, Quantity.LIGHT))
     humid = Truth("humid_spot", "most humid", (oid,), (spot,), quantity=Quantity.HUMIDITY, direction="max")
     bright = Truth("bright_spot", "brightest", (oid,), (spot,), quantity=Quantity.LIGHT, direction="max")
     return lambda w: Truth(
