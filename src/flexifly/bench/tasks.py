@@ -499,3 +499,39 @@ def run(
         except OSError as exc:
             raise FlexiFlyError(f"could not write the results to {out}: {exc}") from exc
     return doc
+
+
+def report_journal(journal: Path, out: Path | None = None, seed: int = 0) -> dict[str, Any]:
+    """The document (and, with ``out``, the files) of a run's journal, complete or stopped part-way.
+
+    A stopped run is cut to its complete trial indices (every scenario and system present), so every scenario has the
+    same number of trials; ``trials`` says how many and ``wall_time_s`` is None.
+    """
+    records = load_records(journal)
+    if not records:
+        raise ConfigError(f"the journal {journal} holds no trials")
+    present: dict[int, set[tuple[str, str]]] = {}
+    for r in records:
+        present.setdefault(r.index, set()).add((r.scenario, r.system))
+    scs = tuple(s for s in SCENARIOS if any(r.scenario == s for r in records))
+    sys_ = tuple(s for s in SYSTEMS if any(r.system == s for r in records))
+    need = {(u.scenario, s) for u in plan_units(1, scs, sys_, seed) for s in u.systems}
+    n = 0
+    while need <= present.get(n, set()):
+        n += 1
+    if n == 0:
+        raise ConfigError(f"the journal {journal} has no complete trial yet")
+    kept = [r for r in records if r.index < n]
+    doc = {
+        "trials": n,
+        "seed": seed,
+        "scenarios": list(scs),
+        "systems_run": list(sys_),
+        "wall_time_s": None,
+        **{k: v for k, v in summarize(kept, n, scs, sys_).items() if k != "trials"},
+    }
+    if out is not None:
+        from flexifly.bench.report import write_all
+
+        doc["outputs"] = {k: str(p) for k, p in write_all(doc, kept, Path(out)).items()}
+    return doc

@@ -66,15 +66,18 @@ class MarlinLink:
         self._n = 0
         self._history: dict[int, str] = {}
 
-    def drain_banner(self, quiet_lines: int = 1) -> list[str]:
-        """Read the start-up banner until ``quiet_lines`` empty reads (the port's timeout) in a row."""
+    def drain_banner(self, quiet_lines: int = 1, wait_s: float = 3.0) -> list[str]:
+        """Read the start-up banner: wait up to ``wait_s`` for its first line (a board resets when the port opens),
+        then read until ``quiet_lines`` empty reads (the port's timeout) in a row."""
         lines: list[str] = []
         empty = 0
-        while empty < quiet_lines:
+        deadline = time.monotonic() + wait_s
+        while empty < quiet_lines or (not lines and time.monotonic() < deadline):
             raw = self.port.readline()
             if not raw:
                 empty += 1
                 continue
+            empty = 0
             lines.append(raw.decode("ascii", "replace").strip())
         return lines
 
