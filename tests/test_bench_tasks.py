@@ -13,6 +13,7 @@ from flexifly.bench.tasks import (
     answer_question,
     parse_names,
     plan_units,
+    report_journal,
     run,
     strip_wall_clock,
     summarize,
@@ -136,6 +137,8 @@ def test_small_run_is_the_same_with_one_or_two_workers(tmp_path) -> None:
     )  # the seed's own value
     assert (tmp_path / "accuracy.png").read_bytes()[:4] == b"\x89PNG"
     assert "find_phone" in (tmp_path / "results.csv").read_text()
+    again = report_journal(tmp_path / "trials.jsonl")  # the journal written as the trials finished
+    assert again["trials"] == 2 and strip_wall_clock(again["systems"]) == strip_wall_clock(two["systems"])
 
 
 def test_cli_prints_one_json_document() -> None:

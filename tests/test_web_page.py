@@ -20,6 +20,7 @@ from typing import Any
 
 import httpx
 import pytest
+import yaml
 
 CHROMIUM = Path("/usr/bin/chromium")
 if not CHROMIUM.exists():
@@ -31,6 +32,7 @@ ws_client = pytest.importorskip("websockets.sync.client")
 from flexifly.assistant.session import Session  # noqa: E402
 from flexifly.store import open_store  # noqa: E402
 from flexifly.web.app import create_app  # noqa: E402
+from flexifly.world import load_scenario  # noqa: E402
 
 FLAGS = [
     "--headless",
@@ -135,7 +137,15 @@ class Browser:
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, str]]:
     db = tmp_path_factory.mktemp("page") / "flexifly.db"
     store = open_store(f"sqlite:///{db}")
-    app = create_app(Session(scenario="office", seed=0, store=store), store)
+    # the office with two people waving, so that a delivery has two fitting spots to choose from
+    office = load_scenario("office").model_dump(mode="json")
+    office["people"] += [
+        {"id": "dana", "at": [4.6, 4.6], "posture": "waving"},
+        {"id": "eli", "at": [8.4, 3.2], "posture": "waving"},
+    ]
+    space = tmp_path_factory.mktemp("space") / "two_wavers.yaml"
+    space.write_text(yaml.safe_dump(office))
+    app = create_app(Session(scenario=str(space), seed=0, store=store, stage=False), store)
     _, token = app.state.tokens.create("browser")
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))
