@@ -96,3 +96,29 @@ def test_cli_ask_json_is_one_document() -> None:
 def test_a_command_needing_a_module_the_space_lacks_says_so() -> None:
     result = Session("home", seed=1).ask("what is the co2 level in the kitchen")
     assert result.status == "failed" and "co2" in result.answer and "does not have" in result.answer
+
+
+def test_cli_locate_reports_crops_and_candidates(tmp_path) -> None:  # noqa: ANN001
+    out = tmp_path / "locate.png"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "flexifly.cli.main",
+            "locate",
+            "keys",
+            "--seed",
+            "3",
+            "--out",
+            str(out),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert len(doc["regions_px"]) <= 5 and doc["vlm_calls"] == len(doc["regions_px"])
+    assert doc["truth_xy_m"] is not None and isinstance(doc["found"], bool)
+    assert out.stat().st_size > 10_000

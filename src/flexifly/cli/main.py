@@ -9,6 +9,7 @@ import typer
 from flexifly.cli import ask as ask_cli
 from flexifly.cli import bench as bench_cli
 from flexifly.cli import cameras as cameras_cli
+from flexifly.cli import locate as locate_cli
 from flexifly.cli import plan as plan_cli
 from flexifly.cli import regions as regions_cli
 from flexifly.cli import scenario as scenario_cli
@@ -23,6 +24,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 app.command("ask")(ask_cli.ask)
+app.command("locate")(locate_cli.locate)
 app.add_typer(scenario_cli.app, name="scenario")
 app.add_typer(cameras_cli.app, name="cameras")
 app.command("bench")(bench_cli.bench)
