@@ -21,7 +21,7 @@ from flexifly.assistant import execute as ex
 from flexifly.assistant.perception import Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
 from flexifly.assistant.planning.plan import Modality, TaskClass
-from flexifly.assistant.result import AskResult, DroneState, LegOutcome, Location, SystemState
+from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
 from flexifly.assistant.space import SimSpace
 from flexifly.assistant.truth import score
 from flexifly.errors import FlexiFlyError
@@ -115,6 +115,7 @@ class Session:
         self.snapshots = snapshots
         self.space = SimSpace.build(trial.world if trial is not None else World.load(scenario), seed)
         self._results: dict[str, AskResult] = {}
+        self._paths: dict[str, list[tuple[float, float]]] = {}
 
     @staticmethod
     def _modalities(scenario: str, trial: Trial | None) -> set[Modality] | None:
@@ -179,7 +180,7 @@ class Session:
         img = render_plan(self.space.world, t_s=self.space.drone.clock.now_s())
         result = self._results.get(mission_id or "")
         if result is not None:
-            _mark(img, self.space.world, result.locations)
+            _mark(img, self.space.world, result, self._paths.get(mission_id or "", []))
         return _png(img)
 
     def snapshot_png(self, camera_id: str) -> bytes:
@@ -330,6 +331,7 @@ class Session:
                 outcomes.append(ex.run_delivery(ctx, i, leg, spot))
             i += 1
         cancelled = ctx.cancelled()
+        self._paths[mid] = [(x, y) for m in ctx.missions for _, x, y, _ in m.path]
         locations = [loc for o in outcomes for loc in o.locations]
         answer = " ".join(o.summary for o in outcomes)
         result = AskResult(
@@ -429,14 +431,50 @@ def _png(img: np.ndarray) -> bytes:
     return buf.tobytes()
 
 
-def _mark(img: np.ndarray, world: World, locations: list[Location]) -> None:
+def _ascii(text: str) -> str:
+    """OpenCV's Hershey fonts are ASCII only."""
+    for a, b in (("°C", "degC"), ("σ", "sigma"), ("% RH", "%RH"), ("µg/m³", "ug/m3")):
+        text = text.replace(a, b)
+    return text.encode("ascii", "replace").decode()
+
+
+def _mark(img: np.ndarray, world: World, result: AskResult, path: list[tuple[float, float]]) -> None:
+    """Draw the drone's estimated track (orange), the candidates it checked (blue, with readings) and the answer
+    (green) on a plan image made by :func:`render_plan` at its default scale."""
     from flexifly.world.render import PlanView
 
     b = world.scenario.bounds
     view = PlanView(b.x0, b.y1, 80.0, 40)
-    for loc in locations:
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    if len(path) > 1:
+        pts = np.array([view.px(x, y) for x, y in path], dtype=np.int32)
+        cv2.polylines(img, [pts], False, (0, 140, 255), 2, cv2.LINE_AA)
+    for leg in result.legs:
+        for c in leg.candidates:
+            p = view.px(c.x_m, c.y_m)
+            cv2.circle(img, p, 9, (200, 120, 0), 2, cv2.LINE_AA)
+            if c.value is not None:
+                cv2.putText(
+                    img,
+                    _ascii(f"{c.value:.1f} {c.unit}"),
+                    (p[0] + 10, p[1] + 14),
+                    font,
+                    0.38,
+                    (150, 80, 0),
+                    1,
+                    cv2.LINE_AA,
+                )
+    for loc in result.locations:
         c = view.px(loc.x_m, loc.y_m)
         cv2.circle(img, c, 16, (0, 200, 0), 3, cv2.LINE_AA)
-        cv2.putText(
-            img, loc.label, (c[0] + 18, c[1] - 10), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 120, 0), 1, cv2.LINE_AA
-        )
+        cv2.putText(img, loc.label, (c[0] + 18, c[1] - 10), font, 0.5, (0, 120, 0), 1, cv2.LINE_AA)
+    cv2.putText(
+        img,
+        _ascii(result.answer[:110]),
+        (10, img.shape[0] - 12),
+        font,
+        0.42,
+        (0, 0, 0),
+        1,
+        cv2.LINE_AA,
+    )
