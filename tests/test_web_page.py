@@ -215,8 +215,13 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
             "document.getElementById('command').value = 'bring me my medicine';"
             "document.getElementById('send').click(); true"
         )
-        spots = b.wait("document.querySelectorAll('#overlay .spot').length")
-        assert spots == b.js("document.querySelectorAll('#clarify-options button').length") >= 2
+        # wait until the dialog shows the new question (the previous one's options may still be on screen)
+        spots = b.wait(
+            "(() => { const s = document.querySelectorAll('#overlay .spot').length;"
+            " const o = document.querySelectorAll('#clarify-options button').length;"
+            " return s >= 2 && s === o ? s : 0; })()"
+        )
+        assert spots >= 2
         b.screenshot(shots / "web-delivery.png")
         b.js(
             "document.querySelector('#overlay .spot[data-option=\"1\"]')"
