@@ -141,6 +141,101 @@ def route_ratio(tasks: int, seed: int) -> tuple[float, dict[int, float]]:
     return float(np.mean(all_r)), {n: round(float(np.mean(v)), 3) for n, v in sorted(ratios.items())}
 
 
+#: the module each layout family flies (its dwell enters the whole-sortie time)
+FAMILY_MODULE = {"seats": "temp_moisture", "surfaces": "camera", "patrol": "alcohol"}
+
+
+def layout_routes(layout: Any, hops: Any, model: Any) -> dict[str, Any]:
+    """Planned tour vs the seed's closest-point-first tour on one realistic candidate set.
+
+    Lengths (m) and flight times between the points (s, stop-to-stop hops from the simulated dynamics, a stop at
+    every no-fly corner) for both; ``sortie_time_ratio`` adds what both orders share (take-off, landing, the climb
+    to and descent from each point's height, settling and sensing dwell)."""
+    from flexifly.mission.route import FlightSpace, Objective, time_matrix, tour_cost
+
+    cruise = layout.start_m[2]
+    pts = [(x, y, cruise) for x, y, _ in layout.points_m]
+    space = FlightSpace(layout.no_fly)
+    nn = nearest_first(layout.start_m, pts, space)
+    by_length = plan_tour(layout.start_m, pts, space)
+    t = time_matrix([layout.start_m, *pts], space, hops)
+    by_time = plan_tour(layout.start_m, pts, space, objective=Objective.TIME, hops=hops)
+    nn_time = tour_cost(t, nn.order)
+    module = get_module(FAMILY_MODULE[layout.family.value])
+    shared = (
+        model.takeoff_s
+        + model.landing_s
+        + sum(
+            2 * abs(z - cruise) / hops.vertical_speed_m_s + model.arrive_s + model.dwell_s(module)
+            for _, _, z in layout.points_m
+        )
+    )
+    return {
+        "n": len(pts),
+        "nearest_m": round(nn.length_m, 2),
+        "planned_m": round(by_length.length_m, 2),
+        "length_ratio": round(by_length.length_m / nn.length_m, 3),
+        "nearest_s": round(nn_time, 1),
+        "planned_s": round(float(by_time.time_s or 0.0), 1),
+        "time_ratio": round(float(by_time.time_s or 0.0) / nn_time, 3),
+        "sortie_time_ratio": round((float(by_time.time_s or 0.0) + shared) / (nn_time + shared), 3),
+        "method": by_length.method,
+    }
+
+
+def subset_ratios(layout: Any, draws: int, rng: np.random.Generator) -> list[float]:
+    """Length ratios on random 5-12 point subsets of a layout (the candidates the cameras flag among its places)."""
+    from flexifly.mission.route import FlightSpace
+
+    cruise = layout.start_m[2]
+    pts = [(x, y, cruise) for x, y, _ in layout.points_m]
+    if len(pts) <= 5:
+        return []
+    space = FlightSpace(layout.no_fly)
+    out = []
+    for _ in range(draws):
+        k = int(rng.integers(5, min(len(pts), 12) + 1))
+        sub = [pts[i] for i in sorted(rng.choice(len(pts), size=k, replace=False))]
+        out.append(
+            plan_tour(layout.start_m, sub, space).length_m
+            / nearest_first(layout.start_m, sub, space).length_m
+        )
+    return out
+
+
+def route_layouts(seed: int, quick: bool) -> dict[str, Any]:
+    """Tours on the built-in spaces' real candidate sets (seats, surface search tiles, spill patrols)."""
+    from flexifly.mission.layouts import LayoutFamily, builtin_layouts
+    from flexifly.mission.plan import FlightModel
+    from flexifly.mission.route import HopTimes
+
+    hops = HopTimes.from_sim(seed)
+    model = FlightModel()
+    rng = np.random.default_rng(seed + 400)
+    layouts = [lay for lay in builtin_layouts() if len(lay.points_m) >= 5]
+    per_layout = {lay.name: layout_routes(lay, hops, model) for lay in layouts}
+    families: dict[str, dict[str, float]] = {}
+    for fam in LayoutFamily:
+        rows = [per_layout[lay.name] for lay in layouts if lay.family is fam]
+        subs = [
+            r for lay in layouts if lay.family is fam for r in subset_ratios(lay, 8 if quick else 30, rng)
+        ]
+        if rows:
+            families[fam.value] = {
+                key: round(float(np.mean([r[key] for r in rows])), 3)
+                for key in ("length_ratio", "time_ratio", "sortie_time_ratio")
+            } | {"subsets_length_ratio": round(float(np.mean(subs)), 3) if subs else None}
+    rows = list(per_layout.values())
+    return {
+        "length_ratio": round(float(np.mean([r["length_ratio"] for r in rows])), 3),
+        "time_ratio": round(float(np.mean([r["time_ratio"] for r in rows])), 3),
+        "sortie_time_ratio": round(float(np.mean([r["sortie_time_ratio"] for r in rows])), 3),
+        "by_family": families,
+        "by_layout": per_layout,
+        "hop_times_s": dict(zip((str(x) for x in hops.lengths_m), hops.times_s, strict=True)),
+    }
+
+
 def demo_mission(seed: int = 0) -> tuple[Any, SimStation]:
     """A sense + sense + actuate mission over a small room with a warm, humid, bright corner."""
     from flexifly.mission.executor import MissionExecutor
@@ -191,6 +286,7 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         swap_ok += ok
     drops = drop_offsets(10 if quick else 40, seed)
     ratio, by_n = route_ratio(40 if quick else 200, seed)
+    routes = route_layouts(seed, quick)
     doc: dict[str, Any] = {
         "flight_time_s": flight,
         "flight_time_vs_seed": {
@@ -203,8 +299,15 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         "swap_time_median_s": round(float(np.median(all_durations)), 2) if all_durations else None,
         "swap_success_rate": round(swap_ok / (2 * swaps_per_pad), 3),
         "drop_offset_median_m": round(float(np.median(drops)), 4),
-        "route_length_vs_nearest": round(ratio, 3),
-        "route_length_vs_nearest_by_n": by_n,
+        # tours on the built-in spaces' real candidate sets (all have >= 5 points); random points under *_random
+        "route_length_vs_nearest": routes["length_ratio"],
+        "route_time_vs_nearest": routes["time_ratio"],
+        "route_sortie_time_vs_nearest": routes["sortie_time_ratio"],
+        "route_by_family": routes["by_family"],
+        "route_by_layout": routes["by_layout"],
+        "route_hop_times_s": routes["hop_times_s"],
+        "route_length_vs_nearest_random": round(ratio, 3),
+        "route_length_vs_nearest_random_by_n": by_n,
     }
     if out is not None:
         from flexifly.mission.plot import plot_mission

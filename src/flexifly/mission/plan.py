@@ -5,7 +5,7 @@
    Drops are their own stages (the hatch holds one payload).
 2. Stages are ordered to minimise module swaps first and then estimated time, respecting ``after`` constraints;
    starting with the module already attached saves a swap.
-3. Each stage's points are toured (:func:`~flexifly.mission.route.plan_tour`) and split into sorties so that no
+3. Each stage's points are toured (:func:`~flexifly.mission.route.solve_tour`: exact up to 12 points) and split into sorties so that no
    sortie needs more than the usable battery energy minus a reserve; a point that cannot be reached and returned
    from on a full battery makes the plan raise :class:`InfeasibleMissionError`.
 """
@@ -17,13 +17,15 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from flexifly.drone.base import PadPose
 from flexifly.drone.battery import Battery
 from flexifly.drone.modules import CAMERA, ModuleSpec, get_module, module_for_quantity
 from flexifly.drone.params import DEFAULT_PARAMS, SENSOR_PARTS, SimParams
 from flexifly.errors import ConfigError
 from flexifly.mission.result import Leg, LegKind, Target
-from flexifly.mission.route import FlightSpace, Rect, plan_tour
+from flexifly.mission.route import FlightSpace, Rect, distance_matrix, solve_tour, tour_cost
 from flexifly.world.quantities import Quantity
 
 
@@ -151,21 +153,30 @@ def split_sorties(
     space: FlightSpace,
     cruise_z_m: float,
 ) -> list[Sortie]:
-    """Tour ``targets`` and cut the tour into sorties that each fit ``budget_j`` (J)."""
-    power = module.drone_power_w + module.module_power_w
+    """Tour ``targets`` and cut the tour into sorties that each fit ``budget_j`` (J).
 
-    def estimate(ts: Sequence[Target]) -> Sortie:
-        pts = [(t.x_m, t.y_m, cruise_z_m) for t in ts]
-        tour = plan_tour(start, pts, space)
-        ordered = tuple(ts[i] for i in tour.order)
+    The travel distances are computed once (station first); the whole tour and every sortie's tour are exact up to
+    12 points (:func:`~flexifly.mission.route.solve_tour`); larger trial cuts use local search without kicks (a tour
+    no shorter than the final one, so a cut judged to fit does fit)."""
+    power = module.drone_power_w + module.module_power_w
+    d = distance_matrix([start, *((t.x_m, t.y_m, cruise_z_m) for t in targets)], space)
+    index = {id(t): k + 1 for k, t in enumerate(targets)}
+
+    def estimate(ts: Sequence[Target], trial: bool = False) -> Sortie:
+        nodes = [0, *(index[id(t)] for t in ts)]
+        sub = d[np.ix_(nodes, nodes)]
+        seq, _ = solve_tour(sub, exact_max=12, kicks=0 if trial else None)
+        order = [i - 1 for i in seq[1:-1]]
+        length = tour_cost(sub, order)
+        ordered = tuple(ts[i] for i in order)
         vertical = sum(2.0 * abs(cruise_z_m - t.z_m) for t in ts)
         duration = (
             model.takeoff_s
             + model.landing_s
-            + (tour.length_m + vertical) / model.cruise_speed_m_s
+            + (length + vertical) / model.cruise_speed_m_s
             + len(ts) * (model.arrive_s + model.dwell_s(module))
         )
-        return Sortie(ordered, tour.length_m, duration, duration * power)
+        return Sortie(ordered, length, duration, duration * power)
 
     whole = estimate(list(targets))
     if whole.energy_j <= budget_j:
@@ -181,7 +192,7 @@ def split_sorties(
     current: list[Target] = []
     for t in whole.targets:
         trial = [*current, t]
-        if current and estimate(trial).energy_j > budget_j:
+        if current and estimate(trial, trial=True).energy_j > budget_j:
             sorties.append(estimate(current))
             current = [t]
         else:

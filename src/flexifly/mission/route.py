@@ -1,11 +1,15 @@
 """Tours through candidate points, starting and ending at the station, avoiding no-fly rectangles.
 
-- :func:`nearest_first`: the seed's rule (fly a straight line to the closest remaining point), the baseline.
-- :func:`plan_tour`: exact (Held-Karp dynamic programme) up to ``exact_max`` points, else nearest neighbour
-  improved by 2-opt and Or-opt moves until no move shortens the tour.
+- :func:`nearest_first`: the seed's rule ("the straight line path from the drone's current location to the closest
+  point of interest"), then back to the station: the baseline.
+- :func:`plan_tour`: exact (Held-Karp dynamic programme, vectorised) up to ``exact_max`` (12) points, else an
+  iterated local search (2-opt and Or-opt to a local optimum, double-bridge kicks, best kept) from the
+  closest-first tour, so it is never longer than the baseline.
 
-Distances are horizontal path lengths in metres (straight, or around inflated no-fly rectangles through their
-corners: a visibility-graph shortest path) plus the vertical change between points' heights.
+Costs are either lengths (m: horizontal path straight or around inflated no-fly rectangles through their corners, a
+visibility-graph shortest path, plus the vertical change) or flight times (s: every straight piece of that path is a
+stop-to-stop hop whose duration comes from the drone's dynamics, :class:`HopTimes`; the executor stops at each
+target and at each corner, so many short hops cost more than their length says).
 """
 
 from __future__ import annotations
@@ -15,6 +19,8 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from enum import Enum
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,6 +62,9 @@ class FlightSpace:
             (r[0] - margin_m, r[1] - margin_m, r[2] + margin_m, r[3] + margin_m) for r in no_fly
         )
         eps = 0.02
+        self._paths: dict[
+            tuple[tuple[float, float], tuple[float, float]], tuple[float, list[tuple[float, float]]]
+        ] = {}
         self.corners = [
             (x, y)
             for z in self.zones
@@ -76,6 +85,16 @@ class FlightSpace:
 
     def path(self, a: tuple[float, float], b: tuple[float, float]) -> tuple[float, list[tuple[float, float]]]:
         """Length (m) and the corner waypoints (excluding a and b) of the shortest horizontal path a -> b."""
+        key = (tuple(a), tuple(b))
+        if key not in self._paths:
+            length, way = self._search(key[0], key[1])
+            self._paths[key] = (length, way)
+        length, way = self._paths[key]
+        return length, list(way)
+
+    def _search(
+        self, a: tuple[float, float], b: tuple[float, float]
+    ) -> tuple[float, list[tuple[float, float]]]:
         if self.clear(a, b):
             return math.dist(a, b), []
         nodes = [a, b, *self.corners]
@@ -108,12 +127,18 @@ class FlightSpace:
         return dist[1], way[::-1]
 
 
+def _check_points(points: Sequence[XYZ], space: FlightSpace) -> None:
+    for p in points:
+        if len(p) != 3 or not all(math.isfinite(v) for v in p):
+            raise ConfigError(f"a route point must be three finite coordinates (x, y, z) in metres; got {p}")
+        if space.inside(p[0], p[1]):
+            raise ConfigError(f"point {p} lies inside a no-fly zone")
+
+
 def distance_matrix(points: Sequence[XYZ], space: FlightSpace | None = None) -> NDArray[np.float64]:
     """(N, N) travel distances (m): horizontal shortest path plus vertical change."""
     space = space or FlightSpace()
-    for p in points:
-        if space.inside(p[0], p[1]):
-            raise ConfigError(f"point {p} lies inside a no-fly zone")
+    _check_points(points, space)
     n = len(points)
     d = np.zeros((n, n))
     for i, j in itertools.combinations(range(n), 2):
@@ -123,95 +148,284 @@ def distance_matrix(points: Sequence[XYZ], space: FlightSpace | None = None) -> 
 
 
 @dataclass(frozen=True)
+class HopTimes:
+    """Duration (s) of one stop-to-stop straight hop against its horizontal length (m), plus the vertical speed.
+
+    The executor's ``go_to`` ends when the drone is within the arrival tolerance and nearly still, so each hop pays
+    an acceleration, a cruise at the speed limit and a slow final approach (the position loop's exponential tail):
+    about ``length / v_max + 0.6 s`` for long hops, far more than ``length / v_max`` for short ones. Lengths beyond
+    the table extrapolate with the last slope. :meth:`from_sim` measures the table on the simulated drone.
+    """
+
+    lengths_m: tuple[float, ...]
+    times_s: tuple[float, ...]
+    vertical_speed_m_s: float
+
+    def __post_init__(self) -> None:
+        if len(self.lengths_m) < 2 or len(self.lengths_m) != len(self.times_s):
+            raise ConfigError("HopTimes needs at least two (length, time) pairs of equal count")
+        if any(b <= a for a, b in itertools.pairwise(self.lengths_m)) or self.vertical_speed_m_s <= 0:
+            raise ConfigError("HopTimes lengths must increase and the vertical speed must be positive")
+
+    def hop_s(self, length_m: float) -> float:
+        """Time (s) of one straight horizontal hop of ``length_m`` metres, from rest to rest."""
+        if length_m <= 1e-9:
+            return 0.0
+        xs, ys = self.lengths_m, self.times_s
+        if length_m > xs[-1]:
+            slope = (ys[-1] - ys[-2]) / (xs[-1] - xs[-2])
+            return float(ys[-1] + slope * (length_m - xs[-1]))
+        return float(np.interp(length_m, xs, ys))
+
+    @classmethod
+    def from_sim(cls, seed: int = 0) -> HopTimes:
+        """Fly hops of 0.05-10 m on :class:`~flexifly.drone.sim.SimDrone` (default parameters) and time them."""
+        return _sim_hop_times(seed)
+
+
+#: hop lengths (m) the simulated table is measured at
+HOP_TABLE_M = (0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0)
+
+
+@lru_cache(maxsize=4)
+def _sim_hop_times(seed: int) -> HopTimes:
+    from flexifly.drone.base import PadPose
+    from flexifly.drone.params import DEFAULT_PARAMS
+    from flexifly.drone.sim import SimDrone
+
+    drone = SimDrone(PadPose(0.5, 0.5, 0.3), seed=seed)
+    drone.connect()
+    drone.take_off(0.9)
+    z = 1.2
+    drone.go_to(0.5, 0.5, z)
+    times = []
+    for length in HOP_TABLE_M:
+        total = 0.0
+        for x0, x1 in ((0.5, 0.5 + length), (0.5 + length, 0.5)):  # out and back: gusts average out a little
+            drone.hover(1.0)
+            t0 = drone.clock.now_s()
+            res = drone.go_to(x1, 0.5, z)
+            if not res.arrived:
+                raise ConfigError(f"the simulated drone did not finish a {length} m hop from x = {x0} m")
+            total += drone.clock.now_s() - t0
+        times.append(round(total / 2, 3))
+    return HopTimes(HOP_TABLE_M, tuple(times), DEFAULT_PARAMS.dynamics.max_speed_z_m_s)
+
+
+def time_matrix(
+    points: Sequence[XYZ], space: FlightSpace | None = None, hops: HopTimes | None = None
+) -> NDArray[np.float64]:
+    """(N, N) flight times (s): each straight piece of the horizontal shortest path (the drone stops at every corner)
+    as a hop of :class:`HopTimes`, plus the vertical change at the vertical speed limit."""
+    space = space or FlightSpace()
+    hops = hops or HopTimes.from_sim()
+    _check_points(points, space)
+    n = len(points)
+    t = np.zeros((n, n))
+    for i, j in itertools.combinations(range(n), 2):
+        a, b = points[i][:2], points[j][:2]
+        _, corners = space.path(a, b)
+        legs = itertools.pairwise([a, *corners, b])
+        horizontal = sum(hops.hop_s(math.dist(p, q)) for p, q in legs)
+        t[i, j] = t[j, i] = horizontal + abs(points[i][2] - points[j][2]) / hops.vertical_speed_m_s
+    return t
+
+
+class Objective(Enum):
+    """What a planned tour minimises."""
+
+    LENGTH = "length"  # metres flown
+    TIME = "time"  # seconds of flight between the points (stop-to-stop hops, see HopTimes)
+
+
+@dataclass(frozen=True)
 class Tour:
-    """Visiting ``order`` (indices into the candidate list) from the start and back; ``length_m`` in metres."""
+    """Visiting ``order`` (indices into the candidate list) from the start and back; ``length_m`` in metres,
+    ``time_s`` the flight time between the points (s) when it was computed."""
 
     order: tuple[int, ...]
     length_m: float
     method: str
+    time_s: float | None = None
 
 
 def _length(d: NDArray[np.float64], seq: Sequence[int]) -> float:
     return float(sum(d[a, b] for a, b in itertools.pairwise(seq)))
 
 
-def nearest_first(start: XYZ, points: Sequence[XYZ], space: FlightSpace | None = None) -> Tour:
-    """The seed's route: always the closest remaining point next, then back to the start."""
-    d = distance_matrix([start, *points], space)
-    left = set(range(1, len(points) + 1))
+def tour_cost(cost: NDArray[np.float64], order: Sequence[int]) -> float:
+    """Cost of start -> ``order`` (candidate indices, 0-based) -> start under a (N+1, N+1) matrix, start at 0."""
+    return _length(cost, [0, *(i + 1 for i in order), 0])
+
+
+def _nearest_seq(d: NDArray[np.float64]) -> list[int]:
+    left = set(range(1, d.shape[0]))
     seq = [0]
     while left:
         nxt = min(left, key=lambda j: (d[seq[-1], j], j))
         seq.append(nxt)
         left.remove(nxt)
     seq.append(0)
-    return Tour(tuple(i - 1 for i in seq[1:-1]), _length(d, seq), "nearest_first")
-
-
-def _held_karp(d: NDArray[np.float64]) -> list[int]:
-    n = d.shape[0] - 1
-    full = (1 << n) - 1
-    cost: dict[tuple[int, int], tuple[float, int]] = {}
-    for k in range(n):
-        cost[(1 << k, k)] = (float(d[0, k + 1]), -1)
-    for size in range(2, n + 1):
-        for subset in itertools.combinations(range(n), size):
-            mask = sum(1 << k for k in subset)
-            for k in subset:
-                prev_mask = mask & ~(1 << k)
-                cost[(mask, k)] = min(
-                    (cost[(prev_mask, m)][0] + float(d[m + 1, k + 1]), m) for m in subset if m != k
-                )
-    _, last = min((cost[(full, k)][0] + float(d[k + 1, 0]), k) for k in range(n))
-    order = []
-    mask = full
-    k = last
-    while k != -1:
-        order.append(k + 1)
-        mask, k = mask & ~(1 << k), cost[(mask, k)][1]
-    return [0, *order[::-1], 0]
-
-
-def _improve(d: NDArray[np.float64], seq: list[int]) -> list[int]:
-    """2-opt and Or-opt (move a run of 1-3 points) until no improving move is left."""
-    best = _length(d, seq)
-    improved = True
-    while improved:
-        improved = False
-        n = len(seq)
-        for i in range(1, n - 2):
-            for j in range(i + 1, n - 1):
-                cand = seq[:i] + seq[i : j + 1][::-1] + seq[j + 1 :]
-                length = _length(d, cand)
-                if length < best - 1e-9:
-                    seq, best, improved = cand, length, True
-        for run in (1, 2, 3):
-            for i in range(1, len(seq) - run):
-                seg = seq[i : i + run]
-                rest = seq[:i] + seq[i + run :]
-                for j in range(1, len(rest)):
-                    for s in (seg, seg[::-1]):
-                        cand = rest[:j] + s + rest[j:]
-                        length = _length(d, cand)
-                        if length < best - 1e-9:
-                            seq, best, improved = cand, length, True
-                            break
-                    else:
-                        continue
-                    break
     return seq
 
 
-def plan_tour(
-    start: XYZ, points: Sequence[XYZ], space: FlightSpace | None = None, exact_max: int = 9
-) -> Tour:
-    """A shortest (n <= ``exact_max``: exact) or near-shortest tour from ``start`` through ``points`` and back."""
-    if not points:
-        return Tour((), 0.0, "empty")
+def nearest_first(start: XYZ, points: Sequence[XYZ], space: FlightSpace | None = None) -> Tour:
+    """The seed's route: always the closest remaining point next, then back to the start."""
     d = distance_matrix([start, *points], space)
-    if len(points) <= exact_max:
-        seq, method = _held_karp(d), "exact"
-    else:
-        nn = nearest_first(start, points, space)
-        seq, method = _improve(d, [0, *(i + 1 for i in nn.order), 0]), "2opt+oropt"
+    seq = _nearest_seq(d)
+    return Tour(tuple(i - 1 for i in seq[1:-1]), _length(d, seq), "nearest_first")
+
+
+def _held_karp(c: NDArray[np.float64]) -> list[int]:
+    """Exact shortest closed tour from node 0 through all others (O(2^n n^2), vectorised over subsets)."""
+    n = c.shape[0] - 1
+    size = 1 << n
+    cost = np.full((size, n), np.inf)
+    parent = np.full((size, n), -1, dtype=np.int64)
+    ks = np.arange(n)
+    cost[1 << ks, ks] = c[0, 1:]
+    masks = np.arange(size)
+    popcount = np.zeros(size, dtype=np.int64)
+    for k in range(n):
+        popcount += (masks >> k) & 1
+    inner = c[1:, 1:]
+    for s in range(2, n + 1):
+        layer = masks[popcount == s]
+        for k in range(n):
+            with_k = layer[((layer >> k) & 1) == 1]
+            prev = with_k ^ (1 << k)
+            total = (
+                cost[prev] + inner[:, k]
+            )  # (M, n): arrive at k from each m in prev (inf where m not in prev)
+            best = np.argmin(total, axis=1)
+            cost[with_k, k] = total[np.arange(len(with_k)), best]
+            parent[with_k, k] = best
+    full = size - 1
+    k = int(np.argmin(cost[full] + c[1:, 0]))
+    order = []
+    mask = full
+    while k != -1:
+        order.append(k + 1)
+        mask, k = mask & ~(1 << k), int(parent[mask, k])
+    return [0, *order[::-1], 0]
+
+
+def _two_opt_pass(c: NDArray[np.float64], t: NDArray[np.int64]) -> bool:
+    """One sweep of first-improvement 2-opt on the closed sequence ``t`` (t[0] = t[-1] = 0), in place."""
+    improved = False
+    m = len(t)
+    for i in range(1, m - 2):
+        a, b = t[i - 1], t[i]
+        js = np.arange(i + 1, m - 1)
+        delta = c[a, t[js]] + c[b, t[js + 1]] - c[a, b] - c[t[js], t[js + 1]]
+        j = int(np.argmin(delta))
+        if delta[j] < -1e-9:
+            jj = js[j]
+            t[i : jj + 1] = t[i : jj + 1][::-1].copy()
+            improved = True
+    return improved
+
+
+def _or_opt_pass(c: NDArray[np.float64], t: NDArray[np.int64]) -> tuple[NDArray[np.int64], bool]:
+    """One sweep moving runs of 1-3 consecutive points (either way round) to their best other place."""
+    improved = False
+    for run in (1, 2, 3):
+        i = 1
+        while i + run < len(t):
+            seg = t[i : i + run]
+            p, q = t[i - 1], t[i + run]
+            gain = c[p, seg[0]] + c[seg[-1], q] - c[p, q]
+            rest = np.concatenate([t[:i], t[i + run :]])
+            u, v = rest[:-1], rest[1:]
+            fwd = c[u, seg[0]] + c[seg[-1], v] - c[u, v]
+            rev = c[u, seg[-1]] + c[seg[0], v] - c[u, v]
+            both = np.minimum(fwd, rev)
+            j = int(np.argmin(both))
+            if both[j] < gain - 1e-9:
+                piece = seg if fwd[j] <= rev[j] else seg[::-1]
+                t = np.concatenate([rest[: j + 1], piece, rest[j + 1 :]])
+                improved = True
+            i += 1
+    return t, improved
+
+
+def _local_search(c: NDArray[np.float64], seq: Sequence[int]) -> NDArray[np.int64]:
+    """2-opt and Or-opt until no move shortens the (symmetric-cost) tour."""
+    t = np.asarray(seq, dtype=np.int64).copy()
+    improved = True
+    while improved:
+        improved = _two_opt_pass(c, t)
+        t, moved = _or_opt_pass(c, t)
+        improved = improved or moved
+    return t
+
+
+def _iterated_local_search(c: NDArray[np.float64], start: Sequence[int], kicks: int, seed: int) -> list[int]:
+    """Local search from ``start``, then ``kicks`` double-bridge perturbations of the best tour, keeping the best."""
+    rng = np.random.default_rng(seed)
+    best = _local_search(c, start)
+    best_cost = _length(c, best)
+    inner = len(best) - 2
+    if inner < 8:
+        return [int(x) for x in best]
+    for _ in range(kicks):
+        a, b, d = sorted(rng.choice(np.arange(1, inner), size=3, replace=False))
+        body = best[1:-1]
+        kicked = np.concatenate([[0], body[:a], body[b:d], body[a:b], body[d:], [0]])
+        cand = _local_search(c, kicked)
+        cost = _length(c, cand)
+        if cost < best_cost - 1e-9:
+            best, best_cost = cand, cost
+    return [int(x) for x in best]
+
+
+def solve_tour(
+    cost: NDArray[np.float64], exact_max: int = 12, kicks: int | None = None, seed: int = 0
+) -> tuple[list[int], str]:
+    """Closed tour from node 0 through every node of a symmetric (N+1, N+1) cost matrix: exact up to ``exact_max``
+    points, else iterated local search (``kicks`` perturbations, default 2 per point) from the closest-first tour.
+
+    Returns the node sequence (starting and ending with 0) and the method used."""
+    cost = np.asarray(cost, dtype=float)
+    if cost.ndim != 2 or cost.shape[0] != cost.shape[1] or cost.shape[0] < 1:
+        raise ConfigError(f"a tour cost matrix must be square and non-empty; got shape {cost.shape}")
+    n = cost.shape[0] - 1
+    if n == 0:
+        return [0, 0], "empty"
+    nn = _nearest_seq(cost)
+    if n <= exact_max:
+        exact = _held_karp(cost)
+        # Ties: keep the tour that local search reaches from the closest-first one when it is as short (the seed's
+        # order survives wherever it is already optimal, and equal-length plans stay stable).
+        near = [int(x) for x in _local_search(cost, nn)]
+        if _length(cost, near) <= _length(cost, exact) + 1e-9:
+            return near, "exact"
+        return exact, "exact"
+    seq = _iterated_local_search(cost, nn, 2 * n if kicks is None else kicks, seed)
+    if _length(cost, seq) > _length(cost, nn):  # local search only improves, but keep the guarantee explicit
+        seq = nn
+    return seq, "ils(2opt+oropt)"
+
+
+def plan_tour(
+    start: XYZ,
+    points: Sequence[XYZ],
+    space: FlightSpace | None = None,
+    exact_max: int = 12,
+    objective: Objective = Objective.LENGTH,
+    hops: HopTimes | None = None,
+) -> Tour:
+    """A shortest (n <= ``exact_max``: exact) or near-shortest tour from ``start`` through ``points`` and back.
+
+    With ``objective=Objective.TIME`` the tour minimises flight time (:func:`time_matrix`) instead of length; the
+    returned tour always carries its length, and its time when times were computed."""
+    if not points:
+        return Tour((), 0.0, "empty", 0.0 if objective is Objective.TIME else None)
+    space = space or FlightSpace()
+    d = distance_matrix([start, *points], space)
+    if objective is Objective.TIME:
+        t = time_matrix([start, *points], space, hops)
+        seq, method = solve_tour(t, exact_max)
+        return Tour(tuple(i - 1 for i in seq[1:-1]), _length(d, seq), method, _length(t, seq))
+    seq, method = solve_tour(d, exact_max)
     return Tour(tuple(i - 1 for i in seq[1:-1]), _length(d, seq), method)

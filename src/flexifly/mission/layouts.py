@@ -1,0 +1,161 @@
+"""The candidate sets FlexiFly really flies in a space, for judging routes on realistic tasks.
+
+The assistant (:mod:`flexifly.assistant.execute`, a layer above this one, so not imported here) sends the mission
+planner three kinds of point sets; this module rebuilds them from a scenario's floor plan with the same rules and
+numbers (``tests/test_mission_routes.py`` checks they match the assistant's own functions):
+
+- ``seats`` ("where is the warmest place to sit?"): every seat of the floor plan (chairs, stools, sofas,
+  armchairs) not within 0.3 m of a no-fly zone, sensed 0.6 m above the seat (a seated person's head).
+- ``surfaces`` (camera-module search for a lost object): one close-up viewpoint per footprint of the camera at 1.1 m
+  above every surface at most 1.2 m high, tiles overlapping by 10 %, skipping tiles inside a no-fly volume.
+- ``patrol`` (spill watch): the benches, tables, counters and desks (the lexicon's spill surfaces; at most 12),
+  sensed 0.3 m above their tops, plus the ambient reference point: the free grid point farthest from them.
+
+As in the assistant's ``fly``, targets within 0.2 m of a no-fly footprint are dropped. The start is the station at
+the planner's cruise height; the no-fly rectangles are the scenario's footprints.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from flexifly.drone.params import DEFAULT_PARAMS
+from flexifly.errors import ScenarioError
+from flexifly.mission.route import XYZ, Rect
+from flexifly.world.catalog import FURNITURE_KINDS
+from flexifly.world.model import Scenario
+from flexifly.world.scenario import builtin_names, load_scenario
+from flexifly.world.world import World
+
+# The assistant's numbers (flexifly.assistant.execute), repeated here because this layer sits below it.
+SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
+SEARCH_HEIGHT_M = 1.1  # camera-module search height above a surface
+TILE_OVERLAP = 0.9  # search tiles step 90 % of the close-up footprint
+MAX_SURFACE_TOP_M = 1.2  # taller furniture (shelves, fridges) is not searched
+SPILL_SURFACES = ("bench", "table", "counter", "desk")  # planning lexicon: where a chemical spill is watched
+SPILL_ABOVE_SURFACE_M = 0.3  # air is sensed 0.3 m above a surface
+MAX_PATROL_POINTS = 12
+FIXTURE_NO_FLY_MARGIN_M = 0.3  # floor-plan fixtures this close to a no-fly zone are left out
+FLY_NO_FLY_MARGIN_M = 0.2  # targets this close to a no-fly footprint are dropped before planning
+CRUISE_Z_M = 1.2  # plan_mission's default cruise height
+
+
+class LayoutFamily(Enum):
+    """What kind of task a candidate set comes from."""
+
+    SEATS = "seats"
+    SURFACES = "surfaces"
+    PATROL = "patrol"
+
+
+@dataclass(frozen=True)
+class TaskLayout:
+    """One realistic candidate set: ``points_m`` (x, y, z in m, world frame) where the drone senses or looks,
+    ``start_m`` the station at cruise height, ``no_fly`` the scenario's no-fly footprints (x0, y0, x1, y1 m)."""
+
+    scenario: str
+    family: LayoutFamily
+    start_m: XYZ
+    points_m: tuple[XYZ, ...]
+    no_fly: tuple[Rect, ...]
+
+    @property
+    def name(self) -> str:
+        return f"{self.scenario}/{self.family.value}"
+
+
+def _near_no_fly(sc: Scenario, x_m: float, y_m: float, margin_m: float) -> bool:
+    return any(
+        z.box[0] - margin_m <= x_m <= z.box[2] + margin_m
+        and z.box[1] - margin_m <= y_m <= z.box[3] + margin_m
+        for z in sc.no_fly
+    )
+
+
+def seat_points(world: World) -> list[XYZ]:
+    """Sensing points above every seat (m)."""
+    sc = world.scenario
+    return [
+        (f.center[0], f.center[1], f.top_m + SEAT_HEAD_M)
+        for f in sc.furniture
+        if f.is_seat and not _near_no_fly(sc, f.center[0], f.center[1], FIXTURE_NO_FLY_MARGIN_M)
+    ]
+
+
+def surface_tiles(world: World) -> list[XYZ]:
+    """Close-up viewpoints covering every searchable surface (m), in floor-plan order."""
+    cam = DEFAULT_PARAMS.camera
+    fw = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.hfov_deg) / 2)
+    fh = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.vfov_deg) / 2)
+    tiles: list[XYZ] = []
+    for f in world.scenario.furniture:
+        if not FURNITURE_KINDS[f.kind].surface or f.top_m > MAX_SURFACE_TOP_M:
+            continue
+        r = f.rect
+        nx = max(1, math.ceil((r.x1 - r.x0) / (TILE_OVERLAP * fw)))
+        ny = max(1, math.ceil((r.y1 - r.y0) / (TILE_OVERLAP * fh)))
+        for i in range(nx):
+            for j in range(ny):
+                x = r.x0 + (i + 0.5) * (r.x1 - r.x0) / nx
+                y = r.y0 + (j + 0.5) * (r.y1 - r.y0) / ny
+                if not world.in_no_fly(x, y, f.top_m + SEARCH_HEIGHT_M):
+                    tiles.append((x, y, f.top_m + SEARCH_HEIGHT_M))
+    return tiles
+
+
+def reference_point(world: World, places: list[XYZ], z_m: float) -> XYZ:
+    """The ambient reference of a patrol: the free 7 x 6 grid point farthest from every watched place."""
+    b = world.scenario.bounds
+    best, best_d = None, -1.0
+    for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7):
+        for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6):
+            if world.surface_height_m(float(x), float(y)) > 0 or world.in_no_fly(float(x), float(y), z_m):
+                continue
+            d = min((math.hypot(x - p[0], y - p[1]) for p in places), default=10.0)
+            if d > best_d:
+                best, best_d = (float(x), float(y)), d
+    if best is None:
+        best = (b.center[0], b.center[1])
+    return (best[0], best[1], z_m)
+
+
+def patrol_points(world: World) -> list[XYZ]:
+    """A spill patrol's sensing points (m): the watched surfaces, then the ambient reference."""
+    sc = world.scenario
+    places = [
+        (f.center[0], f.center[1], f.top_m + SPILL_ABOVE_SURFACE_M)
+        for f in sc.furniture
+        if f.kind in SPILL_SURFACES
+        and not _near_no_fly(sc, f.center[0], f.center[1], FIXTURE_NO_FLY_MARGIN_M)
+    ][:MAX_PATROL_POINTS]
+    if not places:
+        return []
+    return [*places, reference_point(world, places, places[0][2])]
+
+
+def scenario_layouts(scenario: str | Scenario, cruise_z_m: float = CRUISE_Z_M) -> list[TaskLayout]:
+    """The seats, surfaces and patrol candidate sets of one scenario (a built-in name, a YAML path or a model)."""
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    if sc.station is None:
+        raise ScenarioError(f"scenario '{sc.name}' has no ground station; routes start and end there")
+    world = World(sc)
+    start = (sc.station.at[0], sc.station.at[1], cruise_z_m)
+    no_fly = tuple(z.box for z in sc.no_fly)
+    out = []
+    for family, points in (
+        (LayoutFamily.SEATS, seat_points(world)),
+        (LayoutFamily.SURFACES, surface_tiles(world)),
+        (LayoutFamily.PATROL, patrol_points(world)),
+    ):
+        kept = tuple(p for p in points if not _near_no_fly(sc, p[0], p[1], FLY_NO_FLY_MARGIN_M))
+        out.append(TaskLayout(sc.name, family, start, kept, no_fly))
+    return out
+
+
+def builtin_layouts(cruise_z_m: float = CRUISE_Z_M) -> list[TaskLayout]:
+    """Every built-in scenario's candidate sets (office, home, lab)."""
+    return [lay for name in builtin_names() for lay in scenario_layouts(name, cruise_z_m)]
