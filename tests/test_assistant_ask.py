@@ -98,7 +98,7 @@ def test_a_command_needing_a_module_the_space_lacks_says_so() -> None:
     assert result.status == "failed" and "co2" in result.answer and "does not have" in result.answer
 
 
-def test_cli_locate_reports_crops_and_candidates(tmp_path) -> None:  # noqa: ANN001
+def test_cli_locate_reports_crops_and_candidates(tmp_path) -> None:
     out = tmp_path / "locate.png"
     proc = subprocess.run(
         [

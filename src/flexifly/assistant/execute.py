@@ -46,7 +46,7 @@ VISUAL_CUES: dict[tuple[Modality, bool], tuple[str, ...]] = {
     (Modality.PM25, True): ("pan", "pot"),
     (Modality.ALCOHOL, True): ("puddle",),
 }
-NO_FLY_MARGIN_M = 0.3  # keep targets this far from no-fly zones (the route planner inflates them by 0.3 m)
+NO_FLY_MARGIN_M = 0.35  # keep targets this far from no-fly zones (the route planner inflates them by 0.3 m)
 PLAN_MERGE_RADIUS_M = 0.45  # a camera detection this close to a floor-plan item is that item
 CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
 SENSE_ABOVE_SURFACE_M = {Modality.LIGHT: 0.15}  # light is read just above the surface; air 0.3 m above it
@@ -133,11 +133,7 @@ class LegContext:
         legs = [
             dataclasses.replace(leg, targets=kept)
             for leg in legs
-            if (
-                kept := tuple(
-                    t for t in leg.targets if not near_no_fly(self, t.x_m, t.y_m, NO_FLY_MARGIN_M + 0.05)
-                )
-            )
+            if (kept := tuple(t for t in leg.targets if not near_no_fly(self, t.x_m, t.y_m)))
         ]
         if not legs:
             return MissionResult(MissionStatus.COMPLETED, FinalState.DOCKED, (), (), (), (), 0, 0.0, 0.0)
