@@ -337,8 +337,10 @@ class MissionExecutor:
                                 t, leg.name, leg.kind, stage.module, PointStatus.SKIPPED, note="not reached"
                             )
                         )
-        n_done = sum(p.status is PointStatus.DONE for p in self._points)
-        if n_done == len(self._points) and not stopped:
+        # a point interrupted (e.g. by a low battery) and redone later counts once, as done
+        wanted = {(p.leg, p.target.id) for p in self._points}
+        done = {(p.leg, p.target.id) for p in self._points if p.status is PointStatus.DONE}
+        if done == wanted and not stopped:
             status = MissionStatus.COMPLETED
         elif stopped:
             status = MissionStatus.ABORTED
