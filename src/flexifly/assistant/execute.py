@@ -47,7 +47,9 @@ VISUAL_CUES: dict[tuple[Modality, bool], tuple[str, ...]] = {
     (Modality.ALCOHOL, True): ("puddle",),
 }
 NO_FLY_MARGIN_M = 0.35  # keep targets this far from no-fly zones (the route planner inflates them by 0.3 m)
-PLAN_MERGE_RADIUS_M = 0.45  # a camera detection this close to a floor-plan item is that item
+PLAN_MERGE_RADIUS_M = 0.45
+SURFACE_SPACING_M = 0.7  # sensing points along a long surface for "area" questions
+MAX_SENSE_POINTS = 10  # budget of sensing points for an "area" question (about one battery with settling dwells)  # a camera detection this close to a floor-plan item is that item
 CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
 SENSE_ABOVE_SURFACE_M = {Modality.LIGHT: 0.15}  # light is read just above the surface; air 0.3 m above it
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
@@ -242,6 +244,34 @@ def _loc(place: Place, score: float | None = None) -> Location:
     return Location(x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, label=place.label, score=score)
 
 
+def _along_surface(ctx: LegContext, place: Place) -> list[Place]:
+    """A floor-plan surface as points every :data:`SURFACE_SPACING_M` along its longer side (camera detections and
+    small furniture stay one point)."""
+    if place.from_detector:
+        return [place]
+    f = next(
+        (
+            f
+            for f in ctx.space.world.scenario.furniture
+            if f.kind == place.label and f.rect.contains(place.x_m, place.y_m)
+        ),
+        None,
+    )
+    if f is None:
+        return [place]
+    r = f.rect
+    along_x = (r.x1 - r.x0) >= (r.y1 - r.y0)
+    length = (r.x1 - r.x0) if along_x else (r.y1 - r.y0)
+    n = max(1, math.ceil(length / SURFACE_SPACING_M))
+    out = []
+    for i in range(n):
+        t = (i + 0.5) / n
+        x = r.x0 + t * (r.x1 - r.x0) if along_x else f.center[0]
+        y = f.center[1] if along_x else r.y0 + t * (r.y1 - r.y0)
+        out.append(Place(place.label, x, y, place.z_m, place.score, place.box_px, False))
+    return out
+
+
 def fixtures(ctx: LegContext, labels: Sequence[str], avoid_no_fly: bool = True) -> list[Place]:
     """Fixed appliances and furniture of these kinds from the floor plan (a stove does not move), when the cameras
     miss them; a real deployment's floor plan lists them too."""
@@ -422,8 +452,26 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     """ID by sensing (warmest seat; humid and bright spot): measure every candidate, pick the extreme."""
     first = legs[0][1]
     labels = [t.label for t in first.targets] or ["chair"]
-    places = ctx.look(labels, places_from_plan=True)
-    seats = all(t.label in ("chair", "sofa", "bench", "stool", "armchair") for t in first.targets)
+    seats = all(t.label in ("chair", "sofa", "stool", "armchair") for t in first.targets)
+    if seats:
+        places = ctx.look(labels, places_from_plan=True)
+    else:
+        # an "area": what the cameras see that hints at the criterion (a kettle, a lamp: what a VLM would point
+        # at) first, then the surfaces sampled every SURFACE_SPACING_M, within a budget of sensing points
+        hints = [
+            c
+            for _, lg in legs
+            if lg.modality is not None
+            for c in VISUAL_CUES.get((lg.modality, lg.decision is Decision.MAXIMUM), ())
+        ]
+        seen = sorted(ctx.look([*labels, *dict.fromkeys(hints)]), key=lambda p: -p.score)
+        tiles = [q for p in fixtures(ctx, labels) for q in _along_surface(ctx, p)]
+        tiles = [
+            q
+            for q in tiles
+            if all(math.hypot(q.x_m - p.x_m, q.y_m - p.y_m) >= PLAN_MERGE_RADIUS_M for p in seen)
+        ]
+        places = (seen + tiles)[:MAX_SENSE_POINTS]
     outcomes: list[LegOutcome] = []
     if not places:
         return [

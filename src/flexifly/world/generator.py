@@ -202,7 +202,7 @@ def _seat_truth(task: str, command: str, q: Quantity, direction: str) -> Callabl
 #: a sitting trial is staged until its best seat leads the next by a margin a sensor can resolve (SHT3x ±0.2 °C,
 #: ±2 % RH; BH1750 ±20 %), at most STAGING_ATTEMPTS times; the truth is still measured from the world
 SEAT_MARGIN = {Quantity.TEMPERATURE: 0.4, Quantity.HUMIDITY: 2.0, Quantity.LIGHT: 60.0}
-STAGING_ATTEMPTS = 8
+STAGING_ATTEMPTS = 30
 
 
 def _seat_margin(w: World, q: Quantity, direction: str) -> float:
