@@ -66,20 +66,19 @@ class MarlinLink:
         self._n = 0
         self._history: dict[int, str] = {}
 
-    def drain_banner(self, quiet_lines: int = 1, wait_s: float = 3.0) -> list[str]:
+    def drain_banner(self, quiet_s: float = 0.5, wait_s: float = 3.0) -> list[str]:
         """Read the start-up banner: wait up to ``wait_s`` for its first line (a board resets when the port opens),
-        then read until ``quiet_lines`` empty reads (the port's timeout) in a row."""
+        then read until the board has been quiet for ``quiet_s`` (its banner lines come with gaps)."""
         lines: list[str] = []
-        empty = 0
-        deadline = time.monotonic() + wait_s
-        while empty < quiet_lines or (not lines and time.monotonic() < deadline):
+        start = last = time.monotonic()
+        while True:
             raw = self.port.readline()
-            if not raw:
-                empty += 1
-                continue
-            empty = 0
-            lines.append(raw.decode("ascii", "replace").strip())
-        return lines
+            now = time.monotonic()
+            if raw:
+                lines.append(raw.decode("ascii", "replace").strip())
+                last = now
+            elif (lines and now - last >= quiet_s) or (not lines and now - start >= wait_s):
+                return lines
 
     def reset_numbering(self) -> None:
         self._n = 0
