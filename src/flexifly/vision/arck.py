@@ -10,8 +10,10 @@
 * ``arck-cover`` -- greedy maximum coverage over the padded crops of every Ward-tree node: pick the k crops that
   hold the most relevant masks intact and large enough; does not promise to cover every mask.
 * ``arck-window`` (default) -- greedy soft maximum coverage over multi-scale sliding windows in the aspect range
-  (adding the Ward-tree crops as candidates measured no better, docs/vision.md): a mask earns a crop a zoom credit that grows to 1 as it reaches the model's minimum size, so
-  crops shrink onto clusters of small masks instead of spending one on nearly the whole image.
+  (adding the Ward-tree crops as candidates measured no better, docs/vision.md): a mask earns a crop a zoom credit
+  that grows to 1 as it reaches the model's minimum size, so crops shrink onto clusters of small masks instead of
+  spending one on nearly the whole image. It counts masks up to :data:`WINDOW_OBJECT_FRACTION` of the image, so a
+  crop earns for a big object only when it holds it whole.
 
 "Relevant" masks are object-sized: background segments (walls, floor, table tops) larger than
 :data:`MAX_OBJECT_FRACTION` of the image are left out of the improved variants, since a crop enclosing them is the
@@ -21,6 +23,7 @@ whole view again. All of it works on boxes and centroids only (see :mod:`flexifl
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -190,8 +193,10 @@ def arck_cover(masks: MaskSet, k: int = 5) -> list[Region]:
 
 #: ``arck-window`` candidate crops: longer side as these fractions of the image's longer side ...
 WINDOW_SCALES = (0.25, 0.33, 0.42, 0.5, 0.6, 0.72, 0.85, 1.0)
-#: ... at these aspects (w / h, inside the seed's range) ...
-WINDOW_ASPECTS = (0.75, 1.0, 4 / 3)
+#: ... at these aspects (w / h): the seed's whole range [0.67, 1.5] (2 % inside it, so rounding to whole pixels
+#: keeps every crop in range) plus 3:4, 1:1 and 4:3. The ends let a crop match a 3:2 photo or an elongated cluster
+#: (the whole view of a 640x427 photo is a candidate only at 1.5).
+WINDOW_ASPECTS = (ASPECT_MIN * 1.02, 0.75, 1.0, 4 / 3, ASPECT_MAX / 1.02)
 #: ... slid by this fraction of the crop's size.
 WINDOW_STRIDE = 0.25
 #: Soft zoom credit of a mask in a crop: (sqrt(area) * 336 / crop side / 32) ** ZOOM_POWER, capped at 1, so a crop
@@ -200,70 +205,146 @@ WINDOW_STRIDE = 0.25
 ZOOM_POWER = 4.0
 #: Credit for a mask merely intact (whole) in a crop, relative to one that is intact and large enough.
 INTACT_CREDIT = 0.05
+#: ``arck-window`` counts masks up to this fraction of the image as object-sized (the other variants use
+#: :data:`MAX_OBJECT_FRACTION`): a laptop, keyboard or potted plant near the camera fills 5-20 % of a photo, and
+#: a crop must hold such a mask whole to earn for it, which keeps crops from cutting big objects. Larger segments
+#: (walls, floor, table tops) are background. 0.2 beat 0.05 on both halves of coco-indoor-dev (docs/vision.md).
+WINDOW_OBJECT_FRACTION = 0.2
+#: A mask is intact in a crop when at least this fraction of its box lies inside (the bench's criterion).
+INTACT_FRACTION = 0.9
+
+
+@dataclass(frozen=True)
+class WindowGrid:
+    """The ``arck-window`` candidates of one image size, grouped by window size.
+
+    Window ``j`` of size class ``c`` has its top-left corner at ``(xs[c][ix], ys[c][iy])`` with
+    ``j = offsets[c] + iy * len(xs[c]) + ix``; ``sizes`` (C, 2) are (width, height) px. ``boxes`` (M, 4) lists
+    every window in that order (x0, y0, x1, y1 px).
+    """
+
+    sizes: np.ndarray
+    xs: tuple[np.ndarray, ...]
+    ys: tuple[np.ndarray, ...]
+    offsets: np.ndarray
+    boxes: np.ndarray
 
 
 @functools.lru_cache(maxsize=32)
-def window_boxes(image_wh: tuple[int, int]) -> np.ndarray:
-    """Multi-scale sliding windows (M, 4) px inside the image, every aspect in the seed's range (cached, read-only)."""
+def window_grid(image_wh: tuple[int, int]) -> WindowGrid:
+    """Multi-scale sliding windows inside the image, every aspect in the seed's range (cached, read-only)."""
     w, h = image_wh
     longer = max(w, h)
-    out = []
+    seen: set[tuple[float, float]] = set()
+    sizes, xs_all, ys_all, boxes = [], [], [], []
     for s in WINDOW_SCALES:
         for a in WINDOW_ASPECTS:
             cw, ch = (s * longer, s * longer / a) if a >= 1 else (s * longer * a, s * longer)
             shrink = min(1.0, w / cw, h / ch)  # keep the aspect, fit inside the image
-            cw, ch = cw * shrink, ch * shrink
+            cw, ch = round(cw * shrink, 3), round(ch * shrink, 3)
+            if (cw, ch) in seen:
+                continue
+            seen.add((cw, ch))
             nx = int(np.ceil((w - cw) / (WINDOW_STRIDE * cw) - 1e-9)) + 1
             ny = int(np.ceil((h - ch) / (WINDOW_STRIDE * ch) - 1e-9)) + 1
-            xs, ys = np.meshgrid(np.linspace(0, w - cw, nx), np.linspace(0, h - ch, ny))
-            xs, ys = xs.ravel(), ys.ravel()
-            out.append(np.stack([xs, ys, xs + cw, ys + ch], axis=1))
-    boxes = np.unique(np.round(np.concatenate(out), 3), axis=0).astype(np.float32)
-    boxes.setflags(write=False)
-    return boxes
+            xs, ys = np.linspace(0, w - cw, nx), np.linspace(0, h - ch, ny)
+            gx, gy = np.meshgrid(xs, ys)
+            boxes.append(np.stack([gx.ravel(), gy.ravel(), gx.ravel() + cw, gy.ravel() + ch], axis=1))
+            sizes.append((cw, ch))
+            xs_all.append(xs.astype(np.float32))
+            ys_all.append(ys.astype(np.float32))
+    counts = [len(x) * len(y) for x, y in zip(xs_all, ys_all, strict=True)]
+    grid = WindowGrid(
+        sizes=np.array(sizes, dtype=np.float32),
+        xs=tuple(xs_all),
+        ys=tuple(ys_all),
+        offsets=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
+        boxes=np.concatenate(boxes),
+    )
+    for arr in (grid.sizes, grid.offsets, grid.boxes, *grid.xs, *grid.ys):
+        arr.setflags(write=False)
+    return grid
+
+
+def window_boxes(image_wh: tuple[int, int]) -> np.ndarray:
+    """All ``arck-window`` candidates (M, 4) px, x0, y0, x1, y1 (cached, read-only)."""
+    return window_grid(image_wh).boxes
+
+
+def _window_credit(grid: WindowGrid, b: np.ndarray) -> np.ndarray:
+    """Credit (N, M) float32 of each mask box ``b`` (N, 4) in each window: the soft zoom credit plus
+    :data:`INTACT_CREDIT` where >= :data:`INTACT_FRACTION` of the box is inside, else 0.
+
+    Per size class the overlap is separable (x overlap at each column times y overlap at each row), so the N x M
+    matrix costs one multiply, one compare and one scale per entry; the overlaps of all classes come in one go.
+    """
+    n = len(b)
+    bw, bh = b[:, 2] - b[:, 0], b[:, 3] - b[:, 1]
+    need = (np.float32(INTACT_FRACTION) * bw * bh)[:, None, None]
+    xs, ys = np.concatenate(grid.xs), np.concatenate(grid.ys)
+    nxs = [len(x) for x in grid.xs]
+    nys = [len(y) for y in grid.ys]
+    cw = np.repeat(grid.sizes[:, 0], nxs)
+    ch = np.repeat(grid.sizes[:, 1], nys)
+    ox = np.minimum(xs + cw, b[:, 2:3]) - np.maximum(xs, b[:, 0:1])  # (N, sum nx)
+    oy = np.minimum(ys + ch, b[:, 3:4]) - np.maximum(ys, b[:, 1:2])  # (N, sum ny)
+    np.maximum(ox, 0, out=ox)
+    np.maximum(oy, 0, out=oy)
+    side = grid.sizes.max(1)
+    zoom = np.minimum(
+        np.sqrt(bw * bh)[:, None] * np.float32(INPUT_SIDE_PX / MIN_SIDE_PX) / side, np.float32(1)
+    )
+    zoom **= np.float32(ZOOM_POWER)
+    zoom += np.float32(INTACT_CREDIT)  # (N, C)
+    out = np.empty((n, int(grid.offsets[-1])), dtype=np.float32)
+    hit = np.empty(out.shape, dtype=bool)
+    x0 = y0 = 0
+    for c, (nx, ny) in enumerate(zip(nxs, nys, strict=True)):
+        lo, hi = grid.offsets[c], grid.offsets[c + 1]
+        block = out[:, lo:hi].reshape(n, ny, nx)
+        np.multiply(oy[:, y0 : y0 + ny, None], ox[:, None, x0 : x0 + nx], out=block)
+        hblock = hit[:, lo:hi].reshape(n, ny, nx)
+        np.greater_equal(block, need, out=hblock)
+        np.multiply(hblock, zoom[:, c, None, None], out=block)
+        x0 += nx
+        y0 += ny
+    return out
 
 
 def arck_window(masks: MaskSet, k: int = 5) -> list[Region]:
     """Greedy soft maximum coverage over multi-scale windows (see the module docstring).
 
-    Each object-sized mask earns a crop its soft zoom credit (see :data:`ZOOM_POWER`) when >= 90 % of its box lies
-    inside, plus :data:`INTACT_CREDIT`; a crop's gain is the improvement over the credit the chosen crops already give
-    each mask, and the k crops of largest gain are taken one by one. With multi-scale masks (the ``graph://``
-    default) a cluttered area votes with many masks, so small crops go where many small things are.
+    Each object-sized mask (area <= :data:`WINDOW_OBJECT_FRACTION` of the image) earns a crop its soft zoom credit
+    (see :data:`ZOOM_POWER`) when >= 90 % of its box lies inside, plus :data:`INTACT_CREDIT`; a crop's gain is the
+    improvement over the credit the chosen crops already give each mask (diminishing returns: a mask counts once,
+    at its best crop), and the k crops of largest gain are taken one by one. With multi-scale masks (the
+    ``graph://`` default) a cluttered area votes with many masks, so small crops go where many small things are.
+    The gains are updated incrementally: after a pick only the masks it improved are re-scored.
     """
     check_k(k)
-    rel = relevant_index(masks)
-    cand = window_boxes(masks.image_wh)
-    b = masks.boxes[rel].astype(np.float32)
-    ix = np.minimum(cand[:, 2:3], b[:, 2])
-    ix -= np.maximum(cand[:, 0:1], b[:, 0])
-    iy = np.minimum(cand[:, 3:4], b[:, 3])
-    iy -= np.maximum(cand[:, 1:2], b[:, 1])
-    np.maximum(ix, 0, out=ix)
-    np.maximum(iy, 0, out=iy)
-    ix *= iy
-    area = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
-    intact = ix >= np.float32(0.9) * area
-    side = np.maximum(cand[:, 2] - cand[:, 0], cand[:, 3] - cand[:, 1])
-    sides, which = np.unique(side, return_inverse=True)  # windows share few sizes: power once per size
-    zoom = np.sqrt(area) * np.float32(INPUT_SIDE_PX / MIN_SIDE_PX) / sides[:, None]
-    np.minimum(zoom, 1.0, out=zoom)
-    zoom **= np.float32(ZOOM_POWER)
-    zoom += np.float32(INTACT_CREDIT)
-    credit = zoom[which.ravel()]
-    credit *= intact
+    rel = relevant_index(masks, WINDOW_OBJECT_FRACTION)
+    grid = window_grid(masks.image_wh)
+    credit = _window_credit(grid, masks.boxes[rel].astype(np.float32))  # (N, M)
     best = np.zeros(len(rel), dtype=np.float32)
+    gain = credit.sum(0)  # improvement of each window over `best`
     chosen: list[int] = []
-    for _ in range(min(k, len(cand))):
-        gain = np.maximum(credit, best).sum(1)  # = sum(best) + improvement; same argmax
-        gain[chosen] = -1
+    for _ in range(min(k, credit.shape[1])):
+        gain[chosen] = -1.0
         j = int(np.argmax(gain))
-        if gain[j] <= best.sum() + 1e-6:
+        if gain[j] <= 1e-6:
             break
         chosen.append(j)
-        best = np.maximum(best, credit[j])
-    boxes = cand.astype(np.float64)
-    return [_window_region(boxes[j], masks, rel[intact[j]]) for j in chosen]
+        changed = np.nonzero(credit[:, j] > best)[0]
+        if len(changed):
+            # a mask's share of a window's gain drops from max(c - old, 0) to max(c - new, 0), i.e. by
+            # clip(c, old, new) - old
+            old, new = best[changed, None], credit[changed, j, None]
+            sub = credit[changed]
+            np.clip(sub, old, new, out=sub)
+            gain -= sub.sum(0) - old.sum()
+            best[changed] = new[:, 0]
+    boxes = grid.boxes
+    return [_window_region(boxes[j], masks, rel[credit[:, j] > 0]) for j in chosen]
 
 
 def _window_region(box: np.ndarray, masks: MaskSet, members: np.ndarray) -> Region:
