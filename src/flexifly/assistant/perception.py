@@ -30,6 +30,14 @@ MOSAIC_SEGMENTER = "graph://?max_side=0&min_size=40"
 #: candidates closer than this on the floor are one place (the same object seen in two crops or cameras)
 MERGE_RADIUS_M = 0.25
 PER_CAMERA = "per-camera"
+#: layout-change test between two mosaics (1 cm/px), on the chromaticity of 4 x 4 px block means (sensor noise
+#: averages out there, and the sun or a lamp brightening a patch keeps its colour): a block has changed when its
+#: chromaticity r/(r+g+b) or g or b moved by more than CHANGE_CHROMA (0.03: the sun's and the lamps' drift over a
+#: 10-minute watch moves fewer than 50 blocks by that much, a spill about 160); the layout has changed when more than
+#: CHANGE_BLOCKS blocks did (60 blocks = 0.1 m² of floor, a puddle or a person; small items do not matter to a watch)
+CHANGE_BLOCK_PX = 4
+CHANGE_CHROMA = 0.03
+CHANGE_BLOCKS = 60
 
 
 @dataclass(frozen=True)
@@ -65,6 +73,34 @@ class Snapshot:
     labels: LabelLayer | None
     _masks: MaskSet | None = None
     _regions: dict[str, list[Region]] = field(default_factory=dict)
+    _coarse: np.ndarray | None = None
+    _basis: Snapshot | None = None  # the snapshot whose pixels the masks were segmented from (None: this one)
+
+    def coarse(self) -> np.ndarray:
+        """Chromaticity of the mosaic's block means (float32), for the layout-change test."""
+        if self._coarse is None:
+            import cv2
+
+            img = self.floor_map.image
+            h, w = img.shape[:2]
+            b = CHANGE_BLOCK_PX
+            c = cv2.resize(img, (max(w // b, 1), max(h // b, 1)), interpolation=cv2.INTER_AREA).astype(
+                np.float32
+            )
+            self._coarse = c / (
+                c.sum(axis=2, keepdims=True) + 30.0
+            )  # +30 DN: dark blocks have no stable colour
+        return self._coarse
+
+
+def layout_changed(a: Snapshot, b: Snapshot) -> bool:
+    """Whether ``b`` shows a different layout from ``a`` (something appeared, vanished or moved): more than
+    CHANGE_BLOCKS blocks changed colour by more than CHANGE_CHROMA."""
+    ca, cb = a.coarse(), b.coarse()
+    if ca.shape != cb.shape:
+        return True
+    moved = np.abs(ca - cb).max(axis=2) > CHANGE_CHROMA
+    return int(np.count_nonzero(moved)) > CHANGE_BLOCKS
 
 
 def sim_label_names(layer: CameraLabels, world: World) -> dict[int, str]:
@@ -107,17 +143,35 @@ class Perception:
         self.k = k
         self.cache = cache
         self.stats = PerceptionStats()
+        self._last: Snapshot | None = None
         for cam in self.cameras:
             cam.connect()
 
     def snapshot(self) -> Snapshot:
-        """Read every camera and stitch the frames into a floor map (from the cache when one was given)."""
+        """Read every camera and stitch the frames into a floor map (from the cache when one was given).
+
+        A watch takes a snapshot every few tens of seconds of a room that mostly stays put; when the new mosaic shows
+        the same layout as this perception's previous one (``layout_changed``), its masks and crops are kept instead
+        of segmenting again (the crops are still read from the new pixels), as change-gated surveillance does."""
         t_s = round(float(getattr(getattr(self.cameras[0], "scene", None), "now", lambda: -1.0)()), 6)
         if self.cache is not None and t_s >= 0 and t_s in self.cache:
-            return self.cache[t_s]
+            self._last = self.cache[t_s]
+            return self._last
         snap = self._snapshot()
+        prev = self._last
+        basis = prev._basis or prev if prev is not None else None
+        if (
+            prev is not None
+            and basis is not None
+            and prev._masks is not None
+            and not layout_changed(basis, snap)
+        ):
+            snap._basis = basis
+            snap._masks = prev._masks
+            snap._regions.update({m: r for m, r in prev._regions.items() if m != PER_CAMERA})
         if self.cache is not None and t_s >= 0:
             self.cache[t_s] = snap
+        self._last = snap
         return snap
 
     def _snapshot(self) -> Snapshot:
@@ -151,6 +205,9 @@ class Perception:
                 Region((0, 0, w, h), (), PER_CAMERA)
             )  # and the whole view, for someone across a seam
             snap._regions[method] = boxes
+        if method == "whole" and method not in snap._regions:  # one crop: nothing to segment
+            w, h = snap.floor_map.size_px
+            snap._regions[method] = [Region((0, 0, w, h), (), "whole")]
         if method not in snap._regions:
             t0 = time.perf_counter()
             if snap._masks is None:

@@ -28,6 +28,25 @@ from flexifly.world.world import World
 DRONE_LABEL_KIND = "drone"
 _NEAR_M = 0.01
 _TEX = 512
+#: standard normal draws shared by every frame's sensor noise: each frame reads a window at a random offset with a
+#: random sign (drawing 2.8 M fresh normals per 1280x720 frame cost 28 ms, most of a frame's time); per pixel the
+#: noise is still N(0, 1) and independent of its neighbours, only frames far apart in the bank are independent of
+#: each other, which nothing downstream averages over
+_NOISE_BANK_SIZE = 1 << 23
+_noise_bank: NDArray[np.float32] | None = None
+
+
+def _noise_draws(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArray[np.float32]:
+    """``shape`` standard normal values for one frame, from the shared bank (fresh draws when larger than it)."""
+    global _noise_bank
+    n = int(np.prod(shape))
+    if n > _NOISE_BANK_SIZE // 2:
+        return rng.standard_normal(shape, dtype=np.float32)
+    if _noise_bank is None:
+        _noise_bank = np.random.default_rng(20261212).standard_normal(_NOISE_BANK_SIZE, dtype=np.float32)
+    off = int(rng.integers(0, _NOISE_BANK_SIZE - n + 1))
+    out = _noise_bank[off : off + n].reshape(shape)
+    return -out if rng.random() < 0.5 else out.copy()
 
 
 class FloorMarkerLike(Protocol):
@@ -379,7 +398,7 @@ class CameraRenderer:
         sigma = sig * s.conversion_gain_dn_per_e  # in place from here: the same arithmetic, fewer temporaries
         sigma += s.read_noise_dn**2
         np.sqrt(sigma, out=sigma)
-        noisy = rng.standard_normal(sig.shape, dtype=np.float32)
+        noisy = _noise_draws(rng, sig.shape)
         noisy *= sigma
         noisy += sig
         noisy += 0.5
