@@ -26,6 +26,7 @@ from flexifly.mission.plan import plan_mission
 from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
+from flexifly.world.model import Box
 from flexifly.world.quantities import UNITS, Quantity
 
 #: crops asked about by the camera baseline and by the others
@@ -253,7 +254,7 @@ def _along_surface(ctx: LegContext, place: Place) -> list[Place]:
         (
             f
             for f in ctx.space.world.scenario.furniture
-            if f.kind == place.label and f.rect.contains(place.x_m, place.y_m)
+            if f.kind == place.label.replace(" ", "_") and f.rect.contains(place.x_m, place.y_m)
         ),
         None,
     )
@@ -448,6 +449,81 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     return _outcome(index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence)
 
 
+def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]) -> list[Place]:
+    """Sensing points for an "area" question, within MAX_SENSE_POINTS: every floor-plan surface of the asked kinds
+    once - at a visible hint standing on it (a kettle, a lamp: what a VLM would point at), else where the cameras
+    see it, else at its plan centre - then hints elsewhere (a plant on the floor), surfaces the floor plan lacks,
+    then more points along long surfaces every SURFACE_SPACING_M."""
+    hints = list(
+        dict.fromkeys(
+            c
+            for lg in legs
+            if lg.modality is not None
+            for c in VISUAL_CUES.get((lg.modality, lg.decision is Decision.MAXIMUM), ())
+        )
+    )
+    seen = sorted(ctx.look([*labels, *hints]), key=lambda p: -p.score)
+    surfaces = fixtures(ctx, labels)
+    rects = [_furniture_under(ctx, s) for s in surfaces]
+    used: set[int] = set()
+    first: list[Place] = []
+    for s, r in zip(surfaces, rects, strict=True):
+        on = [p for p in seen if r is not None and r.contains(p.x_m, p.y_m)]
+        used.update(id(p) for p in on)
+        pick = next((p for p in on if p.label in hints), None) or next(
+            (p for p in on if p.label == s.label), None
+        )
+        first.append(dataclasses.replace(pick, label=s.label, z_m=s.z_m) if pick else s)
+    others = [p for p in seen if id(p) not in used]
+    tiles = [q for s in surfaces for q in _along_surface(ctx, s)]
+    out: list[Place] = []
+    for p in first + others + tiles:
+        if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= PLAN_MERGE_RADIUS_M for q in out):
+            out.append(p)
+    return out[:MAX_SENSE_POINTS]
+
+
+def _furniture_under(ctx: LegContext, place: Place) -> Box | None:
+    """The footprint of the floor-plan furniture of ``place``'s kind that holds it."""
+    kind = place.label.replace(" ", "_")
+    return next(
+        (
+            f.rect
+            for f in ctx.space.world.scenario.furniture
+            if f.kind == kind and f.rect.contains(place.x_m, place.y_m)
+        ),
+        None,
+    )
+
+
+def _sense_places(
+    ctx: LegContext,
+    name: str,
+    q: Quantity,
+    places: Sequence[Place],
+    modality: Modality | None,
+    seats: bool,
+    up: bool,
+) -> tuple[list[Measured], list[CandidateEvidence]]:
+    """Fly one sensing leg over ``places``; a place without a reading ranks last."""
+    targets = [_sense_point(ctx, p, modality, seats) for p in places]
+    res = ctx.fly([MissionLeg(name, LegKind.SENSE, tuple(targets), (q,))])
+    by_id = {pt.target.id: pt for pt in res.points}
+    measured, evidence = [], []
+    for p in places:
+        pt = by_id.get(_pid(p))
+        rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
+        evidence.append(_evidence(p, pt, q))
+        measured.append(
+            Measured(
+                p.label,
+                rd.value if rd else (-math.inf if up else math.inf),
+                rd.uncertainty if rd else math.inf,
+            )
+        )
+    return measured, evidence
+
+
 def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
     """ID by sensing (warmest seat; humid and bright spot): measure every candidate, pick the extreme."""
     first = legs[0][1]
@@ -456,22 +532,7 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     if seats:
         places = ctx.look(labels, places_from_plan=True)
     else:
-        # an "area": what the cameras see that hints at the criterion (a kettle, a lamp: what a VLM would point
-        # at) first, then the surfaces sampled every SURFACE_SPACING_M, within a budget of sensing points
-        hints = [
-            c
-            for _, lg in legs
-            if lg.modality is not None
-            for c in VISUAL_CUES.get((lg.modality, lg.decision is Decision.MAXIMUM), ())
-        ]
-        seen = sorted(ctx.look([*labels, *dict.fromkeys(hints)]), key=lambda p: -p.score)
-        tiles = [q for p in fixtures(ctx, labels) for q in _along_surface(ctx, p)]
-        tiles = [
-            q
-            for q in tiles
-            if all(math.hypot(q.x_m - p.x_m, q.y_m - p.y_m) >= PLAN_MERGE_RADIUS_M for p in seen)
-        ]
-        places = (seen + tiles)[:MAX_SENSE_POINTS]
+        places = _area_candidates(ctx, labels, [lg for _, lg in legs])
     outcomes: list[LegOutcome] = []
     if not places:
         return [
@@ -491,21 +552,7 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
         up = leg.decision is Decision.MAXIMUM
         directions.append(up)
         if ctx.system == "flexifly":
-            targets = [_sense_point(ctx, p, leg.modality, seats) for p in places]
-            res = ctx.fly([MissionLeg(f"leg{i}", LegKind.SENSE, tuple(targets), (q,))])
-            by_id = {pt.target.id: pt for pt in res.points}
-            measured, evidence = [], []
-            for p in places:
-                pt = by_id.get(_pid(p))
-                rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
-                evidence.append(_evidence(p, pt, q))
-                measured.append(
-                    Measured(
-                        p.label,
-                        rd.value if rd else (-math.inf if up else math.inf),
-                        rd.uncertainty if rd else math.inf,
-                    )
-                )
+            measured, evidence = _sense_places(ctx, f"leg{i}", q, places, leg.modality, seats, up)
             values = [m.value for m in measured]
             ext = pick_extreme(measured, up)
             best = places[ext.index]

@@ -4,7 +4,8 @@ Identification: a reported location within :data:`HIT_RADIUS_M` of a correct tar
 reported location a false positive, a missed target a false negative; the trial is accurate when the target is found
 and nothing else is reported. State: "on" is the positive class. Surveillance: a detection after the event is a true
 positive, a detection with no event (or before it) a false positive, a missed event a false negative. Delivery: the
-payload lands within :data:`DROP_RADIUS_M` of the target.
+payload lands within :data:`DROP_RADIUS_M` of the target. A location inside one of the truth's ``target_areas_m``
+(the surface a staged "spot" stands on) counts as the target too.
 """
 
 from __future__ import annotations
@@ -45,15 +46,20 @@ def score_leg(
         else:
             return _counts(False, False, True, False)
         d = min(math.hypot(x - tx, y - ty) for tx, ty in truth.target_xy_m)
-        ok = d <= DROP_RADIUS_M
+        ok = d <= DROP_RADIUS_M or _in_areas(x, y, truth)
         return {**_counts(ok, not ok, not ok, ok), "offset_m": d}
     hits = [
         any(math.hypot(loc.x_m - tx, loc.y_m - ty) <= HIT_RADIUS_M for tx, ty in truth.target_xy_m)
+        or _in_areas(loc.x_m, loc.y_m, truth)
         for loc in outcome.locations
     ]
     tp = int(any(hits))
     fp = len(hits) - sum(hits)
     return _counts(tp, fp, 1 - tp, bool(tp and fp == 0))
+
+
+def _in_areas(x_m: float, y_m: float, truth: Truth) -> bool:
+    return any(x0 <= x_m <= x1 and y0 <= y_m <= y1 for x0, y0, x1, y1 in truth.target_areas_m)
 
 
 def _counts(tp: int | bool, fp: int | bool, fn: int | bool, correct: bool) -> dict[str, Any]:

@@ -43,7 +43,10 @@ class Truth:
 
     ``targets`` are ids (objects, furniture, people) any of which is a correct answer, at ``target_xy_m``.
     ``state`` is the true state for state tasks; ``event_s`` the simulated time an event starts (None: no event);
-    ``quantity``/``direction`` say what a sensing leg compares (``max`` or ``min``).
+    ``quantity``/``direction`` say what a sensing leg compares (``max`` or ``min``). ``target_areas_m`` (x0, y0, x1,
+    y1 in metres, world frame) are areas any point of which is also a correct answer: for "spot" questions the whole
+    surface the target stands on, because the spot was staged as the extreme among the surfaces, not among the
+    points of its own surface.
     """
 
     task: str
@@ -55,6 +58,7 @@ class Truth:
     quantity: Quantity | None = None
     direction: str | None = None
     legs: tuple[Truth, ...] = ()
+    target_areas_m: tuple[tuple[float, float, float, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -352,20 +356,46 @@ def _medicine_snack(d: _Draft) -> Callable[[World], Truth]:
 _SPOT_SURFACES = ("desk", "table", "bench", "counter", "coffee_table")
 
 
-def _is_extreme_surface(w: World, spot: tuple[float, float], surface: Furniture, q: Quantity) -> bool:
-    """Whether ``spot`` (0.3 m above its surface) has the highest ``q`` of all surface centres (0.3 m above)."""
-    others = [f for f in w.scenario.furniture if f.kind in _SPOT_SURFACES and f.id != surface.id]
-    pts = np.array(
-        [[spot[0], spot[1], surface.top_m + 0.3]]
-        + [[f.center[0], f.center[1], f.top_m + 0.3] for f in others]
-    )
-    v = w.sample(q, pts, 0.0)
-    return bool(v[0] >= v[1:].max(initial=-np.inf))
+#: surfaces are compared on a grid of points this far apart (0.1 m in from the edges), 0.3 m above the top
+SPOT_GRID_M = 0.35
+Area = tuple[float, float, float, float]
 
 
-def _stage_spot(d: _Draft, lamp: bool, qs: tuple[Quantity, ...]) -> tuple[str, tuple[float, float]]:
-    """Put a boiling kettle (and a lamp) on a random surface, re-staging until that spot is the warmest / most
-    humid / brightest of the surfaces, as the seed staged it; at most STAGING_ATTEMPTS times."""
+def _surface_points(f: Furniture) -> np.ndarray:
+    r = f.rect
+    xs = np.linspace(r.x0 + 0.1, r.x1 - 0.1, max(2, math.ceil((r.x1 - r.x0 - 0.2) / SPOT_GRID_M) + 1))
+    ys = np.linspace(r.y0 + 0.1, r.y1 - 0.1, max(2, math.ceil((r.y1 - r.y0 - 0.2) / SPOT_GRID_M) + 1))
+    return np.array([[x, y, f.top_m + 0.3] for x in xs for y in ys])
+
+
+def _spot_truth(
+    w: World, q: Quantity, spot: tuple[float, float], holder: Furniture
+) -> tuple[tuple[float, float], Area, float]:
+    """The surface with the highest ``q`` anywhere on it (the holder's value includes ``spot``): its best point
+    (``spot`` when it is the holder), its footprint, and its lead over the best point of every other surface."""
+    best: list[tuple[float, tuple[float, float], Furniture]] = []
+    for f in w.scenario.furniture:
+        if f.kind not in _SPOT_SURFACES:
+            continue
+        pts = _surface_points(f)
+        if f.id == holder.id:
+            pts = np.vstack([[spot[0], spot[1], f.top_m + 0.3], pts])
+        v = w.sample(q, pts, 0.0)
+        k = int(np.argmax(v))
+        xy = spot if f.id == holder.id else (round(float(pts[k, 0]), 3), round(float(pts[k, 1]), 3))
+        best.append((float(v[k]), xy, f))
+    best.sort(key=lambda b: -b[0])
+    lead = best[0][0] - best[1][0] if len(best) > 1 else math.inf
+    _, xy, f = best[0]
+    return xy, (f.rect.x0, f.rect.y0, f.rect.x1, f.rect.y1), lead
+
+
+def _stage_spot(
+    d: _Draft, lamp: bool, qs: tuple[Quantity, ...]
+) -> tuple[str, tuple[float, float], Furniture]:
+    """Put a boiling kettle (and a lamp) on a random surface, re-staging until that surface is the warmest / most
+    humid / brightest of the surfaces by SEAT_MARGIN (anywhere on them: a sunlit bench can be warm at one end), as
+    the seed staged it; at most STAGING_ATTEMPTS times (the truth is measured either way)."""
     n_objects, n_sources = len(d.objects), len(d.sources)
     for _ in range(STAGING_ATTEMPTS):
         del d.objects[n_objects:], d.sources[n_sources:]
@@ -375,21 +405,24 @@ def _stage_spot(d: _Draft, lamp: bool, qs: tuple[Quantity, ...]) -> tuple[str, t
             lid = d.add_object("lamp", f, d.spot_on(f, 0.12) or spot)
             d.sources.append({"id": f"{lid}_src", "kind": "lamp", "on_object": lid, "strength": 2.0})
         w = World(d.preview())
-        if all(_is_extreme_surface(w, spot, f, q) for q in qs):
+        truths = [_spot_truth(w, q, spot, f) for q in qs]
+        if all(xy == spot and lead >= SEAT_MARGIN[q] for q, (xy, _, lead) in zip(qs, truths, strict=True)):
             break
     d.clutter(3)
-    return oid, spot
+    return oid, spot, f
+
+
+def _spot_leg(
+    w: World, task: str, command: str, oid: str, spot: tuple[float, float], holder: Furniture, q: Quantity
+) -> Truth:
+    xy, area, _ = _spot_truth(w, q, spot, holder)
+    return Truth(task, command, (oid,), (xy,), quantity=q, direction="max", target_areas_m=(area,))
 
 
 def _kettle_warm(d: _Draft) -> Callable[[World], Truth]:
-    oid, spot = _stage_spot(d, False, (Quantity.TEMPERATURE,))
-    return lambda w: Truth(
-        "warmest_area",
-        "where is the warmest area?",
-        (oid,),
-        (spot,),
-        quantity=Quantity.TEMPERATURE,
-        direction="max",
+    oid, spot, f = _stage_spot(d, False, (Quantity.TEMPERATURE,))
+    return lambda w: _spot_leg(
+        w, "warmest_area", "where is the warmest area?", oid, spot, f, Quantity.TEMPERATURE
     )
 
 
@@ -398,18 +431,27 @@ def _poison_warmest(d: _Draft) -> Callable[[World], Truth]:
 
     def measure(w: World) -> Truth:
         first = warm(w)
-        drop = Truth("deliver_poison", "put poison there", first.targets, first.target_xy_m)
+        drop = Truth(
+            "deliver_poison",
+            "put poison there",
+            first.targets,
+            first.target_xy_m,
+            target_areas_m=first.target_areas_m,
+        )
         return Truth("poison_warmest", "put poison in the warmest area", legs=(first, drop))
 
     return measure
 
 
 def _plant_spot(d: _Draft) -> Callable[[World], Truth]:
-    oid, spot = _stage_spot(d, True, (Quantity.HUMIDITY, Quantity.LIGHT))
-    humid = Truth("humid_spot", "most humid", (oid,), (spot,), quantity=Quantity.HUMIDITY, direction="max")
-    bright = Truth("bright_spot", "brightest", (oid,), (spot,), quantity=Quantity.LIGHT, direction="max")
+    oid, spot, f = _stage_spot(d, True, (Quantity.HUMIDITY, Quantity.LIGHT))
     return lambda w: Truth(
-        "plant_spot", "what is the most humid and brightest place for my plant?", legs=(humid, bright)
+        "plant_spot",
+        "what is the most humid and brightest place for my plant?",
+        legs=(
+            _spot_leg(w, "humid_spot", "most humid", oid, spot, f, Quantity.HUMIDITY),
+            _spot_leg(w, "bright_spot", "brightest", oid, spot, f, Quantity.LIGHT),
+        ),
     )
 
 
