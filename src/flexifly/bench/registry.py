@@ -16,6 +16,7 @@ BENCHES: dict[str, str] = {
     "fields": "flexifly.world.bench:fields_speed",
     "perception-calibration": "flexifly.assistant.calibrate:calibrate",
     "drone": "flexifly.drone.bench:run",
+    "drone-speed": "flexifly.drone.bench:speed",
     "arck-speed": "flexifly.vision.bench:arck_speed",
     "regions": "flexifly.vision.bench:regions",
     "localization": "flexifly.cameras.bench:localization",

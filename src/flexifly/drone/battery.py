@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from bisect import bisect_right
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -29,7 +30,16 @@ class BatteryState:
 
 
 def _ocv_v(params: BatteryParams, soc: float) -> float:
-    return params.cells * float(np.interp(soc, params.ocv_soc, params.ocv_cell_v))
+    """Pack open-circuit voltage (V) at ``soc``: linear between the curve's points (as ``np.interp``), held
+    constant beyond its ends. Plain Python: the simulated drone calls this every step."""
+    xs, ys = params.ocv_soc, params.ocv_cell_v
+    if soc <= xs[0]:
+        return params.cells * ys[0]
+    if soc >= xs[-1]:
+        return params.cells * ys[-1]
+    j = bisect_right(xs, soc) - 1
+    slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+    return params.cells * (slope * (soc - xs[j]) + ys[j])
 
 
 def _current_a(params: BatteryParams, ocv_v: float, power_w: float) -> float | None:
@@ -90,10 +100,13 @@ class Battery:
         return self._charge_ah / self.capacity_ah
 
     def state(self) -> BatteryState:
-        ocv = _ocv_v(self.params, self.soc)
-        v = ocv - self._current_a * self.params.internal_resistance_ohm
+        return self._state(_ocv_v(self.params, self.soc))
+
+    def _state(self, ocv_v: float) -> BatteryState:
+        soc = self.soc
+        v = ocv_v - self._current_a * self.params.internal_resistance_ohm
         return BatteryState(
-            soc=self.soc,
+            soc=soc,
             voltage_v=v,
             current_a=self._current_a,
             low=v < self.params.cells * self.params.low_cell_v,
@@ -102,15 +115,28 @@ class Battery:
 
     def draw(self, power_w: float, dt_s: float) -> BatteryState:
         """Deliver ``power_w`` for ``dt_s`` seconds; returns the state under that load."""
-        ocv = _ocv_v(self.params, self.soc)
-        current = _current_a(self.params, ocv, max(power_w, 0.0))
-        if current is None or self._charge_ah <= 0.0:
-            self._current_a = ocv / (2.0 * self.params.internal_resistance_ohm)
-            self._charge_ah = max(self._charge_ah, 0.0)
-            return self.state()
-        self._current_a = current
-        self._charge_ah = max(self._charge_ah - current * dt_s / 3600.0, 0.0)
+        self.drain(power_w, dt_s)
         return self.state()
+
+    def drain(self, power_w: float, dt_s: float) -> float:
+        """Deliver ``power_w`` for ``dt_s`` seconds; returns the terminal voltage (V) under that load.
+
+        :meth:`draw` without building a :class:`BatteryState` (the simulated drone drains every step)."""
+        p = self.params
+        ocv = _ocv_v(p, self._charge_ah / self.capacity_ah)
+        current = _current_a(p, ocv, max(power_w, 0.0))
+        if current is None or self._charge_ah <= 0.0:
+            self._current_a = ocv / (2.0 * p.internal_resistance_ohm)
+            self._charge_ah = max(self._charge_ah, 0.0)
+        else:
+            self._current_a = current
+            self._charge_ah = max(self._charge_ah - current * dt_s / 3600.0, 0.0)
+        return self.voltage_v()
+
+    def voltage_v(self) -> float:
+        """Terminal voltage (V) at the present charge and current."""
+        p = self.params
+        return _ocv_v(p, self._charge_ah / self.capacity_ah) - self._current_a * p.internal_resistance_ohm
 
     def rest(self) -> None:
         """No load (motors off): the voltage recovers to the open-circuit value."""

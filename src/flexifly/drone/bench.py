@@ -14,6 +14,7 @@ import numpy as np
 
 from flexifly.drone.base import PadPose
 from flexifly.drone.modules import CATALOGUE, DRONE_ONLY, get_module
+from flexifly.drone.params import DEFAULT_PARAMS
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import PadKind
 from flexifly.drone.station.sim import SimStation
@@ -21,6 +22,7 @@ from flexifly.mission.route import nearest_first, plan_tour
 from flexifly.world.quantities import Quantity
 
 PAD = PadPose(0.5, 0.5, 0.3)
+DEFAULT_STEP_S = DEFAULT_PARAMS.dynamics.step_s
 SEED_MODULES = ("drone_only", "pm25", "temp_moisture", "light", "co2", "alcohol", "actuator")
 
 
@@ -317,3 +319,64 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         doc["mission_plot"] = str(png)
         doc["mission_status"] = result.status.value
     return doc
+
+
+def speed(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str, Any]:
+    """``flexifly bench drone-speed``: wall-clock steps per second of the simulated drone and its carrier board.
+
+    Three measurements, each on a fresh drone: hovering with no module (the dynamics alone), flying hops with the
+    temperature & moisture module over a built-in space's fields (dynamics, localisation, battery, sensors and
+    the 10 Hz air sampling), and the carrier board's step alone over the same fields."""
+    import time
+
+    from flexifly.world.world import World
+
+    world = World.load("office")
+    st = world.scenario.station
+    pad = PadPose(st.at[0], st.at[1], st.pad_height_m) if st is not None else PAD
+    seconds = 40.0 if quick else 200.0
+    dt = DEFAULT_STEP_S
+
+    def hops(drone: SimDrone) -> float:
+        t0 = drone.clock.now_s()
+        k = 0
+        while drone.clock.now_s() - t0 < seconds:
+            drone.go_to(pad.x_m + 1.0 + (k % 3), pad.y_m + 0.5 * (k % 2), 1.1)
+            drone.hover(2.0)
+            k += 1
+        return drone.clock.now_s() - t0
+
+    bare = SimDrone(pad, seed=seed)
+    bare.connect()
+    bare.take_off(0.8)
+    w0 = time.perf_counter()
+    bare.hover(seconds)
+    bare_wall = time.perf_counter() - w0
+
+    drone = SimDrone(pad, world.fields, seed=seed)
+    drone.connector.attach(get_module("temp_moisture"), 0.0, 1.0, None)
+    drone.connect()
+    drone.take_off(0.8)
+    w0 = time.perf_counter()
+    sim_s = hops(drone)
+    module_wall = time.perf_counter() - w0
+
+    carrier = drone.carrier
+    steps = int(seconds / dt)
+    w0 = time.perf_counter()
+    for _ in range(steps):
+        drone.clock.advance(dt)
+        carrier.step(True)
+    carrier_wall = time.perf_counter() - w0
+    return {
+        "hover_no_module_steps_per_s": round(seconds / dt / bare_wall),
+        "hops_temp_moisture_steps_per_s": round(sim_s / dt / module_wall),
+        "carrier_steps_per_s": round(steps / carrier_wall),
+        "step_us": {
+            "hover_no_module": round(bare_wall / (seconds / dt) * 1e6, 2),
+            "hops_temp_moisture": round(module_wall / (sim_s / dt) * 1e6, 2),
+            "carrier": round(carrier_wall / steps * 1e6, 2),
+        },
+        "simulated_s": round(seconds + sim_s, 1),
+        "realtime_factor_hops": round(sim_s / module_wall, 1),
+    }

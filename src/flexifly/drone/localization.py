@@ -14,6 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from flexifly.drone.base import Pose, TruthSource
+from flexifly.drone.noise import NormalStream
 from flexifly.drone.params import DEFAULT_PARAMS, LocalizationParams
 from flexifly.errors import ConfigError
 
@@ -40,12 +41,15 @@ class SimCameraLocalizer:
         self.coverage = tuple(coverage) if coverage is not None else None
         self.params = params
         self.rng = np.random.default_rng(seed)
-        self._err = self.rng.normal(0.0, 1.0, 4) * self._sigmas()
+        self._normal = NormalStream(self.rng)
+        self._sig = self._sigmas()
+        self._err = [self._normal() * sg for sg in self._sig]
         self._last_t: float | None = None
 
-    def _sigmas(self) -> np.ndarray:
+    def _sigmas(self) -> tuple[float, float, float, float]:
+        """Stationary error sigma per component: x, y (m), z (m), yaw (deg)."""
         p = self.params
-        return np.array([p.sigma_axis_m, p.sigma_axis_m, p.height_sigma_m, p.yaw_sigma_deg])
+        return (p.sigma_axis_m, p.sigma_axis_m, p.height_sigma_m, p.yaw_sigma_deg)
 
     def covers(self, x_m: float, y_m: float) -> bool:
         if self.coverage is None:
@@ -58,7 +62,9 @@ class SimCameraLocalizer:
         self._last_t = t_s
         if dt > 0:
             a = math.exp(-dt / self.params.error_tau_s)
-            self._err = a * self._err + math.sqrt(1.0 - a * a) * self._sigmas() * self.rng.normal(0.0, 1.0, 4)
+            k = math.sqrt(1.0 - a * a)
+            n = self._normal
+            self._err = [a * e + k * sg * n() for e, sg in zip(self._err, self._sig, strict=True)]
         if not self.covers(true.x_m, true.y_m):
             return None
         e = self._err

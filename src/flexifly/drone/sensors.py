@@ -125,8 +125,18 @@ class SimSensor:
         """The value the sensing element has reached (no noise) - for tests and diagnostics."""
         return self._lagged
 
-    def expose(self, t_s: float, air_value: float) -> Reading | None:
-        """Advance the element to ``t_s`` exposed to ``air_value``; return a reading if one is due."""
+    @property
+    def next_read_s(self) -> float:
+        """When the next reading is due (s): :meth:`expose` returns one at or after this time."""
+        return self._next_read_s
+
+    @property
+    def last_exposed_s(self) -> float | None:
+        """The time the element was last brought forward to (None before the first exposure)."""
+        return self._last_t
+
+    def advance(self, t_s: float, air_value: float) -> None:
+        """Bring the element forward to ``t_s`` exposed to ``air_value`` (first-order lag), without reading."""
         if self._lagged is None or self._last_t is None:
             self._lagged = air_value
         else:
@@ -134,6 +144,10 @@ class SimSensor:
             k = 1.0 - math.exp(-dt / self.part.tau_s) if self.part.tau_s > 0 else 1.0
             self._lagged += (air_value - self._lagged) * k
         self._last_t = t_s
+
+    def expose(self, t_s: float, air_value: float) -> Reading | None:
+        """Advance the element to ``t_s`` exposed to ``air_value``; return a reading if one is due."""
+        self.advance(t_s, air_value)
         if t_s + 1e-9 < self._next_read_s:
             return None
         self._next_read_s += self.part.period_s

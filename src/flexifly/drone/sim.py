@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,7 +38,8 @@ from flexifly.drone.base import (
 from flexifly.drone.battery import Battery, BatteryState
 from flexifly.drone.clock import SimClock
 from flexifly.drone.localization import Rect, SimCameraLocalizer
-from flexifly.drone.modules import DRONE_MASS_G, DRONE_ONLY, ModuleSpec, module_by_id
+from flexifly.drone.modules import DRONE_MASS_G, DRONE_ONLY, ModuleSpec
+from flexifly.drone.noise import NormalStream
 from flexifly.drone.params import DEFAULT_PARAMS, GRAVITY_M_S2, SimParams
 from flexifly.drone.sim_carrier import MagneticConnector, SimCarrier
 from flexifly.errors import ConfigError, HardwareError
@@ -47,6 +49,76 @@ from flexifly.world.quantities import FieldSampler
 LocalizerSpec = Localizer | Callable[[TruthSource], Localizer] | None
 
 _INTERRUPTS = (DroneEventKind.LOST_LOCALISATION, DroneEventKind.LOW_BATTERY, DroneEventKind.BATTERY_DEPLETED)
+
+
+@dataclass(frozen=True, slots=True)
+class _StepConstants:
+    """What one step of length ``dt`` needs from :class:`SimParams`, computed once per step length.
+
+    The Ornstein-Uhlenbeck updates x <- a x + sigma sqrt(1 - a^2) N(0, 1), a = exp(-dt / tau), keep their
+    stationary sigma; ``*_a`` are the a's and ``*_s`` the sigma sqrt(1 - a^2)'s.
+    """
+
+    bias_a: float
+    bias_s: float
+    imu_sigma: float
+    gust_a: float
+    gust_s: float
+    turb_a: float
+    turb_s: float
+    yaw_turb_s: float
+    turb_decay: float
+    ge_min_h: float
+    rotor_r: float
+    kp_pos: float
+    kp_vel: float
+    kp_yaw: float
+    v_xy: float
+    v_z: float
+    a_max: float
+    a_down: float
+    yaw_rate_max: float
+    lost_after_s: float
+    v_filt_k: float
+    low_v: float
+    cutoff_v: float
+
+    @classmethod
+    def of(cls, p: SimParams, dt: float) -> _StepConstants:
+        d, ge = p.dynamics, p.ground_effect
+
+        def ou(tau: float) -> tuple[float, float]:
+            a = math.exp(-dt / tau)
+            return a, math.sqrt(1.0 - a * a)
+
+        bias_a, bias_k = ou(d.imu_bias_tau_s)
+        gust_a, gust_k = ou(d.gust_tau_s)
+        turb_a, turb_k = ou(ge.turbulence_tau_s)
+        return cls(
+            bias_a=bias_a,
+            bias_s=d.imu_bias_sigma_m_s * bias_k,
+            imu_sigma=d.imu_velocity_noise_m_s,
+            gust_a=gust_a,
+            gust_s=d.gust_sigma_m_s2 * gust_k,
+            turb_a=turb_a,
+            turb_s=ge.turbulence_sigma_m_s2 * turb_k,
+            yaw_turb_s=ge.yaw_turbulence_sigma_deg_s * turb_k,
+            turb_decay=ge.turbulence_decay_m,
+            ge_min_h=ge.min_height_m,
+            rotor_r=ge.rotor_radius_m,
+            kp_pos=d.kp_pos_1_s,
+            kp_vel=d.kp_vel_1_s,
+            kp_yaw=d.kp_yaw_1_s,
+            v_xy=d.max_speed_xy_m_s,
+            v_z=d.max_speed_z_m_s,
+            a_max=d.max_accel_m_s2,
+            a_down=d.max_descent_accel_m_s2,
+            yaw_rate_max=d.yaw_rate_max_deg_s,
+            lost_after_s=d.lost_after_s,
+            v_filt_k=dt / (2.0 + dt),
+            low_v=p.battery.cells * p.battery.low_cell_v,
+            cutoff_v=p.battery.cells * p.battery.cutoff_cell_v,
+        )
 
 
 class SimDrone(Drone):
@@ -79,27 +151,33 @@ class SimDrone(Drone):
         self.floor_z_m = floor_z_m
         self.pad_radius_m = pad_radius_m
         self.surfaces = (start, *surfaces)
-        self._p = np.array([start.x_m, start.y_m, start.z_m], dtype=float)
-        self._v = np.zeros(3)
+        self._surface_xyz = tuple((s.x_m, s.y_m, s.z_m) for s in self.surfaces)
+        self._normal = NormalStream(self.rng)
+        self._consts: dict[float, _StepConstants] = {}
+        self._spec: ModuleSpec = DRONE_ONLY
+        self._mass_ratio = DRONE_MASS_G / DRONE_ONLY.total_mass_g
+        # State as plain floats (world frame, m, m/s): true position/velocity, estimate, set-point.
+        self._px, self._py, self._pz = float(start.x_m), float(start.y_m), float(start.z_m)
+        self._vx = self._vy = self._vz = 0.0
         self._yaw = start.yaw_deg
-        self._yaw_rate = 0.0
         self._flying = False
         self._connected = False
-        self._gust = np.zeros(3)
-        self._ge_turb = np.zeros(2)
+        self._gx = self._gy = self._gz = 0.0  # gust acceleration (m/s²)
+        self._tbx = self._tby = 0.0  # ground-effect recirculation acceleration (m/s²)
         self._ge_yaw = 0.0
-        self._imu_bias = np.zeros(2)
-        self._target = self._p.copy()
+        self._bias_x = self._bias_y = 0.0  # IMU velocity bias (m/s)
+        self._tx, self._ty, self._tz = self._px, self._py, self._pz
         self._target_yaw = self._yaw
         self._events: list[DroneEvent] = []
         self._lost = False
         self._low_sent = False
         self.battery_pack = Battery(params.battery, battery_soc)
-        self._battery_state = self.battery_pack.state()
-        self._v_filt = self._battery_state.voltage_v
+        self._battery_state: BatteryState | None = self.battery_pack.state()
+        self._v_term = self._battery_state.voltage_v  # terminal voltage under the present load (V)
+        self._v_filt = self._v_term
         self.connector = MagneticConnector()
         self.touchdown_truth: Pose | None = Pose(start.x_m, start.y_m, start.z_m, start.yaw_deg)
-        self._touchdown_velocity = np.zeros(3)
+        self._touchdown_velocity = (0.0, 0.0, 0.0)
         self._energy_used_j = 0.0
         self.path_true: list[tuple[float, float, float, float]] = []  # (t, x, y, z) every 0.2 s
         self.path_est: list[tuple[float, float, float, float]] = []
@@ -112,7 +190,7 @@ class SimDrone(Drone):
             self.localizer = localizer(self.true_pose)
         else:
             self.localizer = localizer  # type: ignore[assignment]
-        self._est = self._p.copy()
+        self._ex, self._ey, self._ez = self._px, self._py, self._pz
         self._est_yaw = self._yaw
         self._last_fix_t = self.clock.now_s()
         self._next_fix_t = self.clock.now_s()
@@ -123,7 +201,7 @@ class SimDrone(Drone):
             self.rng,
             self.true_pose,
             self.pose,
-            lambda: (float(self._v[0]), float(self._v[1]), float(self._v[2])),
+            self.true_velocity,
             fields,
             renderer,
             floor_z_m,
@@ -132,10 +210,10 @@ class SimDrone(Drone):
 
     # -- truth (simulation only) ----------------------------------------------------------------------------------
     def true_pose(self) -> Pose:
-        return Pose(float(self._p[0]), float(self._p[1]), float(self._p[2]), self._yaw, self.clock.now_s())
+        return Pose(self._px, self._py, self._pz, self._yaw, self.clock.now_s())
 
     def true_velocity(self) -> tuple[float, float, float]:
-        return (float(self._v[0]), float(self._v[1]), float(self._v[2]))
+        return (self._vx, self._vy, self._vz)
 
     # -- Drone interface --------------------------------------------------------------------------------------------
     def connect(self) -> None:
@@ -148,15 +226,17 @@ class SimDrone(Drone):
 
     def pose(self) -> Pose:
         return Pose(
-            float(self._est[0]),
-            float(self._est[1]),
-            float(self._est[2]),
+            self._ex,
+            self._ey,
+            self._ez,
             self._est_yaw,
             self.clock.now_s(),
             localised=not self._lost,
         )
 
     def battery(self) -> BatteryState:
+        if self._battery_state is None:
+            self._battery_state = self.battery_pack.state()
         return self._battery_state
 
     @property
@@ -169,8 +249,7 @@ class SimDrone(Drone):
 
     @property
     def module(self) -> ModuleSpec | None:
-        ident = self._carrier.module_identity()
-        return module_by_id(ident) if ident is not None else None
+        return self._carrier.attached()
 
     def events(self) -> list[DroneEvent]:
         out, self._events = self._events, []
@@ -195,14 +274,14 @@ class SimDrone(Drone):
         self._require_connected()
         if self._flying:
             raise HardwareError("already flying")
-        if self._battery_state.depleted:
+        if self.battery().depleted:
             raise HardwareError("battery depleted; cannot take off")
         h = self.params.dynamics.takeoff_height_m if height_m is None else height_m
         if h <= 0.05:
             raise ConfigError(f"take-off height must be above 0.05 m, got {h}")
         self._flying = True
         self.touchdown_truth = None
-        self._target = np.array([self._est[0], self._est[1], self._surface_z(self._p[0], self._p[1]) + h])
+        self._tx, self._ty, self._tz = self._ex, self._ey, self._surface_z(self._px, self._py) + h
         self._target_yaw = self._est_yaw
         return self._move(timeout_s=h / self.params.dynamics.max_speed_z_m_s * 3 + 5.0)
 
@@ -210,11 +289,11 @@ class SimDrone(Drone):
         self._require_flying()
         if not all(math.isfinite(v) for v in (x_m, y_m, z_m, yaw_deg)):
             raise ConfigError(f"go_to needs finite coordinates, got {(x_m, y_m, z_m, yaw_deg)}")
-        self._target = np.array([x_m, y_m, z_m], dtype=float)
+        self._tx, self._ty, self._tz = float(x_m), float(y_m), float(z_m)
         self._target_yaw = yaw_deg
         d = self.params.dynamics
-        dist = float(np.linalg.norm(self._target[:2] - self._est[:2]))
-        dz = abs(z_m - float(self._est[2]))
+        dist = math.hypot(self._tx - self._ex, self._ty - self._ey)
+        dz = abs(self._tz - self._ez)
         timeout = 2.0 * (dist / d.max_speed_xy_m_s + dz / d.max_speed_z_m_s) + 8.0
         return self._move(timeout_s=timeout)
 
@@ -260,20 +339,20 @@ class SimDrone(Drone):
 
     def _surface_z(self, x: float, y: float) -> float:
         z = self.floor_z_m
-        for s in self.surfaces:
-            if math.hypot(x - s.x_m, y - s.y_m) <= self.pad_radius_m:
-                z = max(z, s.z_m)
+        r2 = self.pad_radius_m * self.pad_radius_m
+        for sx, sy, sz in self._surface_xyz:
+            if (x - sx) * (x - sx) + (y - sy) * (y - sy) <= r2 and sz > z:
+                z = sz
         return z
 
     def _descend(self, interruptible: bool = True) -> DroneEventKind | None:
         """Lower the set-point at the landing speed until the drone touches whatever surface is below it."""
         d = self.params.dynamics
-        self._target = self._target.copy()
         rate = d.landing_descent_speed_m_s * d.step_s
 
         def lower() -> bool:
-            floor = self._surface_z(self._p[0], self._p[1]) - 0.5
-            self._target[2] = max(floor, self._target[2] - rate)
+            floor = self._surface_z(self._px, self._py) - 0.5
+            self._tz = max(floor, self._tz - rate)
             return not self._flying
 
         stop = self._run(120.0, lower, interruptible=interruptible)
@@ -283,11 +362,15 @@ class SimDrone(Drone):
         d = self.params.dynamics
         t0 = self.clock.now_s()
 
+        tol2, speed2 = d.arrive_tolerance_m**2, d.arrive_speed_m_s**2
+
         def arrived() -> bool:
-            err = float(np.linalg.norm(self._target - self._est))
-            yaw_err = abs(wrap_deg(self._target_yaw - self._est_yaw))
-            speed = float(np.linalg.norm(self._v))
-            return err < d.arrive_tolerance_m and speed < d.arrive_speed_m_s and yaw_err < 3.0
+            ex, ey, ez = self._tx - self._ex, self._ty - self._ey, self._tz - self._ez
+            if ex * ex + ey * ey + ez * ez >= tol2:
+                return False
+            if self._vx * self._vx + self._vy * self._vy + self._vz * self._vz >= speed2:
+                return False
+            return abs(wrap_deg(self._target_yaw - self._est_yaw)) < 3.0
 
         stop = self._run(timeout_s, arrived, interruptible=True)
         done = stop is None and arrived()
@@ -325,117 +408,143 @@ class SimDrone(Drone):
         a = 1.0 - math.exp(-max(dt_fix, 1e-3) / self.params.dynamics.fusion_tau_s)
         if not self._flying:
             a = max(a, 0.5)
-        meas = np.array([est.x_m, est.y_m, est.z_m])
-        self._est += a * (meas - self._est)
+        self._ex += a * (est.x_m - self._ex)
+        self._ey += a * (est.y_m - self._ey)
+        self._ez += a * (est.z_m - self._ez)
         self._est_yaw = wrap_deg(self._est_yaw + a * wrap_deg(est.yaw_deg - self._est_yaw))
 
-    def _ou(self, x: np.ndarray | float, sigma: float, tau: float, dt: float) -> np.ndarray | float:
-        a = math.exp(-dt / tau)
-        noise = self.rng.normal(0.0, 1.0, np.shape(x)) if np.ndim(x) else float(self.rng.normal())
-        return a * x + sigma * math.sqrt(1.0 - a * a) * noise
+    def _constants(self, dt: float) -> _StepConstants:
+        c = self._consts.get(dt)
+        if c is None:
+            c = self._consts[dt] = _StepConstants.of(self.params, dt)
+        return c
 
     def _step(self, dt: float) -> list[DroneEventKind]:
-        p = self.params
-        d, ge = p.dynamics, p.ground_effect
-        spec = self.module or DRONE_ONLY
-        mass_ratio = DRONE_MASS_G / spec.total_mass_g
+        """Advance the simulation by ``dt`` seconds (plain floats: this runs 50 times per simulated second)."""
+        c = self._constants(dt)
+        n = self._normal
+        spec = self._carrier.attached() or DRONE_ONLY
+        if spec is not self._spec:
+            self._spec = spec
+            self._mass_ratio = DRONE_MASS_G / spec.total_mass_g
         fired: list[DroneEventKind] = []
         # IMU: velocity with noise and a slowly walking bias (matters only when camera fixes stop).
-        self._imu_bias = self._ou(self._imu_bias, d.imu_bias_sigma_m_s, d.imu_bias_tau_s, dt)
-        v_imu = self._v.copy()
-        v_imu[:2] += self._imu_bias + self.rng.normal(0.0, d.imu_velocity_noise_m_s, 2)
+        bx = self._bias_x = c.bias_a * self._bias_x + c.bias_s * n()
+        by = self._bias_y = c.bias_a * self._bias_y + c.bias_s * n()
+        vx, vy, vz = self._vx, self._vy, self._vz
+        vix = vx + bx + c.imu_sigma * n()
+        viy = vy + by + c.imu_sigma * n()
+        viz = vz
         power_w = spec.module_power_w
-        if self._flying:
-            h = max(float(self._p[2]) - self._surface_z(self._p[0], self._p[1]), 0.0)
+        flying = self._flying
+        if flying:
+            px, py, pz = self._px, self._py, self._pz
+            h = pz - self._surface_z(px, py)
+            if h < 0.0:
+                h = 0.0
             # Controller on the estimate.
-            err = self._target - self._est
-            v_des = d.kp_pos_1_s * err
-            sxy = math.hypot(v_des[0], v_des[1])
-            if sxy > d.max_speed_xy_m_s:
-                v_des[:2] *= d.max_speed_xy_m_s / sxy
-            v_des[2] = min(max(v_des[2], -d.max_speed_z_m_s), d.max_speed_z_m_s)
-            a_cmd = d.kp_vel_1_s * (v_des - v_imu)
-            na = math.hypot(a_cmd[0], a_cmd[1])
-            if na > d.max_accel_m_s2:
-                a_cmd[:2] *= d.max_accel_m_s2 / na
-            a_cmd[2] = min(max(a_cmd[2], -d.max_descent_accel_m_s2), d.max_accel_m_s2)
+            kp = c.kp_pos
+            vdx = kp * (self._tx - self._ex)
+            vdy = kp * (self._ty - self._ey)
+            vdz = kp * (self._tz - self._ez)
+            sxy = math.hypot(vdx, vdy)
+            if sxy > c.v_xy:
+                f = c.v_xy / sxy
+                vdx *= f
+                vdy *= f
+            vdz = min(max(vdz, -c.v_z), c.v_z)
+            kv = c.kp_vel
+            ax = kv * (vdx - vix)
+            ay = kv * (vdy - viy)
+            az = kv * (vdz - viz)
+            na = math.hypot(ax, ay)
+            if na > c.a_max:
+                f = c.a_max / na
+                ax *= f
+                ay *= f
+            az = min(max(az, -c.a_down), c.a_max)
             # Disturbances.
-            self._gust = self._ou(self._gust, d.gust_sigma_m_s2 * mass_ratio, d.gust_tau_s, dt)
-            turb_sigma = ge.turbulence_sigma_m_s2 * math.exp(-h / ge.turbulence_decay_m) * mass_ratio
-            self._ge_turb = self._ou(self._ge_turb, turb_sigma, ge.turbulence_tau_s, dt)
-            z_eff = max(h, ge.min_height_m)
-            k_ge = 1.0 / (1.0 - min((ge.rotor_radius_m / (4.0 * z_eff)) ** 2, 0.5))
-            accel = a_cmd + self._gust
-            accel[:2] += self._ge_turb
-            accel[2] = (a_cmd[2] + GRAVITY_M_S2) * k_ge - GRAVITY_M_S2 + self._gust[2] * 0.3
-            thrust_ratio = (
-                math.sqrt(a_cmd[0] ** 2 + a_cmd[1] ** 2 + (a_cmd[2] + GRAVITY_M_S2) ** 2) / GRAVITY_M_S2
-            )
+            mr = self._mass_ratio
+            ga, gs = c.gust_a, c.gust_s * mr
+            gx = self._gx = ga * self._gx + gs * n()
+            gy = self._gy = ga * self._gy + gs * n()
+            gz = self._gz = ga * self._gz + gs * n()
+            near = math.exp(-h / c.turb_decay)
+            ta, ts = c.turb_a, c.turb_s * near * mr
+            tbx = self._tbx = ta * self._tbx + ts * n()
+            tby = self._tby = ta * self._tby + ts * n()
+            z_eff = h if h > c.ge_min_h else c.ge_min_h
+            ratio = c.rotor_r / (4.0 * z_eff)
+            k_ge = 1.0 / (1.0 - min(ratio * ratio, 0.5))
+            lift = az + GRAVITY_M_S2
+            thrust_ratio = math.sqrt(ax * ax + ay * ay + lift * lift) / GRAVITY_M_S2
             power_w += spec.drone_power_w * (thrust_ratio / k_ge) ** 1.5
-            self._v += accel * dt
-            self._p += self._v * dt
+            vx += (ax + gx + tbx) * dt
+            vy += (ay + gy + tby) * dt
+            vz += (lift * k_ge - GRAVITY_M_S2 + gz * 0.3) * dt
+            px += vx * dt
+            py += vy * dt
+            pz += vz * dt
             # Yaw.
-            yaw_sigma = ge.yaw_turbulence_sigma_deg_s * math.exp(-h / ge.turbulence_decay_m)
-            self._ge_yaw = float(self._ou(self._ge_yaw, yaw_sigma, ge.turbulence_tau_s, dt))
-            yaw_rate = d.kp_yaw_1_s * wrap_deg(self._target_yaw - self._est_yaw)
-            yaw_rate = min(max(yaw_rate, -d.yaw_rate_max_deg_s), d.yaw_rate_max_deg_s) + self._ge_yaw
+            ge_yaw = self._ge_yaw = ta * self._ge_yaw + c.yaw_turb_s * near * n()
+            yaw_rate = c.kp_yaw * wrap_deg(self._target_yaw - self._est_yaw)
+            yaw_rate = min(max(yaw_rate, -c.yaw_rate_max), c.yaw_rate_max) + ge_yaw
             self._yaw = wrap_deg(self._yaw + yaw_rate * dt)
             self._est_yaw = wrap_deg(self._est_yaw + yaw_rate * dt)
-            self._est += v_imu * dt
+            self._ex += vix * dt
+            self._ey += viy * dt
+            self._ez += viz * dt
             # Touchdown.
-            surface = self._surface_z(self._p[0], self._p[1])
-            if self._p[2] <= surface:
-                self._p[2] = surface
-                self._flying = False
-                self.touchdown_truth = Pose(
-                    float(self._p[0]), float(self._p[1]), surface, self._yaw, self.clock.now_s()
-                )
-                self._touchdown_velocity = self._v.copy()
-                self._v[:] = 0.0
+            surface = self._surface_z(px, py)
+            if pz <= surface:
+                pz = surface
+                self._flying = flying = False
+                self.touchdown_truth = Pose(px, py, surface, self._yaw, self.clock.now_s())
+                self._touchdown_velocity = (vx, vy, vz)
+                vx = vy = vz = 0.0
                 self._events.append(DroneEvent(DroneEventKind.TOUCHDOWN, self.clock.now_s()))
                 fired.append(DroneEventKind.TOUCHDOWN)
-        if self._flying or power_w > 0:
-            self._battery_state = self.battery_pack.draw(power_w, dt)
-        if not self._flying:
-            self.battery_pack.rest()
-            self._battery_state = self.battery_pack.state()
+            self._px, self._py, self._pz = px, py, pz
+            self._vx, self._vy, self._vz = vx, vy, vz
+        pack = self.battery_pack
+        if flying or power_w > 0:
+            self._v_term = pack.drain(power_w, dt)
+        if not flying:
+            pack.rest()
+            self._v_term = pack.voltage_v()
+        self._battery_state = None  # built when asked for (battery())
         self._energy_used_j += power_w * dt
-        self.clock.advance(dt)
-        t = self.clock.now_s()
-        self._fix()
-        if not self._lost and t - self._last_fix_t > d.lost_after_s:
+        t = self.clock.advance(dt)
+        if t + 1e-9 >= self._next_fix_t:
+            self._fix()
+        if not self._lost and t - self._last_fix_t > c.lost_after_s:
             self._lost = True
             self._events.append(DroneEvent(DroneEventKind.LOST_LOCALISATION, t, "no camera fix"))
             fired.append(DroneEventKind.LOST_LOCALISATION)
         # Low-battery warning on the voltage low-passed over ~2 s (a climb's brief sag is not a low battery).
-        k = dt / (2.0 + dt)
-        self._v_filt += (self._battery_state.voltage_v - self._v_filt) * k
-        low_v = p.battery.cells * p.battery.low_cell_v
-        if self._flying and self._v_filt < low_v and not self._low_sent:
+        self._v_filt += (self._v_term - self._v_filt) * c.v_filt_k
+        if flying and self._v_filt < c.low_v and not self._low_sent:
             self._low_sent = True
-            self._events.append(
-                DroneEvent(DroneEventKind.LOW_BATTERY, t, f"{self._battery_state.voltage_v:.2f} V")
-            )
+            self._events.append(DroneEvent(DroneEventKind.LOW_BATTERY, t, f"{self._v_term:.2f} V"))
             fired.append(DroneEventKind.LOW_BATTERY)
-        if self._flying and self._battery_state.depleted:
+        if flying and self._v_term <= c.cutoff_v:
             # Motors cut out: the drone falls to whatever is below it.
             self._flying = False
-            self._p[2] = self._surface_z(self._p[0], self._p[1])
-            self._v[:] = 0.0
+            self._pz = self._surface_z(self._px, self._py)
+            self._vx = self._vy = self._vz = 0.0
             self.touchdown_truth = self.true_pose()
             self._events.append(DroneEvent(DroneEventKind.BATTERY_DEPLETED, t))
             fired.append(DroneEventKind.BATTERY_DEPLETED)
         self._carrier.step(self._flying)
         if t >= self._next_path_t:
             self._next_path_t = t + 0.2
-            self.path_true.append((t, float(self._p[0]), float(self._p[1]), float(self._p[2])))
-            self.path_est.append((t, float(self._est[0]), float(self._est[1]), float(self._est[2])))
+            self.path_true.append((t, self._px, self._py, self._pz))
+            self.path_est.append((t, self._ex, self._ey, self._ez))
         return fired
 
     @property
     def touchdown_velocity(self) -> tuple[float, float, float]:
-        v = self._touchdown_velocity
-        return (float(v[0]), float(v[1]), float(v[2]))
+        return self._touchdown_velocity
 
     def replace_battery(self, battery: Battery) -> Battery:
         """Put ``battery`` in (station battery swap, on the ground only); returns the old pack."""
@@ -443,7 +552,7 @@ class SimDrone(Drone):
             raise HardwareError("cannot swap the battery in flight")
         old, self.battery_pack = self.battery_pack, battery
         self._battery_state = battery.state()
-        self._v_filt = self._battery_state.voltage_v
+        self._v_term = self._v_filt = self._battery_state.voltage_v
         self._low_sent = False
         return old
 

@@ -72,6 +72,13 @@ class SimCarrier:
         self._module_seen: ModuleSpec | None = None
         self._air: dict[Quantity, float] = {}
         self._air_t_s = -1e9
+        self._prev_t_s = -1e9  # the previous step's time
+        self._next_read_s = -1e9  # earliest time any sensor has a reading due
+        dw = params.downwash
+        self._ring = tuple(
+            (dw.ring_radius_m * math.cos(k * math.pi / 2.0), dw.ring_radius_m * math.sin(k * math.pi / 2.0))
+            for k in range(4)
+        )
         self.drops_true_xy: list[tuple[float, float]] = []  # where each payload really landed (sim only)
 
     # -- module lifecycle -------------------------------------------------------------------------------------
@@ -82,6 +89,8 @@ class SimCarrier:
         self._module_seen = current
         self._sensors.clear()
         self._readings.clear()
+        self._air.clear()
+        self._next_read_s = -1e9
         if current is None or not current.part:
             return
         now = self.clock.now_s()
@@ -90,44 +99,66 @@ class SimCarrier:
             self._sensors[part.quantity] = SimSensor(part, self.rng, now, mq3)
             self._readings[part.quantity] = []
 
+    def attached(self) -> ModuleSpec | None:
+        """The module the carrier board sees (seated on the connector), or None."""
+        self._sync_module()
+        return self._module_seen
+
     def module_identity(self) -> int | None:
         self._sync_module()
         return self._module_seen.module_id if self._module_seen is not None else None
 
     # -- sensing ----------------------------------------------------------------------------------------------
     def step(self, motors_on: bool) -> None:
-        """Expose the sensors to the air at the module (stirred by the downwash while the motors run)."""
+        """Expose the sensors to the air at the module (stirred by the downwash while the motors run).
+
+        Called every simulation step, but work is done only when something can change: the air is sampled every
+        ``air_sample_s`` and a sensor's element is brought forward when it has a reading due. Between those
+        times the air at the module is held constant, so one first-order update over the whole interval equals
+        the per-step updates it replaces (the element is first brought to the previous step with the old air,
+        exactly where per-step exposure would have left it).
+        """
         self._sync_module()
         if not self._sensors or self.fields is None:
             return
         t = self.clock.now_s()
         dw = self.params.downwash
-        if t - self._air_t_s < dw.air_sample_s and set(self._air) == set(self._sensors):
-            for q, sensor in self._sensors.items():  # between air samples the element keeps integrating
-                reading = sensor.expose(t, self._air[q])
-                if reading is not None:
-                    self._readings[q].append(reading)
+        air_due = t - self._air_t_s >= dw.air_sample_s or not self._air
+        if not air_due and t + 1e-9 < self._next_read_s:
+            self._prev_t_s = t
             return
+        if air_due:
+            for q, sensor in self._sensors.items():
+                if (
+                    q in self._air
+                    and sensor.last_exposed_s is not None
+                    and sensor.last_exposed_s < self._prev_t_s
+                ):
+                    sensor.advance(self._prev_t_s, self._air[q])
+            self._sample_air(self.fields, t, motors_on)
+        for q, sensor in self._sensors.items():
+            reading = sensor.expose(t, self._air[q])
+            if reading is not None:
+                self._readings[q].append(reading)
+        self._prev_t_s = t
+        self._next_read_s = min(s.next_read_s for s in self._sensors.values())
+
+    def _sample_air(self, fields: FieldSampler, t: float, motors_on: bool) -> None:
+        """The air at the module now: the field below the drone, mixed with the ring the downwash pulls in."""
         self._air_t_s = t
+        dw = self.params.downwash
         p = self._truth()
         z = p.z_m - dw.sensor_below_m
         pts = [(p.x_m, p.y_m, z)]
         if motors_on:
-            for k in range(4):
-                a = k * math.pi / 2.0
-                pts.append(
-                    (p.x_m + dw.ring_radius_m * math.cos(a), p.y_m + dw.ring_radius_m * math.sin(a), z)
-                )
+            pts.extend((p.x_m + dx, p.y_m + dy, z) for dx, dy in self._ring)
         points = np.asarray(pts, dtype=float)
-        for q, sensor in self._sensors.items():
-            vals = np.asarray(self.fields.sample(q, points, t), dtype=float)
+        for q in self._sensors:
+            vals = np.asarray(fields.sample(q, points, t), dtype=float)
             air = float(vals[0])
             if motors_on:
                 air = (1.0 - dw.mix_fraction) * air + dw.mix_fraction * float(vals[1:].mean())
             self._air[q] = air
-            reading = sensor.expose(t, air)
-            if reading is not None:
-                self._readings[q].append(reading)
 
     def _sensor(self, quantity: Quantity) -> SimSensor:
         self._sync_module()

@@ -19,6 +19,7 @@ from flexifly.drone.base import Drone, DroneEventKind, MoveResult
 from flexifly.drone.modules import ModuleKind, get_module
 from flexifly.drone.station.base import BatteryServiceResult, GroundStation, SwapResult
 from flexifly.errors import HardwareError
+from flexifly.mission.obstacles import segment_clear
 from flexifly.mission.plan import FlightModel, MissionPlan, Stage, sortie_energy_ok
 from flexifly.mission.result import (
     Fault,
@@ -44,6 +45,7 @@ class ExecutorConfig:
     drop_height_m: float = 0.5  # release this far above the drop target's surface
     drop_settle_s: float = 2.0  # hover before release so the position estimate and the drone settle
     image_settle_s: float = 1.0
+    min_takeoff_m: float = 0.5  # take off at least this far above the pad (m)
     max_dwell_s: float = 90.0
     max_sorties: int = 20
     tolerances: dict[Quantity, Tolerance] = field(default_factory=lambda: dict(DEFAULT_TOLERANCES))
@@ -128,9 +130,24 @@ class MissionExecutor:
         raise HardwareError(f"could not reach ({x:.2f}, {y:.2f}, {z:.2f}) m")
 
     def _travel(self, target: Target, z: float) -> None:
-        """Cruise height, around no-fly zones, then down to ``z`` above the target."""
+        """To ``z`` above the target: straight when that is safe, else at cruise height around no-fly zones.
+
+        Straight (through the no-fly corners, at the present height) when neither end is below the cruise height
+        (the cruise height is the safe altitude); straight when the segment clears the plan's known obstacles;
+        otherwise climb to the cruise height, cross, and descend."""
         here = self.drone.pose()
         cruise = self._plan.cruise_z_m
+        a = (here.x_m, here.y_m, here.z_m)
+        _, corners = self._space.path(a[:2], (target.x_m, target.y_m))
+        if min(here.z_m, z) >= cruise - 0.02:
+            for cx, cy in corners:
+                self._go(cx, cy, here.z_m)
+            self._go(target.x_m, target.y_m, z)
+            return
+        obstacles = self._plan.obstacles
+        if not corners and obstacles is not None and segment_clear(a, (target.x_m, target.y_m, z), obstacles):
+            self._go(target.x_m, target.y_m, z)
+            return
         if abs(here.z_m - cruise) > 0.05:
             self._go(here.x_m, here.y_m, cruise)
         _, corners = self._space.path((here.x_m, here.y_m), (target.x_m, target.y_m))
@@ -253,7 +270,10 @@ class MissionExecutor:
                     self._services.append(service)
                 self._sorties += 1
                 try:
-                    res = self.drone.take_off()
+                    # straight up to the cruise height (the first hop then starts at the safe altitude)
+                    res = self.drone.take_off(
+                        max(self._plan.cruise_z_m - self.station.pad.z_m, self.config.min_takeoff_m)
+                    )
                     self._airborne = True
                     self._check(res)
                     while remaining and not self._cancelled():

@@ -24,8 +24,10 @@ from flexifly.drone.battery import Battery
 from flexifly.drone.modules import CAMERA, ModuleSpec, get_module, module_for_quantity
 from flexifly.drone.params import DEFAULT_PARAMS, SENSOR_PARTS, SimParams
 from flexifly.errors import ConfigError
+from flexifly.mission.obstacles import Obstacle
 from flexifly.mission.result import Leg, LegKind, Target
 from flexifly.mission.route import FlightSpace, Rect, distance_matrix, solve_tour, tour_cost
+from flexifly.mission.settle import DEFAULT_RULE, SettleRule
 from flexifly.world.quantities import Quantity
 
 
@@ -44,15 +46,25 @@ class FlightModel:
     image_s: float = 2.0
     drop_s: float = 3.0
     reserve_fraction: float = 0.2  # keep 20 % of the usable energy
+    settle: SettleRule = DEFAULT_RULE
+    settle_margin_s: float = 1.0  # noisy series settle a reading or two later than the earliest stop
 
-    def dwell_s(self, module: ModuleSpec) -> float:
-        """Expected sensing dwell at a point: about 3 tau of the slowest channel, capped (the fit settles early)."""
+    def dwell_s(self, module: ModuleSpec, quantities: Sequence[Quantity] | None = None) -> float:
+        """Expected sensing dwell at a point (s): the settling rule's earliest stop for the slowest channel that is
+        read (``quantities``; None = all the part's channels) plus ``settle_margin_s`` for noisy series.
+
+        Measured on the built-in spaces the fit stops there (temperature 1.7 s, humidity 4.0 s, light 0.6 s on
+        average); the old estimate of 3 tau (25 s for the temperature & moisture module) split 9-seat tasks into
+        three sorties with a battery swap."""
         if module.name == CAMERA.name:
             return self.image_s
         if not module.part:
             return self.drop_s
-        taus = [p.tau_s for p in SENSOR_PARTS.get(module.part, ())]
-        return min(3.0 * max(taus, default=1.0), 60.0) + 1.0
+        parts = [
+            p for p in SENSOR_PARTS.get(module.part, ()) if quantities is None or p.quantity in quantities
+        ]
+        earliest = max((self.settle.earliest_s(p.tau_s, p.period_s) for p in parts), default=1.0)
+        return earliest + self.settle_margin_s
 
 
 @dataclass(frozen=True)
@@ -92,6 +104,9 @@ class MissionPlan:
     estimated_duration_s: float
     cruise_z_m: float
     no_fly: tuple[Rect, ...] = ()
+    #: furniture and people below the cruise height; None = not known (then the executor flies every segment
+    #: that dips below the cruise height at the cruise height)
+    obstacles: tuple[Obstacle, ...] | None = None
 
 
 def module_for_leg(leg: Leg) -> ModuleSpec:
@@ -144,6 +159,22 @@ def _order_ok(order: Sequence[int], groups: Sequence[tuple[ModuleSpec, str | Non
     return True
 
 
+def _vertical_m(ordered: Sequence[Target], cruise_z_m: float) -> float:
+    """Vertical metres flown through ``ordered`` from and back to the cruise height: between two points at or
+    above the cruise height the executor flies straight (only their difference), otherwise via the cruise
+    height (the executor may fly lower hops straight too, when obstacles are known: this is the upper bound)."""
+    total = 0.0
+    prev = cruise_z_m
+    for t in (*ordered, None):
+        z = cruise_z_m if t is None else t.z_m
+        if min(prev, z) >= cruise_z_m - 0.02:
+            total += abs(z - prev)
+        else:
+            total += abs(prev - cruise_z_m) + abs(z - cruise_z_m)
+        prev = z
+    return total
+
+
 def split_sorties(
     start: tuple[float, float, float],
     targets: Sequence[Target],
@@ -152,6 +183,7 @@ def split_sorties(
     model: FlightModel,
     space: FlightSpace,
     cruise_z_m: float,
+    quantities: Sequence[Quantity] | None = None,
 ) -> list[Sortie]:
     """Tour ``targets`` and cut the tour into sorties that each fit ``budget_j`` (J).
 
@@ -169,12 +201,12 @@ def split_sorties(
         order = [i - 1 for i in seq[1:-1]]
         length = tour_cost(sub, order)
         ordered = tuple(ts[i] for i in order)
-        vertical = sum(2.0 * abs(cruise_z_m - t.z_m) for t in ts)
+        vertical = _vertical_m(ordered, cruise_z_m)
         duration = (
             model.takeoff_s
             + model.landing_s
             + (length + vertical) / model.cruise_speed_m_s
-            + len(ts) * (model.arrive_s + model.dwell_s(module))
+            + len(ts) * (model.arrive_s + model.dwell_s(module, quantities))
         )
         return Sortie(ordered, length, duration, duration * power)
 
@@ -209,10 +241,14 @@ def plan_mission(
     *,
     cruise_z_m: float = 1.2,
     no_fly: Sequence[Rect] = (),
+    obstacles: Sequence[Obstacle] | None = None,
     model: FlightModel | None = None,
     params: SimParams = DEFAULT_PARAMS,
 ) -> MissionPlan:
-    """Group, order and split ``legs`` into a :class:`MissionPlan` starting from the pad with ``attached`` on."""
+    """Group, order and split ``legs`` into a :class:`MissionPlan` starting from the pad with ``attached`` on.
+
+    ``obstacles`` (e.g. :func:`~flexifly.mission.obstacles.scenario_obstacles`) lets the executor fly straight
+    between points below the cruise height when the segment clears them; None keeps the cruise-height rule."""
     if not legs:
         raise ConfigError("a mission needs at least one leg")
     names = [leg.name for leg in legs]
@@ -231,8 +267,16 @@ def plan_mission(
 
     stage_cache: dict[int, Stage] = {}
     for gi, (module, payload, members) in enumerate(groups):
+        quantities = tuple(dict.fromkeys(q for leg in members for q in leg.quantities))
         sorties = split_sorties(
-            start, _merge_targets(members), module, budget(module), model, space, cruise_z_m
+            start,
+            _merge_targets(members),
+            module,
+            budget(module),
+            model,
+            space,
+            cruise_z_m,
+            quantities or None,
         )
         stage_cache[gi] = Stage(module.name, payload, tuple(members), tuple(sorties))
 
@@ -255,7 +299,14 @@ def plan_mission(
     if best is None:
         raise InfeasibleMissionError("the legs' 'after' constraints form a cycle")
     (swaps, time_s), order = best
-    return MissionPlan(tuple(stage_cache[gi] for gi in order), swaps, time_s, cruise_z_m, tuple(no_fly))
+    return MissionPlan(
+        tuple(stage_cache[gi] for gi in order),
+        swaps,
+        time_s,
+        cruise_z_m,
+        tuple(no_fly),
+        None if obstacles is None else tuple(obstacles),
+    )
 
 
 def sortie_energy_ok(energy_needed_j: float, usable_j: float, reserve_fraction: float) -> bool:

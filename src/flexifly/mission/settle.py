@@ -70,28 +70,60 @@ def fit_settled(series: Series, t0_s: float, tau_s: float, floor_sigma: float = 
     return FitResult(float(coef[0]), math.sqrt(max(float(cov[0, 0]), 0.0)), n)
 
 
+@dataclass(frozen=True)
+class SettleRule:
+    """When the hover at a point may stop (see :func:`sense_until_settled`).
+
+    ``min_readings``: readings since arrival before any fit counts (a two-parameter fit needs three);
+    ``min_tau_fraction``: data over at least this fraction of the part's tau63 (so the curvature of the response
+    constrains the extrapolated asymptote); ``stable_fits``: this many consecutive fits whose asymptotes agree
+    within the tolerance (the prediction has stopped moving); ``max_step_s``: the longest hover between fits (the
+    hover step is the part's reading period, at most this).
+    """
+
+    min_readings: int = 3
+    min_tau_fraction: float = 0.5
+    stable_fits: int = 1
+    max_step_s: float = 0.5
+
+    def earliest_s(self, tau_s: float, period_s: float) -> float:
+        """The earliest the rule can stop for a part (s after arrival), before noise is considered."""
+        step = min(self.max_step_s, period_s)
+        t = max(self.min_readings * period_s, self.min_tau_fraction * tau_s) + (self.stable_fits - 1) * step
+        return math.ceil(t / step - 1e-9) * step
+
+
+DEFAULT_RULE = SettleRule()
+
+
 def sense_until_settled(
     drone: Drone,
     quantities: Sequence[Quantity],
     tolerances: dict[Quantity, Tolerance] | None = None,
     max_dwell_s: float = 90.0,
-    step_s: float = 0.5,
+    step_s: float | None = None,
+    rule: SettleRule = DEFAULT_RULE,
 ) -> tuple[tuple[SettledReading, ...], DroneEventKind | None]:
     """Hover and read ``quantities`` until each has settled (or ``max_dwell_s``); returns readings and any interrupt.
 
-    The dwell is bounded below by three readings and half a time constant per channel, and above by
+    A channel has settled when its fit's standard error is within tolerance, the last ``rule.stable_fits`` fits
+    agree within tolerance, and ``rule`` says there is enough data. The hover advances by ``step_s`` (default: the
+    fastest channel's reading period, at most ``rule.max_step_s``). The dwell is capped at
     min(``max_dwell_s``, 5 tau + 2 s).
     """
     tolerances = tolerances or DEFAULT_TOLERANCES
     carrier = drone.carrier
     t0 = drone.clock.now_s()
     taus = {q: carrier.response_time_s(q) for q in quantities}
+    periods = {q: carrier.sensor_period_s(q) for q in quantities}
+    step = step_s if step_s is not None else min(rule.max_step_s, *periods.values())
     limit = min(max_dwell_s, 5.0 * max(taus.values()) + 2.0)
     fits: dict[Quantity, FitResult | None] = dict.fromkeys(quantities)
+    history: dict[Quantity, list[float]] = {q: [] for q in quantities}
     settled_at: dict[Quantity, float] = {}
     interrupt: DroneEventKind | None = None
     while True:
-        res = drone.hover(step_s)
+        res = drone.hover(step)
         now = drone.clock.now_s()
         if res.interrupted_by is not None:
             interrupt = res.interrupted_by
@@ -100,11 +132,19 @@ def sense_until_settled(
             if q in settled_at:
                 continue
             series = carrier.series(q, since_s=t0)
+            previous = fits[q]
+            if previous is not None and len(series) == previous.n:
+                continue  # no new reading since the last fit
             fit = fit_settled(series, t0, taus[q])
             fits[q] = fit
-            # At least half a time constant of data, so the curvature of the response constrains the fit.
-            long_enough = now - t0 >= 0.5 * taus[q]
-            if fit is not None and long_enough and fit.stderr <= tolerances[q].of(fit.value):
+            if fit is None or fit.n < rule.min_readings:
+                continue
+            history[q].append(fit.value)
+            tol = tolerances[q].of(fit.value)
+            recent = history[q][-rule.stable_fits :]
+            stable = len(recent) == rule.stable_fits and max(recent) - min(recent) <= tol
+            long_enough = now - t0 >= rule.min_tau_fraction * taus[q] - 1e-9
+            if long_enough and stable and fit.stderr <= tol:
                 settled_at[q] = now
         if len(settled_at) == len(quantities) or now - t0 >= limit:
             break

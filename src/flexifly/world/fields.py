@@ -165,6 +165,20 @@ class FieldModel:
         self._lamps: list[_Lamp] = []
         self._compile_sources()
         self._windows = [w for i, r in enumerate(self._rooms) for w in (_window(i, r, o) for o in r.windows)]
+        self._win = _WindowArrays.of(self._windows)
+        self._by_quantity = {
+            q: tuple(e for e in self._emitters if e.quantity is q and e.room >= 0) for q in Quantity
+        }
+        a = scenario.ambient
+        self._base = {
+            Quantity.TEMPERATURE: a.temperature_c,
+            Quantity.HUMIDITY: a.humidity_pct,
+            Quantity.LIGHT: a.light_lux,
+            Quantity.PM25: a.pm25_ugm3,
+            Quantity.CO2: a.co2_ppm,
+            Quantity.ALCOHOL: a.alcohol_ppm,
+        }
+        self._last_temperature: tuple[float, bytes, NDArray[np.float64]] | None = None
         rng = np.random.default_rng(scenario.seed + 7919)
         self._drift_phase = {q: rng.uniform(0, 2 * math.pi, len(_DRIFT_PERIODS_S)) for q in Quantity}
         self._modes = {
@@ -253,6 +267,13 @@ class FieldModel:
         pts = np.atleast_2d(np.asarray(points_m, dtype=np.float64))
         if pts.shape[-1] != 3:
             raise ValueError(f"points_m must have shape (N, 3), got {pts.shape}")
+        if quantity is Quantity.TEMPERATURE:
+            # Humidity needs the temperature at the same points and time, which a sensor module reading both
+            # has just asked for: remember the last one (exact: same inputs, same numbers).
+            key = pts.tobytes()
+            last = self._last_temperature
+            if last is not None and last[0] == t_s and last[1] == key:
+                return last[2].copy()
         rooms = self.rooms_of(pts)
         if quantity is Quantity.HUMIDITY:
             return self._humidity(pts, rooms, t_s)
@@ -261,6 +282,7 @@ class FieldModel:
         total = self._ambient(quantity, pts, t_s) + self._transported(quantity, pts, rooms, t_s)
         if quantity is Quantity.TEMPERATURE:
             total = total + self._sun_warming(pts, rooms, t_s)
+            self._last_temperature = (t_s, key, total.copy())
         return total
 
     def excess(self, quantity: Quantity, points_m: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
@@ -275,15 +297,7 @@ class FieldModel:
         return total
 
     def _ambient(self, quantity: Quantity, pts: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
-        a = self.scenario.ambient
-        base = {
-            Quantity.TEMPERATURE: a.temperature_c,
-            Quantity.HUMIDITY: a.humidity_pct,
-            Quantity.LIGHT: a.light_lux,
-            Quantity.PM25: a.pm25_ugm3,
-            Quantity.CO2: a.co2_ppm,
-            Quantity.ALCOHOL: a.alcohol_ppm,
-        }[quantity]
+        base = self._base[quantity]
         drift_amp, space_amp = DRIFT[quantity]
         phases = self._drift_phase[quantity]
         drift = (
@@ -304,9 +318,7 @@ class FieldModel:
     ) -> NDArray[np.float64]:
         transport = TRANSPORT[quantity]
         total = np.zeros(len(pts))
-        for em in self._emitters:
-            if em.quantity is not quantity or em.room < 0:
-                continue
+        for em in self._by_quantity[quantity]:
             d = pts - em.position_m
             r = np.sqrt(np.einsum("ij,ij->i", d, d) + em.radius_m**2)
             same = rooms == em.room
@@ -356,24 +368,29 @@ class FieldModel:
         if elevation <= 0 or self.scenario.ambient.sun_lux <= 0:
             return out
         beam = self.scenario.ambient.sun_lux * GLAZING_TRANSMISSION * math.sin(math.radians(elevation))
-        for w in self._windows:
-            facing = -float(w.inward @ direction)  # >0 when the sun is outside this window
-            if facing <= 0:
-                continue
-            # distance along the sun ray from each point to the window plane
-            s = ((w.origin_m - pts) @ w.inward) / float(w.inward @ direction)
-            hit = pts + s[:, None] * direction
-            u = (hit - w.origin_m) @ w.along_m
-            lit = (
-                (rooms == w.room)
-                & (s > 0)
-                & (u >= 0)
-                & (u <= w.width_m)
-                & (hit[:, 2] >= w.sill_m)
-                & (hit[:, 2] <= w.head_m)
-            )
-            out += np.where(lit, beam, 0.0)
-        return out
+        w = self._win
+        if w is None:
+            return out
+        # All windows at once (N points x W windows); the same arithmetic per window as one at a time.
+        toward = w.inward @ direction  # (W,)
+        facing = -toward > 0  # the sun is outside this window
+        if not facing.any():
+            return out
+        s = np.einsum("nwk,wk->nw", w.origin[None, :, :] - pts[:, None, :], w.inward) / np.where(
+            facing, toward, 1.0
+        )
+        hit = pts[:, None, :] + s[:, :, None] * direction
+        u = np.einsum("nwk,wk->nw", hit - w.origin[None, :, :], w.along)
+        lit = (
+            facing[None, :]
+            & (rooms[:, None] == w.room[None, :])
+            & (s > 0)
+            & (u >= 0)
+            & (u <= w.width[None, :])
+            & (hit[:, :, 2] >= w.sill[None, :])
+            & (hit[:, :, 2] <= w.head[None, :])
+        )
+        return out + lit.sum(axis=1) * beam
 
     def _sun_warming(
         self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
@@ -403,6 +420,33 @@ class FieldModel:
             e = (luminance * w.cell_area_m2 * cos_w * cos_p / dist2).sum(axis=1)
             total += np.where(rooms == w.room, e, 0.0)
         return total + self._sunlit_lux(pts, rooms, t_s)
+
+
+@dataclass(frozen=True)
+class _WindowArrays:
+    """The windows' apertures stacked into arrays (W rows) so that sunlight is computed for all at once."""
+
+    room: NDArray[np.int64]
+    origin: NDArray[np.float64]  # (W, 3)
+    along: NDArray[np.float64]  # (W, 3)
+    inward: NDArray[np.float64]  # (W, 3)
+    width: NDArray[np.float64]
+    sill: NDArray[np.float64]
+    head: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, windows: list[_Window]) -> _WindowArrays | None:
+        if not windows:
+            return None
+        return cls(
+            room=np.array([w.room for w in windows], dtype=np.int64),
+            origin=np.array([w.origin_m for w in windows]),
+            along=np.array([w.along_m for w in windows]),
+            inward=np.array([w.inward for w in windows]),
+            width=np.array([w.width_m for w in windows]),
+            sill=np.array([w.sill_m for w in windows]),
+            head=np.array([w.head_m for w in windows]),
+        )
 
 
 def _on(intervals: tuple[tuple[float | None, float | None], ...], t_s: float) -> bool:

@@ -1,0 +1,96 @@
+"""What stands in the room below the cruise height: furniture and people as boxes, and when a straight flight
+between two points clears them.
+
+The executor flies between points at the planner's cruise height (climb, cross, descend) unless the straight
+segment is known to be clear. A segment is clear of an obstacle when, wherever it passes over the obstacle's
+footprint grown by ``MARGIN_XY_M``, the lower of its two end heights is at least ``CLEARANCE_Z_M`` above the
+obstacle's top. The lower end height is used, not the height interpolated along the segment, because the
+position loop reaches the target height well before the target (vertical and horizontal speed limits are applied
+separately), so the drone may descend early.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from flexifly.errors import ConfigError
+from flexifly.world.model import Scenario
+
+#: horizontal margin around an obstacle's footprint (m): the no-fly inflation the planner uses (0.3 m), which
+#: covers the drone's half-span (~0.12 m), the seed's localisation error (median 3.3 cm) and tracking overshoot
+MARGIN_XY_M = 0.3
+#: vertical clearance above an obstacle's top (m): the drone's downwash and a 3-sigma height error (3 x 3 cm)
+#: plus a margin (design estimate)
+CLEARANCE_Z_M = 0.3
+#: people as boxes (design estimates from adult anthropometry: 95th-percentile stature ~1.86 m, seated head
+#: ~1.35 m; a raised arm reaches ~2.2 m) on a 0.6 x 0.6 m footprint
+PERSON_TOP_M = {"standing": 1.9, "sitting": 1.4, "waving": 2.2}
+PERSON_SIDE_M = 0.6
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A box standing on the floor: footprint ``x0, y0, x1, y1`` (m, world frame), top at ``top_m`` (m)."""
+
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    top_m: float
+    what: str = ""
+
+    def __post_init__(self) -> None:
+        if not (self.x0 < self.x1 and self.y0 < self.y1):
+            raise ConfigError(f"obstacle footprint must have x0 < x1 and y0 < y1; got {self}")
+
+
+def scenario_obstacles(scenario: Scenario) -> tuple[Obstacle, ...]:
+    """The furniture and the people of ``scenario`` as obstacles (people where they are in the scenario)."""
+    out = [
+        Obstacle(f.rect.x0, f.rect.y0, f.rect.x1, f.rect.y1, f.top_m, f"furniture {f.id}")
+        for f in scenario.furniture
+    ]
+    h = PERSON_SIDE_M / 2
+    for p in scenario.people:
+        x, y = p.at
+        out.append(Obstacle(x - h, y - h, x + h, y + h, PERSON_TOP_M.get(p.posture, 2.2), f"person {p.id}"))
+    return tuple(out)
+
+
+def _overlaps(a: tuple[float, float], b: tuple[float, float], r: tuple[float, float, float, float]) -> bool:
+    """Does segment a-b touch the closed rectangle r (Liang-Barsky clipping)?"""
+    x0, y0, x1, y1 = r
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    t0, t1 = 0.0, 1.0
+    for p, q in ((-dx, a[0] - x0), (dx, x1 - a[0]), (-dy, a[1] - y0), (dy, y1 - a[1])):
+        if p == 0.0:
+            if q < 0.0:
+                return False
+            continue
+        t = q / p
+        if p < 0:
+            t0 = max(t0, t)
+        else:
+            t1 = min(t1, t)
+        if t0 > t1:
+            return False
+    return True
+
+
+def segment_clear(
+    a: tuple[float, float, float],
+    b: tuple[float, float, float],
+    obstacles: Sequence[Obstacle],
+    margin_xy_m: float = MARGIN_XY_M,
+    clearance_z_m: float = CLEARANCE_Z_M,
+) -> bool:
+    """Whether the straight flight a -> b (x, y, z in m) clears every obstacle (see the module docstring)."""
+    low = min(a[2], b[2])
+    for o in obstacles:
+        if low >= o.top_m + clearance_z_m:
+            continue
+        grown = (o.x0 - margin_xy_m, o.y0 - margin_xy_m, o.x1 + margin_xy_m, o.y1 + margin_xy_m)
+        if _overlaps(a[:2], b[:2], grown):
+            return False
+    return True
