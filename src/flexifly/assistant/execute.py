@@ -22,6 +22,7 @@ from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, S
 from flexifly.assistant.space import SimSpace
 from flexifly.drone.sim import SimDrone
 from flexifly.mission.executor import MissionExecutor
+from flexifly.mission.obstacles import scenario_obstacles
 from flexifly.mission.plan import plan_mission
 from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
 from flexifly.mission.result import Leg as MissionLeg
@@ -140,7 +141,13 @@ class LegContext:
         ]
         if not legs:
             return MissionResult(MissionStatus.COMPLETED, FinalState.DOCKED, (), (), (), (), 0, 0.0, 0.0)
-        plan = plan_mission(legs, self.space.pad, attached, no_fly=self.space.no_fly)
+        plan = plan_mission(
+            legs,
+            self.space.pad,
+            attached,
+            no_fly=self.space.no_fly,
+            obstacles=scenario_obstacles(self.space.world.scenario),
+        )
         self.emit(
             EventKind.MISSION_PLANNED,
             {
