@@ -44,6 +44,7 @@ class DeploymentConfig:
     detector: str = "sim://"
     segmenter: str = "graph://?max_side=0&min_size=40"
     k: int = 5
+    sim_pace: float = 0.0  # simulator: simulated seconds per wall-clock second (0: as fast as possible)
 
 
 def task_for(plan: TaskPlan) -> str | None:
@@ -113,7 +114,9 @@ class Session:
         self.trial: Trial | None = trial
         self._fixed_trial = trial is not None
         self.snapshots = snapshots
-        self.space = SimSpace.build(trial.world if trial is not None else World.load(scenario), seed)
+        self.space = SimSpace.build(
+            trial.world if trial is not None else World.load(scenario), seed, pace=self.config.sim_pace
+        )
         self._results: dict[str, AskResult] = {}
         self._paths: dict[str, list[tuple[float, float]]] = {}
 
@@ -421,7 +424,7 @@ class Session:
         else:
             return
         self.trial = trial
-        self.space = SimSpace.build(trial.world, self.seed, t0_s=0.0)
+        self.space = SimSpace.build(trial.world, self.seed, t0_s=0.0, pace=self.config.sim_pace)
 
 
 def _png(img: np.ndarray) -> bytes:

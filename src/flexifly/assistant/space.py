@@ -86,8 +86,9 @@ class SimSpace:
     pad: PadPose
 
     @classmethod
-    def build(cls, world: World, seed: int = 0, t0_s: float = 0.0) -> SimSpace:
-        """Assemble the simulated devices on ``world``; simulated time starts at ``t0_s`` (it never runs back)."""
+    def build(cls, world: World, seed: int = 0, t0_s: float = 0.0, pace: float = 0.0) -> SimSpace:
+        """Assemble the simulated devices on ``world``; simulated time starts at ``t0_s`` (it never runs back) and
+        runs ``pace`` simulated seconds per wall-clock second (0: as fast as possible)."""
         sc = world.scenario
         if sc.station is None:
             raise ConfigError(
@@ -116,7 +117,12 @@ class SimSpace:
                     )
                 )
         drone = SimDrone(
-            pad, world.fields, clock=SimClock(t0_s), coverage=coverage or None, renderer=closeups, seed=seed
+            pad,
+            world.fields,
+            clock=SimClock(t0_s, pace),
+            coverage=coverage or None,
+            renderer=closeups,
+            seed=seed,
         )
         station = SimStation(pad, st.pad, slots, seed=seed + 17)
         scene = SimScene(world, seed=seed, clock=drone.clock.now_s, drone_source=lambda: _drone_pose(drone))

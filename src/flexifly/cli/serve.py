@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -25,8 +26,6 @@ def _tokens(db: Path):  # -> TokenStore (imported lazily: the CLI starts fast wi
 def _deployment(path: Path, scenario: str, seed: int):  # -> (DeploymentConfig, scenario, seed)
     """Read a deployment file: YAML mapping of DeploymentConfig fields (llm, vlm, detector, segmenter, k), plus
     optional ``scenario`` and ``seed``; unknown keys are errors that list the known ones."""
-    import dataclasses
-
     import yaml
 
     from flexifly.assistant.session import DeploymentConfig
@@ -51,8 +50,11 @@ def _deployment(path: Path, scenario: str, seed: int):  # -> (DeploymentConfig, 
         raise ConfigError(f"--config {path}: seed must be an integer, got {seed!r}")
     if "k" in doc and (not isinstance(doc["k"], int) or isinstance(doc["k"], bool) or doc["k"] < 1):
         raise ConfigError(f"--config {path}: k must be a positive integer, got {doc['k']!r}")
+    pace = doc.get("sim_pace", 0.0)
+    if not isinstance(pace, (int, float)) or isinstance(pace, bool) or pace < 0:
+        raise ConfigError(f"--config {path}: sim_pace must be a number >= 0, got {pace!r}")
     for key, value in doc.items():
-        if key != "k" and not isinstance(value, str):
+        if key not in ("k", "sim_pace") and not isinstance(value, str):
             raise ConfigError(f"--config {path}: {key} must be an address string, got {value!r}")
     return DeploymentConfig(**doc), scenario, seed
 
@@ -73,6 +75,12 @@ def serve(
     ),
     cors: list[str] = typer.Option([], "--cors", help="browser origin allowed to call the API (repeatable)"),
     log_level: str = typer.Option("info", help="uvicorn log level"),
+    sim_speed: float = typer.Option(
+        4.0,
+        "--sim-speed",
+        min=0.0,
+        help="simulator: simulated seconds per second, so a flight can be watched (0: fastest)",
+    ),
 ) -> None:
     """Serve the web app and its HTTP API over the assistant (the simulator unless --config says otherwise)."""
     try:
@@ -83,7 +91,7 @@ def serve(
         import fastapi  # noqa: F401
     except ImportError:
         raise MissingExtraError("flexifly serve", "web", "fastapi") from None
-    from flexifly.assistant.session import Session
+    from flexifly.assistant.session import DeploymentConfig, Session
     from flexifly.store import open_store
     from flexifly.web.app import WebSettings, create_app
 
@@ -92,6 +100,7 @@ def serve(
     deployment = None
     if config is not None:
         deployment, scenario, seed = _deployment(config, scenario, seed)
+    deployment = dataclasses.replace(deployment or DeploymentConfig(), sim_pace=sim_speed)
     session = Session(scenario=scenario, seed=seed, store=store, config=deployment)
     loopback = host in LOOPBACK
     settings = WebSettings(
