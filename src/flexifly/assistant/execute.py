@@ -708,11 +708,16 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     threshold = leg.threshold_above_ambient or 0.0
     end_s = ctx.now_s + (leg.watch_s or 600.0)
     grid = SensorGrid(ctx, q, seed=index) if ctx.system == "sensor" else None
+    patrol_s = 0.0  # how long the last patrol took, battery service included
     while ctx.now_s < end_s and not ctx.cancelled():
         if ctx.system == "flexifly" and places:
+            if patrol_s and ctx.now_s + patrol_s > end_s:
+                break  # another patrol would end after the watch (and eat into the spares for nothing)
             targets = [_sense_point(ctx, p, leg.modality, False) for p in places]
             ref = _reference_point(ctx, places, targets[0].z_m)
+            t0 = ctx.now_s
             res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))])
+            patrol_s = ctx.now_s - t0
             by_id = {pt.target.id: pt for pt in res.points}
             rr = next(
                 (r for r in (by_id["ambient"].readings if "ambient" in by_id else ()) if r.quantity is q),
