@@ -22,6 +22,7 @@ BENCHES: dict[str, str] = {
     "localization": "flexifly.cameras.bench:localization",
     "planning": "flexifly.assistant.planning.bench:planning",
     "tasks": "flexifly.bench.tasks:run",
+    "segmentation-sim": "flexifly.bench.segmentation_sim:run",
 }
 
 

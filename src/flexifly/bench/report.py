@@ -255,8 +255,61 @@ def disagreements(doc: dict[str, Any]) -> list[str]:
     return out
 
 
-def results_markdown(doc: dict[str, Any]) -> str:
-    """The whole results.md."""
+#: the seed's segmentation figure, in words (it prints no numbers except the level of panel c)
+SEED_SEGMENTATION = (
+    "the specific prompt gives higher recall than the general one; recall falls as the object gets smaller "
+    "relative to the frame; ARCK-Means has the highest recall of the clustering methods at 5 crops; its recall "
+    "levels out at about 90 % from 5 clusters"
+)
+
+
+def _frac(v: float | None) -> str:
+    return "—" if v is None else f"{v:.2f}"
+
+
+def segmentation_section(seg: dict[str, Any]) -> str:
+    """The results.md section of a ``bench segmentation-sim`` document: recall per method and k, by relative size,
+    and specific vs general prompt, with the seed's qualitative finding."""
+    ks = list(next(iter(seg["recall_vs_k"].values())))
+    lines = [
+        f"{seg['mosaics']} simulated office mosaics (find-phone and find-keys worlds of this seed), "
+        f"{seg['objects']} small objects (targets and clutter); an object is recalled when the simulated VLM says "
+        'yes to "Is there a {object} in the image?" on a crop holding it. Plots: seg_recall_vs_k.png, '
+        'seg_recall_vs_size.png, seg_prompt.png; numbers: segmentation.json. The seed (figure "Different '
+        f'clustering methods"): {SEED_SEGMENTATION}.',
+        "",
+        "| method | " + " | ".join(f"k={k}" for k in ks) + " |",
+        "|---|" + "---:|" * len(ks),
+    ]
+    for m, per_k in seg["recall_vs_k"].items():
+        lines.append(f"| {m} | " + " | ".join(_frac(per_k[k]) for k in ks) + " |")
+    lines += [
+        "",
+        f"Recall at k={seg['k']} by relative object size (box area / mosaic area; n objects per bin):",
+        "",
+        "| relative size | n | " + " | ".join(seg["recall_vs_size"]) + " |",
+        "|---|---:|" + "---:|" * len(seg["recall_vs_size"]),
+    ]
+    rows = list(zip(*seg["recall_vs_size"].values(), strict=True))
+    for per_method in rows:
+        lo, hi = per_method[0]["bin"]
+        if per_method[0]["n"]:
+            lines.append(
+                f"| {lo:.1e} – {hi:.1e} | {per_method[0]['n']} | "
+                + " | ".join(_frac(r["recall"]) for r in per_method)
+                + " |"
+            )
+    p, pw = seg["prompt"], seg["prompt_whole"]
+    lines += [
+        "",
+        f"Prompt at k={seg['k']}: specific {_frac(p['specific'])} vs general {_frac(p['general'])} "
+        f"({p['method']} crops); whole view: specific {_frac(pw['specific'])} vs general {_frac(pw['general'])}.",
+    ]
+    return "\n".join(lines)
+
+
+def results_markdown(doc: dict[str, Any], segmentation: dict[str, Any] | None = None) -> str:
+    """The whole results.md (with ``segmentation``, a ``bench segmentation-sim`` document, its section too)."""
     parts = [
         "# FlexiFly benchmark: the seed's evaluation on simulated trials",
         "",
@@ -303,6 +356,15 @@ def results_markdown(doc: dict[str, Any]) -> str:
         + ", ".join(f"{c} {m:.2f} s + {d:.2f} s" for c, (m, d) in paper.TIME_SPLIT_IN_THE_WILD.items())
         + " (model + drone).",
         "",
+    ]
+    if segmentation is not None:
+        parts += [
+            '## Segmentation on simulated mosaics (seed: Figure "Different clustering methods and thresholding")',
+            "",
+            segmentation_section(segmentation),
+            "",
+        ]
+    parts += [
         "## Disagreements with the seed",
         "",
         f"Every number above that differs from the seed's by more than {100 * DISAGREE_ABS:.0f} points (fractions) "
@@ -465,13 +527,19 @@ def write_plots(doc: dict[str, Any], out: Path) -> dict[str, Path]:
     return paths
 
 
-def write_all(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -> dict[str, Path]:
-    """Write every output into ``out`` (created); returns what was written, by name."""
+def write_all(
+    doc: dict[str, Any],
+    records: Sequence[TrialRecord],
+    out: Path,
+    segmentation: dict[str, Any] | None = None,
+) -> dict[str, Path]:
+    """Write every output into ``out`` (created); returns what was written, by name. ``segmentation`` (a
+    ``bench segmentation-sim`` document whose files are already in ``out``) adds its section to results.md."""
     import json
 
     out.mkdir(parents=True, exist_ok=True)
     paths: dict[str, Path] = {"results_md": out / "results.md"}
-    paths["results_md"].write_text(results_markdown(doc))
+    paths["results_md"].write_text(results_markdown(doc, segmentation))
     paths["results_csv"], paths["trials_csv"] = write_csvs(doc, records, out)
     paths["results_json"] = out / "results.json"
     paths["results_json"].write_text(json.dumps(doc, indent=2) + "\n")

@@ -72,6 +72,8 @@ GROUPS: dict[str, tuple[str, ...]] = {
 }
 DEFAULT_TRIALS = 70  # the seed: "For each task, we issued 70 different trials"
 QUICK_TRIALS = 3
+#: a run with at least this many trials per scenario also runs the full segmentation figure (else its quick form)
+SEGMENTATION_FULL_TRIALS = 20
 MAX_PROMPTS = 4  # the command plus at most three answers from the simulated user
 #: rough relative cost of one trial (all systems), used only to start the slow ones first (better load balance)
 _COST = {"food_burning": 10.0, "chemical_spill": 4.0, **{t: 2.0 for t in MIDMISSION}}
@@ -455,7 +457,8 @@ def run(
     workers: int | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Run the benchmark and return its JSON document; with ``out``, also write results.md, CSVs and PNG plots.
+    """Run the benchmark and return its JSON document; with ``out``, also write results.md, CSVs and PNG plots,
+    and run ``bench segmentation-sim`` (quick below SEGMENTATION_FULL_TRIALS trials) into the same folder.
 
     ``trials`` per scenario (default 70 like the seed; 3 with ``quick``); ``scenarios`` and ``systems`` as names or
     comma-separated lists (scenario groups: sensing, actuation, midmission, all); ``workers`` processes (default: the
@@ -493,11 +496,15 @@ def run(
     }
     if out is not None:
         from flexifly.bench.report import write_all
+        from flexifly.bench.segmentation_sim import run as run_segmentation
 
+        # the seed's segmentation figure on this seed's mosaics, its files in the same folder
+        seg = run_segmentation(seed=seed, quick=n < SEGMENTATION_FULL_TRIALS, out=Path(out), workers=w)
         try:
-            doc["outputs"] = {k: str(p) for k, p in write_all(doc, records, Path(out)).items()}
+            written = write_all(doc, records, Path(out), segmentation=seg)
         except OSError as exc:
             raise FlexiFlyError(f"could not write the results to {out}: {exc}") from exc
+        doc["outputs"] = {k: str(p) for k, p in {**written, **seg.get("outputs", {})}.items()}
     return doc
 
 

@@ -6,6 +6,11 @@ side is ``input_side_px``; each object's chance of being recognised rises with i
 (the number of other objects in the crop); look-alike classes can be mistaken for the target, and a small base rate
 of hallucinated "yes" exists. All numbers live in :class:`SimPerceptionParams`; calibrate them once on the
 find-phone scenario and leave them alone.
+
+Asked the seed's general prompt (``GENERAL_PROMPT``, "Describe the image in detail.") instead of a question about
+one object, the VLM describes the crop: every object in it is recognised or not by the same resolution-limited
+chance, and the description names the recognised ones in order of apparent size (pixels in the crop), up to
+``description_max_objects`` distinct names, as a detailed caption mentions the salient things first and stops.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ import numpy as np
 
 from flexifly.errors import BackendError, ConfigError
 from flexifly.models.types import Detection, Detections, VlmAnswer
-from flexifly.models.vision import LabelLayer
+from flexifly.models.vision import GENERAL_PROMPT, LabelLayer
 from flexifly.registry import Address
 
 
@@ -38,6 +43,10 @@ class SimPerceptionParams:
     * ``lookalike_rate`` 0.15: a recognisable look-alike (see ``lookalikes``) is taken for the target with this chance.
     * ``false_yes_rate`` 0.03: hallucinated "yes" per question on a crop without the target (POPE random split ~ 3-10 %).
     * ``box_jitter`` 0.05: detector box corners jitter by this fraction of the object's size (1 sigma).
+    * ``description_max_objects`` 8: distinct object names in one answer to "Describe the image in detail.". An
+      estimate, set once and not fitted to anything (in particular not to the seed's prompt result): a LLaVA-style
+      detailed description is a paragraph of roughly 100-200 words naming a handful of things, about one or two
+      per sentence; 8 is our reading of that, not a measured count.
     """
 
     input_side_px: int = 672
@@ -50,6 +59,7 @@ class SimPerceptionParams:
     lookalike_rate: float = 0.15
     false_yes_rate: float = 0.03
     box_jitter: float = 0.05
+    description_max_objects: int = 8
     lookalikes: dict[str, tuple[str, ...]] = field(
         default_factory=lambda: {
             "cell phone": ("remote", "book", "wallet", "tablet"),
@@ -78,6 +88,12 @@ class _Perception:
 
     def recognition(self, image: np.ndarray, labels: LabelLayer | None) -> list[tuple[int, str, float]]:
         """(label id, class name, recognition probability) of every object in the crop."""
+        return [(lab, name, prob) for lab, name, prob, _ in self.recognition_px(image, labels)]
+
+    def recognition_px(
+        self, image: np.ndarray, labels: LabelLayer | None
+    ) -> list[tuple[int, str, float, int]]:
+        """:meth:`recognition` with each object's pixel count in the crop (its apparent size)."""
         if labels is None:
             raise BackendError("sim:// models need the simulator's label layer for the crop (labels=...)")
         if labels.labels.shape != image.shape[:2]:
@@ -85,7 +101,7 @@ class _Perception:
         p = self.params
         h, w = labels.labels.shape
         scale = p.input_side_px / max(h, w)
-        ids, counts = np.unique(labels.labels[labels.labels > 0], return_counts=True)
+        ids, counts = _label_counts(labels.labels)
         n = len(ids)
         out = []
         for lab, cnt in zip(ids.tolist(), counts.tolist(), strict=True):
@@ -94,7 +110,7 @@ class _Perception:
             frac = cnt / max(labels.total_px.get(lab, cnt), 1)
             p_vis = np.clip((frac - p.visible_lo) / (p.visible_hi - p.visible_lo), 0.0, 1.0)
             p_clutter = 1.0 / (1.0 + p.clutter_per_object * (n - 1))
-            out.append((lab, _normal(labels.names.get(lab, "")), float(p_size * p_vis * p_clutter)))
+            out.append((lab, _normal(labels.names.get(lab, "")), float(p_size * p_vis * p_clutter), cnt))
         return out
 
     def seen(self, image: np.ndarray, target: str, labels: LabelLayer | None) -> list[tuple[int, str, float]]:
@@ -121,12 +137,38 @@ class SimVlm:
     def ask(
         self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None
     ) -> VlmAnswer:
+        """A yes/no answer about ``target``; the general prompt (:data:`GENERAL_PROMPT`) gets a description."""
         self.calls += 1
+        if _normal(question) == _normal(GENERAL_PROMPT):
+            return self._describe(image, target, labels)
         hits = self.perception.seen(image, target, labels)
         present = bool(hits) or self.perception.rng.random() < self.perception.params.false_yes_rate
         seen = sorted({n for _, n, _ in hits}) or ([_normal(target)] if present else [])
         desc = f"I can see {', '.join(seen)}." if present else f"I do not see a {target}."
         return VlmAnswer(present=present, objects=seen, description=desc)
+
+    def _describe(self, image: np.ndarray, target: str, labels: LabelLayer | None) -> VlmAnswer:
+        """Name the recognised objects, largest in the crop first, up to ``description_max_objects`` names.
+
+        ``target`` plays no part in what is named; ``present`` only reports whether the description names it."""
+        p = self.perception.params
+        recognised = [
+            (cnt, lab, name)
+            for lab, name, prob, cnt in self.perception.recognition_px(image, labels)
+            if name and self.perception.rng.random() < prob
+        ]
+        named: list[str] = []
+        for _, _, name in sorted(recognised, key=lambda r: (-r[0], r[1])):
+            if name not in named:
+                named.append(name)
+            if len(named) == p.description_max_objects:
+                break
+        desc = (
+            "The image shows " + ", ".join(f"a {n}" for n in named) + "."
+            if named
+            else "The image shows an empty scene."
+        )
+        return VlmAnswer(present=_normal(target) in named, objects=named, description=desc)
 
 
 @dataclass
@@ -153,6 +195,11 @@ class SimDetector:
                 if box[2] - box[0] >= 1 and box[3] - box[1] >= 1:
                     found.append(Detection(tuple(float(v) for v in box), round(prob, 4), phrase))  # type: ignore[arg-type]
         return Detections.from_list(found)
+
+
+def _label_counts(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(ids ascending, pixel counts) of the positive labels in ``labels``."""
+    return np.unique(labels[labels > 0], return_counts=True)
 
 
 def _perception(address: Address, params: SimPerceptionParams | None) -> _Perception:

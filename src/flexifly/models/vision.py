@@ -33,6 +33,8 @@ DETECTORS: Registry[Detector] = Registry(
 
 #: The seed's specific prompt (better recall than "Describe the image in detail.").
 QUESTION_TEMPLATE = "Is there a {object} in the image?"
+#: The seed's general prompt (its segmentation figure compares it with the specific one).
+GENERAL_PROMPT = "Describe the image in detail."
 
 
 def question_for(target: str) -> str:
