@@ -44,7 +44,8 @@ class TrialRecord:
 
     ``model_time_s`` is measured wall-clock time in the (simulated) models and segmentation; ``drone_time_s`` and
     ``sim_time_s`` are simulated seconds (drone flying / whole command); ``soc_used`` is the fraction of a full
-    battery the command drained (0 when the drone did not fly).
+    battery the command drained (0 when the drone did not fly); ``response_s`` (surveillance with an event that was
+    reported in time) the simulated seconds from the event to the alert.
     """
 
     scenario: str
@@ -61,6 +62,7 @@ class TrialRecord:
     wall_time_s: float = 0.0
     soc_used: float = 0.0
     error: str | None = None
+    response_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -141,7 +143,10 @@ class Performance:
     """System performance of one group of executions (the seed's performance table).
 
     ``executions_per_battery`` = 1 / mean battery fraction per execution (None when the drone never flew);
-    execution time = model time (measured wall clock) + drone time (simulated flight seconds).
+    execution time = model time (measured wall clock) + drone time (simulated flight seconds), except for watches:
+    a watch lasts as long as the user asked, so its execution time is model time + the response time (event to
+    alert, mean over the events reported in time), which is what the seed's "actuate the drone to confirm" measures;
+    ``response_time_s`` is None for other tasks.
     """
 
     n: int
@@ -151,11 +156,14 @@ class Performance:
     drone_time_s: float
     sim_time_s: float
     wall_time_s: float
+    response_time_s: float | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def execution_time_s(self) -> float:
-        return self.model_time_s + self.drone_time_s
+        return self.model_time_s + (
+            self.drone_time_s if self.response_time_s is None else self.response_time_s
+        )
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -169,6 +177,7 @@ class Performance:
             "drone_time_s": round(self.drone_time_s, 2),
             "sim_time_s": round(self.sim_time_s, 2),
             "wall_time_s": round(self.wall_time_s, 3),
+            "response_time_s": None if self.response_time_s is None else round(self.response_time_s, 2),
         }
 
 
@@ -177,6 +186,7 @@ def performance(records: Sequence[TrialRecord]) -> Performance:
     if not records:
         return Performance(0, 0.0, None, 0.0, 0.0, 0.0, 0.0)
     soc = statistics.fmean(r.soc_used for r in records)
+    responses = [r.response_s for r in records if r.response_s is not None]
     return Performance(
         len(records),
         statistics.fmean(r.prompts for r in records),
@@ -185,6 +195,7 @@ def performance(records: Sequence[TrialRecord]) -> Performance:
         statistics.fmean(r.drone_time_s for r in records),
         statistics.fmean(r.sim_time_s for r in records),
         statistics.fmean(r.wall_time_s for r in records),
+        statistics.fmean(responses) if responses else None,
     )
 
 
@@ -194,12 +205,16 @@ def macro_performance(parts: Sequence[Performance]) -> Performance:
     if not parts:
         return Performance(0, 0.0, None, 0.0, 0.0, 0.0, 0.0)
     epb = [p.executions_per_battery for p in parts if p.executions_per_battery is not None]
+    # drone time as it counts for execution (response time for watches), so the macro mean adds up
+    counted = [p.execution_time_s - p.model_time_s for p in parts]
+    responses = [p.response_time_s for p in parts if p.response_time_s is not None]
     return Performance(
         sum(p.n for p in parts),
         statistics.fmean(p.prompts_per_execution for p in parts),
         statistics.fmean(epb) if epb else None,
         statistics.fmean(p.model_time_s for p in parts),
-        statistics.fmean(p.drone_time_s for p in parts),
+        statistics.fmean(counted),
         statistics.fmean(p.sim_time_s for p in parts),
         statistics.fmean(p.wall_time_s for p in parts),
+        None if len(responses) < len(parts) or not responses else statistics.fmean(responses),
     )

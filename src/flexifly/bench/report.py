@@ -154,6 +154,11 @@ def performance_table(doc: dict[str, Any]) -> str:
         lines.append("| **Actuation and mid-mission (not in the seed's table)** |" + " |" * 9)
         for s in extra:
             row(s, SCENARIO_TITLES[s], scs[s])
+    lines.append("")
+    lines.append(
+        "Watches (food burning, chemical spill) last as long as asked, so their execution time is model time + "
+        "the response time from the event to the alert; their drone time is the whole watch's flying."
+    )
     return "\n".join(lines)
 
 
@@ -435,6 +440,7 @@ def write_csvs(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -
         cols = [
             "scenario", "index", "seed", "system", "status", "correct", "tp", "fp", "fn", "legs_correct",
             "offsets_m", "prompts", "model_time_s", "drone_time_s", "sim_time_s", "wall_time_s", "soc_used", "error",
+            "response_s",
         ]  # fmt: skip
         w.writerow(cols)
         for r in records:
@@ -459,6 +465,7 @@ def write_csvs(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -
                     f"{r.wall_time_s:.4f}",
                     f"{r.soc_used:.5f}",
                     d["error"] or "",
+                    "" if r.response_s is None else f"{r.response_s:.2f}",
                 ]
             )
     return summary, raw

@@ -212,7 +212,17 @@ def _run_system(trial: Any, seed: int, system: str, cache: dict) -> TrialRecord:
         wall_time_s=wall,
         soc_used=soc_used,
         error=result.error,
+        response_s=_response_s(result.legs, truth),
     )
+
+
+def _response_s(legs: Sequence[Any], truth: Any) -> float | None:
+    """Simulated seconds from a watched event to its alert (None: no event, or not reported after it)."""
+    truths = list(truth.legs) or [truth]
+    for leg, t in zip(legs, truths, strict=False):
+        if t.event_s is not None and leg.event_s is not None and leg.event_s >= t.event_s - 1e-6:
+            return round(float(leg.event_s) - float(t.event_s), 3)
+    return None
 
 
 def run_unit(unit: Unit) -> list[TrialRecord]:

@@ -1,0 +1,28 @@
+"""Execution time: flying for most tasks; for watches, the response from the event to the alert."""
+
+from __future__ import annotations
+
+import pytest
+
+from flexifly.bench.metrics import LegScore, TrialRecord, macro_performance, performance
+
+
+def _rec(drone_s: float, response_s: float | None = None) -> TrialRecord:
+    return TrialRecord(
+        "s", 0, 0, "flexifly", "answered", True, (LegScore(1, 0, 0, True),), 1, 0.5, drone_s, drone_s, 1.0,
+        0.2, None, response_s,
+    )  # fmt: skip
+
+
+def test_watch_execution_time_is_the_response_and_other_tasks_fly() -> None:
+    # the last watch saw nothing happen
+    watch = performance([_rec(500.0, 40.0), _rec(480.0, 60.0), _rec(600.0, None)])
+    assert watch.response_time_s == pytest.approx(50.0)
+    assert watch.execution_time_s == pytest.approx(0.5 + 50.0)
+    assert watch.drone_time_s == pytest.approx(1580.0 / 3)  # the whole watch's flying is still reported
+    find = performance([_rec(30.0), _rec(50.0)])
+    assert find.response_time_s is None and find.execution_time_s == pytest.approx(40.5)
+    mixed = macro_performance([watch, find])
+    assert mixed.execution_time_s == pytest.approx((50.5 + 40.5) / 2)
+    assert mixed.response_time_s is None
+    assert macro_performance([watch]).execution_time_s == pytest.approx(50.5)
