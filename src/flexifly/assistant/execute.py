@@ -836,6 +836,20 @@ def _beside(ctx: LegContext, place: Place) -> Place:
     )
 
 
+def _clear_of_no_fly(ctx: LegContext, place: Place, max_shift_m: float = 0.5) -> Place:
+    """``place``, or the nearest floor point at most ``max_shift_m`` away that keeps NO_FLY_MARGIN_M from every
+    no-fly zone (a person standing by a shelf zone still gets the payload at their feet, not nothing)."""
+    if not near_no_fly(ctx, place.x_m, place.y_m):
+        return place
+    world = ctx.space.world
+    for r in np.arange(0.05, max_shift_m + 1e-9, 0.05):
+        for a in np.linspace(0.0, 2 * math.pi, 24, endpoint=False):
+            x, y = place.x_m + r * math.cos(a), place.y_m + r * math.sin(a)
+            if not near_no_fly(ctx, x, y) and world.scenario.room_of(x, y) is not None:
+                return dataclasses.replace(place, x_m=float(x), y_m=float(y))
+    return place
+
+
 def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutcome:
     """Actuation: fly the payload to ``spot`` and drop it (FlexiFly), or say where it would go."""
     if not ctx.uses_drone:
@@ -847,6 +861,7 @@ def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutco
             summary=f"Without a drone the {leg.payload} can only be pointed at: ({spot.x_m:.1f}, {spot.y_m:.1f}) m.",
             locations=[_loc(spot)],
         )
+    spot = _clear_of_no_fly(ctx, spot)
     target = Target(f"drop:{leg.payload}", spot.x_m, spot.y_m, spot.z_m)
     res = ctx.fly([MissionLeg(f"leg{index}", LegKind.DROP, (target,), payload=leg.payload)])
     drop = next((p.drop for p in res.points if p.drop is not None), None)

@@ -381,15 +381,21 @@ class Session:
                 loc = outcomes[-1].locations[0]
                 return ex.Place(loc.label, loc.x_m, loc.y_m, 0.0, 1.0, (0, 0, 0, 0))
         spots = ex.delivery_spots(ctx, leg)
+        ask, text = len(spots) > 1, None
+        waving = not leg.targets or leg.targets[0].label == "person waving"
+        if not spots and waving:  # nobody seen waving: ask which of the people the cameras see
+            spots = [p for p in ctx.look(["person"]) if p.label.startswith("person")]
+            ask, text = bool(spots), f"I see nobody waving. Who should I bring the {leg.payload} to?"
         if not spots:
             raise PlanError(
                 f"I cannot see where to deliver the {leg.payload}: nobody is waving and no place was named"
             )
-        if len(spots) > 1:
+        if ask:
             asked = ask_spot(
                 plan,
                 i,
                 [(f"{s.label} {n + 1}", round(s.x_m, 2), round(s.y_m, 2)) for n, s in enumerate(spots)],
+                text,
             )
             if answers:  # the latest answer picks the spot (earlier ones resolved the plan's own questions)
                 try:

@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from flexifly.assistant.truth import DROP_RADIUS_M
 from flexifly.bench.metrics import (
     LegScore,
     Performance,
@@ -146,7 +147,8 @@ def _truth_for_leg(truth: Any, leg: int) -> Any:
 
 
 def answer_question(question: dict[str, Any], truth: Any) -> str:
-    """What a person who knows the truth answers: the spot nearest the true target, or the criterion meant."""
+    """What a person who knows the truth answers: the spot nearest the true target (its place on the map when no
+    offered spot is within the delivery radius of it), or the criterion meant."""
     options = question.get("options") or []
     if not options:
         return "1"
@@ -160,7 +162,11 @@ def answer_question(question: dict[str, Any], truth: Any) -> str:
             s = o.get("spot") or {}
             return min(math.hypot(s.get("x_m", 0.0) - x, s.get("y_m", 0.0) - y) for x, y in targets)
 
-        return str(min(options, key=dist)["number"])
+        best = min(options, key=dist)
+        if dist(best) > DROP_RADIUS_M:  # none of the offered spots is right: point at the place on the map
+            x, y = targets[0]
+            return f"x {x:.2f}, y {y:.2f}"
+        return str(best["number"])
     quantity = getattr(getattr(t, "quantity", None), "value", None)
     direction = {"max": "maximum", "min": "minimum"}.get(getattr(t, "direction", None) or "")
     for o in options:

@@ -59,9 +59,15 @@ def criterion_question(
     return Question(kind="criterion", leg=leg, text=text, options=options, vague_word=vague_word)
 
 
-def spot_question(leg: int, spots: Sequence[Spot | tuple[str, float, float]]) -> Question:
-    """Ask where to deliver when perception found several plausible spots (label, x_m, y_m in the world frame)."""
-    if len(spots) < 2:
+def spot_question(
+    leg: int, spots: Sequence[Spot | tuple[str, float, float]], text: str | None = None
+) -> Question:
+    """Ask where to deliver when perception found several plausible spots (label, x_m, y_m in the world frame);
+    with ``text`` (e.g. "Nobody is waving. Who should I bring it to?") one spot is enough. Any spot question
+    also takes a place as an answer: "x 3.2, y 4.5" (metres, world frame), e.g. where a person clicked the map."""
+    if not spots:
+        raise ClarificationError("a delivery-spot question needs at least one spot")
+    if len(spots) < 2 and text is None:
         raise ClarificationError("a delivery-spot question needs at least two spots")
     items = [s if isinstance(s, Spot) else Spot(label=s[0], x_m=float(s[1]), y_m=float(s[2])) for s in spots]
     options = [
@@ -69,13 +75,15 @@ def spot_question(leg: int, spots: Sequence[Spot | tuple[str, float, float]]) ->
         for i, s in enumerate(items)
     ]
     return Question(
-        kind="spot", leg=leg, text="Several places fit. Where should I deliver it?", options=options
+        kind="spot", leg=leg, text=text or "Several places fit. Where should I deliver it?", options=options
     )
 
 
-def ask_spot(plan: TaskPlan, leg: int, spots: Sequence[Spot | tuple[str, float, float]]) -> TaskPlan:
+def ask_spot(
+    plan: TaskPlan, leg: int, spots: Sequence[Spot | tuple[str, float, float]], text: str | None = None
+) -> TaskPlan:
     """``plan`` with a pending delivery-spot question for actuation leg ``leg``."""
-    question = spot_question(leg, spots)
+    question = spot_question(leg, spots, text)
     return TaskPlan.model_validate(
         {**plan.model_dump(), "clarifications": [*plan.model_dump()["clarifications"], question.model_dump()]}
     )
@@ -108,7 +116,25 @@ def criteria_from_text(text: str) -> list[Criterion]:
     return [criterion(m, d) for m, d in extract_criteria(tokenise(text)).pairs]
 
 
+_XY = re.compile(
+    r"^\s*(?:at\s+)?\(?\s*(?:x\s*=?\s*)?(-?\d+(?:\.\d+)?)\s*(?:m\b)?\s*[,;\s]\s*(?:y\s*=?\s*)?(-?\d+(?:\.\d+)?)\s*(?:m\b)?\s*\)?\s*$"
+)
+
+
+def _spot_from_coordinates(answer: str) -> Option | None:
+    """An answer that is a place: "x 3.2, y 4.5", "3.2, 4.5 m", "(3.2 4.5)" (metres, world frame)."""
+    m = _XY.match(answer.strip().lower())
+    if m is None:
+        return None
+    x, y = float(m.group(1)), float(m.group(2))
+    spot = Spot(label="the place you gave", x_m=x, y_m=y)
+    return Option(number=1, text=f"{spot.label} (x {x:.2f} m, y {y:.2f} m)", spot=spot)
+
+
 def _spot_from_text(question: Question, answer: str) -> Option | None:
+    by_xy = _spot_from_coordinates(answer)
+    if by_xy is not None:
+        return by_xy
     labels = {o.spot.label.lower(): o for o in question.options if o.spot is not None}
     text = answer.strip().lower()
     contained = [o for label, o in labels.items() if label in text or text in label]

@@ -1,0 +1,50 @@
+"""Deliveries when perception falls short: nobody seen waving -> ask (a place is a valid answer); a person by a
+no-fly zone still gets the payload beside them."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from flexifly.assistant.planning.clarify import ClarificationError, resolve, spot_question
+from flexifly.assistant.planning.rules import RulesPlanner
+from flexifly.assistant.session import Session
+from flexifly.world.generator import make_trial
+
+
+def test_a_place_answers_a_spot_question_and_one_spot_needs_a_reason() -> None:
+    with pytest.raises(ClarificationError, match="two"):
+        spot_question(0, [("person", 1.0, 2.0)])
+    with pytest.raises(ClarificationError, match="one"):
+        spot_question(0, [], text="Who?")
+    q = spot_question(0, [("person 1", 1.0, 2.0)], text="I see nobody waving. Who should I bring it to?")
+    assert len(q.options) == 1 and "nobody waving" in q.text
+    plan = RulesPlanner().plan("bring me my medicine")
+    asked = plan.model_copy(update={"clarifications": [q]})
+    for answer in ("x 3.2, y 4.5", "3.2, 4.5 m", "(3.2 4.5)", "at 3.2 4.5"):
+        dest = resolve(asked, [answer]).legs[0].destination
+        assert dest is not None and (dest.x_m, dest.y_m) == (3.2, 4.5), answer
+    assert resolve(asked, ["1"]).legs[0].destination.x_m == 1.0
+
+
+def test_nobody_seen_waving_asks_and_the_answer_is_delivered_to() -> None:
+    trial = make_trial("medicine", 1355398083, "office")  # the cameras miss the waving person here
+    tx, ty = trial.truth.target_xy_m[0]
+    first = Session("office", seed=1355398083, trial=trial).ask(trial.truth.command)
+    assert first.status == "needs_clarification" and "nobody waving" in first.answer
+    again = Session("office", seed=1355398083, trial=trial).ask(
+        trial.truth.command, [f"x {tx:.2f}, y {ty:.2f}"]
+    )
+    assert again.status == "answered" and again.ground_truth["correct"], again.answer
+
+
+def test_a_person_beside_a_no_fly_zone_gets_the_payload_beside_them() -> None:
+    trial = make_trial("medicine_snack", 2070745913, "office")  # the person stands 0.3 m from the shelf zone
+    session = Session("office", seed=2070745913, trial=trial)
+    result = session.ask(trial.truth.command)
+    assert result.ground_truth["correct"], result.answer
+    (tx, ty) = trial.truth.legs[0].target_xy_m[0]
+    for leg in result.legs:
+        loc = leg.locations[0]
+        assert math.hypot(loc.x_m - tx, loc.y_m - ty) <= 0.6
