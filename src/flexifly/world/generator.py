@@ -225,6 +225,16 @@ def _near_seat(d: _Draft) -> tuple[Furniture, tuple[float, float]]:
     return seat, d.free_floor(near=seat.center, radius_m=0.9)
 
 
+#: the seed's users were often vague about where to sit (2.6 / 1.9 / 2.3 prompts per sitting command): this
+#: fraction of sitting commands name no criterion, so the assistant has to ask which one was meant
+VAGUE_FRACTION = 0.5
+VAGUE_SEAT_COMMANDS = (
+    "where is a good place to sit?",
+    "where should I sit?",
+    "where is a comfortable place to sit?",
+)
+
+
 def _sit(q: Quantity) -> Callable[[_Draft], Callable[[World], Truth]]:
     words = {
         Quantity.TEMPERATURE: {"max": ("heater", "warmest"), "min": ("cooler", "coolest")},
@@ -253,6 +263,9 @@ def _sit(q: Quantity) -> Callable[[_Draft], Callable[[World], Truth]]:
                     d.sources.append({"id": f"{did}_src", "kind": kind, "on_object": did, "strength": 0.35})
             if _seat_margin(World(d.preview()), q, direction) >= SEAT_MARGIN[q]:
                 break  # the seed staged a clear winner ("placing space heaters or fans nearby")
+        if d.rng.random() < VAGUE_FRACTION:  # drawn last, so the staged world is the same either way
+            command = VAGUE_SEAT_COMMANDS[int(d.rng.integers(len(VAGUE_SEAT_COMMANDS)))]
+            truth = _seat_truth(f"sit_{q.value}", command, q, direction)
         return truth
 
     return stage
