@@ -43,8 +43,8 @@ class TrialRecord:
     """What one system did on one trial: the scores and the costs.
 
     ``model_time_s`` is measured wall-clock time in the (simulated) models and segmentation; ``drone_time_s`` and
-    ``sim_time_s`` are simulated seconds (drone flying / whole command); ``soc_used`` is the fraction of a full
-    battery the command drained (0 when the drone did not fly); ``response_s`` (surveillance with an event that was
+    ``sim_time_s`` are simulated seconds (drone flying / whole command); ``soc_used`` is the energy the command drew
+    as a fraction of a full pack's (battery swaps included; 0 when the drone did not fly); ``response_s`` (surveillance with an event that was
     reported in time) the simulated seconds from the event to the alert.
     """
 

@@ -184,9 +184,10 @@ def _run_system(trial: Any, seed: int, system: str, cache: dict) -> TrialRecord:
     wall = 0.0
     while True:
         session = Session(trial=trial, seed=seed, snapshots=cache)
-        soc0 = session.space.drone.battery().soc
+        drone = session.space.drone
+        e0 = drone.energy_used_j()
         result = session.ask(truth.command, answers, system=system)
-        soc_used = max(0.0, soc0 - session.space.drone.battery().soc)
+        soc_used = (drone.energy_used_j() - e0) / _pack_energy_j(drone)
         wall += result.wall_time_s
         if (
             result.status != "needs_clarification"
@@ -220,6 +221,13 @@ def _run_system(trial: Any, seed: int, system: str, cache: dict) -> TrialRecord:
         error=result.error,
         response_s=_response_s(result.legs, truth),
     )
+
+
+def _pack_energy_j(drone: Any) -> float:
+    """What one full pack delivers (J): the drone-only reference its capacity is derived from (seed: 227 s of
+    flight at 195 W), so that battery swaps in a mission count as the packs they are."""
+    b = drone.params.battery
+    return b.reference_power_w * b.reference_flight_time_s
 
 
 def _response_s(legs: Sequence[Any], truth: Any) -> float | None:
