@@ -10,7 +10,8 @@ import pytest
 from flexifly.assistant.planning.clarify import ClarificationError, resolve, spot_question
 from flexifly.assistant.planning.rules import RulesPlanner
 from flexifly.assistant.session import Session
-from flexifly.world.generator import make_trial
+from flexifly.world.generator import Trial, make_trial
+from flexifly.world.world import World
 
 
 def test_a_place_answers_a_spot_question_and_one_spot_needs_a_reason() -> None:
@@ -29,10 +30,15 @@ def test_a_place_answers_a_spot_question_and_one_spot_needs_a_reason() -> None:
 
 
 def test_nobody_seen_waving_asks_and_the_answer_is_delivered_to() -> None:
-    trial = make_trial("medicine", 1355398083, "office")  # the cameras miss the waving person here
+    staged = make_trial("medicine", 1355398083, "office")
+    # the person who asked forgot to wave: the cameras see people, nobody waving
+    sc = staged.world.scenario
+    people = [p.model_copy(update={"posture": "standing"}) for p in sc.people]
+    trial = Trial(World(sc.model_copy(update={"people": people})), staged.truth, staged.seed)
     tx, ty = trial.truth.target_xy_m[0]
     first = Session("office", seed=1355398083, trial=trial).ask(trial.truth.command)
     assert first.status == "needs_clarification" and "nobody waving" in first.answer
+    assert first.question["options"], "the people the cameras see are offered"
     again = Session("office", seed=1355398083, trial=trial).ask(
         trial.truth.command, [f"x {tx:.2f}, y {ty:.2f}"]
     )

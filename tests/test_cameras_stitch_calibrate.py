@@ -1,4 +1,4 @@
-"""Floor-map stitching with height-aware mapping, and calibration from floor markers and a ChArUco board."""
+"""Floor-map stitching onto the floor plan's surfaces, and calibration from floor markers and a ChArUco board."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from flexifly.cameras.calibrate import (
     solve_camera_pose,
 )
 from flexifly.cameras.sim import SimScene
-from flexifly.cameras.stitch import stitch
+from flexifly.cameras.stitch import SurfacePlan, stitch
 from flexifly.errors import ConfigError
 from flexifly.world.world import World
 
@@ -29,26 +29,32 @@ def test_mosaic_maps_desk_objects_to_their_place(office: World) -> None:
     for c in cams:
         c.connect()
     b = office.scenario.bounds
-    fm = stitch([c.read() for c in cams], (b.x0, b.y0, b.x1, b.y1))
+    frames = [c.read() for c in cams]
+    fm = stitch(frames, (b.x0, b.y0, b.x1, b.y1), plan=SurfacePlan.from_scenario(office.scenario))
+    flat = stitch(frames, (b.x0, b.y0, b.x1, b.y1))  # the bare-floor mosaic: desk tops lean away from cameras
     assert fm.size_px == (1000, 800)
     assert set(np.unique(fm.provenance)) == set(range(len(cams)))
     mapped = 0
     for oid in ("cup2", "book1", "laptop5"):
         obj = office.objects_by_id[oid]
-        lid = next(k for k, v in fm.label_info.items() if v.id == oid)
-        ys, xs = np.nonzero(fm.labels == lid)
-        box = (xs.min(), ys.min(), xs.max() + 1, ys.max() + 1)
-        x, y = fm.box_to_world(box, office.object_base_m(obj) + obj.dims_m[2])
+        boxes = []
+        for m in (fm, flat):
+            lid = next(k for k, v in m.label_info.items() if v.id == oid)
+            ys, xs = np.nonzero(m.labels == lid)
+            boxes.append((xs.min(), ys.min(), xs.max() + 1, ys.max() + 1))
+        box = boxes[0]
+        x, y = fm.box_to_world(box)  # the pixel's own (x, y): the mosaic shows the desk top there
         err = np.hypot(x - obj.at[0], y - obj.at[1])
-        assert err < 0.1
-        fx, fy = fm.box_to_world(box, 0.0)
-        assert np.hypot(fx - obj.at[0], fy - obj.at[1]) > 2 * err + 0.05  # the floor assumption would be off
-        uv = fm.world_to_px(*obj.at, office.object_base_m(obj) + obj.dims_m[2])
-        if uv is not None:  # None at a seam where the providing camera changes
+        assert err < 0.06
+        assert fm.surface_m((box[0] + box[2]) / 2, (box[1] + box[3]) / 2) == pytest.approx(0.75)
+        fx, fy = flat.box_to_world(boxes[1])  # the floor assumption is off
+        assert np.hypot(fx - obj.at[0], fy - obj.at[1]) > 2 * err + 0.05
+        uv = fm.world_to_px(*obj.at, office.object_base_m(obj))
+        if uv is not None:
             mapped += 1
             u, v = uv
             assert box[0] - 2 <= u <= box[2] + 2 and box[1] - 2 <= v <= box[3] + 2
-    assert mapped >= 1
+    assert mapped == 3
 
 
 def test_pose_from_floor_markers(office: World) -> None:

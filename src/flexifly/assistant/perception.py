@@ -1,8 +1,9 @@
 """Zoom-in perception for the assistant: snapshot the cameras, stitch, propose crops once, ask per target.
 
-From the stitched floor mosaic to candidate places in the world frame: each detector box is mapped back along its
-camera's ray to the height of the surface under it (from the floor plan), so a phone on a 0.75 m desk lands at the
-right floor position. Regions are computed once per snapshot and reused for every target asked about.
+From the stitched, height-correct floor mosaic (each pixel shows the floor plan's surface point under it) to
+candidate places in the world frame: a detector box's place is its centre's (x, y) on the surface there, so a phone
+on a 0.75 m desk lands at its true position. Regions are computed once per snapshot and reused for every target
+asked about.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 
 from flexifly.cameras.base import Camera, Frame
 from flexifly.cameras.base import LabelLayer as CameraLabels
-from flexifly.cameras.stitch import FloorMap, stitch
+from flexifly.cameras.stitch import FloorMap, SurfacePlan, stitch
 from flexifly.errors import ConfigError
 from flexifly.models.vision import LabelLayer, create_detector, create_vlm
 from flexifly.vision.grounding import ground
@@ -177,7 +178,7 @@ class Perception:
     def _snapshot(self) -> Snapshot:
         frames: list[Frame] = [cam.read() for cam in self.cameras]
         b = self.world.scenario.bounds
-        fmap = stitch(frames, (b.x0, b.y0, b.x1, b.y1))
+        fmap = stitch(frames, (b.x0, b.y0, b.x1, b.y1), plan=SurfacePlan.from_scenario(self.world.scenario))
         labels = None
         if fmap.labels is not None:
             layer = CameraLabels(fmap.labels, fmap.label_info)
@@ -251,28 +252,25 @@ class Perception:
     def _to_world(
         self, fmap: FloorMap, box: tuple[float, float, float, float], person: bool = False
     ) -> tuple[float, float, float] | None:
-        """World (x, y, surface z) of a mosaic box: the highest surface height whose ray point lies on a surface of
-        that height (the floor plan's furniture tops, then the floor) - a consistent fixed point of the mapping."""
-        if person:  # a person: the feet are the box point nearest the providing camera's nadir
-            c = fmap.camera_at((box[0] + box[2]) / 2, (box[1] + box[3]) / 2)
-            if c < 0:
-                return None
+        """World (x, y, surface z) of a mosaic box, or None outside the rooms or where no camera saw it.
+
+        The mosaic is height-correct (each pixel shows the floor plan's surface point under it), so an object's place
+        is the (x, y) of its box centre and z the surface height there. A person stands with the feet on the floor:
+        the feet are the box point nearest the providing camera's nadir (the body leans away from the camera), z 0.
+        """
+        cu, cv = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2
+        c = fmap.camera_at(cu, cv)
+        if c < 0:
+            return None
+        if person:
             cam = fmap.calibrations[c].t
             nu, nv = fmap.floor_to_px(float(cam[0]), float(cam[1]))
             x, y = fmap.px_to_floor(min(max(nu, box[0]), box[2]), min(max(nv, box[1]), box[3]))
             return (x, y, 0.0) if self.world.scenario.room_of(x, y) is not None else None
-        heights = sorted({f.top_m for f in self.world.scenario.furniture} | {0.0}, reverse=True)
-        for z in heights:
-            try:
-                x, y = fmap.box_to_world(box, z)
-            except ConfigError:
-                return None
-            if (
-                abs(self.world.surface_height_m(x, y) - z) < 1e-6
-                and self.world.scenario.room_of(x, y) is not None
-            ):
-                return (x, y, z)
-        return None
+        x, y = fmap.px_to_floor(cu, cv)
+        if self.world.scenario.room_of(x, y) is None:
+            return None
+        return (x, y, fmap.surface_m(cu, cv))
 
 
 def merge_places(places: Sequence[Place], radius_m: float = MERGE_RADIUS_M) -> list[Place]:

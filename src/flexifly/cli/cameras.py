@@ -82,7 +82,7 @@ def snapshot(
     from flexifly.cameras.localize import ArucoLocalizer
     from flexifly.cameras.render import DronePose
     from flexifly.cameras.sim import SimScene
-    from flexifly.cameras.stitch import stitch
+    from flexifly.cameras.stitch import SurfacePlan, stitch
     from flexifly.world.world import World
 
     world = World.load(scenario)
@@ -93,7 +93,7 @@ def snapshot(
         c.connect()
     frames = [c.read() for c in cams]
     b = world.scenario.bounds
-    fm = stitch(frames, (b.x0, b.y0, b.x1, b.y1), px_per_m)
+    fm = stitch(frames, (b.x0, b.y0, b.x1, b.y1), px_per_m, plan=SurfacePlan.from_scenario(world.scenario))
     est = ArucoLocalizer(cams).process(frames, t_s) if pose is not None else None
     img = fm.image.copy()
     colors = [(200, 120, 0), (0, 140, 220), (150, 0, 150), (0, 150, 60), (90, 90, 200), (120, 120, 0)]
