@@ -700,6 +700,39 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     )
 
 
+class _Watch:
+    """A drone watch across patrols: the latest ambient reference reading, and the first point above it (checked as
+    each point is read, so the drone turns back and the alert goes out at once)."""
+
+    def __init__(self, q: Quantity, threshold: float) -> None:
+        self.q = q
+        self.threshold = threshold
+        self.ambient: Measured | None = None
+        self.ambient_t_s = 0.0
+        self.place_of: dict[str, Place] = {}
+        self.found: tuple[Place, PointResult, Any, Measured, float] | None = None
+
+    def _reading(self, pt: PointResult) -> Any:
+        return next((r for r in pt.readings if r.quantity is self.q), None)
+
+    def on_point(self, pt: PointResult) -> None:
+        rd = self._reading(pt)
+        if pt.target.id == "ambient" and rd is not None:
+            self.ambient = Measured("ambient", rd.value, rd.uncertainty)
+            self.ambient_t_s = float(rd.series.arrays()[0][-1])
+        else:  # against the latest ambient reading (this patrol's or the last one's)
+            self.check(pt)
+
+    def check(self, pt: PointResult) -> None:
+        rd, p = self._reading(pt), self.place_of.get(pt.target.id)
+        if rd is None or p is None or self.ambient is None or self.found is not None:
+            return
+        hit, _ = above_reference(Measured(p.label, rd.value, rd.uncertainty), self.ambient, self.threshold)
+        if hit:  # the alert goes out when both readings are in
+            alert_s = max(float(rd.series.arrays()[0][-1]), self.ambient_t_s)
+            self.found = (p, pt, rd, self.ambient, alert_s)
+
+
 def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """Watch until the event or the end of the watch: patrols with the sensor (FlexiFly) or snapshots."""
     q = _quantity(leg)
@@ -709,43 +742,37 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     end_s = ctx.now_s + (leg.watch_s or 600.0)
     grid = SensorGrid(ctx, q, seed=index) if ctx.system == "sensor" else None
     patrol_s = 0.0  # how long the last patrol took, battery service included
+    watch = _Watch(q, threshold)
     while ctx.now_s < end_s and not ctx.cancelled():
         if ctx.system == "flexifly" and places:
             if patrol_s and ctx.now_s + patrol_s > end_s:
                 break  # another patrol would end after the watch (and eat into the spares for nothing)
             targets = [_sense_point(ctx, p, leg.modality, False) for p in places]
             ref = _reference_point(ctx, places, targets[0].z_m)
+            watch.place_of = {t.id: p for p, t in zip(places, targets, strict=True)}
             t0 = ctx.now_s
-            res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))])
-            patrol_s = ctx.now_s - t0
-            by_id = {pt.target.id: pt for pt in res.points}
-            rr = next(
-                (r for r in (by_id["ambient"].readings if "ambient" in by_id else ()) if r.quantity is q),
-                None,
+            res = ctx.fly(
+                [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))],
+                on_point=watch.on_point,
+                until=lambda: watch.found is not None,
             )
-            for p, t in zip(places, targets, strict=True):
-                pt = by_id.get(t.id)
-                rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
-                if rd is None or rr is None:
-                    continue
-                hit, _ = above_reference(
-                    Measured(p.label, rd.value, rd.uncertainty),
-                    Measured("ambient", rr.value, rr.uncertainty),
-                    threshold,
+            patrol_s = ctx.now_s - t0
+            for pt in res.points:  # points read before this patrol's ambient reference
+                watch.check(pt)
+            if watch.found is not None:
+                p, pt, rd, ref_m, alert_s = watch.found
+                return _outcome(
+                    index,
+                    "surveillance",
+                    leg.modality.value,
+                    "done",
+                    summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
+                    f"{rd.value:.0f} {rd.unit} vs {ref_m.value:.0f} ambient, at t = {alert_s:.0f} s.",
+                    locations=[_loc(p)],
+                    candidates=[_evidence(p, pt, q)],
+                    event_s=alert_s,
+                    ambient=ref_m.value,
                 )
-                if hit:
-                    return _outcome(
-                        index,
-                        "surveillance",
-                        leg.modality.value,
-                        "done",
-                        summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
-                        f"{rd.value:.0f} {rd.unit} vs {rr.value:.0f} ambient, at t = {rd.series.arrays()[0][-1]:.0f} s.",
-                        locations=[_loc(p)],
-                        candidates=[_evidence(p, pt, q)],
-                        event_s=ctx.now_s,
-                        ambient=rr.value,
-                    )
         elif grid is not None and places:
             values = grid.at([(p.x_m, p.y_m) for p in places], ctx.now_s)
             ambient = float(np.median(grid.read(ctx.now_s)))
