@@ -76,6 +76,17 @@ class Snapshot:
     _regions: dict[str, list[Region]] = field(default_factory=dict)
     _coarse: np.ndarray | None = None
     _basis: Snapshot | None = None  # the snapshot whose pixels the masks were segmented from (None: this one)
+    frames: tuple[Frame, ...] = ()
+    _standing: Snapshot | None = None
+
+    def standing(self, world: World) -> Snapshot:
+        """The same frames on the floor plane (z = 0) instead of the surfaces, for people: they stand on the floor,
+        and there a body smears straight away from its camera's nadir from the feet, which locates them."""
+        if self._standing is None:
+            b = world.scenario.bounds
+            fmap = stitch(list(self.frames), (b.x0, b.y0, b.x1, b.y1))
+            self._standing = Snapshot(fmap, self.t_s, _labels(fmap, world))
+        return self._standing
 
     def coarse(self) -> np.ndarray:
         """Chromaticity of the mosaic's block means (float32), for the layout-change test."""
@@ -179,11 +190,7 @@ class Perception:
         frames: list[Frame] = [cam.read() for cam in self.cameras]
         b = self.world.scenario.bounds
         fmap = stitch(frames, (b.x0, b.y0, b.x1, b.y1), plan=SurfacePlan.from_scenario(self.world.scenario))
-        labels = None
-        if fmap.labels is not None:
-            layer = CameraLabels(fmap.labels, fmap.label_info)
-            labels = LabelLayer(fmap.labels, sim_label_names(layer, self.world))
-        return Snapshot(fmap, frames[0].t_s, labels)
+        return Snapshot(fmap, frames[0].t_s, _labels(fmap, self.world), frames=tuple(frames))
 
     def regions(self, snap: Snapshot, method: str) -> list[Region]:
         """Crops of ``snap`` by ``method`` (``whole`` for the camera baseline, an ``arck`` variant otherwise;
@@ -220,7 +227,11 @@ class Perception:
         return snap._regions[method]
 
     def locate(self, snap: Snapshot, targets: Sequence[str], method: str) -> list[Place]:
-        """Places where any of ``targets`` is, best first, merged across targets, crops and cameras."""
+        """Places where any of ``targets`` is, best first, merged across targets, crops and cameras (people on the
+        floor-plane mosaic, everything else on the surface mosaic)."""
+        people = bool(targets) and all(t.startswith("person") for t in targets)
+        if people and snap.frames:
+            snap = snap.standing(self.world)
         regions = self.regions(snap, method)
         img = np.ascontiguousarray(snap.floor_map.image[:, :, ::-1])
         places: list[Place] = []
@@ -262,7 +273,7 @@ class Perception:
         c = fmap.camera_at(cu, cv)
         if c < 0:
             return None
-        if person:
+        if person:  # on the floor-plane mosaic: the feet are the box point nearest the camera's nadir
             cam = fmap.calibrations[c].t
             nu, nv = fmap.floor_to_px(float(cam[0]), float(cam[1]))
             x, y = fmap.px_to_floor(min(max(nu, box[0]), box[2]), min(max(nv, box[1]), box[3]))
@@ -271,6 +282,12 @@ class Perception:
         if self.world.scenario.room_of(x, y) is None:
             return None
         return (x, y, fmap.surface_m(cu, cv))
+
+
+def _labels(fmap: FloorMap, world: World) -> LabelLayer | None:
+    if fmap.labels is None:
+        return None
+    return LabelLayer(fmap.labels, sim_label_names(CameraLabels(fmap.labels, fmap.label_info), world))
 
 
 def merge_places(places: Sequence[Place], radius_m: float = MERGE_RADIUS_M) -> list[Place]:
