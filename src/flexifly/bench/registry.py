@@ -23,6 +23,7 @@ BENCHES: dict[str, str] = {
     "planning": "flexifly.assistant.planning.bench:planning",
     "tasks": "flexifly.bench.tasks:run",
     "segmentation-sim": "flexifly.bench.segmentation_sim:run",
+    "render-speed": "flexifly.cameras.render_speed:speed",
 }
 
 

@@ -5,22 +5,39 @@ exactly the coordinates ArUco and ``solvePnP`` use. The static scene (floor, wal
 station) is rendered once per lighting interval into a lit colour image, an inverse-depth buffer and a label layer;
 each frame then composites the drone (supersampled, motion-blurred, depth-tested) into the window asked for and adds
 sensor noise there. Brightness follows the scenario's light field: pixel = albedo x tone(lux / exposure_lux).
+
+Speed without changing a pixel: the room (floor, ceiling, walls, furniture), identical in every trial on a floor
+plan, is rasterised and shaded once per camera calibration in a process and each trial draws only what it stages
+on top; ray grids, the marker-plate pyramid and each static layer's noise sigma are computed once too.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Generic, Protocol, TypeVar
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from flexifly.cameras.base import BoxPx, Calibration, LabelInfo, clip_box
-from flexifly.cameras.params import DEFAULT_SIM, CameraSimParams, DroneLook, SensorParams
-from flexifly.cameras.scene import AXIS_TOP, AXIS_X, Face, scene_faces, static_key
+from flexifly.cameras.params import DEFAULT_SIM, CameraSimParams, DroneLook, SceneLook, SensorParams
+from flexifly.cameras.scene import (
+    AXIS_TOP,
+    AXIS_X,
+    Face,
+    room_faces,
+    room_key,
+    scene_faces,
+    staged_faces,
+    static_key,
+)
 from flexifly.errors import ConfigError
 from flexifly.world.quantities import Quantity
 from flexifly.world.world import World
@@ -34,19 +51,65 @@ _TEX = 512
 #: each other, which nothing downstream averages over
 _NOISE_BANK_SIZE = 1 << 23
 _noise_bank: NDArray[np.float32] | None = None
+#: values per band in the banded full-frame passes (float32: 512 KB; a few such bands stay in a 2 MB L2 cache)
+_BAND_VALUES = 1 << 17
+_K = TypeVar("_K")
+_V = TypeVar("_V")
+
+
+def _noise_window(rng: np.random.Generator, shape: tuple[int, ...]) -> tuple[NDArray[np.float32], bool]:
+    """``shape`` standard normal values for one frame as a read-only window of the shared bank and whether to negate
+    them (fresh draws, not negated, when larger than half the bank): the frame's noise without copying the bank."""
+    global _noise_bank
+    n = int(np.prod(shape))
+    if n > _NOISE_BANK_SIZE // 2:
+        return rng.standard_normal(shape, dtype=np.float32), False
+    if _noise_bank is None:
+        _noise_bank = np.random.default_rng(20261212).standard_normal(_NOISE_BANK_SIZE, dtype=np.float32)
+        _noise_bank.setflags(write=False)
+    off = int(rng.integers(0, _NOISE_BANK_SIZE - n + 1))
+    return _noise_bank[off : off + n].reshape(shape), bool(rng.random() < 0.5)
 
 
 def _noise_draws(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArray[np.float32]:
     """``shape`` standard normal values for one frame, from the shared bank (fresh draws when larger than it)."""
-    global _noise_bank
-    n = int(np.prod(shape))
-    if n > _NOISE_BANK_SIZE // 2:
-        return rng.standard_normal(shape, dtype=np.float32)
-    if _noise_bank is None:
-        _noise_bank = np.random.default_rng(20261212).standard_normal(_NOISE_BANK_SIZE, dtype=np.float32)
-    off = int(rng.integers(0, _NOISE_BANK_SIZE - n + 1))
-    out = _noise_bank[off : off + n].reshape(shape)
-    return -out if rng.random() < 0.5 else out.copy()
+    window, negate = _noise_window(rng, shape)
+    return -window if negate else window.copy()
+
+
+def _noise_sigma(
+    sig: NDArray[np.float32], s: SensorParams, out: NDArray[np.float32] | None = None
+) -> NDArray[np.float32]:
+    """Noise standard deviation (DN) at signal ``sig`` (DN): shot noise (Poisson, as a Gaussian of variance
+    gain x signal) and read noise; written into ``out`` when given."""
+    sigma = np.multiply(sig, s.conversion_gain_dn_per_e, out=out)
+    sigma += s.read_noise_dn**2
+    np.sqrt(sigma, out=sigma)
+    return sigma
+
+
+def _add_noise(
+    sig: NDArray[np.float32],
+    sigma: NDArray[np.float32],
+    draws: NDArray[np.float32],
+    negate: bool,
+    out: NDArray[np.uint8],
+) -> None:
+    """``out`` = 8-bit quantisation of ``sig`` + ``sigma`` x (+-)``draws``, in bands of rows that stay in the CPU
+    cache (the same arithmetic per pixel as on the whole frame at once, at a fraction of the memory traffic)."""
+    per_row = max(1, int(np.prod(sig.shape[1:])))
+    rows = max(1, _BAND_VALUES // per_row)
+    buf = np.empty((min(rows, sig.shape[0]), *sig.shape[1:]), np.float32)
+    for r0 in range(0, sig.shape[0], rows):
+        r1 = min(r0 + rows, sig.shape[0])
+        noisy = buf[: r1 - r0]
+        np.multiply(sigma[r0:r1], draws[r0:r1], out=noisy)
+        if negate:
+            np.negative(noisy, out=noisy)  # -(z x sigma) == (-z) x sigma exactly
+        noisy += sig[r0:r1]
+        noisy += 0.5
+        np.clip(noisy, 0, 255, out=noisy)
+        out[r0:r1] = noisy  # truncation, as astype(uint8)
 
 
 class FloorMarkerLike(Protocol):
@@ -94,20 +157,36 @@ class DronePose:
 def tone(e: NDArray[np.float32], knee: float) -> NDArray[np.float32]:
     """Sensor response to relative exposure ``e`` = lux / exposure_lux: linear up to 1, then compressed towards
     ``knee`` (an exponential shoulder), so bright sun patches saturate smoothly."""
-    e = np.asarray(e, dtype=np.float32)
-    k = knee - 1.0
-    return np.where(e <= 1.0, e, 1.0 + k * (1.0 - np.exp(-(e - 1.0) / k))).astype(np.float32)
+    return _tone_in_place(np.array(e, dtype=np.float32), knee)
+
+
+def _tone_in_place(e: NDArray[np.float32], knee: float) -> NDArray[np.float32]:
+    """:func:`tone` overwriting ``e``; the shoulder is computed only where it applies (most of a room is below the
+    exposure point)."""
+    over = e > 1.0
+    if over.any():
+        k = knee - 1.0
+        x = e[over]
+        e[over] = 1.0 + k * (1.0 - np.exp(-(x - 1.0) / k))
+    return e
 
 
 def _value_noise(seed: int) -> NDArray[np.float32]:
-    """A tileable 512 x 512 texture in about [-1, 1]: value noise at two scales (2 cm and 8 cm at 100 px/m)."""
+    """A tileable 512 x 512 texture in about [-1, 1]: value noise at two scales (2 cm and 8 cm at 100 px/m).
+
+    Each random grid is wrapped by a margin of 4 cells (bicubic reads 2) and upsampled by an integer factor, which
+    gives the same pixels as upsampling a 3 x 3 tiling of it, at a ninth of the work.
+    """
     rng = np.random.default_rng(seed)
     out = np.zeros((_TEX, _TEX), np.float32)
+    pad = 4
     for cells, weight in ((64, 0.4), (256, 0.6)):
         g = rng.uniform(-1, 1, (cells, cells)).astype(np.float32)
-        g = np.tile(g, (3, 3))
-        big = cv2.resize(g, (3 * _TEX, 3 * _TEX), interpolation=cv2.INTER_CUBIC)
-        out += weight * big[_TEX : 2 * _TEX, _TEX : 2 * _TEX]
+        f = _TEX // cells
+        big = cv2.resize(
+            np.pad(g, pad, mode="wrap"), ((cells + 2 * pad) * f,) * 2, interpolation=cv2.INTER_CUBIC
+        )
+        out += weight * big[pad * f : pad * f + _TEX, pad * f : pad * f + _TEX]
     return np.clip(out, -1.0, 1.0)
 
 
@@ -146,6 +225,224 @@ def _clip_near(pc: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array(out) if len(out) >= 3 else np.zeros((0, 3))
 
 
+class _Lru(Generic[_K, _V]):
+    """A small thread-safe LRU cache that admits a key on its second request, so that one-off views (the drone
+    camera's close-ups, each from a new pose) never evict the ceiling cameras that every trial renders again."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self._items: OrderedDict[_K, _V] = OrderedDict()
+        self._seen: OrderedDict[_K, None] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: _K) -> _V | None:
+        with self._lock:
+            value = self._items.get(key)
+            if value is not None:
+                self._items.move_to_end(key)
+            return value
+
+    def admit(self, key: _K) -> bool:
+        """Record a miss for ``key``; True when it missed before (then worth keeping: call :meth:`put`)."""
+        with self._lock:
+            if key in self._seen:
+                return True
+            self._seen[key] = None
+            while len(self._seen) > 8 * self.size:
+                self._seen.popitem(last=False)
+            return False
+
+    def put(self, key: _K, value: _V) -> None:
+        with self._lock:
+            self._items[key] = value
+            self._items.move_to_end(key)
+            while len(self._items) > self.size:
+                self._items.popitem(last=False)
+
+    def clear(self) -> None:
+        with self._lock:
+            self._items.clear()
+            self._seen.clear()
+
+
+#: per-pixel ray directions per calibration (11 MB each at 1280 x 720) and the shaded room as each camera sees it
+#: (about 40 MB each); 12 entries hold two scenarios' six ceiling cameras
+_RAYS: _Lru[tuple, NDArray[np.float32]] = _Lru(12)
+_ROOMS: _Lru[tuple, _RoomLayer] = _Lru(12)
+
+
+def clear_caches() -> None:
+    """Forget every cached ray grid and room layer (benchmarks use it to time renders from scratch)."""
+    _RAYS.clear()
+    _ROOMS.clear()
+
+
+def _calibration_key(cal: Calibration) -> tuple:
+    return (cal.K.tobytes(), cal.R.tobytes(), cal.t.tobytes(), tuple(cal.size))
+
+
+def _pixel_rays(cal: Calibration, cache: bool = True) -> NDArray[np.float32]:
+    """Per-pixel world direction (H, W, 3) scaled so that its camera-frame z is 1 (world point = t + D * depth);
+    read-only, shared by every renderer of the same calibration (``cache``: look it up and keep it)."""
+    key = (cal.K.tobytes(), cal.R.tobytes(), tuple(cal.size))
+    d = _RAYS.get(key) if cache else None
+    if d is not None:
+        return d
+    w, h = cal.size
+    k = cal.K
+    u, v = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+    rays = np.stack([(u - k[0, 2]) / k[0, 0], (v - k[1, 2]) / k[1, 1], np.ones_like(u)], axis=-1)
+    d = (rays @ cal.R.T.astype(np.float32)).astype(np.float32)
+    d.setflags(write=False)
+    if cache and _RAYS.admit(key):
+        _RAYS.put(key, d)
+    return d
+
+
+@functools.lru_cache(maxsize=4)
+def _plate_pyramid(look: DroneLook) -> tuple[tuple[NDArray[np.uint8], ...], float]:
+    """The marker plate texture and its pyrDown levels down to 64 px (read-only), and the plate side (m)."""
+    plate, side_m = marker_plate(look)
+    levels = [plate]
+    while levels[-1].shape[0] > 64:
+        levels.append(cv2.pyrDown(levels[-1]))
+    for lv in levels:
+        lv.setflags(write=False)
+    return tuple(levels), side_m
+
+
+def _rasterize(
+    faces: Sequence[Face],
+    cal: Calibration,
+    d: NDArray[np.float32],
+    inv: NDArray[np.float32],
+    fid: NDArray[np.int32],
+    first_id: int,
+) -> list[Face]:
+    """Z-buffer ``faces`` in order into ``inv`` (1/m) and ``fid`` in place; the k-th face that wins any pixel writes
+    id ``first_id + k``. Returns those faces. Each face is filled in its bounding box with the exact plane depth of
+    each pixel's ray; back faces and faces behind the near plane are skipped, ties keep the earlier face."""
+    w, h = cal.size
+    cam = cal.t.astype(np.float64)
+    r, k = cal.R, cal.K
+    drawn: list[Face] = []
+    for face in faces:
+        if float(face.normal @ (cam - face.poly[0])) <= 1e-9:
+            continue  # back face
+        pc = _clip_near((face.poly - cam) @ r)
+        if len(pc) < 3:
+            continue
+        uv = np.column_stack(
+            [k[0, 0] * pc[:, 0] / pc[:, 2] + k[0, 2], k[1, 1] * pc[:, 1] / pc[:, 2] + k[1, 2]]
+        )
+        x0, y0 = max(int(np.floor(uv[:, 0].min())), 0), max(int(np.floor(uv[:, 1].min())), 0)
+        x1, y1 = min(int(np.ceil(uv[:, 0].max())) + 1, w), min(int(np.ceil(uv[:, 1].max())) + 1, h)
+        if x1 <= x0 or y1 <= y0:
+            continue
+        mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
+        pts = np.round((uv - [x0, y0]) * 16).astype(np.int32)
+        cv2.fillConvexPoly(mask, pts, 1, cv2.LINE_8, 4)
+        n = face.normal.astype(np.float32)
+        denom = float(face.normal @ face.poly[0] - face.normal @ cam)
+        if abs(denom) < 1e-9:
+            continue
+        finv = (d[y0:y1, x0:x1] @ n) / denom
+        sub = inv[y0:y1, x0:x1]
+        sel = (mask > 0) & (finv > sub)
+        if not sel.any():
+            continue
+        sub[sel] = finv[sel]
+        fid[y0:y1, x0:x1][sel] = first_id + len(drawn)
+        drawn.append(face)
+    return drawn
+
+
+@dataclass(frozen=True)
+class _FaceTable:
+    """Per-face surface attributes indexed by face id: 0 the floor, 1 the ceiling, 2.. the drawn faces."""
+
+    albedo: NDArray[np.float32]  # (n, 3) BGR
+    shade: NDArray[np.float32]
+    axis: NDArray[np.int8]
+    amp: NDArray[np.float32]
+    label: NDArray[np.int32]
+    emissive: NDArray[np.bool_]
+
+    @classmethod
+    def of(cls, faces: Sequence[Face], look: SceneLook) -> _FaceTable:
+        nf = len(faces) + 2
+        albedo = np.zeros((nf, 3), np.float32)
+        shade = np.ones(nf, np.float32)
+        axis = np.zeros(nf, np.int8)
+        amp = np.zeros(nf, np.float32)
+        label = np.zeros(nf, np.int32)
+        emissive = np.zeros(nf, bool)
+        albedo[0], amp[0] = look.floor_bgr, look.texture_amp
+        albedo[1] = look.ceiling_bgr
+        for i, f in enumerate(faces, start=2):
+            albedo[i], shade[i], axis[i], amp[i], label[i], emissive[i] = (
+                f.bgr,
+                f.shade,
+                f.axis,
+                f.tex_amp,
+                f.label,
+                f.emissive,
+            )
+        return cls(albedo, shade, axis, amp, label, emissive)
+
+
+@dataclass(frozen=True)
+class _Shading:
+    """Light- and texture-independent surface data of a set of pixels (flat arrays, one entry per pixel)."""
+
+    albedo: NDArray[np.float32]  # (n, 3)
+    shade: NDArray[np.float32]  # Lambert-like face factor
+    amp: NDArray[np.float32]  # texture amplitude
+    tex_idx: NDArray[np.int32]  # flat index into the 512 x 512 value-noise texture
+    floor_gain: NDArray[np.float64]  # carpet tile tone x seam darkening (1 off the floor)
+    on_floor: NDArray[np.bool_]
+    emissive: NDArray[np.bool_]
+    labels: NDArray[np.int32]
+
+
+def _tile_gain(pts: NDArray[np.float32], look: SceneLook) -> NDArray[np.float64]:
+    """Carpet-tile gain at floor points (n, 3) m: a per-tile tone from a hash of the tile index, darker seams."""
+    tx, ty = pts[:, 0] / look.tile_m, pts[:, 1] / look.tile_m
+    ix, iy = np.floor(tx), np.floor(ty)
+    tile_hash = np.sin(ix * 12.9898 + iy * 78.233) * 43758.5453
+    tile_tone = 1.0 + look.tile_variation * (2.0 * (tile_hash - np.floor(tile_hash)) - 1.0)
+    seam = look.seam_m / look.tile_m / 2
+    fx, fy = tx - ix, ty - iy
+    on_seam = (fx < seam) | (fx > 1 - seam) | (fy < seam) | (fy > 1 - seam)
+    return tile_tone * np.where(on_seam, look.seam_factor, 1.0)
+
+
+def _gain(s: _Shading, tex: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Per-pixel gain = shade x (1 + amp x texture) (x tile gain on the floor), for the renderer's texture; in
+    cache-sized bands (the same arithmetic per pixel)."""
+    out = np.empty(len(s.tex_idx), np.float32)
+    for a in range(0, len(out), _BAND_VALUES):
+        b = a + _BAND_VALUES
+        g = out[a:b]
+        np.take(tex, s.tex_idx[a:b], out=g)
+        g *= s.amp[a:b]
+        g += 1.0
+        g *= s.shade[a:b]
+        np.multiply(g, s.floor_gain[a:b], out=g, casting="same_kind")  # in float64, as the tile gain is
+    return out
+
+
+@dataclass(frozen=True)
+class _RoomLayer:
+    """The floor, ceiling, walls and furniture as one camera sees them: inverse depth (H, W) 1/m, the shading of
+    every pixel (flat) and the label table. Neither lit nor textured (the light field and the texture seed change
+    per trial), so it is shared by every trial on the same floor plan and calibration."""
+
+    inv: NDArray[np.float32]
+    shading: _Shading
+    info: dict[int, LabelInfo]
+
+
 @dataclass
 class StaticLayer:
     """The lit static scene of one camera: colour (H, W, 3) float32, inverse depth (H, W) 1/m, labels, label table."""
@@ -173,7 +470,14 @@ class _Surfaces:
 
 
 class CameraRenderer:
-    """Renders what one calibrated camera sees of ``world``; deterministic for a given ``seed`` and frame index."""
+    """Renders what one calibrated camera sees of ``world``; deterministic for a given ``seed`` and frame index.
+
+    The floor, ceiling, walls and furniture of a view are rasterised and shaded once per (calibration, floor plan)
+    in a process and kept (:class:`_RoomLayer`); each trial's objects, people and station are z-buffered on top and
+    shaded where they show. The result is identical to rasterising everything at once (the faces are drawn in the
+    same order with the same depth test), which is what a view seen only once still does, and what every view does
+    with ``cache=False`` (the reference the benchmark and the tests compare with).
+    """
 
     def __init__(
         self,
@@ -182,26 +486,24 @@ class CameraRenderer:
         params: CameraSimParams = DEFAULT_SIM,
         seed: int = 0,
         floor_markers: Sequence[FloorMarkerLike] = (),
+        cache: bool = True,
     ) -> None:
         self.world = world
+        self.cache = cache
         self.floor_markers = list(floor_markers)
         self.cal = calibration
         self.params = params
         self.seed = seed
-        w, h = calibration.size
-        k = calibration.K
-        u, v = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
-        rays = np.stack([(u - k[0, 2]) / k[0, 0], (v - k[1, 2]) / k[1, 1], np.ones_like(u)], axis=-1)
         #: per-pixel world direction scaled so that its camera-frame z is 1 (world point = t + D * depth)
-        self.D = (rays @ calibration.R.T.astype(np.float32)).astype(np.float32)
+        self.D = _pixel_rays(calibration, cache)
         self._tex = _value_noise(seed + 7)
-        plate, self.plate_side_m = marker_plate(params.drone)
-        self._plate_levels = [plate]
-        while self._plate_levels[-1].shape[0] > 64:
-            self._plate_levels.append(cv2.pyrDown(self._plate_levels[-1]))
+        levels, self.plate_side_m = _plate_pyramid(params.drone)
+        self._plate_levels = list(levels)
         self._static: StaticLayer | None = None
         self._static_key: tuple[tuple[str, ...], int] | None = None
         self._surfaces: _Surfaces | None = None
+        self._room_key: tuple | None = None
+        self._basis: tuple[StaticLayer, NDArray[np.float32], NDArray[np.float32]] | None = None
 
     # --- static scene -------------------------------------------------------------------------------------------
     def static(self, t_s: float) -> StaticLayer:
@@ -217,11 +519,30 @@ class CameraRenderer:
         return self._static
 
     def _render_static(self, light_t_s: float, t_s: float) -> StaticLayer:
-        """The static layer from scratch: rasterise the faces, shade them, light them."""
-        look = self.params.look
+        """The static layer at ``t_s``: surfaces (on the cached room layer when there is one), then the light."""
         objects = tuple(o.id for o in self.world.objects_at(t_s))
-        faces, info = scene_faces(self.world, t_s, look)
-        w, h = self.cal.size
+        look = self.params.look
+        room = self._cached_room() if self.cache else None
+        if room is None:
+            faces, info = scene_faces(self.world, t_s, look)
+            self._surfaces = self._surfaces_fresh(objects, faces, info)
+        else:
+            staged, more = staged_faces(self.world, t_s, look, len(room.info) + 1)
+            self._surfaces = self._surfaces_on_room(room, objects, staged, {**room.info, **more})
+        return self._light(self._surfaces, light_t_s)
+
+    def _cached_room(self) -> _RoomLayer | None:
+        """This view's room layer from the process cache, built on its second request (None before)."""
+        if self._room_key is None:
+            self._room_key = (_calibration_key(self.cal), room_key(self.world), self.params.look)
+        room = _ROOMS.get(self._room_key)
+        if room is None and _ROOMS.admit(self._room_key):
+            room = self._room_layer()
+            _ROOMS.put(self._room_key, room)
+        return room
+
+    def _floor_and_ceiling(self) -> tuple[NDArray[np.float32], NDArray[np.int32]]:
+        """Inverse depth (1/m) and face ids (0 floor, 1 ceiling) of the empty room's floor and ceiling planes."""
         cam = self.cal.t.astype(np.float64)
         ceiling = self.world.scenario.ceiling_m
         dz = self.D[..., 2]
@@ -230,110 +551,173 @@ class CameraRenderer:
             ceil_inv = np.where(dz > 0, dz / max(ceiling - cam[2], 1e-3), 0.0)
         inv = np.maximum(floor_inv, ceil_inv).astype(np.float32)
         fid = np.where(floor_inv >= ceil_inv, 0, 1).astype(np.int32)
-        drawn: list[Face] = []
-        r = self.cal.R
-        for face in faces:
-            if float(face.normal @ (cam - face.poly[0])) <= 1e-9:
-                continue  # back face
-            pc = _clip_near((face.poly - cam) @ r)
-            if len(pc) < 3:
-                continue
-            uv = np.column_stack(
-                [
-                    self.cal.K[0, 0] * pc[:, 0] / pc[:, 2] + self.cal.K[0, 2],
-                    self.cal.K[1, 1] * pc[:, 1] / pc[:, 2] + self.cal.K[1, 2],
-                ]
-            )
-            x0, y0 = max(int(np.floor(uv[:, 0].min())), 0), max(int(np.floor(uv[:, 1].min())), 0)
-            x1, y1 = min(int(np.ceil(uv[:, 0].max())) + 1, w), min(int(np.ceil(uv[:, 1].max())) + 1, h)
-            if x1 <= x0 or y1 <= y0:
-                continue
-            mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
-            pts = np.round((uv - [x0, y0]) * 16).astype(np.int32)
-            cv2.fillConvexPoly(mask, pts, 1, cv2.LINE_8, 4)
-            n = face.normal.astype(np.float32)
-            denom = float(face.normal @ face.poly[0] - face.normal @ cam)
-            if abs(denom) < 1e-9:
-                continue
-            finv = (self.D[y0:y1, x0:x1] @ n) / denom
-            sub = inv[y0:y1, x0:x1]
-            sel = (mask > 0) & (finv > sub)
-            if not sel.any():
-                continue
-            sub[sel] = finv[sel]
-            fid[y0:y1, x0:x1][sel] = len(drawn) + 2
-            drawn.append(face)
-        self._surfaces = self._shade(fid, inv, drawn, info, objects)
-        return self._light(self._surfaces, light_t_s)
+        return inv, fid
 
-    def _shade(
+    def _shade_pixels(
         self,
+        idx: NDArray[np.intp] | None,
         fid: NDArray[np.int32],
         inv: NDArray[np.float32],
-        faces: list[Face],
-        info: dict[int, LabelInfo],
-        objects: tuple[str, ...],
-    ) -> _Surfaces:
-        """Per-pixel albedo, texture and tile gain, emissive flags and labels: everything but the light."""
+        table: _FaceTable,
+    ) -> _Shading:
+        """Shading of the pixels ``idx`` (flat; None: all, in cache-sized bands) that see faces ``fid`` at inverse
+        depths ``inv`` (1/m)."""
+        d = self.D.reshape(-1, 3)
+        if idx is not None:
+            return self._shade_rays(d[idx], fid, inv, table)
+        n = len(fid)
+        out = _Shading(
+            albedo=np.empty((n, 3), np.float32),
+            shade=np.empty(n, np.float32),
+            amp=np.empty(n, np.float32),
+            tex_idx=np.empty(n, np.int32),
+            floor_gain=np.empty(n, np.float64),
+            on_floor=np.empty(n, bool),
+            emissive=np.empty(n, bool),
+            labels=np.empty(n, np.int32),
+        )
+        step = _BAND_VALUES // 4
+        for a in range(0, n, step):
+            band = slice(a, a + step)
+            part = self._shade_rays(d[band], fid[band], inv[band], table)
+            for f in dataclasses.fields(_Shading):
+                getattr(out, f.name)[band] = getattr(part, f.name)
+        return out
+
+    def _shade_rays(
+        self, d: NDArray[np.float32], fid: NDArray[np.int32], inv: NDArray[np.float32], table: _FaceTable
+    ) -> _Shading:
+        """Shading of the pixels with world ray directions ``d`` (n, 3) seeing faces ``fid`` at ``inv`` (1/m)."""
         look = self.params.look
-        nf = len(faces) + 2
-        albedo = np.zeros((nf, 3), np.float32)
-        shade = np.ones(nf, np.float32)
-        axis = np.zeros(nf, np.int8)
-        amp = np.zeros(nf, np.float32)
-        label = np.zeros(nf, np.int32)
-        emissive = np.zeros(nf, bool)
-        albedo[0], amp[0] = look.floor_bgr, look.texture_amp
-        albedo[1] = look.ceiling_bgr
-        for i, f in enumerate(faces, start=2):
-            albedo[i], shade[i], axis[i], amp[i], label[i], emissive[i] = (
-                f.bgr,
-                f.shade,
-                f.axis,
-                f.tex_amp,
-                f.label,
-                f.emissive,
-            )
         depth = 1.0 / np.maximum(inv, 1e-6)
-        pts = self.cal.t.astype(np.float32) + self.D * depth[..., None]
-        ax = axis[fid]
-        a = np.where(ax == AXIS_X, pts[..., 1], pts[..., 0])
-        b = np.where(ax == AXIS_TOP, pts[..., 1], pts[..., 2])
+        pts = self.cal.t.astype(np.float32) + d * depth[:, None]
+        ax = table.axis[fid]
+        a = np.where(ax == AXIS_X, pts[:, 1], pts[:, 0])
+        b = np.where(ax == AXIS_TOP, pts[:, 1], pts[:, 2])
         ppm = look.texture_px_per_m
         ia = np.floor(a * ppm).astype(np.int64) & (_TEX - 1)
         ib = np.floor(b * ppm).astype(np.int64) & (_TEX - 1)
-        gain = shade[fid] * (1.0 + amp[fid] * self._tex[ib, ia])
         on_floor = fid == 0
-        tx, ty = pts[..., 0] / look.tile_m, pts[..., 1] / look.tile_m
-        ix, iy = np.floor(tx), np.floor(ty)
-        tile_hash = np.sin(ix * 12.9898 + iy * 78.233) * 43758.5453
-        tile_tone = 1.0 + look.tile_variation * (2.0 * (tile_hash - np.floor(tile_hash)) - 1.0)
-        seam = look.seam_m / look.tile_m / 2
-        fx, fy = tx - ix, ty - iy
-        on_seam = (fx < seam) | (fx > 1 - seam) | (fy < seam) | (fy > 1 - seam)
-        floor_gain = tile_tone * np.where(on_seam, look.seam_factor, 1.0)
-        gain = np.where(on_floor, gain * floor_gain, gain).astype(np.float32)
+        floor_gain = np.ones(len(fid), np.float64)
+        floor_gain[on_floor] = _tile_gain(pts[on_floor], look)
+        return _Shading(
+            albedo=table.albedo[fid],
+            shade=table.shade[fid],
+            amp=table.amp[fid],
+            tex_idx=(ib * _TEX + ia).astype(np.int32),
+            floor_gain=floor_gain,
+            on_floor=on_floor,
+            emissive=table.emissive[fid],
+            labels=table.label[fid],
+        )
+
+    def _coarse_points(self, inv: NDArray[np.float32]) -> NDArray[np.float32]:
+        """Visible surface points (m) on the light-sampling grid (every ``light_grid_px``, offset half a cell)."""
         g = self.params.light_grid_px
-        coarse = pts[g // 2 :: g, g // 2 :: g].copy()
-        return _Surfaces(objects, inv, on_floor, albedo[fid], gain, emissive[fid], label[fid], coarse, info)
+        depth = 1.0 / np.maximum(inv[g // 2 :: g, g // 2 :: g], 1e-6)
+        return self.cal.t.astype(np.float32) + self.D[g // 2 :: g, g // 2 :: g] * depth[..., None]
+
+    def _surfaces_fresh(
+        self, objects: tuple[str, ...], faces: list[Face], info: dict[int, LabelInfo]
+    ) -> _Surfaces:
+        """Surfaces from scratch: every face rasterised and every pixel shaded."""
+        inv, fid = self._floor_and_ceiling()
+        drawn = _rasterize(faces, self.cal, self.D, inv, fid, 2)
+        s = self._shade_pixels(None, fid.ravel(), inv.ravel(), _FaceTable.of(drawn, self.params.look))
+        h, w = inv.shape
+        return _Surfaces(
+            objects,
+            inv,
+            s.on_floor.reshape(h, w),
+            s.albedo.reshape(h, w, 3),
+            _gain(s, self._tex.ravel()).reshape(h, w),
+            s.emissive.reshape(h, w),
+            s.labels.reshape(h, w),
+            self._coarse_points(inv),
+            info,
+        )
+
+    def _room_layer(self) -> _RoomLayer:
+        """The room (floor, ceiling, walls, furniture) rasterised and shaded for this calibration."""
+        faces, info = room_faces(self.world, self.params.look)
+        inv, fid = self._floor_and_ceiling()
+        drawn = _rasterize(faces, self.cal, self.D, inv, fid, 2)
+        s = self._shade_pixels(None, fid.ravel(), inv.ravel(), _FaceTable.of(drawn, self.params.look))
+        for a in (inv, *vars(s).values()):
+            a.setflags(write=False)
+        return _RoomLayer(inv, s, info)
+
+    def _surfaces_on_room(
+        self, room: _RoomLayer, objects: tuple[str, ...], staged: list[Face], info: dict[int, LabelInfo]
+    ) -> _Surfaces:
+        """Surfaces from the cached room layer: the staged faces z-buffered on top, shaded only where they show."""
+        inv = room.inv.copy()
+        h, w = inv.shape
+        own = np.zeros((h, w), np.int32)  # 0: the room layer shows; >= 2: a staged face
+        drawn = _rasterize(staged, self.cal, self.D, inv, own, 2)
+        idx = np.flatnonzero(own)
+        s = self._shade_pixels(
+            idx, own.ravel()[idx], inv.ravel()[idx], _FaceTable.of(drawn, self.params.look)
+        )
+        r = room.shading
+        tex = self._tex.ravel()
+        gain = _gain(r, tex)
+        gain[idx] = _gain(s, tex)
+        albedo = r.albedo.copy()
+        albedo[idx] = s.albedo
+        on_floor, emissive, labels = r.on_floor.copy(), r.emissive.copy(), r.labels.copy()
+        on_floor[idx], emissive[idx], labels[idx] = s.on_floor, s.emissive, s.labels
+        return _Surfaces(
+            objects,
+            inv,
+            on_floor.reshape(h, w),
+            albedo.reshape(h, w, 3),
+            gain.reshape(h, w),
+            emissive.reshape(h, w),
+            labels.reshape(h, w),
+            self._coarse_points(inv),
+            info,
+        )
 
     def _light(self, s: _Surfaces, light_t_s: float) -> StaticLayer:
-        """Light the surfaces: the light field sampled on a coarse grid at the visible surfaces, interpolated."""
+        """Light the surfaces: the light field sampled on a coarse grid at the visible surfaces, interpolated.
+
+        Worked through in cache-sized bands of rows (tone curve, colour, and the noise basis of the frames that
+        follow), with the same arithmetic per pixel as on the whole image at once.
+        """
         h, w = s.on_floor.shape
         coarse = s.coarse_pts
         lux = self.world.fields.sample(Quantity.LIGHT, coarse.reshape(-1, 3).astype(np.float64), light_t_s)
-        lux_img = cv2.resize(
+        response = cv2.resize(
             lux.reshape(coarse.shape[:2]).astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR
         )
         sensor = self.params.sensor
-        response = tone(lux_img / sensor.exposure_lux, sensor.highlight_knee)
-        response = np.where(s.emissive, 1.0, response).astype(np.float32)
-        color = s.albedo * (s.gain * response)[..., None]
+        color = np.empty((h, w, 3), np.float32)
+        with_basis = not self.floor_markers  # markers are painted over the colour afterwards
+        if with_basis:
+            sig, sigma = np.empty_like(color), np.empty_like(color)
+        rows = max(1, _BAND_VALUES // (3 * w))
+        for r0 in range(0, h, rows):
+            band = slice(r0, r0 + rows)
+            e = response[band]
+            e /= sensor.exposure_lux
+            _tone_in_place(e, sensor.highlight_knee)
+            np.copyto(
+                e, np.float32(1.0), where=s.emissive[band]
+            )  # windows and lamps that are on show their colour
+            g = s.gain[band] * e
+            # albedo x gain per channel; cv2 with the gain merged to 3 channels: the same products, no slow
+            # broadcast over a last axis of length 3
+            cv2.multiply(s.albedo[band], cv2.merge([g, g, g]), dst=color[band])
+            if with_basis:
+                np.clip(color[band], 0.0, 255.0, out=sig[band])
+                _noise_sigma(sig[band], sensor, out=sigma[band])
         if self.floor_markers:
             self._paint_floor_markers(color, s.on_floor, response)
-        return StaticLayer(
-            color=color.astype(np.float32, copy=False), inv_depth=s.inv_depth, labels=s.labels, info=s.info
-        )
+        layer = StaticLayer(color=color, inv_depth=s.inv_depth, labels=s.labels, info=s.info)
+        if with_basis:
+            self._basis = (layer, sig, sigma)
+        return layer
 
     def _paint_floor_markers(
         self, color: NDArray[np.float32], on_floor: NDArray[np.bool_], response: NDArray[np.float32]
@@ -374,36 +758,48 @@ class CameraRenderer:
         frame_index: int = 0,
         with_labels: bool = True,
     ) -> tuple[NDArray[np.uint8], NDArray[np.int32] | None, dict[int, LabelInfo], BoxPx]:
-        """The image (and labels) inside ``roi`` (whole image when None) at ``t_s`` with the drone at ``drone``."""
+        """The image (and labels) inside ``roi`` (whole image when None) at ``t_s`` with the drone at ``drone``.
+
+        The drone is composited into a copy of the patch it covers only; the noise step reads the static layer
+        elsewhere and the patch inside it, with the same per-pixel draws either way.
+        """
         st = self.static(t_s)
         box = clip_box(roi, self.cal.size) if roi is not None else (0, 0, *self.cal.size)
         x0, y0, x1, y1 = box
-        color = st.color[y0:y1, x0:x1]
-        if drone is not None:
-            color = color.copy()  # the drone is composited into it; the noise step never writes to it
+        sig_full, sigma_full = self._noise_basis(st)
         labels = st.labels[y0:y1, x0:x1].copy() if with_labels else None
         info = dict(st.info)
+        patch = None
         if drone is not None:
             drone_label = len(info) + 1
             info[drone_label] = LabelInfo(DRONE_LABEL_KIND, "drone", "drone")
-            self._composite_drone(color, labels, st.inv_depth[y0:y1, x0:x1], box, drone, t_s, drone_label)
+            patch = self._composite_drone(
+                st.color[y0:y1, x0:x1], labels, st.inv_depth[y0:y1, x0:x1], box, drone, t_s, drone_label
+            )
         rng = np.random.default_rng([self.seed, frame_index, x0, y0])
-        image = self._noise(color, rng, self.params.sensor)
+        sig, sigma = sig_full[y0:y1, x0:x1], sigma_full[y0:y1, x0:x1]
+        draws, negate = _noise_window(rng, sig.shape)
+        image = np.empty(sig.shape, np.uint8)
+        _add_noise(sig, sigma, draws, negate, image)
+        if patch is not None:
+            sl, values = patch
+            psig = np.clip(values, 0.0, 255.0)
+            _add_noise(psig, _noise_sigma(psig, self.params.sensor), draws[sl], negate, image[sl])
         return image, labels, info, box
 
-    @staticmethod
-    def _noise(color: NDArray[np.float32], rng: np.random.Generator, s: SensorParams) -> NDArray[np.uint8]:
-        """Shot noise (Poisson, as Gaussian of variance gain x signal) plus read noise, then 8-bit quantisation."""
-        sig = np.clip(color, 0.0, 255.0)
-        sigma = sig * s.conversion_gain_dn_per_e  # in place from here: the same arithmetic, fewer temporaries
-        sigma += s.read_noise_dn**2
-        np.sqrt(sigma, out=sigma)
-        noisy = _noise_draws(rng, sig.shape)
-        noisy *= sigma
-        noisy += sig
-        noisy += 0.5
-        np.clip(noisy, 0, 255, out=noisy)
-        return noisy.astype(np.uint8)
+    def _noise_basis(self, st: StaticLayer) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        """The static layer's signal (clipped to 0..255 DN) and noise sigma (DN), computed once per static layer
+        (while lighting it, or here when floor markers were painted on it): frames only draw noise."""
+        if self._basis is None or self._basis[0] is not st:
+            sig = np.empty_like(st.color)
+            sigma = np.empty_like(st.color)
+            rows = max(1, _BAND_VALUES // int(np.prod(st.color.shape[1:])))
+            for r0 in range(0, len(sig), rows):  # in cache-sized bands of rows
+                band = slice(r0, r0 + rows)
+                np.clip(st.color[band], 0.0, 255.0, out=sig[band])
+                _noise_sigma(sig[band], self.params.sensor, out=sigma[band])
+            self._basis = (st, sig, sigma)
+        return self._basis[1], self._basis[2]
 
     def _drone_points(self, p: DronePose) -> dict[str, NDArray[np.float64]]:
         look = self.params.drone
@@ -452,14 +848,16 @@ class CameraRenderer:
         p: DronePose,
         t_s: float,
         label: int,
-    ) -> None:
+    ) -> tuple[tuple[slice, slice], NDArray[np.float32]] | None:
+        """The drone over ``color`` (read only): the window of ``color`` it changes and that window's new colour;
+        labels it covers are set to ``label`` in place. None when it is out of view."""
         look = self.params.drone
         sensor = self.params.sensor
         parts = self._drone_points(p)
         allpts = np.vstack(list(parts.values()))
         uv, front = self.cal.project(allpts)
         if not front.all():
-            return
+            return None
         half_t = sensor.exposure_s / 2
         vel = np.array([p.vx_mps, p.vy_mps, p.vz_mps])
         centre = np.array([p.x_m, p.y_m, p.z_m])
@@ -473,7 +871,7 @@ class CameraRenderer:
         bx0, by0, bx1, by1 = box
         ix0, iy0, ix1, iy1 = max(gx0, bx0), max(gy0, by0), min(gx1, bx1), min(gy1, by1)
         if ix1 <= ix0 or iy1 <= iy0:
-            return
+            return None
         ss = look.supersample
         pw, ph = gx1 - gx0, gy1 - gy0
 
@@ -524,7 +922,10 @@ class CameraRenderer:
         cv2.fillConvexPoly(pm, np.round(dst * 16).astype(np.int32), 1.0, cv2.LINE_AA, 4)
         plate_col = tex.astype(np.float32) / 255.0
         base = np.array(look.plate_bgr, np.float32)
-        tint = tint * (1 - pm[..., None]) + (plate_col[..., None] * base) * pm[..., None]
+        tint *= 1 - pm[..., None]  # the plate over what is below it (in place: the same arithmetic)
+        plate = plate_col[..., None] * base
+        plate *= pm[..., None]
+        tint += plate
         alpha = np.maximum(alpha, pm)
         # motion blur over the exposure: a line kernel along the image-space displacement
         length = float(np.hypot(*blur)) * ss
@@ -560,8 +961,7 @@ class CameraRenderer:
         occluded = bg_inv[dst_sl] > (1.0 / max(depth_c, 1e-3)) * 1.02
         a = np.where(occluded, 0.0, a)
         pre = np.where(occluded[..., None], 0.0, pre)
-        region = color[dst_sl]
-        color[dst_sl] = region * (1.0 - a[..., None]) + pre
         if labels is not None:
             lab = labels[dst_sl]
             lab[a > 0.5] = label
+        return dst_sl, (color[dst_sl] * (1.0 - a[..., None]) + pre).astype(np.float32, copy=False)

@@ -77,7 +77,10 @@ def box_faces(s: Solid, look: SceneLook) -> list[Face]:
     ]
     for k in range(4):
         a, b = p[k], p[(k + 1) % 4]
-        n = np.cross(b - a, np.array([0, 0, 1.0]))
+        d = b - a
+        n = np.array(
+            [d[1], -d[0], 0.0]
+        )  # (b - a) x z, written out: np.cross cost more than the rest of the face
         n /= np.linalg.norm(n)
         along_x = abs(n[0]) >= abs(n[1])
         shade = look.shade_side_x if along_x else look.shade_side_y
@@ -179,30 +182,49 @@ def _wall_faces(world: World, look: SceneLook) -> list[Face]:
     return faces
 
 
-def scene_faces(world: World, t_s: float, look: SceneLook) -> tuple[list[Face], dict[int, LabelInfo]]:
-    """All static faces at simulated time ``t_s`` and the label table (label id -> what it is)."""
+def room_faces(world: World, look: SceneLook) -> tuple[list[Face], dict[int, LabelInfo]]:
+    """The faces no trial stages: walls (label 0) with their windows and doors, then the furniture (labels 1..F).
+
+    Together with the floor and ceiling they are the part of a view a renderer can cache per camera and floor plan.
+    """
+    info: dict[int, LabelInfo] = {}
+    faces = _wall_faces(world, look)
+    for f in world.scenario.furniture:
+        r = f.rect
+        lid = len(info) + 1
+        info[lid] = LabelInfo("furniture", f.id, f.kind)
+        solid = Solid(
+            r.center,
+            (r.x1 - r.x0, r.y1 - r.y0, f.top_m),
+            0.0,
+            0.0,
+            FURNITURE_KINDS[f.kind].color_bgr,
+            lid,
+            0.08,
+        )
+        faces += box_faces(solid, look)
+    return faces, info
+
+
+def room_key(world: World) -> str:
+    """What :func:`room_faces` depends on in the scenario (rooms with their openings, furniture, ceiling height)."""
+    return world.scenario.model_dump_json(include={"rooms", "furniture", "ceiling_m"})
+
+
+def staged_faces(
+    world: World, t_s: float, look: SceneLook, first_label: int
+) -> tuple[list[Face], dict[int, LabelInfo]]:
+    """The faces of what exists at ``t_s`` beside the room: objects, people, the station (labels from
+    ``first_label``, in that order, as :func:`scene_faces` numbers them)."""
     sc = world.scenario
     info: dict[int, LabelInfo] = {}
     solids: list[Solid] = []
 
     def new_label(kind: str, ident: str, cls: str) -> int:
-        lid = len(info) + 1
+        lid = first_label + len(info)
         info[lid] = LabelInfo(kind, ident, cls)
         return lid
 
-    for f in sc.furniture:
-        r = f.rect
-        solids.append(
-            Solid(
-                r.center,
-                (r.x1 - r.x0, r.y1 - r.y0, f.top_m),
-                0.0,
-                0.0,
-                FURNITURE_KINDS[f.kind].color_bgr,
-                new_label("furniture", f.id, f.kind),
-                0.08,
-            )
-        )
     for o in world.objects_at(t_s):
         w, d, h = o.dims_m
         if o.state == "tipped":
@@ -234,10 +256,17 @@ def scene_faces(world: World, t_s: float, look: SceneLook) -> tuple[list[Face], 
                 0.04,
             )
         )
-    faces = _wall_faces(world, look)
+    faces: list[Face] = []
     for s in solids:
         faces += box_faces(s, look)
     return faces, info
+
+
+def scene_faces(world: World, t_s: float, look: SceneLook) -> tuple[list[Face], dict[int, LabelInfo]]:
+    """All static faces at simulated time ``t_s`` (room first, then what is staged) and the label table."""
+    faces, info = room_faces(world, look)
+    more, more_info = staged_faces(world, t_s, look, len(info) + 1)
+    return faces + more, {**info, **more_info}
 
 
 def static_key(world: World, t_s: float, refresh_s: float) -> tuple[tuple[str, ...], int]:
