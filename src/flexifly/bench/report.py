@@ -356,8 +356,9 @@ def results_markdown(doc: dict[str, Any], segmentation: dict[str, Any] | None = 
         "",
         performance_table(doc),
         "",
-        "Executions per battery = 1 / (mean fraction of a full battery one execution drains). Execution time = "
-        "model time + drone time. The seed splits time only in its in-the-wild table: "
+        "Executions per battery = 1 / (mean fraction of a full pack's energy one execution draws, battery swaps "
+        "included). Execution time = model time + drone time (watches: + response time, see above). The seed "
+        "splits time only in its in-the-wild table: "
         + ", ".join(f"{c} {m:.2f} s + {d:.2f} s" for c, (m, d) in paper.TIME_SPLIT_IN_THE_WILD.items())
         + " (model + drone).",
         "",
