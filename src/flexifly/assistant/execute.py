@@ -469,7 +469,11 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
             for c in VISUAL_CUES.get((lg.modality, lg.decision is Decision.MAXIMUM), ())
         )
     )
-    seen = sorted(ctx.look([*labels, *hints]), key=lambda p: -p.score)
+    kinds = {f.kind for f in ctx.space.world.scenario.furniture}
+    furniture = [label for label in labels if label.replace(" ", "_") in kinds]
+    cues = list(dict.fromkeys([*hints, *(label for label in labels if label not in furniture)]))
+    # looked up apart, so a kettle is not merged into the counter it stands on
+    seen = sorted(ctx.look(cues) + ctx.look(furniture), key=lambda p: -p.score)
     surfaces = fixtures(ctx, labels)
     rects = [_furniture_under(ctx, s) for s in surfaces]
     used: set[int] = set()
@@ -477,7 +481,7 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
     for s, r in zip(surfaces, rects, strict=True):
         on = [p for p in seen if r is not None and r.contains(p.x_m, p.y_m)]
         used.update(id(p) for p in on)
-        pick = next((p for p in on if p.label in hints), None) or next(
+        pick = next((p for p in on if p.label in cues), None) or next(
             (p for p in on if p.label == s.label), None
         )
         first.append(dataclasses.replace(pick, label=s.label, z_m=s.z_m) if pick else s)
