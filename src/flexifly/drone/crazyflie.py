@@ -800,7 +800,8 @@ _SIM_ONLY = frozenset({"start", "fields", "seed", "renderer", "surfaces", "cover
 
 
 def from_address(address: Address, **kwargs: Any) -> CrazyflieDrone:
-    """Registry factory for ``radio://`` and ``udp://`` (``localizer=`` is required; ``carrier=`` optional).
+    """Registry factory for ``radio://`` and ``udp://`` (``localizer=`` is required; ``carrier=`` optional: a
+    :class:`~flexifly.drone.base.CarrierBoard` or the address of one served over the network, ``tcp://HOST:PORT``).
 
     Simulation-only keywords (``start``, ``fields``, ``seed``, ...) are accepted and ignored so that the same call
     builds either backend. Query parameters of the address are not passed to cflib.
@@ -820,5 +821,9 @@ def from_address(address: Address, **kwargs: Any) -> CrazyflieDrone:
         raise ConfigError(f"{address.raw}: unknown option(s) {sorted(unknown)}; known: {sorted(allowed)}")
     for key in _SIM_ONLY:
         kwargs.pop(key, None)
+    if isinstance(kwargs.get("carrier"), str):  # the Pi's board served over Wi-Fi: "tcp://pi.local:7070"
+        from flexifly.drone.carrier_net import from_address as carrier_at
+
+        kwargs["carrier"] = carrier_at(Address.parse(kwargs["carrier"]))
     uri = f"{address.scheme}://{address.netloc}{address.path}"
     return CrazyflieDrone(uri, localizer, **kwargs)
