@@ -6,7 +6,7 @@ import numpy as np
 
 from flexifly.assistant.perception import Perception, layout_changed
 from flexifly.assistant.space import SimSpace
-from flexifly.cameras.render import _noise_draws
+from flexifly.cameras.render import _noise_window
 from flexifly.world.generator import make_trial
 
 
@@ -44,9 +44,13 @@ def test_whole_image_crop_needs_no_segmentation() -> None:
 
 
 def test_frame_noise_is_standard_normal_and_differs_per_frame() -> None:
-    draws = [_noise_draws(np.random.default_rng([7, i]), (720, 1280, 3)) for i in range(3)]
+    def draws_for(seed: list[int]) -> np.ndarray:
+        window, negate = _noise_window(np.random.default_rng(seed), (720, 1280, 3))
+        return -window if negate else window
+
+    draws = [draws_for([7, i]) for i in range(3)]
     for d in draws:
         assert abs(float(d.mean())) < 0.01 and abs(float(d.std()) - 1.0) < 0.01
     assert not np.array_equal(draws[0], draws[1]) and not np.array_equal(draws[1], draws[2])
-    again = _noise_draws(np.random.default_rng([7, 0]), (720, 1280, 3))
+    again = draws_for([7, 0])
     assert np.array_equal(again, draws[0])  # deterministic for a seed

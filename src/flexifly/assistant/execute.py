@@ -27,7 +27,7 @@ from flexifly.mission.plan import plan_mission
 from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
-from flexifly.world.model import Box
+from flexifly.world.model import Furniture
 from flexifly.world.quantities import UNITS, Quantity
 
 #: crops asked about by the camera baseline and by the others
@@ -257,14 +257,7 @@ def _along_surface(ctx: LegContext, place: Place) -> list[Place]:
     small furniture stay one point)."""
     if place.from_detector:
         return [place]
-    f = next(
-        (
-            f
-            for f in ctx.space.world.scenario.furniture
-            if f.kind == place.label.replace(" ", "_") and f.rect.contains(place.x_m, place.y_m)
-        ),
-        None,
-    )
+    f = _furniture_under(ctx, place)
     if f is None:
         return [place]
     r = f.rect
@@ -475,7 +468,7 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
     # looked up apart, so a kettle is not merged into the counter it stands on
     seen = sorted(ctx.look(cues) + ctx.look(furniture), key=lambda p: -p.score)
     surfaces = fixtures(ctx, labels)
-    rects = [_furniture_under(ctx, s) for s in surfaces]
+    rects = [f.rect if (f := _furniture_under(ctx, s)) is not None else None for s in surfaces]
     used: set[int] = set()
     first: list[Place] = []
     for s, r in zip(surfaces, rects, strict=True):
@@ -494,12 +487,12 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
     return out[:MAX_SENSE_POINTS]
 
 
-def _furniture_under(ctx: LegContext, place: Place) -> Box | None:
-    """The footprint of the floor-plan furniture of ``place``'s kind that holds it."""
+def _furniture_under(ctx: LegContext, place: Place) -> Furniture | None:
+    """The floor-plan furniture of ``place``'s kind whose footprint holds it."""
     kind = place.label.replace(" ", "_")
     return next(
         (
-            f.rect
+            f
             for f in ctx.space.world.scenario.furniture
             if f.kind == kind and f.rect.contains(place.x_m, place.y_m)
         ),

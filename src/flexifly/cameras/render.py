@@ -71,12 +71,6 @@ def _noise_window(rng: np.random.Generator, shape: tuple[int, ...]) -> tuple[NDA
     return _noise_bank[off : off + n].reshape(shape), bool(rng.random() < 0.5)
 
 
-def _noise_draws(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArray[np.float32]:
-    """``shape`` standard normal values for one frame, from the shared bank (fresh draws when larger than it)."""
-    window, negate = _noise_window(rng, shape)
-    return -window if negate else window.copy()
-
-
 def _noise_sigma(
     sig: NDArray[np.float32], s: SensorParams, out: NDArray[np.float32] | None = None
 ) -> NDArray[np.float32]:
