@@ -12,6 +12,8 @@ from flexifly.cli.output import emit, log
 from flexifly.errors import ConfigError, MissingExtraError
 
 DEFAULT_DB = Path("flexifly.db")
+#: the web app's simulator runs this many simulated seconds per second, so a person can watch a flight
+WATCHABLE_SIM_PACE = 4.0
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
 
@@ -50,7 +52,7 @@ def _deployment(path: Path, scenario: str, seed: int):  # -> (DeploymentConfig, 
         raise ConfigError(f"--config {path}: seed must be an integer, got {seed!r}")
     if "k" in doc and (not isinstance(doc["k"], int) or isinstance(doc["k"], bool) or doc["k"] < 1):
         raise ConfigError(f"--config {path}: k must be a positive integer, got {doc['k']!r}")
-    pace = doc.get("sim_pace", 0.0)
+    pace = doc.setdefault("sim_pace", WATCHABLE_SIM_PACE)
     if not isinstance(pace, (int, float)) or isinstance(pace, bool) or pace < 0:
         raise ConfigError(f"--config {path}: sim_pace must be a number >= 0, got {pace!r}")
     for key, value in doc.items():
@@ -75,11 +77,12 @@ def serve(
     ),
     cors: list[str] = typer.Option([], "--cors", help="browser origin allowed to call the API (repeatable)"),
     log_level: str = typer.Option("info", help="uvicorn log level"),
-    sim_speed: float = typer.Option(
-        4.0,
+    sim_speed: float | None = typer.Option(
+        None,
         "--sim-speed",
         min=0.0,
-        help="simulator: simulated seconds per second, so a flight can be watched (0: fastest)",
+        help="simulator: simulated seconds per second, so a flight can be watched (0: fastest; default: the "
+        "config file's sim_pace, else 4)",
     ),
 ) -> None:
     """Serve the web app and its HTTP API over the assistant (the simulator unless --config says otherwise)."""
@@ -100,7 +103,9 @@ def serve(
     deployment = None
     if config is not None:
         deployment, scenario, seed = _deployment(config, scenario, seed)
-    deployment = dataclasses.replace(deployment or DeploymentConfig(), sim_pace=sim_speed)
+    deployment = deployment or DeploymentConfig(sim_pace=WATCHABLE_SIM_PACE)
+    if sim_speed is not None:
+        deployment = dataclasses.replace(deployment, sim_pace=sim_speed)
     session = Session(scenario=scenario, seed=seed, store=store, config=deployment)
     loopback = host in LOOPBACK
     settings = WebSettings(
