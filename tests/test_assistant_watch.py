@@ -27,3 +27,22 @@ def test_spill_alert_goes_out_mid_patrol_as_soon_as_a_point_reads_high() -> None
     # the alert's time is the reading's, before the drone was back on its pad
     assert leg.event_s < session.space.drone.clock.now_s()
     assert leg.locations and leg.ambient is not None
+
+
+def test_cameras_see_the_puddle_and_the_drone_flies_straight_there_to_confirm() -> None:
+    trial = make_trial(
+        "chemical_spill", 103, "office"
+    )  # spills at 46.3 s, while the MQ-3 warms up on the pad
+    assert trial.truth.event_s is not None and trial.truth.event_s < 60.0
+    session = Session("office", seed=1, trial=trial)
+    events: list = []
+    result = session.ask(trial.truth.command, on_event=events.append)
+    (leg,) = result.legs
+    planned = [e.data["stages"][0]["targets"] for e in events if e.kind.value == "mission_planned"]
+    # one sortie, to the puddle the cameras saw and an ambient reference, not a patrol of every surface
+    assert len(planned) == 1 and len(planned[0]) == 2
+    (spot,) = trial.truth.target_xy_m
+    (loc,) = leg.locations
+    assert ((loc.x_m - spot[0]) ** 2 + (loc.y_m - spot[1]) ** 2) ** 0.5 < 0.6
+    # seen at the next 30 s look, confirmed by the sensor: well under one patrol's time
+    assert leg.event_s is not None and 0.0 <= leg.event_s - trial.truth.event_s < 60.0

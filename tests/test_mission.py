@@ -171,6 +171,26 @@ def test_low_battery_in_flight_returns_then_finishes() -> None:
     assert len(res.done()) == 10
 
 
+def test_goal_reached_ends_the_mission_early_docked() -> None:
+    """A search that found its object flies no further: the rest is skipped as not needed, the drone docks."""
+    ts = tuple(Target(f"p{i}", 1.0 + i, 2.0) for i in range(4))
+    drone = SimDrone(PAD, HotSpot(), seed=4)
+    station = SimStation(PAD, "grooved", seed=4)
+    plan = plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD)
+    seen: list[str] = []
+    ex = MissionExecutor(
+        drone, station, on_point=lambda p: seen.append(p.target.id), goal_reached=lambda: len(seen) >= 2
+    )
+    res = ex.run(plan)
+    assert res.status is MissionStatus.GOAL_REACHED and res.final_state is FinalState.DOCKED
+    assert len(res.done()) == 2 and seen == [p.target.id for p in res.done()]
+    skipped = [p for p in res.points if p.status is PointStatus.SKIPPED]
+    assert len(skipped) == 2 and all("goal reached" in p.note for p in skipped)
+    assert not drone.flying
+    full, _ = _run([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], seed=4)
+    assert full.status is MissionStatus.COMPLETED and res.duration_s < full.duration_s - 5.0
+
+
 def test_bench_cli_json(tmp_path) -> None:
     out = subprocess.run(
         [

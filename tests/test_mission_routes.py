@@ -186,3 +186,17 @@ def test_bench_reports_realistic_and_random_ratios() -> None:
         assert 0.0 < row["length_ratio"] <= 1.0 and 0.0 < row["time_ratio"] <= 1.0
         assert row["time_ratio"] <= row["sortie_time_ratio"] <= 1.0  # shared dwell dilutes the gain
     assert doc["length_ratio"] < 1.0
+
+
+def test_reference_point_is_clear_of_the_sources_and_near_the_way() -> None:
+    from flexifly.mission.layouts import REFERENCE_CLEARANCE_M, reference_point
+
+    world = World.load("office")
+    pad = world.scenario.station.at[:2]
+    sink = next(f for f in world.scenario.furniture if f.kind == "sink")
+    place = (sink.center[0], sink.center[1], sink.top_m + 0.3)
+    ref = reference_point(world, [place], place[2])
+    assert math.dist(ref[:2], place[:2]) >= REFERENCE_CLEARANCE_M
+    assert world.surface_height_m(ref[0], ref[1]) == 0 and not world.in_no_fly(*ref)
+    detour = math.dist(pad, ref[:2]) + math.dist(ref[:2], place[:2]) - math.dist(pad, place[:2])
+    assert detour < 1.0  # the grid point farthest from the sink (the old rule) was a detour of 9 m

@@ -20,10 +20,12 @@ from flexifly.assistant.perception import PER_CAMERA, Perception, Place, Snapsho
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import SimSpace
+from flexifly.drone.modules import module_for_quantity
 from flexifly.drone.sim import SimDrone
 from flexifly.mission.executor import MissionExecutor
+from flexifly.mission.layouts import reference_point
 from flexifly.mission.obstacles import scenario_obstacles
-from flexifly.mission.plan import plan_mission
+from flexifly.mission.plan import FlightModel, plan_mission
 from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
@@ -48,6 +50,8 @@ VISUAL_CUES: dict[tuple[Modality, bool], tuple[str, ...]] = {
     (Modality.PM25, True): ("pan", "pot"),
     (Modality.ALCOHOL, True): ("puddle",),
 }
+#: what the cameras see appear when a watched event happens (a watch sends the drone to confirm it)
+EVENT_CUES: dict[Modality, tuple[str, ...]] = {Modality.ALCOHOL: ("puddle",)}
 NO_FLY_MARGIN_M = 0.35  # keep targets this far from no-fly zones (the route planner inflates them by 0.3 m)
 PLAN_MERGE_RADIUS_M = 0.45
 SURFACE_SPACING_M = 0.7  # sensing points along a long surface for "area" questions
@@ -87,16 +91,22 @@ class LegContext:
         return self.system == "flexifly"
 
     def look(
-        self, targets: Sequence[str], fresh: bool = False, places_from_plan: bool = False
+        self,
+        targets: Sequence[str],
+        fresh: bool = False,
+        places_from_plan: bool = False,
+        big: bool = False,
     ) -> list[Place]:
         """Snapshot (once per leg unless ``fresh``) and locate ``targets`` with this system's crops; with
         ``places_from_plan`` add the floor plan's furniture of those kinds (seats, the stove, benches), which the
-        crops may cut off, merged with what the cameras found."""
+        crops may cut off, merged with what the cameras found. ``big`` targets (people, a spill) are read in each
+        camera's own view, which shows them well enough without segmenting."""
         if self.snapshot is None or fresh:
             self.snapshot = self.perception.snapshot()
         method = METHOD_BY_SYSTEM[self.system]
-        if self.system != "camera" and targets and all(t.startswith("person") for t in targets):
-            method = PER_CAMERA  # people are big: each camera's own view shows them well enough
+        people = bool(targets) and all(t.startswith("person") for t in targets)
+        if self.system != "camera" and (big or people):
+            method = PER_CAMERA
         places = self.perception.locate(self.snapshot, list(targets), method)
         if places_from_plan:  # the floor plan's position wins where a camera detection matches a plan item
             plan = fixtures(self, targets)
@@ -175,9 +185,9 @@ class LegContext:
                 on_point(p)
 
         t0 = self.now_s
-        result = MissionExecutor(drone, self.space.station, on_point=point, cancelled=self.cancelled).run(
-            plan
-        )
+        result = MissionExecutor(
+            drone, self.space.station, on_point=point, cancelled=self.cancelled, goal_reached=until
+        ).run(plan)
         self.drone_time_s += self.now_s - t0
         for sw in result.swaps:
             self.emit(EventKind.SWAP, {"ok": sw.ok, "attached": sw.attached, "duration_s": sw.duration_s})
@@ -208,21 +218,12 @@ def _pid(place: Place) -> str:
 
 
 def _reference_point(ctx: LegContext, places: Sequence[Place], z_m: float) -> Target:
-    """An ambient reference: the free grid point farthest from every candidate and source-like cue."""
-    b = ctx.space.world.scenario.bounds
-    best, best_d = None, -1.0
-    for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7):
-        for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6):
-            if ctx.space.world.surface_height_m(float(x), float(y)) > 0 or ctx.space.world.in_no_fly(
-                float(x), float(y), z_m
-            ):
-                continue
-            d = min((math.hypot(x - p.x_m, y - p.y_m) for p in places), default=10.0)
-            if d > best_d:
-                best, best_d = (float(x), float(y)), d
-    if best is None:
-        best = (b.center[0], b.center[1])
-    return Target("ambient", best[0], best[1], z_m)
+    """An ambient reference clear of every candidate and close to the drone's way (see ``reference_point``)."""
+    pad = getattr(ctx.space, "pad", None)
+    x, y, z = reference_point(
+        ctx.space.world, [(p.x_m, p.y_m, p.z_m) for p in places], z_m, (pad.x_m, pad.y_m) if pad else None
+    )
+    return Target("ambient", x, y, z)
 
 
 def _evidence(place: Place, point: PointResult | None, q: Quantity | None) -> CandidateEvidence:
@@ -730,47 +731,147 @@ class _Watch:
             self.found = (p, pt, rd, self.ambient, alert_s)
 
 
+def _alert(
+    leg: Leg, index: int, q: Quantity, found: tuple[Place, PointResult, Any, Measured, float]
+) -> LegOutcome:
+    p, pt, rd, ref_m, alert_s = found
+    return _outcome(
+        index,
+        "surveillance",
+        leg.modality.value,
+        "done",
+        summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
+        f"{rd.value:.0f} {rd.unit} vs {ref_m.value:.0f} ambient, at t = {alert_s:.0f} s.",
+        locations=[_loc(p)],
+        candidates=[_evidence(p, pt, q)],
+        event_s=alert_s,
+        ambient=ref_m.value,
+    )
+
+
+def _sortie(
+    ctx: LegContext,
+    index: int,
+    leg: Leg,
+    places: Sequence[Place],
+    watch: _Watch,
+) -> MissionResult:
+    """One watch sortie reading ``places`` and an ambient reference; the drone turns back at the first hit."""
+    q = _quantity(leg)
+    targets = [_sense_point(ctx, p, leg.modality, False) for p in places]
+    ref = _reference_point(ctx, places, targets[0].z_m)
+    watch.place_of = {t.id: p for p, t in zip(places, targets, strict=True)}
+    res = ctx.fly(
+        [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))],
+        on_point=watch.on_point,
+        until=lambda: watch.found is not None,
+    )
+    for pt in res.points:  # points read before this sortie's ambient reference
+        watch.check(pt)
+    return res
+
+
+def _patrol_fits(ctx: LegContext, last: MissionResult | None, end_s: float) -> bool:
+    """Whether another patrol like ``last`` would end within the watch, a battery service first included when the
+    battery could not fly it (a spare's swap, or an hour of charging when no spare is charged)."""
+    if last is None:
+        return True
+    flight_s = last.duration_s - sum(b.duration_s for b in last.battery_services)
+    drone = ctx.space.drone
+    service_s = 0.0
+    if drone.module is not None:
+        power = drone.module.drone_power_w + drone.module.module_power_w
+        if last.energy_j > drone.usable_energy_j(power) * (1.0 - FlightModel().reserve_fraction):
+            service_s = ctx.space.station.battery_service_estimate_s(drone)
+    return ctx.now_s + service_s + flight_s <= end_s
+
+
+def _new_cues(ctx: LegContext, labels: Sequence[str], known: list[Place]) -> list[Place]:
+    """Visual cues (a puddle) the cameras see now that were not there before (each is reported once)."""
+    fresh = [
+        c
+        for c in ctx.look(labels, fresh=True, big=True)
+        if all(math.hypot(c.x_m - k.x_m, c.y_m - k.y_m) >= PLAN_MERGE_RADIUS_M for k in known)
+    ]
+    known.extend(fresh)
+    return fresh
+
+
+def _prepare_module(ctx: LegContext, q: Quantity) -> None:
+    """Fit the watch's sensor module at the station now, so it warms up on the pad while the cameras watch (a
+    failed swap is left to the first sortie, which retries and reports it)."""
+    drone = ctx.space.drone
+    name = module_for_quantity(q).name
+    if not drone.flying and (drone.module is None or drone.module.name != name):
+        t0 = ctx.now_s
+        if ctx.space.station.dock(drone).seated:
+            ctx.space.station.swap_module(drone, name)
+        ctx.drone_time_s += ctx.now_s - t0
+
+
+def _drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], end_s: float) -> LegOutcome:
+    """Camera + FlexiFly watch. While the drone is docked the ceiling cameras look every PATROL_PERIOD_S on the
+    watch's clock; a new visual cue (a puddle) sends the drone straight there to confirm with its sensor. The drone
+    also patrols the candidate places whenever its sensor is warm and a patrol (with the battery service it needs)
+    would end within the watch, for events no camera sees (fumes, smoke)."""
+    q = _quantity(leg)
+    watch = _Watch(q, leg.threshold_above_ambient or 0.0)
+    cue_labels = EVENT_CUES.get(leg.modality, ())
+    t_start = ctx.now_s
+    known = ctx.look(cue_labels, big=True) if cue_labels else []
+    pending: list[Place] = []
+    last: MissionResult | None = None
+    _prepare_module(ctx, q)
+
+    looked_s = t_start
+
+    def next_tick() -> float:
+        return t_start + (math.floor((ctx.now_s - t_start) / PATROL_PERIOD_S + 1e-9) + 1) * PATROL_PERIOD_S
+
+    def on_tick() -> bool:
+        """Docked on the watch's clock: these frames are the ones the camera-only systems see too (shared)."""
+        k = (ctx.now_s - t_start) / PATROL_PERIOD_S
+        return abs(k - round(k)) < 1e-6 and ctx.now_s - looked_s >= PATROL_PERIOD_S - 1e-6
+
+    while ctx.now_s < end_s and not ctx.cancelled():
+        if cue_labels and on_tick():
+            looked_s = ctx.now_s
+            pending.extend(_new_cues(ctx, cue_labels, known))
+        while pending and ctx.now_s < end_s:
+            _sortie(ctx, index, leg, [pending.pop(0)], watch)
+            if watch.found is not None:
+                return _alert(leg, index, q, watch.found)
+        module = ctx.space.drone.module
+        warm = (
+            module is None or q not in module.quantities or ctx.space.drone.carrier.ready_at_s(q) <= ctx.now_s
+        )
+        if places and warm and _patrol_fits(ctx, last, end_s):
+            last = _sortie(ctx, index, leg, places, watch)
+            if watch.found is not None:
+                return _alert(leg, index, q, watch.found)
+        ctx.wait(max(next_tick() - ctx.now_s, 0.0))
+    return _outcome(
+        index,
+        "surveillance",
+        leg.modality.value,
+        "done",
+        summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
+    )
+
+
 def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
-    """Watch until the event or the end of the watch: patrols with the sensor (FlexiFly) or snapshots."""
+    """Watch until the event or the end of the watch: drone patrols guided by the cameras (FlexiFly), static
+    sensors, or camera snapshots."""
     q = _quantity(leg)
     labels = [t.label for t in leg.targets] or ["table"]
     places = ctx.look(labels, places_from_plan=True)[:MAX_PATROL_POINTS]
     threshold = leg.threshold_above_ambient or 0.0
     end_s = ctx.now_s + (leg.watch_s or 600.0)
+    if ctx.system == "flexifly":
+        return _drone_watch(ctx, index, leg, places, end_s)
     grid = SensorGrid(ctx, q, seed=index) if ctx.system == "sensor" else None
-    patrol_s = 0.0  # how long the last patrol took, battery service included
-    watch = _Watch(q, threshold)
     while ctx.now_s < end_s and not ctx.cancelled():
-        if ctx.system == "flexifly" and places:
-            if patrol_s and ctx.now_s + patrol_s > end_s:
-                break  # another patrol would end after the watch (and eat into the spares for nothing)
-            targets = [_sense_point(ctx, p, leg.modality, False) for p in places]
-            ref = _reference_point(ctx, places, targets[0].z_m)
-            watch.place_of = {t.id: p for p, t in zip(places, targets, strict=True)}
-            t0 = ctx.now_s
-            res = ctx.fly(
-                [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))],
-                on_point=watch.on_point,
-                until=lambda: watch.found is not None,
-            )
-            patrol_s = ctx.now_s - t0
-            for pt in res.points:  # points read before this patrol's ambient reference
-                watch.check(pt)
-            if watch.found is not None:
-                p, pt, rd, ref_m, alert_s = watch.found
-                return _outcome(
-                    index,
-                    "surveillance",
-                    leg.modality.value,
-                    "done",
-                    summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
-                    f"{rd.value:.0f} {rd.unit} vs {ref_m.value:.0f} ambient, at t = {alert_s:.0f} s.",
-                    locations=[_loc(p)],
-                    candidates=[_evidence(p, pt, q)],
-                    event_s=alert_s,
-                    ambient=ref_m.value,
-                )
-        elif grid is not None and places:
+        if grid is not None and places:
             values = grid.at([(p.x_m, p.y_m) for p in places], ctx.now_s)
             ambient = float(np.median(grid.read(ctx.now_s)))
             k = int(np.argmax(values))
@@ -811,7 +912,6 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         leg.modality.value,
         "done",
         summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
-        locations=[_loc(p) for p in places][:0],
     )
 
 

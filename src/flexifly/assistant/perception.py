@@ -8,6 +8,7 @@ asked about.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Sequence
@@ -165,25 +166,34 @@ class Perception:
         A watch takes a snapshot every few tens of seconds of a room that mostly stays put; when the new mosaic shows
         the same layout as this perception's previous one (``layout_changed``), its masks and crops are kept instead
         of segmenting again (the crops are still read from the new pixels), as change-gated surveillance does."""
-        t_s = round(float(getattr(getattr(self.cameras[0], "scene", None), "now", lambda: -1.0)()), 6)
+        scene = getattr(self.cameras[0], "scene", None)
+        t_s = round(float(getattr(scene, "now", lambda: -1.0)()), 6)
+        if getattr(scene, "drone_pose", lambda: None)() is not None:
+            t_s = -1.0  # the drone is in view: this frame is this system's own, not shared
         if self.cache is not None and t_s >= 0 and t_s in self.cache:
-            self._last = self.cache[t_s]
+            shared = self.cache[t_s]
+            self._last = self._reuse(self._last, shared, copy=True) if shared._masks is None else shared
             return self._last
-        snap = self._snapshot()
-        prev = self._last
-        basis = prev._basis or prev if prev is not None else None
-        if (
-            prev is not None
-            and basis is not None
-            and prev._masks is not None
-            and not layout_changed(basis, snap)
-        ):
-            snap._basis = basis
-            snap._masks = prev._masks
-            snap._regions.update({m: r for m, r in prev._regions.items() if m != PER_CAMERA})
+        snap = self._reuse(self._last, self._snapshot())
         if self.cache is not None and t_s >= 0:
             self.cache[t_s] = snap
         self._last = snap
+        return snap
+
+    @staticmethod
+    def _reuse(prev: Snapshot | None, snap: Snapshot, copy: bool = False) -> Snapshot:
+        """``snap`` with ``prev``'s masks and crops when its layout is unchanged since their basis (a ``copy`` of
+        ``snap`` for a shared snapshot, which stays as it is for the systems sharing it)."""
+        basis = prev._basis or prev if prev is not None else None
+        if prev is None or basis is None or prev._masks is None or layout_changed(basis, snap):
+            return snap
+        if copy:
+            snap = dataclasses.replace(snap, _regions=dict(snap._regions))
+        snap._basis = basis
+        snap._masks = prev._masks
+        snap._regions.update(
+            {m: r for m, r in prev._regions.items() if m != PER_CAMERA and m not in snap._regions}
+        )
         return snap
 
     def _snapshot(self) -> Snapshot:

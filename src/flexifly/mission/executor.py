@@ -59,6 +59,10 @@ class _Stop(Exception):
         self.state = state
 
 
+class _Done(Exception):
+    """Internal: the caller's goal was reached; the drone is docked."""
+
+
 class _ReturnHome(Exception):
     """Internal: low battery; go back to the pad."""
 
@@ -74,15 +78,18 @@ class MissionExecutor:
         model: FlightModel | None = None,
         on_point: Callable[[PointResult], None] | None = None,
         cancelled: Callable[[], bool] | None = None,
+        goal_reached: Callable[[], bool] | None = None,
     ) -> None:
         """``on_point`` hears each point as it is done; ``cancelled`` is polled before each point (the drone then
-        returns, lands and the mission ends as cancelled with what it measured)."""
+        returns, lands and the mission ends as cancelled with what it measured); ``goal_reached`` likewise, polled
+        after each point, ends the mission early as GOAL_REACHED (a search that found its object flies no further)."""
         self.drone = drone
         self.station = station
         self.config = config or ExecutorConfig()
         self.model = model or FlightModel()
         self._on_point = on_point
         self._cancelled = cancelled or (lambda: False)
+        self._goal_reached = goal_reached or (lambda: False)
 
     # -- bookkeeping -----------------------------------------------------------------------------------------------
     def _fault(self, kind: FaultKind, detail: str) -> None:
@@ -276,7 +283,7 @@ class MissionExecutor:
                     )
                     self._airborne = True
                     self._check(res)
-                    while remaining and not self._cancelled():
+                    while remaining and not self._cancelled() and not self._goal_reached():
                         target = remaining[0]
                         point = self._act(stage, target, self._leg_of(stage, target))
                         self._points.append(point)
@@ -298,6 +305,8 @@ class MissionExecutor:
                         )
                     )
                 self._return_and_land()
+                if self._goal_reached():
+                    raise _Done
                 if self._cancelled():
                     self._fault(
                         FaultKind.CANCELLED, "stopped on request (cancelled, or its goal was reached)"
@@ -322,7 +331,7 @@ class MissionExecutor:
         self.drone.connect()
         self._trace()
         final = FinalState.DOCKED
-        stopped = False
+        stopped = goal = False
         try:
             if not self.drone.flying and not self.station.dock(self.drone).seated:
                 self._fault(FaultKind.LANDING_FAILED, "the drone does not sit in the funnel at the start")
@@ -345,6 +354,8 @@ class MissionExecutor:
                 self._fly_stage(stage)
         except _Stop as stop:
             final, stopped = stop.state, True
+        except _Done:
+            goal = True
         done_ids = {(p.leg, p.target.id) for p in self._points}
         for stage in plan.stages:
             for leg in stage.legs:
@@ -354,13 +365,20 @@ class MissionExecutor:
                     ):
                         self._points.append(
                             PointResult(
-                                t, leg.name, leg.kind, stage.module, PointStatus.SKIPPED, note="not reached"
+                                t,
+                                leg.name,
+                                leg.kind,
+                                stage.module,
+                                PointStatus.SKIPPED,
+                                note="not needed: goal reached" if goal else "not reached",
                             )
                         )
         # a point interrupted (e.g. by a low battery) and redone later counts once, as done
         wanted = {(p.leg, p.target.id) for p in self._points}
         done = {(p.leg, p.target.id) for p in self._points if p.status is PointStatus.DONE}
-        if done == wanted and not stopped:
+        if goal:
+            status = MissionStatus.GOAL_REACHED
+        elif done == wanted and not stopped:
             status = MissionStatus.COMPLETED
         elif stopped:
             status = MissionStatus.ABORTED

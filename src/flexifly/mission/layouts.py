@@ -18,6 +18,7 @@ the planner's cruise height; the no-fly rectangles are the scenario's footprints
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
 
@@ -107,17 +108,37 @@ def surface_tiles(world: World) -> list[XYZ]:
     return tiles
 
 
-def reference_point(world: World, places: list[XYZ], z_m: float) -> XYZ:
-    """The ambient reference of a patrol: the free 7 x 6 grid point farthest from every watched place."""
+#: an ambient reference this far from every watched place: a source's near field falls as e^(-r/L)/r
+#: (world/fields.py), so at 3 m it adds about a tenth of its excess at the 0.3-0.5 m sensing point
+REFERENCE_CLEARANCE_M = 3.0
+
+
+def reference_point(
+    world: World, places: Sequence[XYZ], z_m: float, pad_xy: tuple[float, float] | None = None
+) -> XYZ:
+    """The ambient reference of a patrol or state check (m): the free 7 x 6 grid point at least
+    :data:`REFERENCE_CLEARANCE_M` from every watched place that adds the least flying to the trip from the pad
+    (``pad_xy``; default the scenario's station) to the places; without one that far, the point farthest from them."""
     b = world.scenario.bounds
-    best, best_d = None, -1.0
+    if pad_xy is None and world.scenario.station is not None:
+        pad_xy = (world.scenario.station.at[0], world.scenario.station.at[1])
+    best, best_key = None, (1, 0.0)
     for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7):
         for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6):
             if world.surface_height_m(float(x), float(y)) > 0 or world.in_no_fly(float(x), float(y), z_m):
                 continue
             d = min((math.hypot(x - p[0], y - p[1]) for p in places), default=10.0)
-            if d > best_d:
-                best, best_d = (float(x), float(y)), d
+            key = (1, -d)
+            if d >= REFERENCE_CLEARANCE_M and pad_xy is not None:
+                key = (
+                    0,
+                    min(
+                        math.dist(pad_xy, (x, y)) + math.dist((x, y), p[:2]) - math.dist(pad_xy, p[:2])
+                        for p in places
+                    ),
+                )
+            if best is None or key < best_key:
+                best, best_key = (float(x), float(y)), key
     if best is None:
         best = (b.center[0], b.center[1])
     return (best[0], best[1], z_m)

@@ -1,4 +1,5 @@
-"""Segmentation backends, chosen by address: ``graph://`` (default, OpenCV) or ``sam://PATH`` (Segment Anything).
+"""Segmentation backends, chosen by address: ``graph://`` (default, OpenCV), ``sam://PATH`` (Segment Anything) or
+``selective://`` (selective search proposals as box masks).
 
 A segmenter turns an image (H x W x 3 uint8, RGB or BGR alike) into a list of :class:`~flexifly.vision.types.Mask`.
 """
@@ -21,6 +22,7 @@ SEGMENTERS: Registry[Segmenter] = Registry(
     {
         "graph": "flexifly.vision.seg_graph:create",
         "sam": "flexifly.vision.seg_sam:create",
+        "selective": "flexifly.vision.seg_selective:create",
     },
 )
 

@@ -95,3 +95,8 @@ class GroundStation(ABC):
     @abstractmethod
     def service_battery(self, drone: Drone, min_soc: float = 0.95) -> BatteryServiceResult:
         """Give the drone a battery with at least ``min_soc`` (swap a charged spare, else charge in place)."""
+
+    @abstractmethod
+    def battery_service_estimate_s(self, drone: Drone, min_soc: float = 0.95) -> float:
+        """Seconds :meth:`service_battery` would take now (0 when the battery already has ``min_soc``), so a
+        planner can tell a quick swap from an hour of charging before it commits to another sortie."""

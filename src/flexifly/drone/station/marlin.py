@@ -166,6 +166,7 @@ class MarlinStationConfig:
     slots: tuple[SlotContent, ...] = ()
     slot_pitch_mm: float = 60.0  # conveyor travel (E axis) between neighbouring slots
     conveyor_feed_mm_min: float = 6000.0
+    charge_rate_c: float = 1.0  # the charger's rate in C (capacity per hour): a full charge in about an hour
     gripper_down_z_mm: float = 5.0
     gripper_up_z_mm: float = 45.0  # module pressed onto the drone's connector
     gripper_feed_mm_min: float = 1500.0
@@ -307,6 +308,11 @@ class MarlinStation(GroundStation):
         finally:
             self.link.send(f"M42 P{pin} S0")
         return BatteryServiceResult(BatteryService.CHARGE, drone.clock.now_s() - t0, drone.battery().soc)
+
+    def battery_service_estimate_s(self, drone: Drone, min_soc: float = 0.95) -> float:
+        """Charging in place at the pack's :attr:`MarlinStationConfig.charge_rate_c` (Crazyflie: about 1C)."""
+        soc = drone.battery().soc
+        return 0.0 if soc >= min_soc else (min_soc - soc) * 3600.0 / self.config.charge_rate_c
 
 
 def open_port(address: Address, timeout_s: float = 0.2) -> SerialPort:

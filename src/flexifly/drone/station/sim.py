@@ -243,6 +243,16 @@ class SimStation(GroundStation):
         self._charge_spares(sim.clock.now_s())
         return BatteryServiceResult(BatteryService.CHARGE, sim.clock.now_s() - t0, pack.soc)
 
+    def battery_service_estimate_s(self, drone: Drone, min_soc: float = 0.95) -> float:
+        sim = self._sim(drone)
+        self._charge_spares(sim.clock.now_s())
+        pack = sim.battery_pack
+        if pack.soc >= min_soc:
+            return 0.0
+        if any(b.soc >= min_soc for b in self._spares):
+            return self.params.station.battery_swap_s
+        return (min_soc - pack.soc) * 3600.0 / pack.params.charge_rate_c
+
 
 def from_address(address: Address, **kwargs: object) -> SimStation:
     """Registry factory for ``sim://?pad=grooved`` (keywords go to :class:`SimStation`; ``pad`` is required)."""
