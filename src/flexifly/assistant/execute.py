@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from flexifly.assistant.analysis import Measured, above_reference, combined_rank, pick_extreme
-from flexifly.assistant.perception import PER_CAMERA, Perception, Place, Snapshot
+from flexifly.assistant.perception import PER_CAMERA, Perception, Place, Snapshot, merge_places
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import SimSpace
@@ -466,8 +466,11 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
     kinds = {f.kind for f in ctx.space.world.scenario.furniture}
     furniture = [label for label in labels if label.replace(" ", "_") in kinds]
     cues = list(dict.fromkeys([*hints, *(label for label in labels if label not in furniture)]))
-    # looked up apart, so a kettle is not merged into the counter it stands on
-    seen = sorted(ctx.look(cues) + ctx.look(furniture), key=lambda p: -p.score)
+    # looked up apart, so a kettle is not merged into the counter it stands on; hints also in each camera's own
+    # view, since the crops need not cover the whole mosaic (a kettle outside every crop is seen there)
+    seen = sorted(
+        merge_places(ctx.look(cues) + ctx.look(cues, big=True)) + ctx.look(furniture), key=lambda p: -p.score
+    )
     surfaces = fixtures(ctx, labels)
     rects = [f.rect if (f := _furniture_under(ctx, s)) is not None else None for s in surfaces]
     used: set[int] = set()
