@@ -114,7 +114,7 @@ class MissionStatus(StrEnum):
     COMPLETED = "completed"  # every point done
     PARTIAL = "partial"  # some points done, the drone back in a known state
     ABORTED = "aborted"  # stopped by a fault before finishing
-    GOAL_REACHED = "goal_reached"  # stopped early because the caller's goal was met (e.g. the object was found)
+    GOAL_REACHED = "goal_reached"  # stopped early: the caller's goal was met (the object was found)
 
 
 class FinalState(StrEnum):
