@@ -266,6 +266,7 @@ class _CameraSampling:
     box: tuple[slice, slice]
     map1: NDArray[np.int16]
     map2: NDArray[np.uint16]
+    #: (h, w, 3): the per-pixel weight repeated per colour channel (blending is then a plain product, no broadcast)
     weight: NDArray[np.float32]
     mask: NDArray[np.bool_]
     src_idx: NDArray[np.intp]
@@ -480,7 +481,7 @@ def _build_sampling(
         iv = np.clip(np.rint(sub[..., 1][mask]), 0, h - 1).astype(np.intp)
         for a in (m1, m2, mask, iu):
             a.setflags(write=False)
-        wt = np.ascontiguousarray(weights[i][box])
+        wt = np.ascontiguousarray(np.repeat(weights[i][box][..., None], 3, axis=2))
         wt.setflags(write=False)
         cams.append(_CameraSampling(box, m1, m2, wt, mask, iv * w + iu))
     return _Sampling(tuple(cams), best, heights)
@@ -513,12 +514,14 @@ def stitch(
         if cs.weight.size == 0:
             continue
         img = cv2.remap(fr.image, cs.map1, cs.map2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        acc[cs.box] += img.astype(np.float32) * cs.weight[..., None]
+        # the same float32 products as img.astype(np.float32) * weight[..., None], without the slow broadcast
+        acc[cs.box] += np.multiply(img, cs.weight, dtype=np.float32)
         if labels is not None and fr.labels is not None:
             sub = labels[cs.box]
             sub[cs.mask] = fr.labels.labels.reshape(-1)[cs.src_idx]
             info.update(fr.labels.info)
-    image = np.clip(acc + 0.5, 0, 255).astype(np.uint8)
+    acc += 0.5
+    image = np.clip(acc, 0, 255, out=acc).astype(np.uint8)
     return FloorMap(
         image=image,
         provenance=layout.provenance,

@@ -129,11 +129,17 @@ def ground(
     def detect(item: tuple[np.ndarray, LabelLayer | None]) -> Detections:
         return detector.detect(np.ascontiguousarray(item[0]), [target], item[1])
 
-    with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-        answers = list(pool.map(ask, crops))
+    if workers <= 1:  # in this thread, in order: what a one-thread pool does, without a thread per call
+        answers = [ask(c) for c in crops]
         t3 = time.perf_counter()
         yes = [i for i, a in enumerate(answers) if a.present]
-        dets = list(pool.map(detect, [crops[i] for i in yes]))
+        dets = [detect(crops[i]) for i in yes]
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            answers = list(pool.map(ask, crops))
+            t3 = time.perf_counter()
+            yes = [i for i, a in enumerate(answers) if a.present]
+            dets = list(pool.map(detect, [crops[i] for i in yes]))
     t4 = time.perf_counter()
     boxes, scores, owner, from_det = [], [], [], []
     for i, d in zip(yes, dets, strict=True):

@@ -27,6 +27,8 @@ sinusoids of 20-60 min periods) and vary smoothly in space (a few random Fourier
 from __future__ import annotations
 
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,6 +76,12 @@ DRIFT: dict[Quantity, tuple[float, float]] = {
 }
 _DRIFT_PERIODS_S = (1260.0, 2230.0, 3590.0)
 _EVAPORATION_STEPS = 8  # a decaying emission is split into this many steps over 3 e-folding times
+#: point sets at least this large keep their light geometry (a ceiling camera's 80 x 45 light-sampling grid is 3600
+#: points, re-lit every simulated minute); smaller ones (a sensor module's 5 points, moving) are computed afresh
+GEOMETRY_CACHE_MIN_POINTS = 256
+#: point sets kept per field model (six ceiling cameras, each with its current and previous set of objects); about
+#: 4 MB each for 3600 points and three windows
+GEOMETRY_CACHE_SIZE = 12
 
 
 def saturation_vapour_g_m3(temp_c: NDArray[np.float64] | float) -> NDArray[np.float64]:
@@ -179,6 +187,8 @@ class FieldModel:
             Quantity.ALCOHOL: a.alcohol_ppm,
         }
         self._last_temperature: tuple[float, bytes, NDArray[np.float64]] | None = None
+        self._geometries: OrderedDict[bytes, _PointGeometry] = OrderedDict()
+        self._geometry_lock = threading.Lock()
         rng = np.random.default_rng(scenario.seed + 7919)
         self._drift_phase = {q: rng.uniform(0, 2 * math.pi, len(_DRIFT_PERIODS_S)) for q in Quantity}
         self._modes = {
@@ -274,11 +284,11 @@ class FieldModel:
             last = self._last_temperature
             if last is not None and last[0] == t_s and last[1] == key:
                 return last[2].copy()
+        if quantity is Quantity.LIGHT:
+            return self._light(self._geometry(pts), t_s)
         rooms = self.rooms_of(pts)
         if quantity is Quantity.HUMIDITY:
             return self._humidity(pts, rooms, t_s)
-        if quantity is Quantity.LIGHT:
-            return self._light(pts, rooms, t_s)
         total = self._ambient(quantity, pts, t_s) + self._transported(quantity, pts, rooms, t_s)
         if quantity is Quantity.TEMPERATURE:
             total = total + self._sun_warming(pts, rooms, t_s)
@@ -288,15 +298,23 @@ class FieldModel:
     def excess(self, quantity: Quantity, points_m: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
         """What the sources add above ambient at the points (vapour density in g/m³ for humidity)."""
         pts = np.atleast_2d(np.asarray(points_m, dtype=np.float64))
-        rooms = self.rooms_of(pts)
         if quantity is Quantity.LIGHT:
-            return self._light(pts, rooms, t_s) - self._ambient(quantity, pts, t_s)
+            return self._light(self._geometry(pts), t_s) - self._ambient(quantity, pts, t_s)
+        rooms = self.rooms_of(pts)
         total = self._transported(quantity, pts, rooms, t_s)
         if quantity is Quantity.TEMPERATURE:
             total = total + self._sun_warming(pts, rooms, t_s)
         return total
 
-    def _ambient(self, quantity: Quantity, pts: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
+    def _ambient(
+        self,
+        quantity: Quantity,
+        pts: NDArray[np.float64],
+        t_s: float,
+        spatial: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """Ambient level at the points: base + slow drift, times/plus the smooth spatial term (``spatial``: that
+        term already computed for these points by :meth:`_spatial`)."""
         base = self._base[quantity]
         drift_amp, space_amp = DRIFT[quantity]
         phases = self._drift_phase[quantity]
@@ -307,11 +325,16 @@ class FieldModel:
             )
             / len(phases)
         )
-        k, ph = self._modes[quantity]
-        spatial = np.cos(pts[:, :2] @ k.T + ph).mean(axis=1)
+        if spatial is None:
+            spatial = self._spatial(quantity, pts)
         if quantity is Quantity.LIGHT:
             return (base + drift) * (1 + space_amp * spatial)
         return base + drift + space_amp * spatial
+
+    def _spatial(self, quantity: Quantity, pts: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The smooth spatial variation (mean of a few Fourier modes, in [-1, 1]) at the points."""
+        k, ph = self._modes[quantity]
+        return np.cos(pts[:, :2] @ k.T + ph).mean(axis=1)
 
     def _transported(
         self, quantity: Quantity, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
@@ -360,10 +383,10 @@ class FieldModel:
         )
         return direction, elevation
 
-    def _sunlit_lux(
-        self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
-    ) -> NDArray[np.float64]:
+    def _sunlit_lux(self, g: _PointGeometry, t_s: float) -> NDArray[np.float64]:
+        """Direct sun (lux) at the points ``g``: a beam through every window aperture the sun shines in by."""
         direction, elevation = self.sun(t_s)
+        pts = g.pts
         out = np.zeros(len(pts))
         if elevation <= 0 or self.scenario.ambient.sun_lux <= 0:
             return out
@@ -376,14 +399,12 @@ class FieldModel:
         facing = -toward > 0  # the sun is outside this window
         if not facing.any():
             return out
-        s = np.einsum("nwk,wk->nw", w.origin[None, :, :] - pts[:, None, :], w.inward) / np.where(
-            facing, toward, 1.0
-        )
+        s = g.sun_offset() / np.where(facing, toward, 1.0)
         hit = pts[:, None, :] + s[:, :, None] * direction
         u = np.einsum("nwk,wk->nw", hit - w.origin[None, :, :], w.along)
         lit = (
             facing[None, :]
-            & (rooms[:, None] == w.room[None, :])
+            & g.sun_rooms()
             & (s > 0)
             & (u >= 0)
             & (u <= w.width[None, :])
@@ -395,31 +416,111 @@ class FieldModel:
     def _sun_warming(
         self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
     ) -> NDArray[np.float64]:
-        return SUN_WARMING_K_PER_KLUX * self._sunlit_lux(pts, rooms, t_s) / 1000.0
+        g = _PointGeometry(self, pts, rooms)
+        return SUN_WARMING_K_PER_KLUX * self._sunlit_lux(g, t_s) / 1000.0
 
-    def _light(self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float) -> NDArray[np.float64]:
-        total = self._ambient(Quantity.LIGHT, pts, t_s)
-        for lamp in self._lamps:
+    def _geometry(self, pts: NDArray[np.float64]) -> _PointGeometry:
+        """The time-independent light geometry of ``pts``: kept for point sets of at least
+        :data:`GEOMETRY_CACHE_MIN_POINTS` (a camera's light-sampling grid, asked again at every relight), made afresh
+        (and computed only as far as needed) for small ones such as a drone's sensor module."""
+        if len(pts) < GEOMETRY_CACHE_MIN_POINTS:
+            return _PointGeometry(self, pts)
+        key = pts.tobytes()
+        with self._geometry_lock:
+            g = self._geometries.get(key)
+            if g is not None:
+                self._geometries.move_to_end(key)
+                return g
+        g = _PointGeometry(self, pts.copy())
+        with self._geometry_lock:
+            self._geometries[key] = g
+            while len(self._geometries) > GEOMETRY_CACHE_SIZE:
+                self._geometries.popitem(last=False)
+        return g
+
+    def _light(self, g: _PointGeometry, t_s: float) -> NDArray[np.float64]:
+        """Illuminance (lux) at the points ``g`` at ``t_s``: ambient, lamps that are on, window daylight, sun."""
+        total = self._ambient(Quantity.LIGHT, g.pts, t_s, g.spatial())
+        for i, lamp in enumerate(self._lamps):
             if not _on(lamp.intervals, t_s):
                 continue
-            d = lamp.position_m - pts
-            dist2 = np.einsum("ij,ij->i", d, d) + 0.01
-            cos_t = np.clip(d[:, 2] / np.sqrt(dist2), 0.0, 1.0)
-            total += np.where(rooms == lamp.room, lamp.intensity_cd * cos_t / dist2, 0.0)
+            total += g.lamp(i)
         _, elevation = self.sun(t_s)
         outside = self.scenario.ambient.daylight_lux * max(
             math.sin(math.radians(max(elevation, 0.0)) * 2.0), 0.1
         )
         luminance = GLAZING_TRANSMISSION * 0.5 * outside / math.pi  # vertical glazing sees half the sky
-        for w in self._windows:
-            d = w.grid_m[None, :, :] - pts[:, None, :]  # (N, 12, 3)
+        for i, w in enumerate(self._windows):
+            cos_w, cos_p, dist2, in_room = g.window(i)
+            e = (luminance * w.cell_area_m2 * cos_w * cos_p / dist2).sum(axis=1)
+            total += np.where(in_room, e, 0.0)
+        return total + self._sunlit_lux(g, t_s)
+
+
+class _PointGeometry:
+    """What the light at a fixed set of points (N, 3) m needs that does not depend on time: their rooms, the
+    ambient spatial term, each lamp's contribution (lamps are on or off, never dimmed), each window's cosines and
+    distances, and the sun-ray offsets to the window planes. Each part is computed on first use by exactly the
+    expressions the light model always used, so a cached part gives bit-identical light."""
+
+    def __init__(self, model: FieldModel, pts: NDArray[np.float64], rooms: NDArray[np.int64] | None = None):
+        self.model = model
+        self.pts = pts
+        self._rooms = rooms
+        self._spatial: NDArray[np.float64] | None = None
+        self._lamps: dict[int, NDArray[np.float64]] = {}
+        self._windows: dict[int, tuple[NDArray[np.float64], ...]] = {}
+        self._sun_offset: NDArray[np.float64] | None = None
+        self._sun_rooms: NDArray[np.bool_] | None = None
+
+    @property
+    def rooms(self) -> NDArray[np.int64]:
+        if self._rooms is None:
+            self._rooms = self.model.rooms_of(self.pts)
+        return self._rooms
+
+    def spatial(self) -> NDArray[np.float64]:
+        if self._spatial is None:
+            self._spatial = self.model._spatial(Quantity.LIGHT, self.pts)
+        return self._spatial
+
+    def lamp(self, i: int) -> NDArray[np.float64]:
+        """Illuminance (lux) of lamp ``i`` (when on) at the points: E = I cos(theta) / d^2 in its room."""
+        term = self._lamps.get(i)
+        if term is None:
+            lamp = self.model._lamps[i]
+            d = lamp.position_m - self.pts
+            dist2 = np.einsum("ij,ij->i", d, d) + 0.01
+            cos_t = np.clip(d[:, 2] / np.sqrt(dist2), 0.0, 1.0)
+            term = self._lamps[i] = np.where(self.rooms == lamp.room, lamp.intensity_cd * cos_t / dist2, 0.0)
+        return term
+
+    def window(self, i: int) -> tuple[NDArray[np.float64], ...]:
+        """Window ``i``'s (N, 12) cosines at the aperture cells and at the points, squared distances, and whether
+        each point is in the window's room."""
+        geo = self._windows.get(i)
+        if geo is None:
+            w = self.model._windows[i]
+            d = w.grid_m[None, :, :] - self.pts[:, None, :]  # (N, 12, 3)
             dist2 = np.einsum("ijk,ijk->ij", d, d) + 0.01
             dist = np.sqrt(dist2)
             cos_w = np.clip(-(d @ w.inward) / dist, 0.0, 1.0)
             cos_p = np.clip(d[..., 2] / dist, 0.0, 1.0)
-            e = (luminance * w.cell_area_m2 * cos_w * cos_p / dist2).sum(axis=1)
-            total += np.where(rooms == w.room, e, 0.0)
-        return total + self._sunlit_lux(pts, rooms, t_s)
+            geo = self._windows[i] = (cos_w, cos_p, dist2, self.rooms == w.room)
+        return geo
+
+    def sun_offset(self) -> NDArray[np.float64]:
+        """(N, W) signed distance from each point to each window's plane along the inward normal."""
+        if self._sun_offset is None:
+            w = self.model._win
+            self._sun_offset = np.einsum("nwk,wk->nw", w.origin[None, :, :] - self.pts[:, None, :], w.inward)
+        return self._sun_offset
+
+    def sun_rooms(self) -> NDArray[np.bool_]:
+        """(N, W) whether each point is in each window's room."""
+        if self._sun_rooms is None:
+            self._sun_rooms = self.rooms[:, None] == self.model._win.room[None, :]
+        return self._sun_rooms
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,8 @@ Built-in scenarios live in ``flexifly/world/scenarios/*.yaml``; ``load_scenario`
 from __future__ import annotations
 
 import re
+import threading
+from collections import OrderedDict
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -61,8 +63,30 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     return parse_scenario(text, str(path))
 
 
+#: validated scenarios by (text, source): every benchmark trial loads the same built-in file, and parsing it (YAML
+#: twice: values and line marks) took 25-40 ms a trial; a cache hit returns a deep copy, equal field by field
+_PARSED: OrderedDict[tuple[str, str], Scenario] = OrderedDict()
+_PARSED_MAX = 8
+_PARSED_LOCK = threading.Lock()
+
+
 def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
     """Parse and validate scenario YAML ``text``; ``source`` names it in errors."""
+    key = (text, source)
+    with _PARSED_LOCK:
+        hit = _PARSED.get(key)
+        if hit is not None:
+            _PARSED.move_to_end(key)
+    if hit is None:
+        hit = _parse_scenario(text, source)
+        with _PARSED_LOCK:
+            _PARSED[key] = hit
+            while len(_PARSED) > _PARSED_MAX:
+                _PARSED.popitem(last=False)
+    return hit.model_copy(deep=True)
+
+
+def _parse_scenario(text: str, source: str) -> Scenario:
     try:
         node = yaml.compose(text, Loader=_Yaml12Loader)
         data = yaml.load(text, Loader=_Yaml12Loader)
