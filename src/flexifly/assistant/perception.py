@@ -27,8 +27,10 @@ from flexifly.vision.segmentation import create_segmenter
 from flexifly.vision.types import MaskSet, Region
 from flexifly.world.world import World
 
-#: segmenter for the 1 cm/px mosaic: no downscale and small segments, so phone-sized objects get their own masks
-MOSAIC_SEGMENTER = "graph://?max_side=0&min_size=40"
+#: segmenter for the 1 cm/px mosaic: worked at 800 px on the longer side (1.25 cm/px for the office) with segments
+#: down to 26 px there, the same 0.4 dm² of floor as 40 px at full size, so phone-sized objects still get their own
+#: masks; 20 % less wall time than full size on find-phone/find-key (30 trials each, accuracy within a trial)
+MOSAIC_SEGMENTER = "graph://?max_side=800&min_size=26"
 #: candidates closer than this on the floor are one place (the same object seen in two crops or cameras)
 MERGE_RADIUS_M = 0.25
 PER_CAMERA = "per-camera"

@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from flexifly.assistant import execute as ex
-from flexifly.assistant.perception import Perception
+from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
 from flexifly.assistant.planning.plan import Modality, TaskClass
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
@@ -42,7 +42,7 @@ class DeploymentConfig:
     llm: str = "rules://"
     vlm: str = "sim://"
     detector: str = "sim://"
-    segmenter: str = "graph://?max_side=0&min_size=40"
+    segmenter: str = MOSAIC_SEGMENTER
     k: int = 5
     sim_pace: float = 0.0  # simulator: simulated seconds per wall-clock second (0: as fast as possible)
 

@@ -50,6 +50,10 @@ class DynamicsParams:
     step_s: float = (
         0.02  # 50 Hz simulation step (Crazyflie high-level setpoints run at 100 Hz; 50 Hz is enough)
     )
+    #: on the ground nothing moves: the battery rests, the IMU bias walks and camera fixes come in, all exact per
+    #: step length (the noise terms are Ornstein-Uhlenbeck steps for dt), so waits on the pad step 0.25 s at a time
+    #: (under ``lost_after_s``, every step brings a fix)
+    ground_step_s: float = 0.25
     max_speed_xy_m_s: float = 0.6  # indoor cruise, Crazyflie high-level commander demos use 0.3-1.0 m/s
     max_speed_z_m_s: float = 0.4
     max_accel_m_s2: float = 1.5  # horizontal: gentle tilt (~9°) suited to rooms with people; vertical up

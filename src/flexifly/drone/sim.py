@@ -268,7 +268,11 @@ class SimDrone(Drone):
     def wait(self, duration_s: float) -> None:
         if self._flying:
             raise HardwareError("wait() is for the ground; use hover() in flight")
-        self._run(duration_s, lambda: False)
+        t_end = self.clock.now_s() + duration_s
+        big = self.params.dynamics.ground_step_s
+        while self.clock.now_s() + big <= t_end + 1e-9:
+            self._step(big)
+        self._run(t_end - self.clock.now_s(), lambda: False)
 
     def take_off(self, height_m: float | None = None) -> MoveResult:
         self._require_connected()
