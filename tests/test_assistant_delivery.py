@@ -54,3 +54,19 @@ def test_a_person_beside_a_no_fly_zone_gets_the_payload_beside_them() -> None:
     for leg in result.legs:
         loc = leg.locations[0]
         assert math.hypot(loc.x_m - tx, loc.y_m - ty) <= 0.6
+
+
+def test_two_kettles_on_one_counter_are_both_sensed_and_the_boiling_one_wins() -> None:
+    """A cold kettle beside the boiling one on the kitchen counter: each visible hint on a surface is a sensing
+    point, so the warmest area is the counter, not a sunlit bench elsewhere."""
+    from flexifly.assistant.session import Session
+    from flexifly.world.generator import make_trial
+
+    trial = make_trial("poison_warmest", 260946871, "office")
+    session = Session("office", seed=1, trial=trial)
+    result = session.ask(trial.truth.command)
+    assert result.ground_truth is not None and result.ground_truth["correct"], [
+        leg.summary for leg in result.legs
+    ]
+    sensed = [c for c in result.legs[0].candidates if c.label == "counter"]
+    assert len(sensed) >= 2

@@ -223,3 +223,14 @@ def test_bench_cli_json(tmp_path) -> None:
     assert doc["landing"]["grooved"]["max_offset_m"] >= doc["landing"]["plain"]["max_offset_m"]
     assert doc["swap_time_median_s"] <= 15 and doc["swap_success_rate"] >= 0.95
     assert (tmp_path / "drone_mission.png").stat().st_size > 10_000
+
+
+def test_a_point_that_brings_the_drone_down_on_the_pad_ends_docked_not_in_a_crash() -> None:
+    """A sensing point below the pad's top (a low ambient reference placed over the station) lands the drone on
+    the funnel; the mission records the failed point and carries on from the pad."""
+    ts = (Target("on-pad", PAD.x_m, PAD.y_m, PAD.z_m - 0.1), Target("b", 2.0, 2.0))
+    res, drone = _run([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], seed=5)
+    assert res.final_state is FinalState.DOCKED and not drone.flying
+    status = {p.target.id: p.status for p in res.points}
+    assert status == {"on-pad": PointStatus.FAILED, "b": PointStatus.DONE}
+    assert not any(f.kind is FaultKind.BATTERY_DEPLETED for f in res.faults)

@@ -16,7 +16,14 @@ from typing import Any
 import numpy as np
 
 from flexifly.assistant.analysis import Measured, above_reference, combined_rank, pick_extreme
-from flexifly.assistant.perception import PER_CAMERA, Perception, Place, Snapshot, merge_places
+from flexifly.assistant.perception import (
+    MERGE_RADIUS_M,
+    PER_CAMERA,
+    Perception,
+    Place,
+    Snapshot,
+    merge_places,
+)
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import SimSpace
@@ -475,6 +482,7 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
     rects = [f.rect if (f := _furniture_under(ctx, s)) is not None else None for s in surfaces]
     used: set[int] = set()
     first: list[Place] = []
+    extra: list[Place] = []  # more hints on a surface (a cold kettle beside the boiling one): each is sensed
     for s, r in zip(surfaces, rects, strict=True):
         on = [p for p in seen if r is not None and r.contains(p.x_m, p.y_m)]
         used.update(id(p) for p in on)
@@ -482,13 +490,17 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
             (p for p in on if p.label == s.label), None
         )
         first.append(dataclasses.replace(pick, label=s.label, z_m=s.z_m) if pick else s)
+        extra.extend(
+            dataclasses.replace(p, label=s.label, z_m=s.z_m) for p in on if p.label in cues and p is not pick
+        )
     others = [p for p in seen if id(p) not in used]
     tiles = [q for s in surfaces for q in _along_surface(ctx, s)]
     out: list[Place] = []
-    for p in first + others + tiles:
-        if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= PLAN_MERGE_RADIUS_M for q in out):
+    for p in first + extra + others + tiles:  # two hints apart on one counter are two points
+        radius = MERGE_RADIUS_M if len(out) < len(first) + len(extra) else PLAN_MERGE_RADIUS_M
+        if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= radius for q in out):
             out.append(p)
-    return out[:MAX_SENSE_POINTS]
+    return out[: max(MAX_SENSE_POINTS, len(first) + len(extra))]
 
 
 def _furniture_under(ctx: LegContext, place: Place) -> Furniture | None:
@@ -890,14 +902,10 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                     event_s=ctx.now_s,
                     ambient=ambient,
                 )
-        elif ctx.system in ("camera", "arck"):
-            cues = ctx.look(VISUAL_CUES.get((leg.modality, True), ()), fresh=True)
-            cues = [
-                c
-                for c in cues
-                if c.label == "puddle" or any(math.hypot(c.x_m - p.x_m, c.y_m - p.y_m) < 0.6 for p in places)
-            ]
-            if cues and (leg.modality is Modality.ALCOHOL):
+        elif ctx.system in ("camera", "arck") and leg.modality in EVENT_CUES:
+            # the cameras can only report what they see appear (a puddle); smoke or fumes they do not see
+            cues = ctx.look(EVENT_CUES[leg.modality], fresh=True)
+            if cues:
                 c = cues[0]
                 return _outcome(
                     index,

@@ -102,10 +102,13 @@ class MissionExecutor:
     # -- motion with fault handling --------------------------------------------------------------------------------
     def _check(self, res: MoveResult) -> None:
         if res.interrupted_by is DroneEventKind.BATTERY_DEPLETED or (
-            not self.drone.flying and self._airborne
+            not self.drone.flying and self._airborne and self.drone.battery().depleted
         ):
             self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery")
             raise _Stop(FinalState.DOWN)
+        if not self.drone.flying and self._airborne:  # set down on a surface on the way (the pad, a table)
+            self._airborne = False
+            raise HardwareError("the drone touched down before reaching its target")
         if res.interrupted_by is DroneEventKind.LOST_LOCALISATION:
             self._hold()
         elif res.interrupted_by is DroneEventKind.LOW_BATTERY:
@@ -165,6 +168,12 @@ class MissionExecutor:
             self._go(target.x_m, target.y_m, z)
 
     def _return_and_land(self) -> None:
+        if not self.drone.flying:  # it came down during the sortie (touched a surface): docked or landed away
+            self._airborne = False
+            if self.station.dock(self.drone).seated:
+                return
+            self._fault(FaultKind.LANDING_FAILED, "the drone came down away from the pad")
+            raise _Stop(FinalState.LANDED_AWAY)
         self._returning = True
         try:
             self._land_at_station()

@@ -111,14 +111,17 @@ def surface_tiles(world: World) -> list[XYZ]:
 #: an ambient reference this far from every watched place: a source's near field falls as e^(-r/L)/r
 #: (world/fields.py), so at 3 m it adds about a tenth of its excess at the 0.3-0.5 m sensing point
 REFERENCE_CLEARANCE_M = 3.0
+#: ... and this far from the pad, so a low reference (0.3 m over the floor for a puddle) is never on the station
+PAD_CLEARANCE_M = 0.8
 
 
 def reference_point(
     world: World, places: Sequence[XYZ], z_m: float, pad_xy: tuple[float, float] | None = None
 ) -> XYZ:
     """The ambient reference of a patrol or state check (m): the free 7 x 6 grid point at least
-    :data:`REFERENCE_CLEARANCE_M` from every watched place that adds the least flying to the trip from the pad
-    (``pad_xy``; default the scenario's station) to the places; without one that far, the point farthest from them."""
+    :data:`REFERENCE_CLEARANCE_M` from every watched place (and :data:`PAD_CLEARANCE_M` from the pad) that adds the
+    least flying to the trip from the pad (``pad_xy``; default the scenario's station) to the places; without one
+    that far, the point farthest from them."""
     b = world.scenario.bounds
     if pad_xy is None and world.scenario.station is not None:
         pad_xy = (world.scenario.station.at[0], world.scenario.station.at[1])
@@ -126,6 +129,8 @@ def reference_point(
     for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7):
         for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6):
             if world.surface_height_m(float(x), float(y)) > 0 or world.in_no_fly(float(x), float(y), z_m):
+                continue
+            if pad_xy is not None and math.dist(pad_xy, (x, y)) < PAD_CLEARANCE_M:
                 continue
             d = min((math.hypot(x - p[0], y - p[1]) for p in places), default=10.0)
             key = (1, -d)
