@@ -32,6 +32,7 @@ from flexifly.mission.route import (
 )
 from flexifly.world import World
 from flexifly.world.quantities import Quantity
+from flexifly.world.world import OCCUPIED_RADIUS_M
 
 
 @pytest.fixture(scope="module")
@@ -127,14 +128,20 @@ def test_layouts_match_what_the_assistant_flies() -> None:
         tiles = execute._surface_tiles(ctx, ())
         np.testing.assert_allclose(mine[LayoutFamily.SURFACES], _flown(ctx, tiles))
         seat_kinds = sorted({f.kind for f in world.seats()})
-        places = execute.fixtures(ctx, seat_kinds)
+        sitting = [h.at for h in world.scenario.people if h.posture == "sitting"]
+        places = [  # the assistant drops the seats it sees somebody sitting on
+            p
+            for p in execute.fixtures(ctx, seat_kinds)
+            if all(math.dist((p.x_m, p.y_m), h) >= OCCUPIED_RADIUS_M for h in sitting)
+        ]
         seats = [execute._sense_point(ctx, p, Modality.TEMPERATURE, True) for p in places]
         np.testing.assert_allclose(mine[LayoutFamily.SEATS], _flown(ctx, seats))
         places = execute.fixtures(ctx, list(EVENTS["spill"].targets))[: execute.MAX_PATROL_POINTS]
         patrol = [execute._sense_point(ctx, p, Modality.ALCOHOL, False) for p in places]
         patrol.append(execute._reference_point(ctx, places, patrol[0].z_m))
         np.testing.assert_allclose(mine[LayoutFamily.PATROL], _flown(ctx, patrol))
-        assert all(len(points) >= 5 for points in mine.values())
+        # the route goal counts candidate sets of 5 or more (the lab has 4 free seats: one is taken)
+        assert all(len(points) >= (5 if name != "lab" else 4) for points in mine.values())
 
 
 def test_planned_tours_beat_closest_first_on_real_layouts(
@@ -180,7 +187,7 @@ def test_plan_mission_tours_the_office_search_in_sorties() -> None:
 def test_bench_reports_realistic_and_random_ratios() -> None:
     doc = route_layouts(seed=0, quick=True)
     assert set(doc["by_family"]) == {"seats", "surfaces", "patrol"}
-    assert len(doc["by_layout"]) == 9
+    assert len(doc["by_layout"]) == 8  # 3 spaces x 3 families, less the lab seats (4 free: under 5)
     for row in doc["by_layout"].values():
         assert row["n"] >= 5
         assert 0.0 < row["length_ratio"] <= 1.0 and 0.0 < row["time_ratio"] <= 1.0

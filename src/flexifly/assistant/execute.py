@@ -38,6 +38,7 @@ from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
 from flexifly.world.model import Furniture
 from flexifly.world.quantities import UNITS, Quantity
+from flexifly.world.world import OCCUPIED_RADIUS_M
 
 #: crops asked about by the camera baseline and by the others
 METHOD_BY_SYSTEM = {
@@ -549,8 +550,13 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     first = legs[0][1]
     labels = [t.label for t in first.targets] or ["chair"]
     seats = all(t.label in ("chair", "sofa", "stool", "armchair") for t in first.targets)
-    if seats:
-        places = ctx.look(labels, places_from_plan=True)
+    if seats:  # free seats: one the cameras see somebody sitting on is not an answer (nor a place to fly to)
+        people = ctx.look(["person"])
+        places = [
+            p
+            for p in ctx.look(labels, places_from_plan=True)
+            if all(math.hypot(p.x_m - h.x_m, p.y_m - h.y_m) >= OCCUPIED_RADIUS_M for h in people)
+        ]
     else:
         places = _area_candidates(ctx, labels, [lg for _, lg in legs])
     outcomes: list[LegOutcome] = []

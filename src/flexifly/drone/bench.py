@@ -301,7 +301,7 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         "swap_time_median_s": round(float(np.median(all_durations)), 2) if all_durations else None,
         "swap_success_rate": round(swap_ok / (2 * swaps_per_pad), 3),
         "drop_offset_median_m": round(float(np.median(drops)), 4),
-        # tours on the built-in spaces' real candidate sets (all have >= 5 points); random points under *_random
+        # tours on the built-in spaces' real candidate sets (those with >= 5 points); random points under *_random
         "route_length_vs_nearest": routes["length_ratio"],
         "route_time_vs_nearest": routes["time_ratio"],
         "route_sortie_time_vs_nearest": routes["sortie_time_ratio"],

@@ -4,8 +4,8 @@ The assistant (:mod:`flexifly.assistant.execute`, a layer above this one, so not
 planner three kinds of point sets; this module rebuilds them from a scenario's floor plan with the same rules and
 numbers (``tests/test_mission_routes.py`` checks they match the assistant's own functions):
 
-- ``seats`` ("where is the warmest place to sit?"): every seat of the floor plan (chairs, stools, sofas,
-  armchairs) not within 0.3 m of a no-fly zone, sensed 0.6 m above the seat (a seated person's head).
+- ``seats`` ("where is the warmest place to sit?"): every free seat of the floor plan (chairs, stools, sofas,
+  armchairs; nobody sitting on it) not within 0.3 m of a no-fly zone, sensed 0.6 m above the seat (a seated person's head).
 - ``surfaces`` (camera-module search for a lost object): one close-up viewpoint per footprint of the camera at 1.1 m
   above every surface at most 1.2 m high, tiles overlapping by 10 %, skipping tiles inside a no-fly volume.
 - ``patrol`` (spill watch): the benches, tables, counters and desks (the lexicon's spill surfaces; at most 12),
@@ -78,12 +78,12 @@ def _near_no_fly(sc: Scenario, x_m: float, y_m: float, margin_m: float) -> bool:
 
 
 def seat_points(world: World) -> list[XYZ]:
-    """Sensing points above every seat (m)."""
+    """Sensing points above every free seat (m; nobody sits there)."""
     sc = world.scenario
     return [
         (f.center[0], f.center[1], f.top_m + SEAT_HEAD_M)
-        for f in sc.furniture
-        if f.is_seat and not _near_no_fly(sc, f.center[0], f.center[1], FIXTURE_NO_FLY_MARGIN_M)
+        for f in world.free_seats()
+        if not _near_no_fly(sc, f.center[0], f.center[1], FIXTURE_NO_FLY_MARGIN_M)
     ]
 
 

@@ -193,7 +193,7 @@ def _find(cls: str, command: str) -> Callable[[_Draft], Callable[[World], Truth]
 
 def _seat_truth(task: str, command: str, q: Quantity, direction: str) -> Callable[[World], Truth]:
     def measure(w: World) -> Truth:
-        seats = w.seats()
+        seats = w.free_seats()
         pts = np.array([w.seat_point_m(s) for s in seats])
         values = w.sample(q, pts, 0.0)
         best = int(np.argmax(values) if direction == "max" else np.argmin(values))
@@ -210,7 +210,7 @@ STAGING_ATTEMPTS = 30
 
 
 def _seat_margin(w: World, q: Quantity, direction: str) -> float:
-    seats = w.seats()
+    seats = w.free_seats()
     values = np.sort(w.sample(q, np.array([w.seat_point_m(s) for s in seats]), 0.0))
     if len(values) < 2:
         return float("inf")

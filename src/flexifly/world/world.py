@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from functools import cached_property
 from pathlib import Path
 
@@ -12,6 +13,10 @@ from flexifly.world.fields import FieldModel
 from flexifly.world.model import Furniture, Scenario, WorldObject
 from flexifly.world.quantities import Quantity
 from flexifly.world.scenario import load_scenario
+
+#: a seat is taken when a sitting person is this close to its centre (m): a chair is 0.5 x 0.5 m and a seated
+#: body's centre lies within ~0.3 m of it; the cameras locate people to ~0.15 m
+OCCUPIED_RADIUS_M = 0.5
 
 
 class World:
@@ -63,6 +68,16 @@ class World:
 
     def seats(self) -> list[Furniture]:
         return [f for f in self.scenario.furniture if f.is_seat]
+
+    def free_seats(self) -> list[Furniture]:
+        """Seats nobody sits on (no sitting person within :data:`OCCUPIED_RADIUS_M` of the seat's centre): the
+        answers to "where should I sit?"."""
+        sitting = [p.at for p in self.scenario.people if p.posture == "sitting"]
+        return [
+            f
+            for f in self.seats()
+            if all(math.hypot(f.center[0] - x, f.center[1] - y) >= OCCUPIED_RADIUS_M for x, y in sitting)
+        ]
 
     def seat_point_m(self, seat: Furniture) -> tuple[float, float, float]:
         """Where a seated person's head would be: 0.6 m above the seat (m)."""
