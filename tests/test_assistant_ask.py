@@ -122,3 +122,29 @@ def test_cli_locate_reports_crops_and_candidates(tmp_path) -> None:
     assert len(doc["regions_px"]) <= 5 and doc["vlm_calls"] == len(doc["regions_px"])
     assert doc["truth_xy_m"] is not None and isinstance(doc["found"], bool)
     assert out.stat().st_size > 10_000
+
+
+def test_a_seat_somebody_sits_on_is_neither_an_answer_nor_flown_to() -> None:
+    from flexifly.world.generator import make_trial
+    from flexifly.world.world import OCCUPIED_RADIUS_M
+
+    trial = make_trial("sit_temperature", 5, "office")
+    sitting = [p.at for p in trial.world.scenario.people if p.posture == "sitting"]
+    assert sitting, "the office has somebody sitting at a desk"
+    free = trial.world.free_seats()
+    assert 0 < len(free) < len(trial.world.seats())
+    session = Session("office", seed=5, trial=trial)
+    events: list = []
+    result = session.ask(trial.truth.command, ["temperature"], on_event=events.append)
+    flown = [
+        xy
+        for e in events
+        if e.kind is EventKind.MISSION_PLANNED
+        for s in e.data["stages"]
+        for xy in s["targets"]
+    ]
+    assert len(flown) == len(free)
+    assert all(
+        ((x - a) ** 2 + (y - b) ** 2) ** 0.5 >= OCCUPIED_RADIUS_M for x, y in flown for a, b in sitting
+    )
+    assert result.ground_truth is not None and trial.truth.targets[0] in {s.id for s in free}

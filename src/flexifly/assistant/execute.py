@@ -122,6 +122,7 @@ class LegContext:
                 p
                 for p in places
                 if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= PLAN_MERGE_RADIUS_M for q in plan)
+                and _furniture_under(self, p) is None  # on a plan item's footprint: that item (a 2 m sofa)
             ]
         fmap = self.snapshot.floor_map
         regions = self.perception.regions(self.snapshot, method)

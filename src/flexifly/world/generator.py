@@ -198,7 +198,17 @@ def _seat_truth(task: str, command: str, q: Quantity, direction: str) -> Callabl
         values = w.sample(q, pts, 0.0)
         best = int(np.argmax(values) if direction == "max" else np.argmin(values))
         s = seats[best]
-        return Truth(task, command, (s.id,), (tuple(s.center),), quantity=q, direction=direction)
+        # anywhere on the seat is the answer (a camera sees a 2 m sofa's visible part, not its centre)
+        area = (s.rect.x0, s.rect.y0, s.rect.x1, s.rect.y1)
+        return Truth(
+            task,
+            command,
+            (s.id,),
+            (tuple(s.center),),
+            quantity=q,
+            direction=direction,
+            target_areas_m=(area,),
+        )
 
     return measure
 
