@@ -831,6 +831,17 @@ def _prepare_module(ctx: LegContext, q: Quantity) -> None:
         ctx.drone_time_s += ctx.now_s - t0
 
 
+def _quiet_watch(index: int, leg: Leg) -> LegOutcome:
+    """The outcome of a watch in which nothing happened."""
+    return _outcome(
+        index,
+        "surveillance",
+        leg.modality.value,
+        "done",
+        summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
+    )
+
+
 def _drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], end_s: float) -> LegOutcome:
     """Camera + FlexiFly watch. While the drone is docked the ceiling cameras look every PATROL_PERIOD_S on the
     watch's clock; a new visual cue (a puddle) sends the drone straight there to confirm with its sensor. The drone
@@ -872,13 +883,7 @@ def _drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place],
             if watch.found is not None:
                 return _alert(leg, index, q, watch.found)
         ctx.wait(max(next_tick() - ctx.now_s, 0.0))
-    return _outcome(
-        index,
-        "surveillance",
-        leg.modality.value,
-        "done",
-        summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
-    )
+    return _quiet_watch(index, leg)
 
 
 def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
@@ -924,13 +929,7 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                     event_s=ctx.now_s,
                 )
         ctx.wait(PATROL_PERIOD_S)
-    return _outcome(
-        index,
-        "surveillance",
-        leg.modality.value,
-        "done",
-        summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
-    )
+    return _quiet_watch(index, leg)
 
 
 def delivery_spots(ctx: LegContext, leg: Leg) -> list[Place]:
