@@ -125,7 +125,7 @@ def test_layouts_match_what_the_assistant_flies() -> None:
         world = World.load(name)
         ctx = SimpleNamespace(space=SimpleNamespace(world=world))
         mine = {lay.family: np.array(sorted(lay.points_m)) for lay in scenario_layouts(name)}
-        tiles = execute._surface_tiles(ctx, ())
+        tiles = [t for t, _ in execute._surface_tiles(ctx)]
         np.testing.assert_allclose(mine[LayoutFamily.SURFACES], _flown(ctx, tiles))
         seat_kinds = sorted({f.kind for f in world.seats()})
         sitting = [h.at for h in world.scenario.people if h.posture == "sitting"]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -22,6 +23,7 @@ from flexifly.assistant.perception import (
     Perception,
     Place,
     Snapshot,
+    Survey,
     merge_places,
 )
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass
@@ -69,6 +71,14 @@ SENSE_ABOVE_SURFACE_M = {Modality.LIGHT: 0.15}  # light is read just above the s
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
 CLOSEUP_HEIGHT_M = 0.9  # camera module height above a candidate's surface
 CONFIRM_SCORE = 0.35  # a close-up confirms at Grounding DINO's usual box threshold
+#: search prior (see ``search_prior``): a yes from the VLM for a crop multiplies the odds that the target is in it
+#: by its likelihood ratio, recall / false-yes rate; POPE (Li et al. 2023) measures LLaVA-class models asking "Is
+#: there a <object> in the image?" on COCO at about 0.8 recall and 0.1 false yes, so 8. A no is not used: small
+#: things are often missed from the ceiling (a no is weak evidence), and every spot is searched anyway.
+VLM_YES_LR = 8.0
+#: a camera detection's spot against one close-up footprint elsewhere on the surfaces (a box above the detector's
+#: threshold is right most of the time: look there first unless it is far off)
+DETECTION_LR = 20.0
 SEARCH_HEIGHT_M = 1.1  # when searching surfaces: a 1.1 x 0.8 m footprint per close-up, phone ~40 x 80 px
 PATROL_PERIOD_S = 30.0
 MAX_PATROL_POINTS = 12  # surveillance: time between patrols (camera snapshots or drone sorties)
@@ -109,13 +119,24 @@ class LegContext:
         ``places_from_plan`` add the floor plan's furniture of those kinds (seats, the stove, benches), which the
         crops may cut off, merged with what the cameras found. ``big`` targets (people, a spill) are read in each
         camera's own view, which shows them well enough without segmenting."""
+        return self.survey(targets, fresh, places_from_plan, big).places
+
+    def survey(
+        self,
+        targets: Sequence[str],
+        fresh: bool = False,
+        places_from_plan: bool = False,
+        big: bool = False,
+    ) -> Survey:
+        """:meth:`look`, with the floor areas of the crops in which the VLM said a target is."""
         if self.snapshot is None or fresh:
             self.snapshot = self.perception.snapshot()
         method = METHOD_BY_SYSTEM[self.system]
         people = bool(targets) and all(t.startswith("person") for t in targets)
         if self.system != "camera" and (big or people):
             method = PER_CAMERA
-        places = self.perception.locate(self.snapshot, list(targets), method)
+        found = self.perception.survey(self.snapshot, list(targets), method)
+        places = found.places
         if places_from_plan:  # the floor plan's position wins where a camera detection matches a plan item
             plan = fixtures(self, targets)
             places = plan + [
@@ -136,12 +157,13 @@ class LegContext:
                     [*fmap.px_to_floor(r.box[0], r.box[3]), *fmap.px_to_floor(r.box[2], r.box[1])]
                     for r in regions
                 ],
+                "yes_areas_m": [list(a) for a in found.yes_areas_m],
                 "candidates": [
                     {"label": p.label, "x_m": p.x_m, "y_m": p.y_m, "score": p.score} for p in places
                 ],
             },
         )
-        return places
+        return Survey(places, found.yes_areas_m)
 
     def fly(
         self,
@@ -335,16 +357,16 @@ class SensorGrid:
 
 
 # -- task classes ---------------------------------------------------------------------------------------------------
-def _surface_tiles(ctx: LegContext, skip_near: Sequence[Place]) -> list[Target]:
+def _surface_tiles(ctx: LegContext) -> list[tuple[Target, float]]:
     """Close-up viewpoints covering every surface small things are left on (desks, tables, benches, counters,
-    sofas, ...), one tile per close-up footprint, skipping spots the cameras' candidates already cover."""
+    sofas, ...), one tile per close-up footprint, each with the floor area it covers (m²)."""
     from flexifly.drone.params import DEFAULT_PARAMS
     from flexifly.world.catalog import FURNITURE_KINDS
 
     cam = DEFAULT_PARAMS.camera
     fw = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.hfov_deg) / 2)
     fh = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.vfov_deg) / 2)
-    tiles: list[Target] = []
+    tiles: list[tuple[Target, float]] = []
     for f in ctx.space.world.scenario.furniture:
         kind = FURNITURE_KINDS[f.kind]
         if not kind.surface or f.top_m > 1.2:
@@ -352,16 +374,39 @@ def _surface_tiles(ctx: LegContext, skip_near: Sequence[Place]) -> list[Target]:
         r = f.rect
         nx = max(1, math.ceil((r.x1 - r.x0) / (0.9 * fw)))
         ny = max(1, math.ceil((r.y1 - r.y0) / (0.9 * fh)))
+        area = (r.x1 - r.x0) * (r.y1 - r.y0) / (nx * ny)
         for i in range(nx):
             for j in range(ny):
                 x = r.x0 + (i + 0.5) * (r.x1 - r.x0) / nx
                 y = r.y0 + (j + 0.5) * (r.y1 - r.y0) / ny
-                if any(math.hypot(x - p.x_m, y - p.y_m) < 0.3 for p in skip_near):
-                    continue
                 if ctx.space.world.in_no_fly(x, y, f.top_m + SEARCH_HEIGHT_M):
                     continue
-                tiles.append(Target(f"search:{f.id}:{i}{j}", x, y, f.top_m + SEARCH_HEIGHT_M))
+                tiles.append((Target(f"search:{f.id}:{i}{j}", x, y, f.top_m + SEARCH_HEIGHT_M), area))
     return tiles
+
+
+def search_prior(
+    candidates: Sequence[tuple[Target, float]],
+    tiles: Sequence[tuple[Target, float]],
+    yes_areas_m: Sequence[tuple[float, float, float, float]],
+) -> list[Target]:
+    """Camera candidates and surface tiles with the probability that the search ends at each (Bayesian search).
+
+    The prior is uniform over the searched surface area; each crop the VLM said yes for multiplies the odds of the
+    spots in it by VLM_YES_LR, and a detector's candidate weighs DETECTION_LR footprints. ``candidates`` and
+    ``tiles`` pair each target with its area (m²)."""
+
+    def weight(t: Target, area: float, lr: float) -> float:
+        n_yes = sum(a[0] <= t.x_m <= a[2] and a[1] <= t.y_m <= a[3] for a in yes_areas_m)
+        return area * lr * VLM_YES_LR**n_yes
+
+    items = [(t, weight(t, a, DETECTION_LR)) for t, a in candidates] + [
+        (t, weight(t, a, 1.0)) for t, a in tiles
+    ]
+    total = sum(w for _, w in items)
+    if total <= 0:
+        return [t for t, _ in items]
+    return [dataclasses.replace(t, find_probability=min(1.0, w / total)) for t, w in items]
 
 
 def _closeup_floor_xy(
@@ -388,7 +433,8 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """ID with the camera: candidates from the ceiling cameras; FlexiFly confirms them with close-ups and, when
     none is confirmed, searches the surfaces things are left on until the detector finds the target."""
     labels = [t.label for t in leg.targets] or ["object"]
-    places = ctx.look(labels)
+    survey = ctx.survey(labels)
+    places = survey.places
     what = labels[0]
     task = leg.task_class.value
     if not ctx.uses_drone:
@@ -432,29 +478,26 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             x, y = _closeup_floor_xy(pt.image.view, tuple(float(v) for v in dets.boxes[k]), z)
             found.append(Location(x_m=x, y_m=y, z_m=z, label=what, score=float(dets.scores[k])))
 
-    targets = [Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M) for p in places]
+    # one search: the candidates and every surface (the candidates' too, a second look from another framing), in
+    # the order that finds the target soonest on average; it ends as soon as a close-up confirms it
+    tiles = _surface_tiles(ctx)
+    footprint = statistics.fmean(a for _, a in tiles) if tiles else 1.0
+    candidates = [(Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M), footprint) for p in places]
+    targets = search_prior(candidates, tiles, survey.yes_areas_m)
     if targets:
         ctx.fly(
             [MissionLeg(f"leg{index}", LegKind.IMAGE, tuple(targets))],
             on_point=check,
             until=lambda: bool(found),
         )
-    searched = 0
-    if not found and not ctx.cancelled():
-        tiles = _surface_tiles(ctx, ())  # candidates' surfaces too: a second look from another framing
-        searched = len(tiles)
-        if tiles:
-            ctx.fly(
-                [MissionLeg(f"leg{index}s", LegKind.IMAGE, tuple(tiles))],
-                on_point=check,
-                until=lambda: bool(found),
-            )
+    looked = sum(ev.source == "camera" for ev in evidence)
+    searched = len(evidence) - looked
     if found:
         best = max(found, key=lambda loc: loc.score or 0.0)
         summary = f"Your {what} is at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed it."
         locs = [best]
     else:
-        summary = f"The drone checked {len(places)} camera candidate(s) and {searched} surface view(s) and did not find a {what}."
+        summary = f"The drone checked {looked} camera candidate(s) and {searched} surface view(s) and did not find a {what}."
         locs = []
     return _outcome(index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence)
 

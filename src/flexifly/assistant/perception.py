@@ -58,6 +58,15 @@ class Place:
     from_detector: bool = True
 
 
+@dataclass(frozen=True)
+class Survey:
+    """What one look found: candidate places (best first) and the floor areas of the crops in which the VLM said a
+    target is (world frame (x0, y0, x1, y1) metres, with or without a detector box there): where to search first."""
+
+    places: list[Place]
+    yes_areas_m: list[tuple[float, float, float, float]]
+
+
 @dataclass
 class PerceptionStats:
     """Model calls and time spent, accumulated over a command."""
@@ -241,12 +250,18 @@ class Perception:
     def locate(self, snap: Snapshot, targets: Sequence[str], method: str) -> list[Place]:
         """Places where any of ``targets`` is, best first, merged across targets, crops and cameras (people on the
         floor-plane mosaic, everything else on the surface mosaic)."""
+        return self.survey(snap, targets, method).places
+
+    def survey(self, snap: Snapshot, targets: Sequence[str], method: str) -> Survey:
+        """:meth:`locate`'s places and the floor areas of the crops the VLM said yes for."""
         people = bool(targets) and all(t.startswith("person") for t in targets)
         if people and snap.frames:
             snap = snap.standing(self.world)
         regions = self.regions(snap, method)
         img = np.ascontiguousarray(snap.floor_map.image[:, :, ::-1])
         places: list[Place] = []
+        areas: list[tuple[float, float, float, float]] = []
+        fmap = snap.floor_map
         for target in targets:
             t0 = time.perf_counter()
             res = ground(
@@ -262,6 +277,11 @@ class Perception:
             self.stats.model_time_s += time.perf_counter() - t0
             self.stats.vlm_calls += res.vlm_calls
             self.stats.detector_calls += res.detector_calls
+            for region, answer in zip(res.regions, res.answers, strict=True):
+                if answer.present:
+                    x0, y0 = fmap.px_to_floor(region.box[0], region.box[1])
+                    x1, y1 = fmap.px_to_floor(region.box[2], region.box[3])
+                    areas.append((min(x0, x1), min(y0, y1), max(x0, x1), max(y0, y1)))
             for c in res.candidates:
                 if not c.from_detector:  # a yes-crop without a box names no place (its centre is arbitrary)
                     continue
@@ -270,7 +290,7 @@ class Perception:
                     continue
                 x, y, z = xy
                 places.append(Place(target, x, y, z, c.score, c.box_px, c.from_detector))
-        return merge_places(places)
+        return Survey(merge_places(places), areas)
 
     def _to_world(
         self, fmap: FloorMap, box: tuple[float, float, float, float], person: bool = False

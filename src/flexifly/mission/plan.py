@@ -7,7 +7,8 @@
    starting with the module already attached saves a swap.
 3. Each stage's points are toured (:func:`~flexifly.mission.route.solve_tour`: exact up to 12 points) and split into sorties so that no
    sortie needs more than the usable battery energy minus a reserve; a point that cannot be reached and returned
-   from on a full battery makes the plan raise :class:`InfeasibleMissionError`.
+   from on a full battery makes the plan raise :class:`InfeasibleMissionError`. A search (targets with a
+   ``find_probability``) is ordered by least expected time to find (:func:`~flexifly.mission.route.search_order`).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from flexifly.drone.params import DEFAULT_PARAMS, SENSOR_PARTS, SimParams
 from flexifly.errors import ConfigError
 from flexifly.mission.obstacles import Obstacle
 from flexifly.mission.result import Leg, LegKind, Target
-from flexifly.mission.route import FlightSpace, Rect, distance_matrix, solve_tour, tour_cost
+from flexifly.mission.route import FlightSpace, Rect, distance_matrix, search_order, solve_tour, tour_cost
 from flexifly.mission.settle import DEFAULT_RULE, SettleRule
 from flexifly.world.quantities import Quantity
 
@@ -194,10 +195,18 @@ def split_sorties(
     d = distance_matrix([start, *((t.x_m, t.y_m, cruise_z_m) for t in targets)], space)
     index = {id(t): k + 1 for k, t in enumerate(targets)}
 
+    look_m = (model.arrive_s + model.dwell_s(module, quantities)) * model.cruise_speed_m_s
+
     def estimate(ts: Sequence[Target], trial: bool = False) -> Sortie:
         nodes = [0, *(index[id(t)] for t in ts)]
         sub = d[np.ix_(nodes, nodes)]
-        seq, _ = solve_tour(sub, exact_max=12, kicks=0 if trial else None)
+        weights = [t.find_probability for t in ts]
+        if (
+            sum(weights) > 0
+        ):  # a search: the order that finds soonest on average (a look costs its time in metres)
+            seq, _ = search_order(sub, weights, look_m)
+        else:
+            seq, _ = solve_tour(sub, exact_max=12, kicks=0 if trial else None)
         order = [i - 1 for i in seq[1:-1]]
         length = tour_cost(sub, order)
         ordered = tuple(ts[i] for i in order)

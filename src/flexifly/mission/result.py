@@ -14,12 +14,23 @@ from flexifly.world.quantities import Quantity
 
 @dataclass(frozen=True)
 class Target:
-    """A point to visit: world-frame metres; ``z_m`` is the height to sense / image / drop from."""
+    """A point to visit: world-frame metres; ``z_m`` is the height to sense / image / drop from.
+
+    ``find_probability``: in a search (flown until its goal is reached), the probability that it ends here; a
+    stage whose targets carry any is flown in the order of least expected time to find
+    (:func:`~flexifly.mission.route.search_order`) instead of the shortest tour."""
 
     id: str
     x_m: float
     y_m: float
     z_m: float = 1.0
+    find_probability: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.find_probability <= 1.0):  # also rejects NaN
+            raise ConfigError(
+                f"target '{self.id}': find_probability must be in [0, 1], got {self.find_probability}"
+            )
 
     def xyz(self) -> tuple[float, float, float]:
         return (self.x_m, self.y_m, self.z_m)

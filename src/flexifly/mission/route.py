@@ -5,6 +5,8 @@
 - :func:`plan_tour`: exact (Held-Karp dynamic programme, vectorised) up to ``exact_max`` (12) points, else an
   iterated local search (2-opt and Or-opt to a local optimum, double-bridge kicks, best kept) from the
   closest-first tour, so it is never longer than the baseline.
+- :func:`search_order`: for a search that ends when its target is found, the order minimising the expected time
+  until the drone is back (Bayesian search over the points' probabilities), not the length of the whole tour.
 
 Costs are either lengths (m: horizontal path straight or around inflated no-fly rectangles through their corners, a
 visibility-graph shortest path, plus the vertical change) or flight times (s: every straight piece of that path is a
@@ -429,3 +431,104 @@ def plan_tour(
         return Tour(tuple(i - 1 for i in seq[1:-1]), _length(d, seq), method, _length(t, seq))
     seq, method = solve_tour(d, exact_max)
     return Tour(tuple(i - 1 for i in seq[1:-1]), _length(d, seq), method)
+
+
+def expected_search_cost(
+    cost: NDArray[np.float64], weights: NDArray[np.float64], seq: Sequence[int], service: float = 0.0
+) -> float:
+    """Expected cost of searching along ``seq`` (node 0 = start, first and last) until found, then back to 0.
+
+    ``weights[k - 1]`` is the probability that the search ends at node k (found there); with the rest of the
+    probability it flies the whole closed sequence. Each visited node adds ``service`` (the look there) to the
+    cost of everything after it."""
+    return float(
+        _expected_batch(cost, np.asarray(weights, dtype=float), np.asarray([seq], dtype=np.int64), service)[0]
+    )
+
+
+def _expected_batch(
+    cost: NDArray[np.float64], weights: NDArray[np.float64], seqs: NDArray[np.int64], service: float
+) -> NDArray[np.float64]:
+    """:func:`expected_search_cost` of each row of ``seqs`` (M, N + 2)."""
+    inner = seqs[:, 1:-1]
+    if inner.shape[1] == 0:
+        return np.zeros(len(seqs))
+    arrival = np.cumsum(cost[seqs[:, :-2], inner] + service, axis=1)
+    back = cost[inner, 0]
+    w = weights[inner - 1]
+    full = arrival[:, -1] + back[:, -1]
+    return (w * (arrival + back)).sum(axis=1) + (1.0 - float(weights.sum())) * full
+
+
+@lru_cache(maxsize=16)
+def _search_moves(n: int) -> NDArray[np.int64]:
+    """Position permutations (M, N + 2) of every single-point relocation and every run reversal of a sequence
+    0, p1..pN, 0: row r applied as ``seq[moves[r]]``."""
+    base = list(range(n + 2))
+    rows = []
+    for i in range(1, n + 1):
+        for j in range(1, n + 1):
+            if i != j:
+                moved = base[:i] + base[i + 1 :]
+                moved.insert(j, i)
+                rows.append(moved)
+        for j in range(i + 2, n + 1):
+            rows.append(base[:i] + base[i : j + 1][::-1] + base[j + 1 :])
+    return np.asarray(rows, dtype=np.int64).reshape(-1, n + 2)
+
+
+def _greedy_search_seq(cost: NDArray[np.float64], weights: NDArray[np.float64], service: float) -> list[int]:
+    """Next the point with the most probability per unit of cost to reach and look at it (Smith's ratio rule)."""
+    left = set(range(1, cost.shape[0]))
+    seq = [0]
+    while left:
+        here = seq[-1]
+        nxt = max(left, key=lambda j: (weights[j - 1] / (cost[here, j] + service + 1e-9), -j))
+        seq.append(nxt)
+        left.remove(nxt)
+    seq.append(0)
+    return seq
+
+
+def search_order(
+    cost: NDArray[np.float64],
+    weights: Sequence[float],
+    service: float = 0.0,
+    kicks: int = 0,
+    max_passes: int = 200,
+) -> tuple[list[int], str]:
+    """Order of a search over nodes 1..N of a symmetric (N+1, N+1) cost matrix from and back to node 0 that
+    minimises :func:`expected_search_cost` (the search ends where the target is found).
+
+    ``weights`` are the probabilities of ending at each node (sum <= 1; all zero: the shortest tour). Starts from
+    the shortest tour (both directions) and the ratio rule, improves each by the best single-point relocation or
+    run reversal until none lowers the expected cost, and keeps the best. Returns the sequence (0 first and last)
+    and the method. ``kicks`` is passed to :func:`solve_tour` for the shortest tour (none by default: on the
+    built-in surface searches the final order is the same, at a tenth of the time)."""
+    cost = np.asarray(cost, dtype=float)
+    w = np.asarray(weights, dtype=float)
+    n = cost.shape[0] - 1
+    if cost.ndim != 2 or cost.shape[0] != cost.shape[1] or len(w) != n:
+        raise ConfigError(
+            f"search_order needs an (N+1, N+1) cost matrix and N weights; got {cost.shape}, {len(w)}"
+        )
+    if not np.all(np.isfinite(w)) or np.any(w < 0) or w.sum() > 1.0 + 1e-6:
+        raise ConfigError("search weights must be finite, non-negative probabilities summing to at most 1")
+    tour, _ = solve_tour(cost, kicks=kicks)
+    if n <= 1 or w.sum() <= 0:
+        return tour, "shortest"
+    moves = _search_moves(n)
+    best_seq, best_cost = np.asarray(tour, dtype=np.int64), math.inf
+    for start in (tour, [0, *tour[-2:0:-1], 0], _greedy_search_seq(cost, w, service)):
+        seq = np.asarray(start, dtype=np.int64)
+        value = float(_expected_batch(cost, w, seq[None, :], service)[0])
+        for _ in range(max_passes):
+            cand = seq[moves]
+            values = _expected_batch(cost, w, cand, service)
+            k = int(np.argmin(values))
+            if values[k] >= value - 1e-9:
+                break
+            seq, value = cand[k], float(values[k])
+        if value < best_cost - 1e-9:
+            best_seq, best_cost = seq, value
+    return [int(x) for x in best_seq], "search(expected time)"
