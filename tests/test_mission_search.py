@@ -87,3 +87,14 @@ def test_prior_weighs_crops_the_vlm_said_yes_for_and_camera_detections() -> None
     assert out["phone@0.20,0.00"] == pytest.approx(execute.DETECTION_LR * out["tile0"])
     flat = execute.search_prior([], tiles, [])
     assert [t.find_probability for t in flat] == pytest.approx([0.25] * 4)
+
+
+def test_bench_search_order_finds_sooner_on_the_built_in_surfaces() -> None:
+    from flexifly.drone.bench import search_layouts
+
+    doc = search_layouts(seed=0, quick=True)
+    assert set(doc["by_layout"]) == {"office/surfaces", "home/surfaces", "lab/surfaces"}
+    for row in doc["by_layout"].values():
+        assert row["uniform_search_s"] <= row["uniform_shortest_s"] + 0.05  # it starts from the shortest tour
+        assert row["yes_search_s"] < row["yes_shortest_s"]
+    assert doc["yes_vs_shortest"] < 0.9  # a yes from the VLM is worth flying to first

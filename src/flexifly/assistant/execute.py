@@ -440,7 +440,11 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     if not ctx.uses_drone:
         if not places:
             return _outcome(
-                index, task, "camera", "done", summary=f"I could not see a {what} from the ceiling cameras."
+                index,
+                task,
+                "camera",
+                "done",
+                summary=f"I could not see your {what} from the ceiling cameras.",
             )
         return _outcome(
             index,
@@ -497,7 +501,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         summary = f"Your {what} is at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed it."
         locs = [best]
     else:
-        summary = f"The drone checked {looked} camera candidate(s) and {searched} surface view(s) and did not find a {what}."
+        summary = f"The drone checked {looked} camera candidate(s) and {searched} surface view(s) and did not find your {what}."
         locs = []
     return _outcome(index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence)
 

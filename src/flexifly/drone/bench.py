@@ -272,6 +272,76 @@ def demo_mission(seed: int = 0) -> tuple[Any, SimStation]:
     return MissionExecutor(drone, station).run(plan), station
 
 
+def search_layouts(seed: int, quick: bool) -> dict[str, Any]:
+    """Expected flight time (s) until a search finds its target and the drone is back, on the built-in surface
+    searches: the seed's closest-point-first order, the shortest tour (its better direction) and
+    :func:`~flexifly.mission.route.search_order`, under a uniform prior and under priors where the VLM said yes
+    for a crop holding a random quarter of the tiles (their odds times the assistant's VLM_YES_LR)."""
+    from flexifly.assistant.execute import VLM_YES_LR
+    from flexifly.mission.layouts import LayoutFamily, builtin_layouts
+    from flexifly.mission.plan import FlightModel
+    from flexifly.mission.route import (
+        FlightSpace,
+        HopTimes,
+        expected_search_cost,
+        nearest_sequence,
+        search_order,
+        solve_tour,
+        time_matrix,
+    )
+
+    hops = HopTimes.from_sim(seed)
+    model = FlightModel()
+    look_s = model.arrive_s + model.image_s
+    rng = np.random.default_rng(seed + 500)
+    rows: dict[str, dict[str, float]] = {}
+    for lay in builtin_layouts():
+        if lay.family is not LayoutFamily.SURFACES:
+            continue
+        cruise = lay.start_m[2]
+        pts = [lay.start_m, *((x, y, cruise) for x, y, _ in lay.points_m)]
+        t = time_matrix(pts, FlightSpace(lay.no_fly), hops)
+        n = len(pts) - 1
+        nearest = nearest_sequence(t)
+        shortest, _ = solve_tour(t)
+        draws = [np.ones(n)]
+        for _ in range(3 if quick else 10):
+            w = np.ones(n)
+            w[rng.choice(n, max(1, n // 4), replace=False)] *= VLM_YES_LR
+            draws.append(w)
+        sums = {"nearest": [], "shortest": [], "search": []}
+        for k, w in enumerate(draws):
+            w = w / w.sum()
+            sums["nearest"].append(expected_search_cost(t, w, nearest, look_s))
+            sums["shortest"].append(
+                min(expected_search_cost(t, w, s, look_s) for s in (shortest, shortest[::-1]))
+            )
+            seq, _ = search_order(t, w, look_s)
+            sums["search"].append(expected_search_cost(t, w, seq, look_s))
+            if k == 0:
+                uniform = {key: v[0] for key, v in sums.items()}
+        rows[lay.name] = {
+            "n": n,
+            "uniform_nearest_s": round(uniform["nearest"], 1),
+            "uniform_shortest_s": round(uniform["shortest"], 1),
+            "uniform_search_s": round(uniform["search"], 1),
+            "yes_nearest_s": round(float(np.mean(sums["nearest"][1:])), 1),
+            "yes_shortest_s": round(float(np.mean(sums["shortest"][1:])), 1),
+            "yes_search_s": round(float(np.mean(sums["search"][1:])), 1),
+        }
+
+    def ratio(a: str, b: str) -> float:
+        return round(float(np.mean([r[a] / r[b] for r in rows.values()])), 3)
+
+    return {
+        "uniform_vs_nearest": ratio("uniform_search_s", "uniform_nearest_s"),
+        "uniform_vs_shortest": ratio("uniform_search_s", "uniform_shortest_s"),
+        "yes_vs_nearest": ratio("yes_search_s", "yes_nearest_s"),
+        "yes_vs_shortest": ratio("yes_search_s", "yes_shortest_s"),
+        "by_layout": rows,
+    }
+
+
 def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str, Any]:
     """The ``drone`` benchmark document (see the issue's "Measured")."""
     flight = {name: round(flight_time_s(name, seed), 1) for name in SEED_MODULES}
@@ -310,6 +380,8 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         "route_hop_times_s": routes["hop_times_s"],
         "route_length_vs_nearest_random": round(ratio, 3),
         "route_length_vs_nearest_random_by_n": by_n,
+        # searches that end when the target is found: expected time to find and be back, search order vs others
+        "search_expected_time": search_layouts(seed, quick),
     }
     if out is not None:
         from flexifly.mission.plot import plot_mission

@@ -271,6 +271,11 @@ def _nearest_seq(d: NDArray[np.float64]) -> list[int]:
     return seq
 
 
+def nearest_sequence(cost: NDArray[np.float64]) -> list[int]:
+    """The closest-point-first sequence over a (N+1, N+1) cost matrix from node 0 and back (0 first and last)."""
+    return _nearest_seq(np.asarray(cost, dtype=float))
+
+
 def nearest_first(start: XYZ, points: Sequence[XYZ], space: FlightSpace | None = None) -> Tour:
     """The seed's route: always the closest remaining point next, then back to the start."""
     d = distance_matrix([start, *points], space)
