@@ -98,3 +98,22 @@ def test_bench_search_order_finds_sooner_on_the_built_in_surfaces() -> None:
         assert row["uniform_search_s"] <= row["uniform_shortest_s"] + 0.05  # it starts from the shortest tour
         assert row["yes_search_s"] < row["yes_shortest_s"]
     assert doc["yes_vs_shortest"] < 0.9  # a yes from the VLM is worth flying to first
+
+
+def test_a_search_split_into_sorties_flies_the_likely_spots_in_the_first() -> None:
+    from flexifly.mission.layouts import LayoutFamily, scenario_layouts
+
+    lay = next(x for x in scenario_layouts("office") if x.family is LayoutFamily.SURFACES)
+    pad = PadPose(lay.start_m[0], lay.start_m[1], 0.3)
+    heavy = set(range(0, len(lay.points_m), 4))  # every fourth tile: spread over the office
+    raw = [8.0 if i in heavy else 1.0 for i in range(len(lay.points_m))]
+    ts = tuple(
+        Target(f"t{i}", x, y, z, find_probability=w / sum(raw))
+        for i, ((x, y, z), w) in enumerate(zip(lay.points_m, raw, strict=True))
+    )
+    sorties = (
+        plan_mission([Leg("search", LegKind.IMAGE, ts)], pad, "camera", no_fly=lay.no_fly).stages[0].sorties
+    )
+    assert len(sorties) >= 2
+    assert sorted(t.id for s in sorties for t in s.targets) == sorted(t.id for t in ts)
+    assert {f"t{i}" for i in heavy} <= {t.id for t in sorties[0].targets}

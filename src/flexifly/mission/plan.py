@@ -190,21 +190,23 @@ def split_sorties(
 
     The travel distances are computed once (station first); the whole tour and every sortie's tour are exact up to
     12 points (:func:`~flexifly.mission.route.solve_tour`); larger trial cuts use local search without kicks (a tour
-    no shorter than the final one, so a cut judged to fit does fit)."""
+    no shorter than the final one, so a cut judged to fit does fit). A search (targets with a ``find_probability``)
+    is ordered by least expected time to find and cut along that order; each sortie then orders its share again."""
     power = module.drone_power_w + module.module_power_w
     d = distance_matrix([start, *((t.x_m, t.y_m, cruise_z_m) for t in targets)], space)
     index = {id(t): k + 1 for k, t in enumerate(targets)}
 
     look_m = (model.arrive_s + model.dwell_s(module, quantities)) * model.cruise_speed_m_s
 
-    def estimate(ts: Sequence[Target], trial: bool = False) -> Sortie:
+    search = any(t.find_probability > 0 for t in targets)
+
+    def estimate(ts: Sequence[Target], trial: bool = False, keep_order: bool = False) -> Sortie:
         nodes = [0, *(index[id(t)] for t in ts)]
         sub = d[np.ix_(nodes, nodes)]
-        weights = [t.find_probability for t in ts]
-        if (
-            sum(weights) > 0
-        ):  # a search: the order that finds soonest on average (a look costs its time in metres)
-            seq, _ = search_order(sub, weights, look_m)
+        if keep_order:  # a search's trial cut: its share of the whole search order, most likely spots first
+            seq = [*range(len(nodes)), 0]
+        elif search:  # the order that finds soonest on average (a look costs its time in metres)
+            seq, _ = search_order(sub, [t.find_probability for t in ts], look_m)
         else:
             seq, _ = solve_tour(sub, exact_max=12, kicks=0 if trial else None)
         order = [i - 1 for i in seq[1:-1]]
@@ -233,7 +235,7 @@ def split_sorties(
     current: list[Target] = []
     for t in whole.targets:
         trial = [*current, t]
-        if current and estimate(trial, trial=True).energy_j > budget_j:
+        if current and estimate(trial, trial=True, keep_order=search).energy_j > budget_j:
             sorties.append(estimate(current))
             current = [t]
         else:
