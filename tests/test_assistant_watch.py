@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 from flexifly.assistant.session import Session
-from flexifly.world.generator import make_trial
+from flexifly.world.generator import Trial, make_trial
+
+
+def _answers(trial: Trial) -> list[str]:
+    """A vague watch command ("keep an eye on things") is answered with what the person meant."""
+    return [trial.truth.meant] if trial.truth.meant else []
 
 
 def test_watch_without_event_ends_within_the_watch() -> None:
     trial = make_trial("chemical_spill", 358795012, "office")  # a trial where nothing spills
     assert trial.truth.event_s is None
     session = Session("office", seed=1, trial=trial)
-    result = session.ask(trial.truth.command)
+    result = session.ask(trial.truth.command, _answers(trial))
     (leg,) = result.legs
     assert leg.event_s is None and "Nothing happened" in leg.summary
     # three patrols of ~150 s fit in the 600 s watch; a fourth would have needed a 25-minute charge
@@ -22,7 +27,7 @@ def test_spill_alert_goes_out_mid_patrol_as_soon_as_a_point_reads_high() -> None
     trial = make_trial("chemical_spill", 99, "office")  # spills at 107.4 s
     assert trial.truth.event_s is not None
     session = Session("office", seed=1, trial=trial)
-    (leg,) = session.ask(trial.truth.command).legs
+    (leg,) = session.ask(trial.truth.command, _answers(trial)).legs
     assert leg.event_s is not None and leg.event_s >= trial.truth.event_s
     # the alert's time is the reading's, before the drone was back on its pad
     assert leg.event_s < session.space.drone.clock.now_s()
@@ -36,7 +41,7 @@ def test_cameras_see_the_puddle_and_the_drone_flies_straight_there_to_confirm() 
     assert trial.truth.event_s is not None and trial.truth.event_s < 60.0
     session = Session("office", seed=1, trial=trial)
     events: list = []
-    result = session.ask(trial.truth.command, on_event=events.append)
+    result = session.ask(trial.truth.command, _answers(trial), on_event=events.append)
     (leg,) = result.legs
     planned = [e.data["stages"][0]["targets"] for e in events if e.kind.value == "mission_planned"]
     # one sortie, to the puddle the cameras saw and an ambient reference, not a patrol of every surface

@@ -174,7 +174,6 @@ def test_thresholds_and_watch(planner: RulesPlanner) -> None:
         ("purple monkey dishwasher", "could not tell"),
         ("where is the quietest place to sit", "sound"),
         ("bring me", "what should i bring"),
-        ("where is the", "look for"),
     ],
 )
 def test_bad_commands(planner: RulesPlanner, command: str, needle: str) -> None:

@@ -153,6 +153,8 @@ def answer_question(question: dict[str, Any], truth: Any) -> str:
     if not options:
         return "1"
     t = _truth_for_leg(truth, int(question.get("leg", 0)))
+    if question.get("kind") == "target":  # "What should I watch for?": what the person meant, in their words
+        return t.meant or truth.meant or str(options[0]["number"])
     if question.get("kind") == "spot":
         targets = list(t.target_xy_m) or list(truth.target_xy_m)
         if not targets:

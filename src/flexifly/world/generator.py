@@ -59,6 +59,8 @@ class Truth:
     direction: str | None = None
     legs: tuple[Truth, ...] = ()
     target_areas_m: tuple[tuple[float, float, float, float], ...] = ()
+    #: what a vague command meant, in words (the simulated person's answer to "What should I watch for?")
+    meant: str = ""
 
 
 @dataclass(frozen=True)
@@ -245,6 +247,15 @@ VAGUE_SEAT_COMMANDS = (
 )
 
 
+#: the seed's users needed 3.1 / 3.7 prompts per food-burning / chemical-spill watch: this fraction (the same as for
+#: sitting) of watch commands names no event, so the assistant has to ask what to watch for
+VAGUE_WATCH_COMMANDS = (
+    "keep an eye on things for me",
+    "let me know if anything happens",
+    "tell me if something goes wrong",
+)
+
+
 def _sit(q: Quantity) -> Callable[[_Draft], Callable[[World], Truth]]:
     words = {
         Quantity.TEMPERATURE: {"max": ("heater", "warmest"), "min": ("cooler", "coolest")},
@@ -322,7 +333,10 @@ def _surveil(
         else:
             src["active"] = []
         d.clutter(int(d.rng.integers(2, 5)))
-        return lambda w: Truth(kind, command, (f.id,), (tuple(spot),), event_s=t_event, quantity=q)
+        said, meant = command, ""
+        if d.rng.random() < VAGUE_FRACTION:  # drawn last, so the staged world is the same either way
+            said, meant = VAGUE_WATCH_COMMANDS[int(d.rng.integers(len(VAGUE_WATCH_COMMANDS)))], command
+        return lambda w: Truth(kind, said, (f.id,), (tuple(spot),), event_s=t_event, quantity=q, meant=meant)
 
     return stage
 

@@ -1,8 +1,10 @@
 """Clarification: questions with concrete options, and turning a person's answer into a complete plan.
 
-Two kinds (seed, "Prompting users for more context"): a vague criterion ("the best place to sit") asks which concrete
-criterion is meant; an actuation with several plausible delivery spots asks which spot. An answer is an option's
-number ("2"), an ordinal ("the second"), or free text ("somewhere warm", "the sofa by the window").
+Three kinds (seed, "Prompting users for more context"): a vague criterion ("the best place to sit") asks which
+concrete criterion is meant; an actuation with several plausible delivery spots asks which spot; a command that
+names nothing to find, check or watch ("keep an eye on the lab") asks what it is about. An answer is an option's
+number ("2"), an ordinal ("the second"), or free text ("somewhere warm", "the sofa by the window", "my passport",
+"if the food burns").
 """
 
 from __future__ import annotations
@@ -15,11 +17,13 @@ from flexifly.assistant.planning import lexicon as lx
 from flexifly.assistant.planning.plan import (
     ClarificationError,
     Criterion,
+    Leg,
     Modality,
     Option,
     PlanError,
     Question,
     Spot,
+    TaskClass,
     TaskPlan,
 )
 from flexifly.assistant.planning.text import tokenise
@@ -166,6 +170,18 @@ def resolve(plan: TaskPlan, answers: Sequence[str]) -> TaskPlan:
                 raise ClarificationError(f'"{answer}" matches none of the places; {_listing(q)}')
             legs[q.leg]["destination"] = option.spot.model_dump()
             continue
+        if q.kind == "target":
+            pending_leg = Leg.model_validate(legs[q.leg])
+            made = option.leg if option and option.leg else _target_from_text(q, answer, pending_leg)
+            if made is None:
+                raise ClarificationError(
+                    f'"{answer}" names nothing I can {_verb(pending_leg)}; {_listing(q)}'
+                )
+            new = made.model_dump()
+            if pending_leg.watch_s is not None:  # the watch lasts as long as the command said
+                new["watch_s"] = pending_leg.watch_s
+            legs[q.leg] = new
+            continue
         chosen = [option.criterion] if option and option.criterion else criteria_from_text(answer)
         if not chosen:
             raise ClarificationError(f'"{answer}" names no criterion I can measure; {_listing(q)}')
@@ -178,6 +194,47 @@ def resolve(plan: TaskPlan, answers: Sequence[str]) -> TaskPlan:
         if extra:
             _shift(legs, pending, after=q.leg, by=len(extra))
     return TaskPlan.model_validate({"command": plan.command, "legs": legs, "clarifications": pending})
+
+
+#: how a free-text answer to a target question becomes a command, per task class
+_TARGET_TEMPLATES = {
+    TaskClass.ID: "where is my {}?",
+    TaskClass.STATE: "is the {} on?",
+    TaskClass.SURVEILLANCE: "tell me if {}",
+}
+
+
+def _verb(leg: Leg) -> str:
+    return {TaskClass.ID: "look for", TaskClass.STATE: "check"}.get(leg.task_class, "watch for")
+
+
+def _target_from_text(question: Question, answer: str, pending: Leg) -> Leg | None:
+    """The leg a free-text answer makes: an option named in it ("the keys"), the answer itself as a command ("tell
+    me if the food burns"), or the answer in the task's template ("my passport" -> "where is my passport?")."""
+    from flexifly.assistant.planning.rules import RulesPlanner
+
+    words = set(re.findall(r"[a-z]+", answer.lower()))
+    named = [
+        o
+        for o in question.options
+        if o.leg is not None and (set(re.findall(r"[a-z]+", o.text.lower())) - lx.DETERMINERS) <= words
+    ]
+    if len(named) == 1:
+        return named[0].leg
+    planner = RulesPlanner()
+    bare = re.sub(r"^\s*(?:my|the|a|an|if|when)\s+", "", answer.strip().rstrip("?.!"), flags=re.I)
+    for command in (answer, _TARGET_TEMPLATES[pending.task_class].format(bare)):
+        try:
+            plan = planner.plan(command)
+        except PlanError:
+            continue
+        if (
+            len(plan.legs) == 1
+            and not plan.needs_clarification
+            and plan.legs[0].task_class is pending.task_class
+        ):
+            return plan.legs[0]
+    return None
 
 
 def _shift(legs: list[dict], pending: list[dict], after: int, by: int) -> None:

@@ -1204,3 +1204,78 @@ COMMON_WORDS = frozenset(
     ]
 )
 """Everyday words that are never typo-corrected into a lexicon word ("food" must not become "flood")."""
+
+# --- vague targets ------------------------------------------------------------------------------------------------
+VAGUE_THINGS = frozenset(
+    {
+        "something",
+        "anything",
+        "everything",
+        "nothing",
+        "thing",
+        "stuff",
+        "item",
+        "object",
+        "it",
+        "help",
+        "happen",
+        "happens",
+        "happening",
+        "go",
+        "going",
+        "wrong",
+        "unusual",
+        "odd",
+        "strange",
+        "weird",
+        "problem",
+        "trouble",
+        "eye",
+        "lab",
+        "laboratory",
+        "office",
+        "room",
+        "house",
+        "home",
+        "place",
+        "area",
+        "space",
+        "while",
+        "away",
+        "gone",
+        "out",
+    }
+)
+"""Words that name no target ("help me find my stuff", "keep an eye on the lab", "tell me if anything goes
+wrong"): a command whose only nouns are these asks what it is about instead of looking for the word."""
+
+TARGET_QUESTIONS: dict[str, str] = {
+    "id": "What should I look for?",
+    "state": "What should I check?",
+    "surveillance": "What should I watch for?",
+}
+"""The question asked, per task class, when a command names nothing to find, check or watch."""
+
+TARGET_EXAMPLES: dict[str, tuple[tuple[str, str], ...]] = {
+    "id": (
+        ("your phone", "where is my phone?"),
+        ("your keys", "where are my keys?"),
+        ("your wallet", "where is my wallet?"),
+        ("your glasses", "where are my glasses?"),
+        ("the remote", "where is the remote?"),
+    ),
+    "state": (
+        ("the stove", "is my stove still on?"),
+        ("the faucet", "is the faucet still running?"),
+        ("the fridge door", "is the fridge open?"),
+        ("the lamp", "is the lamp on?"),
+    ),
+    "surveillance": (
+        ("food burning", "tell me if the food burns"),
+        ("a chemical spill", "tell me if any chemicals spill"),
+        ("a water leak", "tell me if water leaks"),
+        ("something boiling over", "tell me if the kettle boils over"),
+    ),
+}
+"""The options of those questions: (what the option says, the command it stands for), commonly lost things and
+the states and events the sensor modules can tell."""

@@ -42,7 +42,9 @@ to sit, the stove, the bench, a person waving for a delivery to the person).
 One leg per module: "the most humid and brightest place" is two legs; "put poison in the warmest area" is a
 temperature leg then an actuation leg with deliver_to_leg pointing at it.
 If the command uses a vague word ("best", "nice", "good", "comfortable") leave that leg's modality and decision
-null and add a clarification question of kind "criterion" for that leg with concrete options.
+null and add a clarification question of kind "criterion" for that leg with concrete options. If it names nothing
+to find, check or watch ("keep an eye on the lab", "I lost something"), leave that leg's modality and decision null
+and add a question of kind "target" whose options each carry the complete leg ("leg") they stand for.
 Default thresholds above ambient: {thresholds}.
 Answer with the JSON object only.
 

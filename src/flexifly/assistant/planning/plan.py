@@ -203,17 +203,21 @@ class Leg(BaseModel):
 
 
 class Option(BaseModel):
-    """One answer a person can give to a :class:`Question`: a concrete criterion or a delivery spot."""
+    """One answer a person can give to a :class:`Question`: a concrete criterion, a delivery spot, or (for a command
+    that named nothing to find, check or watch) the complete leg the answer makes."""
 
     number: int = Field(ge=1, description="1-based; the person may answer with this number")
     text: str = Field(min_length=1)
     criterion: Criterion | None = None
     spot: Spot | None = None
+    leg: Leg | None = Field(None, description="target questions: the leg this answer makes")
 
     @model_validator(mode="after")
     def _one_value(self) -> Option:
-        if (self.criterion is None) == (self.spot is None):
-            raise ValueError("an option carries exactly one of criterion or spot")
+        if sum(v is not None for v in (self.criterion, self.spot, self.leg)) != 1:
+            raise ValueError("an option carries exactly one of criterion, spot or leg")
+        if self.leg is not None and self.leg.pending:
+            raise ValueError("an option's leg must be complete")
         return self
 
 
@@ -221,10 +225,12 @@ class Question(BaseModel):
     """A question the assistant must ask before it can act, with concrete options.
 
     ``kind`` "criterion": the command used a vague word ("best"); the answer fixes ``legs[leg]``'s modality and
-    decision. ``kind`` "spot": several delivery spots fit; the answer sets ``legs[leg].destination``.
+    decision. ``kind`` "spot": several delivery spots fit; the answer sets ``legs[leg].destination``. ``kind``
+    "target": the command named nothing to find, check or watch ("keep an eye on the lab"); the answer replaces
+    ``legs[leg]`` with the leg it makes (an option's, or one planned from the person's words).
     """
 
-    kind: Literal["criterion", "spot"]
+    kind: Literal["criterion", "spot", "target"]
     leg: int = Field(ge=0, description="index of the leg the answer completes")
     text: str = Field(min_length=1)
     options: list[Option] = Field(min_length=1)
@@ -235,8 +241,9 @@ class Question(BaseModel):
         numbers = [o.number for o in self.options]
         if numbers != list(range(1, len(numbers) + 1)):
             raise ValueError("options are numbered 1, 2, 3, ... in order")
+        field = {"criterion": "criterion", "spot": "spot", "target": "leg"}[self.kind]
         for option in self.options:
-            if (self.kind == "criterion") != (option.criterion is not None):
+            if getattr(option, field) is None:
                 raise ValueError(f"a {self.kind} question has only {self.kind} options")
         return self
 
@@ -290,7 +297,9 @@ class TaskPlan(BaseModel):
                 raise ValueError(f"a question refers to leg {q.leg}, but the plan has {len(self.legs)} legs")
             if q.kind == "spot" and self.legs[q.leg].task_class is not TaskClass.ACTUATION:
                 raise ValueError("a delivery-spot question must refer to an actuation leg")
-            if q.kind == "criterion":
+            if q.kind == "target" and self.legs[q.leg].task_class is TaskClass.ACTUATION:
+                raise ValueError("a target question must refer to a find, state or surveillance leg")
+            if q.kind in ("criterion", "target"):
                 asked.add(q.leg)
         for i, leg in enumerate(self.legs):
             if leg.pending and i not in asked:

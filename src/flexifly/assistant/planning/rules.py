@@ -25,9 +25,11 @@ from typing import Literal
 from flexifly.assistant.planning import lexicon as lx
 from flexifly.assistant.planning.clarify import check_modules, criterion_question
 from flexifly.assistant.planning.plan import (
+    ClarificationError,
     Decision,
     Leg,
     Modality,
+    Option,
     PlanError,
     Question,
     Target,
@@ -184,6 +186,12 @@ def _noun(words: Sequence[Word]) -> str | None:
         ):
             continue
         if w.lemma in lx.PREPOSITIONS or w.lemma in lx.CONDITIONS or not w.raw.isalpha():
+            continue
+        if w.lemma in lx.VAGUE_THINGS or w.raw in lx.VAGUE_THINGS:  # "my stuff", "anything": names nothing
+            continue
+        if (
+            w.lemma in lx.TIME_UNITS_S or w.raw in lx.TIME_UNITS_S or w.raw in lx.NUMBER_WORDS
+        ):  # "for 20 minutes"
             continue
         phrase.append(w.raw)
         if len(phrase) == 3:
@@ -383,8 +391,9 @@ def _act_of(seg: _Segment, verb_at: int) -> _Act:
     return _Act(payload, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, text)
 
 
-def _condition_leg(seg: _Segment, task: TaskClass) -> Leg:
-    """A state or surveillance leg: an event, a state object, a criterion, or a camera check."""
+def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
+    """A state or surveillance leg: an event, a state object, a criterion, or a camera check; None when the
+    segment names nothing to check or watch ("keep an eye on the lab")."""
     words = seg.words
     if task is TaskClass.SURVEILLANCE:
         verb = next((i for i, w in enumerate(words) if w.lemma in lx.WATCH_VERBS), None)
@@ -432,10 +441,7 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg:
         raise PlanError(f'no FlexiFly module measures {what} ("{word}"); the drone can sense {_SUPPORTED}')
     thing = _thing([w for w in words if w.lemma not in lx.STATE_WORDS | lx.ABSENCE])
     if thing is None:
-        what = "watch for" if task is TaskClass.SURVEILLANCE else "check"
-        raise PlanError(
-            f'what should I {what}? e.g. "is my stove still on?" or "tell me if any chemicals spill"'
-        )
+        return None
     absent = bool(set(seg.lemmas) & lx.ABSENCE) or "not" in seg.lemmas
     return Leg(
         task_class=task,
@@ -448,10 +454,11 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg:
     )
 
 
-def _find_leg(seg: _Segment) -> Leg:
+def _find_leg(seg: _Segment) -> Leg | None:
+    """A find leg for the object the segment names; None when it names none ("help me find my stuff")."""
     thing = _thing(seg.words)
     if thing is None:
-        raise PlanError('what should I look for? e.g. "where is my phone?"')
+        return None
     return Leg(
         task_class=TaskClass.ID,
         modality=Modality.CAMERA,
@@ -459,6 +466,22 @@ def _find_leg(seg: _Segment) -> Leg:
         targets=_dedupe([thing, *_places(seg.words)]),
         text=seg.text,
     )
+
+
+def target_question(leg: int, task: TaskClass, modules: Collection[Modality] | None = None) -> Question:
+    """Ask what a find, state or surveillance leg is about, with the lexicon's examples as options (those the
+    ``modules`` can do)."""
+    planner = RulesPlanner(modules)
+    options: list[Option] = []
+    for text, command in lx.TARGET_EXAMPLES[task.value]:
+        try:
+            made = planner.plan(command).legs[0]
+        except PlanError:  # a module this space does not have
+            continue
+        options.append(Option(number=len(options) + 1, text=text, leg=made))
+    if not options:
+        raise ClarificationError(f"this space has no module for a {task.value} task")
+    return Question(kind="target", leg=leg, text=lx.TARGET_QUESTIONS[task.value], options=options)
 
 
 class _Builder:
@@ -493,6 +516,16 @@ class _Builder:
         self.last_sense = len(self.legs) - 1
         return self.last_sense
 
+    def condition(self, task: TaskClass, seg: _Segment, leg: Leg | None) -> None:
+        """Add a find, state or surveillance leg; when the segment named nothing (``leg`` None), a pending leg and
+        the question what it should be about."""
+        if leg is not None:
+            self.legs.append(leg)
+            return
+        watch = _watch_s(seg.words) if task is TaskClass.SURVEILLANCE else None
+        self.legs.append(Leg(task_class=task, modality=None, decision=None, watch_s=watch, text=seg.text))
+        self.questions.append(target_question(len(self.legs) - 1, task, self.modules))
+
     def act(self, a: _Act) -> None:
         source = self.sense(a.sense) if a.sense is not None else None
         if a.refers_back:
@@ -514,9 +547,10 @@ class _Builder:
         )
 
 
-def _merge_repeats(legs: list[Leg]) -> None:
+def _merge_repeats(legs: list[Leg], questions: list[Question]) -> None:
     """Fold a state/surveillance leg into the one before it when both check the same thing the same way
-    ("watch the pan and tell me if there is smoke" is one PM2.5 watch)."""
+    ("watch the pan and tell me if there is smoke" is one PM2.5 watch); pending legs stay, and the questions'
+    leg numbers follow the merges."""
     i = 1
     while i < len(legs):
         a, b = legs[i - 1], legs[i]
@@ -524,7 +558,7 @@ def _merge_repeats(legs: list[Leg]) -> None:
         if (
             same
             and a.task_class in (TaskClass.STATE, TaskClass.SURVEILLANCE)
-            and a.modality is not Modality.CAMERA
+            and a.modality not in (Modality.CAMERA, None)
         ):
             legs[i - 1] = a.model_copy(
                 update={
@@ -534,6 +568,7 @@ def _merge_repeats(legs: list[Leg]) -> None:
                 }
             )
             del legs[i]
+            questions[:] = [q.model_copy(update={"leg": q.leg - 1}) if q.leg >= i else q for q in questions]
         else:
             i += 1
 
@@ -601,13 +636,13 @@ class RulesPlanner:
                     pending_sense = s
             elif kind in ("state", "surv"):
                 task = TaskClass.STATE if kind == "state" else TaskClass.SURVEILLANCE
-                b.legs.append(_condition_leg(seg, task))
+                b.condition(task, seg, _condition_leg(seg, task))
             elif kind == "find":
-                b.legs.append(_find_leg(seg))
+                b.condition(TaskClass.ID, seg, _find_leg(seg))
             prev = seg if seg.kind != "fragment" or prev is None else prev
         if pending_sense is not None:
             b.sense(pending_sense)
-        _merge_repeats(b.legs)
+        _merge_repeats(b.legs, b.questions)
         if not b.legs:
             raise PlanError(
                 f'I could not tell what to do from "{text}": ask to find something ("where is my phone?"), '
