@@ -284,7 +284,8 @@ def _sit(q: Quantity) -> Callable[[_Draft], Callable[[World], Truth]]:
                     d.sources.append({"id": f"{did}_src", "kind": kind, "on_object": did, "strength": 0.35})
             if _seat_margin(World(d.preview()), q, direction) >= SEAT_MARGIN[q]:
                 break  # the seed staged a clear winner ("placing space heaters or fans nearby")
-        if d.rng.random() < VAGUE_FRACTION:  # drawn last, so the staged world is the same either way
+        # drawn last: the same layout either way (only the noise seed drawn after it differs)
+        if d.rng.random() < VAGUE_FRACTION:
             command = VAGUE_SEAT_COMMANDS[int(d.rng.integers(len(VAGUE_SEAT_COMMANDS)))]
             truth = _seat_truth(f"sit_{q.value}", command, q, direction)
         return truth
@@ -334,7 +335,8 @@ def _surveil(
             src["active"] = []
         d.clutter(int(d.rng.integers(2, 5)))
         said, meant = command, ""
-        if d.rng.random() < VAGUE_FRACTION:  # drawn last, so the staged world is the same either way
+        # drawn last: the same layout either way (only the noise seed drawn after it differs)
+        if d.rng.random() < VAGUE_FRACTION:
             said, meant = VAGUE_WATCH_COMMANDS[int(d.rng.integers(len(VAGUE_WATCH_COMMANDS)))], command
         return lambda w: Truth(kind, said, (f.id,), (tuple(spot),), event_s=t_event, quantity=q, meant=meant)
 
