@@ -117,3 +117,8 @@ def test_a_search_split_into_sorties_flies_the_likely_spots_in_the_first() -> No
     assert len(sorties) >= 2
     assert sorted(t.id for s in sorties for t in s.targets) == sorted(t.id for t in ts)
     assert {f"t{i}" for i in heavy} <= {t.id for t in sorties[0].targets}
+
+
+def test_answers_say_are_for_plural_things() -> None:
+    assert execute._plural("keys") and execute._plural("glasses") and execute._plural("car keys")
+    assert not execute._plural("phone") and not execute._plural("glass") and not execute._plural("")

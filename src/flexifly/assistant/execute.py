@@ -409,6 +409,12 @@ def search_prior(
     return [dataclasses.replace(t, find_probability=min(1.0, w / total)) for t, w in items]
 
 
+def _plural(noun: str) -> bool:
+    """Whether an object's name is plural ("keys", "glasses"), for the answer's grammar."""
+    last = noun.split()[-1].lower() if noun.split() else ""
+    return last.endswith("s") and last not in {"glass", "lens", "bus", "class", "mattress", "dress", "compass"}
+
+
 def _closeup_floor_xy(
     view: Any, box: tuple[float, float, float, float], surface_z_m: float
 ) -> tuple[float, float]:
@@ -498,7 +504,8 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     searched = len(evidence) - looked
     if found:
         best = max(found, key=lambda loc: loc.score or 0.0)
-        summary = f"Your {what} is at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed it."
+        verb, it = ("are", "them") if _plural(what) else ("is", "it")
+        summary = f"Your {what} {verb} at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed {it}."
         locs = [best]
     else:
         summary = f"The drone checked {looked} camera candidate(s) and {searched} surface view(s) and did not find your {what}."
