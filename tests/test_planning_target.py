@@ -117,3 +117,19 @@ def test_vague_watch_commands_in_the_bench_are_answered_with_what_was_meant() ->
             meant = PLANNER.plan(truth.meant).legs[0]
             assert (leg.modality, leg.event, leg.targets) == (meant.modality, meant.event, meant.targets)
     assert 4 <= vague <= 16  # about half of 20
+
+
+@pytest.mark.parametrize(
+    ("command", "label", "decision"),
+    [
+        ("tell me if a box appears", "box", "present"),  # was a watch for "box appears"
+        ("let me know when my cat shows up", "cat", "present"),
+        ("tell me if my laptop disappears", "laptop", "absent"),
+        ("is my phone gone?", "phone", "absent"),
+    ],
+)
+def test_coming_and_going_are_not_part_of_the_name(command: str, label: str, decision: str) -> None:
+    (leg,) = PLANNER.plan(command).legs
+    assert (
+        leg.modality is Modality.CAMERA and leg.targets[0].label == label and leg.decision.value == decision
+    )

@@ -26,7 +26,7 @@ from flexifly.assistant.perception import (
     Survey,
     merge_places,
 )
-from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass
+from flexifly.assistant.planning.plan import Decision, Leg, Modality, TargetKind, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import SimSpace
 from flexifly.drone.modules import module_for_quantity
@@ -357,9 +357,10 @@ class SensorGrid:
 
 
 # -- task classes ---------------------------------------------------------------------------------------------------
-def _surface_tiles(ctx: LegContext) -> list[tuple[Target, float]]:
+def _surface_tiles(ctx: LegContext, kinds: Sequence[str] = ()) -> list[tuple[Target, float]]:
     """Close-up viewpoints covering every surface small things are left on (desks, tables, benches, counters,
-    sofas, ...), one tile per close-up footprint, each with the floor area it covers (m²)."""
+    sofas, ...; only those of ``kinds`` when given), one tile per close-up footprint, each with the floor area it
+    covers (m²)."""
     from flexifly.drone.params import DEFAULT_PARAMS
     from flexifly.world.catalog import FURNITURE_KINDS
 
@@ -369,7 +370,7 @@ def _surface_tiles(ctx: LegContext) -> list[tuple[Target, float]]:
     tiles: list[tuple[Target, float]] = []
     for f in ctx.space.world.scenario.furniture:
         kind = FURNITURE_KINDS[f.kind]
-        if not kind.surface or f.top_m > 1.2:
+        if not kind.surface or f.top_m > 1.2 or (kinds and f.kind not in kinds):
             continue
         r = f.rect
         nx = max(1, math.ceil((r.x1 - r.x0) / (0.9 * fw)))
@@ -412,7 +413,15 @@ def search_prior(
 def _plural(noun: str) -> bool:
     """Whether an object's name is plural ("keys", "glasses"), for the answer's grammar."""
     last = noun.split()[-1].lower() if noun.split() else ""
-    return last.endswith("s") and last not in {"glass", "lens", "bus", "class", "mattress", "dress", "compass"}
+    return last.endswith("s") and last not in {
+        "glass",
+        "lens",
+        "bus",
+        "class",
+        "mattress",
+        "dress",
+        "compass",
+    }
 
 
 def _closeup_floor_xy(
@@ -488,9 +497,12 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             x, y = _closeup_floor_xy(pt.image.view, tuple(float(v) for v in dets.boxes[k]), z)
             found.append(Location(x_m=x, y_m=y, z_m=z, label=what, score=float(dets.scores[k])))
 
-    # one search: the candidates and every surface (the candidates' too, a second look from another framing), in
-    # the order that finds the target soonest on average; it ends as soon as a close-up confirms it
-    tiles = _surface_tiles(ctx)
+    # one search: the candidates and every surface (the candidates' too, a second look from another framing; only
+    # the named ones: "is my phone on the desk?"), in the order that finds the target soonest on average; it ends
+    # as soon as a close-up confirms it
+    named = {t.label.replace(" ", "_") for t in leg.targets[1:] if t.kind is TargetKind.PLACE}
+    kinds = sorted(named & {f.kind for f in ctx.space.world.scenario.furniture})
+    tiles = _surface_tiles(ctx, kinds)
     footprint = statistics.fmean(a for _, a in tiles) if tiles else 1.0
     candidates = [(Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M), footprint) for p in places]
     targets = search_prior(candidates, tiles, survey.yes_areas_m)
@@ -505,7 +517,9 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     if found:
         best = max(found, key=lambda loc: loc.score or 0.0)
         verb, it = ("are", "them") if _plural(what) else ("is", "it")
-        summary = f"Your {what} {verb} at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed {it}."
+        summary = (
+            f"Your {what} {verb} at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed {it}."
+        )
         locs = [best]
     else:
         summary = f"The drone checked {looked} camera candidate(s) and {searched} surface view(s) and did not find your {what}."
@@ -690,8 +704,48 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     return outcomes
 
 
+def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
+    """State by sight: is there a cup on the table, is anyone in the office, is my laptop gone? The cameras look
+    (people are big enough for them); FlexiFly confirms a small thing with close-ups, searching the named places
+    (or every surface) as a find does. "Gone" / "not there" questions (decision ``absent``) invert the answer."""
+    thing = leg.targets[0].label if leg.targets else "object"
+    absent = leg.decision is Decision.ABSENT
+    if ctx.system == "sensor":
+        return _outcome(
+            index, "state", "camera", "done", summary=f"The static sensors cannot see a {thing}.", state=None
+        )
+    person = thing.startswith("person")
+    if ctx.uses_drone and not person:
+        found = run_find(ctx, index, leg)
+        locations, candidates = found.locations, found.candidates
+        how = (
+            "the drone's camera confirmed it"
+            if locations
+            else f"the drone looked at {len(candidates)} spot(s) with its camera"
+        )
+    else:
+        seen = ctx.look([thing], big=person)
+        locations, candidates = [_loc(p, p.score) for p in seen], [_evidence(p, None, None) for p in seen]
+        how = "the ceiling cameras see it" if seen else "the ceiling cameras do not see one"
+    present = bool(locations)
+    where = f" at ({locations[0].x_m:.1f}, {locations[0].y_m:.1f}) m" if present else ""
+    summary = f"{'Yes' if present != absent else 'No'}: {'a' if present else 'no'} {thing}{where} ({how})."
+    return _outcome(
+        index,
+        "state",
+        "camera",
+        "done",
+        summary=summary,
+        state=present != absent,
+        locations=locations,
+        candidates=candidates,
+    )
+
+
 def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """State: is the stove on / the faucet running? FlexiFly senses above it against an ambient reference."""
+    if leg.modality is Modality.CAMERA:
+        return run_camera_state(ctx, index, leg)
     q = _quantity(leg)
     labels = [t.label for t in leg.targets] or ["stove"]
     places = ctx.look(labels, places_from_plan=True)[:1]
@@ -940,9 +994,60 @@ def _drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place],
     return _quiet_watch(index, leg)
 
 
+def _camera_watch(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
+    """Watch by sight for a thing to appear ("tell me if someone comes in": one the cameras did not see at the
+    start) or to go (decision ``absent``: one they saw is no longer there): the ceiling cameras look every
+    PATROL_PERIOD_S until it happens or the watch ends (the static sensors see nothing)."""
+    thing = leg.targets[0].label if leg.targets else "object"
+    absent = leg.decision is Decision.ABSENT
+    big = thing.startswith("person")
+    end_s = ctx.now_s + (leg.watch_s or 600.0)
+    if ctx.system == "sensor":
+        return _quiet_watch(index, leg)
+    start = ctx.look([thing], big=big)
+    if absent and not start:
+        return _outcome(
+            index,
+            "surveillance",
+            "camera",
+            "done",
+            summary=f"The cameras do not see a {thing} now.",
+            event_s=ctx.now_s,
+        )
+
+    def near(p: Place, others: Sequence[Place]) -> bool:
+        return any(math.hypot(p.x_m - o.x_m, p.y_m - o.y_m) < MERGE_RADIUS_M * 2 for o in others)
+
+    while ctx.now_s < end_s and not ctx.cancelled():
+        ctx.wait(PATROL_PERIOD_S)
+        seen = ctx.look([thing], fresh=True, big=big)
+        changed = (
+            [p for p in start if not near(p, seen)] if absent else [p for p in seen if not near(p, start)]
+        )
+        if changed:
+            p = changed[0]
+            summary = (
+                f"The {thing} at ({p.x_m:.1f}, {p.y_m:.1f}) m is gone."
+                if absent
+                else f"The cameras see a {thing} at ({p.x_m:.1f}, {p.y_m:.1f}) m that was not there before."
+            )
+            return _outcome(
+                index,
+                "surveillance",
+                "camera",
+                "done",
+                summary=summary,
+                locations=[_loc(p, p.score)],
+                event_s=ctx.now_s,
+            )
+    return _quiet_watch(index, leg)
+
+
 def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """Watch until the event or the end of the watch: drone patrols guided by the cameras (FlexiFly), static
-    sensors, or camera snapshots."""
+    sensors, or camera snapshots; by sight alone for a thing to appear or go (camera legs)."""
+    if leg.modality is Modality.CAMERA:
+        return _camera_watch(ctx, index, leg)
     q = _quantity(leg)
     labels = [t.label for t in leg.targets] or ["table"]
     places = ctx.look(labels, places_from_plan=True)[:MAX_PATROL_POINTS]

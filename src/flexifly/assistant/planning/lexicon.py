@@ -976,7 +976,44 @@ NUMBER_WORDS: dict[str, float] = {
 }
 REFERENCES = frozenset({"there", "it", "that", "result", "same"})
 """Destination words that point back at the previous sensing leg ("find the warmest area and put poison there")."""
-ABSENCE = frozenset({"gone", "missing", "away", "absent", "removed", "taken", "stolen", "leave", "leaves"})
+ABSENCE = frozenset(
+    {
+        "gone",
+        "missing",
+        "away",
+        "absent",
+        "removed",
+        "taken",
+        "stolen",
+        "leave",
+        "leaves",
+        "disappear",
+        "disappears",
+        "disappeared",
+        "vanish",
+        "vanishes",
+    }
+)
+APPEARANCE = frozenset(
+    {
+        "appear",
+        "appears",
+        "appeared",
+        "arrive",
+        "arrives",
+        "come",
+        "comes",
+        "enter",
+        "enters",
+        "show",
+        "shows",
+        "turn",
+        "turns",
+        "up",
+        "back",
+    }
+)
+"""Verbs of a thing coming or going ("tell me if a box appears"): never part of the thing's name."""
 
 COMMON_WORDS = frozenset(
     [

@@ -165,6 +165,16 @@ def _has_generic_place(words: Sequence[Word]) -> bool:
     return any(w.lemma in lx.GENERIC_PLACE_WORDS or w.lemma in lx.PURPOSES for w in words)
 
 
+def _names_nothing(w: Word) -> bool:
+    """Words that are never part of a thing's name: vague ones ("my stuff", "anything"), time ("for 20 minutes"),
+    coming and going ("a box appears", "gone")."""
+    return any(
+        x in table
+        for x in (w.lemma, w.raw)
+        for table in (lx.VAGUE_THINGS, lx.TIME_UNITS_S, lx.NUMBER_WORDS, lx.APPEARANCE, lx.ABSENCE)
+    )
+
+
 def _noun(words: Sequence[Word]) -> str | None:
     """The content noun phrase of ``words`` (up to 3 words), for things no table knows ("my passport")."""
     phrase: list[str] = []
@@ -187,11 +197,7 @@ def _noun(words: Sequence[Word]) -> str | None:
             continue
         if w.lemma in lx.PREPOSITIONS or w.lemma in lx.CONDITIONS or not w.raw.isalpha():
             continue
-        if w.lemma in lx.VAGUE_THINGS or w.raw in lx.VAGUE_THINGS:  # "my stuff", "anything": names nothing
-            continue
-        if (
-            w.lemma in lx.TIME_UNITS_S or w.raw in lx.TIME_UNITS_S or w.raw in lx.NUMBER_WORDS
-        ):  # "for 20 minutes"
+        if _names_nothing(w):
             continue
         phrase.append(w.raw)
         if len(phrase) == 3:

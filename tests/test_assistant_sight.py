@@ -1,0 +1,44 @@
+"""State questions and watches by sight ("is there a cup on the table?", "tell me if a box appears")."""
+
+from __future__ import annotations
+
+import math
+
+from flexifly.assistant.session import Session
+from flexifly.world import World
+from flexifly.world.generator import Trial, Truth
+from flexifly.world.model import WorldObject
+
+
+def test_is_there_a_thing_on_a_named_surface() -> None:
+    world = World.load("office")
+    cup = next(o for o in world.scenario.objects if o.cls == "cup" and o.on and o.on.startswith("table"))
+    result = Session("office", seed=3, stage=False).ask("is there a cup on the table?")
+    (leg,) = result.legs
+    assert result.status == "answered" and leg.state is True, leg.summary
+    assert leg.summary.startswith("Yes") and leg.locations
+    assert math.hypot(leg.locations[0].x_m - cup.at[0], leg.locations[0].y_m - cup.at[1]) < 0.5
+    # the ceiling cameras alone answer too (a cup is small for them: yes or no, never a crash)
+    camera = Session("office", seed=3, stage=False).ask("is there a cup on the table?", system="camera")
+    assert camera.status == "answered" and isinstance(camera.legs[0].state, bool)
+    sensor = Session("office", seed=3, stage=False).ask("is there a cup on the table?", system="sensor")
+    assert sensor.legs[0].state is None and "cannot see" in sensor.legs[0].summary
+
+
+def test_people_are_answered_from_the_cameras() -> None:
+    result = Session("office", seed=3, stage=False).ask("is anyone in the office?")
+    (leg,) = result.legs
+    assert leg.state is True and leg.locations and result.sim_time_s == 0.0  # no flight for a person
+
+
+def test_a_watch_by_sight_reports_what_appears_after_it_started() -> None:
+    sc = World.load("office").scenario
+    desk = next(f for f in sc.furniture if f.id == "desk4")
+    box = WorldObject(id="late_box", cls="box", at=desk.center, on=desk.id, appear_s=95.0)
+    world = World(sc.model_copy(update={"objects": [*sc.objects, box]}))
+    truth = Truth("watch_box", "tell me if a box appears", ("late_box",), (desk.center,), event_s=95.0)
+    session = Session("office", seed=3, trial=Trial(world=world, truth=truth, seed=3))
+    result = session.ask(truth.command)
+    (leg,) = result.legs
+    assert leg.event_s is not None and 95.0 <= leg.event_s <= 95.0 + 2 * 30.0, leg.summary
+    assert "not there before" in leg.summary and result.ground_truth and result.ground_truth["correct"]
