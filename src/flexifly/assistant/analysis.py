@@ -41,9 +41,11 @@ def pick_extreme(values: Sequence[Measured], maximum: bool) -> Extreme:
     if len(order) == 1:
         return Extreme(best, math.inf)
     second = order[1]
+    if not math.isfinite(values[second].value):  # the runner-up has no reading: nothing to compare with
+        return Extreme(best, math.inf)
     gap = abs(values[best].value - values[second].value)
     sigma = math.hypot(values[best].uncertainty, values[second].uncertainty) or 1e-9
-    return Extreme(best, gap / sigma)
+    return Extreme(best, gap / sigma if math.isfinite(sigma) else 0.0)
 
 
 def above_reference(

@@ -65,10 +65,12 @@ EVENT_CUES: dict[Modality, tuple[str, ...]] = {Modality.ALCOHOL: ("puddle",)}
 NO_FLY_MARGIN_M = 0.35  # keep targets this far from no-fly zones (the route planner inflates them by 0.3 m)
 PLAN_MERGE_RADIUS_M = 0.45
 SURFACE_SPACING_M = 0.7  # sensing points along a long surface for "area" questions
+CORNER_INSET_M = 0.4  # a room's corner as a place: this far from both walls (a poison bait box's reach)
 MAX_SENSE_POINTS = 10  # budget of sensing points for an "area" question (about one battery with settling dwells)  # a camera detection this close to a floor-plan item is that item
 CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
 SENSE_ABOVE_SURFACE_M = {Modality.LIGHT: 0.15}  # light is read just above the surface; air 0.3 m above it
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
+SEAT_LABELS = frozenset({"chair", "sofa", "stool", "armchair"})  # targets that make a "place to sit" question
 CLOSEUP_HEIGHT_M = 0.9  # camera module height above a candidate's surface
 CONFIRM_SCORE = 0.35  # a close-up confirms at Grounding DINO's usual box threshold
 #: search prior (see ``search_prior``): a yes from the VLM for a crop multiplies the odds that the target is in it
@@ -542,13 +544,16 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
     )
     kinds = {f.kind for f in ctx.space.world.scenario.furniture}
     furniture = [label for label in labels if label.replace(" ", "_") in kinds]
-    cues = list(dict.fromkeys([*hints, *(label for label in labels if label not in furniture)]))
+    corners = _room_corners(ctx) if "corner" in labels else []
+    cues = list(
+        dict.fromkeys([*hints, *(label for label in labels if label not in furniture and label != "corner")])
+    )
     # looked up apart, so a kettle is not merged into the counter it stands on; hints also in each camera's own
     # view, since the crops need not cover the whole mosaic (a kettle outside every crop is seen there)
     seen = sorted(
         merge_places(ctx.look(cues) + ctx.look(cues, big=True)) + ctx.look(furniture), key=lambda p: -p.score
     )
-    surfaces = fixtures(ctx, labels)
+    surfaces = fixtures(ctx, labels) + corners
     rects = [f.rect if (f := _furniture_under(ctx, s)) is not None else None for s in surfaces]
     used: set[int] = set()
     first: list[Place] = []
@@ -563,7 +568,9 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
         extra.extend(
             dataclasses.replace(p, label=s.label, z_m=s.z_m) for p in on if p.label in cues and p is not pick
         )
-    others = [p for p in seen if id(p) not in used]
+    # hints elsewhere (a plant on the floor) are places too, unless the question named corners: a lamp on a desk
+    # is not a corner
+    others = [p for p in seen if id(p) not in used] if not corners else []
     tiles = [q for s in surfaces for q in _along_surface(ctx, s)]
     out: list[Place] = []
     for p in first + extra + others + tiles:  # two hints apart on one counter are two points
@@ -571,6 +578,21 @@ def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]
         if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= radius for q in out):
             out.append(p)
     return out[: max(MAX_SENSE_POINTS, len(first) + len(extra))]
+
+
+def _room_corners(ctx: LegContext) -> list[Place]:
+    """The floor in each room's corners, CORNER_INSET_M from both walls, where no furniture stands and the drone
+    may fly ("put rat poison in the darkest corner")."""
+    world = ctx.space.world
+    out = []
+    for room in world.scenario.rooms:
+        x0, y0, x1, y1 = room.box
+        d = CORNER_INSET_M
+        for x, y in ((x0 + d, y0 + d), (x1 - d, y0 + d), (x0 + d, y1 - d), (x1 - d, y1 - d)):
+            if near_no_fly(ctx, x, y) or any(f.rect.contains(x, y) for f in world.scenario.furniture):
+                continue
+            out.append(Place("corner", x, y, 0.0, 0.5, (0.0, 0.0, 0.0, 0.0), from_detector=False))
+    return out
 
 
 def _furniture_under(ctx: LegContext, place: Place) -> Furniture | None:
@@ -618,7 +640,7 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     """ID by sensing (warmest seat; humid and bright spot): measure every candidate, pick the extreme."""
     first = legs[0][1]
     labels = [t.label for t in first.targets] or ["chair"]
-    seats = all(t.label in ("chair", "sofa", "stool", "armchair") for t in first.targets)
+    seats = all(t.label in SEAT_LABELS for t in first.targets)
     if seats:  # free seats: one the cameras see somebody sitting on is not an answer (nor a place to fly to)
         people = ctx.look(["person"])
         places = [
@@ -653,9 +675,14 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
             best = places[ext.index]
             locs = [_loc(best, None)]
             word = "highest" if up else "lowest"
+            ahead = (
+                f"{ext.margin_sigmas:.1f} σ ahead"
+                if math.isfinite(ext.margin_sigmas)
+                else "the only place measured"
+            )
             summary = (
                 f"{best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
-                f"{measured[ext.index].value:.1f} {UNITS[q]} ({ext.margin_sigmas:.1f} σ ahead)."
+                f"{measured[ext.index].value:.1f} {UNITS[q]} ({ahead})."
             )
         elif ctx.system == "sensor":
             grid = SensorGrid(ctx, q, seed=index)

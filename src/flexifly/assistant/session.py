@@ -20,11 +20,11 @@ import numpy as np
 from flexifly.assistant import execute as ex
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
-from flexifly.assistant.planning.plan import Modality, TaskClass
+from flexifly.assistant.planning.plan import Decision, Modality, TaskClass
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
 from flexifly.assistant.space import SimSpace
 from flexifly.assistant.truth import score
-from flexifly.errors import FlexiFlyError
+from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
 from flexifly.world.catalog import OBJECT_CLASSES
 from flexifly.world.generator import TASKS, Trial, make_trial
@@ -54,7 +54,12 @@ def task_for(plan: TaskPlan) -> str | None:
     kinds = [leg.task_class for leg in legs]
     if kinds == [TaskClass.ACTUATION, TaskClass.ACTUATION]:
         return "medicine_snack"
-    if len(legs) == 2 and kinds[0] is TaskClass.ID and kinds[1] is TaskClass.ACTUATION:
+    if (
+        len(legs) == 2
+        and kinds[0] is TaskClass.ID
+        and kinds[1] is TaskClass.ACTUATION
+        and (legs[0].modality, legs[0].decision) == (Modality.TEMPERATURE, Decision.MAXIMUM)
+    ):
         return "poison_warmest"
     if (
         len(legs) == 2
@@ -68,10 +73,11 @@ def task_for(plan: TaskPlan) -> str | None:
         return {"phone": "find_phone", "keys": "find_key", "key": "find_key"}.get(
             name, f"find:{name}" if name in OBJECT_CLASSES else None
         )
-    if first.task_class is TaskClass.ID and first.modality in (
-        Modality.TEMPERATURE,
-        Modality.HUMIDITY,
-        Modality.LIGHT,
+    if (
+        first.task_class is TaskClass.ID
+        and first.modality in (Modality.TEMPERATURE, Modality.HUMIDITY, Modality.LIGHT)
+        and labels
+        and all(label in ex.SEAT_LABELS for label in labels)
     ):
         return f"sit_{first.modality.value}"
     if first.task_class is TaskClass.STATE:
@@ -421,16 +427,40 @@ class Session:
         task = task_for(plan)
         if task is None:
             return
-        if task.startswith("find:"):
-            from flexifly.world.generator import make_find_trial
+        try:
+            if task.startswith("find:"):
+                from flexifly.world.generator import make_find_trial
 
-            trial = make_find_trial(task[5:], self.seed, self.space.world.scenario)
-        elif task in TASKS:
-            trial = make_trial(task, self.seed, self.scenario_name)
-        else:
+                trial = make_find_trial(task[5:], self.seed, self.space.world.scenario)
+            elif task in TASKS:
+                wanted = _direction(plan)
+                # "coolest": a trial staged for the coolest seat, not the warmest (none for "darkest": a lamp
+                # only adds light, so the generator stages the brightest; then the command runs unscored)
+                tries = (
+                    make_trial(task, self.seed + 7919 * k, self.scenario_name) for k in range(STAGE_TRIES)
+                )
+                found = next(
+                    (t for t in tries if wanted is None or t.truth.direction in (None, wanted)), None
+                )
+                if found is None:
+                    return
+                trial = found
+            else:
+                return
+        except ConfigError:  # this space cannot stage that trial (a lab has no stove): run on it as it is
             return
         self.trial = trial
         self.space = SimSpace.build(trial.world, self.seed, t0_s=0.0, pace=self.config.sim_pace)
+
+
+#: seeds tried to stage a trial asking the same way as the command (the generator draws max or min)
+STAGE_TRIES = 16
+
+
+def _direction(plan: TaskPlan) -> str | None:
+    """ "max" / "min" for a command whose first leg asks for the highest / lowest value, else None."""
+    decision = plan.legs[0].decision if plan.legs else None
+    return {"maximum": "max", "minimum": "min"}.get(decision.value if decision else "")
 
 
 def _png(img: np.ndarray) -> bytes:

@@ -186,6 +186,8 @@ class TaskSpec:
 
 def _find(cls: str, command: str) -> Callable[[_Draft], Callable[[World], Truth]]:
     def stage(d: _Draft) -> Callable[[World], Truth]:
+        # the one that was lost is the only one: a floor plan's own remote would be a second right answer
+        d.removed_objects |= {o.id for o in d.base.objects if o.cls == cls}
         oid, _, spot = d.place_on_random_surface(cls)
         d.clutter(int(d.rng.integers(4, 8)), look_alikes_of=cls)
         return lambda w: Truth("find_" + cls, command, (oid,), (spot,))

@@ -456,23 +456,13 @@ class Condition:
 UP, DOWN = Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT
 
 STATE_OBJECTS: dict[str, Condition] = {
+    **{w: Condition(T, UP, "on", (w,)) for w in ("stove", "kettle", "heater", "radiator", "fireplace")},
+    # a hob or an oven is what a floor plan calls the stove; a soldering iron is what a camera sees
     **{
-        w: Condition(T, UP, "on", (w,))
-        for w in (
-            "stove",
-            "oven",
-            "hob",
-            "cooker",
-            "burner",
-            "stovetop",
-            "grill",
-            "kettle",
-            "iron",
-            "heater",
-            "radiator",
-            "fireplace",
-        )
+        w: Condition(T, UP, "on", ("stove", w))
+        for w in ("oven", "hob", "cooker", "burner", "stovetop", "grill")
     },
+    "iron": Condition(T, UP, "on", ("soldering iron", "iron")),
     **{w: Condition(H, UP, "running", ("faucet", "sink")) for w in ("faucet", "tap", "sink")},
     "shower": Condition(H, UP, "running", ("shower",)),
     **{

@@ -70,9 +70,16 @@ station:
   pad: grooved
   slots: [camera, temp_moisture, light, pm25, alcohol, actuator, actuator]
 cameras:
-  - {id: cam_living, at: [3.0, 2.25, 2.55], hfov_deg: 110}
-  - {id: cam_kitchen, at: [8.0, 2.25, 2.55], hfov_deg: 100}
-  - {id: cam_bedroom, at: [3.0, 5.75, 2.55], hfov_deg: 110}
-  - {id: cam_hall, at: [8.0, 5.75, 2.55], hfov_deg: 100}
+  # 9 mounts, 120° 1280x720 pinhole lenses: under a 2.55 m ceiling one camera per room left half the flat unseen at
+  # the drone's 1-1.3 m flight height (it lost localisation and landed away); every room is now covered there
+  - {id: cam_living1, at: [1.5, 1.125, 2.55], hfov_deg: 120}
+  - {id: cam_living2, at: [4.5, 1.125, 2.55], hfov_deg: 120}
+  - {id: cam_living3, at: [1.5, 3.375, 2.55], hfov_deg: 120}
+  - {id: cam_living4, at: [4.5, 3.375, 2.55], hfov_deg: 120}
+  - {id: cam_kitchen1, at: [8.0, 1.125, 2.55], hfov_deg: 120}
+  - {id: cam_kitchen2, at: [8.0, 3.375, 2.55], hfov_deg: 120}
+  - {id: cam_bedroom1, at: [1.5, 5.75, 2.55], hfov_deg: 120}
+  - {id: cam_bedroom2, at: [4.5, 5.75, 2.55], hfov_deg: 120}
+  - {id: cam_hall, at: [8.0, 5.75, 2.55], hfov_deg: 120}
 no_fly:
   - {id: bed_zone, box: [0.5, 4.9, 2.5, 6.5], z_m: [0.0, 1.2]}

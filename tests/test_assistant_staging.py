@@ -1,0 +1,70 @@
+"""What the simulator stages behind a command, and answers for places the question names."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+from flexifly.assistant import execute
+from flexifly.assistant.analysis import Measured, pick_extreme
+from flexifly.assistant.planning.rules import RulesPlanner
+from flexifly.assistant.session import Session, task_for
+from flexifly.world import World
+from flexifly.world.generator import make_find_trial
+
+PLANNER = RulesPlanner()
+
+
+def test_only_seat_questions_stage_seat_trials_and_only_warmest_poison_the_kettle_trial() -> None:
+    assert task_for(PLANNER.plan("where is the warmest place to sit?")) == "sit_temperature"
+    assert task_for(PLANNER.plan("where is the brightest bench?")) is None  # not a seat: no seat truth
+    assert task_for(PLANNER.plan("put poison in the warmest area")) == "poison_warmest"
+    assert task_for(PLANNER.plan("put rat poison in the darkest corner")) is None
+
+
+def test_a_staged_sitting_trial_asks_the_way_the_command_does() -> None:
+    for command, direction in (
+        ("where is the coolest place to sit?", "min"),
+        ("where is the warmest place to sit?", "max"),
+    ):
+        session = Session("office", seed=1)
+        session._stage(session.plan(command))
+        assert session.trial is not None and session.trial.truth.direction == direction
+    session = Session("office", seed=1)
+    session._stage(session.plan("where is the darkest place to sit?"))  # a lamp only adds light: none staged
+    assert session.trial is None
+
+
+def test_a_space_that_cannot_stage_the_task_still_answers() -> None:
+    result = Session("lab", seed=1).ask("is the stove on?")  # the lab has no stove to stage a trial around
+    assert result.status == "answered" and result.ground_truth is None
+
+
+def test_a_find_trial_holds_the_only_one_of_its_kind() -> None:
+    base = World.load("home").scenario
+    assert any(o.cls == "remote" for o in base.objects)
+    trial = make_find_trial("remote", 3, "home")
+    remotes = [o for o in trial.world.scenario.objects if o.cls == "remote"]
+    assert [o.id for o in remotes] == list(trial.truth.targets)
+
+
+def test_corners_are_free_floor_in_each_room() -> None:
+    world = World.load("office")
+    ctx = SimpleNamespace(space=SimpleNamespace(world=world))
+    corners = execute._room_corners(ctx)
+    assert corners and all(p.label == "corner" and p.z_m == 0.0 for p in corners)
+    for p in corners:
+        assert not execute.near_no_fly(ctx, p.x_m, p.y_m)
+        assert not any(f.rect.contains(p.x_m, p.y_m) for f in world.scenario.furniture)
+        room = world.scenario.room_of(p.x_m, p.y_m)
+        assert room is not None
+        x0, y0, x1, y1 = room.box
+        dx, dy = min(abs(p.x_m - x0), abs(p.x_m - x1)), min(abs(p.y_m - y0), abs(p.y_m - y1))
+        assert math.isclose(dx, execute.CORNER_INSET_M) and math.isclose(dy, execute.CORNER_INSET_M)
+
+
+def test_a_runner_up_without_a_reading_gives_no_margin_to_print() -> None:
+    ext = pick_extreme([Measured("a", 3.0, 0.1), Measured("b", -math.inf, math.inf)], maximum=True)
+    assert ext.index == 0 and ext.margin_sigmas == math.inf
+    ext = pick_extreme([Measured("a", 3.0, math.inf), Measured("b", 2.0, 0.1)], maximum=True)
+    assert ext.margin_sigmas == 0.0  # an unsettled best is not ahead by any number of sigmas
