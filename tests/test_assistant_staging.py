@@ -20,6 +20,21 @@ def test_only_seat_questions_stage_seat_trials_and_only_warmest_poison_the_kettl
     assert task_for(PLANNER.plan("where is the brightest bench?")) is None  # not a seat: no seat truth
     assert task_for(PLANNER.plan("put poison in the warmest area")) == "poison_warmest"
     assert task_for(PLANNER.plan("put rat poison in the darkest corner")) is None
+    assert task_for(PLANNER.plan("is my stove still on?")) == "stove"
+    assert task_for(PLANNER.plan("is the oven on?")) == "stove"  # an oven is the floor plan's stove
+    assert task_for(PLANNER.plan("is it hot in here?")) is None  # not about the stove: no stove truth
+    assert (
+        task_for(PLANNER.plan("bring the medicine to the sofa")) is None
+    )  # the poison trial picks its own place
+    assert task_for(PLANNER.plan("please bring me my medicine")) == "medicine"
+
+
+def test_a_compound_place_delivers_to_its_kind() -> None:
+    result = Session("office", seed=2, stage=False).ask("deliver snacks to the kitchen table")
+    assert result.status == "answered" and result.answer.startswith("Delivered the snack")
+    table = next(f for f in World.load("office").scenario.furniture if f.kind == "table")
+    loc = result.legs[0].locations[0]
+    assert math.hypot(loc.x_m - table.center[0], loc.y_m - table.center[1]) < 1.5  # beside the table
 
 
 def test_a_staged_sitting_trial_asks_the_way_the_command_does() -> None:

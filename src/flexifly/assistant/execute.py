@@ -1123,8 +1123,13 @@ def delivery_spots(ctx: LegContext, leg: Leg) -> list[Place]:
     labels = [t.label for t in leg.targets] or ["person waving"]
     if labels[0] == "person waving":
         return ctx.look(labels)
-    # a named place: the floor plan's item of that kind (even one inside a no-fly zone: we drop beside it)
-    places = fixtures(ctx, labels, avoid_no_fly=False) or ctx.look(labels)
+    # a named place: the floor plan's item of that kind (even one inside a no-fly zone: we drop beside it); a
+    # compound no plan names ("kitchen table") is its last word's kind
+    places = (
+        fixtures(ctx, labels, avoid_no_fly=False)
+        or fixtures(ctx, [label.split()[-1] for label in labels], avoid_no_fly=False)
+        or ctx.look(labels)
+    )
     return [_beside(ctx, p) for p in places[:1]]
     return places
 

@@ -59,6 +59,9 @@ def task_for(plan: TaskPlan) -> str | None:
         and kinds[0] is TaskClass.ID
         and kinds[1] is TaskClass.ACTUATION
         and (legs[0].modality, legs[0].decision) == (Modality.TEMPERATURE, Decision.MAXIMUM)
+        and not all(
+            t.label in ex.SEAT_LABELS for t in legs[0].targets
+        )  # "a snack to the warmest seat": unscored
     ):
         return "poison_warmest"
     if (
@@ -80,16 +83,18 @@ def task_for(plan: TaskPlan) -> str | None:
         and all(label in ex.SEAT_LABELS for label in labels)
     ):
         return f"sit_{first.modality.value}"
-    if first.task_class is TaskClass.STATE:
-        return {Modality.TEMPERATURE: "stove", Modality.HUMIDITY: "faucet"}.get(first.modality)  # type: ignore[arg-type]
+    if first.task_class is TaskClass.STATE:  # the stove and faucet trials, when the question is about them
+        if first.modality is Modality.TEMPERATURE and "stove" in labels:
+            return "stove"
+        if first.modality is Modality.HUMIDITY and {"faucet", "sink"} & set(labels):
+            return "faucet"
+        return None
     if first.task_class is TaskClass.SURVEILLANCE:
         return {Modality.PM25: "food_burning", Modality.ALCOHOL: "chemical_spill"}.get(first.modality)  # type: ignore[arg-type]
-    if first.task_class is TaskClass.ACTUATION:
-        return (
-            "medicine"
-            if any(t.label == "person waving" for t in first.targets) or not first.targets
-            else "poison"
-        )
+    if first.task_class is TaskClass.ACTUATION and (
+        any(t.label == "person waving" for t in first.targets) or not first.targets
+    ):
+        return "medicine"  # a named place: the poison trial picks its own, so the command runs unscored
     return None
 
 

@@ -1271,6 +1271,10 @@ VAGUE_THINGS = frozenset(
         "away",
         "gone",
         "out",
+        "time",
+        "date",
+        "day",
+        "weather",
     }
 )
 """Words that name no target ("help me find my stuff", "keep an eye on the lab", "tell me if anything goes
