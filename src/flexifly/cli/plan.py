@@ -28,7 +28,7 @@ def render(plan: TaskPlan) -> str:
                 f"to {leg.destination.label} ({leg.destination.x_m:.2f}, {leg.destination.y_m:.2f}) m"
             )
         if leg.watch_s is not None:
-            parts.append(f"watch {leg.watch_s:g} s for {leg.event}")
+            parts.append(f"watch {leg.watch_s:g} s" + (f" for {leg.event}" if leg.event else ""))
         if leg.targets:
             parts.append("look at: " + ", ".join(t.label for t in leg.targets))
         lines.append(f"  {i}. " + " · ".join(parts))
@@ -36,7 +36,8 @@ def render(plan: TaskPlan) -> str:
     if q is not None:
         lines.append(q.text)
         lines.extend(f"  {o.number}) {o.text}" for o in q.options)
-        lines.append('(answer with --answer "N" or words, e.g. --answer warmest)')
+        example = {"criterion": "warmest", "spot": '"the sofa"', "target": '"my passport"'}[q.kind]
+        lines.append(f'(answer with --answer "N" or words, e.g. --answer {example})')
     return "\n".join(lines)
 
 
