@@ -57,15 +57,33 @@ def validate(
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
 ) -> None:
     """Check a scenario file; errors name the line, the place and what was expected."""
+    from flexifly.world.geometry import FLIGHT_HEIGHTS_M, room_coverage
+
     sc = load_scenario(path)
+    coverage = {f"{z:g}": room_coverage(sc, z) for z in FLIGHT_HEIGHTS_M}
+    # the drone is localised by the ceiling cameras: a room they do not see at flight height cannot be flown in
+    warnings = [
+        f"room '{room}' is {100 * (1 - frac):.0f} % out of the cameras' view at {z} m flight height: the drone "
+        "cannot be localised there (add or widen cameras)"
+        for z, rooms in coverage.items()
+        for room, frac in rooms.items()
+        if frac < MIN_ROOM_COVERAGE
+    ]
     doc = {
         "valid": True,
         "file": str(path),
         "name": sc.name,
         "rooms": len(sc.rooms),
         "objects": len(sc.objects),
+        "camera_coverage": {z: {r: round(f, 3) for r, f in rooms.items()} for z, rooms in coverage.items()},
+        "warnings": warnings,
     }
-    emit(doc, as_json, f"{path}: valid scenario '{sc.name}'")
+    text = "\n".join([f"{path}: valid scenario '{sc.name}'", *(f"warning: {w}" for w in warnings)])
+    emit(doc, as_json, text)
+
+
+#: below this fraction of a room in some camera's view at a flight height, validate warns
+MIN_ROOM_COVERAGE = 0.95
 
 
 @app.command("render")

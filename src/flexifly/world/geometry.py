@@ -8,11 +8,12 @@ straight down). With yaw 0 and pitch -90 the image's right is east and its top i
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from flexifly.world.model import CameraMount
+from flexifly.world.model import CameraMount, Scenario
 
 
 def camera_rotation(cam: CameraMount) -> NDArray[np.float64]:
@@ -66,3 +67,33 @@ def footprint_m(cam: CameraMount, z_m: float = 0.0) -> NDArray[np.float64]:
     w, h = cam.resolution
     corners = np.array([[0, 0], [w, 0], [w, h], [0, h]], dtype=np.float64)
     return pixel_to_plane(cam, corners, z_m)[:, :2]
+
+
+#: heights the drone flies at (m): sensing at seats and surfaces, the 1.2 m cruise, stools' seat points
+FLIGHT_HEIGHTS_M = (1.0, 1.3)
+
+
+def covered(cams: Sequence[CameraMount], points_m: NDArray[np.float64], z_m: float) -> NDArray[np.bool_]:
+    """Which (N, 2) floor points some camera sees at height ``z_m`` (inside its image, in front of it): where the
+    ceiling cameras can localise the drone."""
+    pts = np.asarray(points_m, dtype=np.float64).reshape(-1, 2)
+    xyz = np.column_stack([pts, np.full(len(pts), z_m)])
+    seen = np.zeros(len(pts), dtype=bool)
+    for cam in cams:
+        uv, front = project(cam, xyz)
+        w, h = cam.resolution
+        seen |= front & (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
+    return seen
+
+
+def room_coverage(scenario: Scenario, z_m: float, step_m: float = 0.1) -> dict[str, float]:
+    """Fraction of each room's floor (a ``step_m`` grid) that some ceiling camera sees at height ``z_m``."""
+    out = {}
+    for room in scenario.rooms:
+        x0, y0, x1, y1 = room.box
+        xs = np.arange(x0 + step_m / 2, x1, step_m)
+        ys = np.arange(y0 + step_m / 2, y1, step_m)
+        gx, gy = np.meshgrid(xs, ys)
+        pts = np.column_stack([gx.ravel(), gy.ravel()])
+        out[room.id] = float(covered(scenario.cameras, pts, z_m).mean()) if len(pts) else 1.0
+    return out

@@ -48,10 +48,13 @@ station:
   pad: grooved
   slots: [camera, temp_moisture, light, co2, pm25, alcohol, actuator]
 cameras:
-  # 120° lenses: with 110° the edges of the benches (10 % of the floor) were out of view at flight height
-  - {id: cam0, at: [3.0, 2.0, 3.15], hfov_deg: 120}
-  - {id: cam1, at: [9.0, 2.0, 3.15], hfov_deg: 120}
-  - {id: cam2, at: [3.0, 6.0, 3.15], hfov_deg: 120}
-  - {id: cam3, at: [9.0, 6.0, 3.15], hfov_deg: 120}
+  # 6 mounts, 120° lenses (as the office): 4 with 110° left the benches' edges (10 % of the floor) out of view at the
+  # drone's 1.0-1.3 m sensing heights
+  - {id: cam0, at: [3.0, 1.33, 3.15], hfov_deg: 120}
+  - {id: cam1, at: [9.0, 1.33, 3.15], hfov_deg: 120}
+  - {id: cam2, at: [3.0, 4.0, 3.15], hfov_deg: 120}
+  - {id: cam3, at: [9.0, 4.0, 3.15], hfov_deg: 120}
+  - {id: cam4, at: [3.0, 6.67, 3.15], hfov_deg: 120}
+  - {id: cam5, at: [9.0, 6.67, 3.15], hfov_deg: 120}
 no_fly:
   - {id: printer_zone, box: [10.9, 3.0, 12.0, 4.0], z_m: [0.0, 1.6]}
