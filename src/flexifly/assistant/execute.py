@@ -447,8 +447,9 @@ def _closeup_floor_xy(
 
 
 def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
-    """ID with the camera: candidates from the ceiling cameras; FlexiFly confirms them with close-ups and, when
-    none is confirmed, searches the surfaces things are left on until the detector finds the target."""
+    """ID with the camera: candidates from the ceiling cameras; FlexiFly flies one close-up search over them and
+    the surfaces things are left on (the named ones only, when the command names some), most likely spots first
+    (``search_prior``), until the detector confirms the target."""
     labels = [t.label for t in leg.targets] or ["object"]
     survey = ctx.survey(labels)
     places = survey.places
