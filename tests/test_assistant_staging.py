@@ -83,3 +83,9 @@ def test_a_runner_up_without_a_reading_gives_no_margin_to_print() -> None:
     assert ext.index == 0 and ext.margin_sigmas == math.inf
     ext = pick_extreme([Measured("a", 3.0, math.inf), Measured("b", 2.0, 0.1)], maximum=True)
     assert ext.margin_sigmas == 0.0  # an unsettled best is not ahead by any number of sigmas
+
+
+def test_a_payload_the_station_does_not_hold_is_refused_before_any_flight() -> None:
+    result = Session("office", seed=3, stage=False).ask("put the plant in the brightest spot")
+    assert result.status == "failed" and result.sim_time_s == 0.0
+    assert "cannot deliver the plant" in result.answer and "medicine" in result.answer

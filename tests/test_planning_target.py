@@ -133,3 +133,10 @@ def test_coming_and_going_are_not_part_of_the_name(command: str, label: str, dec
     assert (
         leg.modality is Modality.CAMERA and leg.targets[0].label == label and leg.decision.value == decision
     )
+
+
+def test_a_room_named_as_a_place_is_its_fixtures() -> None:
+    (leg,) = PLANNER.plan("is there smoke in the kitchen?").legs
+    assert leg.modality is Modality.PM25 and [t.label for t in leg.targets] == ["stove", "counter", "sink"]
+    (leg,) = PLANNER.plan("deliver snacks to the kitchen table").legs
+    assert [t.label for t in leg.targets] == ["kitchen table"]  # a compound stays one place

@@ -1183,6 +1183,20 @@ def _clear_of_no_fly(ctx: LegContext, place: Place, max_shift_m: float = 0.5) ->
     return place
 
 
+def loaded_payloads(ctx: LegContext) -> list[str]:
+    """What the actuator modules can deliver now: the payloads loaded in the station's rack and in the hatch of the
+    module on the drone."""
+    on_board = ctx.space.drone.carrier.payload
+    return sorted(
+        {s.payload for s in ctx.space.station.rack() if s.payload} | ({on_board} if on_board else set())
+    )
+
+
+def cannot_deliver(payload: str, loaded: Sequence[str]) -> str:
+    """What to answer when ``payload`` is not among the ``loaded`` ones."""
+    return f"I cannot deliver the {payload}: the station's actuator modules hold {', '.join(loaded) or 'nothing'}."
+
+
 def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutcome:
     """Actuation: fly the payload to ``spot`` and drop it (FlexiFly), or say where it would go."""
     if not ctx.uses_drone:
@@ -1192,6 +1206,16 @@ def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutco
             "actuator",
             "done",
             summary=f"Without a drone the {leg.payload} can only be pointed at: ({spot.x_m:.1f}, {spot.y_m:.1f}) m.",
+            locations=[_loc(spot)],
+        )
+    loaded = loaded_payloads(ctx)
+    if leg.payload not in loaded:  # the hatch carries what the station has loaded, nothing else: do not fly
+        return _outcome(
+            index,
+            "actuation",
+            "actuator",
+            "failed",
+            summary=cannot_deliver(leg.payload or "", loaded),
             locations=[_loc(spot)],
         )
     spot = _clear_of_no_fly(ctx, spot)

@@ -314,6 +314,11 @@ class Session:
             return self.store.add_image(mid, name, _png(np.ascontiguousarray(rgb[:, :, ::-1])))
 
         ctx = ex.LegContext(space, perception, system, emit, lambda: mid in self._cancel, image_sink)
+        if system == "flexifly":  # a payload the station does not hold: say so before flying anything
+            loaded = ex.loaded_payloads(ctx)
+            missing = [leg.payload for leg in plan.legs if leg.payload and leg.payload not in loaded]
+            if missing:
+                raise FlexiFlyError(ex.cannot_deliver(missing[0], loaded))
         t0 = space.drone.clock.now_s()
         outcomes: list[LegOutcome] = []
         legs = list(plan.legs)

@@ -1232,6 +1232,13 @@ COMMON_WORDS = frozenset(
 )
 """Everyday words that are never typo-corrected into a lexicon word ("food" must not become "flood")."""
 
+ROOM_PLACES: dict[str, tuple[str, ...]] = {
+    "kitchen": ("stove", "counter", "sink"),
+    "kitchenette": ("stove", "counter", "sink"),
+    "bathroom": ("sink",),
+}
+"""A room named as a place ("is there smoke in the kitchen?") is the fixtures a floor plan has there."""
+
 # --- vague targets ------------------------------------------------------------------------------------------------
 VAGUE_THINGS = frozenset(
     {

@@ -158,7 +158,13 @@ def _places(words: Sequence[Word]) -> list[Target]:
         prev_furniture = False
         if w.lemma in lx.PURPOSES:
             out.extend(Target(label=p, kind=TargetKind.PLACE) for p in lx.PURPOSES[w.lemma])
-    return _dedupe(out)
+    rooms = [  # "in the kitchen": its fixtures ("the kitchen table" stays one place)
+        Target(label=p, kind=TargetKind.PLACE)
+        for t in out
+        if t.label in lx.ROOM_PLACES
+        for p in lx.ROOM_PLACES[t.label]
+    ]
+    return _dedupe([t for t in out if t.label not in lx.ROOM_PLACES] + rooms)
 
 
 def _has_generic_place(words: Sequence[Word]) -> bool:
