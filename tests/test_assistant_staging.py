@@ -89,3 +89,12 @@ def test_a_payload_the_station_does_not_hold_is_refused_before_any_flight() -> N
     result = Session("office", seed=3, stage=False).ask("put the plant in the brightest spot")
     assert result.status == "failed" and result.sim_time_s == 0.0
     assert "cannot deliver the plant" in result.answer and "medicine" in result.answer
+
+
+def test_state_answers_use_the_state_asked_about() -> None:
+    from flexifly.assistant.execute import _state_words
+
+    assert _state_words("stove", "on", True) == "The stove is ON"
+    assert _state_words("faucet", "running", False) == "The faucet is not running"
+    assert _state_words("stove", "food burning", False) == "No food burning at the stove"
+    assert _state_words("stove", "food burning", True) == "Food burning at the stove"

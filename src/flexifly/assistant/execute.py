@@ -770,6 +770,15 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     )
 
 
+def _state_words(what: str, event: str | None, on: bool) -> str:
+    """ "The stove is ON" / "The faucet is not running" / "No food burning at the stove", from the leg's event."""
+    if event is None or event in ("on", "off"):
+        return f"The {what} is {'ON' if on else 'off'}"
+    if " " not in event:  # a state word: open, running, boiling
+        return f"The {what} is {event}" if on else f"The {what} is not {event}"
+    return f"{event[0].upper()}{event[1:]} at the {what}" if on else f"No {event} at the {what}"
+
+
 def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """State: is the stove on / the faucet running? FlexiFly senses above it against an ambient reference."""
     if leg.modality is Modality.CAMERA:
@@ -814,7 +823,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         )
         ev = _evidence(place, pt, q)
         summary = (
-            f"The {what} is {'ON' if on else 'off'}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
+            f"{_state_words(what, leg.event, on)}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
             f"{rr.unit} ambient ({excess:+.1f})."
         )
         return _outcome(
