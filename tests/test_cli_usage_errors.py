@@ -1,0 +1,29 @@
+"""Usage mistakes end with click's one-line error and exit status 2, never a traceback (the real entry point)."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+from flexifly.cli.main import main
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["ask", "--bogus", "x"], "No such option: --bogus"),
+        (["cameras", "list", "--bogus"], "No such option: --bogus"),
+        (["nosuchcmd"], "No such command"),
+        (["bench", "tasks", "--trials", "abc"], "Invalid value for '--trials'"),
+    ],
+)
+def test_usage_errors_are_one_line(
+    argv: list[str], needle: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(sys, "argv", ["flexifly", *argv])
+    with pytest.raises(SystemExit) as exc:
+        main()
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err
