@@ -98,3 +98,11 @@ def test_state_answers_use_the_state_asked_about() -> None:
     assert _state_words("faucet", "running", False) == "The faucet is not running"
     assert _state_words("stove", "food burning", False) == "No food burning at the stove"
     assert _state_words("stove", "food burning", True) == "Food burning at the stove"
+
+
+def test_a_slow_sensor_senses_the_likeliest_spots_one_battery_allows() -> None:
+    session = Session("office", seed=3, stage=False)
+    result = session.ask("i need somewhere with fresh air")  # CO2: ~40 s to settle at each spot
+    assert result.status == "answered" and "likeliest" in result.answer
+    assert result.sim_time_s < 600.0  # was 3200 s: four packs and a 40-minute charge
+    assert result.legs[0].candidates and all(c.value is not None for c in result.legs[0].candidates)

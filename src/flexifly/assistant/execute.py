@@ -596,6 +596,30 @@ def _room_corners(ctx: LegContext) -> list[Place]:
     return out
 
 
+def _within_one_battery(
+    ctx: LegContext, places: Sequence[Place], legs: Sequence[Leg], seats: bool
+) -> list[Place]:
+    """The first (most likely) of ``places`` whose sensing fits one sortie for every leg: a slow sensor (CO2 settles
+    in about 40 s) over ten spots would need four packs and a 40-minute charge, and an answer now beats a complete
+    one in an hour. The candidates come best first, so the trimmed ones are the least likely."""
+    kept = list(places)
+    for leg in legs:
+        q = _quantity(leg)
+        while len(kept) > 1:
+            targets = tuple(_sense_point(ctx, p, leg.modality, seats) for p in kept)
+            plan = plan_mission(
+                [MissionLeg("budget", LegKind.SENSE, targets, (q,))],
+                ctx.space.pad,
+                None,
+                no_fly=ctx.space.no_fly,
+                obstacles=scenario_obstacles(ctx.space.world.scenario),
+            )
+            if sum(len(st.sorties) for st in plan.stages) <= 1:
+                break
+            kept.pop()
+    return kept
+
+
 def _furniture_under(ctx: LegContext, place: Place) -> Furniture | None:
     """The floor-plan furniture of ``place``'s kind whose footprint holds it."""
     kind = place.label.replace(" ", "_")
@@ -651,6 +675,12 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
         ]
     else:
         places = _area_candidates(ctx, labels, [lg for _, lg in legs])
+    found = len(places)
+    if ctx.uses_drone and not seats:
+        places = _within_one_battery(ctx, places, [lg for _, lg in legs], seats)
+    budget = (
+        f" (the {len(places)} likeliest of {found} spots: one battery's worth)" if len(places) < found else ""
+    )
     outcomes: list[LegOutcome] = []
     if not places:
         return [
@@ -683,7 +713,7 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
             )
             summary = (
                 f"{best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
-                f"{measured[ext.index].value:.1f} {UNITS[q]} ({ahead})."
+                f"{measured[ext.index].value:.1f} {UNITS[q]} ({ahead}){budget}."
             )
         elif ctx.system == "sensor":
             grid = SensorGrid(ctx, q, seed=index)
