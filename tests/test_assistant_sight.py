@@ -42,3 +42,12 @@ def test_a_watch_by_sight_reports_what_appears_after_it_started() -> None:
     (leg,) = result.legs
     assert leg.event_s is not None and 95.0 <= leg.event_s <= 95.0 + 2 * 30.0, leg.summary
     assert "not there before" in leg.summary and result.ground_truth and result.ground_truth["correct"]
+
+
+def test_a_person_named_is_a_person_the_cameras_look_for() -> None:
+    result = Session("home", seed=1, stage=False).ask("where is bob?")  # bob sits on the home's sofa
+    (leg,) = result.legs
+    assert leg.summary.startswith("The cameras see 1 person(s)") and "cannot tell who" in leg.summary
+    assert result.sim_time_s == 0.0 and leg.locations  # no surface search for a "bob"
+    bob = next(h for h in World.load("home").scenario.people if h.id == "bob")
+    assert math.hypot(leg.locations[0].x_m - bob.at[0], leg.locations[0].y_m - bob.at[1]) < 0.8

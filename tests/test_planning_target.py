@@ -140,3 +140,11 @@ def test_a_room_named_as_a_place_is_its_fixtures() -> None:
     assert leg.modality is Modality.PM25 and [t.label for t in leg.targets] == ["stove", "counter", "sink"]
     (leg,) = PLANNER.plan("deliver snacks to the kitchen table").legs
     assert [t.label for t in leg.targets] == ["kitchen table"]  # a compound stays one place
+
+
+def test_names_of_the_spaces_people_are_people() -> None:
+    planner = RulesPlanner(people=["alice", "person_0"])
+    (leg,) = planner.plan("where is Alice?").legs
+    assert leg.targets[0].label == "person"
+    (leg,) = PLANNER.plan("where is alice?").legs  # a planner that knows no names: a thing called alice
+    assert leg.targets[0].label == "alice"

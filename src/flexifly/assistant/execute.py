@@ -451,10 +451,28 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     the surfaces things are left on (the named ones only, when the command names some), most likely spots first
     (``search_prior``), until the detector confirms the target."""
     labels = [t.label for t in leg.targets] or ["object"]
-    survey = ctx.survey(labels)
-    places = survey.places
     what = labels[0]
     task = leg.task_class.value
+    if what.startswith(
+        "person"
+    ):  # people are big enough for the ceiling cameras; who is who they cannot tell
+        seen = ctx.look([what])
+        where = "; ".join(f"({p.x_m:.1f}, {p.y_m:.1f}) m" for p in seen)
+        return _outcome(
+            index,
+            task,
+            "camera",
+            "done",
+            summary=(
+                f"The cameras see {len(seen)} person(s): {where} (they cannot tell who is who)."
+                if seen
+                else "The cameras see nobody."
+            ),
+            locations=[_loc(p, p.score) for p in seen],
+            candidates=[_evidence(p, None, None) for p in seen],
+        )
+    survey = ctx.survey(labels)
+    places = survey.places
     if not ctx.uses_drone:
         if not places:
             return _outcome(

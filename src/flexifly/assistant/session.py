@@ -118,7 +118,10 @@ class Session:
         self.store = store
         self.config = config or DeploymentConfig()
         self.stage = stage
-        self.planner = create_planner(self.config.llm, modules=self._modalities(scenario, trial))
+        sc = trial.world.scenario if trial is not None else World.load(scenario).scenario
+        self.planner = create_planner(
+            self.config.llm, modules=self._modalities(scenario, trial), people=[h.id for h in sc.people]
+        )
         self._lock = threading.Lock()
         self._cancel: set[str] = set()
         self._busy: str | None = None

@@ -63,11 +63,14 @@ PLANNERS: Registry[Planner] = Registry(
 
 
 def create_planner(
-    address: str | Address = DEFAULT_PLANNER, modules: Collection[Modality] | None = None
+    address: str | Address = DEFAULT_PLANNER,
+    modules: Collection[Modality] | None = None,
+    people: Collection[str] = (),
 ) -> Planner:
-    """The planner named by ``address``; ``modules`` limits plans to the sensing modules the space has."""
+    """The planner named by ``address``; ``modules`` limits plans to the sensing modules the space has; ``people``
+    are the names of the people who live or work there ("where is alice?" is about a person, not a thing)."""
     addr = address if isinstance(address, Address) else Address.parse(address)
-    return PLANNERS.create(addr, modules=modules)
+    return PLANNERS.create(addr, modules=modules, people=tuple(people))
 
 
 __all__ = [

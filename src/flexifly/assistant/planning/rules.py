@@ -17,6 +17,7 @@ How a command becomes legs:
 
 from __future__ import annotations
 
+import re
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from itertools import pairwise
@@ -590,13 +591,16 @@ class RulesPlanner:
 
     address = "rules://"
 
-    def __init__(self, modules: Collection[Modality] | None = None) -> None:
+    def __init__(self, modules: Collection[Modality] | None = None, people: Collection[str] = ()) -> None:
         self.modules = frozenset(modules) if modules is not None else None
+        names = sorted({n.lower() for n in people if n.isalpha()}, key=len, reverse=True)
+        self._names = re.compile(r"\b(?:" + "|".join(names) + r")\b", re.IGNORECASE) if names else None
 
     def plan(self, command: str) -> TaskPlan:
         """Turn ``command`` into a :class:`TaskPlan`; :class:`PlanError` when it cannot be understood."""
         text = validate_command(command)
-        words = tokenise(text)
+        # a person's name is a person (the cameras see people, not who they are)
+        words = tokenise(self._names.sub("the person", text) if self._names else text)
         segments = _split(words)
         content = [w for w in words if w.lemma not in _POLITE]
         command_start = content[0].lemma if content else None
@@ -703,14 +707,20 @@ class RulesPlanner:
         b.legs.append(act_leg.model_copy(update={"deliver_to_leg": b.last_sense}))
 
 
-def from_address(address: Address, modules: Collection[Modality] | None = None, **_: object) -> RulesPlanner:
-    """Registry factory for ``rules://``; ``modules`` or ``?modules=temperature,light`` limit the modules."""
+def from_address(
+    address: Address,
+    modules: Collection[Modality] | None = None,
+    people: Collection[str] = (),
+    **_: object,
+) -> RulesPlanner:
+    """Registry factory for ``rules://``; ``modules`` or ``?modules=temperature,light`` limit the modules;
+    ``people`` are the names of the space's people."""
     raw = address.query.get("modules")
     if raw is None:
-        return RulesPlanner(modules=modules)
+        return RulesPlanner(modules=modules, people=people)
     try:
         modules = [Modality(m.strip()) for m in raw.split(",") if m.strip()]
     except ValueError as exc:
         known = ", ".join(m.value for m in Modality)
         raise PlanError(f"rules://?modules= lists an unknown module ({exc}); known: {known}") from exc
-    return RulesPlanner(modules=modules)
+    return RulesPlanner(modules=modules, people=people)
