@@ -28,6 +28,7 @@ from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
 from flexifly.world.catalog import OBJECT_CLASSES
 from flexifly.world.generator import TASKS, Trial, make_trial
+from flexifly.world.model import Scenario
 from flexifly.world.render import render_plan
 from flexifly.world.world import World
 
@@ -118,9 +119,11 @@ class Session:
         self.store = store
         self.config = config or DeploymentConfig()
         self.stage = stage
-        sc = trial.world.scenario if trial is not None else World.load(scenario).scenario
+        world = trial.world if trial is not None else World.load(scenario)  # loaded once for all below
         self.planner = create_planner(
-            self.config.llm, modules=self._modalities(scenario, trial), people=[h.id for h in sc.people]
+            self.config.llm,
+            modules=self._modalities(world.scenario),
+            people=[h.id for h in world.scenario.people],
         )
         self._lock = threading.Lock()
         self._cancel: set[str] = set()
@@ -128,18 +131,15 @@ class Session:
         self.trial: Trial | None = trial
         self._fixed_trial = trial is not None
         self.snapshots = snapshots
-        self.space = SimSpace.build(
-            trial.world if trial is not None else World.load(scenario), seed, pace=self.config.sim_pace
-        )
+        self.space = SimSpace.build(world, seed, pace=self.config.sim_pace)
         self._results: dict[str, AskResult] = {}
         self._paths: dict[str, list[tuple[float, float]]] = {}
 
     @staticmethod
-    def _modalities(scenario: str, trial: Trial | None) -> set[Modality] | None:
+    def _modalities(sc: Scenario) -> set[Modality] | None:
         """What the station's rack lets the drone do (a command needing another module fails clearly)."""
         from flexifly.drone.modules import ModuleKind, get_module
 
-        sc = trial.world.scenario if trial is not None else World.load(scenario).scenario
         if sc.station is None:
             return None
         out: set[Modality] = set()
