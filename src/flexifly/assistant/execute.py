@@ -1265,16 +1265,6 @@ def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutco
             summary=f"Without a drone the {leg.payload} can only be pointed at: ({spot.x_m:.1f}, {spot.y_m:.1f}) m.",
             locations=[_loc(spot)],
         )
-    loaded = loaded_payloads(ctx)
-    if leg.payload not in loaded:  # the hatch carries what the station has loaded, nothing else: do not fly
-        return _outcome(
-            index,
-            "actuation",
-            "actuator",
-            "failed",
-            summary=cannot_deliver(leg.payload or "", loaded),
-            locations=[_loc(spot)],
-        )
     spot = _clear_of_no_fly(ctx, spot)
     target = Target(f"drop:{leg.payload}", spot.x_m, spot.y_m, spot.z_m)
     res = ctx.fly([MissionLeg(f"leg{index}", LegKind.DROP, (target,), payload=leg.payload)])
