@@ -272,6 +272,22 @@ def demo_mission(seed: int = 0) -> tuple[Any, SimStation]:
     return MissionExecutor(drone, station).run(plan), station
 
 
+def _search_costs(
+    t: np.ndarray, weights: np.ndarray, nearest: list[int], shortest: list[int], look_s: float
+) -> dict[str, float]:
+    """Expected time to find (s) under ``weights`` for closest-first, the shortest tour (its better direction) and
+    the search order."""
+    from flexifly.mission.route import expected_search_cost, search_order
+
+    w = weights / weights.sum()
+    seq, _ = search_order(t, w, look_s)
+    return {
+        "nearest": expected_search_cost(t, w, nearest, look_s),
+        "shortest": min(expected_search_cost(t, w, s, look_s) for s in (shortest, shortest[::-1])),
+        "search": expected_search_cost(t, w, seq, look_s),
+    }
+
+
 def search_layouts(seed: int, quick: bool) -> dict[str, Any]:
     """Expected flight time (s) until a search finds its target and the drone is back, on the built-in surface
     searches: the seed's closest-point-first order, the shortest tour (its better direction) and
@@ -283,9 +299,7 @@ def search_layouts(seed: int, quick: bool) -> dict[str, Any]:
     from flexifly.mission.route import (
         FlightSpace,
         HopTimes,
-        expected_search_cost,
         nearest_sequence,
-        search_order,
         solve_tour,
         time_matrix,
     )
@@ -304,30 +318,17 @@ def search_layouts(seed: int, quick: bool) -> dict[str, Any]:
         n = len(pts) - 1
         nearest = nearest_sequence(t)
         shortest, _ = solve_tour(t)
-        draws = [np.ones(n)]
+
+        uniform = _search_costs(t, np.ones(n), nearest, shortest, look_s)
+        yes = []
         for _ in range(3 if quick else 10):
             w = np.ones(n)
             w[rng.choice(n, max(1, n // 4), replace=False)] *= VLM_YES_LR
-            draws.append(w)
-        sums = {"nearest": [], "shortest": [], "search": []}
-        for k, w in enumerate(draws):
-            w = w / w.sum()
-            sums["nearest"].append(expected_search_cost(t, w, nearest, look_s))
-            sums["shortest"].append(
-                min(expected_search_cost(t, w, s, look_s) for s in (shortest, shortest[::-1]))
-            )
-            seq, _ = search_order(t, w, look_s)
-            sums["search"].append(expected_search_cost(t, w, seq, look_s))
-            if k == 0:
-                uniform = {key: v[0] for key, v in sums.items()}
-        rows[lay.name] = {
-            "n": n,
-            "uniform_nearest_s": round(uniform["nearest"], 1),
-            "uniform_shortest_s": round(uniform["shortest"], 1),
-            "uniform_search_s": round(uniform["search"], 1),
-            "yes_nearest_s": round(float(np.mean(sums["nearest"][1:])), 1),
-            "yes_shortest_s": round(float(np.mean(sums["shortest"][1:])), 1),
-            "yes_search_s": round(float(np.mean(sums["search"][1:])), 1),
+            yes.append(_search_costs(t, w, nearest, shortest, look_s))
+        rows[lay.name] = {"n": n} | {
+            f"{prior}_{order}_s": round(float(np.mean([c[order] for c in draws])), 1)
+            for prior, draws in (("uniform", [uniform]), ("yes", yes))
+            for order in ("nearest", "shortest", "search")
         }
 
     def ratio(a: str, b: str) -> float:
