@@ -32,7 +32,7 @@ from flexifly.assistant.space import SimSpace
 from flexifly.drone.modules import module_for_quantity
 from flexifly.drone.sim import SimDrone
 from flexifly.mission.executor import MissionExecutor
-from flexifly.mission.layouts import reference_point
+from flexifly.mission.layouts import SEARCH_HEIGHT_M, reference_point, surface_tile_views
 from flexifly.mission.obstacles import scenario_obstacles
 from flexifly.mission.plan import FlightModel, plan_mission
 from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
@@ -81,7 +81,6 @@ VLM_YES_LR = 8.0
 #: a camera detection's spot against one close-up footprint elsewhere on the surfaces (a box above the detector's
 #: threshold is right most of the time: look there first unless it is far off)
 DETECTION_LR = 20.0
-SEARCH_HEIGHT_M = 1.1  # when searching surfaces: a 1.1 x 0.8 m footprint per close-up, phone ~40 x 80 px
 PATROL_PERIOD_S = 30.0
 MAX_PATROL_POINTS = 12  # surveillance: time between patrols (camera snapshots or drone sorties)
 SENSOR_GRID = 3  # the sensor baseline's 3 x 3 static network (seed's preliminary study)
@@ -361,31 +360,10 @@ class SensorGrid:
 # -- task classes ---------------------------------------------------------------------------------------------------
 def _surface_tiles(ctx: LegContext, kinds: Sequence[str] = ()) -> list[tuple[Target, float]]:
     """Close-up viewpoints covering every surface small things are left on (desks, tables, benches, counters,
-    sofas, ...; only those of ``kinds`` when given), one tile per close-up footprint, each with the floor area it
-    covers (m²)."""
-    from flexifly.drone.params import DEFAULT_PARAMS
-    from flexifly.world.catalog import FURNITURE_KINDS
-
-    cam = DEFAULT_PARAMS.camera
-    fw = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.hfov_deg) / 2)
-    fh = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.vfov_deg) / 2)
-    tiles: list[tuple[Target, float]] = []
-    for f in ctx.space.world.scenario.furniture:
-        kind = FURNITURE_KINDS[f.kind]
-        if not kind.surface or f.top_m > 1.2 or (kinds and f.kind not in kinds):
-            continue
-        r = f.rect
-        nx = max(1, math.ceil((r.x1 - r.x0) / (0.9 * fw)))
-        ny = max(1, math.ceil((r.y1 - r.y0) / (0.9 * fh)))
-        area = (r.x1 - r.x0) * (r.y1 - r.y0) / (nx * ny)
-        for i in range(nx):
-            for j in range(ny):
-                x = r.x0 + (i + 0.5) * (r.x1 - r.x0) / nx
-                y = r.y0 + (j + 0.5) * (r.y1 - r.y0) / ny
-                if ctx.space.world.in_no_fly(x, y, f.top_m + SEARCH_HEIGHT_M):
-                    continue
-                tiles.append((Target(f"search:{f.id}:{i}{j}", x, y, f.top_m + SEARCH_HEIGHT_M), area))
-    return tiles
+    sofas, ...; only those of ``kinds`` when given), each with the floor area it covers (m²)."""
+    return [
+        (Target(t.id, t.x_m, t.y_m, t.z_m), t.area_m2) for t in surface_tile_views(ctx.space.world, kinds)
+    ]
 
 
 def search_prior(

@@ -34,7 +34,7 @@ from flexifly.world.world import World
 
 # The assistant's numbers (flexifly.assistant.execute), repeated here because this layer sits below it.
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
-SEARCH_HEIGHT_M = 1.1  # camera-module search height above a surface
+SEARCH_HEIGHT_M = 1.1  # camera-module search height above a surface: a 1.1 x 0.8 m footprint, phone ~40 x 80 px (the assistant uses this one)
 TILE_OVERLAP = 0.9  # search tiles step 90 % of the close-up footprint
 MAX_SURFACE_TOP_M = 1.2  # taller furniture (shelves, fridges) is not searched
 SPILL_SURFACES = ("bench", "table", "counter", "desk")  # planning lexicon: where a chemical spill is watched
@@ -87,25 +87,49 @@ def seat_points(world: World) -> list[XYZ]:
     ]
 
 
-def surface_tiles(world: World) -> list[XYZ]:
-    """Close-up viewpoints covering every searchable surface (m), in floor-plan order."""
+@dataclass(frozen=True)
+class SurfaceTile:
+    """One close-up viewpoint over a surface: ``id`` "search:<furniture>:<i><j>", the point (m) to image from and
+    the floor area of the surface it stands for (m²)."""
+
+    id: str
+    x_m: float
+    y_m: float
+    z_m: float
+    area_m2: float
+
+
+def surface_tile_views(world: World, kinds: Sequence[str] = ()) -> list[SurfaceTile]:
+    """Close-up viewpoints covering every searchable surface (only those of ``kinds`` when given), in floor-plan
+    order, one per close-up footprint (stepped TILE_OVERLAP of it), none inside a no-fly zone."""
     cam = DEFAULT_PARAMS.camera
     fw = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.hfov_deg) / 2)
     fh = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.vfov_deg) / 2)
-    tiles: list[XYZ] = []
+    tiles: list[SurfaceTile] = []
     for f in world.scenario.furniture:
-        if not FURNITURE_KINDS[f.kind].surface or f.top_m > MAX_SURFACE_TOP_M:
+        if (
+            not FURNITURE_KINDS[f.kind].surface
+            or f.top_m > MAX_SURFACE_TOP_M
+            or (kinds and f.kind not in kinds)
+        ):
             continue
         r = f.rect
         nx = max(1, math.ceil((r.x1 - r.x0) / (TILE_OVERLAP * fw)))
         ny = max(1, math.ceil((r.y1 - r.y0) / (TILE_OVERLAP * fh)))
+        area = (r.x1 - r.x0) * (r.y1 - r.y0) / (nx * ny)
         for i in range(nx):
             for j in range(ny):
                 x = r.x0 + (i + 0.5) * (r.x1 - r.x0) / nx
                 y = r.y0 + (j + 0.5) * (r.y1 - r.y0) / ny
-                if not world.in_no_fly(x, y, f.top_m + SEARCH_HEIGHT_M):
-                    tiles.append((x, y, f.top_m + SEARCH_HEIGHT_M))
+                z = f.top_m + SEARCH_HEIGHT_M
+                if not world.in_no_fly(x, y, z):
+                    tiles.append(SurfaceTile(f"search:{f.id}:{i}{j}", x, y, z, area))
     return tiles
+
+
+def surface_tiles(world: World) -> list[XYZ]:
+    """The points (m) of :func:`surface_tile_views` over every searchable surface."""
+    return [(t.x_m, t.y_m, t.z_m) for t in surface_tile_views(world)]
 
 
 #: an ambient reference this far from every watched place: a source's near field falls as e^(-r/L)/r
