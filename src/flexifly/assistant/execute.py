@@ -600,20 +600,26 @@ def _within_one_battery(
     one in an hour. The candidates come best first, so the trimmed ones are the least likely."""
     kept = list(places)
     for leg in legs:
-        q = _quantity(leg)
-        while len(kept) > 1:
-            targets = tuple(_sense_point(ctx, p, leg.modality, seats) for p in kept)
-            plan = plan_mission(
-                [MissionLeg("budget", LegKind.SENSE, targets, (q,))],
-                ctx.space.pad,
-                None,
-                no_fly=ctx.space.no_fly,
-                obstacles=scenario_obstacles(ctx.space.world.scenario),
-            )
-            if sum(len(st.sorties) for st in plan.stages) <= 1:
-                break
-            kept.pop()
+        targets = [_sense_point(ctx, p, leg.modality, seats) for p in kept]
+        kept = kept[: one_sortie_prefix(ctx, targets, _quantity(leg))]
     return kept
+
+
+def one_sortie_prefix(ctx: LegContext, targets: Sequence[Target], q: Quantity) -> int:
+    """How many of ``targets`` (best first) one sortie can sense ``q`` at (at least one)."""
+    n = len(targets)
+    while n > 1:
+        plan = plan_mission(
+            [MissionLeg("budget", LegKind.SENSE, tuple(targets[:n]), (q,))],
+            ctx.space.pad,
+            None,
+            no_fly=ctx.space.no_fly,
+            obstacles=scenario_obstacles(ctx.space.world.scenario),
+        )
+        if sum(len(st.sorties) for st in plan.stages) <= 1:
+            break
+        n -= 1
+    return n
 
 
 def _furniture_under(ctx: LegContext, place: Place) -> Furniture | None:

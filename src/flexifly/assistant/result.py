@@ -58,6 +58,8 @@ class LegOutcome(BaseModel):
     state: bool | None = Field(None, description="state legs: on/open (True) or off (False)")
     event_s: float | None = Field(None, description="surveillance legs: when the event was detected (s)")
     ambient: float | None = Field(None, description="ambient reference value in the leg's unit")
+    value: float | None = Field(None, description="measure legs: the mean reading, in `unit`")
+    unit: str = ""
 
 
 class AskResult(BaseModel):

@@ -18,6 +18,7 @@ import cv2
 import numpy as np
 
 from flexifly.assistant import execute as ex
+from flexifly.assistant.measure import run_measure
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
 from flexifly.assistant.planning.plan import Decision, Modality, TaskClass
@@ -84,6 +85,8 @@ def task_for(plan: TaskPlan) -> str | None:
         and all(label in ex.SEAT_LABELS for label in labels)
     ):
         return f"sit_{first.modality.value}"
+    if first.decision is Decision.MEASURE:  # readings have no staged truth: the space as it is
+        return None
     if first.task_class is TaskClass.STATE:  # the stove and faucet trials, when the question is about them
         if first.modality is Modality.TEMPERATURE and "stove" in labels:
             return "stove"
@@ -340,6 +343,8 @@ class Session:
                 outcomes.extend(ex.run_sense_id(ctx, group[0][0], group))
             elif leg.task_class is TaskClass.ID:
                 outcomes.append(ex.run_find(ctx, i, leg))
+            elif leg.decision is Decision.MEASURE:
+                outcomes.append(run_measure(ctx, i, leg))
             elif leg.task_class is TaskClass.STATE:
                 outcomes.append(ex.run_state(ctx, i, leg))
             elif leg.task_class is TaskClass.SURVEILLANCE:

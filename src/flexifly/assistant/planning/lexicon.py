@@ -855,6 +855,15 @@ PHRASES: dict[str, str] = {
     "a day": "1 day",
     "the sun": "sun",
     "the dark": "darkness",
+    "air quality": "airquality",
+    "quality of the air": "airquality",
+    "living room": "livingroom",
+    "sitting room": "livingroom",
+    "dining room": "diningroom",
+    "meeting room": "meetingroom",
+    "conference room": "meetingroom",
+    "light level": "light",
+    "light levels": "light",
 }
 """Multi-word expressions folded into one token before tokenising (longest first)."""
 
@@ -1238,6 +1247,67 @@ ROOM_PLACES: dict[str, tuple[str, ...]] = {
     "bathroom": ("sink",),
 }
 """A room named as a place ("is there smoke in the kitchen?") is the fixtures a floor plan has there."""
+
+# --- measurements: "how warm is the kitchen?", "what's the CO2 in the office?", "check the air quality" ------------
+MEASURE_NOUNS: dict[str, tuple[Modality, ...]] = {
+    "temperature": (T,),
+    "humidity": (H,),
+    "moisture": (H,),
+    "light": (L,),
+    "brightness": (L,),
+    "lighting": (L,),
+    "lux": (L,),
+    "co2": (CO2,),
+    "pm25": (PM,),
+    "particulate": (PM,),
+    "dust": (PM,),
+    "alcohol": (ALC,),
+    "ethanol": (ALC,),
+    "airquality": (PM, CO2),
+}
+"""Nouns that name what to measure (not which way): air quality is fine dust and CO2, the two an indoor air
+monitor reports."""
+
+MEASURE_VERBS = frozenset({"measure", "read", "report", "tell", "give", "show", "check", "get"})
+"""Verbs that ask for a reading ("measure the humidity in the bedroom", "tell me the temperature")."""
+
+COMPARATIVES = frozenset(
+    {
+        "most",
+        "least",
+        "more",
+        "less",
+        "highest",
+        "lowest",
+        "max",
+        "min",
+        "maximum",
+        "minimum",
+        "best",
+        "worst",
+    }
+)
+"""Words that turn a measurement into a comparison ("the highest temperature" is a place to find)."""
+
+ROOMS: dict[str, str] = _expand(
+    {
+        "kitchen": ("kitchenette",),
+        "living room": ("livingroom", "lounge", "living"),
+        "bedroom": (),
+        "hall": ("hallway", "corridor", "entrance"),
+        "bathroom": ("toilet", "restroom"),
+        "dining room": ("diningroom",),
+        "meeting room": ("meetingroom",),
+        "office": (),
+        "lab": ("laboratory",),
+    }
+)
+"""Room names, for measurements ("how warm is the kitchen?"): a room is its air, sensed across it, not its
+fixtures. The space's own room ids are matched to these names by the executor."""
+
+WHOLE_SPACE = frozenset({"house", "home", "flat", "apartment", "everywhere", "building", "space"})
+"""Words for the whole space ("what's the air quality at home?")."""
+
 
 # --- vague targets ------------------------------------------------------------------------------------------------
 VAGUE_THINGS = frozenset(

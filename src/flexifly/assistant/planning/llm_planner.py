@@ -26,17 +26,20 @@ EXAMPLE_COMMANDS = (
     "is my stove still on?",
     "let me know if any chemicals spill",
     "put poison in the warmest area",
+    "how warm is the kitchen?",
 )
 
 SYSTEM_PROMPT = """You plan tasks for FlexiFly, a smart space with ceiling cameras and a drone that swaps modules.
 Turn the person's command into one JSON object that follows the given JSON schema (a TaskPlan).
 
 Task classes: "id" (find an object, or the place that best fits a criterion), "state" (a yes/no question about
-an object or place, e.g. is the stove on), "surveillance" (watch until an event happens, for watch_s seconds;
+an object or place, e.g. is the stove on; or a request for readings, decision "measure"), "surveillance" (watch until an event happens, for watch_s seconds;
 default {watch:.0f}), "actuation" (deliver a payload with the actuator module).
 Modalities: camera, temperature (°C), humidity (% RH), light (lux), pm25 (µg/m³), co2 (ppm), alcohol (ppm),
 actuator. Decisions: maximum, minimum, above_ambient / below_ambient (need threshold_above_ambient in the
-modality's unit), present / absent (camera), deliver_to (actuation).
+modality's unit), measure (report the readings: "how warm is the kitchen?"; targets are rooms, furniture or things
+to read at, none for every room; "air quality" is a pm25 and a co2 leg), present / absent (camera), deliver_to
+(actuation).
 Targets are what the cameras look for: the object itself, or the places where the answer can be (seats for a place
 to sit, the stove, the bench, a person waving for a delivery to the person).
 One leg per module: "the most humid and brightest place" is two legs; "put poison in the warmest area" is a

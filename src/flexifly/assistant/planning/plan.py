@@ -29,7 +29,7 @@ class TaskClass(StrEnum):
     """The seed's four task classes ("Types of Tasks")."""
 
     ID = "id"  # identify an object or the location that best fits a criterion
-    STATE = "state"  # yes/no about the condition of an object or place
+    STATE = "state"  # yes/no about the condition of an object or place, or its readings (decision "measure")
     SURVEILLANCE = "surveillance"  # watch until an event happens or the watch ends
     ACTUATION = "actuation"  # deliver a payload
 
@@ -66,13 +66,14 @@ class Decision(StrEnum):
     MINIMUM = "minimum"  # the candidate with the lowest reading
     ABOVE_AMBIENT = "above_ambient"  # yes where a reading exceeds the ambient baseline by the threshold
     BELOW_AMBIENT = "below_ambient"  # yes where a reading is under the ambient baseline by the threshold
+    MEASURE = "measure"  # report the readings at the targets (a state leg: "how warm is the kitchen?")
     PRESENT = "present"  # the camera confirms the target is there
     ABSENT = "absent"  # the camera confirms the target is gone
     DELIVER_TO = "deliver_to"  # drop the payload at the destination
 
 
 SENSOR_DECISIONS = frozenset(
-    {Decision.MAXIMUM, Decision.MINIMUM, Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT}
+    {Decision.MAXIMUM, Decision.MINIMUM, Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT, Decision.MEASURE}
 )
 CAMERA_DECISIONS = frozenset({Decision.PRESENT, Decision.ABSENT})
 
@@ -131,7 +132,8 @@ class Leg(BaseModel):
     targets: list[Target] = Field(
         default_factory=list,
         max_length=12,
-        description="what the cameras look for: the object, or the places where the answer can be",
+        description="what the cameras look for: the object, or the places where the answer can be; for "
+        "'measure': rooms, furniture or objects to read at (none: every room)",
     )
     threshold_above_ambient: float | None = Field(
         None,
@@ -188,8 +190,11 @@ class Leg(BaseModel):
                 raise ValueError("a camera leg decides by 'present' or 'absent'")
             if self.modality not in (Modality.CAMERA, None) and self.decision not in SENSOR_DECISIONS:
                 raise ValueError(
-                    f"a {self.modality.value} leg decides by maximum, minimum, above_ambient or below_ambient"
+                    f"a {self.modality.value} leg decides by maximum, minimum, above_ambient, below_ambient or "
+                    "measure"
                 )
+            if self.decision is Decision.MEASURE and self.task_class is not TaskClass.STATE:
+                raise ValueError("a 'measure' leg is a state leg (it reports readings)")
             if (
                 self.decision in (Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT)
                 and self.threshold_above_ambient is None

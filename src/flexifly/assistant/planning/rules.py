@@ -41,7 +41,7 @@ from flexifly.assistant.planning.plan import (
 from flexifly.assistant.planning.text import MAX_COMMAND_CHARS, Word, tokenise
 from flexifly.registry import Address
 
-Kind = Literal["act", "surv", "state", "sense", "find", "fragment"]
+Kind = Literal["act", "surv", "state", "sense", "measure", "find", "fragment"]
 _FLIP = {
     Decision.MAXIMUM: Decision.MINIMUM,
     Decision.MINIMUM: Decision.MAXIMUM,
@@ -294,6 +294,10 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         state_like = has & set(lx.STATE_OBJECTS) and has & lx.STATE_WORDS and not has & set(lx.EVENTS)
         seg.kind = "state" if conditional_now and (has & lx.NOW_WORDS or state_like) else "surv"
         return
+    lead = next((w.lemma for w in content if w.lemma not in lx.DETERMINERS), None)
+    if measured_modalities(seg.words, lead):
+        seg.kind = "measure"
+        return
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
     lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate"})
     if (start in lx.STATE_STARTS or checks) and not lost:
@@ -314,15 +318,75 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         seg.kind = "fragment"
 
 
+def _compares(w: Word) -> bool:
+    """ "warmest", "hotter", "most", "highest": the words ask for a comparison, not a reading."""
+    if w.lemma in lx.COMPARATIVES or w.raw in lx.COMPARATIVES:
+        return True
+    return w.raw != w.lemma and w.lemma in lx.CRITERIA and w.raw.endswith(("est", "er"))
+
+
+def measured_modalities(
+    words: Sequence[Word], start: str | None = None, modules: Collection[Modality] | None = None
+) -> list[Modality]:
+    """What a request for readings asks to measure, in order ("how warm is the kitchen?" -> temperature; "check
+    the air quality" -> PM2.5 and CO2); empty when the words are no such request (a comparison, a yes/no question,
+    a search). ``start``: the segment's first content word (None: a continuation, "... and the humidity");
+    ``modules``: the space's, so that air quality is what it can measure of it."""
+    if any(_compares(w) for w in words):
+        return []
+    lem = [w.lemma for w in words]
+    out: list[Modality] = []
+    for i, w in enumerate(words):
+        mods = lx.MEASURE_NOUNS.get(w.lemma) or lx.MEASURE_NOUNS.get(w.raw) or ()
+        if len(mods) > 1 and modules is not None:
+            mods = tuple(m for m in mods if m in modules) or mods
+        if not mods and w.lemma in lx.CRITERIA and i > 0 and lem[i - 1] == "how":
+            mods = (lx.CRITERIA[w.lemma][0],)  # "how warm", "how stuffy"
+        out.extend(m for m in mods if m not in out)
+    if not out:
+        return []
+    asks = start is None or start in {"what", "whats", "how", "know"} | lx.MEASURE_VERBS
+    asks = asks or start in lx.MEASURE_NOUNS or "how" in lem[:2]
+    if start == "how" and not any(lem[i - 1] == "how" or lem[i - 1] == "much" for i in range(1, len(lem))):
+        asks = False  # "how do I ..."
+    if not asks or {"if", "whether", "where", "which", "who"} & set(lem):
+        return []
+    return out
+
+
+def _measure_places(words: Sequence[Word]) -> list[Target]:
+    """Where to read: rooms ("the kitchen": its air), furniture ("my desk") and objects ("the kettle"), in order;
+    none for the whole space. A room word before a furniture word is one place ("the kitchen table")."""
+    out: list[Target] = []
+    rest: list[Word] = []
+    for i, w in enumerate(words):
+        room = lx.ROOMS.get(w.lemma) or lx.ROOMS.get(w.raw)
+        nxt = words[i + 1].lemma if i + 1 < len(words) else ""
+        if room is not None and nxt not in lx.FURNITURE:
+            out.append(Target(label=room, kind=TargetKind.PLACE))
+        elif w.lemma not in lx.WHOLE_SPACE:
+            rest.append(w)
+    out += _places([w for w in rest if w.lemma not in lx.PURPOSES])  # "near the plant" is no plant's place
+    out += [
+        Target(label=lx.OBJECTS.get(w.lemma, w.lemma), kind=TargetKind.OBJECT)
+        for w in rest
+        if (w.lemma in lx.OBJECTS or w.lemma in lx.STATE_OBJECTS or w.lemma == "plant")
+        and w.lemma not in lx.MEASURE_NOUNS  # "the light" here is what to read
+    ]
+    return _dedupe(out)
+
+
 @dataclass
 class _Sense:
-    """Locations to compare by criteria (one leg per criterion, sharing targets)."""
+    """Locations to compare by criteria (one leg per criterion, sharing targets), or to measure at (``measure``:
+    one state leg per modality, decision "measure")."""
 
     pairs: list[tuple[Modality, Decision]]
     vague: str | None
     places: list[Target]
     text: str
     generic: bool = False
+    measure: bool = False
 
     def merge(self, other: _Sense) -> None:
         for p in other.pairs:
@@ -348,6 +412,17 @@ def _sense_of(seg: _Segment) -> _Sense:
         word, what = c.unsupported
         raise PlanError(f'no FlexiFly module measures {what} ("{word}"); the drone can sense {_SUPPORTED}')
     return _Sense(pairs=list(c.pairs), vague=c.vague, places=_places(seg.words), text=seg.text)
+
+
+def _measure_of(seg: _Segment, modules: Collection[Modality] | None) -> _Sense:
+    mods = measured_modalities(seg.words, modules=modules)
+    return _Sense(
+        pairs=[(m, Decision.MEASURE) for m in mods],
+        vague=None,
+        places=_measure_places(seg.words),
+        text=seg.text,
+        measure=True,
+    )
 
 
 def _payload(words: Sequence[Word]) -> str | None:
@@ -507,7 +582,14 @@ class _Builder:
         self.last_sense: int | None = None
 
     def sense(self, s: _Sense) -> int:
-        """Add one ID leg per criterion (or a pending leg and its question); returns the last leg's index."""
+        """Add one ID leg per criterion (or a pending leg and its question), or one measure leg per modality;
+        returns the last leg's index."""
+        if s.measure:
+            self.legs.extend(
+                Leg(task_class=TaskClass.STATE, modality=m, decision=d, targets=s.places, text=s.text)
+                for m, d in s.pairs
+            )
+            return len(self.legs) - 1
         if s.places:
             places = s.places
         elif s.pairs:
@@ -618,7 +700,7 @@ class RulesPlanner:
                 kind = prev.kind
                 if kind == "act" and extract_criteria(seg.words).pairs and prev_act and prev_act.sense:
                     kind = "sense"
-            if kind != "sense" and pending_sense is not None:
+            if kind not in ("sense", "measure") and pending_sense is not None:
                 b.sense(pending_sense)
                 pending_sense = None
             if kind == "act":
@@ -642,14 +724,30 @@ class RulesPlanner:
                 ):
                     # "put poison in the darkest and warmest corner": more criteria for the same destination
                     self._extend_destination(b, prev_act, s)
-                elif pending_sense is not None and (
-                    not pending_sense.places or not s.places or pending_sense.places == s.places
+                elif (
+                    pending_sense is not None
+                    and not pending_sense.measure
+                    and (not pending_sense.places or not s.places or pending_sense.places == s.places)
                 ):
                     pending_sense.merge(s)
                 else:
                     if pending_sense is not None:
                         b.sense(pending_sense)
                     pending_sense = s
+            elif kind == "measure":
+                # "what's the temperature in the kitchen and in the bedroom", "... and the humidity"
+                m = _measure_of(seg, self.modules)
+                p = pending_sense
+                if (
+                    p is not None
+                    and p.measure
+                    and (not m.pairs or not m.places or not p.places or p.places == m.places)
+                ):
+                    p.merge(m)
+                else:
+                    if pending_sense is not None:
+                        b.sense(pending_sense)
+                    pending_sense = m if m.pairs else None
             elif kind in ("state", "surv"):
                 task = TaskClass.STATE if kind == "state" else TaskClass.SURVEILLANCE
                 b.condition(task, seg, _condition_leg(seg, task))

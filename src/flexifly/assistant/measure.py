@@ -1,0 +1,332 @@
+"""Readings on request: "how warm is the kitchen?", "what's the CO2 at my desk?", "check the air quality".
+
+A measure leg (decision ``measure``) names where to read: rooms (their air, read across the room at a seated
+person's head height), furniture (every item of that kind, read just above it as for other sensing legs) or things
+the cameras find (a kettle, a plant); none means every room. FlexiFly flies its sensor module there and reports
+each place's mean and range; the static sensor baseline interpolates its grid; the cameras cannot measure.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from itertools import zip_longest
+
+from flexifly.assistant.execute import (
+    NO_FLY_MARGIN_M,
+    SEAT_LABELS,
+    LegContext,
+    SensorGrid,
+    _evidence,
+    _outcome,
+    _quantity,
+    _sense_point,
+    fixtures,
+    near_no_fly,
+    one_sortie_prefix,
+)
+from flexifly.assistant.perception import Place
+from flexifly.assistant.planning import lexicon as lx
+from flexifly.assistant.planning.plan import Leg, TargetKind
+from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
+from flexifly.drone.modules import module_for_quantity
+from flexifly.mission.result import Leg as MissionLeg
+from flexifly.mission.result import LegKind, Target
+from flexifly.world.model import Room
+from flexifly.world.quantities import UNITS, Quantity
+
+ROOM_SENSE_HEIGHT_M = (
+    1.1  # a room's air: a seated person's head (ISO 7726 / ASHRAE 55 measuring height 1.1 m)
+)
+ROOM_SPACING_M = 4.0  # one reading per about 4 x 4 m of room (a 10 x 8 m office: 3 x 2 readings)
+WALL_MARGIN_M = 0.5  # room readings keep this far from walls (out of the air layer along them)
+FURNITURE_CLEARANCE_M = 0.3  # a room reading may be this far above a desk or table top, not lower
+PERSON_CLEARANCE_M = 0.8  # and no closer to a person the cameras see (the drone flies at head height)
+AREA_MARGIN_M = 1.0  # a room made of fixtures (an office's kitchen corner) is the floor this far around them
+NUDGE_M = (0.0, 0.25, 0.5, 0.75, 1.0)  # a blocked reading point moves up to 1 m to free air
+DIGITS = {
+    Quantity.TEMPERATURE: 1,
+    Quantity.HUMIDITY: 0,
+    Quantity.LIGHT: 0,
+    Quantity.PM25: 1,
+    Quantity.CO2: 0,
+    Quantity.ALCOHOL: 1,
+}
+NAMES = {
+    Quantity.TEMPERATURE: "Temperature",
+    Quantity.HUMIDITY: "Humidity",
+    Quantity.LIGHT: "Light",
+    Quantity.PM25: "PM2.5",
+    Quantity.CO2: "CO2",
+    Quantity.ALCOHOL: "Alcohol vapour",
+}
+#: Indoor air guide values: (what being within them is, ((limit, what exceeding it means), ...)). PM2.5: WHO global
+#: air quality guidelines 2021, 24-hour mean 15 µg/m³. CO2: German Environment Agency (UBA 2008) indoor guide
+#: values, <= 1000 ppm harmless, 1000-2000 elevated, > 2000 unacceptable.
+AIR_GUIDES: dict[Quantity, tuple[str, tuple[tuple[float, str], ...]]] = {
+    Quantity.PM25: (
+        "within the WHO 24-hour guideline of 15 µg/m³",
+        ((15.0, "above the WHO 24-hour guideline of 15 µg/m³"),),
+    ),
+    Quantity.CO2: (
+        "below 1000 ppm, fresh enough (UBA guide value)",
+        (
+            (1000.0, "above 1000 ppm, stale air (UBA guide value): time to air"),
+            (2000.0, "above 2000 ppm, unacceptable indoors (UBA guide value): air at once"),
+        ),
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Group:
+    """One place asked about and where to read it: ``name`` as the answer says it ("the kitchen")."""
+
+    name: str
+    targets: tuple[Target, ...]
+    room: bool = False
+
+
+def room_matches(room: Room, label: str) -> bool:
+    """Whether the space's ``room`` is the one ``label`` names ("living room" is the room with id "living")."""
+
+    def key(s: str) -> str:
+        return "".join(c for c in s.lower() if c.isalnum())
+
+    canonical = lx.ROOMS.get(key(room.id)) or lx.ROOMS.get(room.id.lower().replace("_", " "))
+    a, b = key(room.id), key(label)
+    return a == b or a + "room" == b or b + "room" == a or (canonical is not None and key(canonical) == b)
+
+
+def area_points(
+    ctx: LegContext, box: tuple[float, float, float, float], people: Sequence[Place] = ()
+) -> list[tuple[float, float]]:
+    """Reading points spread over ``box`` (x0, y0, x1, y1 m: a room, or the kitchen corner of an open-plan
+    office), one per ROOM_SPACING_M square, each moved to the nearest free air inside a room."""
+    world = ctx.space.world
+    x0, y0, x1, y1 = box
+    nx = max(1, int((x1 - x0) / ROOM_SPACING_M + 0.5))
+    ny = max(1, int((y1 - y0) / ROOM_SPACING_M + 0.5))
+
+    def free(x: float, y: float) -> bool:
+        if not (
+            x0 + WALL_MARGIN_M <= x <= x1 - WALL_MARGIN_M and y0 + WALL_MARGIN_M <= y <= y1 - WALL_MARGIN_M
+        ):
+            return False
+        if near_no_fly(ctx, x, y, NO_FLY_MARGIN_M) or world.scenario.room_of(x, y) is None:
+            return False
+        if any(math.hypot(x - p.x_m, y - p.y_m) < PERSON_CLEARANCE_M for p in people):
+            return False
+        return all(
+            not f.rect.contains(x, y) or f.top_m <= ROOM_SENSE_HEIGHT_M - FURNITURE_CLEARANCE_M
+            for f in world.scenario.furniture
+        )
+
+    out = []
+    for i in range(nx):
+        for j in range(ny):
+            cx, cy = x0 + (i + 0.5) * (x1 - x0) / nx, y0 + (j + 0.5) * (y1 - y0) / ny
+            spot = next(
+                (
+                    (cx + r * math.cos(a), cy + r * math.sin(a))
+                    for r in NUDGE_M
+                    for a in [k * math.pi / 8 for k in range(16 if r else 1)]
+                    if free(cx + r * math.cos(a), cy + r * math.sin(a))
+                ),
+                None,
+            )
+            if spot is not None:
+                out.append(spot)
+    return out
+
+
+def _fixtures_area(ctx: LegContext, label: str) -> tuple[float, float, float, float] | None:
+    """The floor around the fixtures that make ``label`` a room ("the kitchen" of an open-plan office: its stove,
+    counter and sink), AREA_MARGIN_M beyond them; None when the space has none of them."""
+    kinds = {k.replace(" ", "_") for k in lx.ROOM_PLACES.get(label, ())}
+    rects = [f.rect for f in ctx.space.world.scenario.furniture if f.kind in kinds]
+    if not rects:
+        return None
+    b = ctx.space.world.scenario.bounds
+    m = AREA_MARGIN_M
+    return (
+        max(b.x0, min(r.x0 for r in rects) - m),
+        max(b.y0, min(r.y0 for r in rects) - m),
+        min(b.x1, max(r.x1 for r in rects) + m),
+        min(b.y1, max(r.y1 for r in rects) + m),
+    )
+
+
+def _target(name: str, x: float, y: float, z: float) -> Target:
+    return Target(f"{name}@{x:.2f},{y:.2f}", x, y, z)
+
+
+def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
+    """Where ``leg`` reads, one group per place asked about, and what it could not find (sentences)."""
+    world = ctx.space.world
+    rooms = list(world.scenario.rooms)
+    named_rooms: list[Room] = [] if leg.targets else rooms  # nothing named: every room
+    others = []
+    for t in leg.targets:
+        match = [r for r in rooms if room_matches(r, t.label)]
+        named_rooms += [r for r in match if r not in named_rooms]
+        if not match:
+            others.append(t)
+    people: list[Place] = []
+    groups: list[Group] = []
+    missing: list[str] = []
+    areas = [(r.id, "the " + lx.ROOMS.get(r.id, r.id.replace("_", " ")), r.box) for r in named_rooms]
+    for t in list(others):  # a room the plan lacks but whose fixtures it has: the area around them
+        box = _fixtures_area(ctx, t.label)
+        if box is not None:
+            areas.append((t.label.replace(" ", "_"), f"the {t.label}", box))
+            others.remove(t)
+    if areas:
+        people = ctx.look(["person"], big=True)
+    for key, name, box in areas:
+        pts = area_points(ctx, box, people)
+        if pts:
+            groups.append(Group(name, tuple(_target(key, x, y, ROOM_SENSE_HEIGHT_M) for x, y in pts), True))
+        else:
+            missing.append(f"I found no free air to fly to in {name}.")
+    for t in others:
+        label = t.label
+        places = fixtures(ctx, [label]) if t.kind is TargetKind.PLACE else []
+        places = places or ctx.look([label])
+        if not places:
+            if label in lx.ROOMS.values():
+                ids = ", ".join(r.id.replace("_", " ") for r in rooms)
+                missing.append(f"This space has no {label} (its rooms: {ids}).")
+            else:
+                missing.append(f"The cameras do not see a {label}.")
+            continue
+        targets = tuple(_sense_point(ctx, p, leg.modality, p.label in SEAT_LABELS) for p in places)
+        groups.append(Group(f"the {label}" if len(places) == 1 else f"the {len(places)} {label}s", targets))
+    return groups, missing
+
+
+def _fmt(q: Quantity, v: float) -> str:
+    return f"{v:.{DIGITS[q]}f} {UNITS[q]}"
+
+
+def _guide(q: Quantity, means: Sequence[tuple[str, float]]) -> str:
+    """ "All within the WHO 24-hour guideline ..." / "Above 1000 ppm, stale air ...: the office." for the places'
+    mean readings (empty for quantities without an indoor guide value)."""
+    if q not in AIR_GUIDES:
+        return ""
+    within, limits = AIR_GUIDES[q]
+    worst: dict[str, list[str]] = {}
+    for name, v in means:
+        exceeded = [words for limit, words in limits if v > limit]
+        if exceeded:
+            worst.setdefault(exceeded[-1], []).append(name)
+    if not worst:
+        return f" {'All' if len(means) > 1 else 'That is'} {within}."
+    return "".join(f" {words[0].upper()}{words[1:]}: {', '.join(names)}." for words, names in worst.items())
+
+
+def _describe(q: Quantity, group: Group, values: Sequence[tuple[Target, float]]) -> str:
+    """ "in the kitchen: 22.4 °C (3 readings, 22.1-22.8 °C)" for one group's readings."""
+    where = f"in {group.name}" if group.room else f"at {group.name}"
+    if not values:
+        return f"{where}: no reading"
+    vs = [v for _, v in values]
+    mean = sum(vs) / len(vs)
+    text = f"{where}: {_fmt(q, mean)}"
+    if len(vs) > 1:
+        lo, hi = min(values, key=lambda tv: tv[1]), max(values, key=lambda tv: tv[1])
+        if group.room:
+            text += f" ({len(vs)} readings, {lo[1]:.{DIGITS[q]}f}-{_fmt(q, hi[1])})"
+        else:
+            text += (
+                f" (from {_fmt(q, lo[1])} at ({lo[0].x_m:.1f}, {lo[0].y_m:.1f}) m"
+                f" to {_fmt(q, hi[1])} at ({hi[0].x_m:.1f}, {hi[0].y_m:.1f}) m)"
+            )
+    return text
+
+
+def _interleave(groups: Sequence[Group]) -> list[Target]:
+    """Every group's targets, one of each group in turn (so a budget cut keeps every place asked about)."""
+    return [t for row in zip_longest(*(g.targets for g in groups)) for t in row if t is not None]
+
+
+def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
+    """Measure ``leg``'s quantity where it asks and report each place's mean (and range)."""
+    q = _quantity(leg)
+    modality = leg.modality.value if leg.modality is not None else ""
+    if ctx.system in ("camera", "arck"):
+        module = module_for_quantity(q)  # the cameras see no temperature
+        return _outcome(
+            index,
+            "state",
+            modality,
+            "done",
+            summary=f"The ceiling cameras cannot measure {q.value}; the drone's {module.name} module can.",
+        )
+    groups, missing = measure_groups(ctx, leg)
+    targets = _interleave(groups)
+    budget = ""
+    if ctx.uses_drone and targets:
+        n = one_sortie_prefix(ctx, targets, q)
+        if n < len(targets):
+            budget = f" One battery covers {n} of the {len(targets)} reading points."
+            keep = {t.id for t in targets[:n]}
+            groups = [Group(g.name, tuple(t for t in g.targets if t.id in keep), g.room) for g in groups]
+            groups = [g for g in groups if g.targets]
+            targets = targets[:n]
+    readings: dict[str, float] = {}
+    evidence: list[CandidateEvidence] = []
+    if targets and ctx.uses_drone:
+        res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, tuple(targets), (q,))])
+        by_id = {pt.target.id: pt for pt in res.points}
+        for t in targets:
+            pt = by_id.get(t.id)
+            rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
+            place = Place(t.id.split("@")[0], t.x_m, t.y_m, t.z_m, 1.0, (0, 0, 0, 0), from_detector=False)
+            evidence.append(_evidence(place, pt, q))
+            if rd is not None:
+                readings[t.id] = rd.value
+    elif targets:  # the static sensor network
+        values = SensorGrid(ctx, q, seed=index).at([(t.x_m, t.y_m) for t in targets], ctx.now_s)
+        for t, v in zip(targets, values, strict=True):
+            readings[t.id] = float(v)
+            evidence.append(
+                CandidateEvidence(
+                    label=t.id.split("@")[0], x_m=t.x_m, y_m=t.y_m, z_m=t.z_m, value=float(v), unit=UNITS[q]
+                )
+            )
+    parts = [_describe(q, g, [(t, readings[t.id]) for t in g.targets if t.id in readings]) for g in groups]
+    values = [v for v in readings.values() if math.isfinite(v)]
+    who = "" if ctx.uses_drone else "Static sensors, interpolated: "
+    if values:
+        means = [
+            (g.name, sum(readings[t.id] for t in g.targets if t.id in readings) / n)
+            for g in groups
+            if (n := sum(t.id in readings for t in g.targets))
+        ]
+        summary = f"{who}{NAMES[q]} " + "; ".join(parts) + "." + _guide(q, means) + budget
+    elif groups:
+        summary = f"The drone could not measure {q.value} {'; '.join(g.name for g in groups)}."
+    else:
+        summary = ""
+    summary = " ".join(s for s in (summary, *missing) if s) or f"Nothing to measure {q.value} at."
+    locations = [
+        Location(
+            x_m=sum(t.x_m for t in g.targets) / len(g.targets),
+            y_m=sum(t.y_m for t in g.targets) / len(g.targets),
+            label=g.name.removeprefix("the "),
+        )
+        for g in groups
+    ]
+    return _outcome(
+        index,
+        "state",
+        modality,
+        "done" if values else "failed",
+        summary=summary,
+        locations=locations,
+        candidates=evidence,
+        value=sum(values) / len(values) if values else None,
+        unit=UNITS[q],
+    )

@@ -1,0 +1,128 @@
+"""Readings on request: "how warm is the kitchen?", "check the air quality", "what's the humidity at my desk?"."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexifly.assistant.measure import (
+    FURNITURE_CLEARANCE_M,
+    ROOM_SENSE_HEIGHT_M,
+    _guide,
+    area_points,
+    room_matches,
+)
+from flexifly.assistant.result import LegOutcome
+from flexifly.assistant.session import Session
+from flexifly.world import World
+from flexifly.world.quantities import Quantity
+
+# what the drone's parts read against the field at the same point and time (SHT3x +-0.2 °C / +-2 % RH, BH1750
+# +-20 %, SCD4x +-(40 ppm + 5 %), settling noise included)
+TOLERANCE = {Quantity.TEMPERATURE: 0.5, Quantity.HUMIDITY: 2.0, Quantity.CO2: 60.0}
+
+
+def _check_against_truth(session: Session, leg: LegOutcome) -> int:
+    q = Quantity(leg.modality)
+    world = session.space.world
+    checked = 0
+    for c in leg.candidates:
+        assert c.value is not None and c.series, c
+        true = world.sample(q, np.array([[c.x_m, c.y_m, c.z_m]]), c.series[-1].t_s)[0]
+        assert abs(c.value - true) <= TOLERANCE[q], (c.label, c.value, true)
+        checked += 1
+    assert leg.value == pytest.approx(np.mean([c.value for c in leg.candidates]))
+    return checked
+
+
+def test_a_room_is_measured_across_its_air_and_the_answer_is_the_reading() -> None:
+    session = Session("home", seed=2, stage=False)
+    result = session.ask("what is the temperature in the kitchen and the living room?")
+    (leg,) = result.legs
+    assert result.status == "answered" and leg.status == "done"
+    assert leg.summary.startswith("Temperature in the kitchen: ") and "in the living room: " in leg.summary
+    assert (
+        _check_against_truth(session, leg) == 3
+    )  # the 6 x 4.5 m living room gets two readings, the kitchen one
+    rooms = {r.id: r for r in session.space.world.scenario.rooms}
+    for c in leg.candidates:
+        assert c.z_m == ROOM_SENSE_HEIGHT_M
+        assert session.space.world.scenario.room_of(c.x_m, c.y_m) is rooms[c.label]
+    assert {loc.label for loc in leg.locations} == {"kitchen", "living room"}
+
+
+def test_air_quality_is_pm25_and_co2_with_the_guide_values() -> None:
+    session = Session("office", seed=2, stage=False)
+    result = session.ask("check the air quality")
+    pm, co2 = result.legs
+    assert (pm.modality, co2.modality) == ("pm25", "co2") and pm.unit == "µg/m³" and co2.unit == "ppm"
+    assert "WHO 24-hour guideline of 15 µg/m³" in pm.summary and "UBA" in co2.summary
+    _check_against_truth(session, co2)
+    # the CO2 sensor settles in about 40 s per point: one battery covers only some of the office's 6 points
+    assert len(pm.candidates) == 6 and 1 <= len(co2.candidates) < 6 and "One battery covers" in co2.summary
+    # the home has no CO2 module: air quality there is what it can measure
+    home = Session("home", seed=2, stage=False).ask("check the air quality")
+    assert [leg.modality for leg in home.legs] == ["pm25"] and home.status == "answered"
+
+
+def test_guide_values_name_the_places_above_them() -> None:
+    assert (
+        _guide(Quantity.CO2, [("the office", 1250.0), ("the lab", 640.0)])
+        .strip()
+        .startswith("Above 1000 ppm")
+    )
+    assert "the office" in _guide(Quantity.CO2, [("the office", 2500.0)]) and "2000" in _guide(
+        Quantity.CO2, [("the office", 2500.0)]
+    )
+    assert "All within" in _guide(Quantity.PM25, [("a", 3.0), ("b", 9.0)])
+    assert _guide(Quantity.TEMPERATURE, [("a", 40.0)]) == ""
+
+
+def test_furniture_and_rooms_the_space_lacks() -> None:
+    session = Session("office", seed=2, stage=False)
+    desks = session.ask("what's the humidity at my desk?")
+    (leg,) = desks.legs
+    n_desks = sum(f.kind == "desk" for f in session.space.world.scenario.furniture)
+    assert leg.summary.startswith(f"Humidity at the {n_desks} desks: ") and len(leg.candidates) == n_desks
+    _check_against_truth(session, leg)
+    none = Session("office", seed=2, stage=False).ask("how warm is the bedroom?")
+    assert none.legs[0].status == "failed" and "no bedroom (its rooms: office)" in none.answer
+    assert none.sim_time_s == 0.0  # nothing flown
+    # the open-plan office has no kitchen room, but its stove, counter and sink make one
+    kitchen = Session("office", seed=2, stage=False).ask("how warm is the kitchen?")
+    (k,) = kitchen.legs
+    stove = next(f for f in session.space.world.scenario.furniture if f.kind == "stove")
+    assert k.status == "done" and k.summary.startswith("Temperature in the kitchen: ")
+    assert all(np.hypot(c.x_m - stove.center[0], c.y_m - stove.center[1]) < 4.0 for c in k.candidates)
+
+
+def test_camera_and_sensor_baselines() -> None:
+    camera = Session("home", seed=2, stage=False).ask("how humid is the bedroom?", system="camera")
+    assert "cannot measure humidity" in camera.answer and camera.legs[0].value is None
+    sensor = Session("home", seed=2, stage=False).ask("how humid is the bedroom?", system="sensor")
+    (leg,) = sensor.legs
+    assert leg.summary.startswith("Static sensors, interpolated: Humidity in the bedroom: ")
+    assert leg.value is not None and 20.0 < leg.value < 80.0 and sensor.sim_time_s == 0.0
+
+
+@pytest.mark.parametrize("name", ["office", "home", "lab"])
+def test_room_points_are_in_free_air(name: str) -> None:
+    world = World.load(name)
+    session = Session(name, seed=0, stage=False)
+    from flexifly.assistant.execute import NO_FLY_MARGIN_M, LegContext, near_no_fly
+
+    ctx = LegContext(session.space, None, "flexifly", lambda *a: None, lambda: False, lambda n, i: n)  # type: ignore[arg-type]
+    for room in world.scenario.rooms:
+        pts = area_points(ctx, room.box)
+        assert pts, room.id
+        for x, y in pts:
+            assert world.scenario.room_of(x, y) is room
+            assert not near_no_fly(ctx, x, y, NO_FLY_MARGIN_M)
+            for f in world.scenario.furniture:
+                assert not f.rect.contains(x, y) or f.top_m <= ROOM_SENSE_HEIGHT_M - FURNITURE_CLEARANCE_M
+
+
+def test_room_names_match_the_space_rooms() -> None:
+    rooms = {r.id: r for r in World.load("home").scenario.rooms}
+    assert room_matches(rooms["living"], "living room") and room_matches(rooms["hall"], "hall")
+    assert not room_matches(rooms["kitchen"], "bedroom") and room_matches(rooms["bedroom"], "bedroom")
