@@ -126,3 +126,23 @@ def test_room_names_match_the_space_rooms() -> None:
     rooms = {r.id: r for r in World.load("home").scenario.rooms}
     assert room_matches(rooms["living"], "living room") and room_matches(rooms["hall"], "hall")
     assert not room_matches(rooms["kitchen"], "bedroom") and room_matches(rooms["bedroom"], "bedroom")
+
+
+def test_rooms_are_compared_by_their_air() -> None:
+    session = Session("home", seed=2, stage=False)
+    result = session.ask("which room is the warmest?")
+    (leg,) = result.legs
+    world = session.space.world
+    true: dict[str, list[float]] = {}
+    for c in leg.candidates:
+        v = world.sample(Quantity.TEMPERATURE, np.array([[c.x_m, c.y_m, c.z_m]]), c.series[-1].t_s)[0]
+        true.setdefault(c.label, []).append(float(v))
+    assert set(true) == {r.id for r in world.scenario.rooms}  # every room read
+    means = {k: float(np.mean(v)) for k, v in true.items()}
+    best = max(means, key=means.__getitem__)
+    said = next(r.id for r in world.scenario.rooms if room_matches(r, leg.locations[0].label))
+    assert said == best or means[best] - means[said] < TOLERANCE[Quantity.TEMPERATURE], (said, means)
+    assert leg.summary.startswith(f"The {leg.locations[0].label} is the warmest room: ")
+    # one room: nothing to compare, nothing flown
+    office = Session("office", seed=2, stage=False).ask("what is the coolest room?")
+    assert office.sim_time_s == 0.0 and "one room (the office)" in office.answer

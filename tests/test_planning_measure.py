@@ -99,3 +99,15 @@ def test_a_measure_leg_is_a_sensor_state_leg() -> None:
         Leg(task_class=TaskClass.ID, modality=Modality.CO2, decision=M)
     with pytest.raises(ValidationError, match="camera leg"):
         Leg(task_class=TaskClass.STATE, modality=Modality.CAMERA, decision=M)
+
+
+@pytest.mark.parametrize(
+    "command", ["which room is the brightest?", "what is the coolest room?", "compare the rooms' light"]
+)
+def test_room_comparisons_target_the_rooms(command: str) -> None:
+    (leg,) = _legs(command)
+    assert leg[0] == "id" and leg[3] == ["room"]
+
+
+def test_a_spot_in_a_room_is_not_a_room_comparison() -> None:
+    assert _legs("where is the warmest spot in the kitchen")[0][3] == ["stove", "counter", "sink"]

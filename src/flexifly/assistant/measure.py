@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import zip_longest
 
+from flexifly.assistant.analysis import combined_rank
 from flexifly.assistant.execute import (
     NO_FLY_MARGIN_M,
     SEAT_LABELS,
@@ -28,7 +29,7 @@ from flexifly.assistant.execute import (
 )
 from flexifly.assistant.perception import Place
 from flexifly.assistant.planning import lexicon as lx
-from flexifly.assistant.planning.plan import Leg, TargetKind
+from flexifly.assistant.planning.plan import Decision, Leg, TargetKind, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.drone.modules import module_for_quantity
 from flexifly.mission.result import Leg as MissionLeg
@@ -251,20 +252,30 @@ def _interleave(groups: Sequence[Group]) -> list[Target]:
     return [t for row in zip_longest(*(g.targets for g in groups)) for t in row if t is not None]
 
 
-def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
-    """Measure ``leg``'s quantity where it asks and report each place's mean (and range)."""
-    q = _quantity(leg)
-    modality = leg.modality.value if leg.modality is not None else ""
-    if ctx.system in ("camera", "arck"):
-        module = module_for_quantity(q)  # the cameras see no temperature
-        return _outcome(
-            index,
-            "state",
-            modality,
-            "done",
-            summary=f"The ceiling cameras cannot measure {q.value}; the drone's {module.name} module can.",
-        )
-    groups, missing = measure_groups(ctx, leg)
+@dataclass
+class Readings:
+    """What one sensing flight (or the static network) read over some groups: values by target id, the evidence
+    per point, the groups as flown (a battery budget may drop points) and the budget sentence."""
+
+    values: dict[str, float]
+    evidence: list[CandidateEvidence]
+    groups: list[Group]
+    budget: str = ""
+
+    def means(self) -> list[tuple[Group, float]]:
+        """Each group with a reading and its mean."""
+        out = []
+        for g in self.groups:
+            vs = [self.values[t.id] for t in g.targets if t.id in self.values]
+            if vs:
+                out.append((g, sum(vs) / len(vs)))
+        return out
+
+
+def read_groups(ctx: LegContext, index: int, q: Quantity, groups: Sequence[Group]) -> Readings:
+    """Read ``q`` at every group's targets: FlexiFly flies one sortie (as many points as one battery allows, a
+    point of each group first), the sensor baseline interpolates its static network."""
+    groups = list(groups)
     targets = _interleave(groups)
     budget = ""
     if ctx.uses_drone and targets:
@@ -275,7 +286,7 @@ def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             groups = [Group(g.name, tuple(t for t in g.targets if t.id in keep), g.room) for g in groups]
             groups = [g for g in groups if g.targets]
             targets = targets[:n]
-    readings: dict[str, float] = {}
+    values: dict[str, float] = {}
     evidence: list[CandidateEvidence] = []
     if targets and ctx.uses_drone:
         res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, tuple(targets), (q,))])
@@ -285,48 +296,147 @@ def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
             place = Place(t.id.split("@")[0], t.x_m, t.y_m, t.z_m, 1.0, (0, 0, 0, 0), from_detector=False)
             evidence.append(_evidence(place, pt, q))
-            if rd is not None:
-                readings[t.id] = rd.value
+            if rd is not None and math.isfinite(rd.value):
+                values[t.id] = rd.value
     elif targets:  # the static sensor network
-        values = SensorGrid(ctx, q, seed=index).at([(t.x_m, t.y_m) for t in targets], ctx.now_s)
-        for t, v in zip(targets, values, strict=True):
-            readings[t.id] = float(v)
+        grid = SensorGrid(ctx, q, seed=index).at([(t.x_m, t.y_m) for t in targets], ctx.now_s)
+        for t, v in zip(targets, grid, strict=True):
+            values[t.id] = float(v)
             evidence.append(
                 CandidateEvidence(
                     label=t.id.split("@")[0], x_m=t.x_m, y_m=t.y_m, z_m=t.z_m, value=float(v), unit=UNITS[q]
                 )
             )
-    parts = [_describe(q, g, [(t, readings[t.id]) for t in g.targets if t.id in readings]) for g in groups]
-    values = [v for v in readings.values() if math.isfinite(v)]
+    return Readings(values, evidence, groups, budget)
+
+
+def _centre(g: Group) -> Location:
+    return Location(
+        x_m=sum(t.x_m for t in g.targets) / len(g.targets),
+        y_m=sum(t.y_m for t in g.targets) / len(g.targets),
+        label=g.name.removeprefix("the "),
+    )
+
+
+def _cameras_cannot(index: int, task: str, q: Quantity, modality: str) -> LegOutcome:
+    module = module_for_quantity(q)  # the cameras see no temperature
+    summary = f"The ceiling cameras cannot measure {q.value}; the drone's {module.name} module can."
+    return _outcome(index, task, modality, "done", summary=summary)
+
+
+def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
+    """Measure ``leg``'s quantity where it asks and report each place's mean (and range)."""
+    q = _quantity(leg)
+    modality = leg.modality.value if leg.modality is not None else ""
+    if ctx.system in ("camera", "arck"):
+        return _cameras_cannot(index, "state", q, modality)
+    groups, missing = measure_groups(ctx, leg)
+    got = read_groups(ctx, index, q, groups)
+    parts = [
+        _describe(q, g, [(t, got.values[t.id]) for t in g.targets if t.id in got.values]) for g in got.groups
+    ]
+    values = list(got.values.values())
     who = "" if ctx.uses_drone else "Static sensors, interpolated: "
     if values:
-        means = [
-            (g.name, sum(readings[t.id] for t in g.targets if t.id in readings) / n)
-            for g in groups
-            if (n := sum(t.id in readings for t in g.targets))
-        ]
-        summary = f"{who}{NAMES[q]} " + "; ".join(parts) + "." + _guide(q, means) + budget
-    elif groups:
-        summary = f"The drone could not measure {q.value} {'; '.join(g.name for g in groups)}."
+        means = [(g.name, v) for g, v in got.means()]
+        summary = f"{who}{NAMES[q]} " + "; ".join(parts) + "." + _guide(q, means) + got.budget
+    elif got.groups:
+        summary = f"The drone could not measure {q.value} {'; '.join(g.name for g in got.groups)}."
     else:
         summary = ""
     summary = " ".join(s for s in (summary, *missing) if s) or f"Nothing to measure {q.value} at."
-    locations = [
-        Location(
-            x_m=sum(t.x_m for t in g.targets) / len(g.targets),
-            y_m=sum(t.y_m for t in g.targets) / len(g.targets),
-            label=g.name.removeprefix("the "),
-        )
-        for g in groups
-    ]
     return _outcome(
         index,
         "state",
         modality,
         "done" if values else "failed",
         summary=summary,
-        locations=locations,
-        candidates=evidence,
+        locations=[_centre(g) for g in got.groups],
+        candidates=got.evidence,
         value=sum(values) / len(values) if values else None,
         unit=UNITS[q],
     )
+
+
+def compares_rooms(leg: Leg) -> bool:
+    """An ID leg that compares the space's rooms ("which room is the brightest?")."""
+    return leg.task_class is TaskClass.ID and [t.label for t in leg.targets] == [lx.ROOMS_TARGET]
+
+
+def run_rooms(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
+    """Which room is warmest / brightest / ...: every room's air is read as for a measurement and the rooms are
+    ranked by their mean (several criteria: by the summed z-scores, as for spots)."""
+    rooms = list(ctx.space.world.scenario.rooms)
+    people = ctx.look(["person"], big=True) if ctx.system != "sensor" else []
+    groups = [
+        Group(
+            "the " + lx.ROOMS.get(r.id, r.id.replace("_", " ")),
+            tuple(_target(r.id, x, y, ROOM_SENSE_HEIGHT_M) for x, y in area_points(ctx, r.box, people)),
+            True,
+        )
+        for r in rooms
+    ]
+    groups = [g for g in groups if g.targets]
+    if len(groups) < 2:  # nothing to compare: say so rather than fly
+        only = groups[0].name if groups else "no room with free air"
+        return [
+            _outcome(
+                i,
+                "id",
+                leg.modality.value if leg.modality else "",
+                "done",
+                summary=f'This space has one room ({only}): ask where in it, e.g. "the '
+                f'{lx.CRITERION_WORDS.get((leg.modality, leg.decision), "best") if leg.modality else "best"} spot".',
+            )
+            for i, leg in legs
+        ]
+    outcomes: list[LegOutcome] = []
+    ranked: list[list[float]] = []
+    ups: list[bool] = []
+    for i, leg in legs:
+        q = _quantity(leg)
+        modality = leg.modality.value if leg.modality is not None else ""
+        if ctx.system in ("camera", "arck"):
+            outcomes.append(_cameras_cannot(i, "id", q, modality))
+            continue
+        up = leg.decision is Decision.MAXIMUM
+        got = read_groups(ctx, i, q, groups)
+        means = got.means()
+        if not means:
+            outcomes.append(
+                _outcome(
+                    i, "id", modality, "failed", summary=f"The drone could not measure {q.value} in any room."
+                )
+            )
+            continue
+        order = sorted(means, key=lambda gv: -gv[1] if up else gv[1])
+        best, value = order[0]
+        others = ", ".join(f"{g.name.removeprefix('the ')} {_fmt(q, v)}" for g, v in order[1:])
+        word = lx.CRITERION_WORDS.get((leg.modality, leg.decision), "best") if leg.modality else "best"
+        summary = (
+            f"{best.name[0].upper()}{best.name[1:]} is the {word} room: {_fmt(q, value)} on average"
+            + (f" (then {others})." if others else " (the only room).")
+            + got.budget
+        )
+        outcomes.append(
+            _outcome(
+                i,
+                "id",
+                modality,
+                "done",
+                summary=summary,
+                locations=[_centre(best)],
+                candidates=got.evidence,
+                value=value,
+                unit=UNITS[q],
+            )
+        )
+        by_name = dict((g.name, v) for g, v in means)
+        ranked.append([by_name.get(g.name, math.nan) for g in groups])
+        ups.append(up)
+    if len(ranked) > 1 and all(math.isfinite(v) for vals in ranked for v in vals):
+        best = groups[combined_rank(ranked, ups)]
+        for o in outcomes:
+            o.locations = [_centre(best)]
+        outcomes[-1].summary += f" Best on all criteria: {best.name}."
+    return outcomes

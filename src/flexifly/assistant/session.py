@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from flexifly.assistant import execute as ex
-from flexifly.assistant.measure import run_measure
+from flexifly.assistant.measure import compares_rooms, run_measure, run_rooms
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
 from flexifly.assistant.planning.plan import Decision, Modality, TaskClass
@@ -333,7 +333,13 @@ class Session:
             leg = legs[i]
             if ctx.cancelled():
                 break
-            if ex.is_sense_id(leg):
+            if ex.is_sense_id(leg) and compares_rooms(leg):
+                group = [(i, leg)]
+                while i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and compares_rooms(legs[i + 1]):
+                    i += 1
+                    group.append((i, legs[i]))
+                outcomes.extend(run_rooms(ctx, group[0][0], group))
+            elif ex.is_sense_id(leg):
                 group = [(i, leg)]
                 while (
                     i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and legs[i + 1].targets == leg.targets

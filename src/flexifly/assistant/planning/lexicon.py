@@ -1305,6 +1305,9 @@ ROOMS: dict[str, str] = _expand(
 """Room names, for measurements ("how warm is the kitchen?"): a room is its air, sensed across it, not its
 fixtures. The space's own room ids are matched to these names by the executor."""
 
+ROOMS_TARGET = "room"
+"""The one target of an ID leg that compares the space's rooms ("which room is the brightest?")."""
+
 WHOLE_SPACE = frozenset({"house", "home", "flat", "apartment", "everywhere", "building", "space"})
 """Words for the whole space ("what's the air quality at home?")."""
 

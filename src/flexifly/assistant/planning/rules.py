@@ -411,7 +411,16 @@ def _sense_of(seg: _Segment) -> _Sense:
     if c.unsupported and not c.pairs:
         word, what = c.unsupported
         raise PlanError(f'no FlexiFly module measures {what} ("{word}"); the drone can sense {_SUPPORTED}')
-    return _Sense(pairs=list(c.pairs), vague=c.vague, places=_places(seg.words), text=seg.text)
+    places = _places(seg.words)
+    lem = [w.lemma for w in seg.words]
+    rooms = any(  # "which room", "the coolest room", "rooms"
+        w.raw == "rooms"
+        or (w.lemma == "room" and i and (lem[i - 1] in {"which", "what"} or lem[i - 1] in lx.CRITERIA))
+        for i, w in enumerate(seg.words)
+    )
+    if rooms and not places:  # "which room is the brightest?": the rooms themselves
+        places = [Target(label=lx.ROOMS_TARGET, kind=TargetKind.PLACE)]
+    return _Sense(pairs=list(c.pairs), vague=c.vague, places=places, text=seg.text)
 
 
 def _measure_of(seg: _Segment, modules: Collection[Modality] | None) -> _Sense:
