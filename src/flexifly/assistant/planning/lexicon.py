@@ -1264,6 +1264,7 @@ MEASURE_NOUNS: dict[str, tuple[Modality, ...]] = {
     "alcohol": (ALC,),
     "ethanol": (ALC,),
     "airquality": (PM, CO2),
+    "air": (PM, CO2),
 }
 """Nouns that name what to measure (not which way): air quality is fine dust and CO2, the two an indoor air
 monitor reports."""

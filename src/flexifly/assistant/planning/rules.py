@@ -347,8 +347,7 @@ def measured_modalities(
         return []
     asks = start is None or start in {"what", "whats", "how", "know"} | lx.MEASURE_VERBS
     asks = asks or start in lx.MEASURE_NOUNS or "how" in lem[:2]
-    if start == "how" and not any(lem[i - 1] == "how" or lem[i - 1] == "much" for i in range(1, len(lem))):
-        asks = False  # "how do I ..."
+    asks = asks or (start in lx.STATE_STARTS and bool({"air", "airquality"} & set(lem)))  # "is the air ok?"
     if not asks or {"if", "whether", "where", "which", "who"} & set(lem):
         return []
     return out
