@@ -52,6 +52,12 @@ def _legs(command: str, modules: list[Modality] | None = None) -> list[tuple]:
             [("state", "pm25", "measure", []), ("state", "co2", "measure", [])],
         ),
         (
+            "how is the air in the kitchen?",
+            [("state", "pm25", "measure", ["kitchen"]), ("state", "co2", "measure", ["kitchen"])],
+        ),
+        ("is the air clean?", [("state", "pm25", "measure", []), ("state", "co2", "measure", [])]),
+        ("how is the temperature in the bedroom", [("state", "temperature", "measure", ["bedroom"])]),
+        (
             "what's the humidity and temperature at my desk",
             [("state", "humidity", "measure", ["desk"]), ("state", "temperature", "measure", ["desk"])],
         ),
@@ -79,6 +85,8 @@ def test_readings_are_measure_legs(command: str, expected: list[tuple]) -> None:
         ("is the stove on?", "state", "above_ambient"),
         ("monitor the temperature in the lab", "surveillance", "above_ambient"),
         ("how do I find my phone", "id", "present"),
+        ("where is the air freshest", "id", "minimum"),
+        ("find somewhere with fresh air", "id", "minimum"),
     ],
 )
 def test_comparisons_states_watches_and_searches_stay_what_they_are(
