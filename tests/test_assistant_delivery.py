@@ -70,3 +70,15 @@ def test_two_kettles_on_one_counter_are_both_sensed_and_the_boiling_one_wins() -
     ]
     sensed = [c for c in result.legs[0].candidates if c.label == "counter"]
     assert len(sensed) >= 2
+
+
+def test_a_name_nobody_knows_asks_among_the_people_seen() -> None:
+    # the office has no "bob" (its people have other names) and no place of that name
+    assert all(h.id != "bob" for h in World.load("office").scenario.people)
+    first = Session("office", seed=0, stage=False).ask("bring snacks to bob")
+    assert first.status == "needs_clarification" and "cannot find 'bob'" in first.answer
+    person = first.question["options"][0]
+    done = Session("office", seed=0, stage=False).ask("bring snacks to bob", ["1"])
+    assert done.status == "answered" and done.sim_time_s > 0
+    drop = done.legs[0].locations[0]
+    assert math.hypot(drop.x_m - person["spot"]["x_m"], drop.y_m - person["spot"]["y_m"]) < 0.5

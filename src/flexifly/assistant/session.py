@@ -413,12 +413,22 @@ class Session:
         spots = ex.delivery_spots(ctx, leg)
         ask, text = len(spots) > 1, None
         waving = not leg.targets or leg.targets[0].label == "person waving"
-        if not spots and waving:  # nobody seen waving: ask which of the people the cameras see
+        named = None if waving else leg.targets[0].label
+        if not spots:  # nobody seen waving, or nothing of the name: ask which of the people the cameras see
             spots = [p for p in ctx.look(["person"]) if p.label.startswith("person")]
-            ask, text = bool(spots), f"I see nobody waving. Who should I bring the {leg.payload} to?"
+            ask = bool(spots)
+            text = (
+                f"I see nobody waving. Who should I bring the {leg.payload} to?"
+                if named is None
+                else f"I cannot find '{named}' in the floor plan or the camera view. Should I bring the "
+                f"{leg.payload} to one of these people?"
+            )
         if not spots:
             raise PlanError(
                 f"I cannot see where to deliver the {leg.payload}: nobody is waving and no place was named"
+                if named is None
+                else f"I cannot find '{named}' to deliver the {leg.payload} to: no place of that name in the "
+                "floor plan, and the cameras see nobody"
             )
         if ask:
             asked = ask_spot(
