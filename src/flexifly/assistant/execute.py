@@ -69,6 +69,9 @@ CORNER_INSET_M = 0.4  # a room's corner as a place: this far from both walls (a 
 MAX_SENSE_POINTS = 10  # budget of sensing points for an "area" question (about one battery with settling dwells)  # a camera detection this close to a floor-plan item is that item
 CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
 SENSE_ABOVE_SURFACE_M = {Modality.LIGHT: 0.15}  # light is read just above the surface; air 0.3 m above it
+LIGHT_REFERENCE_M = 1.5  # a lamp check's references: an 800 lm desk lamp adds ~10-60 lux there (margin 50 lux)
+REFERENCE_CLEARANCE_M = 0.3  # above any furniture top
+SUNBEAM_RATIO = 3.0  # two references this far apart: one is in direct sun (the lower one is the ambient)
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
 SEAT_LABELS = frozenset({"chair", "sofa", "stool", "armchair"})  # targets that make a "place to sit" question
 CLOSEUP_HEIGHT_M = 0.9  # camera module height above a candidate's surface
@@ -256,6 +259,44 @@ def _reference_point(ctx: LegContext, places: Sequence[Place], z_m: float) -> Ta
         ctx.space.world, [(p.x_m, p.y_m, p.z_m) for p in places], z_m, (pad.x_m, pad.y_m) if pad else None
     )
     return Target("ambient", x, y, z)
+
+
+def _light_references(ctx: LegContext, place: Place, z_m: float) -> list[Target]:
+    """Two ambient references for a lamp, LIGHT_REFERENCE_M either side of it at the same height and in its room
+    (a free pair of opposite directions, else one free point): daylight changes over metres (a window, a sunbeam),
+    a lamp's own light falls off as 1/d^2, so nearby points on both sides show the daylight at the lamp and not
+    the lamp. Empty when no point around it is free (the far reference is used)."""
+    world = ctx.space.world
+    room = world.scenario.room_of(place.x_m, place.y_m)
+    r = LIGHT_REFERENCE_M
+
+    def free(a: float) -> Target | None:
+        x, y = place.x_m + r * math.cos(a), place.y_m + r * math.sin(a)
+        if room is None or world.scenario.room_of(x, y) is not room or near_no_fly(ctx, x, y):
+            return None
+        z = max(z_m, world.surface_height_m(x, y) + REFERENCE_CLEARANCE_M)  # over a desk: 0.3 m above its top
+        return Target("ambient", x, y, z)
+
+    angles = [k * math.pi / 4 for k in range(8)]
+    for a in angles[:4]:
+        pair = (free(a), free(a + math.pi))
+        if pair[0] is not None and pair[1] is not None:
+            return [dataclasses.replace(t, id=f"ambient{n}") for n, t in enumerate(pair)]
+    one = next((t for a in angles if (t := free(a)) is not None), None)
+    return [dataclasses.replace(one, id="ambient0")] if one else []
+
+
+def _ambient_of(readings: Sequence[Any]) -> Measured | None:
+    """The ambient reference from one or two reference readings: their mean, or the lower one where they differ by
+    more than SUNBEAM_RATIO (one of them in a sunbeam: direct sun is tens of thousands of lux)."""
+    if not readings:
+        return None
+    values = [r.value for r in readings]
+    if len(values) == 2 and max(values) > SUNBEAM_RATIO * max(min(values), 1e-9):
+        low = min(readings, key=lambda r: r.value)
+        return Measured("ambient", low.value, low.uncertainty)
+    u = math.sqrt(sum(r.uncertainty**2 for r in readings)) / len(readings)
+    return Measured("ambient", sum(values) / len(values), u)
 
 
 def _evidence(place: Place, point: PointResult | None, q: Quantity | None) -> CandidateEvidence:
@@ -833,12 +874,21 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     above = leg.decision is not Decision.BELOW_AMBIENT
     if ctx.system == "flexifly":
         target = _sense_point(ctx, place, leg.modality, False)
-        ref = _reference_point(ctx, places, target.z_m)
-        res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, (target, ref), (q,))])
+        refs = (_light_references(ctx, place, target.z_m) if q is Quantity.LIGHT else []) or [
+            _reference_point(ctx, places, target.z_m)
+        ]
+        res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, (target, *refs), (q,))])
         by_id = {pt.target.id: pt for pt in res.points}
-        pt, rp = by_id.get(target.id), by_id.get("ambient")
+        pt = by_id.get(target.id)
         rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
-        rr = next((r for r in (rp.readings if rp else ()) if r.quantity is q), None)
+        got = [
+            r
+            for ref in refs
+            if (rp := by_id.get(ref.id)) is not None
+            for r in rp.readings
+            if r.quantity is q
+        ]
+        rr = _ambient_of(got)
         if rd is None or rr is None:
             return _outcome(
                 index,
@@ -847,16 +897,12 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                 "failed",
                 summary=f"The drone could not measure {q.value} at the {what}.",
             )
-        on, excess = above_reference(
-            Measured(what, rd.value, rd.uncertainty),
-            Measured("ambient", rr.value, rr.uncertainty),
-            threshold,
-            above,
-        )
+        on, excess = above_reference(Measured(what, rd.value, rd.uncertainty), rr, threshold, above)
         ev = _evidence(place, pt, q)
+        beside = "beside it" if refs[0].id != "ambient" else "ambient"
         summary = (
             f"{_state_words(what, leg.event, on)}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
-            f"{rr.unit} ambient ({excess:+.1f})."
+            f"{rd.unit} {beside} ({excess:+.1f})."
         )
         return _outcome(
             index,
