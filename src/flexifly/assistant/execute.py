@@ -69,7 +69,9 @@ CORNER_INSET_M = 0.4  # a room's corner as a place: this far from both walls (a 
 MAX_SENSE_POINTS = 10  # budget of sensing points for an "area" question (about one battery with settling dwells)  # a camera detection this close to a floor-plan item is that item
 CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
 SENSE_ABOVE_SURFACE_M = {Modality.LIGHT: 0.15}  # light is read just above the surface; air 0.3 m above it
-LIGHT_REFERENCE_M = 1.5  # a lamp check's references: an 800 lm desk lamp adds ~10-60 lux there (margin 50 lux)
+LIGHT_REFERENCE_M = (
+    1.5  # a lamp check's references: an 800 lm desk lamp adds ~10-60 lux there (margin 50 lux)
+)
 REFERENCE_CLEARANCE_M = 0.3  # above any furniture top
 SUNBEAM_RATIO = 3.0  # two references this far apart: one is in direct sun (the lower one is the ambient)
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
@@ -882,11 +884,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         pt = by_id.get(target.id)
         rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
         got = [
-            r
-            for ref in refs
-            if (rp := by_id.get(ref.id)) is not None
-            for r in rp.readings
-            if r.quantity is q
+            r for ref in refs if (rp := by_id.get(ref.id)) is not None for r in rp.readings if r.quantity is q
         ]
         rr = _ambient_of(got)
         if rd is None or rr is None:

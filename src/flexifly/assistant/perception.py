@@ -128,13 +128,16 @@ def layout_changed(a: Snapshot, b: Snapshot) -> bool:
 
 
 def sim_label_names(layer: CameraLabels, world: World) -> dict[int, str]:
-    """What a simulated model may call each label: furniture kind, object class, 'person waving' for waving people."""
+    """What a simulated model may call each label: furniture kind, object class, 'person waving' for waving people,
+    'ground station'."""
     people = {p.id: p for p in world.scenario.people}
     names: dict[int, str] = {}
     for lid, info in layer.info.items():
         if info.kind == "person":
             person = people.get(info.id)
             names[lid] = "person waving" if person is not None and person.posture == "waving" else "person"
+        elif info.kind == "station":  # its label's class is the pad type ("grooved"), not what one calls it
+            names[lid] = "ground station"
         else:
             names[lid] = info.cls.replace("_", " ")
     return names

@@ -18,6 +18,7 @@ import cv2
 import numpy as np
 
 from flexifly.assistant import execute as ex
+from flexifly.assistant.describe import run_describe
 from flexifly.assistant.measure import compares_rooms, run_measure, run_rooms
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
@@ -349,6 +350,8 @@ class Session:
                 outcomes.extend(ex.run_sense_id(ctx, group[0][0], group))
             elif leg.task_class is TaskClass.ID:
                 outcomes.append(ex.run_find(ctx, i, leg))
+            elif leg.decision is Decision.DESCRIBE:
+                outcomes.append(run_describe(ctx, i, leg))
             elif leg.decision is Decision.MEASURE:
                 outcomes.append(run_measure(ctx, i, leg))
             elif leg.task_class is TaskClass.STATE:

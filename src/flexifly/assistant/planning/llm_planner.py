@@ -39,7 +39,8 @@ Modalities: camera, temperature (°C), humidity (% RH), light (lux), pm25 (µg/m
 actuator. Decisions: maximum, minimum, above_ambient / below_ambient (need threshold_above_ambient in the
 modality's unit), measure (report the readings: "how warm is the kitchen?"; targets are rooms, furniture or things
 to read at, none for every room; "air quality" is a pm25 and a co2 leg), present / absent (camera), deliver_to
-(actuation).
+(actuation), describe (camera, a state leg: say what is on the targets, "what's on my desk?"; no targets: the
+whole view).
 Targets are what the cameras look for: the object itself, or the places where the answer can be (seats for a place
 to sit, the stove, the bench, a person waving for a delivery to the person).
 One leg per module: "the most humid and brightest place" is two legs; "put poison in the warmest area" is a

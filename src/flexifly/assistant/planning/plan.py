@@ -69,13 +69,14 @@ class Decision(StrEnum):
     MEASURE = "measure"  # report the readings at the targets (a state leg: "how warm is the kitchen?")
     PRESENT = "present"  # the camera confirms the target is there
     ABSENT = "absent"  # the camera confirms the target is gone
+    DESCRIBE = "describe"  # the camera says what is on the targets (a state leg: "what's on the counter?")
     DELIVER_TO = "deliver_to"  # drop the payload at the destination
 
 
 SENSOR_DECISIONS = frozenset(
     {Decision.MAXIMUM, Decision.MINIMUM, Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT, Decision.MEASURE}
 )
-CAMERA_DECISIONS = frozenset({Decision.PRESENT, Decision.ABSENT})
+CAMERA_DECISIONS = frozenset({Decision.PRESENT, Decision.ABSENT, Decision.DESCRIBE})
 
 
 class TargetKind(StrEnum):
@@ -187,7 +188,7 @@ class Leg(BaseModel):
             if self.payload is not None or self.deliver_to_leg is not None or self.destination is not None:
                 raise ValueError("only actuation legs have a payload or a destination")
             if self.modality is Modality.CAMERA and self.decision not in CAMERA_DECISIONS:
-                raise ValueError("a camera leg decides by 'present' or 'absent'")
+                raise ValueError("a camera leg decides by 'present', 'absent' or 'describe'")
             if self.modality not in (Modality.CAMERA, None) and self.decision not in SENSOR_DECISIONS:
                 raise ValueError(
                     f"a {self.modality.value} leg decides by maximum, minimum, above_ambient, below_ambient or "
@@ -195,6 +196,8 @@ class Leg(BaseModel):
                 )
             if self.decision is Decision.MEASURE and self.task_class is not TaskClass.STATE:
                 raise ValueError("a 'measure' leg is a state leg (it reports readings)")
+            if self.decision is Decision.DESCRIBE and self.task_class is not TaskClass.STATE:
+                raise ValueError("a 'describe' leg is a state leg (it says what is there)")
             if (
                 self.decision in (Decision.ABOVE_AMBIENT, Decision.BELOW_AMBIENT)
                 and self.threshold_above_ambient is None

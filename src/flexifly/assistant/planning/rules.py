@@ -41,7 +41,7 @@ from flexifly.assistant.planning.plan import (
 from flexifly.assistant.planning.text import MAX_COMMAND_CHARS, Word, tokenise
 from flexifly.registry import Address
 
-Kind = Literal["act", "surv", "state", "sense", "measure", "find", "fragment"]
+Kind = Literal["act", "surv", "state", "sense", "measure", "describe", "find", "fragment"]
 _FLIP = {
     Decision.MAXIMUM: Decision.MINIMUM,
     Decision.MINIMUM: Decision.MAXIMUM,
@@ -295,6 +295,9 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         seg.kind = "state" if conditional_now and (has & lx.NOW_WORDS or state_like) else "surv"
         return
     lead = next((w.lemma for w in content if w.lemma not in lx.DETERMINERS), None)
+    if _describes(seg.words, lead):
+        seg.kind = "describe"
+        return
     if measured_modalities(seg.words, lead):
         seg.kind = "measure"
         return
@@ -351,6 +354,23 @@ def measured_modalities(
     if not asks or {"if", "whether", "where", "which", "who"} & set(lem):
         return []
     return out
+
+
+def _describes(words: Sequence[Word], start: str | None) -> bool:
+    """ "what's on the counter?", "describe my desk", "what do you see?", "is there anything on the table?": say
+    what is there (no thing named to look for, no quantity to read)."""
+    lem = [w.lemma for w in words]
+    has = set(lem)
+    if "describe" in has:
+        return True
+    if any(w.lemma in lx.OBJECTS or w.lemma in lx.MEASURE_NOUNS or w.lemma in lx.CRITERIA for w in words):
+        return False
+    placed = bool(has & {"on", "at", "under", "in"}) and any(w.lemma in lx.FURNITURE for w in words)
+    seeing = bool(has & {"see", "there"})
+    if start in {"what", "whats"}:
+        return placed or (seeing and "where" not in has)
+    vague = bool(has & {"anything", "something"})
+    return start in lx.STATE_STARTS and vague and placed
 
 
 def _measure_places(words: Sequence[Word]) -> list[Target]:
@@ -756,6 +776,17 @@ class RulesPlanner:
                     if pending_sense is not None:
                         b.sense(pending_sense)
                     pending_sense = m if m.pairs else None
+            elif kind == "describe":
+                places = [t for t in _places(seg.words) if t.label in lx.FURNITURE or " " in t.label]
+                b.legs.append(
+                    Leg(
+                        task_class=TaskClass.STATE,
+                        modality=Modality.CAMERA,
+                        decision=Decision.DESCRIBE,
+                        targets=places,
+                        text=seg.text,
+                    )
+                )
             elif kind in ("state", "surv"):
                 task = TaskClass.STATE if kind == "state" else TaskClass.SURVEILLANCE
                 b.condition(task, seg, _condition_leg(seg, task))
