@@ -476,6 +476,17 @@ STATE_OBJECTS: dict[str, Condition] = {
 }
 """Objects whose state a sensor can tell (seed: stove -> temperature, faucet -> humidity), and how."""
 
+UNSENSED_STATES = frozenset({"window", "door", "gate", "garage", "shutter", "lock", "alarm"})
+"""Things whose open/closed state no module tells (a closed window shows no reading of its own, and a camera
+seeing a window frame cannot tell whether it is latched)."""
+
+SWITCH_VERBS: dict[str, str] = {
+    **dict.fromkeys(("turn", "switch", "dim"), "turn things on or off"),
+    **dict.fromkeys(("shut", "close", "open", "lock", "unlock"), "open, close or lock things"),
+    "unplug": "unplug things",
+}
+"""Verbs that ask to change a state, and what the drone cannot do (it senses, looks and drops payloads)."""
+
 _BURN = Condition(PM, UP, "food burning", ("stove", "oven", "pan"))
 _SPILL = Condition(ALC, UP, "chemical spill", ("bench", "table", "counter", "desk"))
 _WATER = Condition(H, UP, "water leak", ("sink", "faucet", "floor"))
@@ -609,6 +620,8 @@ STATE_WORDS = frozenset(
         "dripping",
         "leaking",
         "lit",
+        "locked",
+        "unlocked",
     }
 )
 WH = frozenset({"where", "what", "which", "how", "why", "who", "whats", "wheres"})

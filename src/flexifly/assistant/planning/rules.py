@@ -92,6 +92,25 @@ _END_OF_NOUN = lx.PREPOSITIONS | lx.CONDITIONS | lx.CONJUNCTIONS | lx.STATE_WORD
 _SUPPORTED = "temperature, humidity, light, PM2.5, CO2 and alcohol vapour, or look with its camera"
 
 
+def _refuse_switching(words: Sequence[Word]) -> None:
+    """ "turn off the stove": say the drone cannot switch things, and how to check them instead."""
+    content = [w for w in words if w.lemma not in _POLITE]
+    if not content or content[0].lemma not in lx.SWITCH_VERBS:
+        return
+    thing = next(
+        (w for w in content[1:] if w.lemma in lx.STATE_OBJECTS or w.lemma in lx.UNSENSED_STATES), None
+    )
+    if thing is None:
+        return
+    cannot = lx.SWITCH_VERBS[content[0].lemma]
+    if thing.lemma in lx.STATE_OBJECTS:
+        verb = "are" if thing.raw.endswith("s") else "is"
+        offer = f'I can check it for you: ask "{verb} the {thing.raw} {lx.STATE_OBJECTS[thing.lemma].event}?"'
+    else:
+        offer = f"Nor can I tell whether the {thing.raw} is open"
+    raise PlanError(f"I cannot {cannot}: the drone senses, looks and drops payloads. {offer}.")
+
+
 def validate_command(command: str) -> str:
     """The stripped command; :class:`PlanError` when it is empty or too long."""
     if not isinstance(command, str) or not command.strip():
@@ -556,6 +575,12 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
         word, what = c.unsupported
         raise PlanError(f'no FlexiFly module measures {what} ("{word}"); the drone can sense {_SUPPORTED}')
     thing = _thing([w for w in words if w.lemma not in lx.STATE_WORDS | lx.ABSENCE])
+    unsensed = next((w.raw for w in words if w.lemma in lx.UNSENSED_STATES), None)
+    if thing is None and unsensed is not None:
+        raise PlanError(
+            f"I cannot tell whether the {unsensed} is open: no module senses that (the drone can sense "
+            f'{_SUPPORTED}). A reading by it may help: "what is the temperature by the {unsensed}?"'
+        )
     if thing is None:
         return None
     absent = bool(set(seg.lemmas) & lx.ABSENCE) or "not" in seg.lemmas
@@ -711,6 +736,7 @@ class RulesPlanner:
         text = validate_command(command)
         # a person's name is a person (the cameras see people, not who they are)
         words = tokenise(self._names.sub("the person", text) if self._names else text)
+        _refuse_switching(words)
         segments = _split(words)
         content = [w for w in words if w.lemma not in _POLITE]
         command_start = content[0].lemma if content else None

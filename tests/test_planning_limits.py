@@ -1,0 +1,43 @@
+"""What the drone cannot do is said plainly: switching things, states no module senses."""
+
+from __future__ import annotations
+
+import pytest
+
+from flexifly.assistant.planning.plan import PlanError
+from flexifly.assistant.planning.rules import RulesPlanner
+
+
+@pytest.mark.parametrize(
+    ("command", "said"),
+    [
+        (
+            "turn off the stove",
+            'I cannot turn things on or off: the drone senses, looks and drops payloads. I can check it for you: ask "is the stove on?".',
+        ),
+        ("please switch the lights off", 'ask "are the lights on?"'),
+        ("turn the tap off", 'ask "is the tap running?"'),
+        ("open the fridge", "I cannot open, close or lock things"),
+        ("close the window", "Nor can I tell whether the window is open."),
+        ("is the window open?", "I cannot tell whether the window is open: no module senses that"),
+        ("is the door locked?", "I cannot tell whether the door is open"),
+        ("tell me if the door opens", "I cannot tell whether the door is open"),
+    ],
+)
+def test_limits_are_said(command: str, said: str) -> None:
+    with pytest.raises(PlanError) as err:
+        RulesPlanner().plan(command)
+    assert said in str(err.value)
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        "is the stove on?",
+        "is the fridge open?",
+        "what is the temperature by the window?",
+        "turn around and find my keys",
+    ],
+)
+def test_what_it_can_do_still_plans(command: str) -> None:
+    assert RulesPlanner().plan(command).legs
