@@ -85,6 +85,9 @@ def test_furniture_and_rooms_the_space_lacks() -> None:
     n_desks = sum(f.kind == "desk" for f in session.space.world.scenario.furniture)
     assert leg.summary.startswith(f"Humidity at the {n_desks} desks: ") and len(leg.candidates) == n_desks
     _check_against_truth(session, leg)
+    for sc in ("office", "home"):  # a kitchen sink is no bathroom
+        bath = Session(sc, seed=2, stage=False).ask("what's the humidity in the bathroom?")
+        assert "This space has no bathroom" in bath.answer and bath.sim_time_s == 0.0
     none = Session("office", seed=2, stage=False).ask("how warm is the bedroom?")
     assert none.legs[0].status == "failed" and "no bedroom (its rooms: office)" in none.answer
     assert none.sim_time_s == 0.0  # nothing flown

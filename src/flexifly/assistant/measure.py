@@ -34,7 +34,7 @@ from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.drone.modules import module_for_quantity
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, Target
-from flexifly.world.model import Room
+from flexifly.world.model import Furniture, Room
 from flexifly.world.quantities import UNITS, Quantity
 
 ROOM_SENSE_HEIGHT_M = (
@@ -144,11 +144,25 @@ def area_points(
 
 def _fixtures_area(ctx: LegContext, label: str) -> tuple[float, float, float, float] | None:
     """The floor around the fixtures that make ``label`` a room ("the kitchen" of an open-plan office: its stove,
-    counter and sink), AREA_MARGIN_M beyond them; None when the space has none of them."""
+    counter and sink), AREA_MARGIN_M beyond them; None unless the space has two kinds of them outside any room of
+    another name."""
+    sc = ctx.space.world.scenario
     kinds = {k.replace(" ", "_") for k in lx.ROOM_PLACES.get(label, ())}
-    rects = [f.rect for f in ctx.space.world.scenario.furniture if f.kind in kinds]
-    if not rects:
+
+    def open_plan(
+        f: Furniture,
+    ) -> bool:  # not in a room of another name (a home's kitchen sink is no bathroom)
+        room = sc.room_of(*f.center)
+        return (
+            len(sc.rooms) == 1
+            or room is None
+            or not any(room_matches(room, n) for n in set(lx.ROOMS.values()))
+        )
+
+    found = [f for f in sc.furniture if f.kind in kinds and open_plan(f)]
+    if len({f.kind for f in found}) < 2:  # one sink is no bathroom: a room is several of its fixtures
         return None
+    rects = [f.rect for f in found]
     b = ctx.space.world.scenario.bounds
     m = AREA_MARGIN_M
     return (
