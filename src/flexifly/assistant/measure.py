@@ -37,9 +37,7 @@ from flexifly.mission.result import LegKind, Target
 from flexifly.world.model import Furniture, Room
 from flexifly.world.quantities import UNITS, Quantity
 
-ROOM_SENSE_HEIGHT_M = (
-    1.1  # a room's air: a seated person's head (ISO 7726 / ASHRAE 55 measuring height 1.1 m)
-)
+ROOM_SENSE_HEIGHT_M = 1.1  # a room's air at a seated head (ISO 7726 / ASHRAE 55 measuring height)
 ROOM_SPACING_M = 4.0  # one reading per about 4 x 4 m of room (a 10 x 8 m office: 3 x 2 readings)
 WALL_MARGIN_M = 0.5  # room readings keep this far from walls (out of the air layer along them)
 FURNITURE_CLEARANCE_M = 0.3  # a room reading may be this far above a desk or table top, not lower
@@ -149,9 +147,8 @@ def _fixtures_area(ctx: LegContext, label: str) -> tuple[float, float, float, fl
     sc = ctx.space.world.scenario
     kinds = {k.replace(" ", "_") for k in lx.ROOM_PLACES.get(label, ())}
 
-    def open_plan(
-        f: Furniture,
-    ) -> bool:  # not in a room of another name (a home's kitchen sink is no bathroom)
+    def open_plan(f: Furniture) -> bool:
+        """Not in a room of another name (a home's kitchen sink is no bathroom)."""
         room = sc.room_of(*f.center)
         return (
             len(sc.rooms) == 1
@@ -211,14 +208,20 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
         places = places or ctx.look([label])
         if not places:
             if label in lx.ROOMS.values():
-                ids = ", ".join(r.id.replace("_", " ") for r in rooms)
+                ids = ", ".join(lx.ROOMS.get(r.id, r.id.replace("_", " ")) for r in rooms)
                 missing.append(f"This space has no {label} (its rooms: {ids}).")
             else:
                 missing.append(f"The cameras do not see a {label}.")
             continue
         targets = tuple(_sense_point(ctx, p, leg.modality, p.label in SEAT_LABELS) for p in places)
-        groups.append(Group(f"the {label}" if len(places) == 1 else f"the {len(places)} {label}s", targets))
+        groups.append(
+            Group(f"the {label}" if len(places) == 1 else f"the {len(places)} {_plural(label)}", targets)
+        )
     return groups, missing
+
+
+def _plural(noun: str) -> str:
+    return noun + ("es" if noun.endswith(("s", "sh", "ch", "x")) else "s")
 
 
 def _fmt(q: Quantity, v: float) -> str:
