@@ -99,6 +99,15 @@ def test_furniture_and_rooms_the_space_lacks() -> None:
     assert all(np.hypot(c.x_m - stove.center[0], c.y_m - stove.center[1]) < 4.0 for c in k.candidates)
 
 
+def test_a_closed_appliance_is_read_above_and_says_so() -> None:
+    result = Session("home", seed=2, stage=False).ask("how cold is the fridge?")
+    (leg,) = result.legs
+    fridge = next(f for f in World.load("home").scenario.furniture if f.kind == "fridge")
+    assert leg.summary.startswith("Temperature at the fridge: ") and "cannot read inside it" in leg.summary
+    (c,) = leg.candidates
+    assert c.z_m > fridge.top_m and fridge.rect.contains(c.x_m, c.y_m)
+
+
 def test_camera_and_sensor_baselines() -> None:
     camera = Session("home", seed=2, stage=False).ask("how humid is the bedroom?", system="camera")
     assert "cannot measure humidity" in camera.answer and camera.legs[0].value is None

@@ -43,6 +43,7 @@ WALL_MARGIN_M = 0.5  # room readings keep this far from walls (out of the air la
 FURNITURE_CLEARANCE_M = 0.3  # a room reading may be this far above a desk or table top, not lower
 PERSON_CLEARANCE_M = 0.8  # and no closer to a person the cameras see (the drone flies at head height)
 AREA_MARGIN_M = 1.0  # a room made of fixtures (an office's kitchen corner) is the floor this far around them
+CLOSED = frozenset({"fridge", "freezer", "oven", "cabinet", "cupboard"})  # read above them, not inside
 NUDGE_M = (0.0, 0.25, 0.5, 0.75, 1.0)  # a blocked reading point moves up to 1 m to free air
 DIGITS = {
     Quantity.TEMPERATURE: 1,
@@ -213,6 +214,8 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
             else:
                 missing.append(f"The cameras do not see a {label}.")
             continue
+        if label in CLOSED:
+            missing.append(f"(Above the {label}: the drone cannot read inside it.)")
         targets = tuple(_sense_point(ctx, p, leg.modality, p.label in SEAT_LABELS) for p in places)
         groups.append(
             Group(f"the {label}" if len(places) == 1 else f"the {len(places)} {_plural(label)}", targets)
