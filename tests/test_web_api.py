@@ -182,6 +182,22 @@ def test_command_runs_with_events_and_streams(served: Served) -> None:
     assert hist["missions"][0]["id"] == mid and hist["last_seq"] >= ids[-1]
 
 
+def test_readings_and_descriptions_through_the_api(served: Served) -> None:
+    mid = served.submit("how humid is the office?")
+    served.settle()
+    d = served.detail(mid)
+    assert d["status"] == "answered" and d["answer"].startswith("Humidity in the office: "), d
+    (leg,) = d["result"]["legs"]
+    assert leg["unit"] == "% RH" and 20.0 < leg["value"] < 80.0 and d["readings"]
+    mid = served.submit("what is on the table?")
+    served.settle()
+    d = served.detail(mid)
+    assert d["status"] == "answered" and "on table1" in d["answer"], d
+    assert d["result"]["legs"][0]["candidates"][0]["image_ids"]  # the close-ups are stored and served
+    image = d["result"]["legs"][0]["candidates"][0]["image_ids"][0]
+    assert served.local.get(f"/api/images/{image}").headers["content-type"] == "image/png"
+
+
 def test_clarification_round_trip(served: Served) -> None:
     mid = served.submit("where is the best place to sit?")
     served.settle()
