@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from flexifly.assistant.describe import _listing
 from flexifly.assistant.planning.rules import RulesPlanner
 from flexifly.assistant.session import Session
 from flexifly.world.catalog import OBJECT_CLASSES
@@ -68,3 +69,8 @@ def test_the_whole_view_and_the_sensor_baseline() -> None:
     assert "cannot see" in sensor.answer
     missing = Session("home", seed=0, stage=False).ask("what is on the workbench?")
     assert "no workbench" in missing.answer and missing.status == "answered"
+
+
+def test_listing_reads_as_english() -> None:
+    assert _listing(["ethanol bottle", "cup", "keys"]) == "an ethanol bottle, a cup and keys"
+    assert _listing(["lamp"]) == "a lamp"

@@ -37,6 +37,11 @@ def _legs(command: str, modules: list[Modality] | None = None) -> list[tuple]:
         ("what temperature is it?", [("state", "temperature", "measure", [])]),
         ("tell me the humidity", [("state", "humidity", "measure", [])]),
         ("how hot is the stove?", [("state", "temperature", "measure", ["stove"])]),
+        ("how hot is the oven?", [("state", "temperature", "measure", ["stove"])]),
+        (
+            "how warm is it at the soldering station?",
+            [("state", "temperature", "measure", ["soldering iron"])],
+        ),
         ("what's the temperature of the kettle", [("state", "temperature", "measure", ["kettle"])]),
         ("how humid is it near the plant", [("state", "humidity", "measure", ["plant"])]),
         (

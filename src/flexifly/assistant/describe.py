@@ -52,7 +52,7 @@ def _names(objects: Sequence[str], furniture: set[str]) -> list[str]:
 
 
 def _listing(names: Sequence[str]) -> str:
-    items = [f"a {n}" if not n.endswith("s") else n for n in names]
+    items = [n if n.endswith("s") else f"{'an' if n[:1] in 'aeiou' else 'a'} {n}" for n in names]
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 

@@ -29,7 +29,7 @@ from flexifly.assistant.execute import (
 )
 from flexifly.assistant.perception import Place
 from flexifly.assistant.planning import lexicon as lx
-from flexifly.assistant.planning.plan import Decision, Leg, TargetKind, TaskClass
+from flexifly.assistant.planning.plan import Decision, Leg, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.drone.modules import module_for_quantity
 from flexifly.mission.result import Leg as MissionLeg
@@ -205,14 +205,13 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
             missing.append(f"I found no free air to fly to in {name}.")
     for t in others:
         label = t.label
-        places = fixtures(ctx, [label]) if t.kind is TargetKind.PLACE else []
-        places = places or ctx.look([label])
+        places = fixtures(ctx, [label]) or ctx.look([label])  # the floor plan's, else what the cameras see
         if not places:
             if label in lx.ROOMS.values():
                 ids = ", ".join(lx.ROOMS.get(r.id, r.id.replace("_", " ")) for r in rooms)
                 missing.append(f"This space has no {label} (its rooms: {ids}).")
             else:
-                missing.append(f"The cameras do not see a {label}.")
+                missing.append(f"The cameras do not see {'an' if label[:1] in 'aeiou' else 'a'} {label}.")
             continue
         if label in CLOSED:
             missing.append(f"(Above the {label}: the drone cannot read inside it.)")

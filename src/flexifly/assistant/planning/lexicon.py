@@ -868,6 +868,7 @@ PHRASES: dict[str, str] = {
     "a day": "1 day",
     "the sun": "sun",
     "the dark": "darkness",
+    "soldering station": "soldering iron",
     "air quality": "airquality",
     "quality of the air": "airquality",
     "living room": "livingroom",

@@ -404,9 +404,14 @@ def _measure_places(words: Sequence[Word]) -> list[Target]:
             out.append(Target(label=room, kind=TargetKind.PLACE))
         elif w.lemma not in lx.WHOLE_SPACE:
             rest.append(w)
-    out += _places([w for w in rest if w.lemma not in lx.PURPOSES])  # "near the plant" is no plant's place
+    # "near the plant" is no plant's place; "the oven" is what the floor plan calls the stove (below)
+    out += _places([w for w in rest if w.lemma not in lx.PURPOSES and w.lemma not in lx.STATE_OBJECTS])
     out += [
-        Target(label=lx.OBJECTS.get(w.lemma, w.lemma), kind=TargetKind.OBJECT)
+        Target(
+            label=lx.OBJECTS.get(w.lemma)
+            or (lx.STATE_OBJECTS[w.lemma].targets[0] if w.lemma in lx.STATE_OBJECTS else w.lemma),
+            kind=TargetKind.OBJECT,
+        )
         for w in rest
         if (w.lemma in lx.OBJECTS or w.lemma in lx.STATE_OBJECTS or w.lemma == "plant")
         and w.lemma not in lx.MEASURE_NOUNS  # "the light" here is what to read
