@@ -125,7 +125,7 @@ def test_layouts_match_what_the_assistant_flies() -> None:
         world = World.load(name)
         ctx = SimpleNamespace(space=SimpleNamespace(world=world))
         mine = {lay.family: np.array(sorted(lay.points_m)) for lay in scenario_layouts(name)}
-        tiles = [t for t, _ in execute._surface_tiles(ctx)]
+        tiles = [t for t, _ in execute.surface_views(ctx)]
         np.testing.assert_allclose(mine[LayoutFamily.SURFACES], _flown(ctx, tiles))
         seat_kinds = sorted({f.kind for f in world.seats()})
         sitting = [h.at for h in world.scenario.people if h.posture == "sitting"]
@@ -134,10 +134,10 @@ def test_layouts_match_what_the_assistant_flies() -> None:
             for p in execute.fixtures(ctx, seat_kinds)
             if all(math.dist((p.x_m, p.y_m), h) >= OCCUPIED_RADIUS_M for h in sitting)
         ]
-        seats = [execute._sense_point(ctx, p, Modality.TEMPERATURE, True) for p in places]
+        seats = [execute.sense_point(ctx, p, Modality.TEMPERATURE, True) for p in places]
         np.testing.assert_allclose(mine[LayoutFamily.SEATS], _flown(ctx, seats))
         places = execute.fixtures(ctx, list(EVENTS["spill"].targets))[: execute.MAX_PATROL_POINTS]
-        patrol = [execute._sense_point(ctx, p, Modality.ALCOHOL, False) for p in places]
+        patrol = [execute.sense_point(ctx, p, Modality.ALCOHOL, False) for p in places]
         patrol.append(execute._reference_point(ctx, places, patrol[0].z_m))
         np.testing.assert_allclose(mine[LayoutFamily.PATROL], _flown(ctx, patrol))
         # the route goal counts candidate sets of 5 or more (the lab has 4 free seats: one is taken)

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from flexifly.assistant.execute import METHOD_BY_SYSTEM, LegContext, _outcome, _surface_tiles
+from flexifly.assistant.execute import METHOD_BY_SYSTEM, LegContext, leg_outcome, surface_views
 from flexifly.assistant.planning.plan import Leg
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.mission.result import Leg as MissionLeg
@@ -62,7 +62,7 @@ def _from_closeups(
     """Fly the camera module over ``items`` and describe each close-up; names per furniture id."""
     kinds = sorted({f.kind for f in items})
     ids = {f.id for f in items}
-    tiles = [t for t, _ in _surface_tiles(ctx, kinds) if t.id.split(":")[1] in ids]
+    tiles = [t for t, _ in surface_views(ctx, kinds) if t.id.split(":")[1] in ids]
     furniture = {f.kind for f in ctx.space.world.scenario.furniture}
     named: dict[str, list[str]] = {f.id: [] for f in items}
     evidence: list[CandidateEvidence] = []
@@ -141,13 +141,15 @@ def _whole_view(ctx: LegContext, index: int) -> LegOutcome:
         if seen
         else "The ceiling cameras see nothing they can name."
     )
-    return _outcome(index, "state", "camera", "done", summary=summary)
+    return leg_outcome(index, "state", "camera", "done", summary=summary)
 
 
 def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """Say what is on the surfaces ``leg`` names (FlexiFly from close-ups, the camera systems from the mosaic)."""
     if ctx.system == "sensor":
-        return _outcome(index, "state", "camera", "done", summary="The static sensors cannot see anything.")
+        return leg_outcome(
+            index, "state", "camera", "done", summary="The static sensors cannot see anything."
+        )
     if not leg.targets:
         return _whole_view(ctx, index)
     furniture = ctx.space.world.scenario.furniture
@@ -190,7 +192,7 @@ def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             f"{how[0].upper()}{how[1:]} saw nothing on the {len(items)} {items[0].kind.replace('_', ' ')}(s)."
         )
     summary = " ".join(s for s in (text, *missing) if s)
-    return _outcome(
+    return leg_outcome(
         index,
         "state",
         "camera",

@@ -237,14 +237,16 @@ class LegContext:
 
 
 # -- helpers ------------------------------------------------------------------------------------------------------
-def _quantity(leg: Leg) -> Quantity:
+def quantity_of(leg: Leg) -> Quantity:
+    """The environmental quantity a sensing leg reads (ValueError for camera and actuator legs)."""
     q = leg.modality.quantity if leg.modality is not None else None
     if q is None:
         raise ValueError(f"leg {leg.task_class.value} has no sensed quantity")
     return q
 
 
-def _sense_point(ctx: LegContext, place: Place, modality: Modality, seat: bool) -> Target:
+def sense_point(ctx: LegContext, place: Place, modality: Modality, seat: bool) -> Target:
+    """Where to read ``place``: a seated person's head over a seat, else just above the surface (m)."""
     if seat:
         return Target(_pid(place), place.x_m, place.y_m, place.z_m + SEAT_HEAD_M)
     return Target(_pid(place), place.x_m, place.y_m, place.z_m + SENSE_ABOVE_SURFACE_M.get(modality, 0.3))
@@ -301,7 +303,8 @@ def _ambient_of(readings: Sequence[Any]) -> Measured | None:
     return Measured("ambient", sum(values) / len(values), u)
 
 
-def _evidence(place: Place, point: PointResult | None, q: Quantity | None) -> CandidateEvidence:
+def evidence_at(place: Place, point: PointResult | None, q: Quantity | None) -> CandidateEvidence:
+    """What was read at ``place`` (the settled value and its series for ``q``; every quantity when None)."""
     ev = CandidateEvidence(
         label=place.label, x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, source="camera", score=place.score
     )
@@ -315,7 +318,7 @@ def _evidence(place: Place, point: PointResult | None, q: Quantity | None) -> Ca
     return ev
 
 
-def _outcome(
+def leg_outcome(
     index: int, task_class: str, modality: str, status: str, summary: str, **fields: Any
 ) -> LegOutcome:
     """A leg's outcome; ``fields`` are the rest of :class:`LegOutcome` (locations, candidates, state, ...)."""
@@ -401,7 +404,7 @@ class SensorGrid:
 
 
 # -- task classes ---------------------------------------------------------------------------------------------------
-def _surface_tiles(ctx: LegContext, kinds: Sequence[str] = ()) -> list[tuple[Target, float]]:
+def surface_views(ctx: LegContext, kinds: Sequence[str] = ()) -> list[tuple[Target, float]]:
     """Close-up viewpoints covering every surface small things are left on (desks, tables, benches, counters,
     sofas, ...; only those of ``kinds`` when given), each with the floor area it covers (m²)."""
     return [
@@ -479,7 +482,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     ):  # people are big enough for the ceiling cameras; who is who they cannot tell
         seen = ctx.look([what])
         where = "; ".join(f"({p.x_m:.1f}, {p.y_m:.1f}) m" for p in seen)
-        return _outcome(
+        return leg_outcome(
             index,
             task,
             "camera",
@@ -490,27 +493,27 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                 else "The cameras see nobody."
             ),
             locations=[_loc(p, p.score) for p in seen],
-            candidates=[_evidence(p, None, None) for p in seen],
+            candidates=[evidence_at(p, None, None) for p in seen],
         )
     survey = ctx.survey(labels)
     places = survey.places
     if not ctx.uses_drone:
         if not places:
-            return _outcome(
+            return leg_outcome(
                 index,
                 task,
                 "camera",
                 "done",
                 summary=f"I could not see your {what} from the ceiling cameras.",
             )
-        return _outcome(
+        return leg_outcome(
             index,
             task,
             "camera",
             "done",
             summary=f"The cameras see {len(places)} possible {what} location(s).",
             locations=[_loc(p, p.score) for p in places],
-            candidates=[_evidence(p, None, None) for p in places],
+            candidates=[evidence_at(p, None, None) for p in places],
         )
     evidence: list[CandidateEvidence] = []
     found: list[Location] = []
@@ -544,7 +547,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     # as soon as a close-up confirms it
     named = {t.label.replace(" ", "_") for t in leg.targets[1:] if t.kind is TargetKind.PLACE}
     kinds = sorted(named & {f.kind for f in ctx.space.world.scenario.furniture})
-    tiles = _surface_tiles(ctx, kinds)
+    tiles = surface_views(ctx, kinds)
     footprint = statistics.fmean(a for _, a in tiles) if tiles else 1.0
     candidates = [(Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M), footprint) for p in places]
     targets = search_prior(candidates, tiles, survey.yes_areas_m)
@@ -566,7 +569,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     else:
         summary = f"The drone checked {looked} camera candidate(s) and {searched} surface view(s) and did not find your {what}."
         locs = []
-    return _outcome(index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence)
+    return leg_outcome(index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence)
 
 
 def _area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]) -> list[Place]:
@@ -643,8 +646,8 @@ def _within_one_battery(
     one in an hour. The candidates come best first, so the trimmed ones are the least likely."""
     kept = list(places)
     for leg in legs:
-        targets = [_sense_point(ctx, p, leg.modality, seats) for p in kept]
-        kept = kept[: one_sortie_prefix(ctx, targets, _quantity(leg))]
+        targets = [sense_point(ctx, p, leg.modality, seats) for p in kept]
+        kept = kept[: one_sortie_prefix(ctx, targets, quantity_of(leg))]
     return kept
 
 
@@ -688,14 +691,14 @@ def _sense_places(
     up: bool,
 ) -> tuple[list[Measured], list[CandidateEvidence]]:
     """Fly one sensing leg over ``places``; a place without a reading ranks last."""
-    targets = [_sense_point(ctx, p, modality, seats) for p in places]
+    targets = [sense_point(ctx, p, modality, seats) for p in places]
     res = ctx.fly([MissionLeg(name, LegKind.SENSE, tuple(targets), (q,))])
     by_id = {pt.target.id: pt for pt in res.points}
     measured, evidence = [], []
     for p in places:
         pt = by_id.get(_pid(p))
         rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
-        evidence.append(_evidence(p, pt, q))
+        evidence.append(evidence_at(p, pt, q))
         measured.append(
             Measured(
                 p.label,
@@ -729,7 +732,7 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     outcomes: list[LegOutcome] = []
     if not places:
         return [
-            _outcome(
+            leg_outcome(
                 i,
                 lg.task_class.value,
                 lg.modality.value,
@@ -741,7 +744,7 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     per_leg_values: list[list[float]] = []
     directions: list[bool] = []
     for i, leg in legs:
-        q = _quantity(leg)
+        q = quantity_of(leg)
         up = leg.decision is Decision.MAXIMUM
         directions.append(up)
         if ctx.system == "flexifly":
@@ -767,7 +770,7 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
             best = places[k]
             locs = [_loc(best, None)]
             evidence = [
-                _evidence(p, None, None).model_copy(update={"value": v, "unit": UNITS[q]})
+                evidence_at(p, None, None).model_copy(update={"value": v, "unit": UNITS[q]})
                 for p, v in zip(places, values, strict=True)
             ]
             summary = f"The static sensors interpolate the {'highest' if up else 'lowest'} {q.value} at {best.label}."
@@ -781,13 +784,13 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
             chosen = near or places
             values = [1.0 if p in chosen else 0.0 for p in places]
             locs = [_loc(p, p.score) for p in chosen]
-            evidence = [_evidence(p, None, None) for p in places]
+            evidence = [evidence_at(p, None, None) for p in places]
             summary = f"From the cameras alone: {len(chosen)} candidate place(s)" + (
                 f" near a visible {cues[0].label}." if near else "; nothing visible tells them apart."
             )
         per_leg_values.append(values)
         outcomes.append(
-            _outcome(
+            leg_outcome(
                 i,
                 leg.task_class.value,
                 leg.modality.value,
@@ -814,7 +817,7 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     thing = leg.targets[0].label if leg.targets else "object"
     absent = leg.decision is Decision.ABSENT
     if ctx.system == "sensor":
-        return _outcome(
+        return leg_outcome(
             index, "state", "camera", "done", summary=f"The static sensors cannot see a {thing}.", state=None
         )
     person = thing.startswith("person")
@@ -828,12 +831,12 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         )
     else:
         seen = ctx.look([thing], big=person)
-        locations, candidates = [_loc(p, p.score) for p in seen], [_evidence(p, None, None) for p in seen]
+        locations, candidates = [_loc(p, p.score) for p in seen], [evidence_at(p, None, None) for p in seen]
         how = "the ceiling cameras see it" if seen else "the ceiling cameras do not see one"
     present = bool(locations)
     where = f" at ({locations[0].x_m:.1f}, {locations[0].y_m:.1f}) m" if present else ""
     summary = f"{'Yes' if present != absent else 'No'}: {'a' if present else 'no'} {thing}{where} ({how})."
-    return _outcome(
+    return leg_outcome(
         index,
         "state",
         "camera",
@@ -858,12 +861,12 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """State: is the stove on / the faucet running? FlexiFly senses above it against an ambient reference."""
     if leg.modality is Modality.CAMERA:
         return run_camera_state(ctx, index, leg)
-    q = _quantity(leg)
+    q = quantity_of(leg)
     labels = [t.label for t in leg.targets] or ["stove"]
     places = ctx.look(labels, places_from_plan=True)[:1]
     what = labels[0]
     if not places:
-        return _outcome(
+        return leg_outcome(
             index,
             "state",
             leg.modality.value,
@@ -875,7 +878,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     threshold = leg.threshold_above_ambient or 0.0
     above = leg.decision is not Decision.BELOW_AMBIENT
     if ctx.system == "flexifly":
-        target = _sense_point(ctx, place, leg.modality, False)
+        target = sense_point(ctx, place, leg.modality, False)
         refs = (_light_references(ctx, place, target.z_m) if q is Quantity.LIGHT else []) or [
             _reference_point(ctx, places, target.z_m)
         ]
@@ -888,7 +891,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         ]
         rr = _ambient_of(got)
         if rd is None or rr is None:
-            return _outcome(
+            return leg_outcome(
                 index,
                 "state",
                 leg.modality.value,
@@ -896,13 +899,13 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                 summary=f"The drone could not measure {q.value} at the {what}.",
             )
         on, excess = above_reference(Measured(what, rd.value, rd.uncertainty), rr, threshold, above)
-        ev = _evidence(place, pt, q)
+        ev = evidence_at(place, pt, q)
         beside = "beside it" if refs[0].id != "ambient" else "ambient"
         summary = (
             f"{_state_words(what, leg.event, on)}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
             f"{rd.unit} {beside} ({excess:+.1f})."
         )
-        return _outcome(
+        return leg_outcome(
             index,
             "state",
             leg.modality.value,
@@ -918,7 +921,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         value = float(grid.at([(place.x_m, place.y_m)], ctx.now_s)[0])
         ambient = float(np.median(grid.read(ctx.now_s)))
         on = (value - ambient > threshold) if above else (ambient - value > threshold)
-        return _outcome(
+        return leg_outcome(
             index,
             "state",
             leg.modality.value,
@@ -930,7 +933,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         )
     cues = ctx.look(VISUAL_CUES.get((leg.modality, True), ()))
     on = any(math.hypot(c.x_m - place.x_m, c.y_m - place.y_m) < 0.6 for c in cues) if cues else False
-    return _outcome(
+    return leg_outcome(
         index,
         "state",
         leg.modality.value,
@@ -978,7 +981,7 @@ def _alert(
     leg: Leg, index: int, q: Quantity, found: tuple[Place, PointResult, Any, Measured, float]
 ) -> LegOutcome:
     p, pt, rd, ref_m, alert_s = found
-    return _outcome(
+    return leg_outcome(
         index,
         "surveillance",
         leg.modality.value,
@@ -986,7 +989,7 @@ def _alert(
         summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
         f"{rd.value:.0f} {rd.unit} vs {ref_m.value:.0f} ambient, at t = {alert_s:.0f} s.",
         locations=[_loc(p)],
-        candidates=[_evidence(p, pt, q)],
+        candidates=[evidence_at(p, pt, q)],
         event_s=alert_s,
         ambient=ref_m.value,
     )
@@ -1000,8 +1003,8 @@ def _sortie(
     watch: _Watch,
 ) -> MissionResult:
     """One watch sortie reading ``places`` and an ambient reference; the drone turns back at the first hit."""
-    q = _quantity(leg)
-    targets = [_sense_point(ctx, p, leg.modality, False) for p in places]
+    q = quantity_of(leg)
+    targets = [sense_point(ctx, p, leg.modality, False) for p in places]
     ref = _reference_point(ctx, places, targets[0].z_m)
     watch.place_of = {t.id: p for p, t in zip(places, targets, strict=True)}
     res = ctx.fly(
@@ -1054,7 +1057,7 @@ def _prepare_module(ctx: LegContext, q: Quantity) -> None:
 
 def _quiet_watch(index: int, leg: Leg) -> LegOutcome:
     """The outcome of a watch in which nothing happened."""
-    return _outcome(
+    return leg_outcome(
         index,
         "surveillance",
         leg.modality.value,
@@ -1068,7 +1071,7 @@ def _drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place],
     watch's clock; a new visual cue (a puddle) sends the drone straight there to confirm with its sensor. The drone
     also patrols the candidate places whenever its sensor is warm and a patrol (with the battery service it needs)
     would end within the watch, for events no camera sees (fumes, smoke)."""
-    q = _quantity(leg)
+    q = quantity_of(leg)
     watch = _Watch(q, leg.threshold_above_ambient or 0.0)
     cue_labels = EVENT_CUES.get(leg.modality, ())
     t_start = ctx.now_s
@@ -1119,7 +1122,7 @@ def _camera_watch(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         return _quiet_watch(index, leg)
     start = ctx.look([thing], big=big)
     if absent and not start:
-        return _outcome(
+        return leg_outcome(
             index,
             "surveillance",
             "camera",
@@ -1144,7 +1147,7 @@ def _camera_watch(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                 if absent
                 else f"The cameras see a {thing} at ({p.x_m:.1f}, {p.y_m:.1f}) m that was not there before."
             )
-            return _outcome(
+            return leg_outcome(
                 index,
                 "surveillance",
                 "camera",
@@ -1161,7 +1164,7 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     sensors, or camera snapshots; by sight alone for a thing to appear or go (camera legs)."""
     if leg.modality is Modality.CAMERA:
         return _camera_watch(ctx, index, leg)
-    q = _quantity(leg)
+    q = quantity_of(leg)
     labels = [t.label for t in leg.targets] or ["table"]
     places = ctx.look(labels, places_from_plan=True)[:MAX_PATROL_POINTS]
     threshold = leg.threshold_above_ambient or 0.0
@@ -1176,7 +1179,7 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             k = int(np.argmax(values))
             if values[k] - ambient > threshold:
                 p = places[k]
-                return _outcome(
+                return leg_outcome(
                     index,
                     "surveillance",
                     leg.modality.value,
@@ -1191,7 +1194,7 @@ def run_surveillance(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             cues = ctx.look(EVENT_CUES[leg.modality], fresh=True)
             if cues:
                 c = cues[0]
-                return _outcome(
+                return leg_outcome(
                     index,
                     "surveillance",
                     leg.modality.value,
@@ -1285,7 +1288,7 @@ def cannot_deliver(payload: str, loaded: Sequence[str]) -> str:
 def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutcome:
     """Actuation: fly the payload to ``spot`` and drop it (FlexiFly), or say where it would go."""
     if not ctx.uses_drone:
-        return _outcome(
+        return leg_outcome(
             index,
             "actuation",
             "actuator",
@@ -1299,7 +1302,7 @@ def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutco
     drop = next((p.drop for p in res.points if p.drop is not None), None)
     if drop is None:
         faults = "; ".join(f.detail for f in res.faults) or "the drop did not happen"
-        return _outcome(
+        return leg_outcome(
             index,
             "actuation",
             "actuator",
@@ -1308,7 +1311,7 @@ def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutco
             locations=[_loc(spot)],
         )
     rel = drop.release
-    return _outcome(
+    return leg_outcome(
         index,
         "actuation",
         "actuator",

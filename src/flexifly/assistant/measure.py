@@ -19,13 +19,13 @@ from flexifly.assistant.execute import (
     SEAT_LABELS,
     LegContext,
     SensorGrid,
-    _evidence,
-    _outcome,
-    _quantity,
-    _sense_point,
+    evidence_at,
     fixtures,
+    leg_outcome,
     near_no_fly,
     one_sortie_prefix,
+    quantity_of,
+    sense_point,
 )
 from flexifly.assistant.perception import Place
 from flexifly.assistant.planning import lexicon as lx
@@ -215,7 +215,7 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
             continue
         if label in CLOSED:
             missing.append(f"(Above the {label}: the drone cannot read inside it.)")
-        targets = tuple(_sense_point(ctx, p, leg.modality, p.label in SEAT_LABELS) for p in places)
+        targets = tuple(sense_point(ctx, p, leg.modality, p.label in SEAT_LABELS) for p in places)
         groups.append(
             Group(f"the {label}" if len(places) == 1 else f"the {len(places)} {_plural(label)}", targets)
         )
@@ -314,7 +314,7 @@ def read_groups(ctx: LegContext, index: int, q: Quantity, groups: Sequence[Group
             pt = by_id.get(t.id)
             rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
             place = Place(t.id.split("@")[0], t.x_m, t.y_m, t.z_m, 1.0, (0, 0, 0, 0), from_detector=False)
-            evidence.append(_evidence(place, pt, q))
+            evidence.append(evidence_at(place, pt, q))
             if rd is not None and math.isfinite(rd.value):
                 values[t.id] = rd.value
     elif targets:  # the static sensor network
@@ -340,12 +340,12 @@ def _centre(g: Group) -> Location:
 def _cameras_cannot(index: int, task: str, q: Quantity, modality: str) -> LegOutcome:
     module = module_for_quantity(q)  # the cameras see no temperature
     summary = f"The ceiling cameras cannot measure {q.value}; the drone's {module.name} module can."
-    return _outcome(index, task, modality, "done", summary=summary)
+    return leg_outcome(index, task, modality, "done", summary=summary)
 
 
 def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """Measure ``leg``'s quantity where it asks and report each place's mean (and range)."""
-    q = _quantity(leg)
+    q = quantity_of(leg)
     modality = leg.modality.value if leg.modality is not None else ""
     if ctx.system in ("camera", "arck"):
         return _cameras_cannot(index, "state", q, modality)
@@ -364,7 +364,7 @@ def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     else:
         summary = ""
     summary = " ".join(s for s in (summary, *missing) if s) or f"Nothing to measure {q.value} at."
-    return _outcome(
+    return leg_outcome(
         index,
         "state",
         modality,
@@ -399,7 +399,7 @@ def run_rooms(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> l
     if len(groups) < 2:  # nothing to compare: say so rather than fly
         only = groups[0].name if groups else "no room with free air"
         return [
-            _outcome(
+            leg_outcome(
                 i,
                 "id",
                 leg.modality.value if leg.modality else "",
@@ -413,7 +413,7 @@ def run_rooms(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> l
     ranked: list[list[float]] = []
     ups: list[bool] = []
     for i, leg in legs:
-        q = _quantity(leg)
+        q = quantity_of(leg)
         modality = leg.modality.value if leg.modality is not None else ""
         if ctx.system in ("camera", "arck"):
             outcomes.append(_cameras_cannot(i, "id", q, modality))
@@ -423,7 +423,7 @@ def run_rooms(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> l
         means = got.means()
         if not means:
             outcomes.append(
-                _outcome(
+                leg_outcome(
                     i, "id", modality, "failed", summary=f"The drone could not measure {q.value} in any room."
                 )
             )
@@ -438,7 +438,7 @@ def run_rooms(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> l
             + got.budget
         )
         outcomes.append(
-            _outcome(
+            leg_outcome(
                 i,
                 "id",
                 modality,
