@@ -231,3 +231,36 @@ def test_openai_needs_key_or_base_url(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     with pytest.raises(ConfigError, match="OPENAI_API_KEY"):
         create_llm("openai://gpt-4o")
+
+
+def test_a_model_can_plan_readings_and_descriptions(server: FakeServer) -> None:
+    """The schema and the prompt carry 'measure' and 'describe'; a measure leg that is not a state leg is sent
+    back for repair."""
+    wrong = json.dumps(
+        {
+            "command": "how warm is the kitchen?",
+            "legs": [{"task_class": "id", "modality": "temperature", "decision": "measure"}],
+        }
+    )
+    right = json.dumps(
+        {
+            "command": "how warm is the kitchen?",
+            "legs": [
+                {
+                    "task_class": "state",
+                    "modality": "temperature",
+                    "decision": "measure",
+                    "targets": [{"label": "kitchen", "kind": "place"}],
+                },
+                {"task_class": "state", "modality": "camera", "decision": "describe", "targets": []},
+            ],
+        }
+    )
+    server.replies = [wrong, right]
+    plan = create_planner(addresses(server.port)["ollama"]).plan("how warm is the kitchen?")
+    assert [leg.decision.value for leg in plan.legs] == ["measure", "describe"]
+    first = server.requests[0]["body"]
+    decisions = first["format"]["$defs"]["Decision"]["enum"]
+    assert "measure" in decisions and "describe" in decisions
+    assert "measure (report the readings" in first["messages"][0]["content"]
+    assert "state leg" in server.requests[1]["body"]["messages"][-1]["content"]
