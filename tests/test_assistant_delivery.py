@@ -82,3 +82,16 @@ def test_a_name_nobody_knows_asks_among_the_people_seen() -> None:
     assert done.status == "answered" and done.sim_time_s > 0
     drop = done.legs[0].locations[0]
     assert math.hypot(drop.x_m - person["spot"]["x_m"], drop.y_m - person["spot"]["y_m"]) < 0.5
+
+
+def test_watering_is_a_water_delivery_the_station_may_not_hold() -> None:
+    planner = RulesPlanner()
+    (leg,) = planner.plan("water the plants").legs
+    assert (leg.payload, [t.label for t in leg.targets]) == ("water", ["plant"])
+    sense, act = planner.plan("find a bright spot for my plant and water it").legs
+    assert act.payload == "water" and act.deliver_to_leg == 0 and sense.modality.value == "light"
+    assert planner.plan("tell me if water leaks").legs[0].task_class.value == "surveillance"
+    # the built-in home's actuator modules hold medicine and snacks: said before anything flies
+    result = Session("home", seed=0, stage=False).ask("water the plants")
+    assert result.status == "failed" and "cannot deliver the water" in result.answer
+    assert result.sim_time_s == 0.0

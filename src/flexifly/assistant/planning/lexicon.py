@@ -556,6 +556,7 @@ ACT_VERBS = frozenset(
         "sprinkle",
         "spread",
         "deposit",
+        "water",  # "water the plants": bring water to them
     }
 )
 PUT_VERBS = frozenset(

@@ -299,7 +299,10 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
     if content and not question_start:
         first = seg.words.index(content[0])
         nxt = lem[first + 1] if first + 1 < len(lem) else ""
-        if start in lx.ACT_VERBS and (start != "get" or nxt in lx.PERSON_DEST | lx.DETERMINERS):
+        verb_like = (start != "get" or nxt in lx.PERSON_DEST | lx.DETERMINERS) and (
+            start != "water" or nxt in lx.DETERMINERS | lx.REFERENCES | {"plant", "flower"}
+        )  # "get me ...", "water the plants" (not "water is leaking")
+        if start in lx.ACT_VERBS and verb_like:
             seg.kind, seg.act_at = "act", first
             return
         wish = next((i for i, lemma in enumerate(lem) if lemma in _WISH), None)
@@ -487,6 +490,12 @@ def _payload(words: Sequence[Word]) -> str | None:
 def _act_of(seg: _Segment, verb_at: int) -> _Act:
     verb = seg.words[verb_at].lemma
     after = seg.words[verb_at + 1 :]
+    if verb == "water" and (not after or after[0].lemma not in lx.PERSON_DEST):  # "water the plants / it"
+        if after and after[0].lemma in lx.REFERENCES:
+            return _Act("water", [], None, True, seg.text)
+        places = _places([w for w in after if w.lemma not in lx.PURPOSES])
+        plants = [Target(label="plant", kind=TargetKind.PLACE)]
+        return _Act("water", places or plants, None, False, seg.text)
     person = False
     payload_words: list[Word] = []
     dest: list[Word] | None = None
