@@ -41,3 +41,16 @@ def test_limits_are_said(command: str, said: str) -> None:
 )
 def test_what_it_can_do_still_plans(command: str) -> None:
     assert RulesPlanner().plan(command).legs
+
+
+@pytest.mark.parametrize(
+    ("command", "event"),
+    [
+        ("water is leaking in the bathroom", "water leak"),
+        ("smoke in the kitchen!", "food burning"),
+        ("something is burning", "food burning"),
+    ],
+)
+def test_a_statement_of_an_event_is_checked_now(command: str, event: str) -> None:
+    (leg,) = RulesPlanner().plan(command).legs
+    assert leg.task_class.value == "state" and leg.event == event and not leg.pending

@@ -498,7 +498,7 @@ EVENTS: dict[str, Condition] = {
     **dict.fromkeys(
         ("spill", "chemical", "solvent", "fume", "vapour", "vapor", "gas", "acetone", "leakgas"), _SPILL
     ),
-    **dict.fromkeys(("leak", "drip", "flood", "overflow", "puddle"), _WATER),
+    **dict.fromkeys(("leak", "drip", "flood", "overflow", "puddle", "leaking", "dripping"), _WATER),
     **dict.fromkeys(("boil", "boilover"), _BOIL),
     "overheat": Condition(T, UP, "overheating", GENERIC_PLACES),
     "freeze": Condition(T, DOWN, "freezing", GENERIC_PLACES),

@@ -339,6 +339,8 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         seg.kind = "sense"
     elif has & lx.FIND_WORDS or start in lx.WH:
         seg.kind = "find"
+    elif has & set(lx.EVENTS):
+        seg.kind = "state"  # "water is leaking in the bathroom", "smoke in the kitchen!": check it now
     else:
         seg.kind = "fragment"
 
