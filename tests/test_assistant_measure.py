@@ -14,6 +14,7 @@ from flexifly.assistant.measure import (
 )
 from flexifly.assistant.result import LegOutcome
 from flexifly.assistant.session import Session
+from flexifly.mission.layouts import PAD_CLEARANCE_M
 from flexifly.world import World
 from flexifly.world.quantities import Quantity
 
@@ -127,8 +128,10 @@ def test_room_points_are_in_free_air(name: str) -> None:
     for room in world.scenario.rooms:
         pts = area_points(ctx, room.box)
         assert pts, room.id
+        pad = session.space.pad
         for x, y in pts:
             assert world.scenario.room_of(x, y) is room
+            assert np.hypot(x - pad.x_m, y - pad.y_m) >= PAD_CLEARANCE_M
             assert not near_no_fly(ctx, x, y, NO_FLY_MARGIN_M)
             for f in world.scenario.furniture:
                 assert not f.rect.contains(x, y) or f.top_m <= ROOM_SENSE_HEIGHT_M - FURNITURE_CLEARANCE_M

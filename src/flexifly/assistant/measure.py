@@ -32,6 +32,7 @@ from flexifly.assistant.planning import lexicon as lx
 from flexifly.assistant.planning.plan import Decision, Leg, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.drone.modules import module_for_quantity
+from flexifly.mission.layouts import PAD_CLEARANCE_M
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, Target
 from flexifly.world.model import Furniture, Room
@@ -105,6 +106,7 @@ def area_points(
     """Reading points spread over ``box`` (x0, y0, x1, y1 m: a room, or the kitchen corner of an open-plan
     office), one per ROOM_SPACING_M square, each moved to the nearest free air inside a room."""
     world = ctx.space.world
+    pad = getattr(ctx.space, "pad", None)
     x0, y0, x1, y1 = box
     nx = max(1, int((x1 - x0) / ROOM_SPACING_M + 0.5))
     ny = max(1, int((y1 - y0) / ROOM_SPACING_M + 0.5))
@@ -118,6 +120,8 @@ def area_points(
             return False
         if any(math.hypot(x - p.x_m, y - p.y_m) < PERSON_CLEARANCE_M for p in people):
             return False
+        if pad is not None and math.hypot(x - pad.x_m, y - pad.y_m) < PAD_CLEARANCE_M:
+            return False  # not over the station: the air there is the drone's own take-off wash
         return all(
             not f.rect.contains(x, y) or f.top_m <= ROOM_SENSE_HEIGHT_M - FURNITURE_CLEARANCE_M
             for f in world.scenario.furniture

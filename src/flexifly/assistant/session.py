@@ -196,12 +196,26 @@ class Session:
         """At start-up: missions left running by a stopped process become interrupted; the drone is on its pad."""
         return self.store.mark_interrupted() if self.store is not None else []
 
-    def render_plan_png(self, mission_id: str | None = None) -> bytes:
-        """The floor plan (with the mission's answer locations when given) as PNG bytes."""
+    def render_plan_png(self, mission_id: str | None = None, caption: bool = False) -> bytes:
+        """The floor plan (with the mission's answer locations when given) as PNG bytes; ``caption``: the whole
+        answer in a band below the plan (the web page overlays the plan at its own size, so it gets one line)."""
         img = render_plan(self.space.world, t_s=self.space.drone.clock.now_s())
         result = self._results.get(mission_id or "")
         if result is not None:
             _mark(img, self.space.world, result, self._paths.get(mission_id or "", []))
+            if caption:
+                img = _with_answer(img, result.answer)
+            else:
+                cv2.putText(
+                    img,
+                    _ascii(result.answer[:110]),
+                    (10, img.shape[0] - 12),
+                    cv2.FONT_HERSHEY_SIMPLEX,
+                    0.42,
+                    (0, 0, 0),
+                    1,
+                    cv2.LINE_AA,
+                )
         return _png(img)
 
     def snapshot_png(self, camera_id: str) -> bytes:
@@ -514,6 +528,21 @@ def _ascii(text: str) -> str:
     return text.encode("ascii", "replace").decode()
 
 
+def _with_answer(img: np.ndarray, answer: str, max_lines: int = 6) -> np.ndarray:
+    """``img`` with a white band below it holding the answer, wrapped (a long answer was cut at 110 characters)."""
+    import textwrap
+
+    width = max(40, int(img.shape[1] / 7.2))  # characters per line at font scale 0.42
+    lines = textwrap.wrap(_ascii(answer), width) or [""]
+    if len(lines) > max_lines:
+        rest = textwrap.shorten(" ".join(lines[max_lines - 1 :]), width, placeholder=" ...")
+        lines = [*lines[: max_lines - 1], rest]
+    band = np.full((18 * len(lines) + 10, img.shape[1], 3), 255, np.uint8)
+    for i, line in enumerate(lines):
+        cv2.putText(band, line, (10, 18 * (i + 1)), cv2.FONT_HERSHEY_SIMPLEX, 0.42, (0, 0, 0), 1, cv2.LINE_AA)
+    return np.vstack([img, band])
+
+
 def _mark(img: np.ndarray, world: World, result: AskResult, path: list[tuple[float, float]]) -> None:
     """Draw the drone's estimated track (orange), the candidates it checked (blue, with readings) and the answer
     (green) on a plan image made by :func:`render_plan` at its default scale."""
@@ -544,13 +573,3 @@ def _mark(img: np.ndarray, world: World, result: AskResult, path: list[tuple[flo
         c = view.px(loc.x_m, loc.y_m)
         cv2.circle(img, c, 16, (0, 200, 0), 3, cv2.LINE_AA)
         cv2.putText(img, loc.label, (c[0] + 18, c[1] - 10), font, 0.5, (0, 120, 0), 1, cv2.LINE_AA)
-    cv2.putText(
-        img,
-        _ascii(result.answer[:110]),
-        (10, img.shape[0] - 12),
-        font,
-        0.42,
-        (0, 0, 0),
-        1,
-        cv2.LINE_AA,
-    )

@@ -59,7 +59,7 @@ def ask(
         out if out is not None else (None if as_json or result.status == "failed" else Path("mission.png"))
     )
     if picture is not None:
-        picture.write_bytes(session.render_plan_png(result.mission_id))
+        picture.write_bytes(session.render_plan_png(result.mission_id, caption=True))
         log(f"wrote {picture}")
     emit(result, as_json, lambda r: _text(r))
     if result.status == "failed":
