@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from flexifly.assistant.execute import room_matches
 from flexifly.assistant.measure import (
     FURNITURE_CLEARANCE_M,
     ROOM_SENSE_HEIGHT_M,
     _guide,
     area_points,
-    room_matches,
 )
 from flexifly.assistant.result import LegOutcome
 from flexifly.assistant.session import Session
@@ -161,3 +161,22 @@ def test_rooms_are_compared_by_their_air() -> None:
     # one room: nothing to compare, nothing flown
     office = Session("office", seed=2, stage=False).ask("what is the coolest room?")
     assert office.sim_time_s == 0.0 and "one room (the office)" in office.answer
+
+
+def test_a_spot_in_a_named_room_is_in_that_room() -> None:
+    session = Session("home", seed=2, stage=False)
+    result = session.ask("where's the coziest spot in the living room?")
+    (leg,) = result.legs
+    sc = session.space.world.scenario
+    living = next(r for r in sc.rooms if r.id == "living")
+    assert leg.candidates and all(sc.room_of(c.x_m, c.y_m) is living for c in leg.candidates)
+    assert sc.room_of(leg.locations[0].x_m, leg.locations[0].y_m) is living
+    attic = Session("office", seed=2, stage=False).ask("the warmest chair in the bedroom")
+    assert "This space has no bedroom" in attic.answer and attic.sim_time_s == 0.0
+
+
+def test_two_rooms_named_are_compared() -> None:
+    result = Session("home", seed=2, stage=False).ask("which is warmer, the kitchen or the bedroom?")
+    (leg,) = result.legs
+    assert {c.label for c in leg.candidates} == {"kitchen", "bedroom"}
+    assert leg.locations[0].label in leg.summary and "warmest room" in leg.summary

@@ -37,6 +37,8 @@ def _legs(command: str, modules: list[Modality] | None = None) -> list[tuple]:
         ("what temperature is it?", [("state", "temperature", "measure", [])]),
         ("tell me the humidity", [("state", "humidity", "measure", [])]),
         ("how hot is the stove?", [("state", "temperature", "measure", ["stove"])]),
+        ("is it warm in the kitchen?", [("state", "temperature", "measure", ["kitchen"])]),
+        ("is it dark in the bedroom?", [("state", "light", "measure", ["bedroom"])]),
         ("how hot is the oven?", [("state", "temperature", "measure", ["stove"])]),
         (
             "how warm is it at the soldering station?",
@@ -86,7 +88,7 @@ def test_readings_are_measure_legs(command: str, expected: list[tuple]) -> None:
         ("what is the warmest place?", "id", "maximum"),
         ("where is the highest temperature", "id", "maximum"),
         ("which spot is hotter", "id", "maximum"),
-        ("is it warm in the kitchen?", "state", "above_ambient"),
+        ("is the oven still hot?", "state", "above_ambient"),
         ("is the stove on?", "state", "above_ambient"),
         ("monitor the temperature in the lab", "surveillance", "above_ambient"),
         ("how do I find my phone", "id", "present"),
@@ -124,3 +126,15 @@ def test_room_comparisons_target_the_rooms(command: str) -> None:
 
 def test_a_spot_in_a_room_is_not_a_room_comparison() -> None:
     assert _legs("where is the warmest spot in the kitchen")[0][3] == ["stove", "counter", "sink"]
+
+
+@pytest.mark.parametrize(
+    ("command", "targets"),
+    [
+        ("which is warmer, the kitchen or the bedroom?", ["kitchen", "bedroom"]),
+        ("the warmest chair in the bedroom", ["chair", "bedroom"]),
+        ("where should I sit in the living room?", ["chair", "sofa", "armchair", "stool", "living room"]),
+    ],
+)
+def test_rooms_named_in_a_comparison(command: str, targets: list[str]) -> None:
+    assert [t.label for t in RulesPlanner().plan(command).legs[0].targets] == targets

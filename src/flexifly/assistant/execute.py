@@ -26,6 +26,7 @@ from flexifly.assistant.perception import (
     Survey,
     merge_places,
 )
+from flexifly.assistant.planning.lexicon import ROOMS
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TargetKind, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import SimSpace
@@ -38,7 +39,7 @@ from flexifly.mission.plan import FlightModel, plan_mission
 from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
-from flexifly.world.model import Furniture
+from flexifly.world.model import Furniture, Room
 from flexifly.world.quantities import UNITS, Quantity
 from flexifly.world.world import OCCUPIED_RADIUS_M
 
@@ -370,6 +371,17 @@ def near_no_fly(ctx: LegContext, x_m: float, y_m: float, margin_m: float = NO_FL
         and z.box[1] - margin_m <= y_m <= z.box[3] + margin_m
         for z in ctx.space.world.scenario.no_fly
     )
+
+
+def room_matches(room: Room, label: str) -> bool:
+    """Whether the space's ``room`` is the one ``label`` names ("living room" is the room with id "living")."""
+
+    def key(s: str) -> str:
+        return "".join(c for c in s.lower() if c.isalnum())
+
+    canonical = ROOMS.get(key(room.id)) or ROOMS.get(room.id.lower().replace("_", " "))
+    a, b = key(room.id), key(label)
+    return a == b or a + "room" == b or b + "room" == a or (canonical is not None and key(canonical) == b)
 
 
 # -- static sensor network (baseline) -------------------------------------------------------------------------------
@@ -712,8 +724,9 @@ def _sense_places(
 def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
     """ID by sensing (warmest seat; humid and bright spot): measure every candidate, pick the extreme."""
     first = legs[0][1]
-    labels = [t.label for t in first.targets] or ["chair"]
-    seats = all(t.label in SEAT_LABELS for t in first.targets)
+    named_rooms = [t.label for t in first.targets if t.label in ROOMS.values()]  # "... in the living room"
+    labels = [t.label for t in first.targets if t.label not in named_rooms] or ["chair"]
+    seats = all(label in SEAT_LABELS for label in labels)
     if seats:  # free seats: one the cameras see somebody sitting on is not an answer (nor a place to fly to)
         people = ctx.look(["person"])
         places = [
@@ -723,6 +736,20 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
         ]
     else:
         places = _area_candidates(ctx, labels, [lg for _, lg in legs])
+    if named_rooms:
+        rooms = [r for r in ctx.space.world.scenario.rooms if any(room_matches(r, n) for n in named_rooms)]
+        if not rooms:
+            return [
+                leg_outcome(
+                    i,
+                    lg.task_class.value,
+                    lg.modality.value if lg.modality else "",
+                    "failed",
+                    summary=f"This space has no {' or '.join(named_rooms)}.",
+                )
+                for i, lg in legs
+            ]
+        places = [p for p in places if ctx.space.world.scenario.room_of(p.x_m, p.y_m) in rooms]
     found = len(places)
     if ctx.uses_drone and not seats:
         places = _within_one_battery(ctx, places, [lg for _, lg in legs], seats)

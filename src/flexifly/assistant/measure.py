@@ -25,6 +25,7 @@ from flexifly.assistant.execute import (
     near_no_fly,
     one_sortie_prefix,
     quantity_of,
+    room_matches,
     sense_point,
 )
 from flexifly.assistant.perception import Place
@@ -87,17 +88,6 @@ class Group:
     name: str
     targets: tuple[Target, ...]
     room: bool = False
-
-
-def room_matches(room: Room, label: str) -> bool:
-    """Whether the space's ``room`` is the one ``label`` names ("living room" is the room with id "living")."""
-
-    def key(s: str) -> str:
-        return "".join(c for c in s.lower() if c.isalnum())
-
-    canonical = lx.ROOMS.get(key(room.id)) or lx.ROOMS.get(room.id.lower().replace("_", " "))
-    a, b = key(room.id), key(label)
-    return a == b or a + "room" == b or b + "room" == a or (canonical is not None and key(canonical) == b)
 
 
 def area_points(
@@ -382,14 +372,20 @@ def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
 
 
 def compares_rooms(leg: Leg) -> bool:
-    """An ID leg that compares the space's rooms ("which room is the brightest?")."""
-    return leg.task_class is TaskClass.ID and [t.label for t in leg.targets] == [lx.ROOMS_TARGET]
+    """An ID leg that compares rooms: all of them ("which room is the brightest?") or those named ("which is
+    warmer, the kitchen or the bedroom?")."""
+    labels = [t.label for t in leg.targets]
+    named = len(labels) >= 2 and all(label in lx.ROOMS.values() for label in labels)
+    return leg.task_class is TaskClass.ID and (labels == [lx.ROOMS_TARGET] or named)
 
 
 def run_rooms(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
     """Which room is warmest / brightest / ...: every room's air is read as for a measurement and the rooms are
     ranked by their mean (several criteria: by the summed z-scores, as for spots)."""
     rooms = list(ctx.space.world.scenario.rooms)
+    labels = [t.label for t in legs[0][1].targets]
+    if labels != [lx.ROOMS_TARGET]:  # the rooms named, those this space has
+        rooms = [r for r in rooms if any(room_matches(r, n) for n in labels)]
     people = ctx.look(["person"], big=True) if ctx.system != "sensor" else []
     groups = [
         Group(

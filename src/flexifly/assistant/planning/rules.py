@@ -466,9 +466,33 @@ def _sense_of(seg: _Segment) -> _Sense:
         or (w.lemma == "room" and i and (lem[i - 1] in {"which", "what"} or lem[i - 1] in lx.CRITERIA))
         for i, w in enumerate(seg.words)
     )
-    if rooms and not places:  # "which room is the brightest?": the rooms themselves
+    named = _rooms_named(seg.words)
+    room_words = {t.label for t in named}
+    furniture = _places(
+        [w for w in seg.words if lx.ROOMS.get(w.lemma, lx.ROOMS.get(w.raw)) not in room_words]
+    )
+    if len(named) >= 2 and not furniture:  # "which is warmer, the kitchen or the bedroom?": those rooms
+        places = named
+    elif rooms and not places:  # "which room is the brightest?": the rooms themselves
         places = [Target(label=lx.ROOMS_TARGET, kind=TargetKind.PLACE)]
+    elif named and (furniture or named[0].label not in lx.ROOM_PLACES):
+        # "the coziest spot in the living room", "a chair in the bedroom": the candidates, in those rooms only
+        hints = [t for m, _ in c.pairs for t in lx.MODALITY_HINTS[m]]
+        base = furniture or [Target(label=t) for t in (*hints, *lx.GENERIC_PLACES)]
+        places = _dedupe(base + named)
     return _Sense(pairs=list(c.pairs), vague=c.vague, places=places, text=seg.text)
+
+
+def _rooms_named(words: Sequence[Word]) -> list[Target]:
+    """The rooms ``words`` name ("the living room", "hallway"), not a room word before furniture ("the kitchen
+    table")."""
+    out = []
+    for i, w in enumerate(words):
+        room = lx.ROOMS.get(w.lemma) or lx.ROOMS.get(w.raw)
+        nxt = words[i + 1].lemma if i + 1 < len(words) else ""
+        if room is not None and nxt not in lx.FURNITURE:
+            out.append(Target(label=room, kind=TargetKind.PLACE))
+    return _dedupe(out)
 
 
 def _measure_of(seg: _Segment, modules: Collection[Modality] | None) -> _Sense:
@@ -573,6 +597,14 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
             text=seg.text,
         )
     c = extract_criteria(words)
+    rooms = _rooms_named(words)
+    room_words = {t.label for t in rooms}
+    furniture = _places([w for w in words if lx.ROOMS.get(w.lemma, lx.ROOMS.get(w.raw)) not in room_words])
+    if c.pairs and task is TaskClass.STATE and rooms and not furniture:
+        # "is it dark in the bedroom?", "is it warm in the kitchen?": the room's reading answers it
+        return Leg(
+            task_class=task, modality=c.pairs[0][0], decision=Decision.MEASURE, targets=rooms, text=seg.text
+        )
     if c.pairs:
         modality, decision = c.pairs[0]
         updown = Decision.ABOVE_AMBIENT if decision is Decision.MAXIMUM else Decision.BELOW_AMBIENT
