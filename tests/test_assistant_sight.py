@@ -51,3 +51,25 @@ def test_a_person_named_is_a_person_the_cameras_look_for() -> None:
     assert result.sim_time_s == 0.0 and leg.locations  # no surface search for a "bob"
     bob = next(h for h in World.load("home").scenario.people if h.id == "bob")
     assert math.hypot(leg.locations[0].x_m - bob.at[0], leg.locations[0].y_m - bob.at[1]) < 0.8
+
+
+def test_people_in_a_room_or_on_a_seat() -> None:
+    sc = World.load("home").scenario
+    bob = next(h for h in sc.people if h.id == "bob")  # sitting on the living room's sofa
+    assert sc.room_of(*bob.at).id == "living"
+
+    def ask(command: str) -> tuple[bool | None, str]:
+        result = Session("home", seed=1, stage=False).ask(command)
+        assert result.sim_time_s == 0.0  # the ceiling cameras answer
+        return result.legs[0].state, result.answer
+
+    assert ask("is anyone in the kitchen?") == (
+        False,
+        "No: nobody in the kitchen (the ceiling cameras look for people).",
+    )
+    assert ask("is anyone in the living room?")[0] is True
+    state, said = ask("is the sofa free?")
+    assert state is False and said.startswith("No: 1 person(s) on the sofa")
+    assert ask("is the armchair taken?")[0] is False
+    state, said = ask("is anyone in the office?")
+    assert state is None and said == "This space has no office."

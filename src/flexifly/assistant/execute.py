@@ -858,11 +858,29 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         )
     else:
         seen = ctx.look([thing], big=person)
+        places = [t.label for t in leg.targets[1:]]
+        if person and places:  # "is anyone in the kitchen?", "is the sofa free?": there only
+            sc = ctx.space.world.scenario
+            kinds = {f.kind for f in sc.furniture}
+            unknown = [
+                label
+                for label in places
+                if label.replace(" ", "_") not in kinds and not any(room_matches(r, label) for r in sc.rooms)
+            ]
+            if unknown:
+                return leg_outcome(
+                    index, "state", "camera", "failed", summary=f"This space has no {unknown[0]}.", state=None
+                )
+            seen = [p for p in seen if _at_any(ctx, p, places)]
         locations, candidates = [_loc(p, p.score) for p in seen], [evidence_at(p, None, None) for p in seen]
         how = "the ceiling cameras see it" if seen else "the ceiling cameras do not see one"
     present = bool(locations)
     where = f" at ({locations[0].x_m:.1f}, {locations[0].y_m:.1f}) m" if present else ""
     summary = f"{'Yes' if present != absent else 'No'}: {'a' if present else 'no'} {thing}{where} ({how})."
+    if person:
+        there = _where_words([t.label for t in leg.targets[1:]])
+        who = f"{len(locations)} person(s){there}{where}" if present else f"nobody{there}"
+        summary = f"{'Yes' if present != absent else 'No'}: {who} (the ceiling cameras look for people)."
     return leg_outcome(
         index,
         "state",
@@ -873,6 +891,30 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         locations=locations,
         candidates=candidates,
     )
+
+
+def _at_any(ctx: LegContext, p: Place, labels: Sequence[str]) -> bool:
+    """Whether ``p`` is in one of the rooms or on (or beside) one of the furniture kinds ``labels`` names."""
+    sc = ctx.space.world.scenario
+    room = sc.room_of(p.x_m, p.y_m)
+    for label in labels:
+        if room is not None and room_matches(room, label):
+            return True
+        kind = label.replace(" ", "_")
+        for f in sc.furniture:
+            r = f.rect
+            d = OCCUPIED_RADIUS_M
+            if f.kind == kind and r.x0 - d <= p.x_m <= r.x1 + d and r.y0 - d <= p.y_m <= r.y1 + d:
+                return True
+    return False
+
+
+def _where_words(labels: Sequence[str]) -> str:
+    """ " in the kitchen" / " on the sofa" for an answer about people."""
+    if not labels:
+        return ""
+    label = labels[0]
+    return f" in the {label}" if label in ROOMS.values() else f" on the {label}"
 
 
 def _state_words(what: str, event: str | None, on: bool) -> str:

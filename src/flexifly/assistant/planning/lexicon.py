@@ -476,6 +476,12 @@ STATE_OBJECTS: dict[str, Condition] = {
 }
 """Objects whose state a sensor can tell (seed: stove -> temperature, faucet -> humidity), and how."""
 
+OCCUPANCY: dict[str, bool] = {
+    **dict.fromkeys(("free", "empty", "available", "vacant", "unoccupied"), False),
+    **dict.fromkeys(("taken", "occupied", "busy"), True),
+}
+"""Words for whether a seat or a room has somebody in it (True: somebody is)."""
+
 UNSENSED_STATES = frozenset({"window", "door", "gate", "garage", "shutter", "lock", "alarm"})
 """Things whose open/closed state no module tells (a closed window shows no reading of its own, and a camera
 seeing a window frame cannot tell whether it is latched)."""

@@ -622,7 +622,23 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
     if c.unsupported:
         word, what = c.unsupported
         raise PlanError(f'no FlexiFly module measures {what} ("{word}"); the drone can sense {_SUPPORTED}')
-    thing = _thing([w for w in words if w.lemma not in lx.STATE_WORDS | lx.ABSENCE])
+    occupied = next((lx.OCCUPANCY[x] for w in words for x in (w.raw, w.lemma) if x in lx.OCCUPANCY), None)
+    rooms_or_seats = rooms + furniture
+    if occupied is not None and rooms_or_seats:  # "is the sofa free?", "is the meeting room taken?"
+        return Leg(
+            task_class=task,
+            modality=Modality.CAMERA,
+            decision=Decision.PRESENT if occupied else Decision.ABSENT,
+            targets=_dedupe([Target(label="person", kind=TargetKind.PERSON), *rooms_or_seats]),
+            watch_s=watch,
+            event="taken" if occupied else "free",
+            text=seg.text,
+        )
+    thing = _thing(
+        [w for w in words if w.lemma not in lx.STATE_WORDS | lx.ABSENCE and w.raw not in lx.OCCUPANCY]
+    )
+    if thing is not None and thing.kind is TargetKind.PERSON:  # "is anyone in the kitchen?": the room itself
+        named = rooms + furniture
     unsensed = next((w.raw for w in words if w.lemma in lx.UNSENSED_STATES), None)
     if thing is None and unsensed is not None:
         raise PlanError(
