@@ -76,7 +76,8 @@ def test_guide_values_name_the_places_above_them() -> None:
         Quantity.CO2, [("the office", 2500.0)]
     )
     assert "All within" in _guide(Quantity.PM25, [("a", 3.0), ("b", 9.0)])
-    assert _guide(Quantity.TEMPERATURE, [("a", 40.0)]) == ""
+    assert _guide(Quantity.ALCOHOL, [("a", 40.0)]) == ""  # no indoor guide value for it
+    assert "Warm, above" in _guide(Quantity.TEMPERATURE, [("a", 40.0), ("b", 21.0)])
 
 
 def test_furniture_and_rooms_the_space_lacks() -> None:
@@ -180,3 +181,16 @@ def test_two_rooms_named_are_compared() -> None:
     (leg,) = result.legs
     assert {c.label for c in leg.candidates} == {"kitchen", "bedroom"}
     assert leg.locations[0].label in leg.summary and "warmest room" in leg.summary
+
+
+def test_comfort_bands_say_what_a_reading_means() -> None:
+    from flexifly.assistant.measure import _comfort
+
+    assert _comfort(Quantity.LIGHT, [("the bedroom", 120.0)]) == (
+        " That is dim for reading or desk work (EN 12464-1 asks 300-500 lux)."
+    )
+    assert "All within the 20-26 °C" in _comfort(Quantity.TEMPERATURE, [("a", 21.0), ("b", 23.5)])
+    said = _comfort(Quantity.TEMPERATURE, [("the hall", 18.5), ("the kitchen", 27.0), ("the office", 22.0)])
+    assert "Cool, below the 20-26 °C comfort band: the hall." in said and "Warm, above" in said
+    assert "the office" not in said
+    assert "Humid, above" in _comfort(Quantity.HUMIDITY, [("a", 70.0), ("b", 50.0)])

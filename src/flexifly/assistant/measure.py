@@ -81,6 +81,41 @@ AIR_GUIDES: dict[Quantity, tuple[str, tuple[tuple[float, str], ...]]] = {
 }
 
 
+#: Comfort bands (low, high, (within, below, above)): temperature 20-26 °C, the ISO 7730 / EN 16798-1 category II
+#: operative temperature for sedentary people from winter (20-24 °C) to summer (23-26 °C) clothing; humidity 40-60 %
+#: RH, the band usually recommended indoors (below it dry eyes and static, above it mould and mites); light 300 lux,
+#: EN 12464-1's lower value for reading and desk work (no upper bound: daylight is welcome).
+COMFORT: dict[Quantity, tuple[float | None, float | None, tuple[str, str, str]]] = {
+    Quantity.TEMPERATURE: (
+        20.0,
+        26.0,
+        (
+            "within the 20-26 °C comfort band (ISO 7730, winter to summer)",
+            "cool, below the 20-26 °C comfort band",
+            "warm, above the 20-26 °C comfort band",
+        ),
+    ),
+    Quantity.HUMIDITY: (
+        40.0,
+        60.0,
+        (
+            "within the 40-60 % RH recommended indoors",
+            "dry, below the 40-60 % RH recommended indoors",
+            "humid, above the 40-60 % RH recommended indoors",
+        ),
+    ),
+    Quantity.LIGHT: (
+        300.0,
+        None,
+        (
+            "bright enough for reading (EN 12464-1: 300 lux and more)",
+            "dim for reading or desk work (EN 12464-1 asks 300-500 lux)",
+            "",
+        ),
+    ),
+}
+
+
 @dataclass(frozen=True)
 class Group:
     """One place asked about and where to read it: ``name`` as the answer says it ("the kitchen")."""
@@ -224,9 +259,24 @@ def _fmt(q: Quantity, v: float) -> str:
     return f"{v:.{DIGITS[q]}f} {UNITS[q]}"
 
 
+def _comfort(q: Quantity, means: Sequence[tuple[str, float]]) -> str:
+    """ "All in the 20-26 °C comfort band (ISO 7730)." / "Below it: the hall." for a room's or an item's air."""
+    low, high, band = COMFORT[q]
+    below = [name for name, v in means if low is not None and v < low]
+    above = [name for name, v in means if high is not None and v > high]
+    if not below and not above:
+        return f" {'All' if len(means) > 1 else 'That is'} {band[0]}."
+    if len(means) == 1:
+        return f" That is {band[1] if below else band[2]}."
+    words = [(below, band[1]), (above, band[2])]
+    return "".join(f" {text[0].upper()}{text[1:]}: {', '.join(names)}." for names, text in words if names)
+
+
 def _guide(q: Quantity, means: Sequence[tuple[str, float]]) -> str:
     """ "All within the WHO 24-hour guideline ..." / "Above 1000 ppm, stale air ...: the office." for the places'
-    mean readings (empty for quantities without an indoor guide value)."""
+    mean readings; comfort bands for temperature, humidity and light; empty for alcohol vapour."""
+    if q in COMFORT:
+        return _comfort(q, means)
     if q not in AIR_GUIDES:
         return ""
     within, limits = AIR_GUIDES[q]
