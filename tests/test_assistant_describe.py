@@ -74,3 +74,15 @@ def test_the_whole_view_and_the_sensor_baseline() -> None:
 def test_listing_reads_as_english() -> None:
     assert _listing(["ethanol bottle", "cup", "keys"]) == "an ethanol bottle, a cup and keys"
     assert _listing(["lamp"]) == "a lamp"
+
+
+def test_a_numbered_item_is_that_item() -> None:
+    (leg,) = RulesPlanner().plan("what is on bench 2?").legs
+    assert [t.label for t in leg.targets] == ["bench 2"]
+    assert [t.label for t in RulesPlanner().plan("is there a cup on desk two?").legs[0].targets] == [
+        "cup",
+        "desk 2",
+    ]
+    result = Session("lab", seed=0, stage=False).ask("what is on bench 2?")
+    (out,) = result.legs
+    assert [loc.label for loc in out.locations] == ["bench2"] and "bench1" not in out.summary

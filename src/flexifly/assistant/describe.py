@@ -156,8 +156,11 @@ def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     items: list[Furniture] = []
     missing: list[str] = []
     for t in leg.targets:
+        one = [f for f in furniture if f.id == t.label.replace(" ", "")]  # "bench 2" is the item bench2
         kind = _kinds(ctx, t.label)
-        if kind is None:
+        if one:
+            items += [f for f in one if f not in items]
+        elif kind is None:
             missing.append(f"This space has no {t.label}.")
         else:
             items += [f for f in furniture if f.kind == kind and f not in items]

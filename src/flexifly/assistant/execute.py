@@ -357,10 +357,12 @@ def fixtures(ctx: LegContext, labels: Sequence[str], avoid_no_fly: bool = True) 
     """Fixed appliances and furniture of these kinds from the floor plan (a stove does not move), when the cameras
     miss them; a real deployment's floor plan lists them too."""
     kinds = {label.replace(" ", "_") for label in labels}
+    ids = {label.replace(" ", "") for label in labels}  # "bench 2" is the item bench2
     return [
         Place(f.kind, f.center[0], f.center[1], f.top_m, 0.5, (0.0, 0.0, 0.0, 0.0), from_detector=False)
         for f in ctx.space.world.scenario.furniture
-        if f.kind in kinds and not (avoid_no_fly and near_no_fly(ctx, f.center[0], f.center[1]))
+        if (f.kind in kinds or f.id in ids)
+        and not (avoid_no_fly and near_no_fly(ctx, f.center[0], f.center[1]))
     ]
 
 

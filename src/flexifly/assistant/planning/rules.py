@@ -175,6 +175,11 @@ def _places(words: Sequence[Word]) -> list[Target]:
                 out.append(Target(label=w.lemma, kind=TargetKind.PLACE))
             prev_furniture = True
             continue
+        number = w.raw if w.raw.isdigit() else lx.NUMBER_WORDS.get(w.raw)
+        if prev_furniture and number is not None and " " not in out[-1].label:  # "bench 2": that one
+            out[-1] = Target(label=f"{out[-1].label} {int(float(number))}", kind=TargetKind.PLACE)
+            prev_furniture = False
+            continue
         prev_furniture = False
         if w.lemma in lx.PURPOSES:
             out.extend(Target(label=p, kind=TargetKind.PLACE) for p in lx.PURPOSES[w.lemma])
