@@ -73,3 +73,21 @@ def test_people_in_a_room_or_on_a_seat() -> None:
     assert ask("is the armchair taken?")[0] is False
     state, said = ask("is anyone in the office?")
     assert state is None and said == "This space has no office."
+
+
+def test_a_thing_on_a_named_item_is_looked_for_there_only() -> None:
+    objects = {o.id: o for o in World.load("office").scenario.objects}
+    assert objects["cup1"].on == "desk2" and objects["cup2"].on == "table1"
+    yes = Session("office", seed=3, stage=False).ask("is there a cup on desk 2?")
+    (leg,) = yes.legs
+    assert leg.state is True
+    assert (
+        math.hypot(leg.locations[0].x_m - objects["cup1"].at[0], leg.locations[0].y_m - objects["cup1"].at[1])
+        < 0.5
+    )
+    no = Session("office", seed=3, stage=False).ask(
+        "is there a cup on desk 4?"
+    )  # the table's cup is not on it
+    assert no.legs[0].state is False and all(
+        c.label.startswith("search:desk4") for c in no.legs[0].candidates
+    )

@@ -484,6 +484,12 @@ def _closeup_floor_xy(
     return (float(x), float(y))
 
 
+def _on_item(f: Furniture, p: Place, margin_m: float = 0.1) -> bool:
+    """Whether ``p`` lies on ``f``'s top (its footprint, ``margin_m`` around it for a detection's error)."""
+    r = f.rect
+    return r.x0 - margin_m <= p.x_m <= r.x1 + margin_m and r.y0 - margin_m <= p.y_m <= r.y1 + margin_m
+
+
 def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     """ID with the camera: candidates from the ceiling cameras; FlexiFly flies one close-up search over them and
     the surfaces things are left on (the named ones only, when the command names some), most likely spots first
@@ -560,8 +566,15 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     # the named ones: "is my phone on the desk?"), in the order that finds the target soonest on average; it ends
     # as soon as a close-up confirms it
     named = {t.label.replace(" ", "_") for t in leg.targets[1:] if t.kind is TargetKind.PLACE}
-    kinds = sorted(named & {f.kind for f in ctx.space.world.scenario.furniture})
+    furniture = ctx.space.world.scenario.furniture
+    ids = {t.label.replace(" ", "") for t in leg.targets[1:]} & {f.id for f in furniture}  # "desk 2"
+    kinds = sorted(named & {f.kind for f in furniture} | {f.kind for f in furniture if f.id in ids})
     tiles = surface_views(ctx, kinds)
+    if ids:
+        tiles = [t for t in tiles if t[0].id.split(":")[1] in ids]
+    if kinds:  # "is there a cup on desk 2?": a cup the cameras see on the table is not the answer
+        on = [f for f in furniture if (f.id in ids if ids else f.kind in kinds)]
+        places = [p for p in places if any(_on_item(f, p) for f in on)]
     footprint = statistics.fmean(a for _, a in tiles) if tiles else 1.0
     candidates = [(Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M), footprint) for p in places]
     targets = search_prior(candidates, tiles, survey.yes_areas_m)
