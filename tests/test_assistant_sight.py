@@ -91,3 +91,26 @@ def test_a_thing_on_a_named_item_is_looked_for_there_only() -> None:
     assert no.legs[0].state is False and all(
         c.label.startswith("search:desk4") for c in no.legs[0].candidates
     )
+
+
+def test_free_and_taken_seats_are_counted_from_the_cameras() -> None:
+    sc = World.load("office").scenario
+    alice = next(h for h in sc.people if h.id == "alice")
+    chairs = [f for f in sc.furniture if f.kind == "chair"]
+    sat_on = [f for f in chairs if f.rect.contains(*alice.at) or math.dist(f.center, alice.at) < 0.5]
+    assert len(sat_on) == 1
+
+    def ask(command: str) -> tuple[bool | None, str, list[str]]:
+        result = Session("office", seed=3, stage=False).ask(command)
+        assert result.sim_time_s == 0.0
+        leg = result.legs[0]
+        return leg.state, leg.summary, [loc.label for loc in leg.locations]
+
+    state, said, free = ask("how many desks are free?")
+    assert state is True and said.startswith("Yes: ") and "of the 6 desks are free" in said
+    state, said, taken = ask("are any chairs taken?")
+    assert state is True and taken == [sat_on[0].id] and "1 of the 8 chairs is taken" in said
+    state, said, free = ask(
+        "is there a free seat?"
+    )  # chairs and the sofa; the office has no armchair or stool
+    assert state is True and sat_on[0].id not in free and "seats are free" in said

@@ -882,10 +882,21 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                 for label in places
                 if label.replace(" ", "_") not in kinds and not any(room_matches(r, label) for r in sc.rooms)
             ]
-            if unknown:
+            if len(unknown) == len(
+                places
+            ):  # "is anyone in the office?" at home; a seat list keeps what it has
                 return leg_outcome(
                     index, "state", "camera", "failed", summary=f"This space has no {unknown[0]}.", state=None
                 )
+            places = [label for label in places if label not in unknown]
+            items = [
+                f
+                for f in sc.furniture
+                if f.kind in {x.replace(" ", "_") for x in places}
+                or f.id in {x.replace(" ", "") for x in places}
+            ]
+            if len(items) > 1 and not any(label in ROOMS.values() for label in places):
+                return _seat_census(index, leg, items, seen)
             seen = [p for p in seen if _at_any(ctx, p, places)]
         locations, candidates = [_loc(p, p.score) for p in seen], [evidence_at(p, None, None) for p in seen]
         how = "the ceiling cameras see it" if seen else "the ceiling cameras do not see one"
@@ -905,6 +916,38 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         state=present != absent,
         locations=locations,
         candidates=candidates,
+    )
+
+
+def _seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Sequence[Place]) -> LegOutcome:
+    """ "how many desks are free?", "is there a free seat?": each item free or taken by the people the cameras see
+    on it (within OCCUPIED_RADIUS_M of its footprint); the free ones (or, asked whether taken, the taken ones)."""
+    d = OCCUPIED_RADIUS_M
+
+    def taken(f: Furniture) -> bool:
+        r = f.rect
+        return any(r.x0 - d <= p.x_m <= r.x1 + d and r.y0 - d <= p.y_m <= r.y1 + d for p in people)
+
+    want_free = leg.decision is Decision.ABSENT
+    hits = [f for f in items if taken(f) != want_free]
+    kinds = {f.kind for f in items}
+    noun = items[0].kind.replace("_", " ") + "s" if len(kinds) == 1 else "seats"
+    word = "free" if want_free else "taken"
+    listed = ", ".join(f"{f.id} ({f.center[0]:.1f}, {f.center[1]:.1f}) m" for f in hits[:6])
+    more = f" and {len(hits) - 6} more" if len(hits) > 6 else ""
+    summary = (
+        f"{'Yes' if hits else 'No'}: {len(hits)} of the {len(items)} {noun} {'is' if len(hits) == 1 else 'are'} "
+        f"{word}{': ' + listed + more if hits else ''} (the ceiling cameras look for people)."
+    )
+    return leg_outcome(
+        index,
+        "state",
+        "camera",
+        "done",
+        summary=summary,
+        state=bool(hits),
+        locations=[Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=f.id) for f in hits],
+        candidates=[evidence_at(p, None, None) for p in people],
     )
 
 

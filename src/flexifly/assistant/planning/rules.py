@@ -322,6 +322,11 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         seg.kind = "state" if conditional_now and (has & lx.NOW_WORDS or state_like) else "surv"
         return
     lead = next((w.lemma for w in content if w.lemma not in lx.DETERMINERS), None)
+    if has & lx.OCCUPANCY.keys() and _places(seg.words) and not has & lx.WATCH_VERBS:
+        seg.kind = (
+            "state"  # "how many desks are free?", "where is a free chair?": who sits where, by the cameras
+        )
+        return
     if _describes(seg.words, lead):
         seg.kind = "describe"
         return
