@@ -356,14 +356,19 @@ def _along_surface(ctx: LegContext, place: Place) -> list[Place]:
 def fixtures(ctx: LegContext, labels: Sequence[str], avoid_no_fly: bool = True) -> list[Place]:
     """Fixed appliances and furniture of these kinds from the floor plan (a stove does not move), when the cameras
     miss them; a real deployment's floor plan lists them too."""
-    kinds = {label.replace(" ", "_") for label in labels}
-    ids = {label.replace(" ", "") for label in labels}  # "bench 2" is the item bench2
     return [
         Place(f.kind, f.center[0], f.center[1], f.top_m, 0.5, (0.0, 0.0, 0.0, 0.0), from_detector=False)
-        for f in ctx.space.world.scenario.furniture
-        if (f.kind in kinds or f.id in ids)
-        and not (avoid_no_fly and near_no_fly(ctx, f.center[0], f.center[1]))
+        for f in named_furniture(ctx, labels)
+        if not (avoid_no_fly and near_no_fly(ctx, f.center[0], f.center[1]))
     ]
+
+
+def named_furniture(ctx: LegContext, labels: Sequence[str]) -> list[Furniture]:
+    """The floor plan's items ``labels`` name: every item of a kind ("desk"), or one by its id ("bench 2" is
+    bench2)."""
+    kinds = {label.replace(" ", "_") for label in labels}
+    ids = {label.replace(" ", "") for label in labels}
+    return [f for f in ctx.space.world.scenario.furniture if f.kind in kinds or f.id in ids]
 
 
 def near_no_fly(ctx: LegContext, x_m: float, y_m: float, margin_m: float = NO_FLY_MARGIN_M) -> bool:
@@ -882,19 +887,12 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                 for label in places
                 if label.replace(" ", "_") not in kinds and not any(room_matches(r, label) for r in sc.rooms)
             ]
-            if len(unknown) == len(
-                places
-            ):  # "is anyone in the office?" at home; a seat list keeps what it has
+            if len(unknown) == len(places):  # "anyone in the office?" at home; seat lists keep what is here
                 return leg_outcome(
                     index, "state", "camera", "failed", summary=f"This space has no {unknown[0]}.", state=None
                 )
             places = [label for label in places if label not in unknown]
-            items = [
-                f
-                for f in sc.furniture
-                if f.kind in {x.replace(" ", "_") for x in places}
-                or f.id in {x.replace(" ", "") for x in places}
-            ]
+            items = named_furniture(ctx, places)
             if len(items) > 1 and not any(label in ROOMS.values() for label in places):
                 return _seat_census(index, leg, items, seen)
             seen = [p for p in seen if _at_any(ctx, p, places)]
@@ -922,11 +920,9 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
 def _seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Sequence[Place]) -> LegOutcome:
     """ "how many desks are free?", "is there a free seat?": each item free or taken by the people the cameras see
     on it (within OCCUPIED_RADIUS_M of its footprint); the free ones (or, asked whether taken, the taken ones)."""
-    d = OCCUPIED_RADIUS_M
 
     def taken(f: Furniture) -> bool:
-        r = f.rect
-        return any(r.x0 - d <= p.x_m <= r.x1 + d and r.y0 - d <= p.y_m <= r.y1 + d for p in people)
+        return any(_on_item(f, p, OCCUPIED_RADIUS_M) for p in people)
 
     want_free = leg.decision is Decision.ABSENT
     hits = [f for f in items if taken(f) != want_free]
@@ -959,11 +955,8 @@ def _at_any(ctx: LegContext, p: Place, labels: Sequence[str]) -> bool:
         if room is not None and room_matches(room, label):
             return True
         kind = label.replace(" ", "_")
-        for f in sc.furniture:
-            r = f.rect
-            d = OCCUPIED_RADIUS_M
-            if f.kind == kind and r.x0 - d <= p.x_m <= r.x1 + d and r.y0 - d <= p.y_m <= r.y1 + d:
-                return True
+        if any(f.kind == kind and _on_item(f, p, OCCUPIED_RADIUS_M) for f in sc.furniture):
+            return True
     return False
 
 
