@@ -2,8 +2,9 @@
 
 cflib's real ``udp://`` link driver (the one CrazySim uses) talks to :class:`EmulatedCrazyflie`, which speaks CRTP
 like the firmware: link/platform version, log and parameter TOCs (v2), parameter reads/writes, log blocks, memory
-count, supervisor arming, external position (port 6) and the high-level commander (port 8), plus a kinematic state
-that follows the high-level trajectories so the drone's telemetry moves. Every test asserts on the packets the
+count and details, a 4 KiB trajectory memory written in acknowledged chunks (port 4), supervisor arming, external
+position (port 6) and the high-level commander (port 8: take-off, go-to, land, stop, define and start an uploaded
+poly4d trajectory), plus a kinematic state that follows the commanded trajectories so the drone's telemetry moves. Every test asserts on the packets the
 emulator received, decoded from their wire format.
 """
 
@@ -81,7 +82,14 @@ class HLCommand:
 class EmulatedCrazyflie:
     """A Crazyflie firmware stand-in on 127.0.0.1:<port>, one CRTP packet per UDP datagram (CrazySim's wire)."""
 
-    def __init__(self, start: tuple[float, float, float] = (1.0, 2.0, 0.0), vbat_v: float = 16.4) -> None:
+    TRAJ_MEM_SIZE = 4096  # the firmware's trajectory memory (bytes)
+
+    def __init__(
+        self,
+        start: tuple[float, float, float] = (1.0, 2.0, 0.0),
+        vbat_v: float = 16.4,
+        traj_memory: bool = True,
+    ) -> None:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
         self.sock.settimeout(0.005)
@@ -96,6 +104,16 @@ class EmulatedCrazyflie:
         self.armed = False
         self.flying = False
         self.traj: tuple[float, np.ndarray, np.ndarray, float] | None = None
+        self.traj_memory = traj_memory
+        self.memory = bytearray(self.TRAJ_MEM_SIZE)
+        self.mem_writes: list[tuple[int, int]] = []  # (address, length) per write packet
+        self.defined: dict[int, tuple[int, int]] = {}  # trajectory id -> (offset, pieces)
+        self.flown: list[
+            list[tuple[float, np.ndarray]]
+        ] = []  # per started trajectory: (duration, 4x8 coeffs)
+        self.poly: tuple[float, list[tuple[float, np.ndarray]], float] | None = (
+            None  # (t0, pieces, time scale)
+        )
         self.blocks: dict[int, tuple[list[int], float]] = {}  # id -> (toc ids, period s)
         self.started: dict[int, float] = {}  # id -> next send time
         self.extpos: list[tuple[float, ...]] = []
@@ -141,8 +159,8 @@ class EmulatedCrazyflie:
             self.send(PORT_LINK, 1, b"Bitcraze Crazyflie")
         elif port == PORT_PLATFORM and ch == 1 and d[:1] == b"\x00":
             self.send(PORT_PLATFORM, 1, bytes([0, 12]))  # CRTP protocol version 12
-        elif port == PORT_MEM and ch == 0 and d[:1] == b"\x01":
-            self.send(PORT_MEM, 0, bytes([1, 0]))  # no memories
+        elif port == PORT_MEM:
+            self._mem(ch, d)
         elif port == PORT_LOG:
             self._log(ch, d)
         elif port == PORT_PARAM:
@@ -155,6 +173,29 @@ class EmulatedCrazyflie:
             self._loc(ch, d)
         elif port == PORT_HL:
             self._hl(d)
+
+    def _mem(self, ch: int, d: bytes) -> None:
+        if ch == 0 and d[0] == 1:  # number of memories
+            self.send(PORT_MEM, 0, bytes([1, 1 if self.traj_memory else 0]))
+        elif ch == 0 and d[0] == 2 and self.traj_memory:  # details: id, type 0x12 (trajectory), size, address
+            self.send(PORT_MEM, 0, bytes([2, d[1], 0x12]) + struct.pack("<I", self.TRAJ_MEM_SIZE) + bytes(8))
+        elif ch == 2:  # write: id, address, data -> id, address, status
+            mem_id, addr = struct.unpack("<BI", d[:5])
+            data = d[5:]
+            ok = mem_id == 0 and addr + len(data) <= self.TRAJ_MEM_SIZE
+            if ok:
+                self.memory[addr : addr + len(data)] = data
+                self.mem_writes.append((addr, len(data)))
+            self.send(PORT_MEM, 2, struct.pack("<BIB", mem_id, addr, 0 if ok else 1))
+
+    def _pieces(self, offset: int, n: int) -> list[tuple[float, np.ndarray]]:
+        """Decode ``n`` poly4d pieces (x, y, z, yaw: 8 float32 each, then the duration) from the memory."""
+        out = []
+        for i in range(n):
+            raw = self.memory[offset + 132 * i : offset + 132 * (i + 1)]
+            values = struct.unpack("<33f", raw)
+            out.append((values[32], np.asarray(values[:32]).reshape(4, 8)))
+        return out
 
     def _toc(self, port: int, d: bytes, items: list[bytes], crc: int) -> None:
         if d[0] == 3:  # TOC info v2
@@ -236,12 +277,24 @@ class EmulatedCrazyflie:
             self.hl.append(HLCommand("land", now, {"height": h, "duration": dur, "use_current": use_current}))
             if self.flying:
                 self._plan(np.array([self.pos[0], self.pos[1], h]), dur)
+        elif cmd == 6:  # define trajectory: id, location (1 = memory), type (0 = poly4d), offset, pieces
+            _, ident, location, kind, offset, n = struct.unpack("<BBBBIB", d)
+            self.hl.append(HLCommand("define", now, {"id": ident, "offset": offset, "pieces": n}))
+            if location == 1 and kind == 0:
+                self.defined[ident] = (offset, n)
+        elif cmd == 13:  # start trajectory 2
+            _, _, rel, _rel_yaw, rev, ident, scale = struct.unpack("<BBBBBBf", d)
+            self.hl.append(HLCommand("start", now, {"id": ident, "relative": rel, "scale": scale}))
+            if self.flying and ident in self.defined and not rel and not rev:
+                pieces = self._pieces(*self.defined[ident])
+                self.flown.append(pieces)
+                self.traj, self.poly = None, (now, pieces, scale)
         elif cmd == 3:
             self.hl.append(HLCommand("stop", now))
-            self.flying, self.traj = False, None
+            self.flying, self.traj, self.poly = False, None, None
 
     def _plan(self, goal: np.ndarray, duration: float) -> None:
-        self.traj = (time.monotonic(), self.pos.copy(), goal, max(duration, 1e-3))
+        self.traj, self.poly = (time.monotonic(), self.pos.copy(), goal, max(duration, 1e-3)), None
 
     def _tick(self) -> None:
         now = time.monotonic()
@@ -252,6 +305,18 @@ class EmulatedCrazyflie:
             t0, p0, p1, dur = self.traj
             a = min((now - t0) / dur, 1.0)
             self.pos = p0 + (p1 - p0) * a
+        elif self.poly is not None:  # the firmware evaluates the piece the (scaled) time falls in
+            t0, pieces, scale = self.poly
+            t = (now - t0) / scale
+            for i, (dur, _) in enumerate(pieces):
+                if t <= dur or i == len(pieces) - 1:
+                    break
+                t -= dur
+            dur, coeffs = pieces[i]
+            tau = min(t, dur)
+            values = [sum(c * tau**k for k, c in enumerate(axis)) for axis in coeffs]
+            self.pos = np.asarray(values[:3])
+            self.yaw_deg = math.degrees(values[3])
         values = {
             "stateEstimate.x": self.pos[0],
             "stateEstimate.y": self.pos[1],
@@ -293,6 +358,7 @@ class CameraLocalizer:
 FAST = CrazyflieParams(
     speed_xy_m_s=4.0,
     speed_z_m_s=2.0,
+    accel_m_s2=40.0,
     yaw_rate_deg_s=720.0,
     min_move_s=0.2,
     arrive_margin_s=1.0,
@@ -362,16 +428,36 @@ def test_take_off_go_to_land_sends_high_level_commands(emu: EmulatedCrazyflie) -
         assert take.values["duration"] == pytest.approx(0.25)  # 0.5 m at 2 m/s
         moved = drone.go_to(2.0, 3.0, 0.8, yaw_deg=90.0)
         assert moved.arrived and moved.interrupted_by is None
-        go = next(c for c in emu.hl if c.name == "go_to")
-        assert (go.values["x"], go.values["y"], go.values["z"]) == pytest.approx((2.0, 3.0, 0.8))
-        assert go.values["yaw"] == pytest.approx(math.pi / 2, abs=1e-6)  # radians on the wire
-        assert go.values["relative"] == 0 and go.values["linear"] == 0
+        # The move was uploaded to the trajectory memory (acknowledged 24-byte chunks) and started from there.
+        assert [c.name for c in emu.hl if c.name in ("define", "start", "go_to")] == ["define", "start"]
+        define = next(c for c in emu.hl if c.name == "define")
+        assert define.values["pieces"] == 3  # ramp up, cruise, ramp down
+        assert emu.mem_writes and all(n <= 24 for _, n in emu.mem_writes)
+        assert sum(n for _, n in emu.mem_writes) == 3 * 132
+        pieces = emu.flown[-1]
+        end = [sum(c * pieces[-1][0] ** k for k, c in enumerate(axis)) for axis in pieces[-1][1]]
+        assert end[:3] == pytest.approx([2.0, 3.0, 0.8], abs=1e-4)
+        assert end[3] == pytest.approx(math.pi / 2, abs=1e-4)  # yaw in radians on the wire
+        # Sampled along the whole trajectory, the speed stays within the limits (the firmware's own go_to with
+        # duration = distance / speed would peak at 2.19 x the limit).
+        speeds_xy, speeds_z = [], []
+        for dur, coeffs in pieces:
+            for tau in np.linspace(0.0, dur, 50):
+                v = [sum(k * c * tau ** (k - 1) for k, c in enumerate(axis) if k) for axis in coeffs]
+                speeds_xy.append(math.hypot(v[0], v[1]))
+                speeds_z.append(abs(v[2]))
+        assert max(speeds_xy) <= 4.0 + 1e-3 and max(speeds_z) <= 2.0 + 1e-3
+        assert max(speeds_xy) > 3.9  # and it cruises at the limit
+        assert speeds_xy[0] == pytest.approx(0.0, abs=1e-6) and speeds_xy[-1] == pytest.approx(0.0, abs=1e-4)
         with pytest.raises(HardwareError, match="already flying"):
             drone.take_off(0.4)
         with pytest.raises(ConfigError):
             drone.go_to(float("nan"), 0, 1)
-        assert go.values["duration"] == pytest.approx(math.hypot(1, 1) / 4.0, abs=1e-6)
         assert (moved.pose.x_m, moved.pose.y_m) == pytest.approx((2.0, 3.0), abs=0.1)
+        back = drone.go_to(1.5, 2.5, 0.8, yaw_deg=90.0)  # the next move goes to the other half of the memory
+        assert back.arrived
+        defines = [c.values["offset"] for c in emu.hl if c.name == "define"]
+        assert defines == [2048, 0]
         report = drone.land_on_pad(PadPose(2.0, 3.0, 0.1, 90.0))
         assert report.touched_down and not drone.flying
         lands = [c for c in emu.hl if c.name == "land"]
@@ -383,6 +469,23 @@ def test_take_off_go_to_land_sends_high_level_commands(emu: EmulatedCrazyflie) -
         assert DroneEventKind.TOUCHDOWN in kinds
         # The emulator refuses a take-off unless armed with the Kalman estimator: none was refused.
         assert emu.refused == []
+
+
+def test_firmware_without_trajectory_memory_flies_go_to_within_the_speed_limit() -> None:
+    emu = EmulatedCrazyflie(traj_memory=False)
+    try:
+        with CrazyflieDrone(emu.uri, CameraLocalizer(emu), params=FAST) as drone:
+            drone.take_off(0.5)
+            moved = drone.go_to(2.0, 3.0, 0.5)
+            assert moved.arrived
+            go = next(c for c in emu.hl if c.name == "go_to")
+            assert (go.values["x"], go.values["y"], go.values["z"]) == pytest.approx((2.0, 3.0, 0.5))
+            assert go.values["relative"] == 0 and go.values["linear"] == 0
+            # one 7th-order polynomial peaks at 35/16 of its mean speed: slowed so that the peak is the limit
+            assert go.values["duration"] == pytest.approx(35 / 16 * math.hypot(1, 1) / 4.0, abs=1e-6)
+            assert not emu.mem_writes and not any(c.name == "define" for c in emu.hl)
+    finally:
+        emu.close()
 
 
 def test_lost_localisation_interrupts_holds_then_lands(emu: EmulatedCrazyflie) -> None:

@@ -6,8 +6,12 @@ not have), selects the Kalman estimator, starts a 10 Hz telemetry log block (``s
 external position (``cf.extpos.send_extpose``/``send_extpos``) from a background thread, then resets the estimator
 and waits until its position variance settles (cflib's ``reset_estimator`` criterion, but with a deadline).
 
-Flight uses the high-level commander (``takeoff``, ``go_to``, ``land``, ``stop``); the firmware plans smooth
-trajectories and this class waits for them, watching the estimate and the events. Safety:
+Flight uses the high-level commander (``takeoff``, ``land``, ``stop``); moves are planned here
+(:func:`~flexifly.drone.trajectory.rest_to_rest`: the simulator's speed and acceleration limits, a smooth ramp,
+a cruise, a ramp down), uploaded to the trajectory memory and started; the firmware's own ``go_to`` would fly one
+7th-order polynomial peaking at 2.19 x the mean speed, so it is used (slowed to keep that peak within the limit)
+only on firmware without a trajectory memory. This class waits for each move, watching the estimate and the
+events. Safety:
 
 - lost localisation (no fix for ``lost_after_s``): a ``LOST_LOCALISATION`` event interrupts motion and the drone
   is told to hold where its estimate is; if no fix returns within ``failsafe_land_after_s`` while flying, the
@@ -50,10 +54,13 @@ from flexifly.drone.modules import DRONE_ONLY, ModuleSpec, module_by_id
 from flexifly.drone.params import DEFAULT_PARAMS, BatteryParams
 from flexifly.drone.realtime import MonotonicClock
 from flexifly.drone.sensors import Reading, Series
+from flexifly.drone.trajectory import MoveLimits, Piece, poly7_duration_s, rest_to_rest
+from flexifly.drone.trajectory import duration_s as trajectory_duration_s
 from flexifly.errors import ConfigError, HardwareError, MissingExtraError
 from flexifly.registry import Address
 from flexifly.world.quantities import Quantity
 
+_POLY4D_BYTES = 132  # one uploaded piece: 4 axes x 8 float32 coefficients + a float32 duration
 _INTERRUPTS = (DroneEventKind.LOST_LOCALISATION, DroneEventKind.LOW_BATTERY, DroneEventKind.BATTERY_DEPLETED)
 
 
@@ -83,7 +90,9 @@ class CrazyflieParams:
     takeoff_height_m: float = 0.5  # as the simulator
     speed_xy_m_s: float = 0.6  # the simulator's indoor cruise speed (params.DynamicsParams)
     speed_z_m_s: float = 0.4
+    accel_m_s2: float = 1.5  # the simulator's max_accel_m_s2 (gentle tilt near people)
     yaw_rate_deg_s: float = 90.0
+    upload_timeout_s: float = 2.0  # a 3-piece trajectory is ~17 acknowledged 24-byte packets
     min_move_s: float = 1.0  # shortest high-level trajectory (very short ones jerk the drone)
     arrive_tolerance_m: float = 0.10  # about 3x the localisation median error: real estimates jitter
     arrive_margin_s: float = 3.0  # wait this long past the planned trajectory end before giving up
@@ -102,10 +111,18 @@ def _import_cflib() -> SimpleNamespace:
         from cflib import crtp
         from cflib.crazyflie import Crazyflie
         from cflib.crazyflie.log import LogConfig
+        from cflib.crazyflie.mem import MemoryElement, Poly4D
         from cflib.crazyflie.syncCrazyflie import SyncCrazyflie
     except ImportError as err:
         raise MissingExtraError("the Crazyflie drone backend", "crazyflie", "cflib") from err
-    return SimpleNamespace(crtp=crtp, Crazyflie=Crazyflie, LogConfig=LogConfig, SyncCrazyflie=SyncCrazyflie)
+    return SimpleNamespace(
+        crtp=crtp,
+        Crazyflie=Crazyflie,
+        LogConfig=LogConfig,
+        SyncCrazyflie=SyncCrazyflie,
+        MemoryElement=MemoryElement,
+        Poly4D=Poly4D,
+    )
 
 
 _DRIVERS_READY = threading.Lock()
@@ -196,6 +213,8 @@ class CrazyflieDrone(Drone):
         self._scf: Any = None
         self._cf: Any = None
         self._log: Any = None
+        self._traj_mem: Any = None  # the firmware's trajectory memory (None: fly the firmware's go_to)
+        self._traj_slot = 0  # moves alternate between two halves of it: never overwrite the one being flown
         self._lock = threading.RLock()  # guards telemetry, events and flags
         self._hl_lock = threading.Lock()  # one high-level command at a time (user thread vs watchdog)
         self._telemetry: _Telemetry | None = None
@@ -240,6 +259,8 @@ class CrazyflieDrone(Drone):
                     f"{self.uri}: parameter values not received within {self.params.connect_timeout_s} s"
                 )
             self._connected = True
+            mems = cf.mem.get_mems(lib.MemoryElement.TYPE_TRAJ)
+            self._traj_mem = mems[0] if mems else None
             self._refresh_module()
             self._configure()
             self._start_telemetry()
@@ -499,6 +520,7 @@ class CrazyflieDrone(Drone):
                     self._cf.close_link()
         self._scf = None
         self._cf = None
+        self._traj_mem = None
         self._connected = False
 
     def disconnect(self) -> None:
@@ -636,7 +658,45 @@ class CrazyflieDrone(Drone):
 
         return self._guarded(fly)
 
+    def _limits(self) -> MoveLimits:
+        p = self.params
+        return MoveLimits(p.speed_xy_m_s, p.speed_z_m_s, p.accel_m_s2, p.yaw_rate_deg_s, p.min_move_s)
+
+    def _upload(self, pieces: tuple[Piece, ...]) -> int:
+        """Write ``pieces`` to the half of the trajectory memory not flown last; returns its trajectory id."""
+        assert self._lib is not None and self._traj_mem is not None  # set in connect()
+        mem, poly = self._traj_mem, self._lib.Poly4D
+        half = int(mem.size) // 2
+        if len(pieces) * _POLY4D_BYTES > half:
+            raise HardwareError(
+                f"{self.uri}: trajectory memory too small ({mem.size} bytes) for {len(pieces)} pieces"
+            )
+        self._traj_slot ^= 1
+        mem.trajectory = [poly(p.duration_s, *(poly.Poly(list(axis)) for axis in p.axes())) for p in pieces]
+        done = threading.Event()
+        ok: list[bool] = []
+
+        def finished(*_args: object) -> None:
+            ok.append(True)
+            done.set()
+
+        mem.write_data(finished, write_failed_cb=lambda *_args: done.set(), start_addr=self._traj_slot * half)
+        deadline = self.clock.now_s() + self.params.upload_timeout_s
+        while not done.wait(self.params.poll_s):
+            self._check_link()  # a dead link is reported as such, not as a slow upload
+            if self.clock.now_s() > deadline:
+                break
+        if not ok:
+            raise HardwareError(
+                f"{self.uri}: trajectory upload not acknowledged within {self.params.upload_timeout_s} s"
+            )
+        ident = self._traj_slot + 1
+        with self._hl_lock:
+            self._cf.high_level_commander.define_trajectory(ident, self._traj_slot * half, len(pieces))
+        return ident
+
     def go_to(self, x_m: float, y_m: float, z_m: float, yaw_deg: float = 0.0) -> MoveResult:
+        """Fly straight to (x, y, z) m, yaw °, within the speed and acceleration limits (see the module doc)."""
         self._require_flying()
         if not all(math.isfinite(v) for v in (x_m, y_m, z_m, yaw_deg)):
             raise ConfigError(f"go_to needs finite coordinates, got {(x_m, y_m, z_m, yaw_deg)}")
@@ -644,20 +704,32 @@ class CrazyflieDrone(Drone):
             raise ConfigError(f"go_to height {z_m} m is below the floor ({self.params.floor_z_m} m)")
         p = self.params
         here = self.pose()
-        duration = max(
-            math.hypot(x_m - here.x_m, y_m - here.y_m) / p.speed_xy_m_s,
-            abs(z_m - here.z_m) / p.speed_z_m_s,
-            abs(wrap_deg(yaw_deg - here.yaw_deg)) / p.yaw_rate_deg_s,
-            p.min_move_s,
+        pieces = rest_to_rest(
+            here.xyz(), (x_m, y_m, z_m), math.radians(here.yaw_deg), math.radians(yaw_deg), self._limits()
         )
+        if self._traj_mem is not None:
+            duration = trajectory_duration_s(pieces)
+        else:
+            duration = max(
+                poly7_duration_s(math.hypot(x_m - here.x_m, y_m - here.y_m), p.speed_xy_m_s),
+                poly7_duration_s(z_m - here.z_m, p.speed_z_m_s),
+                poly7_duration_s(wrap_deg(yaw_deg - here.yaw_deg), p.yaw_rate_deg_s),
+                p.min_move_s,
+            )
 
         def fly() -> MoveResult:
-            t0 = self.clock.now_s()
-            with self._hl_lock:
-                self._cf.high_level_commander.go_to(
-                    x_m, y_m, z_m, math.radians(yaw_deg), duration, relative=False
-                )
-            stop = self._wait(duration + p.arrive_margin_s, self._planned(t0 + duration, x_m, y_m, z_m))
+            t0 = start = self.clock.now_s()
+            if self._traj_mem is not None:
+                ident = self._upload(pieces)
+                start = self.clock.now_s()  # the trajectory's clock starts now
+                with self._hl_lock:
+                    self._cf.high_level_commander.start_trajectory(ident, 1.0, relative_position=False)
+            else:
+                with self._hl_lock:
+                    self._cf.high_level_commander.go_to(
+                        x_m, y_m, z_m, math.radians(yaw_deg), duration, relative=False
+                    )
+            stop = self._wait(duration + p.arrive_margin_s, self._planned(start + duration, x_m, y_m, z_m))
             arrived = stop is None and self._near(x_m, y_m, z_m)()
             return MoveResult(arrived, self.pose(), self.clock.now_s() - t0, stop)
 
