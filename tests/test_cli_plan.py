@@ -74,3 +74,10 @@ def test_errors_are_one_line(args: list[str], needle: str) -> None:
     assert proc.returncode != 0
     assert needle in proc.stderr and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_a_question_about_the_system_has_no_plan() -> None:
+    doc = run_json("how much battery is left?")
+    assert doc == {"command": "how much battery is left?", "system_question": "battery", "legs": []}
+    text = runner.invoke(app, ["plan", "what sensors do you have?"])
+    assert text.exit_code == 0 and "asks about the system (modules)" in text.stdout

@@ -25,6 +25,8 @@ from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_pl
 from flexifly.assistant.planning.plan import Decision, Modality, TaskClass
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
 from flexifly.assistant.space import SimSpace
+from flexifly.assistant.status import Facts, rack_modalities, topic_of
+from flexifly.assistant.status import answer as answer_status
 from flexifly.assistant.truth import score
 from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
@@ -124,9 +126,10 @@ class Session:
         self.config = config or DeploymentConfig()
         self.stage = stage
         world = trial.world if trial is not None else World.load(scenario)  # loaded once for all below
+        self.modalities = self._modalities(world.scenario)
         self.planner = create_planner(
             self.config.llm,
-            modules=self._modalities(world.scenario),
+            modules=self.modalities,
             people=[h.id for h in world.scenario.people],
         )
         self._lock = threading.Lock()
@@ -142,19 +145,7 @@ class Session:
     @staticmethod
     def _modalities(sc: Scenario) -> set[Modality] | None:
         """What the station's rack lets the drone do (a command needing another module fails clearly)."""
-        from flexifly.drone.modules import ModuleKind, get_module
-
-        if sc.station is None:
-            return None
-        out: set[Modality] = set()
-        for name in filter(None, sc.station.slots):
-            spec = get_module(name)
-            out |= {Modality(q.value) for q in spec.quantities}
-            if spec.kind is ModuleKind.CAMERA:
-                out.add(Modality.CAMERA)
-            if spec.kind is ModuleKind.ACTUATOR:
-                out.add(Modality.ACTUATOR)
-        return out
+        return rack_modalities(sc.station.slots) if sc.station is not None else None
 
     # -- live state ------------------------------------------------------------------------------------------------
     @property
@@ -301,7 +292,28 @@ class Session:
         emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer})
         return result
 
+    def facts(self, mission_id: str | None = None) -> Facts:
+        """What answers about the system are made of (live drone and station state)."""
+        drone = self.space.drone
+        power = drone.flight_power_w()
+        return Facts(
+            state=self.state(),
+            rack=self.space.station.rack(),
+            flight_left_s=drone.usable_energy_j(power) / power,
+            modalities=self.modalities,
+            current_mission=mission_id,
+        )
+
     def _run(self, command: str, answers: list[str], system: str, mid: str, emit: Any) -> AskResult:
+        topic = topic_of(command)
+        if topic is not None and not answers:  # about the system: answered from its state, nothing flies
+            return AskResult(
+                mission_id=mid,
+                command=command,
+                system=system,
+                status="answered",
+                answer=answer_status(topic, self.facts(mid)),
+            )
         plan = self.plan(command, answers)
         emit(EventKind.PLAN, plan.report())
         if plan.needs_clarification:

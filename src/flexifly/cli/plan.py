@@ -7,6 +7,7 @@ import sys
 import typer
 
 from flexifly.assistant.planning import DEFAULT_PLANNER, ClarificationError, TaskPlan, create_planner, resolve
+from flexifly.assistant.status import topic_of
 from flexifly.cli.output import emit
 
 
@@ -70,6 +71,12 @@ def plan(
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
 ) -> None:
     """Turn COMMAND into a plan (task class, module, targets, decision per leg) without running anything."""
+    topic = topic_of(command)
+    if topic is not None:  # "how much battery is left?": `flexifly ask` answers it from the live state
+        doc = {"command": command, "system_question": topic.value, "legs": []}
+        text = f"\"{command}\" asks about the system ({topic.value}): `flexifly ask` answers it from the drone's and station's state, without a plan or a flight."
+        emit(doc, as_json, text=lambda _: text)
+        return
     result = create_planner(llm).plan(command)
     result = resolve(result, answer)
     if result.needs_clarification and not as_json and _interactive():
