@@ -77,6 +77,9 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("is it humid near the window", [(STATE, H, UP)]),
     ("is my food burning?", [(STATE, PM, UP)]),
     ("is there a cat on the sofa", [(STATE, CAM, HERE)]),
+    ("is the coffee machine still on?", [(STATE, T, UP)]),  # appliances that heat the air while on
+    ("did I leave the hair dryer on?", [(STATE, T, UP)]),
+    ("is there water on the floor?", [(STATE, H, UP)]),  # a leak, checked like a running tap
     # surveillance
     ("let me know when my food is burning", [(SURV, PM, UP)]),
     ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),
@@ -105,6 +108,13 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("watch the pan and tell me if there is smoke", [(SURV, PM, UP)]),
     ("bring me a snack, then my pills", [(ACT, A, DROP), (ACT, A, DROP)]),
     ("my keys?", [(ID, CAM, HERE)]),
+    # words of English are not typos of lexicon words ("stapler" was "staler": stale air, a CO2 search; "idea" was
+    # "ideal", a vague word), and a "where" inside a sentence is a find
+    ("where is the stapler?", [(ID, CAM, HERE)]),
+    ("any idea where Bob is?", [(ID, CAM, HERE)]),
+    ("do you know where my keys are?", [(ID, CAM, HERE)]),
+    ("I have no idea where my phone is", [(ID, CAM, HERE)]),
+    ("is there a place where I can sit in the sun?", [(ID, L, MAX)]),
     # vague: a pending leg
     ("where is the best place to sit?", [(ID, None, None)]),
     ("find me a nice spot for my plant", [(ID, None, None)]),
@@ -214,3 +224,26 @@ def test_bench_reports_accuracy() -> None:
     result = planning(quick=True)
     assert result["commands"] == len(result["failures"]) + result["correct"]
     assert 0.0 <= result["accuracy"] <= 1.0 and result["mean_latency_ms"] > 0.0
+
+
+@pytest.mark.parametrize(
+    ("token", "lemma"),
+    [
+        ("kyes", "keys"),  # typos are repaired ...
+        ("walet", "wallet"),
+        ("wamrest", "warm"),
+        ("stapler", "stapler"),  # ... words of English are not
+        ("idea", "idea"),
+        ("other", "other"),
+        ("quite", "quite"),
+        ("flight", "flight"),
+        ("hair", "hair"),
+        ("weather", "weather"),
+        ("slipper", "slippers"),  # the singular of a plural entry
+        ("vitamin", "vitamins"),
+    ],
+)
+def test_typo_repair_leaves_english_words_alone(token: str, lemma: str) -> None:
+    from flexifly.assistant.planning.text import lemmatise
+
+    assert lemmatise(token) == lemma

@@ -6,7 +6,14 @@ import pytest
 from pydantic import ValidationError
 
 from flexifly.assistant.planning.clarify import resolve
-from flexifly.assistant.planning.plan import ClarificationError, Modality, Option, Question, TaskClass
+from flexifly.assistant.planning.plan import (
+    ClarificationError,
+    Modality,
+    Option,
+    Question,
+    TargetKind,
+    TaskClass,
+)
 from flexifly.assistant.planning.rules import RulesPlanner
 from flexifly.bench.tasks import answer_question, trial_seed
 from flexifly.world.generator import VAGUE_WATCH_COMMANDS, make_trial
@@ -148,3 +155,26 @@ def test_names_of_the_spaces_people_are_people() -> None:
     assert leg.targets[0].label == "person"
     (leg,) = PLANNER.plan("where is alice?").legs  # a planner that knows no names: a thing called alice
     assert leg.targets[0].label == "alice"
+
+
+@pytest.mark.parametrize(
+    "command",
+    ["where is Bob?", "have you seen Carol?", "where is my wife?", "find mum", "is my boss in the kitchen?"],
+)
+def test_capitalised_names_and_relations_are_people(command: str) -> None:
+    leg = PLANNER.plan(command).legs[0]
+    assert leg.targets[0].kind is TargetKind.PERSON and leg.targets[0].label == "person"
+
+
+@pytest.mark.parametrize(
+    ("command", "label"),
+    [
+        ("where is the Dyson fan?", "dyson fan"),  # a determiner: a brand, not a name
+        ("where did I leave my Kindle?", "kindle"),
+        ("find Bob's keys", "keys"),  # a name's thing is the thing
+        ("Stapler, where is it?", "stapler"),  # a sentence's first word is capitalised anyway
+    ],
+)
+def test_capitalised_things_stay_things(command: str, label: str) -> None:
+    leg = PLANNER.plan(command).legs[0]
+    assert leg.targets[0].kind is TargetKind.OBJECT and leg.targets[0].label == label

@@ -38,7 +38,13 @@ from flexifly.assistant.planning.plan import (
     TaskClass,
     TaskPlan,
 )
-from flexifly.assistant.planning.text import MAX_COMMAND_CHARS, Word, tokenise
+from flexifly.assistant.planning.text import (
+    MAX_COMMAND_CHARS,
+    Word,
+    known_words,
+    lemma_candidates,
+    tokenise,
+)
 from flexifly.registry import Address
 
 Kind = Literal["act", "surv", "state", "sense", "measure", "describe", "find", "fragment"]
@@ -109,6 +115,28 @@ def _refuse_switching(words: Sequence[Word]) -> None:
     else:
         offer = f"Nor can I tell whether the {thing.raw} is open"
     raise PlanError(f"I cannot {cannot}: the drone senses, looks and drops payloads. {offer}.")
+
+
+_CAPITALISED = re.compile(r"\b[A-Z][a-z]+\b")
+
+
+def _unknown_names(text: str) -> str:
+    """Capitalised words inside a sentence that no table knows and no determiner precedes are names of people
+    ("where is Bob?", "is Carol in the kitchen?"); not "the Dyson fan", "my Kindle" or "Bob's keys"."""
+
+    def is_name(m: re.Match[str]) -> bool:
+        before = text[: m.start()].rstrip()
+        if not before or before[-1] in ".!?":
+            return False  # the first word of a sentence is capitalised anyway
+        previous = before.split()[-1].lower()
+        if previous in lx.DETERMINERS or previous in ("his", "her", "their", "its"):
+            return False
+        if text[m.end() : m.end() + 2] in ("'s", "’s"):
+            return False
+        known = known_words()
+        return not any(c in known for c in lemma_candidates(m.group(0).lower()))  # no typo matching: names
+
+    return _CAPITALISED.sub(lambda m: "the person" if is_name(m) else m.group(0), text)
 
 
 def validate_command(command: str) -> str:
@@ -334,7 +362,8 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         seg.kind = "measure"
         return
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
-    lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate"})
+    # "do you know where my keys are?", "I have no idea where my phone is": a find, not a check
+    lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate", "where"})
     if (start in lx.STATE_STARTS or checks) and not lost:
         placey = ("there" in has or has & set(lx.PURPOSES)) and (criteria.pairs or criteria.vague)
         seg.kind = "sense" if placey else "state"
@@ -809,7 +838,7 @@ class RulesPlanner:
         """Turn ``command`` into a :class:`TaskPlan`; :class:`PlanError` when it cannot be understood."""
         text = validate_command(command)
         # a person's name is a person (the cameras see people, not who they are)
-        words = tokenise(self._names.sub("the person", text) if self._names else text)
+        words = tokenise(_unknown_names(self._names.sub("the person", text) if self._names else text))
         _refuse_switching(words)
         segments = _split(words)
         content = [w for w in words if w.lemma not in _POLITE]

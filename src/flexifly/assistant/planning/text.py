@@ -2,6 +2,8 @@
 
 Deliberately small and deterministic: suffix rules (-est, -er, -ing, -ed, -s) reduce a word to a lexicon lemma,
 and :mod:`difflib` (ratio cut-offs plus a one-swap rule) repairs typos, so "wamrest", "phne" and "kyes" still land.
+A word of English is never "repaired": "stapler" is a stapler, not a typo of "staler" (stale air, CO2); the word
+list is pyspellchecker's English frequency dictionary (any word it counts is a word).
 """
 
 from __future__ import annotations
@@ -125,6 +127,10 @@ def lemma_candidates(token: str) -> list[str]:
                 out.append(stem + "y")
             else:
                 add_stem(stem)
+    # least literal: the singular of a plural entry ("slipper" -> "slippers", "vitamin" -> "vitamins"); typo
+    # matching used to reach these, and much else besides
+    if len(token) >= 3 and token.isalpha() and not token.endswith("s"):
+        out.append(token + "s")
     return out
 
 
@@ -136,6 +142,14 @@ def _one_swap(a: str, b: str) -> bool:
     return len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]] and a[diff[1]] == b[diff[0]]
 
 
+@lru_cache(maxsize=1)
+def _english() -> frozenset[str]:
+    """Words of English (pyspellchecker's frequency dictionary, loaded once: ~0.2 s)."""
+    from spellchecker import SpellChecker
+
+    return frozenset(SpellChecker(language="en", distance=1).word_frequency.keys())
+
+
 @lru_cache(maxsize=4096)
 def lemmatise(token: str) -> str:
     """The lexicon lemma of ``token``; a typo within the cut-offs is corrected; unknown words come back as they are."""
@@ -143,7 +157,7 @@ def lemmatise(token: str) -> str:
     for cand in lemma_candidates(token):
         if cand in known:
             return cand
-    if len(token) < 4 or not token.isalpha() or token in lx.COMMON_WORDS:
+    if len(token) < 4 or not token.isalpha() or token in lx.COMMON_WORDS or token in _english():
         return token
     forms = _fuzzy_forms()
     for form, lemma in forms.items():
