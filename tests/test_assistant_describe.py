@@ -48,6 +48,7 @@ def test_the_drone_names_what_is_on_each_desk() -> None:
     for part in leg.summary.removeprefix("The drone's camera saw ").split("; "):
         if part.startswith("on desk"):
             desk, things = part.removeprefix("on ").split(" at ")[0], part.split(": ")[1].rstrip(".")
+            desk = desk.replace(" ", "")  # "desk 1" is the item desk1
             said[desk] = {t.removeprefix("a ").strip() for t in things.replace(" and ", ", ").split(", ")}
     assert said, leg.summary
     named = sum(len(v) for v in said.values())
@@ -55,7 +56,7 @@ def test_the_drone_names_what_is_on_each_desk() -> None:
         assert things <= truth.get(desk, set()), (desk, things)  # nothing named that is not there
     on_desks = sum(len(truth.get(d.id, ())) for d in desks)
     assert named >= 0.75 * on_desks  # and most of what is there
-    assert {loc.label for loc in leg.locations} == set(said)
+    assert {loc.label.replace(" ", "") for loc in leg.locations} == set(said)
     assert result.sim_time_s > 0 and leg.candidates and all(c.source == "closeup" for c in leg.candidates)
 
 
@@ -85,4 +86,4 @@ def test_a_numbered_item_is_that_item() -> None:
     ]
     result = Session("lab", seed=0, stage=False).ask("what is on bench 2?")
     (out,) = result.legs
-    assert [loc.label for loc in out.locations] == ["bench2"] and "bench1" not in out.summary
+    assert [loc.label for loc in out.locations] == ["bench 2"] and "bench 1" not in out.summary

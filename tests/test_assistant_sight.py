@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from flexifly.assistant.execute import item_name
 from flexifly.assistant.session import Session
 from flexifly.world import World
 from flexifly.world.generator import Trial, Truth
@@ -107,10 +108,25 @@ def test_free_and_taken_seats_are_counted_from_the_cameras() -> None:
         return leg.state, leg.summary, [loc.label for loc in leg.locations]
 
     state, said, free = ask("how many desks are free?")
-    assert state is True and said.startswith("Yes: ") and "of the 6 desks are free" in said
+    assert state is True and said.startswith("5 of the 6 desks are free")  # a count: no "Yes:" before it
     state, said, taken = ask("are any chairs taken?")
-    assert state is True and taken == [sat_on[0].id] and "1 of the 8 chairs is taken" in said
+    assert (
+        state is True
+        and taken == [item_name(sat_on[0])]
+        and said.startswith("Yes: 1 of the 8 chairs is taken")
+    )
     state, said, free = ask(
         "is there a free seat?"
     )  # chairs and the sofa; the office has no armchair or stool
-    assert state is True and sat_on[0].id not in free and "seats are free" in said
+    assert state is True and item_name(sat_on[0]) not in free and "seats are free" in said
+
+
+def test_numbered_items_and_fenced_off_things_in_the_lab() -> None:
+    session = Session("lab", seed=0, stage=False)
+    at_bench = session.ask("is anyone at bench 2?")  # an item by its number, not a kind: was "no bench 2"
+    assert at_bench.legs[0].state is False and "nobody at bench 2" in at_bench.answer
+    census = session.ask("how many benches are free?").answer
+    assert census.startswith("3 of the 3 benches are free: bench 1 (2.5, 2.0) m")
+    printer = session.ask("is the 3D printer on?")  # its class is what one calls it; it sits in a no-fly zone
+    assert printer.legs[0].status == "failed" and printer.sim_time_s == 0.0
+    assert "inside the no-fly zone printer_zone" in printer.answer

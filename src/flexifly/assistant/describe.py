@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from flexifly.assistant.execute import METHOD_BY_SYSTEM, LegContext, leg_outcome, surface_views
+from flexifly.assistant.execute import METHOD_BY_SYSTEM, LegContext, item_name, leg_outcome, surface_views
 from flexifly.assistant.planning.plan import Leg
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.mission.result import Leg as MissionLeg
@@ -171,7 +171,7 @@ def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         named = _from_ceiling(ctx, items)
     with_things = [f for f in items if named.get(f.id)]
     parts = [
-        f"on {f.id} at ({f.center[0]:.1f}, {f.center[1]:.1f}) m: {_listing(named[f.id])}"
+        f"on {item_name(f)} at ({f.center[0]:.1f}, {f.center[1]:.1f}) m: {_listing(named[f.id])}"
         for f in with_things[:MAX_LISTED]
     ]
     more = len(with_things) - MAX_LISTED
@@ -201,7 +201,9 @@ def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         "camera",
         "done" if items else "failed",
         summary=summary,
-        locations=[Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=f.id) for f in with_things],
+        locations=[
+            Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=item_name(f)) for f in with_things
+        ],
         candidates=evidence,
         state=bool(with_things) if items else None,
     )

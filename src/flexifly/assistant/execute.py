@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -39,7 +40,7 @@ from flexifly.mission.plan import FlightModel, plan_mission
 from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
-from flexifly.world.model import Furniture, Room
+from flexifly.world.model import Furniture, NoFlyZone, Room
 from flexifly.world.quantities import UNITS, Quantity
 from flexifly.world.world import OCCUPIED_RADIUS_M
 
@@ -371,13 +372,25 @@ def named_furniture(ctx: LegContext, labels: Sequence[str]) -> list[Furniture]:
     return [f for f in ctx.space.world.scenario.furniture if f.kind in kinds or f.id in ids]
 
 
+def item_name(item: Furniture) -> str:
+    """What a person calls a floor-plan item: "bench 3" for the item bench3 of kind bench, else its id in words."""
+    kind = item.kind.replace("_", " ")
+    m = re.fullmatch(re.escape(item.kind) + r"_?(\d+)", item.id)
+    return f"{kind} {m.group(1)}" if m else item.id.replace("_", " ")
+
+
+def no_fly_zone_at(ctx: LegContext, x_m: float, y_m: float, margin_m: float = 0.0) -> NoFlyZone | None:
+    """The no-fly zone whose footprint (grown by ``margin_m``) holds floor point (x, y), if any."""
+    for z in ctx.space.world.scenario.no_fly:
+        x0, y0, x1, y1 = z.box
+        if x0 - margin_m <= x_m <= x1 + margin_m and y0 - margin_m <= y_m <= y1 + margin_m:
+            return z
+    return None
+
+
 def near_no_fly(ctx: LegContext, x_m: float, y_m: float, margin_m: float = NO_FLY_MARGIN_M) -> bool:
     """Whether floor point (x, y) lies in (or within ``margin_m`` of) a no-fly zone's footprint."""
-    return any(
-        z.box[0] - margin_m <= x_m <= z.box[2] + margin_m
-        and z.box[1] - margin_m <= y_m <= z.box[3] + margin_m
-        for z in ctx.space.world.scenario.no_fly
-    )
+    return no_fly_zone_at(ctx, x_m, y_m, margin_m) is not None
 
 
 def room_matches(room: Room, label: str) -> bool:
@@ -881,11 +894,10 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         places = [t.label for t in leg.targets[1:]]
         if person and places:  # "is anyone in the kitchen?", "is the sofa free?": there only
             sc = ctx.space.world.scenario
-            kinds = {f.kind for f in sc.furniture}
             unknown = [
                 label
                 for label in places
-                if label.replace(" ", "_") not in kinds and not any(room_matches(r, label) for r in sc.rooms)
+                if not named_furniture(ctx, [label]) and not any(room_matches(r, label) for r in sc.rooms)
             ]
             if len(unknown) == len(places):  # "anyone in the office?" at home; seat lists keep what is here
                 return leg_outcome(
@@ -927,12 +939,14 @@ def _seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Seque
     want_free = leg.decision is Decision.ABSENT
     hits = [f for f in items if taken(f) != want_free]
     kinds = {f.kind for f in items}
-    noun = items[0].kind.replace("_", " ") + "s" if len(kinds) == 1 else "seats"
+    noun = _plural(items[0].kind.replace("_", " ")) if len(kinds) == 1 else "seats"
     word = "free" if want_free else "taken"
-    listed = ", ".join(f"{f.id} ({f.center[0]:.1f}, {f.center[1]:.1f}) m" for f in hits[:6])
+    listed = ", ".join(f"{item_name(f)} ({f.center[0]:.1f}, {f.center[1]:.1f}) m" for f in hits[:6])
     more = f" and {len(hits) - 6} more" if len(hits) > 6 else ""
+    counting = leg.text.lower().lstrip().startswith("how many")  # a count, not a yes/no question
+    yes_no = "" if counting else f"{'Yes' if hits else 'No'}: "
     summary = (
-        f"{'Yes' if hits else 'No'}: {len(hits)} of the {len(items)} {noun} {'is' if len(hits) == 1 else 'are'} "
+        f"{yes_no}{len(hits)} of the {len(items)} {noun} {'is' if len(hits) == 1 else 'are'} "
         f"{word}{': ' + listed + more if hits else ''} (the ceiling cameras look for people)."
     )
     return leg_outcome(
@@ -942,30 +956,37 @@ def _seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Seque
         "done",
         summary=summary,
         state=bool(hits),
-        locations=[Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=f.id) for f in hits],
+        locations=[Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=item_name(f)) for f in hits],
         candidates=[evidence_at(p, None, None) for p in people],
     )
 
 
 def _at_any(ctx: LegContext, p: Place, labels: Sequence[str]) -> bool:
-    """Whether ``p`` is in one of the rooms or on (or beside) one of the furniture kinds ``labels`` names."""
+    """Whether ``p`` is in one of the rooms or on (or beside) one of the furniture items ``labels`` names (a kind
+    or a numbered item)."""
     sc = ctx.space.world.scenario
     room = sc.room_of(p.x_m, p.y_m)
     for label in labels:
         if room is not None and room_matches(room, label):
             return True
-        kind = label.replace(" ", "_")
-        if any(f.kind == kind and _on_item(f, p, OCCUPIED_RADIUS_M) for f in sc.furniture):
+        if any(_on_item(f, p, OCCUPIED_RADIUS_M) for f in named_furniture(ctx, [label])):
             return True
     return False
 
 
 def _where_words(labels: Sequence[str]) -> str:
-    """ " in the kitchen" / " on the sofa" for an answer about people."""
+    """ " in the kitchen" / " on the sofa" / " at bench 2" for an answer about people."""
     if not labels:
         return ""
     label = labels[0]
-    return f" in the {label}" if label in ROOMS.values() else f" on the {label}"
+    if label in ROOMS.values():
+        return f" in the {label}"
+    return f" at {label}" if label[-1:].isdigit() else f" on the {label}"
+
+
+def _plural(noun: str) -> str:
+    """ "desks", "benches", "sofas" (the floor plan's kinds are regular nouns)."""
+    return noun + "es" if noun.endswith(("ch", "sh", "s", "x")) else noun + "s"
 
 
 def _state_words(what: str, event: str | None, on: bool) -> str:
@@ -997,6 +1018,16 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     place = places[0]
     threshold = leg.threshold_above_ambient or 0.0
     above = leg.decision is not Decision.BELOW_AMBIENT
+    zone = no_fly_zone_at(ctx, place.x_m, place.y_m)
+    if ctx.system == "flexifly" and zone is not None:  # "is the 3D printer on?" with the printer fenced off
+        return leg_outcome(
+            index,
+            "state",
+            leg.modality.value,
+            "failed",
+            summary=f"The {what} is inside the no-fly zone {zone.id}: the drone may not fly above it to check.",
+            state=None,
+        )
     if ctx.system == "flexifly":
         target = sense_point(ctx, place, leg.modality, False)
         refs = (_light_references(ctx, place, target.z_m) if q is Quantity.LIGHT else []) or [

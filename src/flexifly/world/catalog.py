@@ -68,7 +68,7 @@ _OBJECTS = [
     ObjectClass("kettle", (0.2, 0.18, 0.25), (180, 180, 190), ("bottle",)),
     ObjectClass("laptop", (0.33, 0.23, 0.02), (100, 100, 100), ("book",)),
     ObjectClass("monitor", (0.55, 0.2, 0.4), (25, 25, 25), ("laptop",)),
-    ObjectClass("printer_3d", (0.45, 0.45, 0.5), (70, 70, 200)),
+    ObjectClass("3d_printer", (0.45, 0.45, 0.5), (70, 70, 200)),
     ObjectClass("soldering_iron", (0.2, 0.12, 0.1), (40, 80, 200)),
     ObjectClass("lamp", (0.2, 0.2, 0.45), (120, 220, 240)),
     ObjectClass("floor_lamp", (0.35, 0.35, 1.7), (120, 220, 240)),

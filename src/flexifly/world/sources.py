@@ -108,7 +108,7 @@ _KINDS = [
         doc="idle soldering station at 350 °C: ~40 W",
     ),
     SourceKind(
-        "printer_3d",
+        "3d_printer",
         ((Quantity.TEMPERATURE, watts(150.0)), (Quantity.PM25, 0.5)),
         0.3,
         0.2,

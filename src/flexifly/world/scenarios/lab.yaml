@@ -33,12 +33,12 @@ objects:
   - {id: eth2, cls: ethanol_bottle, at: [7.6, 4.9], on: bench3}
   - {id: bottle1, cls: bottle, at: [3.4, 5.1], on: bench2}
   - {id: solder1, cls: soldering_iron, at: [1.7, 5.0], on: bench2}
-  - {id: printer1, cls: printer_3d, at: [11.4, 3.5], on: pstand1}
+  - {id: printer1, cls: 3d_printer, at: [11.4, 3.5], on: pstand1}
   - {id: laptop1, cls: laptop, at: [10.4, 6.8], on: desk1}
   - {id: box1, cls: box, at: [8.1, 5.0], on: bench3}
   - {id: cup1, cls: cup, at: [10.9, 6.7], on: desk1}
 sources:
-  - {id: printer1_run, kind: printer_3d, on_object: printer1, z_m: 0.3}
+  - {id: printer1_run, kind: 3d_printer, on_object: printer1, z_m: 0.3}
   - {id: solder1_heat, kind: soldering_iron, on_object: solder1}
 people:
   - {id: carol, at: [7.0, 4.4], posture: sitting}
