@@ -16,6 +16,8 @@ from flexifly.cli.main import main
         (["cameras", "list", "--bogus"], "No such option: --bogus"),
         (["nosuchcmd"], "No such command"),
         (["bench", "tasks", "--trials", "abc"], "Invalid value for '--trials'"),
+        (["ask", "where is my phone?", "--seed", "-5"], "Invalid value for '--seed'"),  # was a numpy traceback
+        (["scenario", "render", "office", "--task", "find_phone", "--seed", "-1"], "Invalid value for '--seed'"),
     ],
 )
 def test_usage_errors_are_one_line(
@@ -27,3 +29,11 @@ def test_usage_errors_are_one_line(
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert needle in err and "Traceback" not in err
+
+
+def test_a_session_refuses_a_negative_seed() -> None:
+    from flexifly.assistant.session import Session
+    from flexifly.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="non-negative"):
+        Session("office", seed=-1)

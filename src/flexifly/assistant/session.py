@@ -120,6 +120,8 @@ class Session:
     ) -> None:
         """``trial``: run on this generated world and score against its truth (instead of staging one per command);
         ``snapshots``: a cache shared by sessions on the same trial so they share camera renders and crops."""
+        if seed < 0:
+            raise ConfigError(f"seed must be a non-negative integer, got {seed}")
         self.scenario_name = scenario
         self.seed = seed
         self.store = store

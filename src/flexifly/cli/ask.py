@@ -15,7 +15,7 @@ from flexifly.store.base import Event
 def ask(
     command: str = typer.Argument(..., help='what to do, e.g. "where is my phone?"'),
     scenario: str = typer.Option("office", help="built-in scenario name or YAML file"),
-    seed: int = typer.Option(0, help="seed of the simulated trial"),
+    seed: int = typer.Option(0, min=0, help="seed of the simulated trial"),
     answer: list[str] = typer.Option(
         [], "--answer", help="answer to a clarification (an option number or text); repeatable"
     ),

@@ -12,7 +12,7 @@ from flexifly.cli.output import emit, log
 
 def bench(
     name: str = typer.Argument(..., help=f"benchmark name ({', '.join(sorted(BENCHES))})"),
-    seed: int = typer.Option(0, help="random seed"),
+    seed: int = typer.Option(0, min=0, help="random seed"),
     quick: bool = typer.Option(False, help="smaller run (for smoke tests)"),
     out: Path | None = typer.Option(None, help="folder for tables and plots"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),

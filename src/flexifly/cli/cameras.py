@@ -72,7 +72,7 @@ def snapshot(
         "5.0,2.0,1.0,30", "--drone", help="true drone pose x,y,z[,yaw_deg] (m, deg); '' for none"
     ),
     px_per_m: float = typer.Option(100.0, "--px-per-m", help="mosaic resolution"),
-    seed: int = typer.Option(0, "--seed"),
+    seed: int = typer.Option(0, "--seed", min=0),
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
 ) -> None:
     """Render every camera, stitch the floor map, draw footprints and the drone's estimated and true positions."""

@@ -14,7 +14,7 @@ def locate(
     target: str = typer.Argument(..., help='what to look for, e.g. "phone"'),
     scenario: str = typer.Option("office", help="built-in scenario name or YAML file"),
     seed: int = typer.Option(
-        0, help="seed of the staged trial (a find-the-object trial for catalogue classes)"
+        0, min=0, help="seed of the staged trial (a find-the-object trial for catalogue classes)"
     ),
     method: str = typer.Option(
         "arck-window", help="crops: whole | grid | kmeans | hierarchical | arck | arck-*"

@@ -42,7 +42,7 @@ def list_(as_json: bool = typer.Option(False, "--json", help="print one JSON doc
 @app.command("show")
 def show(
     name: str = typer.Argument(..., help="built-in name or YAML path"),
-    seed: int | None = typer.Option(None, help="a generated trial of this seed (with --task)"),
+    seed: int | None = typer.Option(None, min=0, help="a generated trial of this seed (with --task)"),
     task: str | None = typer.Option(None, help="trial task (see `flexifly scenario tasks`)"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
 ) -> None:
@@ -91,7 +91,7 @@ def render(
     name: str = typer.Argument(..., help="built-in name or YAML path"),
     out: Path = typer.Option(Path("plan.png"), "--out", help="PNG to write"),
     seed: int | None = typer.Option(
-        None, help="render a generated trial of this seed (needs --task, default find_phone)"
+        None, min=0, help="render a generated trial of this seed (needs --task, default find_phone)"
     ),
     task: str | None = typer.Option(None, help="trial task for --seed"),
     field: Quantity | None = typer.Option(None, help="overlay this field as a heat map"),

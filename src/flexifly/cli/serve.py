@@ -69,7 +69,7 @@ def serve(
     host: str = typer.Option("127.0.0.1", help="address to bind; anything but loopback exposes the API"),
     port: int = typer.Option(8000, min=1, max=65535, help="TCP port"),
     db: Path = typer.Option(DEFAULT_DB, "--db", help="SQLite store (missions, events, images, tokens)"),
-    seed: int = typer.Option(0, help="simulator seed"),
+    seed: int = typer.Option(0, min=0, help="simulator seed"),
     open_reads: bool = typer.Option(
         True,
         "--open-reads/--no-open-reads",
