@@ -29,6 +29,8 @@ def test_seed_examples_answer_correctly_on_the_office(command: str, task: str) -
     assert result.ground_truth is not None and result.ground_truth["task"] == task
     assert result.ground_truth["correct"], (result.answer, result.ground_truth)
     assert result.sim_time_s > 0 and result.model_calls > 0
+    if task == "find_phone":  # one phone: "is ... it" (a name clash once made every object plural)
+        assert result.answer.startswith("Your phone is at (") and result.answer.endswith("confirmed it.")
 
 
 def test_other_phrasings_plan_the_same_tasks() -> None:

@@ -16,8 +16,14 @@ from flexifly.cli.main import main
         (["cameras", "list", "--bogus"], "No such option: --bogus"),
         (["nosuchcmd"], "No such command"),
         (["bench", "tasks", "--trials", "abc"], "Invalid value for '--trials'"),
-        (["ask", "where is my phone?", "--seed", "-5"], "Invalid value for '--seed'"),  # was a numpy traceback
-        (["scenario", "render", "office", "--task", "find_phone", "--seed", "-1"], "Invalid value for '--seed'"),
+        (
+            ["ask", "where is my phone?", "--seed", "-5"],
+            "Invalid value for '--seed'",
+        ),  # was a numpy traceback
+        (
+            ["scenario", "render", "office", "--task", "find_phone", "--seed", "-1"],
+            "Invalid value for '--seed'",
+        ),
     ],
 )
 def test_usage_errors_are_one_line(

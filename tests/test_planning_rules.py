@@ -80,6 +80,8 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("is the coffee machine still on?", [(STATE, T, UP)]),  # appliances that heat the air while on
     ("did I leave the hair dryer on?", [(STATE, T, UP)]),
     ("is there water on the floor?", [(STATE, H, UP)]),  # a leak, checked like a running tap
+    ("is it warmer in the bedroom than in the living room?", [(ID, T, MAX)]),  # which is (was: a reading)
+    ("is the sofa more humid than the armchair?", [(ID, H, MAX)]),
     # surveillance
     ("let me know when my food is burning", [(SURV, PM, UP)]),
     ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),

@@ -939,7 +939,7 @@ def _seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Seque
     want_free = leg.decision is Decision.ABSENT
     hits = [f for f in items if taken(f) != want_free]
     kinds = {f.kind for f in items}
-    noun = _plural(items[0].kind.replace("_", " ")) if len(kinds) == 1 else "seats"
+    noun = _plural_of(items[0].kind.replace("_", " ")) if len(kinds) == 1 else "seats"
     word = "free" if want_free else "taken"
     listed = ", ".join(f"{item_name(f)} ({f.center[0]:.1f}, {f.center[1]:.1f}) m" for f in hits[:6])
     more = f" and {len(hits) - 6} more" if len(hits) > 6 else ""
@@ -984,7 +984,7 @@ def _where_words(labels: Sequence[str]) -> str:
     return f" at {label}" if label[-1:].isdigit() else f" on the {label}"
 
 
-def _plural(noun: str) -> str:
+def _plural_of(noun: str) -> str:
     """ "desks", "benches", "sofas" (the floor plan's kinds are regular nouns)."""
     return noun + "es" if noun.endswith(("ch", "sh", "s", "x")) else noun + "s"
 

@@ -528,7 +528,8 @@ SWITCH_VERBS: dict[str, str] = {
 _BURN = Condition(PM, UP, "food burning", ("stove", "oven", "pan"))
 _SPILL = Condition(ALC, UP, "chemical spill", ("bench", "table", "counter", "desk"))
 _WATER = Condition(H, UP, "water leak", ("sink", "faucet", "floor"))
-_BOIL = Condition(H, UP, "boiling over", ("kettle", "stove"))
+_BOIL = Condition(H, UP, "boiling", ("kettle", "stove"))
+_BOIL_OVER = Condition(H, UP, "boiling over", ("kettle", "stove"))
 EVENTS: dict[str, Condition] = {
     **dict.fromkeys(
         ("burn", "burning", "burnt", "smoke", "smoking", "scorch", "char", "fire", "overcook"), _BURN
@@ -537,7 +538,8 @@ EVENTS: dict[str, Condition] = {
         ("spill", "chemical", "solvent", "fume", "vapour", "vapor", "gas", "acetone", "leakgas"), _SPILL
     ),
     **dict.fromkeys(("leak", "drip", "flood", "overflow", "puddle", "leaking", "dripping"), _WATER),
-    **dict.fromkeys(("boil", "boilover"), _BOIL),
+    "boil": _BOIL,
+    "boilover": _BOIL_OVER,
     "overheat": Condition(T, UP, "overheating", GENERIC_PLACES),
     "freeze": Condition(T, DOWN, "freezing", GENERIC_PLACES),
 }

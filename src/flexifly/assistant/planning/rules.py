@@ -364,6 +364,10 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
     # "do you know where my keys are?", "I have no idea where my phone is": a find, not a check
     lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate", "where"})
+    named = {t.label for t in _places(seg.words) + _rooms_named(seg.words)}
+    if "than" in has and criteria.pairs and any(_compares(w) for w in seg.words) and len(named) >= 2:
+        seg.kind = "sense"  # "is it warmer in the bedroom than in the living room?": which of them is
+        return
     if (start in lx.STATE_STARTS or checks) and not lost:
         placey = ("there" in has or has & set(lx.PURPOSES)) and (criteria.pairs or criteria.vague)
         seg.kind = "sense" if placey else "state"
