@@ -117,3 +117,37 @@ def test_session_answers_from_the_live_state_without_flying() -> None:
     modules = session.ask("what modules do you have?").answer
     assert all(s.payload in modules for s in rack if s.payload)
     assert "ready for a task" in session.ask("where is the drone?").answer  # its own mission is not "busy"
+
+
+@pytest.mark.parametrize(
+    ("command", "topic"),
+    [
+        ("hello", Topic.GREETING),
+        ("good morning", Topic.GREETING),
+        ("thank you", Topic.THANKS),
+        ("thanks a lot", Topic.THANKS),
+    ],
+)
+def test_greetings_and_thanks_get_a_reply(command: str, topic: Topic) -> None:
+    assert topic_of(command) is topic
+    text = answer(topic, facts([SlotContent("light")]))
+    assert (
+        text.startswith("Hello! I can find things") if topic is Topic.GREETING else text == "You're welcome."
+    )
+
+
+def test_people_in_the_kitchen_corner_of_the_open_plan_office(tmp_path) -> None:
+    """The office has no kitchen room, only a stove, counter and sink: "the kitchen" is the floor around them, for
+    people as for readings (it said "This space has no kitchen")."""
+    from flexifly.world.scenario import builtin_path
+
+    text = builtin_path("office").read_text()
+    assert "{id: alice, at: [3.6, 5.75]" in text
+    for where, expect in (([3.6, 5.75], False), ([8.0, 6.9], True)):
+        yaml = tmp_path / f"office_{expect}.yaml"
+        yaml.write_text(
+            text.replace("{id: alice, at: [3.6, 5.75], posture: sitting}", f"{{id: alice, at: {where}}}")
+        )
+        result = Session(str(yaml), seed=0, stage=False).ask("who is in the kitchen?")
+        assert result.legs[0].state is expect, result.answer
+        assert ("nobody in the kitchen" in result.answer) is not expect

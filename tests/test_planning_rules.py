@@ -82,6 +82,8 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("is there water on the floor?", [(STATE, H, UP)]),  # a leak, checked like a running tap
     ("is it warmer in the bedroom than in the living room?", [(ID, T, MAX)]),  # which is (was: a reading)
     ("is the sofa more humid than the armchair?", [(ID, H, MAX)]),
+    ("who is in the kitchen?", [(STATE, CAM, HERE)]),  # anyone there (was: what should I look for?)
+    ("where is my alarm clock?", [(ID, CAM, HERE)]),  # a thing to find, though alarms are not FlexiFly's job
     # surveillance
     ("let me know when my food is burning", [(SURV, PM, UP)]),
     ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),
@@ -186,6 +188,11 @@ def test_thresholds_and_watch(planner: RulesPlanner) -> None:
         ("purple monkey dishwasher", "could not tell"),
         ("where is the quietest place to sit", "sound"),
         ("bring me", "what should i bring"),
+        ("set a timer for 10 minutes", "cannot set timers"),  # was a delivery of a "timer"
+        ("remind me to take my pills at 8", "cannot set timers"),  # was a search for the pills
+        ("play some music", "cannot play music"),
+        ("is it raining?", "cannot sense outdoors"),
+        ("what's the temperature outside?", "cannot sense outdoors"),
     ],
 )
 def test_bad_commands(planner: RulesPlanner, command: str, needle: str) -> None:

@@ -27,7 +27,7 @@ from flexifly.assistant.perception import (
     Survey,
     merge_places,
 )
-from flexifly.assistant.planning.lexicon import ROOMS
+from flexifly.assistant.planning.lexicon import ROOM_PLACES, ROOMS
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TargetKind, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import SimSpace
@@ -44,6 +44,7 @@ from flexifly.world.model import Furniture, NoFlyZone, Room
 from flexifly.world.quantities import UNITS, Quantity
 from flexifly.world.world import OCCUPIED_RADIUS_M
 
+AREA_MARGIN_M = 1.0  # a room made of fixtures (an office's kitchen corner) is the floor this far around them
 #: crops asked about by the camera baseline and by the others
 METHOD_BY_SYSTEM = {
     "camera": "whole",
@@ -393,6 +394,34 @@ def near_no_fly(ctx: LegContext, x_m: float, y_m: float, margin_m: float = NO_FL
     return no_fly_zone_at(ctx, x_m, y_m, margin_m) is not None
 
 
+def fixtures_area(ctx: LegContext, label: str) -> tuple[float, float, float, float] | None:
+    """The floor around the fixtures that make ``label`` a room ("the kitchen" of an open-plan office: its stove,
+    counter and sink), AREA_MARGIN_M beyond them; None unless the space has two kinds of them outside any room of
+    another name."""
+    sc = ctx.space.world.scenario
+    kinds = {k.replace(" ", "_") for k in ROOM_PLACES.get(label, ())}
+
+    def open_plan(f: Furniture) -> bool:
+        """Not in a room of another name (a home's kitchen sink is no bathroom)."""
+        room = sc.room_of(*f.center)
+        return (
+            len(sc.rooms) == 1 or room is None or not any(room_matches(room, n) for n in set(ROOMS.values()))
+        )
+
+    found = [f for f in sc.furniture if f.kind in kinds and open_plan(f)]
+    if len({f.kind for f in found}) < 2:  # one sink is no bathroom: a room is several of its fixtures
+        return None
+    rects = [f.rect for f in found]
+    b = ctx.space.world.scenario.bounds
+    m = AREA_MARGIN_M
+    return (
+        max(b.x0, min(r.x0 for r in rects) - m),
+        max(b.y0, min(r.y0 for r in rects) - m),
+        min(b.x1, max(r.x1 for r in rects) + m),
+        min(b.y1, max(r.y1 for r in rects) + m),
+    )
+
+
 def room_matches(room: Room, label: str) -> bool:
     """Whether the space's ``room`` is the one ``label`` names ("living room" is the room with id "living")."""
 
@@ -468,7 +497,7 @@ def search_prior(
     return [dataclasses.replace(t, find_probability=min(1.0, w / total)) for t, w in items]
 
 
-def _plural(noun: str) -> bool:
+def is_plural(noun: str) -> bool:
     """Whether an object's name is plural ("keys", "glasses"), for the answer's grammar."""
     last = noun.split()[-1].lower() if noun.split() else ""
     return last.endswith("s") and last not in {
@@ -606,7 +635,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     searched = len(evidence) - looked
     if found:
         best = max(found, key=lambda loc: loc.score or 0.0)
-        verb, it = ("are", "them") if _plural(what) else ("is", "it")
+        verb, it = ("are", "them") if is_plural(what) else ("is", "it")
         summary = (
             f"Your {what} {verb} at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed {it}."
         )
@@ -897,7 +926,9 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             unknown = [
                 label
                 for label in places
-                if not named_furniture(ctx, [label]) and not any(room_matches(r, label) for r in sc.rooms)
+                if not named_furniture(ctx, [label])
+                and not any(room_matches(r, label) for r in sc.rooms)
+                and fixtures_area(ctx, label) is None
             ]
             if len(unknown) == len(places):  # "anyone in the office?" at home; seat lists keep what is here
                 return leg_outcome(
@@ -939,7 +970,7 @@ def _seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Seque
     want_free = leg.decision is Decision.ABSENT
     hits = [f for f in items if taken(f) != want_free]
     kinds = {f.kind for f in items}
-    noun = _plural_of(items[0].kind.replace("_", " ")) if len(kinds) == 1 else "seats"
+    noun = plural_of(items[0].kind.replace("_", " ")) if len(kinds) == 1 else "seats"
     word = "free" if want_free else "taken"
     listed = ", ".join(f"{item_name(f)} ({f.center[0]:.1f}, {f.center[1]:.1f}) m" for f in hits[:6])
     more = f" and {len(hits) - 6} more" if len(hits) > 6 else ""
@@ -971,6 +1002,9 @@ def _at_any(ctx: LegContext, p: Place, labels: Sequence[str]) -> bool:
             return True
         if any(_on_item(f, p, OCCUPIED_RADIUS_M) for f in named_furniture(ctx, [label])):
             return True
+        area = fixtures_area(ctx, label) if room is None or not room_matches(room, label) else None
+        if area is not None and area[0] <= p.x_m <= area[2] and area[1] <= p.y_m <= area[3]:
+            return True  # the kitchen corner of an open-plan office
     return False
 
 
@@ -984,7 +1018,7 @@ def _where_words(labels: Sequence[str]) -> str:
     return f" at {label}" if label[-1:].isdigit() else f" on the {label}"
 
 
-def _plural_of(noun: str) -> str:
+def plural_of(noun: str) -> str:
     """ "desks", "benches", "sofas" (the floor plan's kinds are regular nouns)."""
     return noun + "es" if noun.endswith(("ch", "sh", "s", "x")) else noun + "s"
 

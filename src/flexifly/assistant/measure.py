@@ -21,9 +21,11 @@ from flexifly.assistant.execute import (
     SensorGrid,
     evidence_at,
     fixtures,
+    fixtures_area,
     leg_outcome,
     near_no_fly,
     one_sortie_prefix,
+    plural_of,
     quantity_of,
     room_matches,
     sense_point,
@@ -36,7 +38,7 @@ from flexifly.drone.modules import module_for_quantity
 from flexifly.mission.layouts import PAD_CLEARANCE_M
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, Target
-from flexifly.world.model import Furniture, Room
+from flexifly.world.model import Room
 from flexifly.world.quantities import UNITS, Quantity
 
 ROOM_SENSE_HEIGHT_M = 1.1  # a room's air at a seated head (ISO 7726 / ASHRAE 55 measuring height)
@@ -44,7 +46,6 @@ ROOM_SPACING_M = 4.0  # one reading per about 4 x 4 m of room (a 10 x 8 m office
 WALL_MARGIN_M = 0.5  # room readings keep this far from walls (out of the air layer along them)
 FURNITURE_CLEARANCE_M = 0.3  # a room reading may be this far above a desk or table top, not lower
 PERSON_CLEARANCE_M = 0.8  # and no closer to a person the cameras see (the drone flies at head height)
-AREA_MARGIN_M = 1.0  # a room made of fixtures (an office's kitchen corner) is the floor this far around them
 CLOSED = frozenset({"fridge", "freezer", "oven", "cabinet", "cupboard"})  # read above them, not inside
 NUDGE_M = (0.0, 0.25, 0.5, 0.75, 1.0)  # a blocked reading point moves up to 1 m to free air
 DIGITS = {
@@ -170,36 +171,6 @@ def area_points(
     return out
 
 
-def _fixtures_area(ctx: LegContext, label: str) -> tuple[float, float, float, float] | None:
-    """The floor around the fixtures that make ``label`` a room ("the kitchen" of an open-plan office: its stove,
-    counter and sink), AREA_MARGIN_M beyond them; None unless the space has two kinds of them outside any room of
-    another name."""
-    sc = ctx.space.world.scenario
-    kinds = {k.replace(" ", "_") for k in lx.ROOM_PLACES.get(label, ())}
-
-    def open_plan(f: Furniture) -> bool:
-        """Not in a room of another name (a home's kitchen sink is no bathroom)."""
-        room = sc.room_of(*f.center)
-        return (
-            len(sc.rooms) == 1
-            or room is None
-            or not any(room_matches(room, n) for n in set(lx.ROOMS.values()))
-        )
-
-    found = [f for f in sc.furniture if f.kind in kinds and open_plan(f)]
-    if len({f.kind for f in found}) < 2:  # one sink is no bathroom: a room is several of its fixtures
-        return None
-    rects = [f.rect for f in found]
-    b = ctx.space.world.scenario.bounds
-    m = AREA_MARGIN_M
-    return (
-        max(b.x0, min(r.x0 for r in rects) - m),
-        max(b.y0, min(r.y0 for r in rects) - m),
-        min(b.x1, max(r.x1 for r in rects) + m),
-        min(b.y1, max(r.y1 for r in rects) + m),
-    )
-
-
 def _target(name: str, x: float, y: float, z: float) -> Target:
     return Target(f"{name}@{x:.2f},{y:.2f}", x, y, z)
 
@@ -220,7 +191,7 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
     missing: list[str] = []
     areas = [(r.id, "the " + lx.ROOMS.get(r.id, r.id.replace("_", " ")), r.box) for r in named_rooms]
     for t in list(others):  # a room the plan lacks but whose fixtures it has: the area around them
-        box = _fixtures_area(ctx, t.label)
+        box = fixtures_area(ctx, t.label)
         if box is not None:
             areas.append((t.label.replace(" ", "_"), f"the {t.label}", box))
             others.remove(t)
@@ -246,13 +217,9 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
             missing.append(f"(Above the {label}: the drone cannot read inside it.)")
         targets = tuple(sense_point(ctx, p, leg.modality, p.label in SEAT_LABELS) for p in places)
         groups.append(
-            Group(f"the {label}" if len(places) == 1 else f"the {len(places)} {_plural(label)}", targets)
+            Group(f"the {label}" if len(places) == 1 else f"the {len(places)} {plural_of(label)}", targets)
         )
     return groups, missing
-
-
-def _plural(noun: str) -> str:
-    return noun + ("es" if noun.endswith(("s", "sh", "ch", "x")) else "s")
 
 
 def _fmt(q: Quantity, v: float) -> str:

@@ -27,6 +27,8 @@ class Topic(StrEnum):
     MODULES = "modules"  # the module fitted, the rack, what they let the drone do
     DRONE = "drone"  # where the drone is and what it is doing
     CAPABILITIES = "capabilities"  # what a person can ask
+    GREETING = "greeting"  # "hello": a hello and what a person can ask
+    THANKS = "thanks"  # "thank you": you're welcome
 
 
 _SEARCH_VERBS = frozenset(
@@ -54,11 +56,24 @@ _READING_WORDS = frozenset(
 _POLITE = frozenset({"please", "hey", "hi", "ok", "okay", "so", "and", "tell", "me", "can", "could", "would"})
 
 
+_GREETINGS = frozenset(
+    {"hello", "hi", "hey", "hiya", "howdy", "good", "morning", "afternoon", "evening", "there"}
+)
+_THANKS = frozenset(
+    {"thanks", "thank", "you", "cheers", "ta", "great", "ok", "okay", "perfect", "so", "much", "a", "lot"}
+)
+
+
 def topic_of(command: str) -> Topic | None:
     """The system topic ``command`` asks about, or None when it is a task for the space."""
     words = [w for w in normalise(command).split() if w not in (".", ",")]
     if not words:
         return None
+    bag = set(words)
+    if bag <= _GREETINGS and bag - {"good", "there"}:
+        return Topic.GREETING
+    if bag <= _THANKS and bag & {"thanks", "thank", "cheers", "ta"}:
+        return Topic.THANKS
     content = [w for w in words if w not in _POLITE] or words
     bag = set(words)
     joined = " ".join(words)
@@ -223,6 +238,8 @@ def _capabilities(f: Facts) -> str:
 
 
 _ANSWERS = {
+    Topic.GREETING: lambda f: "Hello! " + _capabilities(f),
+    Topic.THANKS: lambda f: "You're welcome.",
     Topic.BATTERY: _battery,
     Topic.MODULES: _modules,
     Topic.DRONE: _drone,

@@ -295,6 +295,7 @@ PEOPLE = frozenset(
         "man",
         "woman",
         "human",
+        "who",  # "who is in the kitchen?": the cameras see people, not who they are
         # the people of a household or office, asked about by relation ("where is my wife?", "have you seen mom?")
         "mom",
         "mum",
@@ -517,6 +518,16 @@ OCCUPANCY: dict[str, bool] = {
 UNSENSED_STATES = frozenset({"window", "door", "gate", "garage", "shutter", "lock", "alarm"})
 """Things whose open/closed state no module tells (a closed window shows no reading of its own, and a camera
 seeing a window frame cannot tell whether it is latched)."""
+
+NOT_TASKS: dict[str, str] = {
+    **dict.fromkeys(("timer", "reminder", "remind", "alarm"), "set timers, alarms or reminders"),
+    **dict.fromkeys(("music", "song", "songs", "playlist", "podcast"), "play music"),
+    **dict.fromkeys(
+        ("weather", "forecast", "raining", "rain", "snowing", "snow", "outside", "outdoors"),
+        "sense outdoors (the drone flies inside this space)",
+    ),
+}
+"""Requests for an assistant's other jobs (unless something is to be found: "where is my alarm clock?")."""
 
 SWITCH_VERBS: dict[str, str] = {
     **dict.fromkeys(("turn", "switch", "dim"), "turn things on or off"),

@@ -139,6 +139,19 @@ def _unknown_names(text: str) -> str:
     return _CAPITALISED.sub(lambda m: "the person" if is_name(m) else m.group(0), text)
 
 
+def _refuse_other_jobs(words: Sequence[Word]) -> None:
+    """ "set a timer", "play some music", "is it raining?": say plainly that this is not what FlexiFly does."""
+    lemmas = {w.lemma for w in words} | {w.raw for w in words}
+    if lemmas & lx.FIND_WORDS:
+        return  # "where is my alarm clock?" is a search
+    job = next((lx.NOT_TASKS[w.raw] for w in words if w.raw in lx.NOT_TASKS), None)
+    if job is not None:
+        raise PlanError(
+            f"I cannot {job}: FlexiFly finds things, checks states, reads the air and light, watches for events "
+            "and delivers payloads in this space."
+        )
+
+
 def validate_command(command: str) -> str:
     """The stripped command; :class:`PlanError` when it is empty or too long."""
     if not isinstance(command, str) or not command.strip():
@@ -364,6 +377,9 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
     # "do you know where my keys are?", "I have no idea where my phone is": a find, not a check
     lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate", "where"})
+    if start == "who":  # "who is in the kitchen?": whether anyone is there (the cameras cannot tell who)
+        seg.kind = "state"
+        return
     named = {t.label for t in _places(seg.words) + _rooms_named(seg.words)}
     if "than" in has and criteria.pairs and any(_compares(w) for w in seg.words) and len(named) >= 2:
         seg.kind = "sense"  # "is it warmer in the bedroom than in the living room?": which of them is
@@ -844,6 +860,7 @@ class RulesPlanner:
         # a person's name is a person (the cameras see people, not who they are)
         words = tokenise(_unknown_names(self._names.sub("the person", text) if self._names else text))
         _refuse_switching(words)
+        _refuse_other_jobs(words)
         segments = _split(words)
         content = [w for w in words if w.lemma not in _POLITE]
         command_start = content[0].lemma if content else None
