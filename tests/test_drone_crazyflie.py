@@ -101,6 +101,8 @@ class EmulatedCrazyflie:
         self.yaw_deg = 0.0
         self.vbat_v = vbat_v
         self.var = 1.0
+        #: Kalman position variance growth without fixes (m²/s): large here so that the tests see it move at once
+        self.var_growth_m2_s = 0.5
         self.armed = False
         self.flying = False
         self.traj: tuple[float, np.ndarray, np.ndarray, float] | None = None
@@ -298,8 +300,8 @@ class EmulatedCrazyflie:
 
     def _tick(self) -> None:
         now = time.monotonic()
-        # Kalman position variance grows without measurements (process noise ~0.5 m²/s here) and shrinks per fix.
-        self.var = min(self.var + 0.5 * (now - self._last_tick), 100.0)
+        # Kalman position variance grows without measurements (var_growth_m2_s) and shrinks per fix.
+        self.var = min(self.var + self.var_growth_m2_s * (now - self._last_tick), 100.0)
         self._last_tick = now
         if self.traj is not None:
             t0, p0, p1, dur = self.traj

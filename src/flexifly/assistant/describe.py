@@ -70,7 +70,7 @@ def _from_closeups(
     def describe(pt: PointResult) -> None:
         if pt.image is None:
             return
-        layer = ctx.space.closeups.labels_for(pt.image.view)
+        layer = ctx.space.closeup_labels(pt.image.view)
         answer = ctx.perception.vlm.ask(pt.image.image, GENERAL_PROMPT, "object", layer)
         ctx.perception.stats.vlm_calls += 1
         fid = pt.target.id.split(":")[1]

@@ -30,9 +30,8 @@ from flexifly.assistant.perception import (
 from flexifly.assistant.planning.lexicon import ROOM_PLACES, ROOMS
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TargetKind, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
-from flexifly.assistant.space import SimSpace
+from flexifly.assistant.space import Space
 from flexifly.drone.modules import module_for_quantity
-from flexifly.drone.sim import SimDrone
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.layouts import SEARCH_HEIGHT_M, reference_point, surface_tile_views
 from flexifly.mission.obstacles import scenario_obstacles
@@ -99,7 +98,7 @@ SENSOR_HEIGHT_M = 1.2
 class LegContext:
     """What running a leg needs: the space, its perception, the system, and how to report."""
 
-    space: SimSpace
+    space: Space
     perception: Perception
     system: str
     emit: Callable[[EventKind, dict[str, Any]], None]
@@ -590,7 +589,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         if pt.image is None:
             return
         z = surface_z.get(pt.target.id, pt.target.z_m - SEARCH_HEIGHT_M)
-        layer = ctx.space.closeups.labels_for(pt.image.view)
+        layer = ctx.space.closeup_labels(pt.image.view)
         dets = ctx.perception.detector.detect(pt.image.image, [what], layer)
         ctx.perception.stats.detector_calls += 1
         dets = dets[dets.scores >= CONFIRM_SCORE]
@@ -1508,7 +1507,3 @@ def run_delivery(ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutco
 
 def is_sense_id(leg: Leg) -> bool:
     return leg.task_class is TaskClass.ID and leg.modality not in (Modality.CAMERA, None)
-
-
-def drone_of(ctx: LegContext) -> SimDrone:
-    return ctx.space.drone

@@ -24,7 +24,7 @@ from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
 from flexifly.assistant.planning.plan import Decision, Modality, TaskClass
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
-from flexifly.assistant.space import SimSpace
+from flexifly.assistant.space import Devices, SimSpace, Space, build_space
 from flexifly.assistant.status import Facts, rack_modalities, topic_of
 from flexifly.assistant.status import answer as answer_status
 from flexifly.assistant.truth import score
@@ -42,7 +42,11 @@ SYSTEMS = ("flexifly", "camera", "arck", "sensor")
 
 @dataclass(frozen=True)
 class DeploymentConfig:
-    """Which backends to use, by address (see the README); the defaults are the embedded offline ones."""
+    """Which backends to use, by address (see the README); the defaults are the embedded offline ones.
+
+    ``drone``, ``ground_station``, ``cameras`` and ``carrier`` choose the devices: all ``sim://`` (the default:
+    the built-in simulator on the scenario) or all real (a Crazyflie, a Marlin station, OpenCV cameras, see
+    :class:`~flexifly.assistant.space.Devices`), with the scenario as the floor plan."""
 
     llm: str = "rules://"
     vlm: str = "sim://"
@@ -50,6 +54,36 @@ class DeploymentConfig:
     segmenter: str = MOSAIC_SEGMENTER
     k: int = 5
     sim_pace: float = 0.0  # simulator: simulated seconds per wall-clock second (0: as fast as possible)
+    drone: str = "sim://"
+    ground_station: str = "sim://"
+    cameras: tuple[str, ...] = ()
+    carrier: str | None = None
+
+    def devices(self) -> Devices | None:
+        """The real devices to open, or None for the simulator; ConfigError for a half-simulated mix."""
+        sim = {
+            "drone": self.drone.startswith("sim://"),
+            "ground_station": self.ground_station.startswith("sim://"),
+            "cameras": not self.cameras or all(c.startswith("sim://") for c in self.cameras),
+        }
+        if all(sim.values()):
+            if self.carrier:
+                raise ConfigError("carrier is the real drone's board: the simulated drone has its own")
+            return None
+        if any(sim.values()):
+            real = ", ".join(k for k, v in sim.items() if not v)
+            fake = ", ".join(k for k, v in sim.items() if v)
+            raise ConfigError(
+                f"{real} real but {fake} simulated: a deployment is all simulated or all devices (the "
+                "simulated drone is localised by simulated cameras, a real one by the real cameras)"
+            )
+        for name in ("vlm", "detector"):
+            if getattr(self, name).startswith("sim://"):
+                raise ConfigError(
+                    f"{name} sim:// reads the simulator's label layer, which real cameras do not have: choose a "
+                    "real model (ollama://, openai://, hf://)"
+                )
+        return Devices(self.drone, self.ground_station, tuple(self.cameras), self.carrier)
 
 
 def task_for(plan: TaskPlan) -> str | None:
@@ -140,7 +174,7 @@ class Session:
         self.trial: Trial | None = trial
         self._fixed_trial = trial is not None
         self.snapshots = snapshots
-        self.space = SimSpace.build(world, seed, pace=self.config.sim_pace)
+        self.space: Space = build_space(world, self.config.devices(), seed, pace=self.config.sim_pace)
         self._results: dict[str, AskResult] = {}
         self._paths: dict[str, list[tuple[float, float]]] = {}
 
@@ -176,6 +210,10 @@ class Session:
             station_pad=self.space.station.pad_kind.value,
             busy_mission=self._busy,
         )
+
+    def close(self) -> None:
+        """Release the devices (on hardware: land, stop and disarm the drone, close the station and cameras)."""
+        self.space.close()
 
     def cancel(self, mission_id: str) -> bool:
         """Ask the running mission ``mission_id`` to stop; the drone returns and lands. False if it is not running."""
@@ -332,6 +370,10 @@ class Session:
             )
         self._stage(plan)
         space = self.space
+        if system == "sensor" and not space.simulated:
+            raise FlexiFlyError(
+                "the static sensor baseline exists only in the simulator (its 3 x 3 sensor grid)"
+            )
         perception = Perception(
             space.world,
             space.cameras,
@@ -487,7 +529,7 @@ class Session:
 
     def _stage(self, plan: TaskPlan) -> None:
         """On the simulator, put a world behind the command: a seeded trial of the matching task."""
-        if not self.stage or self._fixed_trial:
+        if not self.stage or self._fixed_trial or not self.space.simulated:
             return
         task = task_for(plan)
         if task is None:

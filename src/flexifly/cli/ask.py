@@ -29,15 +29,31 @@ def ask(
         None, help="PNG of the plan with the answer (default: mission.png without --json)"
     ),
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
+    config_file: Path | None = typer.Option(
+        None,
+        "--config",
+        help="deployment file (models and devices by address; replaces --scenario, --llm, --vlm, --detector)",
+    ),
 ) -> None:
     """Ask the space something; it plans, looks, flies the drone and answers with evidence."""
     from flexifly.assistant.session import DeploymentConfig, Session
+    from flexifly.cli.deployment import load_deployment
     from flexifly.store.base import open_store
 
     store = open_store(db) if db else None
-    config = DeploymentConfig(llm=llm, vlm=vlm, detector=detector)
+    if config_file is not None:
+        config, scenario, seed = load_deployment(config_file, scenario, seed, 0.0)
+    else:
+        config = DeploymentConfig(llm=llm, vlm=vlm, detector=detector)
     session = Session(scenario=scenario, seed=seed, store=store, config=config, stage=stage)
-    answers = list(answer)
+    try:
+        _ask(session, command, list(answer), system, out, as_json)
+    finally:
+        session.close()  # on devices: the drone lands, stops and disarms whatever happened
+
+
+def _ask(session, command: str, answers: list[str], system: str, out: Path | None, as_json: bool) -> None:
+    """Ask, take answers at the terminal while the assistant asks, write the picture, print the result."""
 
     def progress(event: Event) -> None:
         if not as_json:

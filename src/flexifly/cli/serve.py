@@ -8,6 +8,7 @@ from pathlib import Path
 
 import typer
 
+from flexifly.cli.deployment import load_deployment
 from flexifly.cli.output import emit, log
 from flexifly.errors import ConfigError, MissingExtraError
 
@@ -23,42 +24,6 @@ def _tokens(db: Path):  # -> TokenStore (imported lazily: the CLI starts fast wi
     if not db.expanduser().resolve().parent.is_dir():
         raise ConfigError(f"folder of --db {db} does not exist")
     return TokenStore(db.expanduser())
-
-
-def _deployment(path: Path, scenario: str, seed: int):  # -> (DeploymentConfig, scenario, seed)
-    """Read a deployment file: YAML mapping of DeploymentConfig fields (llm, vlm, detector, segmenter, k), plus
-    optional ``scenario`` and ``seed``; unknown keys are errors that list the known ones."""
-    import yaml
-
-    from flexifly.assistant.session import DeploymentConfig
-
-    try:
-        doc = yaml.safe_load(path.read_text()) or {}
-    except OSError as exc:
-        raise ConfigError(f"cannot read --config {path}: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"--config {path} is not valid YAML: {exc}") from None
-    if not isinstance(doc, dict):
-        raise ConfigError(f"--config {path} must be a mapping of settings")
-    known = {f.name: f for f in dataclasses.fields(DeploymentConfig)}
-    unknown = sorted(set(doc) - set(known) - {"scenario", "seed"})
-    if unknown:
-        raise ConfigError(
-            f"--config {path}: unknown setting(s) {', '.join(unknown)}; known: scenario, seed, {', '.join(known)}"
-        )
-    scenario = str(doc.pop("scenario", scenario))
-    seed = doc.pop("seed", seed)
-    if not isinstance(seed, int) or isinstance(seed, bool):
-        raise ConfigError(f"--config {path}: seed must be an integer, got {seed!r}")
-    if "k" in doc and (not isinstance(doc["k"], int) or isinstance(doc["k"], bool) or doc["k"] < 1):
-        raise ConfigError(f"--config {path}: k must be a positive integer, got {doc['k']!r}")
-    pace = doc.setdefault("sim_pace", WATCHABLE_SIM_PACE)
-    if not isinstance(pace, (int, float)) or isinstance(pace, bool) or pace < 0:
-        raise ConfigError(f"--config {path}: sim_pace must be a number >= 0, got {pace!r}")
-    for key, value in doc.items():
-        if key not in ("k", "sim_pace") and not isinstance(value, str):
-            raise ConfigError(f"--config {path}: {key} must be an address string, got {value!r}")
-    return DeploymentConfig(**doc), scenario, seed
 
 
 def serve(
@@ -102,7 +67,7 @@ def serve(
     store = open_store(f"sqlite:///{db.expanduser()}")
     deployment = None
     if config is not None:
-        deployment, scenario, seed = _deployment(config, scenario, seed)
+        deployment, scenario, seed = load_deployment(config, scenario, seed, WATCHABLE_SIM_PACE)
     deployment = deployment or DeploymentConfig(sim_pace=WATCHABLE_SIM_PACE)
     if sim_speed is not None:
         deployment = dataclasses.replace(deployment, sim_pace=sim_speed)

@@ -210,6 +210,9 @@ def create_app(
         if busy is not None:
             session.cancel(busy)
             await run_in_threadpool(runner.wait_idle, settings.shutdown_wait_s)
+        await run_in_threadpool(
+            session.close
+        )  # on devices: land, stop and disarm; release the station and cameras
 
     app = FastAPI(
         title="FlexiFly",
