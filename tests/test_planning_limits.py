@@ -20,7 +20,12 @@ from flexifly.assistant.planning.rules import RulesPlanner
         ("open the fridge", "I cannot open, close or lock things"),
         ("close the window", "Nor can I tell whether the window is open."),
         ("is the window open?", "I cannot tell whether the window is open: no module senses that"),
-        ("is the door locked?", "I cannot tell whether the door is open"),
+        ("is the door locked?", "I cannot tell whether the door is locked"),
+        (
+            "did I lock the front door?",
+            "I cannot tell whether the door is locked",
+        ),  # was a look for a "lock front"
+        ("is the garage door shut", "I cannot tell whether the door is open"),
         ("tell me if the door opens", "I cannot tell whether the door is open"),
     ],
 )

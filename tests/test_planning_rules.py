@@ -20,6 +20,7 @@ CAM, T, H, L, PM, CO2, ALC, A = (
     Modality.ALCOHOL,
     Modality.ACTUATOR,
 )
+MEASURE = Decision.MEASURE
 MAX, MIN, UP, DOWN, HERE, GONE, DROP = (
     Decision.MAXIMUM,
     Decision.MINIMUM,
@@ -84,6 +85,20 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("is the sofa more humid than the armchair?", [(ID, H, MAX)]),
     ("who is in the kitchen?", [(STATE, CAM, HERE)]),  # anyone there (was: what should I look for?)
     ("where is my alarm clock?", [(ID, CAM, HERE)]),  # a thing to find, though alarms are not FlexiFly's job
+    # found by a probe of 150 requests written for it (none of them in this file before)
+    ("I think I left the faucet on, can you check?", [(STATE, H, UP)]),  # a worry is a check (was an error)
+    ("maybe the tap is still running?", [(STATE, H, UP)]),
+    ("what temp is it in here", [(STATE, T, MEASURE)]),  # "temp" (was a search for a "temp")
+    ("can you tell me how dry the air is in the nursery", [(STATE, H, MEASURE)]),  # not + PM2.5 + CO2
+    ("how is the air in the kitchen?", [(STATE, PM, MEASURE), (STATE, CO2, MEASURE)]),
+    ("give me the temperature and humidity of the kitchen", [(STATE, T, MEASURE), (STATE, H, MEASURE)]),
+    ("let me know if the lights get left on in the office", [(SURV, L, UP)]),  # a change: watched
+    ("tell me if the heater comes on", [(SURV, T, UP)]),
+    ("tell me if the kettle is on", [(STATE, T, UP)]),  # now: checked
+    ("I'm boiling, where can I sit?", [(ID, T, MIN)]),  # a feeling, not the boiling event
+    ("is the hot plate on in the lab", [(STATE, T, UP)]),
+    ("where is my plant?", [(ID, CAM, HERE)]),  # finds it; "where should I put my plant?" chooses a place
+    ("where should I put the orchid", [(ID, None, None)]),
     # surveillance
     ("let me know when my food is burning", [(SURV, PM, UP)]),
     ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),
@@ -256,3 +271,15 @@ def test_typo_repair_leaves_english_words_alone(token: str, lemma: str) -> None:
     from flexifly.assistant.planning.text import lemmatise
 
     assert lemmatise(token) == lemma
+
+
+@pytest.mark.parametrize(
+    ("command", "labels"),
+    [
+        ("any idea where the notebook went?", ["notebook"]),  # not "idea", not "notebook went"
+        ("find the stapler, I think it's on one of the office desks", ["stapler", "office desk"]),
+        ("how dusty is the air in the workshop", ["lab"]),  # a workshop is a lab (was: every room)
+    ],
+)
+def test_filler_words_are_not_things(planner: RulesPlanner, command: str, labels: list[str]) -> None:
+    assert [t.label for t in planner.plan(command).legs[0].targets] == labels

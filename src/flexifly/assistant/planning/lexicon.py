@@ -39,6 +39,9 @@ _CRITERIA_WORDS: dict[tuple[Modality, Decision], tuple[str, ...]] = {
     (T, MAX): (
         "warm",
         "hot",
+        "sweltering",
+        "sweating",
+        "roasting",
         "toasty",
         "heated",
         "cozy",
@@ -494,6 +497,7 @@ STATE_OBJECTS: dict[str, Condition] = {
     "iron": Condition(T, UP, "on", ("soldering iron", "iron")),
     # appliances that heat the air around them while on: the same temperature check at what the cameras find
     "coffeemachine": Condition(T, UP, "on", ("coffee machine",)),
+    "hotplate": Condition(T, UP, "on", ("hot plate", "stove")),
     "hairdryer": Condition(T, UP, "on", ("hair dryer",)),
     "3dprinter": Condition(T, UP, "on", ("3d printer", "printer")),
     **{w: Condition(H, UP, "running", ("faucet", "sink")) for w in ("faucet", "tap", "sink")},
@@ -515,7 +519,7 @@ OCCUPANCY: dict[str, bool] = {
 }
 """Words for whether a seat or a room has somebody in it (True: somebody is)."""
 
-UNSENSED_STATES = frozenset({"window", "door", "gate", "garage", "shutter", "lock", "alarm"})
+UNSENSED_STATES = frozenset({"window", "door", "gate", "garage", "shutter", "lock", "locked", "alarm"})
 """Things whose open/closed state no module tells (a closed window shows no reading of its own, and a camera
 seeing a window frame cannot tell whether it is latched)."""
 
@@ -636,6 +640,10 @@ NOTIFY_VERBS = frozenset(
 )
 CONDITIONS = frozenset({"if", "when", "whenever", "once", "assoonas", "incase", "until", "should"})
 ONGOING = frozenset({"when", "whenever", "once", "assoonas", "until"})
+CHANGES = frozenset(
+    {"turn", "turns", "come", "comes", "get", "gets", "switch", "switches", "start", "starts"}
+)
+"""After "tell me if": a state about to change ("if the heater comes on") is watched, not checked once."""
 FEELING = frozenset({"am", "im", "feel", "feeling", "getting"})
 """Before a criterion, these make it the person's feeling: "I'm freezing" asks for warmth."""
 
@@ -777,6 +785,11 @@ FILLER = frozenset(
         "just",
         "quickly",
         "kindly",
+        "idea",  # "any idea where the notebook went?"
+        "think",  # "I think it's on one of the desks"
+        "guess",
+        "clue",
+        "wonder",
         "thanks",
         "thank",
         "go",
@@ -911,6 +924,13 @@ PHRASES: dict[str, str] = {
     "gas leak": "leakgas",
     "leaking gas": "leakgas",
     "water on the floor": "puddle",
+    "i am boiling": "i am sweltering",  # a feeling, not the boiling event
+    "im boiling": "i am sweltering",
+    "hot plate": "hotplate",
+    "front door": "door",
+    "back door": "door",
+    "garage door": "door",
+    "fridge door": "fridgedoor",
     "wet floor": "puddle",
     "coffee machine": "coffeemachine",
     "coffee maker": "coffeemachine",
@@ -935,6 +955,10 @@ PHRASES: dict[str, str] = {
     "dining room": "diningroom",
     "meeting room": "meetingroom",
     "conference room": "meetingroom",
+    "server room": "serverroom",
+    "laundry room": "laundryroom",
+    "kids room": "nursery",
+    "kids' room": "nursery",
     "light level": "light",
     "light levels": "light",
 }
@@ -963,6 +987,26 @@ CONTRACTIONS: dict[str, str] = {
 }
 
 IRREGULAR: dict[str, str] = {
+    # kinds of houseplant are a plant ("where should I put the orchid?")
+    **dict.fromkeys(
+        (
+            "orchid",
+            "orchids",
+            "cactus",
+            "cacti",
+            "succulent",
+            "succulents",
+            "fern",
+            "ferns",
+            "bonsai",
+            "monstera",
+            "houseplant",
+            "houseplants",
+            "ficus",
+            "palm",
+        ),
+        "plant",
+    ),
     "brought": "bring",
     "spilt": "spill",
     "burnt": "burn",
@@ -1324,6 +1368,7 @@ ROOM_PLACES: dict[str, tuple[str, ...]] = {
 # --- measurements: "how warm is the kitchen?", "what's the CO2 in the office?", "check the air quality" ------------
 MEASURE_NOUNS: dict[str, tuple[Modality, ...]] = {
     "temperature": (T,),
+    "temp": (T,),
     "humidity": (H,),
     "moisture": (H,),
     "light": (L,),
@@ -1373,7 +1418,11 @@ ROOMS: dict[str, str] = _expand(
         "dining room": ("diningroom",),
         "meeting room": ("meetingroom",),
         "office": (),
-        "lab": ("laboratory",),
+        "lab": ("laboratory", "workshop"),
+        "nursery": (),
+        "basement": ("cellar",),
+        "laundry room": ("laundryroom", "laundry"),
+        "server room": ("serverroom",),
     }
 )
 """Room names, for measurements ("how warm is the kitchen?"): a room is its air, sensed across it, not its

@@ -94,7 +94,13 @@ _POLITE = frozenset(
     }
 )
 _WISH = frozenset({"need", "want", "like"})
-_END_OF_NOUN = lx.PREPOSITIONS | lx.CONDITIONS | lx.CONJUNCTIONS | lx.STATE_WORDS | {".", "is", "are", "was"}
+_END_OF_NOUN = (
+    lx.PREPOSITIONS
+    | lx.CONDITIONS
+    | lx.CONJUNCTIONS
+    | lx.STATE_WORDS
+    | {".", "is", "are", "was", "were", "went", "gone", "go", "be"}  # "where the notebook went"
+)
 _SUPPORTED = "temperature, humidity, light, PM2.5, CO2 and alcohol vapour, or look with its camera"
 
 
@@ -348,7 +354,8 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         verb_like = (start != "get" or nxt in lx.PERSON_DEST | lx.DETERMINERS) and (
             start != "water" or nxt in lx.DETERMINERS | lx.REFERENCES | {"plant", "flower"}
         )  # "get me ...", "water the plants" (not "water is leaking")
-        if start in lx.ACT_VERBS and verb_like:
+        asks_reading = any(w.lemma in lx.MEASURE_NOUNS for w in seg.words[first + 1 : first + 4])
+        if start in lx.ACT_VERBS and verb_like and not asks_reading:
             seg.kind, seg.act_at = "act", first
             return
         wish = next((i for i, lemma in enumerate(lem) if lemma in _WISH), None)
@@ -358,7 +365,7 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
     criteria = extract_criteria(seg.words)
     notify = has & lx.NOTIFY_VERBS and has & lx.CONDITIONS
     if has & lx.WATCH_VERBS or notify:
-        conditional_now = has & {"if", "incase", "should"} and not has & lx.ONGOING
+        conditional_now = has & {"if", "incase", "should"} and not has & (lx.ONGOING | lx.CHANGES)
         state_like = has & set(lx.STATE_OBJECTS) and has & lx.STATE_WORDS and not has & set(lx.EVENTS)
         seg.kind = "state" if conditional_now and (has & lx.NOW_WORDS or state_like) else "surv"
         return
@@ -389,6 +396,28 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         seg.kind = "sense" if placey else "state"
         return
     thing = any(w.lemma in lx.OBJECTS for w in seg.words)
+    # "where is my plant?" finds it; "where should I put my plant?", "a spot for my plant" choose a place for it
+    choosing = {
+        "should",
+        "could",
+        "can",
+        "would",
+        "shall",
+        "for",
+        "somewhere",
+        "spot",
+        "place",
+        "best",
+        "good",
+    }
+    if (
+        "plant" in has
+        and not has & choosing
+        and (start in lx.WH or has & lx.FIND_WORDS)
+        and not criteria.pairs
+    ):
+        seg.kind = "find"
+        return
     if (
         criteria.pairs
         or criteria.unsupported
@@ -396,6 +425,10 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         or (_has_generic_place(seg.words) and not thing and (start in lx.WH or has & lx.FIND_WORDS))
     ):
         seg.kind = "sense"
+    elif has & set(lx.STATE_OBJECTS) and has & (lx.STATE_WORDS | {"check"}) and not has & lx.FIND_WORDS:
+        seg.kind = (
+            "state"  # "I think I left the faucet on, can you check?", "maybe the tap is still running?"
+        )
     elif has & lx.FIND_WORDS or start in lx.WH:
         seg.kind = "find"
     elif has & set(lx.EVENTS):
@@ -422,13 +455,21 @@ def measured_modalities(
         return []
     lem = [w.lemma for w in words]
     out: list[Modality] = []
+    air: tuple[Modality, ...] = ()
     for i, w in enumerate(words):
+        if (
+            w.lemma == "air" or w.raw == "air"
+        ):  # "how dry is the air?" is humidity; "how is the air?" its quality
+            air = lx.MEASURE_NOUNS["air"]
+            continue
         mods = lx.MEASURE_NOUNS.get(w.lemma) or lx.MEASURE_NOUNS.get(w.raw) or ()
         if len(mods) > 1 and modules is not None:
             mods = tuple(m for m in mods if m in modules) or mods
         if not mods and w.lemma in lx.CRITERIA and i > 0 and lem[i - 1] == "how":
             mods = (lx.CRITERIA[w.lemma][0],)  # "how warm", "how stuffy"
         out.extend(m for m in mods if m not in out)
+    if not out and air:
+        out = [m for m in air if modules is None or m in modules] or list(air)
     if not out:
         return []
     asks = start is None or start in {"what", "whats", "how", "know"} | lx.MEASURE_VERBS
@@ -694,15 +735,22 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
             text=seg.text,
         )
     thing = _thing(
-        [w for w in words if w.lemma not in lx.STATE_WORDS | lx.ABSENCE and w.raw not in lx.OCCUPANCY]
+        [
+            w
+            for w in words
+            if w.lemma not in lx.STATE_WORDS | lx.ABSENCE | lx.UNSENSED_STATES and w.raw not in lx.OCCUPANCY
+        ]
     )
     if thing is not None and thing.kind is TargetKind.PERSON:  # "is anyone in the kitchen?": the room itself
         named = rooms + furniture
-    unsensed = next((w.raw for w in words if w.lemma in lx.UNSENSED_STATES), None)
-    if thing is None and unsensed is not None:
+    unsensed = [w.raw for w in words if w.lemma in lx.UNSENSED_STATES]
+    if thing is None and unsensed:
+        locks = {"lock", "locked"}
+        what = next((u for u in unsensed if u not in locks), unsensed[0])  # "the door", not "the lock"
+        state = "locked" if locks & set(unsensed) and what not in locks else "open"
         raise PlanError(
-            f"I cannot tell whether the {unsensed} is open: no module senses that (the drone can sense "
-            f'{_SUPPORTED}). A reading by it may help: "what is the temperature by the {unsensed}?"'
+            f"I cannot tell whether the {what} is {state}: no module senses that (the drone can sense "
+            f'{_SUPPORTED}). A reading by it may help: "what is the temperature by the {what}?"'
         )
     if thing is None:
         return None
@@ -727,7 +775,8 @@ def _find_leg(seg: _Segment) -> Leg | None:
         task_class=TaskClass.ID,
         modality=Modality.CAMERA,
         decision=Decision.PRESENT,
-        targets=_dedupe([thing, *_places(seg.words)]),
+        # places the person names; not a purpose's ("where is my plant?" is not a search of plant spots only)
+        targets=_dedupe([thing, *_places([w for w in seg.words if w.lemma not in lx.PURPOSES])]),
         text=seg.text,
     )
 
