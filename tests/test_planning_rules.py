@@ -99,6 +99,8 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("is the hot plate on in the lab", [(STATE, T, UP)]),
     ("where is my plant?", [(ID, CAM, HERE)]),  # finds it; "where should I put my plant?" chooses a place
     ("where should I put the orchid", [(ID, None, None)]),
+    ("are there any dirty dishes in the sink?", [(STATE, CAM, HERE)]),  # the sink is where (was: tap running)
+    ("is there a pan on the stove?", [(STATE, CAM, HERE)]),
     # surveillance
     ("let me know when my food is burning", [(SURV, PM, UP)]),
     ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),

@@ -666,6 +666,18 @@ def _act_of(seg: _Segment, verb_at: int) -> _Act:
     return _Act(payload, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, text)
 
 
+def _state_object_is_a_place(words: Sequence[Word]) -> bool:
+    """ "is there a cup in the sink?", "are there dishes on the stove?": the sink is where to look, not whether
+    it runs (a thing is asked about "there", and the state object follows a preposition)."""
+    if "there" not in {w.lemma for w in words}:
+        return False
+    content = [w for w in words if w.lemma not in lx.DETERMINERS]
+    return any(
+        w.lemma in lx.STATE_OBJECTS and i > 0 and content[i - 1].lemma in lx.PREPOSITIONS
+        for i, w in enumerate(content)
+    )
+
+
 def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
     """A state or surveillance leg: an event, a state object, a criterion, or a camera check; None when the
     segment names nothing to check or watch ("keep an eye on the lab")."""
@@ -676,9 +688,7 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
     named = _places(words)
     watch = _watch_s(words) if task is TaskClass.SURVEILLANCE else None
     cond = next((lx.EVENTS[w.lemma] for w in words if w.lemma in lx.EVENTS), None)
-    if cond is None and task is TaskClass.STATE:
-        cond = next((lx.STATE_OBJECTS[w.lemma] for w in words if w.lemma in lx.STATE_OBJECTS), None)
-    if cond is None:
+    if cond is None and not _state_object_is_a_place(words):
         cond = next((lx.STATE_OBJECTS[w.lemma] for w in words if w.lemma in lx.STATE_OBJECTS), None)
     if cond is not None:
         targets = [Target(label=t) for t in cond.targets]
