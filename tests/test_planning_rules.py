@@ -101,6 +101,7 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("where should I put the orchid", [(ID, None, None)]),
     ("are there any dirty dishes in the sink?", [(STATE, CAM, HERE)]),  # the sink is where (was: tap running)
     ("is there a pan on the stove?", [(STATE, CAM, HERE)]),
+    ("tell me if the ethanol bottle leaks", [(SURV, ALC, UP)]),  # a chemical leaks: a spill (was: water)
     # surveillance
     ("let me know when my food is burning", [(SURV, PM, UP)]),
     ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),
@@ -281,6 +282,7 @@ def test_typo_repair_leaves_english_words_alone(token: str, lemma: str) -> None:
         ("any idea where the notebook went?", ["notebook"]),  # not "idea", not "notebook went"
         ("find the stapler, I think it's on one of the office desks", ["stapler", "office desk"]),
         ("how dusty is the air in the workshop", ["lab"]),  # a workshop is a lab (was: every room)
+        ("what's on the coffee table?", ["coffee table"]),  # a kind of its own (was: any table)
     ],
 )
 def test_filler_words_are_not_things(planner: RulesPlanner, command: str, labels: list[str]) -> None:

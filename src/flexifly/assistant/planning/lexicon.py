@@ -550,7 +550,8 @@ EVENTS: dict[str, Condition] = {
         ("burn", "burning", "burnt", "smoke", "smoking", "scorch", "char", "fire", "overcook"), _BURN
     ),
     **dict.fromkeys(
-        ("spill", "chemical", "solvent", "fume", "vapour", "vapor", "gas", "acetone", "leakgas"), _SPILL
+        ("spill", "chemical", "solvent", "fume", "vapour", "vapor", "gas", "acetone", "leakgas", "ethanol"),
+        _SPILL,
     ),
     **dict.fromkeys(("leak", "drip", "flood", "overflow", "puddle", "leaking", "dripping"), _WATER),
     "boil": _BOIL,

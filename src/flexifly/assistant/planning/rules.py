@@ -214,7 +214,13 @@ def _places(words: Sequence[Word]) -> list[Target]:
     """Named places and the places a purpose implies ("to sit" -> chair, sofa, bench, stool)."""
     out: list[Target] = []
     prev_furniture = False
+    prev_raw = ""
     for w in words:
+        coffee, prev_raw = prev_raw == "coffee" and w.lemma == "table", w.raw
+        if coffee:  # "coffee table": a kind of its own (not any table)
+            out.append(Target(label="coffee table", kind=TargetKind.PLACE))
+            prev_furniture = True
+            continue
         if w.lemma in lx.FURNITURE:
             if prev_furniture:  # "kitchen table" is one place
                 out[-1] = Target(label=f"{out[-1].label} {w.lemma}", kind=TargetKind.PLACE)
