@@ -48,7 +48,7 @@ def test_a_watch_by_sight_reports_what_appears_after_it_started() -> None:
 def test_a_person_named_is_a_person_the_cameras_look_for() -> None:
     result = Session("home", seed=1, stage=False).ask("where is bob?")  # bob sits on the home's sofa
     (leg,) = result.legs
-    assert leg.summary.startswith("The cameras see 1 person(s)") and "cannot tell who" in leg.summary
+    assert leg.summary.startswith("The cameras see 1 person:") and "cannot tell who" in leg.summary
     assert result.sim_time_s == 0.0 and leg.locations  # no surface search for a "bob"
     bob = next(h for h in World.load("home").scenario.people if h.id == "bob")
     assert math.hypot(leg.locations[0].x_m - bob.at[0], leg.locations[0].y_m - bob.at[1]) < 0.8
@@ -70,7 +70,7 @@ def test_people_in_a_room_or_on_a_seat() -> None:
     )
     assert ask("is anyone in the living room?")[0] is True
     state, said = ask("is the sofa free?")
-    assert state is False and said.startswith("No: 1 person(s) on the sofa")
+    assert state is False and said.startswith("No: 1 person on the sofa")
     assert ask("is the armchair taken?")[0] is False
     state, said = ask("is anyone in the office?")
     assert state is None and said == "This space has no office."
@@ -125,8 +125,10 @@ def test_numbered_items_and_fenced_off_things_in_the_lab() -> None:
     session = Session("lab", seed=0, stage=False)
     at_bench = session.ask("is anyone at bench 2?")  # an item by its number, not a kind: was "no bench 2"
     assert at_bench.legs[0].state is False and "nobody at bench 2" in at_bench.answer
-    census = session.ask("how many benches are free?").answer
-    assert census.startswith("3 of the 3 benches are free: bench 1 (2.5, 2.0) m")
+    census = session.ask("how many benches are free?").answer  # carol sits on the stool at bench 3
+    assert census.startswith("2 of the 3 benches are free: bench 1 (2.5, 2.0) m, bench 2 (2.5, 5.0) m")
+    carol = session.ask("is anyone at bench 3?")  # on the stool in front of it (was "nobody": 0.5 m off the top)
+    assert carol.legs[0].state is True and carol.answer.startswith("Yes: 1 person at bench 3")
     printer = session.ask("is the 3D printer on?")  # its class is what one calls it; it sits in a no-fly zone
     assert printer.legs[0].status == "failed" and printer.sim_time_s == 0.0
     assert "inside the no-fly zone printer_zone" in printer.answer

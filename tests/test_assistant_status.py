@@ -85,7 +85,7 @@ def test_rack_answer_names_every_module_and_only_what_they_allow() -> None:
     ]
     text = answer(Topic.MODULES, facts(rack, module="light"))
     assert "Fitted now: light." in text
-    assert "light; 2 x actuator (payload hatch) loaded with medicine and snack; 1 empty slot(s)." in text
+    assert "light; 2 x actuator (payload hatch) loaded with medicine and snack; 1 empty slot." in text
     assert "measure light;" in text and "deliver medicine and snack" in text
     assert "camera" not in text and "temperature" not in text
     sensing_only = [SlotContent("temp_moisture"), SlotContent("co2")]

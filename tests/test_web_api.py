@@ -192,7 +192,7 @@ def test_readings_and_descriptions_through_the_api(served: Served) -> None:
     mid = served.submit("what is on the table?")
     served.settle()
     d = served.detail(mid)
-    assert d["status"] == "answered" and "on table 1" in d["answer"], d
+    assert d["status"] == "answered" and "on the table at" in d["answer"], d
     assert d["result"]["legs"][0]["candidates"][0]["image_ids"]  # the close-ups are stored and served
     image = d["result"]["legs"][0]["candidates"][0]["image_ids"][0]
     assert served.local.get(f"/api/images/{image}").headers["content-type"] == "image/png"

@@ -13,7 +13,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from flexifly.assistant.execute import METHOD_BY_SYSTEM, LegContext, item_name, leg_outcome, surface_views
+from flexifly.assistant.execute import (
+    METHOD_BY_SYSTEM,
+    LegContext,
+    count_of,
+    item_name,
+    leg_outcome,
+    surface_views,
+)
 from flexifly.assistant.planning.plan import Leg
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.mission.result import Leg as MissionLeg
@@ -49,6 +56,11 @@ def _names(objects: Sequence[str], furniture: set[str]) -> list[str]:
         ):
             out.append(name)
     return out
+
+
+def _the(name: str) -> str:
+    """ "the coffee table", "desk 2" (a numbered item takes no article)."""
+    return name if name[-1:].isdigit() else f"the {name}"
 
 
 def _listing(names: Sequence[str]) -> str:
@@ -171,7 +183,7 @@ def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         named = _from_ceiling(ctx, items)
     with_things = [f for f in items if named.get(f.id)]
     parts = [
-        f"on {item_name(f)} at ({f.center[0]:.1f}, {f.center[1]:.1f}) m: {_listing(named[f.id])}"
+        f"on {_the(item_name(f, furniture))} at ({f.center[0]:.1f}, {f.center[1]:.1f}) m: {_listing(named[f.id])}"
         for f in with_things[:MAX_LISTED]
     ]
     more = len(with_things) - MAX_LISTED
@@ -191,9 +203,7 @@ def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         else:
             text += "."
     elif items:
-        text = (
-            f"{how[0].upper()}{how[1:]} saw nothing on the {len(items)} {items[0].kind.replace('_', ' ')}(s)."
-        )
+        text = f"{how[0].upper()}{how[1:]} saw nothing on the {count_of(len(items), items[0].kind.replace('_', ' '))}."
     summary = " ".join(s for s in (text, *missing) if s)
     return leg_outcome(
         index,
@@ -202,7 +212,8 @@ def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         "done" if items else "failed",
         summary=summary,
         locations=[
-            Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=item_name(f)) for f in with_things
+            Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=item_name(f, furniture))
+            for f in with_things
         ],
         candidates=evidence,
         state=bool(with_things) if items else None,

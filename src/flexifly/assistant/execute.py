@@ -78,6 +78,9 @@ REFERENCE_CLEARANCE_M = 0.3  # above any furniture top
 SUNBEAM_RATIO = 3.0  # two references this far apart: one is in direct sun (the lower one is the ambient)
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
 SEAT_LABELS = frozenset({"chair", "sofa", "stool", "armchair"})  # targets that make a "place to sit" question
+#: someone is "at" a desk, bench or table when within this of its footprint (m): on the chair or stool in front of
+#: it (~0.5 m) plus the cameras' error locating a seated person (~0.3 m)
+AT_ITEM_RADIUS_M = 0.8
 CLOSEUP_HEIGHT_M = 0.9  # camera module height above a candidate's surface
 CONFIRM_SCORE = 0.35  # a close-up confirms at Grounding DINO's usual box threshold
 #: search prior (see ``search_prior``): a yes from the VLM for a crop multiplies the odds that the target is in it
@@ -369,13 +372,20 @@ def named_furniture(ctx: LegContext, labels: Sequence[str]) -> list[Furniture]:
     bench2)."""
     kinds = {label.replace(" ", "_") for label in labels}
     ids = {label.replace(" ", "") for label in labels}
-    return [f for f in ctx.space.world.scenario.furniture if f.kind in kinds or f.id in ids]
+    return [
+        f
+        for f in ctx.space.world.scenario.furniture
+        if f.kind in kinds or f.id in ids or item_name(f) in labels  # "coffee table 1" is ctable1
+    ]
 
 
-def item_name(item: Furniture) -> str:
-    """What a person calls a floor-plan item: "bench 3" for the item bench3 of kind bench, else its id in words."""
+def item_name(item: Furniture, among: Sequence[Furniture] = ()) -> str:
+    """What a person calls a floor-plan item: its kind when it is the only one ``among`` the space's items ("coffee
+    table"), else its kind and number ("bench 3" for bench3, "coffee table 1" for ctable1), else its id."""
     kind = item.kind.replace("_", " ")
-    m = re.fullmatch(re.escape(item.kind) + r"_?(\d+)", item.id)
+    if among and sum(f.kind == item.kind for f in among) == 1:
+        return kind
+    m = re.fullmatch(r"[a-z_]*?_?(\d+)", item.id)  # "bench3", "ctable1" (a coffee table), "pstand_2"
     return f"{kind} {m.group(1)}" if m else item.id.replace("_", " ")
 
 
@@ -530,6 +540,11 @@ def _closeup_floor_xy(
     return (float(x), float(y))
 
 
+def _people_radius(f: Furniture) -> float:
+    """How close to ``f`` a person counts as on (a seat) or at (a desk, bench, table) it (m)."""
+    return OCCUPIED_RADIUS_M if f.kind in SEAT_LABELS else AT_ITEM_RADIUS_M
+
+
 def _on_item(f: Furniture, p: Place, margin_m: float = 0.1) -> bool:
     """Whether ``p`` lies on ``f``'s top (its footprint, ``margin_m`` around it for a detection's error)."""
     r = f.rect
@@ -554,7 +569,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             "camera",
             "done",
             summary=(
-                f"The cameras see {len(seen)} person(s): {where} (they cannot tell who is who)."
+                f"The cameras see {count_of(len(seen), 'person', 'people')}: {where} (they cannot tell who is who)."
                 if seen
                 else "The cameras see nobody."
             ),
@@ -577,7 +592,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             task,
             "camera",
             "done",
-            summary=f"The cameras see {len(places)} possible {what} location(s).",
+            summary=f"The cameras see {count_of(len(places), f'possible {what} location')}.",
             locations=[_loc(p, p.score) for p in places],
             candidates=[evidence_at(p, None, None) for p in places],
         )
@@ -640,7 +655,10 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         )
         locs = [best]
     else:
-        summary = f"The drone checked {looked} camera candidate(s) and {searched} surface view(s) and did not find your {what}."
+        summary = (
+            f"The drone checked {count_of(looked, 'camera candidate')} and {count_of(searched, 'surface view')} "
+            f"and did not find your {what}."
+        )
         locs = []
     return leg_outcome(index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence)
 
@@ -873,7 +891,7 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
             values = [1.0 if p in chosen else 0.0 for p in places]
             locs = [_loc(p, p.score) for p in chosen]
             evidence = [evidence_at(p, None, None) for p in places]
-            summary = f"From the cameras alone: {len(chosen)} candidate place(s)" + (
+            summary = f"From the cameras alone: {count_of(len(chosen), 'candidate place')}" + (
                 f" near a visible {cues[0].label}." if near else "; nothing visible tells them apart."
             )
         per_leg_values.append(values)
@@ -915,11 +933,11 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         how = (
             "the drone's camera confirmed it"
             if locations
-            else f"the drone looked at {len(candidates)} spot(s) with its camera"
+            else f"the drone looked at {count_of(len(candidates), 'spot')} with its camera"
         )
-    else:
+    places = [t.label for t in leg.targets[1:]]
+    if not (ctx.uses_drone and not person):
         seen = ctx.look([thing], big=person)
-        places = [t.label for t in leg.targets[1:]]
         if person and places:  # "is anyone in the kitchen?", "is the sofa free?": there only
             sc = ctx.space.world.scenario
             unknown = [
@@ -934,6 +952,8 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
                     index, "state", "camera", "failed", summary=f"This space has no {unknown[0]}.", state=None
                 )
             places = [label for label in places if label not in unknown]
+            # "is anyone sitting at desk 2?": that desk, not every seat "sitting" names
+            places = [label for label in places if label[-1:].isdigit()] or places
             items = named_furniture(ctx, places)
             if len(items) > 1 and not any(label in ROOMS.values() for label in places):
                 return _seat_census(index, leg, items, seen)
@@ -944,8 +964,8 @@ def run_camera_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     where = f" at ({locations[0].x_m:.1f}, {locations[0].y_m:.1f}) m" if present else ""
     summary = f"{'Yes' if present != absent else 'No'}: {'a' if present else 'no'} {thing}{where} ({how})."
     if person:
-        there = _where_words([t.label for t in leg.targets[1:]])
-        who = f"{len(locations)} person(s){there}{where}" if present else f"nobody{there}"
+        there = _where_words(places)
+        who = f"{count_of(len(locations), 'person', 'people')}{there}{where}" if present else f"nobody{there}"
         summary = f"{'Yes' if present != absent else 'No'}: {who} (the ceiling cameras look for people)."
     return leg_outcome(
         index,
@@ -964,14 +984,14 @@ def _seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Seque
     on it (within OCCUPIED_RADIUS_M of its footprint); the free ones (or, asked whether taken, the taken ones)."""
 
     def taken(f: Furniture) -> bool:
-        return any(_on_item(f, p, OCCUPIED_RADIUS_M) for p in people)
+        return any(_on_item(f, p, _people_radius(f)) for p in people)
 
     want_free = leg.decision is Decision.ABSENT
     hits = [f for f in items if taken(f) != want_free]
     kinds = {f.kind for f in items}
     noun = plural_of(items[0].kind.replace("_", " ")) if len(kinds) == 1 else "seats"
     word = "free" if want_free else "taken"
-    listed = ", ".join(f"{item_name(f)} ({f.center[0]:.1f}, {f.center[1]:.1f}) m" for f in hits[:6])
+    listed = ", ".join(f"{item_name(f, items)} ({f.center[0]:.1f}, {f.center[1]:.1f}) m" for f in hits[:6])
     more = f" and {len(hits) - 6} more" if len(hits) > 6 else ""
     counting = leg.text.lower().lstrip().startswith("how many")  # a count, not a yes/no question
     yes_no = "" if counting else f"{'Yes' if hits else 'No'}: "
@@ -986,7 +1006,9 @@ def _seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Seque
         "done",
         summary=summary,
         state=bool(hits),
-        locations=[Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=item_name(f)) for f in hits],
+        locations=[
+            Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=item_name(f, items)) for f in hits
+        ],
         candidates=[evidence_at(p, None, None) for p in people],
     )
 
@@ -999,7 +1021,7 @@ def _at_any(ctx: LegContext, p: Place, labels: Sequence[str]) -> bool:
     for label in labels:
         if room is not None and room_matches(room, label):
             return True
-        if any(_on_item(f, p, OCCUPIED_RADIUS_M) for f in named_furniture(ctx, [label])):
+        if any(_on_item(f, p, _people_radius(f)) for f in named_furniture(ctx, [label])):
             return True
         area = fixtures_area(ctx, label) if room is None or not room_matches(room, label) else None
         if area is not None and area[0] <= p.x_m <= area[2] and area[1] <= p.y_m <= area[3]:
@@ -1015,6 +1037,11 @@ def _where_words(labels: Sequence[str]) -> str:
     if label in ROOMS.values():
         return f" in the {label}"
     return f" at {label}" if label[-1:].isdigit() else f" on the {label}"
+
+
+def count_of(n: int, noun: str, plural: str | None = None) -> str:
+    """ "1 person", "2 people", "0 surface views": a number with its noun in the right form."""
+    return f"{n} {noun if n == 1 else (plural or plural_of(noun))}"
 
 
 def plural_of(noun: str) -> str:

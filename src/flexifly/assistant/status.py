@@ -161,7 +161,7 @@ def _rack(f: Facts) -> str:
         items.append(item)
     empty = sum(slot.module is None for slot in f.rack)
     text = "In the station's rack: " + ("; ".join(items) if items else "nothing")
-    return text + (f"; {empty} empty slot(s)." if empty else ".")
+    return text + (f"; {empty} empty slot{'s' if empty > 1 else ''}." if empty else ".")
 
 
 def _and(words: Sequence[str]) -> str:
