@@ -30,7 +30,8 @@ def test_seed_examples_answer_correctly_on_the_office(command: str, task: str) -
     assert result.ground_truth["correct"], (result.answer, result.ground_truth)
     assert result.sim_time_s > 0 and result.model_calls > 0
     if task == "find_phone":  # one phone: "is ... it" (a name clash once made every object plural)
-        assert result.answer.startswith("Your phone is at (") and result.answer.endswith("confirmed it.")
+        assert result.answer.startswith("Your phone is on ") and result.answer.endswith("confirmed it.")
+        assert " at (" in result.answer  # where it lies (the item under it) and the floor point
 
 
 def test_other_phrasings_plan_the_same_tasks() -> None:
@@ -97,7 +98,7 @@ def test_cli_ask_json_is_one_document() -> None:
 
 def test_a_command_needing_a_module_the_space_lacks_says_so() -> None:
     result = Session("home", seed=1).ask("what is the co2 level in the kitchen")
-    assert result.status == "failed" and "co2" in result.answer and "does not have" in result.answer
+    assert result.status == "failed" and "has no CO2 module" in result.answer and "cover" in result.answer
 
 
 def test_cli_locate_reports_crops_and_candidates(tmp_path) -> None:

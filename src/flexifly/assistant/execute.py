@@ -389,6 +389,25 @@ def item_name(item: Furniture, among: Sequence[Furniture] = ()) -> str:
     return f"{kind} {m.group(1)}" if m else item.id.replace("_", " ")
 
 
+def where_words(ctx: LegContext, x_m: float, y_m: float) -> str:
+    """ "on desk 2", "on the sofa", "in the kitchen": where floor point (x, y) is, as a person says it ("" when
+    neither an item nor a named room holds it)."""
+    furniture = ctx.space.world.scenario.furniture
+    under = [f for f in furniture if _on_point(f, x_m, y_m)]
+    if under:
+        name = item_name(min(under, key=lambda f: f.rect.area), furniture)
+        return f"on {name}" if name[-1:].isdigit() else f"on the {name}"
+    room = ctx.space.world.scenario.room_of(x_m, y_m)
+    if room is not None and len(ctx.space.world.scenario.rooms) > 1:
+        return f"in the {ROOMS.get(room.id, room.id.replace('_', ' '))}"
+    return ""
+
+
+def _on_point(f: Furniture, x_m: float, y_m: float, margin_m: float = 0.15) -> bool:
+    r = f.rect
+    return r.x0 - margin_m <= x_m <= r.x1 + margin_m and r.y0 - margin_m <= y_m <= r.y1 + margin_m
+
+
 def no_fly_zone_at(ctx: LegContext, x_m: float, y_m: float, margin_m: float = 0.0) -> NoFlyZone | None:
     """The no-fly zone whose footprint (grown by ``margin_m``) holds floor point (x, y), if any."""
     for z in ctx.space.world.scenario.no_fly:
@@ -650,8 +669,10 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     if found:
         best = max(found, key=lambda loc: loc.score or 0.0)
         verb, it = ("are", "them") if is_plural(what) else ("is", "it")
+        on = where_words(ctx, best.x_m, best.y_m)
         summary = (
-            f"Your {what} {verb} at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's camera confirmed {it}."
+            f"Your {what} {verb} {on + ' ' if on else ''}at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's "
+            f"camera confirmed {it}."
         )
         locs = [best]
     else:
@@ -860,13 +881,16 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
             best = places[ext.index]
             locs = [_loc(best, None)]
             word = "highest" if up else "lowest"
-            ahead = (
-                f"{ext.margin_sigmas:.1f} σ ahead"
-                if math.isfinite(ext.margin_sigmas)
-                else "the only place measured"
-            )
+            others = sorted((m.value for j, m in enumerate(measured) if j != ext.index), reverse=up)
+            if others and math.isfinite(ext.margin_sigmas):
+                close = "; too close to call for certain" if ext.margin_sigmas < 2.0 else ""
+                ahead = f"next best {others[0]:.1f} {UNITS[q]}, {ext.margin_sigmas:.1f} σ apart{close}"
+            else:
+                ahead = "the only place measured"
+            on = where_words(ctx, best.x_m, best.y_m)
+            name = on.split(" ", 1)[1] if on.startswith("on ") else f"the {best.label}"
             summary = (
-                f"{best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
+                f"{name[0].upper()}{name[1:]} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
                 f"{measured[ext.index].value:.1f} {UNITS[q]} ({ahead}){budget}."
             )
         elif ctx.system == "sensor":

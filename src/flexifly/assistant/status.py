@@ -172,17 +172,9 @@ def _can(modalities: Collection[Modality] | None, rack: Sequence[SlotContent]) -
     if modalities is None:
         return ""
     sensed = [m for m in Modality if m in modalities and m not in (Modality.CAMERA, Modality.ACTUATOR)]
-    names = {
-        Modality.TEMPERATURE: "temperature",
-        Modality.HUMIDITY: "humidity",
-        Modality.LIGHT: "light",
-        Modality.PM25: "PM2.5",
-        Modality.CO2: "CO2",
-        Modality.ALCOHOL: "alcohol vapour",
-    }
     parts = []
     if sensed:
-        parts.append("measure " + _and([names.get(m, m.value) for m in sensed]))
+        parts.append("measure " + _and([m.words for m in sensed]))
     if Modality.CAMERA in modalities:
         parts.append("look up close with the camera module")
     payloads = sorted({s.payload for s in rack if s.payload})

@@ -250,11 +250,18 @@ def _shift(legs: list[dict], pending: list[dict], after: int, by: int) -> None:
 
 def check_modules(plan: TaskPlan, modules: Collection[Modality]) -> TaskPlan:
     """Refuse a plan that needs a module the space does not have, naming it and what is available."""
-    for i, leg in enumerate(plan.legs):
+    for leg in plan.legs:
         if leg.modality is not None and leg.modality not in modules:
-            have = ", ".join(sorted(m.value for m in modules)) or "none"
+            have = [m.words for m in Modality if m in modules]
+            can = (
+                (", ".join(have[:-1]) + " and " + have[-1])
+                if len(have) > 1
+                else (have[0] if have else "nothing")
+            )
             raise PlanError(
-                f"leg {i + 1} needs the {leg.modality.value} module, which this space does not have (modules: {have})"
+                f"This space's ground station has no {leg.modality.words} module, so the drone cannot "
+                f"{'use' if leg.modality in (Modality.CAMERA, Modality.ACTUATOR) else 'measure'} it here "
+                f"(its modules cover {can})"
             )
     return plan
 

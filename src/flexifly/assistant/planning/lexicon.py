@@ -275,6 +275,7 @@ OBJECTS: dict[str, str] = _expand(
         ),
         "cat": ("kitten",),
         "dog": ("puppy",),
+        "ethanol bottle": ("ethanol", "ethanolbottle"),  # "where is the ethanol?": its bottle (a lab's)
     }
 )
 """Objects to find with the camera: {synonym: canonical name given to the detector}."""
@@ -550,7 +551,19 @@ EVENTS: dict[str, Condition] = {
         ("burn", "burning", "burnt", "smoke", "smoking", "scorch", "char", "fire", "overcook"), _BURN
     ),
     **dict.fromkeys(
-        ("spill", "chemical", "solvent", "fume", "vapour", "vapor", "gas", "acetone", "leakgas", "ethanol"),
+        (
+            "spill",
+            "chemical",
+            "solvent",
+            "fume",
+            "vapour",
+            "vapor",
+            "gas",
+            "acetone",
+            "leakgas",
+            "ethanol",
+            "ethanolbottle",
+        ),
         _SPILL,
     ),
     **dict.fromkeys(("leak", "drip", "flood", "overflow", "puddle", "leaking", "dripping"), _WATER),
@@ -938,6 +951,7 @@ PHRASES: dict[str, str] = {
     "espresso machine": "coffeemachine",
     "hair dryer": "hairdryer",
     "3d printer": "3dprinter",
+    "ethanol bottle": "ethanolbottle",
     "turned on": "on",
     "switched on": "on",
     "left on": "left on",

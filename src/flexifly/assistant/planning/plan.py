@@ -34,6 +34,15 @@ class TaskClass(StrEnum):
     ACTUATION = "actuation"  # deliver a payload
 
 
+_MODALITY_WORDS = {
+    "pm25": "PM2.5",
+    "co2": "CO2",
+    "alcohol": "alcohol vapour",
+    "camera": "close-up camera",
+    "actuator": "payload hatch",
+}
+
+
 class Modality(StrEnum):
     """The drone module a leg needs: a camera, one of the environmental sensors, or the payload actuator."""
 
@@ -45,6 +54,11 @@ class Modality(StrEnum):
     CO2 = "co2"
     ALCOHOL = "alcohol"
     ACTUATOR = "actuator"
+
+    @property
+    def words(self) -> str:
+        """What a person calls it: "temperature", "PM2.5", "alcohol vapour", "close-up camera", ..."""
+        return _MODALITY_WORDS.get(self.value, self.value)
 
     @property
     def quantity(self) -> Quantity | None:

@@ -425,6 +425,15 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         seg.kind = "find"
         return
     if (
+        start in ("where", "wheres")
+        and thing
+        and not has & choosing
+        and not any(_compares(w) for w in seg.words)
+        and not has & set(lx.PURPOSES)
+    ):
+        seg.kind = "find"  # "where is the ethanol?": the thing (its name is no criterion here)
+        return
+    if (
         criteria.pairs
         or criteria.unsupported
         or (criteria.vague and not thing)
