@@ -131,4 +131,4 @@ def test_numbered_items_and_fenced_off_things_in_the_lab() -> None:
     assert carol.legs[0].state is True and carol.answer.startswith("Yes: 1 person at bench 3")
     printer = session.ask("is the 3D printer on?")  # its class is what one calls it; it sits in a no-fly zone
     assert printer.legs[0].status == "failed" and printer.sim_time_s == 0.0
-    assert "inside the no-fly zone printer_zone" in printer.answer
+    assert "inside the no-fly zone printer zone" in printer.answer

@@ -1109,7 +1109,10 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             "state",
             leg.modality.value,
             "failed",
-            summary=f"The {what} is inside the no-fly zone {zone.id}: the drone may not fly above it to check.",
+            summary=(
+                f"The {what} is inside the no-fly zone {zone.id.replace('_', ' ')}: the drone may not fly close "
+                "enough to check it."
+            ),
             state=None,
         )
     if ctx.system == "flexifly":

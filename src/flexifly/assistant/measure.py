@@ -24,6 +24,7 @@ from flexifly.assistant.execute import (
     fixtures_area,
     leg_outcome,
     near_no_fly,
+    no_fly_zone_at,
     one_sortie_prefix,
     plural_of,
     quantity_of,
@@ -215,9 +216,19 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
             continue
         if label in CLOSED:
             missing.append(f"(Above the {label}: the drone cannot read inside it.)")
+        fenced = [p for p in places if no_fly_zone_at(ctx, p.x_m, p.y_m) is not None]
+        if fenced and len(fenced) == len(places):
+            zone = no_fly_zone_at(ctx, fenced[0].x_m, fenced[0].y_m)
+            missing.append(
+                f"The {label} is inside the no-fly zone {zone.id.replace('_', ' ') if zone else ''}: the drone "
+                "may not fly close enough to read there."
+            )
+            continue
+        places = [p for p in places if p not in fenced]
         targets = tuple(sense_point(ctx, p, leg.modality, p.label in SEAT_LABELS) for p in places)
+        the = "" if label[-1:].isdigit() else "the "  # "bench 2", "the bench"
         groups.append(
-            Group(f"the {label}" if len(places) == 1 else f"the {len(places)} {plural_of(label)}", targets)
+            Group(f"{the}{label}" if len(places) == 1 else f"the {len(places)} {plural_of(label)}", targets)
         )
     return groups, missing
 
@@ -371,7 +382,7 @@ def run_measure(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         means = [(g.name, v) for g, v in got.means()]
         summary = f"{who}{NAMES[q]} " + "; ".join(parts) + "." + _guide(q, means) + got.budget
     elif got.groups:
-        summary = f"The drone could not measure {q.value} {'; '.join(g.name for g in got.groups)}."
+        summary = f"The drone could not measure {q.value} at {'; '.join(g.name for g in got.groups)}."
     else:
         summary = ""
     summary = " ".join(s for s in (summary, *missing) if s) or f"Nothing to measure {q.value} at."
