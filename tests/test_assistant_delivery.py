@@ -39,10 +39,22 @@ def test_nobody_seen_waving_asks_and_the_answer_is_delivered_to() -> None:
     first = Session("office", seed=1355398083, trial=trial).ask(trial.truth.command)
     assert first.status == "needs_clarification" and "nobody waving" in first.answer
     assert first.question["options"], "the people the cameras see are offered"
+    assert all(o["text"].startswith(("the person ", "person ")) for o in first.question["options"])
+    assert any(" on the " in o["text"] or " in the " in o["text"] for o in first.question["options"]), (
+        first.question
+    )
     again = Session("office", seed=1355398083, trial=trial).ask(
         trial.truth.command, [f"x {tx:.2f}, y {ty:.2f}"]
     )
     assert again.status == "answered" and again.ground_truth["correct"], again.answer
+
+
+def test_the_people_offered_are_named_by_where_they_are() -> None:
+    result = Session("home", seed=0, stage=False).ask(
+        "bring me my medicine"
+    )  # bob sits on the sofa, not waving
+    assert result.status == "needs_clarification"
+    assert result.question["options"][0]["text"].startswith("the person on the sofa (x 2.00 m")
 
 
 def test_a_person_beside_a_no_fly_zone_gets_the_payload_beside_them() -> None:

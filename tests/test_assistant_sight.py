@@ -127,7 +127,9 @@ def test_numbered_items_and_fenced_off_things_in_the_lab() -> None:
     assert at_bench.legs[0].state is False and "nobody at bench 2" in at_bench.answer
     census = session.ask("how many benches are free?").answer  # carol sits on the stool at bench 3
     assert census.startswith("2 of the 3 benches are free: bench 1 (2.5, 2.0) m, bench 2 (2.5, 5.0) m")
-    carol = session.ask("is anyone at bench 3?")  # on the stool in front of it (was "nobody": 0.5 m off the top)
+    carol = session.ask(
+        "is anyone at bench 3?"
+    )  # on the stool in front of it (was "nobody": 0.5 m off the top)
     assert carol.legs[0].state is True and carol.answer.startswith("Yes: 1 person at bench 3")
     printer = session.ask("is the 3D printer on?")  # its class is what one calls it; it sits in a no-fly zone
     assert printer.legs[0].status == "failed" and printer.sim_time_s == 0.0

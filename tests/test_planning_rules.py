@@ -102,7 +102,10 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("are there any dirty dishes in the sink?", [(STATE, CAM, HERE)]),  # the sink is where (was: tap running)
     ("is there a pan on the stove?", [(STATE, CAM, HERE)]),
     ("tell me if the ethanol bottle leaks", [(SURV, ALC, UP)]),  # a chemical leaks: a spill (was: water)
-    ("where is the ethanol?", [(ID, CAM, HERE)]),  # its bottle (was: the place with most alcohol vapour, 154 s)
+    (
+        "where is the ethanol?",
+        [(ID, CAM, HERE)],
+    ),  # its bottle (was: the place with most alcohol vapour, 154 s)
     # surveillance
     ("let me know when my food is burning", [(SURV, PM, UP)]),
     ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),

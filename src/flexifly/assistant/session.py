@@ -507,7 +507,7 @@ class Session:
             asked = ask_spot(
                 plan,
                 i,
-                [(f"{s.label} {n + 1}", round(s.x_m, 2), round(s.y_m, 2)) for n, s in enumerate(spots)],
+                [(_spot_name(ctx, s, n), round(s.x_m, 2), round(s.y_m, 2)) for n, s in enumerate(spots)],
                 text,
             )
             if answers:  # the latest answer picks the spot (earlier ones resolved the plan's own questions)
@@ -558,6 +558,12 @@ class Session:
             return
         self.trial = trial
         self.space = SimSpace.build(trial.world, self.seed, t0_s=0.0, pace=self.config.sim_pace)
+
+
+def _spot_name(ctx: ex.LegContext, spot: ex.Place, n: int) -> str:
+    """ "the person on the sofa", "the person in the kitchen" (else "person 2"), for a delivery question."""
+    where = ex.where_words(ctx, spot.x_m, spot.y_m)
+    return f"the {spot.label} {where}" if where else f"{spot.label} {n + 1}"
 
 
 #: seeds tried to stage a trial asking the same way as the command (the generator draws max or min)
