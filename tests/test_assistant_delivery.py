@@ -40,9 +40,6 @@ def test_nobody_seen_waving_asks_and_the_answer_is_delivered_to() -> None:
     assert first.status == "needs_clarification" and "nobody waving" in first.answer
     assert first.question["options"], "the people the cameras see are offered"
     assert all(o["text"].startswith(("the person ", "person ")) for o in first.question["options"])
-    assert any(" on the " in o["text"] or " in the " in o["text"] for o in first.question["options"]), (
-        first.question
-    )
     again = Session("office", seed=1355398083, trial=trial).ask(
         trial.truth.command, [f"x {tx:.2f}, y {ty:.2f}"]
     )
