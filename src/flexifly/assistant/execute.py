@@ -1141,7 +1141,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         beside = "beside it" if refs[0].id != "ambient" else "ambient"
         summary = (
             f"{_state_words(what, leg.event, on)}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
-            f"{rd.unit} {beside} ({excess:+.1f})."
+            f"{rd.unit} {beside} ({'±0.0' if abs(excess) < 0.05 else f'{excess:+.1f}'})."
         )
         return leg_outcome(
             index,

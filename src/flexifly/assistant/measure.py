@@ -322,7 +322,10 @@ def read_groups(ctx: LegContext, index: int, q: Quantity, groups: Sequence[Group
     if ctx.uses_drone and targets:
         n = one_sortie_prefix(ctx, targets, q)
         if n < len(targets):
-            budget = f" One battery covers {n} of the {len(targets)} reading points."
+            budget = (
+                f" (The {q.value} sensor settles slowly: one battery charge read {n} of the {len(targets)} "
+                "points planned.)"
+            )
             keep = {t.id for t in targets[:n]}
             groups = [Group(g.name, tuple(t for t in g.targets if t.id in keep), g.room) for g in groups]
             groups = [g for g in groups if g.targets]
