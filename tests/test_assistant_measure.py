@@ -60,7 +60,9 @@ def test_air_quality_is_pm25_and_co2_with_the_guide_values() -> None:
     assert "WHO 24-hour guideline of 15 µg/m³" in pm.summary and "UBA" in co2.summary
     _check_against_truth(session, co2)
     # the CO2 sensor settles in about 40 s per point: one battery covers only some of the office's 6 points
-    assert len(pm.candidates) == 6 and 1 <= len(co2.candidates) < 6 and "one battery charge read" in co2.summary
+    assert (
+        len(pm.candidates) == 6 and 1 <= len(co2.candidates) < 6 and "one battery charge read" in co2.summary
+    )
     # the home has no CO2 module: air quality there is what it can measure
     home = Session("home", seed=2, stage=False).ask("check the air quality")
     assert [leg.modality for leg in home.legs] == ["pm25"] and home.status == "answered"
