@@ -120,5 +120,5 @@ def test_a_search_split_into_sorties_flies_the_likely_spots_in_the_first() -> No
 
 
 def test_answers_say_are_for_plural_things() -> None:
-    assert execute._plural("keys") and execute._plural("glasses") and execute._plural("car keys")
-    assert not execute._plural("phone") and not execute._plural("glass") and not execute._plural("")
+    assert execute.is_plural("keys") and execute.is_plural("glasses") and execute.is_plural("car keys")
+    assert not execute.is_plural("phone") and not execute.is_plural("glass") and not execute.is_plural("")
