@@ -83,6 +83,7 @@ def test_a_session_on_devices_answers_about_them_and_disarms_on_close(tmp_path: 
         while (not emu.arming or emu.arming[-1]) and time.monotonic() < deadline:
             time.sleep(0.02)
         assert emu.arming and emu.arming[-1] is False  # disarmed on close
+        assert not session.space.station.link.port.is_open  # the station's serial port is released
     finally:
         emu.close()
 

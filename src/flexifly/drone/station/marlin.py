@@ -199,6 +199,10 @@ class MarlinStation(GroundStation):
         self._conveyor_slot = 0
         self._homed = True
 
+    def close(self) -> None:
+        """Close the serial port (the board keeps its position; the next session homes again)."""
+        self.link.port.close()
+
     def rack(self) -> tuple[SlotContent, ...]:
         return tuple(self._slots)
 
