@@ -134,3 +134,18 @@ def test_numbered_items_and_fenced_off_things_in_the_lab() -> None:
     printer = session.ask("is the 3D printer on?")  # its class is what one calls it; it sits in a no-fly zone
     assert printer.legs[0].status == "failed" and printer.sim_time_s == 0.0
     assert "inside the no-fly zone printer zone" in printer.answer
+
+
+def test_the_plural_of_a_thing_finds_every_one() -> None:
+    """ "where are my laptops?": the search goes on past the first (the office has laptops on desk 1 and desk 5)."""
+    sc = World.load("office").scenario
+    laptops = {o.on for o in sc.objects if o.cls == "laptop"}
+    assert laptops == {"desk1", "desk5"}
+    result = Session("office", seed=0, stage=False).ask("where are my laptops?")
+    leg = result.legs[0]
+    assert len(leg.locations) == 2, result.answer
+    assert (
+        result.answer.startswith("Your laptops are on desk ")
+        and "desk 1" in result.answer
+        and "desk 5" in result.answer
+    )

@@ -658,27 +658,33 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     footprint = statistics.fmean(a for _, a in tiles) if tiles else 1.0
     candidates = [(Target(_pid(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M), footprint) for p in places]
     targets = search_prior(candidates, tiles, survey.yes_areas_m)
+    # "where are my laptops?" (the plural of a singular thing): every one, so the search does not end at the first
+    every = (
+        not is_plural(what) and re.search(rf"\b{re.escape(plural_of(what))}\b", leg.text.lower()) is not None
+    )
     if targets:
         ctx.fly(
             [MissionLeg(f"leg{index}", LegKind.IMAGE, tuple(targets))],
             on_point=check,
-            until=lambda: bool(found),
+            until=None if every else (lambda: bool(found)),
         )
     looked = sum(ev.source == "camera" for ev in evidence)
     searched = len(evidence) - looked
     if found:
-        best = max(found, key=lambda loc: loc.score or 0.0)
-        verb, it = ("are", "them") if is_plural(what) else ("is", "it")
-        on = where_words(ctx, best.x_m, best.y_m)
-        summary = (
-            f"Your {what} {verb} {on + ' ' if on else ''}at ({best.x_m:.1f}, {best.y_m:.1f}) m; the drone's "
-            f"camera confirmed {it}."
-        )
-        locs = [best]
+        ranked = merge_places(found)  # one thing seen in two close-ups is one
+        locs = ranked if every else ranked[:1]
+        many = every and len(locs) > 1
+        verb, it = ("are", "them") if is_plural(what) or many else ("is", "it")
+        spots = []
+        for loc in locs:
+            on = where_words(ctx, loc.x_m, loc.y_m)
+            spots.append(f"{on + ' ' if on else ''}at ({loc.x_m:.1f}, {loc.y_m:.1f}) m")
+        name = plural_of(what) if many else what
+        summary = f"Your {name} {verb} {'; '.join(spots)}; the drone's camera confirmed {it}."
     else:
         summary = (
             f"The drone checked {count_of(looked, 'camera candidate')} and {count_of(searched, 'surface view')} "
-            f"and did not find your {what}."
+            f"and did not find your {plural_of(what) if every else what}."
         )
         locs = []
     return leg_outcome(index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence)

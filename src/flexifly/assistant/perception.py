@@ -13,6 +13,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Protocol, TypeVar
 
 import numpy as np
 
@@ -325,10 +326,20 @@ def _labels(fmap: FloorMap, world: World) -> LabelLayer | None:
     return LabelLayer(fmap.labels, sim_label_names(CameraLabels(fmap.labels, fmap.label_info), world))
 
 
-def merge_places(places: Sequence[Place], radius_m: float = MERGE_RADIUS_M) -> list[Place]:
-    """Greedy merge of places closer than ``radius_m``, keeping the best-scored one; best first."""
-    kept: list[Place] = []
-    for p in sorted(places, key=lambda p: -p.score):
+class _Scored(Protocol):
+    x_m: float
+    y_m: float
+    score: float | None
+
+
+S = TypeVar("S", bound=_Scored)
+
+
+def merge_places(places: Sequence[S], radius_m: float = MERGE_RADIUS_M) -> list[S]:
+    """Greedy merge of places (or anything with x_m, y_m and a score) closer than ``radius_m``, keeping the
+    best-scored one; best first."""
+    kept: list[S] = []
+    for p in sorted(places, key=lambda p: -(p.score or 0.0)):
         if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= radius_m for q in kept):
             kept.append(p)
     return kept
