@@ -379,6 +379,11 @@ def named_furniture(ctx: LegContext, labels: Sequence[str]) -> list[Furniture]:
     ]
 
 
+def spoken(label: str) -> str:
+    """A label as an answer writes it: "3D printer" (labels are lower-case for the models)."""
+    return re.sub(r"\b3d\b", "3D", label)
+
+
 def item_name(item: Furniture, among: Sequence[Furniture] = ()) -> str:
     """What a person calls a floor-plan item: its kind when it is the only one ``among`` the space's items ("coffee
     table"), else its kind and number ("bench 3" for bench3, "coffee table 1" for ctable1), else its id."""
@@ -1095,7 +1100,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     q = quantity_of(leg)
     labels = [t.label for t in leg.targets] or ["stove"]
     places = ctx.look(labels, places_from_plan=True)[:1]
-    what = labels[0]
+    what = spoken(labels[0])
     if not places:
         return leg_outcome(
             index,

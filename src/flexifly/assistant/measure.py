@@ -30,6 +30,7 @@ from flexifly.assistant.execute import (
     quantity_of,
     room_matches,
     sense_point,
+    spoken,
 )
 from flexifly.assistant.perception import Place
 from flexifly.assistant.planning import lexicon as lx
@@ -220,7 +221,7 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
         if fenced and len(fenced) == len(places):
             zone = no_fly_zone_at(ctx, fenced[0].x_m, fenced[0].y_m)
             missing.append(
-                f"The {label} is inside the no-fly zone {zone.id.replace('_', ' ') if zone else ''}: the drone "
+                f"The {spoken(label)} is inside the no-fly zone {zone.id.replace('_', ' ') if zone else ''}: the drone "
                 "may not fly close enough to read there."
             )
             continue
