@@ -38,7 +38,7 @@ _SELF = frozenset({"you", "your", "drone", "drones", "system", "flexifly", "your
 _BATTERY_WORDS = frozenset({"battery", "batteries", "charge", "charged", "charging"})
 _BATTERY_ASKS = frozenset(
     {"level", "left", "remaining", "charge", "charged", "charging", "percent", "percentage", "status", "life",
-     "low", "full", "much", "state", "empty", "flat"}
+     "low", "full", "much", "state", "empty", "flat", "at"}
 )  # fmt: skip
 _MODULE_WORDS = frozenset(
     {"module", "modules", "sensor", "sensors", "payload", "payloads", "rack", "slot", "slots"}

@@ -500,6 +500,7 @@ STATE_OBJECTS: dict[str, Condition] = {
     "coffeemachine": Condition(T, UP, "on", ("coffee machine",)),
     "hotplate": Condition(T, UP, "on", ("hot plate", "stove")),
     "hairdryer": Condition(T, UP, "on", ("hair dryer",)),
+    "straightener": Condition(T, UP, "on", ("hair straightener",)),
     "3dprinter": Condition(T, UP, "on", ("3d printer", "printer")),
     **{w: Condition(H, UP, "running", ("faucet", "sink")) for w in ("faucet", "tap", "sink")},
     "shower": Condition(H, UP, "running", ("shower",)),
@@ -944,7 +945,12 @@ PHRASES: dict[str, str] = {
     "front door": "door",
     "back door": "door",
     "garage door": "door",
-    "fridge door": "fridgedoor",
+    "fridge door": "fridge",  # "is the fridge door open?": the fridge's cold check
+    "oven door": "door",  # a door's open/closed state is not sensed
+    "microwave door": "door",
+    "dishwasher door": "door",
+    "hair straightener": "straightener",
+    "curling iron": "iron",
     "wet floor": "puddle",
     "coffee machine": "coffeemachine",
     "coffee maker": "coffeemachine",

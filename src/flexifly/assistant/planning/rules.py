@@ -99,7 +99,19 @@ _END_OF_NOUN = (
     | lx.CONDITIONS
     | lx.CONJUNCTIONS
     | lx.STATE_WORDS
-    | {".", "is", "are", "was", "were", "went", "gone", "go", "be"}  # "where the notebook went"
+    | {
+        ".",
+        "is",
+        "are",
+        "was",
+        "were",
+        "went",
+        "gone",
+        "go",
+        "be",
+        "down",
+        "somewhere",
+    }  # "where the notebook went"
 )
 _SUPPORTED = "temperature, humidity, light, PM2.5, CO2 and alcohol vapour, or look with its camera"
 
@@ -354,6 +366,10 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
         command_start in lx.WH and start not in lx.ACT_VERBS
     )
     has = set(lem)
+    asks_for = next((i for i in range(1, len(lem)) if lem[i] == "have" and lem[i - 1] == "i"), None)
+    if asks_for is not None and any(w.lemma in lx.PAYLOADS for w in seg.words[asks_for:]):
+        seg.kind, seg.act_at = "act", asks_for  # "can I have my vitamins, please?"
+        return
     if content and not question_start:
         first = seg.words.index(content[0])
         nxt = lem[first + 1] if first + 1 < len(lem) else ""
@@ -361,8 +377,12 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
             start != "water" or nxt in lx.DETERMINERS | lx.REFERENCES | {"plant", "flower"}
         )  # "get me ...", "water the plants" (not "water is leaking")
         asks_reading = any(w.lemma in lx.MEASURE_NOUNS for w in seg.words[first + 1 : first + 4])
-        if start in lx.ACT_VERBS and verb_like and not asks_reading:
+        told = first > 0 and seg.words[first - 1].lemma in {"i", "we"}  # "I put my keys down somewhere"
+        if start in lx.ACT_VERBS and verb_like and not asks_reading and not told:
             seg.kind, seg.act_at = "act", first
+            return
+        if told and start in lx.ACT_VERBS:
+            seg.kind = "find"  # what the person put somewhere is to be found
             return
         wish = next((i for i, lemma in enumerate(lem) if lemma in _WISH), None)
         if wish is not None and any(w.lemma in lx.PAYLOADS for w in seg.words[wish:]):
@@ -396,6 +416,10 @@ def _classify(seg: _Segment, command_start: str | None) -> None:
     named = {t.label for t in _places(seg.words) + _rooms_named(seg.words)}
     if "than" in has and criteria.pairs and any(_compares(w) for w in seg.words) and len(named) >= 2:
         seg.kind = "sense"  # "is it warmer in the bedroom than in the living room?": which of them is
+        return
+    if start in lx.FEELING and criteria.pairs and not has & set(lx.STATE_OBJECTS):
+        # "I'm freezing": a warmer place ("I'm sweating, which chair is coolest": that chair)
+        seg.kind = "sense"
         return
     if (start in lx.STATE_STARTS or checks) and not lost:
         placey = ("there" in has or has & set(lx.PURPOSES)) and (criteria.pairs or criteria.vague)
@@ -506,10 +530,10 @@ def _describes(words: Sequence[Word], start: str | None) -> bool:
         return False
     placed = bool(has & {"on", "at", "under", "in"}) and any(w.lemma in lx.FURNITURE for w in words)
     seeing = bool(has & {"see", "there"})
-    if start in {"what", "whats"}:
-        return placed or (seeing and "where" not in has)
+    if start in {"what", "whats"} or (start in {"tell", "show"} and has & {"what", "whats"}):
+        return placed or (seeing and "where" not in has)  # "tell me what's on the lab bench"
     vague = bool(has & {"anything", "something"})
-    return start in lx.STATE_STARTS and vague and placed
+    return (start in lx.STATE_STARTS or start in {"anything", "something"}) and vague and placed
 
 
 def _measure_places(words: Sequence[Word]) -> list[Target]:
@@ -1015,7 +1039,10 @@ class RulesPlanner:
                 task = TaskClass.STATE if kind == "state" else TaskClass.SURVEILLANCE
                 b.condition(task, seg, _condition_leg(seg, task))
             elif kind == "find":
-                b.condition(TaskClass.ID, seg, _find_leg(seg))
+                leg = _find_leg(seg)
+                refers_back = bool({"it", "them", "they"} & set(seg.lemmas)) and bool(b.legs)
+                if leg is not None or not refers_back:  # "... and now it's gone": the thing already asked for
+                    b.condition(TaskClass.ID, seg, leg)
             prev = seg if seg.kind != "fragment" or prev is None else prev
         if pending_sense is not None:
             b.sense(pending_sense)
