@@ -18,6 +18,7 @@ from flexifly.drone.station.base import SlotContent
         ("what's the battery level", Topic.BATTERY),
         ("is the drone charged?", Topic.BATTERY),
         ("how long can you fly?", Topic.BATTERY),
+        ("what's the battery at?", Topic.BATTERY),
         ("what modules do you have?", Topic.MODULES),
         ("which sensors are available", Topic.MODULES),
         ("what's in the rack?", Topic.MODULES),

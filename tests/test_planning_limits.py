@@ -26,6 +26,10 @@ from flexifly.assistant.planning.rules import RulesPlanner
             "I cannot tell whether the door is locked",
         ),  # was a look for a "lock front"
         ("is the garage door shut", "I cannot tell whether the door is open"),
+        (
+            "is the microwave door closed",
+            "I cannot tell whether the door is open",
+        ),  # was a look for a microwave
         ("tell me if the door opens", "I cannot tell whether the door is open"),
     ],
 )

@@ -102,10 +102,18 @@ CASES: list[tuple[str, list[tuple[TaskClass, Modality | None, Decision | None]]]
     ("are there any dirty dishes in the sink?", [(STATE, CAM, HERE)]),  # the sink is where (was: tap running)
     ("is there a pan on the stove?", [(STATE, CAM, HERE)]),
     ("tell me if the ethanol bottle leaks", [(SURV, ALC, UP)]),  # a chemical leaks: a spill (was: water)
+    ("where is the ethanol?", [(ID, CAM, HERE)]),  # its bottle (was: the most alcohol vapour, 154 s)
+    # from a second, held-out probe of 100 (88 as expected on first run)
+    ("anything lying on my bed?", [(STATE, CAM, Decision.DESCRIBE)]),
+    ("tell me what's on the lab bench", [(STATE, CAM, Decision.DESCRIBE)]),
     (
-        "where is the ethanol?",
+        "I put my thermos down somewhere and now it's gone",
         [(ID, CAM, HERE)],
-    ),  # its bottle (was: the place with most alcohol vapour, 154 s)
+    ),  # the person put it (no delivery)
+    ("can I have my vitamins please", [(ACT, A, DROP)]),
+    ("I'm sweating, which chair is coolest", [(ID, T, MIN)]),  # a feeling, then the choice (was a check)
+    ("is the hair straightener still on?", [(STATE, T, UP)]),
+    ("is the fridge door open?", [(STATE, T, DOWN)]),
     # surveillance
     ("let me know when my food is burning", [(SURV, PM, UP)]),
     ("tell me if anything starts smoking in the kitchen", [(SURV, PM, UP)]),
