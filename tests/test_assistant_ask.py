@@ -55,9 +55,19 @@ def test_vague_command_asks_then_answers(tmp_path) -> None:
     number = next(o["number"] for o in first.question["options"] if "warm" in o["text"])
     second = session.ask("where is the best place to sit?", [str(number)], mission_id=first.mission_id)
     assert second.status == "answered" and second.ground_truth is not None
-    kinds = [e.kind for e in store.events(first.mission_id)]
-    assert EventKind.QUESTION in kinds and EventKind.READING in kinds and kinds[-1] is EventKind.ANSWER
+    events = store.events(first.mission_id)
+    kinds = [e.kind for e in events]
+    assert EventKind.QUESTION in kinds and EventKind.READING in kinds
+    # the answer goes out while the drone hovers at its last seat; the last event says it is back on the pad
+    answer = [e for e in events if e.kind is EventKind.ANSWER][-1]
+    assert answer.data["returning"] is True and answer.data["answer"] == second.answer
+    assert kinds[-1] is EventKind.STATUS and events[-1].data["return_s"] == pytest.approx(
+        second.return_s, abs=0.01
+    )
+    assert events[-1].sim_time_s - answer.sim_time_s == pytest.approx(second.return_s, abs=1e-6)
+    assert 3.0 < second.return_s < second.drone_time_s and second.answered_early
     assert store.get_mission(first.mission_id).status is MissionStatus.ANSWERED
+    assert not session.space.drone.flying and session.state().drone.flying is False
 
 
 def test_camera_baseline_reports_more_places_than_flexifly_confirms() -> None:

@@ -18,7 +18,14 @@ from flexifly.drone.station.sim import SimStation
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.plan import FlightModel, InfeasibleMissionError, plan_mission
 from flexifly.mission.result import FaultKind, FinalState, Leg, LegKind, MissionStatus, PointStatus, Target
-from flexifly.mission.route import FlightSpace, distance_matrix, nearest_first, plan_tour
+from flexifly.mission.route import (
+    FlightSpace,
+    distance_matrix,
+    nearest_first,
+    plan_tour,
+    solve_open_path,
+    solve_tour,
+)
 from flexifly.mission.settle import fit_settled
 from flexifly.world.quantities import Quantity
 
@@ -56,6 +63,43 @@ def test_exact_tour_is_optimal_and_beats_nearest_first() -> None:
     assert better >= 1
     big = [(float(rng.uniform(0, 8)), float(rng.uniform(0, 6)), 1.0) for _ in range(20)]
     assert plan_tour(start, big).length_m < 0.95 * nearest_first(start, big).length_m
+
+
+def test_open_path_is_the_shortest_way_to_a_last_point_and_parked_plans_use_it() -> None:
+    """With the answer at the last point, the route minimises the path to it (brute force agrees); the full
+    round trip can only be longer than the closed optimum, and a plan without ``open_end`` keeps the closed tour."""
+    rng = np.random.default_rng(7)
+    start = (0.0, 0.0, 1.0)
+    shorter = 0
+    for _ in range(6):
+        pts = [(float(rng.uniform(0, 8)), float(rng.uniform(0, 6)), 1.0) for _ in range(6)]
+        d = distance_matrix([start, *pts])
+        seq = solve_open_path(d)
+        assert seq is not None and seq[0] == 0 and seq[-1] == 0 and sorted(seq[1:-1]) == list(range(1, 7))
+        path = sum(d[a, b] for a, b in itertools.pairwise(seq[:-1]))
+        brute = min(
+            sum(d[a, b] for a, b in itertools.pairwise([0, *perm]))
+            for perm in itertools.permutations(range(1, 7))
+        )
+        assert path == pytest.approx(brute)
+        tour, _ = solve_tour(d)
+        closed_path = sum(d[a, b] for a, b in itertools.pairwise(tour[:-1]))
+        assert path <= closed_path + 1e-9
+        shorter += path < closed_path - 1e-6
+    assert shorter >= 1
+    assert solve_open_path(np.zeros((20, 20)), exact_max=12) is None
+    ts = tuple(Target(f"p{i}", float(x), float(y)) for i, (x, y, _) in enumerate(pts))
+    legs = [Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))]
+    open_plan = plan_mission(legs, PAD, "light", open_end=True)
+    closed_plan = plan_mission(legs, PAD, "light")
+    pad = (PAD.x_m, PAD.y_m, 1.2)
+
+    def to_last(plan) -> float:
+        order = [pad, *((t.x_m, t.y_m, 1.2) for t in plan.stages[0].sorties[0].targets)]
+        return sum(np.hypot(a[0] - b[0], a[1] - b[1]) for a, b in itertools.pairwise(order))
+
+    assert to_last(open_plan) <= to_last(closed_plan) + 1e-9
+    assert open_plan.stages[0].sorties[0].length_m >= closed_plan.stages[0].sorties[0].length_m - 1e-9
 
 
 def test_no_fly_zone_detour() -> None:
@@ -189,6 +233,49 @@ def test_goal_reached_ends_the_mission_early_docked() -> None:
     assert not drone.flying
     full, _ = _run([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], seed=4)
     assert full.status is MissionStatus.COMPLETED and res.duration_s < full.duration_s - 5.0
+
+
+def test_parked_mission_hovers_at_its_last_point_then_return_home_docks_it() -> None:
+    """``park``: the result comes back with the drone hovering where it read the last point (so the answer can go
+    out first); return_home then flies it back, and the whole mission matches one flown without parking."""
+    ts = (Target("a", 2.0, 2.0), Target("b", 4.0, 2.5))
+    legs = [Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))]
+    drone = SimDrone(PAD, HotSpot(), seed=5)
+    ex = MissionExecutor(drone, SimStation(PAD, "grooved", seed=5), park=True)
+    parked = ex.run(plan_mission(legs, PAD))
+    assert parked.final_state is FinalState.HOVERING and parked.status is MissionStatus.COMPLETED
+    assert drone.flying and len(parked.done()) == 2
+    last = parked.done()[-1].target
+    pose = drone.pose()
+    assert np.hypot(pose.x_m - last.x_m, pose.y_m - last.y_m) < 0.1
+    home = ex.return_home()
+    assert home.final_state is FinalState.DOCKED and not drone.flying
+    assert home.duration_s > parked.duration_s + 5.0 and len(home.path) > len(parked.path)
+    assert ex.return_home().final_state is FinalState.DOCKED  # nothing left to fly: the same result again
+    whole, _ = _run(legs, seed=5)
+    assert whole.final_state is FinalState.DOCKED
+    assert home.duration_s == pytest.approx(whole.duration_s, abs=1e-6)
+
+
+def test_parked_mission_still_returns_at_once_on_low_battery_or_cancel() -> None:
+    ts = tuple(Target(f"p{i}", 1.0 + (i % 5), 1.5 + i // 5) for i in range(10))
+    drone = SimDrone(PAD, HotSpot(), seed=3, battery_soc=0.45)
+    plan = plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD)
+    ex = MissionExecutor(
+        drone, SimStation(PAD, "grooved", seed=3), model=FlightModel(reserve_fraction=0.0), park=True
+    )
+    res = ex.run(plan)
+    assert any(f.kind is FaultKind.LOW_BATTERY for f in res.faults) and res.sorties >= 2
+    assert res.final_state is FinalState.HOVERING  # the low-battery sortie returned; only the last one parks
+    assert ex.return_home().final_state is FinalState.DOCKED
+    drone = SimDrone(PAD, HotSpot(), seed=6)
+    seen: list[str] = []
+    ex = MissionExecutor(
+        drone, SimStation(PAD, "grooved", seed=6), on_point=lambda p: seen.append(p.target.id),
+        cancelled=lambda: len(seen) >= 1, park=True,
+    )  # fmt: skip
+    res = ex.run(plan_mission([Leg("light", LegKind.SENSE, ts[:3], (Quantity.LIGHT,))], PAD))
+    assert res.final_state is FinalState.DOCKED and not drone.flying
 
 
 def test_bench_cli_json(tmp_path) -> None:

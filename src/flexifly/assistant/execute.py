@@ -110,6 +110,11 @@ class LegContext:
     snapshot: Snapshot | None = None
     drone_time_s: float = 0.0
     missions: list[MissionResult] = field(default_factory=list)
+    #: the last mission's executor while its drone hovers at its last point (the answer goes out before the
+    #: return; :meth:`home` flies it back)
+    parked: MissionExecutor | None = None
+    #: the command's last leg runs now: its flights may end where the answer is ready (routes with an open end)
+    last_leg: bool = True
 
     @property
     def now_s(self) -> float:
@@ -141,6 +146,7 @@ class LegContext:
     ) -> Survey:
         """:meth:`look`, with the floor areas of the crops in which the VLM said a target is."""
         if self.snapshot is None or fresh:
+            self.home()  # the cameras look at a docked drone, as before any flight
             self.snapshot = self.perception.snapshot()
         method = METHOD_BY_SYSTEM[self.system]
         people = bool(targets) and all(t.startswith("person") for t in targets)
@@ -181,9 +187,13 @@ class LegContext:
         legs: list[MissionLeg],
         on_point: Callable[[PointResult], None] | None = None,
         until: Callable[[], bool] | None = None,
+        park: bool = True,
     ) -> MissionResult:
         """Plan and fly ``legs`` from the station; every point is reported as it is done; ``until`` ends the
-        mission early (the drone returns) once it is true, e.g. when the search found its target."""
+        mission early (the drone returns) once it is true, e.g. when the search found its target. With ``park``
+        the drone waits at its last point for :meth:`home` (called by the next flight, look or wait, and by the
+        session once the answer is out), so that the answer does not wait for the flight back."""
+        self.home()
         drone = self.space.drone
         attached = drone.module.name if drone.module is not None else None
         legs = [
@@ -199,6 +209,7 @@ class LegContext:
             attached,
             no_fly=self.space.no_fly,
             obstacles=scenario_obstacles(self.space.world.scenario),
+            open_end=park and self.last_leg,
         )
         self.emit(
             EventKind.MISSION_PLANNED,
@@ -227,10 +238,13 @@ class LegContext:
                 on_point(p)
 
         t0 = self.now_s
-        result = MissionExecutor(
-            drone, self.space.station, on_point=point, cancelled=self.cancelled, goal_reached=until
-        ).run(plan)
+        executor = MissionExecutor(
+            drone, self.space.station, on_point=point, cancelled=self.cancelled, goal_reached=until, park=park
+        )
+        result = executor.run(plan)
         self.drone_time_s += self.now_s - t0
+        if result.final_state is FinalState.HOVERING:
+            self.parked = executor
         for sw in result.swaps:
             self.emit(EventKind.SWAP, {"ok": sw.ok, "attached": sw.attached, "duration_s": sw.duration_s})
         self.missions.append(result)
@@ -238,7 +252,19 @@ class LegContext:
 
     def wait(self, duration_s: float) -> None:
         """Let simulated time pass with the drone docked."""
+        self.home()
         self.space.drone.wait(duration_s)
+
+    def home(self) -> None:
+        """Fly a parked drone back to the pad and land it (nothing when none is parked); its mission's result
+        then includes the return."""
+        if self.parked is None:
+            return
+        executor, self.parked = self.parked, None
+        t0 = self.now_s
+        result = executor.return_home()
+        self.drone_time_s += self.now_s - t0
+        self.missions[-1] = result
 
 
 # -- helpers ------------------------------------------------------------------------------------------------------
@@ -1260,6 +1286,7 @@ def _sortie(
         [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))],
         on_point=watch.on_point,
         until=lambda: watch.found is not None,
+        park=False,  # a watch's alert already goes out at the reading; its patrols are timed whole
     )
     for pt in res.points:  # points read before this sortie's ambient reference
         watch.check(pt)
@@ -1295,6 +1322,7 @@ def _new_cues(ctx: LegContext, labels: Sequence[str], known: list[Place]) -> lis
 def _prepare_module(ctx: LegContext, q: Quantity) -> None:
     """Fit the watch's sensor module at the station now, so it warms up on the pad while the cameras watch (a
     failed swap is left to the first sortie, which retries and reports it)."""
+    ctx.home()
     drone = ctx.space.drone
     name = module_for_quantity(q).name
     if not drone.flying and (drone.module is None or drone.module.name != name):

@@ -79,6 +79,10 @@ class AskResult(BaseModel):
     wall_time_s: float = 0.0
     model_time_s: float = 0.0
     drone_time_s: float = 0.0
+    #: simulated seconds of drone_time_s flown after the answer went out (the flight back and the landing)
+    return_s: float = 0.0
+    #: the answer was sent while the drone still hovered at its last point (it then flew back)
+    answered_early: bool = False
     model_calls: int = 0
     prompts: int = 1
     images: list[str] = []

@@ -329,7 +329,10 @@ class Session:
                 else MissionStatus.NEEDS_CLARIFICATION
             )
             self.store.update_mission(mid, status, plan=result.plan, result=result.model_dump(mode="json"))
-        emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer})
+        if result.answered_early:  # the answer went out before the flight back: now say the drone is home
+            emit(EventKind.STATUS, {"status": result.status, "return_s": round(result.return_s, 2)})
+        else:
+            emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer})
         return result
 
     def facts(self, mission_id: str | None = None) -> Facts:
@@ -397,66 +400,87 @@ class Session:
             if missing:
                 raise FlexiFlyError(ex.cannot_deliver(missing[0], loaded))
         t0 = space.drone.clock.now_s()
-        outcomes: list[LegOutcome] = []
-        legs = list(plan.legs)
-        i = 0
-        while i < len(legs):
-            leg = legs[i]
-            if ctx.cancelled():
-                break
-            if ex.is_sense_id(leg) and compares_rooms(leg):
-                group = [(i, leg)]
-                while i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and compares_rooms(legs[i + 1]):
-                    i += 1
-                    group.append((i, legs[i]))
-                outcomes.extend(run_rooms(ctx, group[0][0], group))
-            elif ex.is_sense_id(leg):
-                group = [(i, leg)]
-                while (
-                    i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and legs[i + 1].targets == leg.targets
-                ):
-                    i += 1
-                    group.append((i, legs[i]))
-                outcomes.extend(ex.run_sense_id(ctx, group[0][0], group))
-            elif leg.task_class is TaskClass.ID:
-                outcomes.append(ex.run_find(ctx, i, leg))
-            elif leg.decision is Decision.DESCRIBE:
-                outcomes.append(run_describe(ctx, i, leg))
-            elif leg.decision is Decision.MEASURE:
-                outcomes.append(run_measure(ctx, i, leg))
-            elif leg.task_class is TaskClass.STATE:
-                outcomes.append(ex.run_state(ctx, i, leg))
-            elif leg.task_class is TaskClass.SURVEILLANCE:
-                outcomes.append(ex.run_surveillance(ctx, i, leg))
-            else:
-                spot = self._destination(ctx, plan, i, outcomes, answers)
-                if isinstance(spot, AskResult):
-                    spot.mission_id, spot.command, spot.system = mid, command, system
-                    emit(EventKind.QUESTION, spot.question or {})
-                    return spot
-                outcomes.append(ex.run_delivery(ctx, i, leg, spot))
-            i += 1
-        cancelled = ctx.cancelled()
+        try:
+            outcomes: list[LegOutcome] = []
+            legs = list(plan.legs)
+            i = 0
+            while i < len(legs):
+                leg = legs[i]
+                if ctx.cancelled():
+                    break
+                if ex.is_sense_id(leg) and compares_rooms(leg):
+                    group = [(i, leg)]
+                    while i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and compares_rooms(legs[i + 1]):
+                        i += 1
+                        group.append((i, legs[i]))
+                    ctx.last_leg = i == len(legs) - 1
+                    outcomes.extend(run_rooms(ctx, group[0][0], group))
+                elif ex.is_sense_id(leg):
+                    group = [(i, leg)]
+                    while (
+                        i + 1 < len(legs)
+                        and ex.is_sense_id(legs[i + 1])
+                        and legs[i + 1].targets == leg.targets
+                    ):
+                        i += 1
+                        group.append((i, legs[i]))
+                    ctx.last_leg = i == len(legs) - 1
+                    outcomes.extend(ex.run_sense_id(ctx, group[0][0], group))
+                else:
+                    ctx.last_leg = i == len(legs) - 1
+                    if leg.task_class is TaskClass.ID:
+                        outcomes.append(ex.run_find(ctx, i, leg))
+                    elif leg.decision is Decision.DESCRIBE:
+                        outcomes.append(run_describe(ctx, i, leg))
+                    elif leg.decision is Decision.MEASURE:
+                        outcomes.append(run_measure(ctx, i, leg))
+                    elif leg.task_class is TaskClass.STATE:
+                        outcomes.append(ex.run_state(ctx, i, leg))
+                    elif leg.task_class is TaskClass.SURVEILLANCE:
+                        outcomes.append(ex.run_surveillance(ctx, i, leg))
+                    else:
+                        spot = self._destination(ctx, plan, i, outcomes, answers)
+                        if isinstance(spot, AskResult):
+                            spot.mission_id, spot.command, spot.system = mid, command, system
+                            emit(EventKind.QUESTION, spot.question or {})
+                            return spot
+                        outcomes.append(ex.run_delivery(ctx, i, leg, spot))
+                i += 1
+            cancelled = ctx.cancelled()
+            locations = [loc for o in outcomes for loc in o.locations]
+            answer = " ".join(o.summary for o in outcomes)
+            result = AskResult(
+                mission_id=mid,
+                command=command,
+                system=system,
+                status="cancelled" if cancelled else "answered",
+                answer=("Cancelled; the drone returned to the station. " if cancelled else "") + answer,
+                locations=locations,
+                legs=outcomes,
+                plan=plan.model_dump(mode="json"),
+                sim_time_s=space.drone.clock.now_s() - t0,
+                drone_time_s=ctx.drone_time_s,
+                model_time_s=perception.stats.model_time_s + perception.stats.segment_time_s,
+                model_calls=perception.stats.vlm_calls + perception.stats.detector_calls,
+            )
+            if self.trial is not None and self.stage:
+                drops = list(getattr(space.drone.carrier, "drops_true_xy", []))
+                result.ground_truth = score(outcomes, self.trial.truth, drops)
+            if ctx.parked is not None:  # the answer goes out now; the drone flies back after it
+                answered_drone_s = ctx.drone_time_s
+                if self.store is not None:
+                    self.store.update_mission(
+                        mid, MissionStatus.RUNNING, plan=result.plan, result=result.model_dump(mode="json")
+                    )
+                emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer, "returning": True})
+                result.answered_early = True
+        finally:
+            ctx.home()
+        if result.answered_early:
+            result.return_s = ctx.drone_time_s - answered_drone_s
+        result.drone_time_s = ctx.drone_time_s
+        result.sim_time_s = space.drone.clock.now_s() - t0
         self._paths[mid] = [(x, y) for m in ctx.missions for _, x, y, _ in m.path]
-        locations = [loc for o in outcomes for loc in o.locations]
-        answer = " ".join(o.summary for o in outcomes)
-        result = AskResult(
-            mission_id=mid,
-            command=command,
-            system=system,
-            status="cancelled" if cancelled else "answered",
-            answer=("Cancelled; the drone returned to the station. " if cancelled else "") + answer,
-            locations=locations,
-            legs=outcomes,
-            plan=plan.model_dump(mode="json"),
-            sim_time_s=space.drone.clock.now_s() - t0,
-            drone_time_s=ctx.drone_time_s,
-            model_time_s=perception.stats.model_time_s + perception.stats.segment_time_s,
-            model_calls=perception.stats.vlm_calls + perception.stats.detector_calls,
-        )
-        if self.trial is not None and self.stage:
-            drops = list(getattr(space.drone.carrier, "drops_true_xy", []))
-            result.ground_truth = score(outcomes, self.trial.truth, drops)
         return result
 
     def _destination(

@@ -63,6 +63,7 @@ class TrialRecord:
     soc_used: float = 0.0
     error: str | None = None
     response_s: float | None = None
+    return_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -143,7 +144,8 @@ class Performance:
     """System performance of one group of executions (the seed's performance table).
 
     ``executions_per_battery`` = 1 / mean battery fraction per execution (None when the drone never flew);
-    execution time = model time (measured wall clock) + drone time (simulated flight seconds), except for watches:
+    execution time = model time (measured wall clock) + drone time (simulated flight seconds) until the answer
+    went out (``return_s``, the flight back after it, is left out; ``until_docked_s`` puts it in), except for watches:
     a watch lasts as long as the user asked, so its execution time is model time + the response time (event to
     alert, mean over the events reported in time), which is what the seed's "actuate the drone to confirm" measures;
     ``response_time_s`` is None for other tasks.
@@ -157,13 +159,19 @@ class Performance:
     sim_time_s: float
     wall_time_s: float
     response_time_s: float | None = None
+    return_s: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def execution_time_s(self) -> float:
         return self.model_time_s + (
-            self.drone_time_s if self.response_time_s is None else self.response_time_s
+            self.drone_time_s - self.return_s if self.response_time_s is None else self.response_time_s
         )
+
+    @property
+    def until_docked_s(self) -> float:
+        """Execution time with the flight back after the answer counted."""
+        return self.execution_time_s + (self.return_s if self.response_time_s is None else 0.0)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -178,6 +186,8 @@ class Performance:
             "sim_time_s": round(self.sim_time_s, 2),
             "wall_time_s": round(self.wall_time_s, 3),
             "response_time_s": None if self.response_time_s is None else round(self.response_time_s, 2),
+            "return_s": round(self.return_s, 2),
+            "until_docked_s": round(self.until_docked_s, 2),
         }
 
 
@@ -196,6 +206,7 @@ def performance(records: Sequence[TrialRecord]) -> Performance:
         statistics.fmean(r.sim_time_s for r in records),
         statistics.fmean(r.wall_time_s for r in records),
         statistics.fmean(responses) if responses else None,
+        statistics.fmean(r.return_s for r in records),
     )
 
 
@@ -207,14 +218,16 @@ def macro_performance(parts: Sequence[Performance]) -> Performance:
     epb = [p.executions_per_battery for p in parts if p.executions_per_battery is not None]
     # drone time as it counts for execution (response time for watches), so the macro mean adds up
     counted = [p.execution_time_s - p.model_time_s for p in parts]
+    returns = [p.return_s if p.response_time_s is None else 0.0 for p in parts]
     responses = [p.response_time_s for p in parts if p.response_time_s is not None]
     return Performance(
         sum(p.n for p in parts),
         statistics.fmean(p.prompts_per_execution for p in parts),
         statistics.fmean(epb) if epb else None,
         statistics.fmean(p.model_time_s for p in parts),
-        statistics.fmean(counted),
+        statistics.fmean(c + r for c, r in zip(counted, returns, strict=True)),
         statistics.fmean(p.sim_time_s for p in parts),
         statistics.fmean(p.wall_time_s for p in parts),
         None if len(responses) < len(parts) or not responses else statistics.fmean(responses),
+        statistics.fmean(returns),
     )

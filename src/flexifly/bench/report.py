@@ -122,8 +122,8 @@ def performance_table(doc: dict[str, Any]) -> str:
         return "_FlexiFly was not run._"
     lines = [
         "| Scenario | prompts / execution | seed | executions / battery | seed | execution time (s) | seed | "
-        "model time (s) | drone time (s) |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "model time (s) | drone time (s) | until docked (s) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     from flexifly.bench.tasks import ACTUATION, MIDMISSION, SENSING
 
@@ -135,7 +135,8 @@ def performance_table(doc: dict[str, Any]) -> str:
             f"| {title} | {_num(p['prompts_per_execution'], '{:.1f}')} | {_num(s[0] if s else None, '{:.1f}')} | "
             f"{_num(p['executions_per_battery'], '{:.1f}')} | {_num(s[1] if s else None, '{:.1f}')} | "
             f"{_num(p['execution_time_s'], '{:.1f}')} | {_num(s[2] if s else None, '{:.1f}')} | "
-            f"{_num(p['model_time_s'], '{:.2f}')} | {_num(p['drone_time_s'], '{:.1f}')} |"
+            f"{_num(p['model_time_s'], '{:.2f}')} | {_num(p['drone_time_s'], '{:.1f}')} | "
+            f"{_num(p.get('until_docked_s'), '{:.1f}')} |"
         )
 
     scs = perf.get("scenarios", {})
@@ -143,7 +144,7 @@ def performance_table(doc: dict[str, Any]) -> str:
         members = [s for s in scs if SENSING.get(s) == cls]
         if not members:
             continue
-        lines.append(f"| **{title}** |" + " |" * 9)
+        lines.append(f"| **{title}** |" + " |" * 10)
         for s in members:
             row(s, SCENARIO_TITLES[s], scs[s])
         row(cls, f"**Average ({cls})**", perf["classes"].get(cls))
@@ -151,13 +152,15 @@ def performance_table(doc: dict[str, Any]) -> str:
         row("all", "**Average (all sensing)**", perf.get("average"))
     extra = [s for s in scs if s in ACTUATION or s in MIDMISSION]
     if extra:
-        lines.append("| **Actuation and mid-mission (not in the seed's table)** |" + " |" * 9)
+        lines.append("| **Actuation and mid-mission (not in the seed's table)** |" + " |" * 10)
         for s in extra:
             row(s, SCENARIO_TITLES[s], scs[s])
     lines.append("")
     lines.append(
         "Watches (food burning, chemical spill) last as long as asked, so their execution time is model time + "
-        "the response time from the event to the alert; their drone time is the whole watch's flying."
+        "the response time from the event to the alert; their drone time is the whole watch's flying. "
+        "Execution time ends when the answer goes out: the drone then hovers at its last point no longer and flies "
+        "home; *until docked* counts that flight and the landing too."
     )
     return "\n".join(lines)
 
@@ -433,15 +436,15 @@ def write_csvs(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -
             s = paper.PERFORMANCE.get(key)
             for i, k in enumerate(("prompts_per_execution", "executions_per_battery", "execution_time_s")):
                 w.writerow(["performance", key, "flexifly", k, p[k], s[i] if s else ""])
-            for k in ("model_time_s", "drone_time_s"):
-                w.writerow(["performance", key, "flexifly", k, p[k], ""])
+            for k in ("model_time_s", "drone_time_s", "return_s", "until_docked_s"):
+                w.writerow(["performance", key, "flexifly", k, p.get(k), ""])
     raw = out / "trials.csv"
     with raw.open("w", newline="") as fh:
         w = csv.writer(fh)
         cols = [
             "scenario", "index", "seed", "system", "status", "correct", "tp", "fp", "fn", "legs_correct",
             "offsets_m", "prompts", "model_time_s", "drone_time_s", "sim_time_s", "wall_time_s", "soc_used", "error",
-            "response_s",
+            "response_s", "return_s",
         ]  # fmt: skip
         w.writerow(cols)
         for r in records:
@@ -467,6 +470,7 @@ def write_csvs(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -
                     f"{r.soc_used:.5f}",
                     d["error"] or "",
                     "" if r.response_s is None else f"{r.response_s:.2f}",
+                    f"{r.return_s:.2f}",
                 ]
             )
     return summary, raw

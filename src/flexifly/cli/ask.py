@@ -94,5 +94,8 @@ def _text(r) -> str:
         lines.append("answer with --answer N")
     if r.ground_truth is not None:
         lines.append(f"(simulated truth: {'correct' if r.ground_truth['correct'] else 'wrong'})")
-    lines.append(f"sim time {r.sim_time_s:.1f} s, wall {r.wall_time_s:.1f} s, {r.model_calls} model calls")
+    sim = f"sim time {r.sim_time_s:.1f} s"
+    if r.answered_early:
+        sim += f" (answered at {r.sim_time_s - r.return_s:.1f} s, then {r.return_s:.1f} s flying home)"
+    lines.append(f"{sim}, wall {r.wall_time_s:.1f} s, {r.model_calls} model calls")
     return "\n".join(lines)

@@ -3,7 +3,9 @@
 Per stage: swap in the module (retried, then reported), wait out sensor warm-up on the pad, then fly its sorties.
 Per sortie: check the battery can do it with the reserve (else service the battery at the station), take off,
 visit each target at cruise height around no-fly zones, descend, sense until settled / take a close-up / drop the
-payload, and return to land on the pad (landing retried when the funnel does not seat the drone).
+payload, and return to land on the pad (landing retried when the funnel does not seat the drone). With ``park``
+the drone stays hovering at the mission's last point (final state ``hovering``) so that the caller can answer
+before the return; :meth:`MissionExecutor.return_home` then flies it back and lands it.
 
 Faults: low battery -> return, service the battery and carry on with the remaining points; lost localisation ->
 hold for ``hold_on_lost_s`` hoping for a fix, then land where it is and stop; an empty battery cuts the motors.
@@ -79,10 +81,13 @@ class MissionExecutor:
         on_point: Callable[[PointResult], None] | None = None,
         cancelled: Callable[[], bool] | None = None,
         goal_reached: Callable[[], bool] | None = None,
+        park: bool = False,
     ) -> None:
         """``on_point`` hears each point as it is done; ``cancelled`` is polled before each point (the drone then
         returns, lands and the mission ends as cancelled with what it measured); ``goal_reached`` likewise, polled
-        after each point, ends the mission early as GOAL_REACHED (a search that found its object flies no further)."""
+        after each point, ends the mission early as GOAL_REACHED (a search that found its object flies no further).
+        ``park``: after the last point (or the goal) the drone hovers there instead of returning; the caller must
+        then call :meth:`return_home` (a low battery or a cancellation still returns at once)."""
         self.drone = drone
         self.station = station
         self.config = config or ExecutorConfig()
@@ -90,6 +95,8 @@ class MissionExecutor:
         self._on_point = on_point
         self._cancelled = cancelled or (lambda: False)
         self._goal_reached = goal_reached or (lambda: False)
+        self._park = park
+        self._parked = False
 
     # -- bookkeeping -----------------------------------------------------------------------------------------------
     def _fault(self, kind: FaultKind, detail: str) -> None:
@@ -263,14 +270,26 @@ class MissionExecutor:
                 return leg.name
         return stage.legs[0].name
 
-    def _fly_stage(self, stage: Stage) -> None:
+    def _may_park(self, last_sortie: bool, remaining: list[Target]) -> bool:
+        """Whether the sortie just flown may end hovering where it is (see ``park``)."""
+        return (
+            self._park
+            and self._airborne
+            and self.drone.flying
+            and not self._low_battery_return
+            and not self._cancelled()
+            and (self._goal_reached() or (last_sortie and not remaining))
+        )
+
+    def _fly_stage(self, stage: Stage, last_stage: bool = True) -> None:
         spec = get_module(stage.module)
         power = spec.drone_power_w + spec.module_power_w
         if spec.kind is ModuleKind.SENSOR:
             ready = max(self.drone.carrier.ready_at_s(q) for q in stage.quantities())
             if ready > self.drone.clock.now_s():
                 self.drone.wait(ready - self.drone.clock.now_s())
-        for sortie in stage.sorties:
+        for n, sortie in enumerate(stage.sorties):
+            last_sortie = last_stage and n == len(stage.sorties) - 1
             remaining = list(sortie.targets)
             while remaining:
                 if self._sorties >= self.config.max_sorties:
@@ -313,6 +332,11 @@ class MissionExecutor:
                             note=str(exc),
                         )
                     )
+                if self._may_park(last_sortie, remaining):
+                    self._parked = True
+                    if self._goal_reached():
+                        raise _Done
+                    return
                 self._return_and_land()
                 if self._goal_reached():
                     raise _Done
@@ -335,8 +359,9 @@ class MissionExecutor:
         self._returning = False
         self._low_battery_return = False
         self._airborne = self.drone.flying
-        t0 = self.drone.clock.now_s()
-        e0 = self.drone.energy_used_j()
+        self._parked = False
+        self._t0 = self.drone.clock.now_s()
+        self._e0 = self.drone.energy_used_j()
         self.drone.connect()
         self._trace()
         final = FinalState.DOCKED
@@ -345,7 +370,7 @@ class MissionExecutor:
             if not self.drone.flying and not self.station.dock(self.drone).seated:
                 self._fault(FaultKind.LANDING_FAILED, "the drone does not sit in the funnel at the start")
                 raise _Stop(FinalState.ON_PAD_UNSEATED)
-            for stage in plan.stages:
+            for i, stage in enumerate(plan.stages):
                 if not self._swap(stage):
                     for leg in stage.legs:
                         for t in leg.targets:
@@ -360,11 +385,13 @@ class MissionExecutor:
                                 )
                             )
                     continue
-                self._fly_stage(stage)
+                self._fly_stage(stage, last_stage=i == len(plan.stages) - 1)
         except _Stop as stop:
             final, stopped = stop.state, True
         except _Done:
             goal = True
+        if self._parked:
+            final = FinalState.HOVERING
         done_ids = {(p.leg, p.target.id) for p in self._points}
         for stage in plan.stages:
             for leg in stage.legs:
@@ -382,14 +409,31 @@ class MissionExecutor:
                                 note="not needed: goal reached" if goal else "not reached",
                             )
                         )
+        self._stopped, self._goal, self._final = stopped, goal, final
+        return self._result(final)
+
+    def return_home(self) -> MissionResult:
+        """Fly a parked mission's drone back to the pad and land it; the whole mission's result (return included).
+
+        A mission that is not parked is left as it is (its result is returned again)."""
+        if self._parked:
+            self._parked = False
+            self._final = FinalState.DOCKED
+            try:
+                self._return_and_land()
+            except _Stop as stop:
+                self._final, self._stopped = stop.state, True
+        return self._result(self._final)
+
+    def _result(self, final: FinalState) -> MissionResult:
         # a point interrupted (e.g. by a low battery) and redone later counts once, as done
         wanted = {(p.leg, p.target.id) for p in self._points}
         done = {(p.leg, p.target.id) for p in self._points if p.status is PointStatus.DONE}
-        if goal:
+        if self._goal:
             status = MissionStatus.GOAL_REACHED
-        elif done == wanted and not stopped:
+        elif done == wanted and not self._stopped:
             status = MissionStatus.COMPLETED
-        elif stopped:
+        elif self._stopped:
             status = MissionStatus.ABORTED
         else:
             status = MissionStatus.PARTIAL
@@ -401,7 +445,7 @@ class MissionExecutor:
             swaps=tuple(self._swaps),
             battery_services=tuple(self._services),
             sorties=self._sorties,
-            duration_s=self.drone.clock.now_s() - t0,
-            energy_j=self.drone.energy_used_j() - e0,
+            duration_s=self.drone.clock.now_s() - self._t0,
+            energy_j=self.drone.energy_used_j() - self._e0,
             path=tuple(self._path),
         )

@@ -27,7 +27,15 @@ from flexifly.drone.params import DEFAULT_PARAMS, SENSOR_PARTS, SimParams
 from flexifly.errors import ConfigError
 from flexifly.mission.obstacles import Obstacle
 from flexifly.mission.result import Leg, LegKind, Target
-from flexifly.mission.route import FlightSpace, Rect, distance_matrix, search_order, solve_tour, tour_cost
+from flexifly.mission.route import (
+    FlightSpace,
+    Rect,
+    distance_matrix,
+    search_order,
+    solve_open_path,
+    solve_tour,
+    tour_cost,
+)
 from flexifly.mission.settle import DEFAULT_RULE, SettleRule
 from flexifly.world.quantities import Quantity
 
@@ -185,8 +193,13 @@ def split_sorties(
     space: FlightSpace,
     cruise_z_m: float,
     quantities: Sequence[Quantity] | None = None,
+    open_end: bool = False,
 ) -> list[Sortie]:
     """Tour ``targets`` and cut the tour into sorties that each fit ``budget_j`` (J).
+
+    ``open_end``: the last sortie ends where the answer is ready (the executor parks there and the answer does
+    not wait for the flight back), so it takes the shortest path to its last point
+    (:func:`~flexifly.mission.route.solve_open_path`) where that still fits the budget with the return.
 
     The travel distances are computed once (station first); the whole tour and every sortie's tour are exact up to
     12 points (:func:`~flexifly.mission.route.solve_tour`); larger trial cuts use local search without kicks (a tour
@@ -200,15 +213,7 @@ def split_sorties(
 
     search = any(t.find_probability > 0 for t in targets)
 
-    def estimate(ts: Sequence[Target], trial: bool = False, keep_order: bool = False) -> Sortie:
-        nodes = [0, *(index[id(t)] for t in ts)]
-        sub = d[np.ix_(nodes, nodes)]
-        if keep_order:  # a search's trial cut: its share of the whole search order, most likely spots first
-            seq = [*range(len(nodes)), 0]
-        elif search:  # the order that finds soonest on average (a look costs its time in metres)
-            seq, _ = search_order(sub, [t.find_probability for t in ts], look_m)
-        else:
-            seq, _ = solve_tour(sub, exact_max=12, kicks=0 if trial else None)
+    def build(ts: Sequence[Target], sub: np.ndarray, seq: Sequence[int]) -> Sortie:
         order = [i - 1 for i in seq[1:-1]]
         length = tour_cost(sub, order)
         ordered = tuple(ts[i] for i in order)
@@ -221,9 +226,30 @@ def split_sorties(
         )
         return Sortie(ordered, length, duration, duration * power)
 
+    def estimate(
+        ts: Sequence[Target], trial: bool = False, keep_order: bool = False, last: bool = False
+    ) -> Sortie:
+        nodes = [0, *(index[id(t)] for t in ts)]
+        sub = d[np.ix_(nodes, nodes)]
+        if keep_order:  # a search's trial cut: its share of the whole search order, most likely spots first
+            seq = [*range(len(nodes)), 0]
+        elif search:  # the order that finds soonest on average (a look costs its time in metres)
+            seq, _ = search_order(sub, [t.find_probability for t in ts], look_m)
+        else:
+            seq, _ = solve_tour(sub, exact_max=12, kicks=0 if trial else None)
+        closed = build(ts, sub, seq)
+        if not (last and open_end) or keep_order or search:
+            # a search keeps its order: leaving the way back out of its expected cost found objects later on
+            # the built-in office (30 + 30 find trials: 43.2 s vs 42.1 s to the answer)
+            return closed
+        opened = solve_open_path(sub)
+        if opened is not None and (sortie := build(ts, sub, opened)).energy_j <= budget_j:
+            return sortie
+        return closed
+
     whole = estimate(list(targets))
     if whole.energy_j <= budget_j:
-        return [whole]
+        return [estimate(list(targets), last=True) if open_end else whole]
     for t in targets:
         if estimate([t]).energy_j > budget_j:
             raise InfeasibleMissionError(
@@ -241,7 +267,7 @@ def split_sorties(
         else:
             current = trial
     if current:
-        sorties.append(estimate(current))
+        sorties.append(estimate(current, last=True))
     return sorties
 
 
@@ -255,8 +281,12 @@ def plan_mission(
     obstacles: Sequence[Obstacle] | None = None,
     model: FlightModel | None = None,
     params: SimParams = DEFAULT_PARAMS,
+    open_end: bool = False,
 ) -> MissionPlan:
     """Group, order and split ``legs`` into a :class:`MissionPlan` starting from the pad with ``attached`` on.
+
+    ``open_end``: the mission's last sortie takes the shortest way to its last point rather than the shortest
+    round trip (for an executor that parks there and answers before flying back; see :func:`split_sorties`).
 
     ``obstacles`` (e.g. :func:`~flexifly.mission.obstacles.scenario_obstacles`) lets the executor fly straight
     between points below the cruise height when the segment clears them; None keeps the cruise-height rule."""
@@ -276,20 +306,16 @@ def plan_mission(
             1.0 - model.reserve_fraction
         )
 
-    stage_cache: dict[int, Stage] = {}
-    for gi, (module, payload, members) in enumerate(groups):
+    def make_stage(gi: int, last: bool = False) -> Stage:
+        module, payload, members = groups[gi]
         quantities = tuple(dict.fromkeys(q for leg in members for q in leg.quantities))
         sorties = split_sorties(
-            start,
-            _merge_targets(members),
-            module,
-            budget(module),
-            model,
-            space,
-            cruise_z_m,
-            quantities or None,
-        )
-        stage_cache[gi] = Stage(module.name, payload, tuple(members), tuple(sorties))
+            start, _merge_targets(members), module, budget(module), model, space, cruise_z_m,
+            quantities or None, open_end=last,
+        )  # fmt: skip
+        return Stage(module.name, payload, tuple(members), tuple(sorties))
+
+    stage_cache = {gi: make_stage(gi) for gi in range(len(groups))}
 
     best: tuple[tuple[int, float], tuple[int, ...]] | None = None
     orders = itertools.permutations(range(len(groups))) if len(groups) <= 7 else [tuple(range(len(groups)))]
@@ -310,8 +336,12 @@ def plan_mission(
     if best is None:
         raise InfeasibleMissionError("the legs' 'after' constraints form a cycle")
     (swaps, time_s), order = best
+    stages = [stage_cache[gi] for gi in order]
+    if open_end:
+        stages[-1] = make_stage(order[-1], last=True)
+        time_s = sum(so.duration_s for st in stages for so in st.sorties)
     return MissionPlan(
-        tuple(stage_cache[gi] for gi in order),
+        tuple(stages),
         swaps,
         time_s,
         cruise_z_m,

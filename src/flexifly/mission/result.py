@@ -133,6 +133,7 @@ class FinalState(StrEnum):
     ON_PAD_UNSEATED = "on_pad_unseated"  # on the pad but the funnel did not seat it
     LANDED_AWAY = "landed_away"  # safe landing away from the pad (lost localisation)
     DOWN = "down"  # motors cut by an empty battery
+    HOVERING = "hovering"  # parked at its last point, the return still to fly (MissionExecutor.return_home)
 
 
 @dataclass(frozen=True)
