@@ -63,3 +63,58 @@ def test_what_it_can_do_still_plans(command: str) -> None:
 def test_a_statement_of_an_event_is_checked_now(command: str, event: str) -> None:
     (leg,) = RulesPlanner().plan(command).legs
     assert leg.task_class.value == "state" and leg.event == event and not leg.pending
+
+
+@pytest.mark.parametrize(
+    ("command", "pronoun"),
+    [("find my keys and bring them to me", "them"), ("look for my phone and bring it over to me", "it")],
+)
+def test_bringing_a_found_thing_is_refused_in_a_note_and_the_find_still_runs(
+    command: str, pronoun: str
+) -> None:
+    """The drone drops only what the station loads; "bring them" after a find says so instead of failing."""
+    plan = RulesPlanner().plan(command)
+    assert [leg.task_class.value for leg in plan.legs] == ["id"]
+    (note,) = plan.notes
+    assert note.startswith(f"I cannot bring {pronoun} to you") and "payload hatch" in note
+    with pytest.raises(PlanError, match="what should I bring"):
+        RulesPlanner().plan("bring them to me")  # nothing found before: still a question about the item
+    assert not RulesPlanner().plan("find my keys").notes
+    assert (
+        RulesPlanner().plan("find the warmest spot and bring my medicine there").legs[-1].payload
+        == "medicine"
+    )
+
+
+def test_the_note_is_said_with_the_answer() -> None:
+    from flexifly.assistant.session import Session
+
+    result = Session("office", seed=2).ask("find my phone and bring it to me")
+    assert result.status == "answered" and result.answer.startswith("Your phone is on ")
+    assert (
+        result.answer.endswith("(medicine, a snack, pellets).")
+        and "I cannot bring it to you" in result.answer
+    )
+
+
+def test_a_room_to_watch_is_where_not_what_and_the_next_clause_says_what() -> None:
+    """ "watch the hall" asks what to watch for (a room never appears); "... and tell me if the cat comes in" is
+    one watch for the cat, as "tell me if the cat comes into the hall" is."""
+    alone = RulesPlanner().plan("watch the hall")
+    assert alone.needs_clarification and alone.question is not None and alone.question.kind == "target"
+    (leg,) = RulesPlanner().plan("watch the hall for an hour and tell me if the cat comes in").legs
+    assert [t.label for t in leg.targets] == ["cat"] and leg.watch_s == 3600.0 and leg.event == "there"
+    (one,) = RulesPlanner().plan("tell me if the cat comes into the hall").legs
+    assert one.targets == leg.targets and one.decision == leg.decision
+
+
+@pytest.mark.parametrize(
+    ("command", "watch_s"),
+    [("monitor the lab tonight", 8 * 3600.0), ("tell me if the food burns this afternoon", 4 * 3600.0)],
+)
+def test_a_time_of_day_sets_the_watch_and_is_never_the_thing_watched(command: str, watch_s: float) -> None:
+    plan = RulesPlanner().plan(command)
+    (leg,) = plan.legs
+    assert leg.watch_s == watch_s
+    assert all(t.label not in {"tonight", "afternoon"} for t in leg.targets)
+    assert RulesPlanner().plan("tell me if the food burns in the next 10 minutes").legs[0].watch_s == 600.0

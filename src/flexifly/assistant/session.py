@@ -448,7 +448,7 @@ class Session:
                 i += 1
             cancelled = ctx.cancelled()
             locations = [loc for o in outcomes for loc in o.locations]
-            answer = " ".join(o.summary for o in outcomes)
+            answer = " ".join([*(o.summary for o in outcomes), *plan.notes])
             result = AskResult(
                 mission_id=mid,
                 command=command,

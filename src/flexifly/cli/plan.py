@@ -33,6 +33,7 @@ def render(plan: TaskPlan) -> str:
         if leg.targets:
             parts.append("look at: " + ", ".join(t.label for t in leg.targets))
         lines.append(f"  {i}. " + " · ".join(parts))
+    lines.extend(f"  note: {n}" for n in plan.notes)
     q = plan.question
     if q is not None:
         lines.append(q.text)

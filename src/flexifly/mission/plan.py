@@ -242,7 +242,7 @@ def split_sorties(
             # a search keeps its order: leaving the way back out of its expected cost found objects later on
             # the built-in office (30 + 30 find trials: 43.2 s vs 42.1 s to the answer)
             return closed
-        opened = solve_open_path(sub)
+        opened = solve_open_path(sub, tour=seq)
         if opened is not None and (sortie := build(ts, sub, opened)).energy_j <= budget_j:
             return sortie
         return closed
@@ -337,8 +337,8 @@ def plan_mission(
         raise InfeasibleMissionError("the legs' 'after' constraints form a cycle")
     (swaps, time_s), order = best
     stages = [stage_cache[gi] for gi in order]
-    if open_end:
-        stages[-1] = make_stage(order[-1], last=True)
+    if open_end and not any(t.find_probability > 0 for t in _merge_targets(groups[order[-1]][2])):
+        stages[-1] = make_stage(order[-1], last=True)  # a search keeps its order (split_sorties)
         time_s = sum(so.duration_s for st in stages for so in st.sorties)
     return MissionPlan(
         tuple(stages),

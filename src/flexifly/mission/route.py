@@ -414,10 +414,13 @@ def solve_tour(
     return seq, "ils(2opt+oropt)"
 
 
-def solve_open_path(cost: NDArray[np.float64], exact_max: int = 12) -> list[int] | None:
+def solve_open_path(
+    cost: NDArray[np.float64], exact_max: int = 12, tour: Sequence[int] | None = None
+) -> list[int] | None:
     """Shortest path from node 0 through every node, ending anywhere (the flight back is not waited for), as a node
     sequence closed with 0 like :func:`solve_tour`'s; exact (Held-Karp with a free return) up to ``exact_max``
-    points, None beyond. Among equally short paths the closed tour (either direction) wins where it is one."""
+    points, None beyond. Among equally short paths the closed tour (either direction; ``tour`` when the caller
+    has it, else :func:`solve_tour`'s) wins where it is one."""
     cost = np.asarray(cost, dtype=float)
     n = cost.shape[0] - 1
     if n < 1 or n > exact_max:
@@ -425,8 +428,9 @@ def solve_open_path(cost: NDArray[np.float64], exact_max: int = 12) -> list[int]
     free_return = cost.copy()
     free_return[1:, 0] = 0.0
     seq = _held_karp(free_return)
-    tour, _ = solve_tour(cost, exact_max)
-    for cand in (tour, [0, *tour[-2:0:-1], 0]):
+    if tour is None:
+        tour, _ = solve_tour(cost, exact_max)
+    for cand in (list(tour), [0, *tour[-2:0:-1], 0]):
         if _length(cost, cand[:-1]) <= _length(cost, seq[:-1]) + 1e-9:
             return cand
     return seq

@@ -193,7 +193,9 @@ def resolve(plan: TaskPlan, answers: Sequence[str]) -> TaskPlan:
             )
         if extra:
             _shift(legs, pending, after=q.leg, by=len(extra))
-    return TaskPlan.model_validate({"command": plan.command, "legs": legs, "clarifications": pending})
+    return TaskPlan.model_validate(
+        {"command": plan.command, "legs": legs, "clarifications": pending, "notes": plan.notes}
+    )
 
 
 #: how a free-text answer to a target question becomes a command, per task class

@@ -602,6 +602,17 @@ TIME_UNITS_S: dict[str, float] = {
     "day": 86400.0,
 }
 
+TIME_OF_DAY_S: dict[str, float] = {
+    "tonight": 8 * 3600.0,
+    "overnight": 8 * 3600.0,
+    "today": 8 * 3600.0,
+    "afternoon": 4 * 3600.0,
+    "morning": 4 * 3600.0,
+    "evening": 4 * 3600.0,
+}
+"""Watch lengths for a time of day named instead of a duration ("monitor the lab tonight"): a night or a
+working day is 8 h, a morning, afternoon or evening 4 h (our estimates). These words are never the thing watched."""
+
 # --- verbs, function words ---------------------------------------------------------------------------------------
 ACT_VERBS = frozenset(
     {
@@ -870,6 +881,13 @@ FILLER = frozenset(
         "where",
         "spot",
         "now",
+        "tonight",
+        "overnight",
+        "today",
+        "tomorrow",
+        "morning",
+        "afternoon",
+        "evening",
         "still",
         "currently",
         "also",

@@ -276,6 +276,9 @@ class TaskPlan(BaseModel):
     command: str = Field("", max_length=500, description="the command as the person gave it")
     legs: list[Leg] = Field(min_length=1, max_length=6)
     clarifications: list[Question] = Field(default_factory=list, description="questions still to be answered")
+    notes: list[str] = Field(
+        default_factory=list, max_length=4, description="what the plan will not do, said with the answer"
+    )
 
     @property
     def needs_clarification(self) -> bool:
@@ -301,6 +304,7 @@ class TaskPlan(BaseModel):
             "question": q.text if q else None,
             "options": [o.model_dump(mode="json") for o in q.options] if q else [],
             "legs": [leg.model_dump(mode="json") for leg in self.legs],
+            "notes": list(self.notes),
             "clarifications": [c.model_dump(mode="json") for c in self.clarifications],
         }
 

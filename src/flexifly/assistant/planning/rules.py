@@ -314,7 +314,8 @@ def _thing(words: Sequence[Word]) -> Target | None:
 
 
 def _watch_s(words: Sequence[Word]) -> float:
-    """Watch length from "for 10 minutes", "for an hour", "the next 30 s"; ``DEFAULT_WATCH_S`` otherwise."""
+    """Watch length from "for 10 minutes", "for an hour", "the next 30 s", else a time of day ("tonight",
+    ``TIME_OF_DAY_S``); ``DEFAULT_WATCH_S`` otherwise."""
     for a, b in pairwise(words):
         unit = lx.TIME_UNITS_S.get(b.lemma) or lx.TIME_UNITS_S.get(b.raw)
         if unit is None:
@@ -327,6 +328,9 @@ def _watch_s(words: Sequence[Word]) -> float:
                 continue
         if value > 0:
             return min(float(value) * unit, 86400.0)
+    for w in words:
+        if w.lemma in lx.TIME_OF_DAY_S:
+            return lx.TIME_OF_DAY_S[w.lemma]
     return lx.DEFAULT_WATCH_S
 
 
@@ -652,6 +656,34 @@ def _payload(words: Sequence[Word]) -> str | None:
     return _noun(words)
 
 
+#: what "bring it / them" may point at: a thing the command asked to find
+_FOUND_REFERENCES = frozenset({"it", "them", "they", "those", "these", "one", "ones"})
+_HERE = frozenset({"here", "over", "back", "along", "please"})
+_CARRY_VERBS = frozenset({"bring", "fetch", "get", "carry", "take", "grab"})
+
+
+def _carry_found(seg: _Segment, legs: Sequence[Leg]) -> str | None:
+    """Why "... and bring them to me" after a find cannot be done (None when the segment is not that): the
+    drone picks nothing up, it drops what the station loads into its hatch."""
+    found = bool(legs) and legs[-1].task_class is TaskClass.ID and legs[-1].modality is Modality.CAMERA
+    if seg.act_at < 0 or not found or seg.words[seg.act_at].lemma not in _CARRY_VERBS:
+        return None
+    after = seg.words[seg.act_at + 1 :]
+    cut = next((i for i, w in enumerate(after) if w.lemma in lx.PREPOSITIONS), len(after))
+    what = [
+        w.lemma
+        for w in after[:cut]
+        if (w.lemma not in lx.PERSON_DEST or w.lemma == "them") and w.lemma not in _HERE
+    ]
+    if not what or not set(what) <= _FOUND_REFERENCES:
+        return None
+    pronoun = "it" if what == ["it"] or what == ["one"] else "them"
+    return (
+        f"I cannot bring {pronoun} to you: the drone picks nothing up, it only drops what the ground station "
+        "loads into its payload hatch (medicine, a snack, pellets)."
+    )
+
+
 def _act_of(seg: _Segment, verb_at: int) -> _Act:
     verb = seg.words[verb_at].lemma
     after = seg.words[verb_at + 1 :]
@@ -787,7 +819,10 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
         [
             w
             for w in words
-            if w.lemma not in lx.STATE_WORDS | lx.ABSENCE | lx.UNSENSED_STATES and w.raw not in lx.OCCUPANCY
+            if w.lemma not in lx.STATE_WORDS | lx.ABSENCE | lx.UNSENSED_STATES
+            and w.raw not in lx.OCCUPANCY
+            and lx.ROOMS.get(w.lemma, lx.ROOMS.get(w.raw))
+            not in room_words  # "watch the hall": where, not what
         ]
     )
     if thing is not None and thing.kind is TargetKind.PERSON:  # "is anyone in the kitchen?": the room itself
@@ -854,6 +889,7 @@ class _Builder:
         self.questions: list[Question] = []
         self.modules = modules
         self.last_sense: int | None = None
+        self.notes: list[str] = []
 
     def sense(self, s: _Sense) -> int:
         """Add one ID leg per criterion (or a pending leg and its question), or one measure leg per modality;
@@ -889,6 +925,23 @@ class _Builder:
         """Add a find, state or surveillance leg; when the segment named nothing (``leg`` None), a pending leg and
         the question what it should be about."""
         if leg is not None:
+            last = self.legs[-1] if self.legs else None
+            if (
+                task is TaskClass.SURVEILLANCE
+                and last is not None
+                and last.task_class is TaskClass.SURVEILLANCE
+                and last.modality is None
+                and self.questions
+                and self.questions[-1].leg == len(self.legs) - 1
+            ):  # "watch the hall and tell me if the cat comes in": the second clause says what to watch for
+                self.legs.pop()
+                self.questions.pop()
+                leg = leg.model_copy(
+                    update={
+                        "watch_s": max(leg.watch_s or 0.0, last.watch_s or 0.0) or None,
+                        "text": f"{last.text} and {leg.text}"[:200],
+                    }
+                )
             self.legs.append(leg)
             return
         watch = _watch_s(seg.words) if task is TaskClass.SURVEILLANCE else None
@@ -979,6 +1032,10 @@ class RulesPlanner:
             if kind not in ("sense", "measure") and pending_sense is not None:
                 b.sense(pending_sense)
                 pending_sense = None
+            if kind == "act" and (note := _carry_found(seg, b.legs)) is not None:
+                b.notes.append(note)  # "find my keys and bring them to me": find them, say why not the rest
+                prev = seg
+                continue
             if kind == "act":
                 act = _act_of(seg, seg.act_at) if seg.act_at >= 0 else self._continuation(seg, prev_act)
                 if (
@@ -1053,7 +1110,7 @@ class RulesPlanner:
                 'check a state ("is my stove still on?"), watch for an event ("tell me if any chemicals spill") '
                 'or deliver something ("bring me my medicine")'
             )
-        plan = TaskPlan(command=text, legs=b.legs, clarifications=b.questions)
+        plan = TaskPlan(command=text, legs=b.legs, clarifications=b.questions, notes=b.notes)
         return check_modules(plan, self.modules) if self.modules is not None else plan
 
     @staticmethod
