@@ -26,3 +26,19 @@ def test_watch_execution_time_is_the_response_and_other_tasks_fly() -> None:
     assert mixed.execution_time_s == pytest.approx((50.5 + 40.5) / 2)
     assert mixed.response_time_s is None
     assert macro_performance([watch]).execution_time_s == pytest.approx(50.5)
+
+
+def test_execution_time_ends_at_the_answer_and_until_docked_adds_the_flight_home() -> None:
+    from dataclasses import replace
+
+    find = performance([replace(_rec(30.0), return_s=10.0), replace(_rec(50.0), return_s=14.0)])
+    assert find.return_s == pytest.approx(12.0) and find.drone_time_s == pytest.approx(40.0)
+    assert find.execution_time_s == pytest.approx(0.5 + 40.0 - 12.0)
+    assert find.until_docked_s == pytest.approx(40.5)
+    watch = performance([replace(_rec(500.0, 40.0), return_s=0.0)])
+    assert watch.until_docked_s == pytest.approx(watch.execution_time_s)  # a watch's alert: nothing to add
+    both = macro_performance([find, watch])
+    assert both.execution_time_s == pytest.approx((28.5 + 40.5) / 2)
+    assert both.until_docked_s == pytest.approx((40.5 + 40.5) / 2)
+    d = find.as_dict()
+    assert d["return_s"] == 12.0 and d["until_docked_s"] == 40.5 and d["execution_time_s"] == 28.5

@@ -144,7 +144,7 @@ def performance_table(doc: dict[str, Any]) -> str:
         members = [s for s in scs if SENSING.get(s) == cls]
         if not members:
             continue
-        lines.append(f"| **{title}** |" + " |" * 10)
+        lines.append(f"| **{title}** |" + " |" * 9)
         for s in members:
             row(s, SCENARIO_TITLES[s], scs[s])
         row(cls, f"**Average ({cls})**", perf["classes"].get(cls))
@@ -152,15 +152,15 @@ def performance_table(doc: dict[str, Any]) -> str:
         row("all", "**Average (all sensing)**", perf.get("average"))
     extra = [s for s in scs if s in ACTUATION or s in MIDMISSION]
     if extra:
-        lines.append("| **Actuation and mid-mission (not in the seed's table)** |" + " |" * 10)
+        lines.append("| **Actuation and mid-mission (not in the seed's table)** |" + " |" * 9)
         for s in extra:
             row(s, SCENARIO_TITLES[s], scs[s])
     lines.append("")
     lines.append(
         "Watches (food burning, chemical spill) last as long as asked, so their execution time is model time + "
         "the response time from the event to the alert; their drone time is the whole watch's flying. "
-        "Execution time ends when the answer goes out: the drone then hovers at its last point no longer and flies "
-        "home; *until docked* counts that flight and the landing too."
+        "Execution time ends when the answer goes out, at the last reading, close-up or drop; *until docked* adds the "
+        "flight home and the landing after it."
     )
     return "\n".join(lines)
 
@@ -333,7 +333,8 @@ def results_markdown(doc: dict[str, Any], segmentation: dict[str, Any] | None = 
         "over a scenario's trials; accuracy = fraction of trials judged correct; averages are macro means over "
         "scenarios like the seed's. Model time is measured wall-clock time of the simulated models and segmentation "
         "on this machine; drone time is simulated flight time (the drone is localised by the camera-localisation "
-        "error model measured by `flexifly bench localization`).",
+        "error model measured by `flexifly bench localization`); execution time ends when the answer goes out "
+        "(the drone then flies home: *until docked*).",
         "",
         '## End-to-end performance (seed: Table "Summary of end-to-end performance")',
     ]
