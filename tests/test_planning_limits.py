@@ -118,3 +118,13 @@ def test_a_time_of_day_sets_the_watch_and_is_never_the_thing_watched(command: st
     assert leg.watch_s == watch_s
     assert all(t.label not in {"tonight", "afternoon"} for t in leg.targets)
     assert RulesPlanner().plan("tell me if the food burns in the next 10 minutes").legs[0].watch_s == 600.0
+
+
+def test_a_question_mark_ends_a_sentence() -> None:
+    """ "where are my keys? bring them here" is two sentences (the second was swallowed by the first)."""
+    plan = RulesPlanner().plan("where are my keys? bring them here")
+    assert [leg.task_class.value for leg in plan.legs] == ["id"] and plan.notes
+    (leg,) = RulesPlanner().plan("where's my phone?? I can't find it").legs  # "it" is the phone, not a "not"
+    assert [t.label for t in leg.targets] == ["phone"]
+    two = RulesPlanner().plan("is the stove on? is the faucet running?").legs
+    assert [t.label for leg in two for t in leg.targets][:1] == ["stove"] and len(two) == 2

@@ -282,6 +282,7 @@ def _noun(words: Sequence[Word]) -> str | None:
             or w.lemma in lx.DETERMINERS
             or w.raw in lx.FILLER
             or w.lemma in lx.FIND_WORDS
+            or w.lemma in _NEGATIONS  # "I can't find it": nothing named
         ):
             continue
         if (
@@ -659,6 +660,7 @@ def _payload(words: Sequence[Word]) -> str | None:
 #: what "bring it / them" may point at: a thing the command asked to find
 _FOUND_REFERENCES = frozenset({"it", "them", "they", "those", "these", "one", "ones"})
 _HERE = frozenset({"here", "over", "back", "along", "please"})
+_NEGATIONS = frozenset({"not", "no", "never"})
 _CARRY_VERBS = frozenset({"bring", "fetch", "get", "carry", "take", "grab"})
 
 

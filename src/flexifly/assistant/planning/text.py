@@ -95,6 +95,7 @@ def normalise(text: str) -> str:
         s = re.sub(rf"\b{re.escape(short)}", long, s)
     s = re.sub(r"(\w)'s\b", r"\1", s)  # possessive: "mom's" -> "mom"
     s = re.sub(r"pm\s*2[.,]\s*5", "pm25", s)
+    s = re.sub(r"[?!;]", " . ", s)  # a question or exclamation ends a sentence, as a full stop does
     s = re.sub(r"[^a-z0-9.\s]", " ", s)
     s = re.sub(r"(?<!\d)\.|\.(?!\d)", " . ", s)
     s = " " + re.sub(r"\s+", " ", s).strip() + " "
