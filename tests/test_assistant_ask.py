@@ -161,3 +161,25 @@ def test_a_seat_somebody_sits_on_is_neither_an_answer_nor_flown_to() -> None:
         ((x - a) ** 2 + (y - b) ** 2) ** 0.5 >= OCCUPIED_RADIUS_M for x, y in flown for a, b in sitting
     )
     assert result.ground_truth is not None and trial.truth.targets[0] in {s.id for s in free}
+
+
+def test_the_drone_comes_home_even_when_the_answer_fails_while_it_hovers(monkeypatch) -> None:
+    """The drone is parked at its last point while the answer is made; an error then still brings it back."""
+    import flexifly.assistant.session as session_module
+    from flexifly.errors import FlexiFlyError
+
+    seen: dict[str, bool] = {}
+
+    def broken_score(*args, **kwargs):
+        seen["flying"] = session.space.drone.flying
+        raise FlexiFlyError("scoring broke")
+
+    monkeypatch.setattr(session_module, "score", broken_score)
+    session = Session("office", seed=2)
+    result = session.ask("is my stove still on?")
+    assert seen == {"flying": True}  # the error came while the drone hovered at its last point
+    assert result.status == "failed" and "scoring broke" in result.answer
+    assert not session.space.drone.flying and session.state().drone.flying is False
+    pad = session.space.station.pad
+    pose = session.space.drone.pose()
+    assert abs(pose.x_m - pad.x_m) < 0.1 and abs(pose.y_m - pad.y_m) < 0.1  # docked on the pad, not landed away
