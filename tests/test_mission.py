@@ -310,6 +310,10 @@ def test_bench_cli_json(tmp_path) -> None:
     assert doc["landing"]["grooved"]["max_offset_m"] >= doc["landing"]["plain"]["max_offset_m"]
     assert doc["swap_time_median_s"] <= 15 and doc["swap_success_rate"] >= 0.95
     assert (tmp_path / "drone_mission.png").stat().st_size > 10_000
+    # planned tours and open paths never lose to closest-first (exact up to 12 points)
+    assert 0.5 < doc["route_length_vs_nearest"] <= 1.0 and 0.5 < doc["route_open_length_vs_nearest"] <= 1.0
+    opened = [r["open_length_ratio"] for r in doc["route_by_layout"].values() if r["open_length_ratio"]]
+    assert opened and all(r <= 1.0 for r in opened)
 
 
 def test_a_point_that_brings_the_drone_down_on_the_pad_ends_docked_not_in_a_crash() -> None:

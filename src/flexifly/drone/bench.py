@@ -6,6 +6,7 @@ Everything is measured on the simulators (:mod:`flexifly.drone.sim`, :mod:`flexi
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from typing import Any
@@ -153,7 +154,14 @@ def layout_routes(layout: Any, hops: Any, model: Any) -> dict[str, Any]:
     Lengths (m) and flight times between the points (s, stop-to-stop hops from the simulated dynamics, a stop at
     every no-fly corner) for both; ``sortie_time_ratio`` adds what both orders share (take-off, landing, the climb
     to and descent from each point's height, settling and sensing dwell)."""
-    from flexifly.mission.route import FlightSpace, Objective, time_matrix, tour_cost
+    from flexifly.mission.route import (
+        FlightSpace,
+        Objective,
+        distance_matrix,
+        solve_open_path,
+        time_matrix,
+        tour_cost,
+    )
 
     cruise = layout.start_m[2]
     pts = [(x, y, cruise) for x, y, _ in layout.points_m]
@@ -172,8 +180,14 @@ def layout_routes(layout: Any, hops: Any, model: Any) -> dict[str, Any]:
             for _, _, z in layout.points_m
         )
     )
+    d = distance_matrix([layout.start_m, *pts], space)
+    opened = solve_open_path(d)
+    nn_open = tour_cost(d, nn.order) - d[nn.order[-1] + 1, 0] if nn.order else 0.0
+    open_m = None if opened is None else float(sum(d[a, b] for a, b in itertools.pairwise(opened[:-1])))
     return {
         "n": len(pts),
+        # the last sortie ends where the answer is ready: shortest open path vs closest-first (no way back)
+        "open_length_ratio": None if open_m is None or nn_open <= 0 else round(open_m / nn_open, 3),
         "nearest_m": round(nn.length_m, 2),
         "planned_m": round(by_length.length_m, 2),
         "length_ratio": round(by_length.length_m / nn.length_m, 3),
@@ -228,8 +242,10 @@ def route_layouts(seed: int, quick: bool) -> dict[str, Any]:
                 for key in ("length_ratio", "time_ratio", "sortie_time_ratio")
             } | {"subsets_length_ratio": round(float(np.mean(subs)), 3) if subs else None}
     rows = list(per_layout.values())
+    opened = [r["open_length_ratio"] for r in rows if r["open_length_ratio"] is not None]
     return {
         "length_ratio": round(float(np.mean([r["length_ratio"] for r in rows])), 3),
+        "open_length_ratio": round(float(np.mean(opened)), 3) if opened else None,
         "time_ratio": round(float(np.mean([r["time_ratio"] for r in rows])), 3),
         "sortie_time_ratio": round(float(np.mean([r["sortie_time_ratio"] for r in rows])), 3),
         "by_family": families,
@@ -374,6 +390,8 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         "drop_offset_median_m": round(float(np.median(drops)), 4),
         # tours on the built-in spaces' real candidate sets (those with >= 5 points); random points under *_random
         "route_length_vs_nearest": routes["length_ratio"],
+        # the command's last sortie (open path to the answer), layouts of <= 12 points
+        "route_open_length_vs_nearest": routes["open_length_ratio"],
         "route_time_vs_nearest": routes["time_ratio"],
         "route_sortie_time_vs_nearest": routes["sortie_time_ratio"],
         "route_by_family": routes["by_family"],
