@@ -182,4 +182,6 @@ def test_the_drone_comes_home_even_when_the_answer_fails_while_it_hovers(monkeyp
     assert not session.space.drone.flying and session.state().drone.flying is False
     pad = session.space.station.pad
     pose = session.space.drone.pose()
-    assert abs(pose.x_m - pad.x_m) < 0.1 and abs(pose.y_m - pad.y_m) < 0.1  # docked on the pad, not landed away
+    assert (
+        abs(pose.x_m - pad.x_m) < 0.1 and abs(pose.y_m - pad.y_m) < 0.1
+    )  # docked on the pad, not landed away
