@@ -185,3 +185,30 @@ def test_the_drone_comes_home_even_when_the_answer_fails_while_it_hovers(monkeyp
     assert (
         abs(pose.x_m - pad.x_m) < 0.1 and abs(pose.y_m - pad.y_m) < 0.1
     )  # docked on the pad, not landed away
+
+
+def test_a_failed_flight_back_after_the_answer_lands_the_drone_and_says_where(monkeypatch) -> None:
+    """The drone cannot fly home after the answer went out (its hops stop arriving): it lands where it is, and the
+    stored answer and the last event say so."""
+    import flexifly.assistant.session as session_module
+    from flexifly.drone.base import MoveResult
+
+    session = Session("office", seed=2)
+    real_score = session_module.score
+
+    def score_then_stick(*args, **kwargs):
+        drone = session.space.drone  # the staged trial's drone, hovering at its last point
+
+        def stuck_go_to(x_m: float, y_m: float, z_m: float, yaw_deg: float = 0.0) -> MoveResult:
+            return MoveResult(False, drone.pose(), 1.0, None)
+
+        monkeypatch.setattr(drone, "go_to", stuck_go_to)  # from the answer on, no hop arrives
+        return real_score(*args, **kwargs)
+
+    monkeypatch.setattr(session_module, "score", score_then_stick)
+    events = []
+    result = session.ask("is my stove still on?", on_event=events.append)
+    assert result.status == "answered" and result.ground_truth is not None and result.ground_truth["correct"]
+    assert "could not get back onto the station (landed_away)" in result.answer
+    assert not session.space.drone.flying
+    assert events[-1].kind is EventKind.STATUS and events[-1].data["answer"] == result.answer

@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from flexifly.drone.base import PadPose
+from flexifly.drone.base import MoveResult, PadPose
 from flexifly.drone.sensors import Series
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import SlotContent
@@ -276,6 +276,38 @@ def test_parked_mission_still_returns_at_once_on_low_battery_or_cancel() -> None
     )  # fmt: skip
     res = ex.run(plan_mission([Leg("light", LegKind.SENSE, ts[:3], (Quantity.LIGHT,))], PAD))
     assert res.final_state is FinalState.DOCKED and not drone.flying
+
+
+class _StuckDrone(SimDrone):
+    """A simulated drone whose hops stop arriving once ``stuck`` is set (a motor or a localisation fault that
+    the flight controller cannot overcome): the way back cannot be flown."""
+
+    stuck = False
+
+    def go_to(self, x_m: float, y_m: float, z_m: float, yaw_deg: float = 0.0):
+        if self.stuck:
+            return MoveResult(False, self.pose(), 1.0, None)
+        return super().go_to(x_m, y_m, z_m, yaw_deg)
+
+
+@pytest.mark.parametrize("park", [False, True])
+def test_a_way_back_that_cannot_be_flown_lands_the_drone_where_it_is(park: bool) -> None:
+    ts = (Target("a", 2.0, 2.0), Target("b", 3.5, 2.5))
+    drone = _StuckDrone(PAD, HotSpot(), seed=7)
+    seen: list[str] = []
+
+    def on_point(p) -> None:
+        seen.append(p.target.id)
+        drone.stuck = len(seen) == len(ts)
+
+    ex = MissionExecutor(drone, SimStation(PAD, "grooved", seed=7), on_point=on_point, park=park)
+    res = ex.run(plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD))
+    if park:
+        assert res.final_state is FinalState.HOVERING and drone.flying
+        res = ex.return_home()
+    assert res.final_state is FinalState.LANDED_AWAY and not drone.flying
+    assert any(f.kind is FaultKind.LANDING_FAILED and "fly back" in f.detail for f in res.faults)
+    assert len(res.done()) == 2 and res.status is MissionStatus.ABORTED  # what was measured is kept
 
 
 def test_bench_cli_json(tmp_path) -> None:

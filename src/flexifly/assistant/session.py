@@ -29,6 +29,7 @@ from flexifly.assistant.status import Facts, rack_modalities, topic_of
 from flexifly.assistant.status import answer as answer_status
 from flexifly.assistant.truth import score
 from flexifly.errors import ConfigError, FlexiFlyError
+from flexifly.mission.result import FinalState
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
 from flexifly.world.catalog import OBJECT_CLASSES
 from flexifly.world.generator import TASKS, Trial, make_trial
@@ -330,7 +331,10 @@ class Session:
             )
             self.store.update_mission(mid, status, plan=result.plan, result=result.model_dump(mode="json"))
         if result.answered_early:  # the answer went out before the flight back: now say the drone is home
-            emit(EventKind.STATUS, {"status": result.status, "return_s": round(result.return_s, 2)})
+            emit(
+                EventKind.STATUS,
+                {"status": result.status, "return_s": round(result.return_s, 2), "answer": result.answer},
+            )
         else:
             emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer})
         return result
@@ -478,6 +482,13 @@ class Session:
             ctx.home()
         if result.answered_early:
             result.return_s = ctx.drone_time_s - answered_drone_s
+            last = ctx.missions[-1]
+            if last.final_state is not FinalState.DOCKED:  # the flight back failed: say where the drone is
+                pose = space.drone.pose()
+                result.answer += (
+                    f" The drone could not get back onto the station ({last.final_state.value}); it is at "
+                    f"({pose.x_m:.1f}, {pose.y_m:.1f}) m."
+                )
         result.drone_time_s = ctx.drone_time_s
         result.sim_time_s = space.drone.clock.now_s() - t0
         self._paths[mid] = [(x, y) for m in ctx.missions for _, x, y, _ in m.path]

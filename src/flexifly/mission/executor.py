@@ -187,6 +187,19 @@ class MissionExecutor:
         finally:
             self._returning = False
 
+    def _safe_return(self) -> None:
+        """:meth:`_return_and_land`; when the way back cannot be flown (a hop that never arrives), land where the
+        drone is rather than leave it hovering."""
+        try:
+            self._return_and_land()
+        except HardwareError as exc:
+            self._fault(FaultKind.LANDING_FAILED, f"could not fly back to the station: {exc}")
+            if self.drone.flying:
+                self.drone.land_here()
+                self._trace()
+            self._airborne = False
+            raise _Stop(FinalState.LANDED_AWAY) from exc
+
     def _land_at_station(self) -> None:
         pad = self.station.pad
         self._travel(Target("pad", pad.x_m, pad.y_m), self._plan.cruise_z_m)
@@ -337,7 +350,7 @@ class MissionExecutor:
                     if self._goal_reached():
                         raise _Done
                     return
-                self._return_and_land()
+                self._safe_return()
                 if self._goal_reached():
                     raise _Done
                 if self._cancelled():
@@ -420,7 +433,7 @@ class MissionExecutor:
             self._parked = False
             self._final = FinalState.DOCKED
             try:
-                self._return_and_land()
+                self._safe_return()
             except _Stop as stop:
                 self._final, self._stopped = stop.state, True
         return self._result(self._final)
