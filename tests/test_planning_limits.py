@@ -128,3 +128,33 @@ def test_a_question_mark_ends_a_sentence() -> None:
     assert [t.label for t in leg.targets] == ["phone"]
     two = RulesPlanner().plan("is the stove on? is the faucet running?").legs
     assert [t.label for leg in two for t in leg.targets][:1] == ["stove"] and len(two) == 2
+
+
+@pytest.mark.parametrize(
+    ("command", "payload", "to"),
+    [
+        ("give the cat some food", "food", ["cat"]),
+        ("feed the dog", "food", ["dog"]),
+        ("feed the cat with the pellets", "pellets", ["cat"]),
+        ("bring the dog a treat", "snack", ["dog"]),
+        ("bring the cat food to the kitchen", "cat food", None),  # cat food, to a place
+    ],
+)
+def test_an_animal_after_a_give_verb_receives_the_delivery(
+    command: str, payload: str, to: list | None
+) -> None:
+    (leg,) = RulesPlanner().plan(command).legs
+    assert leg.task_class.value == "actuation" and leg.payload == payload
+    labels = [t.label for t in leg.targets]
+    assert labels == to if to is not None else "cat" not in labels
+    with pytest.raises(PlanError, match="whom should I feed"):
+        RulesPlanner().plan("feed me")
+
+
+def test_food_the_station_does_not_hold_is_said_before_anything_flies() -> None:
+    from flexifly.assistant.session import Session
+
+    result = Session("office", seed=0, stage=False).ask("give the cat some food")
+    assert (
+        result.status == "failed" and "cannot deliver the food" in result.answer and result.sim_time_s == 0.0
+    )

@@ -280,6 +280,9 @@ OBJECTS: dict[str, str] = _expand(
 )
 """Objects to find with the camera: {synonym: canonical name given to the detector}."""
 
+ANIMALS = frozenset({"cat", "dog"})
+"""Objects that can receive a delivery ("give the cat some food"): the cameras find them as the destination."""
+
 PEOPLE = frozenset(
     {
         "someone",
@@ -616,6 +619,7 @@ working day is 8 h, a morning, afternoon or evening 4 h (our estimates). These w
 # --- verbs, function words ---------------------------------------------------------------------------------------
 ACT_VERBS = frozenset(
     {
+        "feed",  # "feed the cat": food to the animal
         "bring",
         "deliver",
         "fetch",

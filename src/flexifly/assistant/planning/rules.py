@@ -698,6 +698,17 @@ def _act_of(seg: _Segment, verb_at: int) -> _Act:
     person = False
     payload_words: list[Word] = []
     dest: list[Word] | None = None
+    lead = next((i for i, w in enumerate(after) if w.lemma not in lx.DETERMINERS), len(after))
+    animal = lx.OBJECTS.get(after[lead].lemma) if lead < len(after) else None
+    rest = after[lead + 1 :]
+    if animal in lx.ANIMALS and not any(w.lemma in lx.PREPOSITIONS - {"with"} for w in rest):
+        # "give the cat some food", "feed the dog (with its pellets)": the animal receives it ("bring the cat
+        # food to the kitchen" is cat food to a place)
+        payload = _payload([w for w in rest if w.lemma != "with"]) or ("food" if verb == "feed" else None)
+        if payload is not None:
+            return _Act(payload, [Target(label=animal, kind=TargetKind.OBJECT)], None, False, seg.text)
+    if verb == "feed":
+        raise PlanError('whom should I feed? name the animal, e.g. "feed the cat"')
     for i, w in enumerate(after):
         nxt = after[i + 1].lemma if i + 1 < len(after) else ""
         if not payload_words and w.lemma in lx.PERSON_DEST and (w.lemma != "her" or nxt in lx.DETERMINERS):
