@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -150,9 +148,7 @@ def test_choice_uses_the_floor_plan_only_and_is_cached(office: World, office_fra
     other = World(office.scenario.model_copy(update={"objects": kept}))
     b = _stitch(other, _frames(other))
     assert a.provenance is b.provenance  # the same cached layout: objects never decide which camera is used
-    t0 = time.perf_counter()
-    _stitch(office, office_frames)
-    assert time.perf_counter() - t0 < 0.5  # ~30 ms for 6 frames with the cached maps
+    assert _stitch(office, office_frames).provenance is a.provenance  # speed: `flexifly bench render-speed`
     cams = office.scenario.cameras
     # nearest to straight down where nothing is in the way: the open floor under each camera is its own
     for i, m in enumerate(cams):

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import cv2
 import numpy as np
 import pytest
@@ -22,7 +20,7 @@ def office() -> World:
     return World.load("office")
 
 
-def test_render_deterministic_fast_and_labelled(office: World) -> None:
+def test_render_deterministic_and_labelled(office: World) -> None:
     pose = DronePose(2.6, 2.1, 1.0, 30.0)
     a = SimScene(office, drone=pose, seed=3).cameras()[0]
     b = SimScene(office, drone=pose, seed=3).cameras()[0]
@@ -31,10 +29,7 @@ def test_render_deterministic_fast_and_labelled(office: World) -> None:
     fa, fb = a.read(), b.read()
     assert fa.image.shape == (720, 1280, 3) and fa.image.dtype == np.uint8
     assert np.array_equal(fa.image, fb.image)
-    t0 = time.perf_counter()
-    a.renderer._render_static(0.0, 0.0)  # the whole static scene, from scratch
-    a.read()
-    assert time.perf_counter() - t0 < 1.0
+    # speed (static layer from scratch vs cached, frame with the drone): `flexifly bench render-speed`
     kinds = {fa.labels.info[i].kind for i in np.unique(fa.labels.labels) if i}
     assert {"furniture", "object", "drone"} <= kinds
     assert set(detect_markers(make_detector(), fa.image)) == {0, 1, 2, 3}
