@@ -19,6 +19,10 @@ from flexifly.world.catalog import OBJECT_CLASSES
         ("is there anything on the table?", ["table"]),
         ("what is lying on the sofa", ["sofa"]),
         ("what do you see?", []),
+        ("what is in the living room?", ["living room"]),  # was a search for a "livingroom"
+        ("look around the living room", ["living room"]),
+        ("look around the kitchen and tell me what you see", ["stove", "counter", "sink"]),  # one description
+        ("describe the living room", ["living room"]),
     ],
 )
 def test_describe_legs(command: str, targets: list[str]) -> None:
@@ -87,3 +91,13 @@ def test_a_numbered_item_is_that_item() -> None:
     result = Session("lab", seed=0, stage=False).ask("what is on bench 2?")
     (out,) = result.legs
     assert [loc.label for loc in out.locations] == ["bench 2"] and "bench 1" not in out.summary
+
+
+def test_a_room_is_described_by_what_lies_on_its_furniture() -> None:
+    """ "what do you see in the bedroom?" said "This space has no bedroom" in a flat with one."""
+    result = Session("home", seed=0, stage=False).ask("what do you see in the bedroom", system="camera")
+    assert result.status == "answered" and "no bedroom" not in result.answer
+    assert (
+        "on the desk" in result.answer and "laptop" in result.answer
+    )  # the bedroom desk holds laptop1, lamp1
+    assert "remote" not in result.answer  # on the living room's coffee table

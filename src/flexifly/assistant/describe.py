@@ -19,6 +19,7 @@ from flexifly.assistant.execute import (
     count_of,
     item_name,
     leg_outcome,
+    room_matches,
     surface_views,
 )
 from flexifly.assistant.planning.plan import Leg
@@ -170,8 +171,13 @@ def run_describe(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     for t in leg.targets:
         one = [f for f in furniture if f.id == t.label.replace(" ", "")]  # "bench 2" is the item bench2
         kind = _kinds(ctx, t.label)
+        rooms = [r for r in ctx.space.world.scenario.rooms if room_matches(r, t.label)]
         if one:
             items += [f for f in one if f not in items]
+        elif kind is None and rooms:  # "what is in the living room?": every item of furniture in it
+            items += [
+                f for f in furniture if any(r.rect.contains(*f.center) for r in rooms) and f not in items
+            ]
         elif kind is None:
             missing.append(f"This space has no {t.label}.")
         else:

@@ -533,7 +533,12 @@ def _describes(words: Sequence[Word], start: str | None) -> bool:
         return True
     if any(w.lemma in lx.OBJECTS or w.lemma in lx.MEASURE_NOUNS or w.lemma in lx.CRITERIA for w in words):
         return False
-    placed = bool(has & {"on", "at", "under", "in"}) and any(w.lemma in lx.FURNITURE for w in words)
+    room = any(lx.ROOMS.get(w.lemma) or lx.ROOMS.get(w.raw) for w in words)
+    if room and "around" in has and has & {"look", "see"}:
+        return True  # "look around the living room": what is there
+    placed = (bool(has & {"on", "at", "under", "in"}) and any(w.lemma in lx.FURNITURE for w in words)) or (
+        "in" in has and room  # "what is in the living room?"
+    )
     seeing = bool(has & {"see", "there"})
     if start in {"what", "whats"} or (start in {"tell", "show"} and has & {"what", "whats"}):
         return placed or (seeing and "where" not in has)  # "tell me what's on the lab bench"
@@ -1096,6 +1101,11 @@ class RulesPlanner:
                     pending_sense = m if m.pairs else None
             elif kind == "describe":
                 places = [t for t in _places(seg.words) if t.label in lx.FURNITURE or " " in t.label]
+                places = places or _rooms_named(seg.words)  # "what is in the living room?": that room
+                last = b.legs[-1] if b.legs else None
+                if not places and last is not None and last.decision is Decision.DESCRIBE:
+                    prev = seg
+                    continue  # "look around the kitchen and tell me what you see": the same description
                 b.legs.append(
                     Leg(
                         task_class=TaskClass.STATE,
