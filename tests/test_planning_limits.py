@@ -158,3 +158,16 @@ def test_food_the_station_does_not_hold_is_said_before_anything_flies() -> None:
     assert (
         result.status == "failed" and "cannot deliver the food" in result.answer and result.sim_time_s == 0.0
     )
+
+
+@pytest.mark.parametrize("command", ["is the water running in the kitchen", "is the water on?"])
+def test_running_water_is_the_tap(command: str) -> None:
+    """ "is the water running?" asked what to check; it is the faucet check (humidity above ambient)."""
+    (leg,) = RulesPlanner().plan(command).legs
+    assert (leg.task_class.value, leg.modality.value, leg.decision.value) == (
+        "state",
+        "humidity",
+        "above_ambient",
+    )
+    assert [t.label for t in leg.targets][:2] == ["faucet", "sink"]
+    assert RulesPlanner().plan("water the plants").legs[0].payload == "water"

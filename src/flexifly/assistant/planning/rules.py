@@ -666,6 +666,7 @@ def _payload(words: Sequence[Word]) -> str | None:
 _FOUND_REFERENCES = frozenset({"it", "them", "they", "those", "these", "one", "ones"})
 _HERE = frozenset({"here", "over", "back", "along", "please"})
 _NEGATIONS = frozenset({"not", "no", "never"})
+_RUNNING = frozenset({"running", "run", "runs", "flowing", "on"})
 _CARRY_VERBS = frozenset({"bring", "fetch", "get", "carry", "take", "grab"})
 
 
@@ -779,6 +780,9 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
     cond = next((lx.EVENTS[w.lemma] for w in words if w.lemma in lx.EVENTS), None)
     if cond is None and not _state_object_is_a_place(words):
         cond = next((lx.STATE_OBJECTS[w.lemma] for w in words if w.lemma in lx.STATE_OBJECTS), None)
+    lemmas = {w.lemma for w in words}
+    if cond is None and "water" in lemmas and lemmas & _RUNNING:  # "is the water running?": the tap
+        cond = lx.STATE_OBJECTS["faucet"]
     if cond is not None:
         targets = [Target(label=t) for t in cond.targets]
         if cond in lx.EVENTS.values() and named:
