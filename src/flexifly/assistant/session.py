@@ -22,7 +22,7 @@ from flexifly.assistant.describe import run_describe
 from flexifly.assistant.measure import compares_rooms, run_measure, run_rooms
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, ask_spot, create_planner, resolve
-from flexifly.assistant.planning.plan import Decision, Modality, TaskClass
+from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
 from flexifly.assistant.space import Devices, SimSpace, Space, build_space
 from flexifly.assistant.status import Facts, rack_modalities, topic_of
@@ -138,6 +138,20 @@ def task_for(plan: TaskPlan) -> str | None:
     ):
         return "medicine"  # a named place: the poison trial picks its own, so the command runs unscored
     return None
+
+
+def _group_end(legs: Sequence[Leg], i: int) -> int:
+    """The last index of the legs run with ``legs[i]``: rooms compared one after another, or sensing legs over
+    the same targets (one flight reads them all); ``i`` itself for any other leg."""
+    leg, end = legs[i], i
+    if not ex.is_sense_id(leg):
+        return end
+    rooms = compares_rooms(leg)
+    while end + 1 < len(legs) and ex.is_sense_id(nxt := legs[end + 1]):
+        if rooms != compares_rooms(nxt) or (not rooms and nxt.targets != leg.targets):
+            break
+        end += 1
+    return end
 
 
 class Session:
@@ -412,44 +426,31 @@ class Session:
                 leg = legs[i]
                 if ctx.cancelled():
                     break
+                end = _group_end(legs, i)  # sensing legs read in one flight run together
+                group = [(j, legs[j]) for j in range(i, end + 1)]
+                ctx.last_leg = end == len(legs) - 1
                 if ex.is_sense_id(leg) and compares_rooms(leg):
-                    group = [(i, leg)]
-                    while i + 1 < len(legs) and ex.is_sense_id(legs[i + 1]) and compares_rooms(legs[i + 1]):
-                        i += 1
-                        group.append((i, legs[i]))
-                    ctx.last_leg = i == len(legs) - 1
-                    outcomes.extend(run_rooms(ctx, group[0][0], group))
+                    outcomes.extend(run_rooms(ctx, i, group))
                 elif ex.is_sense_id(leg):
-                    group = [(i, leg)]
-                    while (
-                        i + 1 < len(legs)
-                        and ex.is_sense_id(legs[i + 1])
-                        and legs[i + 1].targets == leg.targets
-                    ):
-                        i += 1
-                        group.append((i, legs[i]))
-                    ctx.last_leg = i == len(legs) - 1
-                    outcomes.extend(ex.run_sense_id(ctx, group[0][0], group))
+                    outcomes.extend(ex.run_sense_id(ctx, i, group))
+                elif leg.task_class is TaskClass.ID:
+                    outcomes.append(ex.run_find(ctx, i, leg))
+                elif leg.decision is Decision.DESCRIBE:
+                    outcomes.append(run_describe(ctx, i, leg))
+                elif leg.decision is Decision.MEASURE:
+                    outcomes.append(run_measure(ctx, i, leg))
+                elif leg.task_class is TaskClass.STATE:
+                    outcomes.append(ex.run_state(ctx, i, leg))
+                elif leg.task_class is TaskClass.SURVEILLANCE:
+                    outcomes.append(ex.run_surveillance(ctx, i, leg))
                 else:
-                    ctx.last_leg = i == len(legs) - 1
-                    if leg.task_class is TaskClass.ID:
-                        outcomes.append(ex.run_find(ctx, i, leg))
-                    elif leg.decision is Decision.DESCRIBE:
-                        outcomes.append(run_describe(ctx, i, leg))
-                    elif leg.decision is Decision.MEASURE:
-                        outcomes.append(run_measure(ctx, i, leg))
-                    elif leg.task_class is TaskClass.STATE:
-                        outcomes.append(ex.run_state(ctx, i, leg))
-                    elif leg.task_class is TaskClass.SURVEILLANCE:
-                        outcomes.append(ex.run_surveillance(ctx, i, leg))
-                    else:
-                        spot = self._destination(ctx, plan, i, outcomes, answers)
-                        if isinstance(spot, AskResult):
-                            spot.mission_id, spot.command, spot.system = mid, command, system
-                            emit(EventKind.QUESTION, spot.question or {})
-                            return spot
-                        outcomes.append(ex.run_delivery(ctx, i, leg, spot))
-                i += 1
+                    spot = self._destination(ctx, plan, i, outcomes, answers)
+                    if isinstance(spot, AskResult):
+                        spot.mission_id, spot.command, spot.system = mid, command, system
+                        emit(EventKind.QUESTION, spot.question or {})
+                        return spot
+                    outcomes.append(ex.run_delivery(ctx, i, leg, spot))
+                i = end + 1
             cancelled = ctx.cancelled()
             locations = [loc for o in outcomes for loc in o.locations]
             answer = " ".join([*(o.summary for o in outcomes), *plan.notes])

@@ -423,7 +423,7 @@ class MissionExecutor:
                             )
                         )
         self._stopped, self._goal, self._final = stopped, goal, final
-        return self._result(final)
+        return self._result()
 
     def return_home(self) -> MissionResult:
         """Fly a parked mission's drone back to the pad and land it; the whole mission's result (return included).
@@ -436,9 +436,9 @@ class MissionExecutor:
                 self._safe_return()
             except _Stop as stop:
                 self._final, self._stopped = stop.state, True
-        return self._result(self._final)
+        return self._result()
 
-    def _result(self, final: FinalState) -> MissionResult:
+    def _result(self) -> MissionResult:
         # a point interrupted (e.g. by a low battery) and redone later counts once, as done
         wanted = {(p.leg, p.target.id) for p in self._points}
         done = {(p.leg, p.target.id) for p in self._points if p.status is PointStatus.DONE}
@@ -452,7 +452,7 @@ class MissionExecutor:
             status = MissionStatus.PARTIAL
         return MissionResult(
             status=status,
-            final_state=final,
+            final_state=self._final,
             points=tuple(self._points),
             faults=tuple(self._faults),
             swaps=tuple(self._swaps),

@@ -211,7 +211,7 @@ def split_sorties(
 
     look_m = (model.arrive_s + model.dwell_s(module, quantities)) * model.cruise_speed_m_s
 
-    search = any(t.find_probability > 0 for t in targets)
+    search = is_search(targets)
 
     def build(ts: Sequence[Target], sub: np.ndarray, seq: Sequence[int]) -> Sortie:
         order = [i - 1 for i in seq[1:-1]]
@@ -226,30 +226,38 @@ def split_sorties(
         )
         return Sortie(ordered, length, duration, duration * power)
 
-    def estimate(
-        ts: Sequence[Target], trial: bool = False, keep_order: bool = False, last: bool = False
-    ) -> Sortie:
+    def tour(
+        ts: Sequence[Target], trial: bool = False, keep_order: bool = False
+    ) -> tuple[np.ndarray, list[int]]:
+        """The distances among the station and ``ts`` and the closed node sequence to fly them in."""
         nodes = [0, *(index[id(t)] for t in ts)]
         sub = d[np.ix_(nodes, nodes)]
         if keep_order:  # a search's trial cut: its share of the whole search order, most likely spots first
-            seq = [*range(len(nodes)), 0]
-        elif search:  # the order that finds soonest on average (a look costs its time in metres)
-            seq, _ = search_order(sub, [t.find_probability for t in ts], look_m)
-        else:
-            seq, _ = solve_tour(sub, exact_max=12, kicks=0 if trial else None)
+            return sub, [*range(len(nodes)), 0]
+        if search:  # the order that finds soonest on average (a look costs its time in metres)
+            return sub, search_order(sub, [t.find_probability for t in ts], look_m)[0]
+        return sub, solve_tour(sub, exact_max=12, kicks=0 if trial else None)[0]
+
+    def estimate(ts: Sequence[Target], trial: bool = False, keep_order: bool = False) -> Sortie:
+        return build(ts, *tour(ts, trial, keep_order))
+
+    def last(ts: Sequence[Target], sub: np.ndarray, seq: list[int]) -> Sortie:
+        """The last sortie (``seq`` its closed tour): with ``open_end`` the shortest way to its last point where
+        the round trip fits. A search keeps its order: leaving the way back out of its expected cost found
+        objects later on the built-in office (30 + 30 find trials: 43.2 s vs 42.1 s to the answer)."""
         closed = build(ts, sub, seq)
-        if not (last and open_end) or keep_order or search:
-            # a search keeps its order: leaving the way back out of its expected cost found objects later on
-            # the built-in office (30 + 30 find trials: 43.2 s vs 42.1 s to the answer)
+        if not open_end or search:
             return closed
         opened = solve_open_path(sub, tour=seq)
         if opened is not None and (sortie := build(ts, sub, opened)).energy_j <= budget_j:
             return sortie
         return closed
 
-    whole = estimate(list(targets))
+    everything = list(targets)
+    whole_tour = tour(everything)
+    whole = build(everything, *whole_tour)
     if whole.energy_j <= budget_j:
-        return [estimate(list(targets), last=True) if open_end else whole]
+        return [last(everything, *whole_tour)]
     for t in targets:
         if estimate([t]).energy_j > budget_j:
             raise InfeasibleMissionError(
@@ -267,8 +275,13 @@ def split_sorties(
         else:
             current = trial
     if current:
-        sorties.append(estimate(current, last=True))
+        sorties.append(last(current, *tour(current)))
     return sorties
+
+
+def is_search(targets: Sequence[Target]) -> bool:
+    """Whether ``targets`` are a search (they carry the probability of finding the object there)."""
+    return any(t.find_probability > 0 for t in targets)
 
 
 def plan_mission(
@@ -337,7 +350,7 @@ def plan_mission(
         raise InfeasibleMissionError("the legs' 'after' constraints form a cycle")
     (swaps, time_s), order = best
     stages = [stage_cache[gi] for gi in order]
-    if open_end and not any(t.find_probability > 0 for t in _merge_targets(groups[order[-1]][2])):
+    if open_end and not is_search(_merge_targets(groups[order[-1]][2])):
         stages[-1] = make_stage(order[-1], last=True)  # a search keeps its order (split_sorties)
         time_s = sum(so.duration_s for st in stages for so in st.sorties)
     return MissionPlan(

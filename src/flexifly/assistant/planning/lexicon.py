@@ -1556,3 +1556,14 @@ TARGET_EXAMPLES: dict[str, tuple[tuple[str, str], ...]] = {
 }
 """The options of those questions: (what the option says, the command it stands for), commonly lost things and
 the states and events the sensor modules can tell."""
+
+FOUND_REFERENCES = frozenset({"it", "them", "they", "those", "these", "one", "ones"})
+"""What "bring it / them" may point at after a find: the thing found (which the drone cannot pick up)."""
+HERE_WORDS = frozenset({"here", "over", "back", "along", "please"})
+"""Words after a carrying verb that name no item ("bring them here")."""
+CARRY_VERBS = frozenset({"bring", "fetch", "get", "carry", "take", "grab"})
+"""Verbs asking the drone to carry something to the person."""
+NEGATIONS = frozenset({"not", "no", "never"})
+"""Never part of a thing's name ("I can't find it")."""
+RUNNING_WORDS = frozenset({"running", "run", "runs", "flowing", "on"})
+"""With "water": the tap is running ("is the water running?")."""

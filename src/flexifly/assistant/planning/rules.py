@@ -282,7 +282,7 @@ def _noun(words: Sequence[Word]) -> str | None:
             or w.lemma in lx.DETERMINERS
             or w.raw in lx.FILLER
             or w.lemma in lx.FIND_WORDS
-            or w.lemma in _NEGATIONS  # "I can't find it": nothing named
+            or w.lemma in lx.NEGATIONS  # "I can't find it": nothing named
         ):
             continue
         if (
@@ -662,28 +662,20 @@ def _payload(words: Sequence[Word]) -> str | None:
     return _noun(words)
 
 
-#: what "bring it / them" may point at: a thing the command asked to find
-_FOUND_REFERENCES = frozenset({"it", "them", "they", "those", "these", "one", "ones"})
-_HERE = frozenset({"here", "over", "back", "along", "please"})
-_NEGATIONS = frozenset({"not", "no", "never"})
-_RUNNING = frozenset({"running", "run", "runs", "flowing", "on"})
-_CARRY_VERBS = frozenset({"bring", "fetch", "get", "carry", "take", "grab"})
-
-
 def _carry_found(seg: _Segment, legs: Sequence[Leg]) -> str | None:
     """Why "... and bring them to me" after a find cannot be done (None when the segment is not that): the
     drone picks nothing up, it drops what the station loads into its hatch."""
     found = bool(legs) and legs[-1].task_class is TaskClass.ID and legs[-1].modality is Modality.CAMERA
-    if seg.act_at < 0 or not found or seg.words[seg.act_at].lemma not in _CARRY_VERBS:
+    if seg.act_at < 0 or not found or seg.words[seg.act_at].lemma not in lx.CARRY_VERBS:
         return None
     after = seg.words[seg.act_at + 1 :]
     cut = next((i for i, w in enumerate(after) if w.lemma in lx.PREPOSITIONS), len(after))
     what = [
         w.lemma
         for w in after[:cut]
-        if (w.lemma not in lx.PERSON_DEST or w.lemma == "them") and w.lemma not in _HERE
+        if (w.lemma not in lx.PERSON_DEST or w.lemma == "them") and w.lemma not in lx.HERE_WORDS
     ]
-    if not what or not set(what) <= _FOUND_REFERENCES:
+    if not what or not set(what) <= lx.FOUND_REFERENCES:
         return None
     pronoun = "it" if what == ["it"] or what == ["one"] else "them"
     return (
@@ -781,7 +773,7 @@ def _condition_leg(seg: _Segment, task: TaskClass) -> Leg | None:
     if cond is None and not _state_object_is_a_place(words):
         cond = next((lx.STATE_OBJECTS[w.lemma] for w in words if w.lemma in lx.STATE_OBJECTS), None)
     lemmas = {w.lemma for w in words}
-    if cond is None and "water" in lemmas and lemmas & _RUNNING:  # "is the water running?": the tap
+    if cond is None and "water" in lemmas and lemmas & lx.RUNNING_WORDS:  # "is the water running?": the tap
         cond = lx.STATE_OBJECTS["faucet"]
     if cond is not None:
         targets = [Target(label=t) for t in cond.targets]
