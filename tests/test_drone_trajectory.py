@@ -18,6 +18,7 @@ from flexifly.drone.trajectory import (
     MoveLimits,
     duration_s,
     evaluate,
+    path_profile,
     poly7_duration_s,
     rest_to_rest,
 )
@@ -108,7 +109,7 @@ def test_firmware_go_to_would_peak_at_35_16_of_its_mean_speed() -> None:
 @pytest.mark.parametrize("distance_m", [1.0, 2.5, 5.0])
 def test_the_real_drone_is_told_to_fly_at_the_simulated_drones_pace(distance_m: float) -> None:
     """The Crazyflie's defaults are the simulator's limits, and its uploaded moves take about as long as the
-    simulated drone's go_to over the same hop (the simulator adds its controller's settling tail)."""
+    simulated drone's go_to over the same hop (which tracks the same profile)."""
     p, dyn = CrazyflieParams(), DEFAULT_PARAMS.dynamics
     assert (p.speed_xy_m_s, p.speed_z_m_s, p.accel_m_s2) == (
         dyn.max_speed_xy_m_s,
@@ -124,3 +125,49 @@ def test_the_real_drone_is_told_to_fly_at_the_simulated_drones_pace(distance_m: 
     flown = drone.go_to(1.0 + distance_m, 1.0, 1.0)
     assert flown.arrived
     assert 0.85 < flown.duration_s / planned < 1.25
+
+
+@pytest.mark.parametrize("distance_m", [0.4, 3.0])
+def test_the_simulated_drone_tracks_the_planned_profile(distance_m: float) -> None:
+    """SimDrone.go_to flies the profile a Crazyflie is uploaded: mid-move it is within a few centimetres of the
+    reference, and it arrives within a fraction of a second of the planned end (no long settling tail)."""
+    dyn = DEFAULT_PARAMS.dynamics
+    limits = MoveLimits(dyn.max_speed_xy_m_s, dyn.max_speed_z_m_s, dyn.max_accel_m_s2, dyn.yaw_rate_max_deg_s)
+    profile = path_profile((distance_m, 0.0, 0.0, 0.0), limits)
+    assert profile is not None
+    assert profile.duration_s == pytest.approx(
+        duration_s(rest_to_rest((0, 0, 0), (distance_m, 0, 0), 0.0, 0.0, limits))
+    )
+    drone = SimDrone(PadPose(1.0, 1.0, 0.0), seed=2)
+    drone.connect()
+    drone.take_off(1.0)
+    drone.go_to(1.0, 1.0, 1.0)
+    drone.hover(1.0)
+    t0, x0 = drone.clock.now_s(), drone.pose().x_m
+    errors = []
+    flown = drone.go_to(x0 + distance_m, 1.0, 1.0)
+    assert flown.arrived
+    assert -0.3 < flown.duration_s - profile.duration_s < 0.3
+    for t, x, _, _ in drone.path_true:
+        if t0 < t < t0 + profile.duration_s:
+            errors.append(abs(x - (x0 + distance_m * profile.at(t - t0)[0])))
+    assert errors and max(errors) < 0.08
+
+
+@pytest.mark.parametrize("delta", [(3.0, 1.0, 0.2), (0.1, 0.0, 0.0), (0.0, 0.0, 0.5)])
+def test_the_profile_is_the_uploaded_pieces(delta: tuple[float, float, float]) -> None:
+    """PathProfile.at (what the simulator tracks) gives the same position, speed and acceleration as the
+    polynomial pieces (what a Crazyflie is uploaded), on every piece."""
+    limits = MoveLimits(0.6, 0.4, 1.5, 90.0)
+    pieces = rest_to_rest((0.0, 0.0, 0.0), delta, 0.0, 0.0, limits)
+    profile = path_profile((*delta, 0.0), limits)
+    assert profile is not None and profile.duration_s == pytest.approx(duration_s(pieces))
+    axis = int(np.argmax(np.abs(delta)))
+    for t in np.linspace(0.0, profile.duration_s, 41):
+        s, ds, dds = profile.at(float(t))
+        for derivative, value in enumerate((s, ds, dds)):
+            assert evaluate(pieces, float(t), derivative)[axis] == pytest.approx(
+                delta[axis] * value, abs=1e-6
+            )
+    assert profile.at(-1.0) == (0.0, 0.0, 0.0) and profile.at(profile.duration_s + 1.0) == (1.0, 0.0, 0.0)
+    assert path_profile((0.0, 0.0, 0.0, 0.0), limits) is None

@@ -11,13 +11,28 @@ import numpy as np
 import pytest
 
 from flexifly.drone.base import MoveResult, PadPose
+from flexifly.drone.modules import get_module
 from flexifly.drone.sensors import Series
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import SlotContent
 from flexifly.drone.station.sim import SimStation
 from flexifly.mission.executor import MissionExecutor
-from flexifly.mission.plan import FlightModel, InfeasibleMissionError, plan_mission
-from flexifly.mission.result import FaultKind, FinalState, Leg, LegKind, MissionStatus, PointStatus, Target
+from flexifly.mission.plan import (
+    FlightModel,
+    InfeasibleMissionError,
+    first_sortie_needs_service,
+    plan_mission,
+)
+from flexifly.mission.result import (
+    FaultKind,
+    FinalState,
+    Leg,
+    LegKind,
+    MissionResult,
+    MissionStatus,
+    PointStatus,
+    Target,
+)
 from flexifly.mission.route import (
     FlightSpace,
     distance_matrix,
@@ -203,14 +218,26 @@ def test_battery_budget_swaps_before_a_sortie_it_cannot_fly() -> None:
     assert res.battery_services[0].method.value == "swap"
 
 
-def test_low_battery_in_flight_returns_then_finishes() -> None:
+def _low_battery_mid_sortie(park: bool) -> tuple[MissionExecutor, MissionResult]:
+    """A 10-point light mission with no reserve, flown at the first charge (40-49 %) that the planner thinks enough
+    for one sortie but that warns low before the last point (not on the way home): where that falls depends on
+    the dynamics, so it is looked for over a range."""
     ts = tuple(Target(f"p{i}", 1.0 + (i % 5), 1.5 + i // 5) for i in range(10))
-    drone = SimDrone(PAD, HotSpot(), seed=3, battery_soc=0.45)
-    station = SimStation(PAD, "grooved", seed=3)
     plan = plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD)
-    res = MissionExecutor(drone, station, model=FlightModel(reserve_fraction=0.0)).run(plan)
-    assert any(f.kind is FaultKind.LOW_BATTERY for f in res.faults)
-    assert res.battery_services and res.sorties >= 2
+    for percent in range(40, 50):
+        drone = SimDrone(PAD, HotSpot(), seed=3, battery_soc=percent / 100)
+        station = SimStation(PAD, "grooved", seed=3)
+        ex = MissionExecutor(drone, station, model=FlightModel(reserve_fraction=0.0), park=park)
+        res = ex.run(plan)
+        if res.sorties >= 2 and any(f.kind is FaultKind.LOW_BATTERY for f in res.faults):
+            return ex, res
+    raise AssertionError("no charge in 40-49 % gave a low-battery warning mid-sortie")
+
+
+def test_low_battery_in_flight_returns_then_finishes() -> None:
+    """The low-battery sortie goes back, the battery is serviced, a second sortie finishes."""
+    _, res = _low_battery_mid_sortie(park=False)
+    assert res.battery_services
     assert res.status is MissionStatus.COMPLETED and res.final_state is FinalState.DOCKED
     assert len(res.done()) == 10
 
@@ -259,13 +286,7 @@ def test_parked_mission_hovers_at_its_last_point_then_return_home_docks_it() -> 
 
 def test_parked_mission_still_returns_at_once_on_low_battery_or_cancel() -> None:
     ts = tuple(Target(f"p{i}", 1.0 + (i % 5), 1.5 + i // 5) for i in range(10))
-    drone = SimDrone(PAD, HotSpot(), seed=3, battery_soc=0.45)
-    plan = plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD)
-    ex = MissionExecutor(
-        drone, SimStation(PAD, "grooved", seed=3), model=FlightModel(reserve_fraction=0.0), park=True
-    )
-    res = ex.run(plan)
-    assert any(f.kind is FaultKind.LOW_BATTERY for f in res.faults) and res.sorties >= 2
+    ex, res = _low_battery_mid_sortie(park=True)
     assert res.final_state is FinalState.HOVERING  # the low-battery sortie returned; only the last one parks
     assert ex.return_home().final_state is FinalState.DOCKED
     drone = SimDrone(PAD, HotSpot(), seed=6)
@@ -357,3 +378,20 @@ def test_a_point_that_brings_the_drone_down_on_the_pad_ends_docked_not_in_a_cras
     status = {p.target.id: p.status for p in res.points}
     assert status == {"on-pad": PointStatus.FAILED, "b": PointStatus.DONE}
     assert not any(f.kind is FaultKind.BATTERY_DEPLETED for f in res.faults)
+
+
+def test_first_sortie_needs_service_uses_the_plans_energy_at_the_stages_power() -> None:
+    """The watch asks this before a patrol: the same rule the executor applies before the first sortie."""
+    ts = tuple(Target(f"p{i}", 1.0 + i, 2.0) for i in range(3))
+    plan = plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD)
+    need = plan.stages[0].sorties[0].energy_j
+    powers: list[float] = []
+
+    def usable(power_w: float) -> float:
+        powers.append(power_w)
+        return need / 0.8 + 1.0
+
+    assert not first_sortie_needs_service(plan, usable, 0.2)
+    assert first_sortie_needs_service(plan, lambda _: need / 0.8 - 1.0, 0.2)
+    spec = get_module("light")
+    assert powers == [spec.drone_power_w + spec.module_power_w]

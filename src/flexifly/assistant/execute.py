@@ -35,7 +35,7 @@ from flexifly.drone.modules import module_for_quantity
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.layouts import SEARCH_HEIGHT_M, reference_point, surface_tile_views
 from flexifly.mission.obstacles import scenario_obstacles
-from flexifly.mission.plan import FlightModel, plan_mission
+from flexifly.mission.plan import FlightModel, MissionPlan, first_sortie_needs_service, plan_mission
 from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
@@ -182,6 +182,27 @@ class LegContext:
         )
         return Survey(places, found.yes_areas_m)
 
+    def plan(self, legs: list[MissionLeg], park: bool = True) -> MissionPlan | None:
+        """The plan :meth:`fly` flies for ``legs`` from the drone's present module (targets in no-fly zones
+        dropped; None when none is left)."""
+        drone = self.space.drone
+        attached = drone.module.name if drone.module is not None else None
+        legs = [
+            dataclasses.replace(leg, targets=kept)
+            for leg in legs
+            if (kept := tuple(t for t in leg.targets if not near_no_fly(self, t.x_m, t.y_m)))
+        ]
+        if not legs:
+            return None
+        return plan_mission(
+            legs,
+            self.space.pad,
+            attached,
+            no_fly=self.space.no_fly,
+            obstacles=scenario_obstacles(self.space.world.scenario),
+            open_end=park and self.last_leg,
+        )
+
     def fly(
         self,
         legs: list[MissionLeg],
@@ -194,23 +215,9 @@ class LegContext:
         the drone waits at its last point for :meth:`home` (called by the next flight, look or wait, and by the
         session once the answer is out), so that the answer does not wait for the flight back."""
         self.home()
-        drone = self.space.drone
-        attached = drone.module.name if drone.module is not None else None
-        legs = [
-            dataclasses.replace(leg, targets=kept)
-            for leg in legs
-            if (kept := tuple(t for t in leg.targets if not near_no_fly(self, t.x_m, t.y_m)))
-        ]
-        if not legs:
+        plan = self.plan(legs, park)
+        if plan is None:
             return MissionResult(MissionStatus.COMPLETED, FinalState.DOCKED, (), (), (), (), 0, 0.0, 0.0)
-        plan = plan_mission(
-            legs,
-            self.space.pad,
-            attached,
-            no_fly=self.space.no_fly,
-            obstacles=scenario_obstacles(self.space.world.scenario),
-            open_end=park and self.last_leg,
-        )
         self.emit(
             EventKind.MISSION_PLANNED,
             {
@@ -239,7 +246,12 @@ class LegContext:
 
         t0 = self.now_s
         executor = MissionExecutor(
-            drone, self.space.station, on_point=point, cancelled=self.cancelled, goal_reached=until, park=park
+            self.space.drone,
+            self.space.station,
+            on_point=point,
+            cancelled=self.cancelled,
+            goal_reached=until,
+            park=park,
         )
         result = executor.run(plan)
         self.drone_time_s += self.now_s - t0
@@ -1270,6 +1282,13 @@ def _alert(
     )
 
 
+def _patrol_legs(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place]) -> list[MissionLeg]:
+    """What a watch sortie flies: a reading at each of ``places`` and an ambient reference."""
+    targets = [sense_point(ctx, p, leg.modality, False) for p in places]
+    ref = _reference_point(ctx, places, targets[0].z_m)
+    return [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (quantity_of(leg),))]
+
+
 def _sortie(
     ctx: LegContext,
     index: int,
@@ -1278,12 +1297,10 @@ def _sortie(
     watch: _Watch,
 ) -> MissionResult:
     """One watch sortie reading ``places`` and an ambient reference; the drone turns back at the first hit."""
-    q = quantity_of(leg)
     targets = [sense_point(ctx, p, leg.modality, False) for p in places]
-    ref = _reference_point(ctx, places, targets[0].z_m)
     watch.place_of = {t.id: p for p, t in zip(places, targets, strict=True)}
     res = ctx.fly(
-        [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (q,))],
+        _patrol_legs(ctx, index, leg, places),
         on_point=watch.on_point,
         until=lambda: watch.found is not None,
         park=False,  # a watch's alert already goes out at the reading; its patrols are timed whole
@@ -1293,18 +1310,20 @@ def _sortie(
     return res
 
 
-def _patrol_fits(ctx: LegContext, last: MissionResult | None, end_s: float) -> bool:
-    """Whether another patrol like ``last`` would end within the watch, a battery service first included when the
-    battery could not fly it (a spare's swap, or an hour of charging when no spare is charged)."""
+def _patrol_fits(ctx: LegContext, legs: list[MissionLeg], last: MissionResult | None, end_s: float) -> bool:
+    """Whether another patrol flying ``legs`` (as long as ``last``) would end within the watch, a battery service
+    first included when the executor would give it one (a spare's swap, or an hour of charging when no spare is
+    charged): the plan's own energy estimate against what the battery gives now."""
     if last is None:
         return True
     flight_s = last.duration_s - sum(b.duration_s for b in last.battery_services)
     drone = ctx.space.drone
+    plan = ctx.plan(legs, park=False)
     service_s = 0.0
-    if drone.module is not None:
-        power = drone.module.drone_power_w + drone.module.module_power_w
-        if last.energy_j > drone.usable_energy_j(power) * (1.0 - FlightModel().reserve_fraction):
-            service_s = ctx.space.station.battery_service_estimate_s(drone)
+    if plan is not None and first_sortie_needs_service(
+        plan, drone.usable_energy_j, FlightModel().reserve_fraction
+    ):
+        service_s = ctx.space.station.battery_service_estimate_s(drone)
     return ctx.now_s + service_s + flight_s <= end_s
 
 
@@ -1379,7 +1398,7 @@ def _drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place],
         warm = (
             module is None or q not in module.quantities or ctx.space.drone.carrier.ready_at_s(q) <= ctx.now_s
         )
-        if places and warm and _patrol_fits(ctx, last, end_s):
+        if places and warm and _patrol_fits(ctx, _patrol_legs(ctx, index, leg, places), last, end_s):
             last = _sortie(ctx, index, leg, places, watch)
             if watch.found is not None:
                 return _alert(leg, index, q, watch.found)

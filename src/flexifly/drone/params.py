@@ -58,6 +58,10 @@ class DynamicsParams:
     max_speed_z_m_s: float = 0.4
     max_accel_m_s2: float = 1.5  # horizontal: gentle tilt (~9°) suited to rooms with people; vertical up
     max_descent_accel_m_s2: float = 4.0  # thrust can be cut well below hover to sink
+    #: moves are planned at the limits above (``drone.trajectory.path_profile``); the position controller clamps
+    #: its commands at this factor over them, so that a drone pushed behind its plan can catch up
+    #: (crazyflie-firmware position_controller_pid.c: velMaxOverhead = rpLimitOverhead = 1.10)
+    controller_overhead: float = 1.10
     kp_pos_1_s: float = 1.6  # position gain (m/s per m): time constant ~0.6 s
     kp_vel_1_s: float = 4.0  # velocity gain (m/s² per m/s)
     yaw_rate_max_deg_s: float = 90.0

@@ -3,8 +3,11 @@ disturbances, ground effect near surfaces, and battery drain from the module tab
 
 Mechanisms (parameters in :mod:`flexifly.drone.params`):
 
-- Controller: desired velocity = kp_pos * (target - estimate), clipped to the indoor speed limits; commanded
-  acceleration = kp_vel * (desired - measured velocity), clipped to ``max_accel``.
+- Controller: each move is planned as the rest-to-rest profile a Crazyflie is uploaded
+  (:func:`~flexifly.drone.trajectory.path_profile`, at the indoor speed and acceleration limits) and tracked:
+  desired velocity = reference velocity + kp_pos * (reference - estimate), commanded acceleration = reference
+  acceleration + kp_vel * (desired - measured velocity), both clipped at ``controller_overhead`` x the limits
+  (the firmware's headroom). After the move, and while landing, the reference is the set-point itself.
 - Estimator: IMU-propagated position, pulled towards each camera fix with time constant ``fusion_tau_s``
   (a complementary filter standing in for the Crazyflie's Kalman filter fed with ``extpos``). Without fixes it dead
   reckons with a drifting IMU velocity bias; after ``lost_after_s`` a ``LOST_LOCALISATION`` event fires.
@@ -42,6 +45,7 @@ from flexifly.drone.modules import DRONE_MASS_G, DRONE_ONLY, ModuleSpec
 from flexifly.drone.noise import NormalStream
 from flexifly.drone.params import DEFAULT_PARAMS, GRAVITY_M_S2, SimParams
 from flexifly.drone.sim_carrier import MagneticConnector, SimCarrier
+from flexifly.drone.trajectory import MoveLimits, PathProfile, path_profile
 from flexifly.errors import ConfigError, HardwareError
 from flexifly.registry import Address
 from flexifly.world.quantities import FieldSampler
@@ -109,9 +113,9 @@ class _StepConstants:
             kp_pos=d.kp_pos_1_s,
             kp_vel=d.kp_vel_1_s,
             kp_yaw=d.kp_yaw_1_s,
-            v_xy=d.max_speed_xy_m_s,
-            v_z=d.max_speed_z_m_s,
-            a_max=d.max_accel_m_s2,
+            v_xy=d.max_speed_xy_m_s * d.controller_overhead,
+            v_z=d.max_speed_z_m_s * d.controller_overhead,
+            a_max=d.max_accel_m_s2 * d.controller_overhead,
             a_down=d.max_descent_accel_m_s2,
             yaw_rate_max=d.yaw_rate_max_deg_s,
             lost_after_s=d.lost_after_s,
@@ -119,6 +123,20 @@ class _StepConstants:
             low_v=p.battery.cells * p.battery.low_cell_v,
             cutoff_v=p.battery.cells * p.battery.cutoff_cell_v,
         )
+
+
+@dataclass(frozen=True, slots=True)
+class _Track:
+    """A planned straight move: started at ``t0_s`` from (x0, y0, z0), by (dx, dy, dz) metres along ``profile``."""
+
+    t0_s: float
+    x0: float
+    y0: float
+    z0: float
+    dx: float
+    dy: float
+    dz: float
+    profile: PathProfile
 
 
 class SimDrone(Drone):
@@ -167,6 +185,7 @@ class SimDrone(Drone):
         self._ge_yaw = 0.0
         self._bias_x = self._bias_y = 0.0  # IMU velocity bias (m/s)
         self._tx, self._ty, self._tz = self._px, self._py, self._pz
+        self._track: _Track | None = None  # the planned move being flown (None: hold the set-point)
         self._target_yaw = self._yaw
         self._events: list[DroneEvent] = []
         self._lost = False
@@ -285,7 +304,7 @@ class SimDrone(Drone):
             raise ConfigError(f"take-off height must be above 0.05 m, got {h}")
         self._flying = True
         self.touchdown_truth = None
-        self._tx, self._ty, self._tz = self._ex, self._ey, self._surface_z(self._px, self._py) + h
+        self._plan_move(self._ex, self._ey, self._surface_z(self._px, self._py) + h)
         self._target_yaw = self._est_yaw
         return self._move(timeout_s=h / self.params.dynamics.max_speed_z_m_s * 3 + 5.0)
 
@@ -293,7 +312,7 @@ class SimDrone(Drone):
         self._require_flying()
         if not all(math.isfinite(v) for v in (x_m, y_m, z_m, yaw_deg)):
             raise ConfigError(f"go_to needs finite coordinates, got {(x_m, y_m, z_m, yaw_deg)}")
-        self._tx, self._ty, self._tz = float(x_m), float(y_m), float(z_m)
+        self._plan_move(float(x_m), float(y_m), float(z_m))
         self._target_yaw = yaw_deg
         d = self.params.dynamics
         dist = math.hypot(self._tx - self._ex, self._ty - self._ey)
@@ -353,6 +372,7 @@ class SimDrone(Drone):
         """Lower the set-point at the landing speed until the drone touches whatever surface is below it."""
         d = self.params.dynamics
         rate = d.landing_descent_speed_m_s * d.step_s
+        self._track = None
 
         def lower() -> bool:
             floor = self._surface_z(self._px, self._py) - 0.5
@@ -361,6 +381,20 @@ class SimDrone(Drone):
 
         stop = self._run(120.0, lower, interruptible=interruptible)
         return None if not self._flying else stop
+
+    def _plan_move(self, x_m: float, y_m: float, z_m: float) -> None:
+        """Set the goal and plan the move to it from the estimate: the same rest-to-rest profile a Crazyflie is
+        uploaded (:func:`~flexifly.drone.trajectory.path_profile`), which the controller tracks."""
+        self._tx, self._ty, self._tz = x_m, y_m, z_m
+        d = self.params.dynamics
+        delta = (x_m - self._ex, y_m - self._ey, z_m - self._ez)
+        limits = MoveLimits(d.max_speed_xy_m_s, d.max_speed_z_m_s, d.max_accel_m_s2, d.yaw_rate_max_deg_s)
+        profile = path_profile((*delta, 0.0), limits)
+        self._track = (
+            None
+            if profile is None
+            else _Track(self.clock.now_s(), self._ex, self._ey, self._ez, *delta, profile)
+        )
 
     def _move(self, timeout_s: float) -> MoveResult:
         d = self.params.dynamics
@@ -446,11 +480,23 @@ class SimDrone(Drone):
             h = pz - self._surface_z(px, py)
             if h < 0.0:
                 h = 0.0
-            # Controller on the estimate.
+            # Controller on the estimate, tracking the planned move (reference position, velocity and
+            # acceleration feed-forward) and then holding the goal.
             kp = c.kp_pos
-            vdx = kp * (self._tx - self._ex)
-            vdy = kp * (self._ty - self._ey)
-            vdz = kp * (self._tz - self._ez)
+            track = self._track
+            if track is None:
+                rx, ry, rz = self._tx, self._ty, self._tz
+                fvx = fvy = fvz = fax = fay = faz = 0.0
+            else:
+                s, ds, dds = track.profile.at(self.clock.now_s() - track.t0_s)
+                rx, ry, rz = track.x0 + track.dx * s, track.y0 + track.dy * s, track.z0 + track.dz * s
+                fvx, fvy, fvz = track.dx * ds, track.dy * ds, track.dz * ds
+                fax, fay, faz = track.dx * dds, track.dy * dds, track.dz * dds
+                if s >= 1.0:
+                    self._track = None
+            vdx = fvx + kp * (rx - self._ex)
+            vdy = fvy + kp * (ry - self._ey)
+            vdz = fvz + kp * (rz - self._ez)
             sxy = math.hypot(vdx, vdy)
             if sxy > c.v_xy:
                 f = c.v_xy / sxy
@@ -458,9 +504,9 @@ class SimDrone(Drone):
                 vdy *= f
             vdz = min(max(vdz, -c.v_z), c.v_z)
             kv = c.kp_vel
-            ax = kv * (vdx - vix)
-            ay = kv * (vdy - viy)
-            az = kv * (vdz - viz)
+            ax = fax + kv * (vdx - vix)
+            ay = fay + kv * (vdy - viy)
+            az = faz + kv * (vdz - viz)
             na = math.hypot(ax, ay)
             if na > c.a_max:
                 f = c.a_max / na

@@ -3,8 +3,9 @@
 The Crazyflie's high-level ``go_to(duration)`` plans one 7th-order rest-to-rest polynomial whose peak speed is
 35/16 (2.19) times the mean: flown with ``duration = distance / 0.6 m/s`` it peaks at 1.31 m/s, twice the indoor
 limit the simulator flies under (``params.DynamicsParams.max_speed_xy_m_s``). :func:`rest_to_rest` instead plans
-what the simulated drone flies: a straight line with a smooth speed ramp (quintic smoothstep in speed, so the
-acceleration is continuous and zero at both ends), a cruise at the limit, and the mirrored ramp down. Each piece is
+the move the simulated drone flies too (:class:`PathProfile`, tracked by ``SimDrone.go_to``): a straight line with
+a smooth speed ramp (quintic smoothstep in speed, so the acceleration is continuous and zero at both ends), a
+cruise at the limit, and the mirrored ramp down. Each piece is
 a polynomial of degree <= 7 in the piece's own time (s), the firmware's ``poly4d`` format (8 coefficients per axis,
 ascending powers), positions in metres (world frame) and yaw in radians.
 """
@@ -82,42 +83,58 @@ def _pieces_in_fraction(speed: float, ramp_s: float) -> list[tuple[float, np.nda
     return pieces
 
 
-def rest_to_rest(
-    start_m: Sequence[float],
-    goal_m: Sequence[float],
-    yaw_start_rad: float,
-    yaw_goal_rad: float,
-    limits: MoveLimits,
-) -> tuple[Piece, ...]:
-    """A straight move from rest at ``start_m`` to rest at ``goal_m`` (x, y, z in metres), turning the shortest way
-    from ``yaw_start_rad`` to ``yaw_goal_rad``, as fast as ``limits`` allow.
+@dataclass(frozen=True)
+class PathProfile:
+    """How far along a straight move the drone is: the path fraction s(t) from 0 to 1, a quintic-smoothstep speed
+    ramp up over ``ramp_s``, a cruise at ``speed`` (fractions/s) when the ramps do not meet, the mirrored ramp down.
 
-    The path fraction follows one profile; its speed limit is the tightest of the horizontal, vertical and yaw
-    ones, its acceleration that of the path. Too short to reach the cruise speed: the ramps meet at a lower peak.
-    Shorter than ``min_duration_s``: slowed down to last that long. No motion at all: one piece holding the pose."""
-    p0 = np.asarray(start_m, dtype=float)
-    p1 = np.asarray(goal_m, dtype=float)
-    if p0.shape != (3,) or p1.shape != (3,) or not (np.isfinite(p0).all() and np.isfinite(p1).all()):
-        raise ConfigError(f"a move needs finite x, y, z start and goal (m), got {start_m} -> {goal_m}")
-    if not (math.isfinite(yaw_start_rad) and math.isfinite(yaw_goal_rad)):
-        raise ConfigError(f"a move needs finite yaw angles, got {yaw_start_rad} -> {yaw_goal_rad}")
-    dyaw = math.remainder(yaw_goal_rad - yaw_start_rad, math.tau)
-    delta = np.array([*(p1 - p0), dyaw])
-    origin = np.array([*p0, yaw_start_rad])
-    horizontal, vertical, length = (
-        math.hypot(delta[0], delta[1]),
-        abs(delta[2]),
-        float(np.linalg.norm(delta[:3])),
-    )
+    Shared by :func:`rest_to_rest` (the pieces uploaded to a Crazyflie) and the simulated drone's go_to, which
+    tracks the same reference, so that both worlds fly the same move."""
+
+    speed: float
+    ramp_s: float
+
+    @property
+    def duration_s(self) -> float:
+        return 1.0 / self.speed + self.ramp_s
+
+    def at(self, t_s: float) -> tuple[float, float, float]:
+        """(s, ds/dt, d²s/dt²) at ``t_s`` after the start (at rest on the goal after the end)."""
+        v, r = self.speed, self.ramp_s
+        total = 1.0 / v + r
+        if t_s <= 0.0:
+            return 0.0, 0.0, 0.0
+        if t_s >= total:
+            return 1.0, 0.0, 0.0
+        down = t_s > total - r
+        u = (total - t_s) / r if down else min(t_s / r, 1.0)
+        if u >= 1.0:  # cruise
+            return v * r / 2.0 + v * (t_s - r), v, 0.0
+        u2 = u * u
+        s = v * r * u2 * u2 * (2.5 - 3.0 * u + u2)
+        ds = v * u2 * u * (10.0 - 15.0 * u + 6.0 * u2)
+        dds = v / r * 30.0 * u2 * (1.0 - u) * (1.0 - u)
+        return (1.0 - s, ds, -dds) if down else (s, ds, dds)
+
+
+def path_profile(delta: Sequence[float], limits: MoveLimits) -> PathProfile | None:
+    """The fastest :class:`PathProfile` for a move of ``delta`` = (dx, dy, dz in metres, dyaw in radians) under
+    ``limits``; None when nothing moves.
+
+    Its speed limit is the tightest of the horizontal, vertical and yaw ones, its acceleration that of the path.
+    Too short to reach the cruise speed: the ramps meet at a lower peak. Shorter than ``min_duration_s``: slowed
+    down to last that long."""
+    dx, dy, dz, dyaw = (float(v) for v in delta)
+    horizontal, vertical = math.hypot(dx, dy), abs(dz)
+    length = math.sqrt(horizontal * horizontal + vertical * vertical)
     rates = [
         limits.speed_xy_m_s / horizontal if horizontal > 1e-9 else math.inf,
         limits.speed_z_m_s / vertical if vertical > 1e-9 else math.inf,
         math.radians(limits.yaw_rate_deg_s) / abs(dyaw) if abs(dyaw) > 1e-9 else math.inf,
     ]
     speed = min(rates)  # path fractions per second
-    if not math.isfinite(speed):  # nothing moves: hold the pose
-        hold = tuple(tuple([float(v)] + [0.0] * _DEGREE) for v in origin)
-        return (Piece(max(limits.min_duration_s, 1e-3), *hold),)
+    if not math.isfinite(speed):
+        return None
     # acceleration along the path; a pure turn ramps in the time the horizontal cruise speed takes to build up
     accel = limits.accel_m_s2 / length if length > 1e-9 else speed * limits.accel_m_s2 / limits.speed_xy_m_s
     ramp_s = _RAMP_PEAK_ACCEL * speed / accel
@@ -128,8 +145,34 @@ def rest_to_rest(
     if total < limits.min_duration_s:
         k = limits.min_duration_s / total
         speed, ramp_s = speed / k, ramp_s * k
+    return PathProfile(speed, ramp_s)
+
+
+def rest_to_rest(
+    start_m: Sequence[float],
+    goal_m: Sequence[float],
+    yaw_start_rad: float,
+    yaw_goal_rad: float,
+    limits: MoveLimits,
+) -> tuple[Piece, ...]:
+    """A straight move from rest at ``start_m`` to rest at ``goal_m`` (x, y, z in metres), turning the shortest way
+    from ``yaw_start_rad`` to ``yaw_goal_rad``, as fast as ``limits`` allow (:func:`path_profile`). No motion at
+    all: one piece holding the pose."""
+    p0 = np.asarray(start_m, dtype=float)
+    p1 = np.asarray(goal_m, dtype=float)
+    if p0.shape != (3,) or p1.shape != (3,) or not (np.isfinite(p0).all() and np.isfinite(p1).all()):
+        raise ConfigError(f"a move needs finite x, y, z start and goal (m), got {start_m} -> {goal_m}")
+    if not (math.isfinite(yaw_start_rad) and math.isfinite(yaw_goal_rad)):
+        raise ConfigError(f"a move needs finite yaw angles, got {yaw_start_rad} -> {yaw_goal_rad}")
+    dyaw = math.remainder(yaw_goal_rad - yaw_start_rad, math.tau)
+    delta = np.array([*(p1 - p0), dyaw])
+    origin = np.array([*p0, yaw_start_rad])
+    profile = path_profile(delta, limits)
+    if profile is None:  # nothing moves: hold the pose
+        hold = tuple(tuple([float(v)] + [0.0] * _DEGREE) for v in origin)
+        return (Piece(max(limits.min_duration_s, 1e-3), *hold),)
     pieces = []
-    for duration, s in _pieces_in_fraction(speed, ramp_s):
+    for duration, s in _pieces_in_fraction(profile.speed, profile.ramp_s):
         axes = [
             np.where(np.arange(_DEGREE + 1) == 0, o, 0.0) + d * s for o, d in zip(origin, delta, strict=True)
         ]

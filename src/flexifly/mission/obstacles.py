@@ -4,9 +4,9 @@ between two points clears them.
 The executor flies between points at the planner's cruise height (climb, cross, descend) unless the straight
 segment is known to be clear. A segment is clear of an obstacle when, wherever it passes over the obstacle's
 footprint grown by ``MARGIN_XY_M``, the lower of its two end heights is at least ``CLEARANCE_Z_M`` above the
-obstacle's top. The lower end height is used, not the height interpolated along the segment, because the
-position loop reaches the target height well before the target (vertical and horizontal speed limits are applied
-separately), so the drone may descend early.
+obstacle's top. The lower end height is used, not the height interpolated along the segment: moves are planned as
+straight lines, but gusts and a lagging controller do not keep to them exactly, and a Crazyflie's take-off and
+landing profiles are not straight; the conservative rule needs no tracking-error margin.
 """
 
 from __future__ import annotations

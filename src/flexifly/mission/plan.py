@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -366,3 +366,16 @@ def plan_mission(
 def sortie_energy_ok(energy_needed_j: float, usable_j: float, reserve_fraction: float) -> bool:
     """Whether a sortie needing ``energy_needed_j`` fits what the battery can still give, keeping the reserve."""
     return energy_needed_j <= usable_j * (1.0 - reserve_fraction) and math.isfinite(energy_needed_j)
+
+
+def first_sortie_needs_service(
+    plan: MissionPlan, usable_j: Callable[[float], float], reserve_fraction: float
+) -> bool:
+    """Whether the executor will service the battery before ``plan``'s first sortie: its planned energy does not
+    fit what the battery gives at that stage's power (``usable_j(power_w)``, J), keeping the reserve."""
+    for stage in plan.stages:
+        if stage.sorties:
+            spec = get_module(stage.module)
+            usable = usable_j(spec.drone_power_w + spec.module_power_w)
+            return not sortie_energy_ok(stage.sorties[0].energy_j, usable, reserve_fraction)
+    return False

@@ -154,7 +154,7 @@ class HopTimes:
     """Duration (s) of one stop-to-stop straight hop against its horizontal length (m), plus the vertical speed.
 
     The executor's ``go_to`` ends when the drone is within the arrival tolerance and nearly still, so each hop pays
-    an acceleration, a cruise at the speed limit and a slow final approach (the position loop's exponential tail):
+    a smooth speed ramp up, a cruise at the speed limit and the ramp down (the planned rest-to-rest profile):
     about ``length / v_max + 0.6 s`` for long hops, far more than ``length / v_max`` for short ones. Lengths beyond
     the table extrapolate with the last slope. :meth:`from_sim` measures the table on the simulated drone.
     """
