@@ -112,6 +112,37 @@ def test_camera_and_hatch() -> None:
         d.carrier.drop_payload()
 
 
+def test_the_close_up_camera_tilts_with_the_drone() -> None:
+    """The camera is fixed under the body, so while the drone accelerates it looks away from the acceleration: a
+    capture mid-move sees ground centimetres behind where the drone is; once the move has ended
+    at rest the view is within 2 cm of nadir (1.5 m up: the controller still trims gusts). The image carries what it saw (``seen``, simulation only)
+    and the estimated view the pictures are mapped with."""
+    views: list[CameraView] = []
+
+    def render(view: CameraView) -> np.ndarray:
+        views.append(view)
+        return np.zeros((view.height_px, view.width_px, 3), np.uint8)
+
+    d = SimDrone(PAD, renderer=render, seed=7)
+    d.connector.attach(get_module("camera"), 0.0, 1.0, None)
+    d.connect()
+    d.take_off()
+    d.go_to(1.0, 1.0, 1.5)
+    d.hover(1.0)
+    d._plan_move(4.0, 1.0, 1.5)  # start a move along +x and capture during its acceleration
+    d.hover(0.5)
+    moving = d.carrier.capture()
+    assert moving.seen is not None and moving.labels_view is moving.seen
+    assert moving.seen.x_m < d.true_pose().x_m - 0.05  # looks behind: the drone pitches into the acceleration
+    d.go_to(4.0, 1.0, 1.5)
+    d.hover(0.3)
+    still = d.carrier.capture()
+    assert still.seen is not None
+    assert math.hypot(still.seen.x_m - d.true_pose().x_m, still.seen.y_m - d.true_pose().y_m) < 0.02
+    assert (still.view.x_m, still.view.y_m) == (d.pose().x_m, d.pose().y_m)
+    assert views == [moving.seen, still.seen]
+
+
 def test_registry_and_bad_input() -> None:
     d = DRONES.create("sim://?seed=2", start=PAD)
     assert isinstance(d, SimDrone)

@@ -83,7 +83,7 @@ def _from_closeups(
     def describe(pt: PointResult) -> None:
         if pt.image is None:
             return
-        layer = ctx.space.closeup_labels(pt.image.view)
+        layer = ctx.space.closeup_labels(pt.image.labels_view)
         answer = ctx.perception.vlm.ask(pt.image.image, GENERAL_PROMPT, "object", layer)
         ctx.perception.stats.vlm_calls += 1
         fid = pt.target.id.split(":")[1]

@@ -666,7 +666,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
         if pt.image is None:
             return
         z = surface_z.get(pt.target.id, pt.target.z_m - SEARCH_HEIGHT_M)
-        layer = ctx.space.closeup_labels(pt.image.view)
+        layer = ctx.space.closeup_labels(pt.image.labels_view)
         dets = ctx.perception.detector.detect(pt.image.image, [what], layer)
         ctx.perception.stats.detector_calls += 1
         dets = dets[dets.scores >= CONFIRM_SCORE]

@@ -136,10 +136,19 @@ CloseUpRenderer = Callable[[CameraView], NDArray[np.uint8]]
 
 @dataclass(frozen=True)
 class CloseUpImage:
-    """A close-up image (H, W, 3) uint8 and the view it was taken from (the drone's *estimated* pose)."""
+    """A close-up image (H, W, 3) uint8 and the view it was taken from (the drone's *estimated* pose).
+
+    ``seen`` is simulation only: the view the camera really had (true pose, tilted with the drone), whose label
+    layer the simulated models read; hardware leaves it None."""
 
     image: NDArray[np.uint8]
     view: CameraView
+    seen: CameraView | None = None
+
+    @property
+    def labels_view(self) -> CameraView:
+        """The view to read a simulated label layer for: what the camera saw, else the estimated view."""
+        return self.seen if self.seen is not None else self.view
 
 
 @dataclass(frozen=True)

@@ -177,6 +177,7 @@ class SimDrone(Drone):
         # State as plain floats (world frame, m, m/s): true position/velocity, estimate, set-point.
         self._px, self._py, self._pz = float(start.x_m), float(start.y_m), float(start.z_m)
         self._vx = self._vy = self._vz = 0.0
+        self._thrust = (0.0, 0.0, 0.0)  # the controller's commanded acceleration (m/s²): the drone's tilt
         self._yaw = start.yaw_deg
         self._flying = False
         self._connected = False
@@ -224,6 +225,7 @@ class SimDrone(Drone):
             fields,
             renderer,
             floor_z_m,
+            lambda: self._thrust if self._flying else (0.0, 0.0, 0.0),
         )
         self._fix()
 
@@ -513,6 +515,7 @@ class SimDrone(Drone):
                 ax *= f
                 ay *= f
             az = min(max(az, -c.a_down), c.a_max)
+            self._thrust = (ax, ay, az)
             # Disturbances.
             mr = self._mass_ratio
             ga, gs = c.gust_a, c.gust_s * mr

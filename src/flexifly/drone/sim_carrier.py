@@ -56,6 +56,7 @@ class SimCarrier:
         fields: FieldSampler | None = None,
         renderer: CloseUpRenderer | None = None,
         floor_z_m: float = 0.0,
+        thrust_accel: Callable[[], tuple[float, float, float]] | None = None,
     ) -> None:
         self.connector = connector
         self.clock = clock
@@ -67,6 +68,7 @@ class SimCarrier:
         self.fields = fields
         self.renderer = renderer
         self.floor_z_m = floor_z_m
+        self._thrust_accel = thrust_accel
         self._sensors: dict[Quantity, SimSensor] = {}
         self._readings: dict[Quantity, list[Reading]] = {}
         self._module_seen: ModuleSpec | None = None
@@ -211,12 +213,24 @@ class SimCarrier:
                 p.x_m, p.y_m, p.z_m, p.yaw_deg, c.hfov_deg, c.vfov_deg, c.width_px, c.height_px, t
             )
 
-        image = np.asarray(self.renderer(view(true)), dtype=np.uint8)
+        seen = view(self._tilted(true))
+        image = np.asarray(self.renderer(seen), dtype=np.uint8)
         if image.shape != (c.height_px, c.width_px, 3):
             raise HardwareError(
                 f"renderer returned shape {image.shape}, expected {(c.height_px, c.width_px, 3)}"
             )
-        return CloseUpImage(image=image, view=view(est))
+        return CloseUpImage(image=image, view=view(est), seen=seen)
+
+    def _tilted(self, true: Pose) -> Pose:
+        """Where a nadir camera at ``true`` effectively looks from when the drone is tilted: the body (and the
+        camera fixed under it) leans along its thrust, so the optical axis points away from the acceleration and
+        the footprint slides by height x tan(tilt) (small-angle: the view is shifted, not made oblique)."""
+        if self._thrust_accel is None:
+            return true
+        ax, ay, az = self._thrust_accel()
+        h = max(true.z_m - self.floor_z_m, 0.0)
+        k = h / max(GRAVITY_M_S2 + az, 1.0)
+        return Pose(true.x_m - k * ax, true.y_m - k * ay, true.z_m, true.yaw_deg, true.t_s)
 
     @property
     def payload(self) -> str | None:

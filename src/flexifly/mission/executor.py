@@ -46,7 +46,10 @@ class ExecutorConfig:
     swap_attempts: int = 2  # whole-swap retries after the station's own re-seating attempts
     drop_height_m: float = 0.5  # release this far above the drop target's surface
     drop_settle_s: float = 2.0  # hover before release so the position estimate and the drone settle
-    image_settle_s: float = 1.0
+    #: hover before a close-up: a move ends at rest with its acceleration ramped to zero, and 0.2 s after arrival
+    #: the commanded acceleration is ~0.06 m/s² (0.4° of tilt, < 1 cm of footprint shift at 1 m; 3° and 5 cm
+    #: at the moment of arrival), measured on the simulated drone, which tilts its camera with its thrust
+    image_settle_s: float = 0.3
     min_takeoff_m: float = 0.5  # take off at least this far above the pad (m)
     max_dwell_s: float = 90.0
     max_sorties: int = 20
