@@ -102,7 +102,9 @@ class EmulatedCrazyflie:
         self.vbat_v = vbat_v
         self.var = 1.0
         #: Kalman position variance growth without fixes (m²/s): large here so that the tests see it move at once
-        self.var_growth_m2_s = 0.5
+        # position variance growth without fixes (m²/s): a slow walk, so that between fixes at the driver's rate
+        # the logged variance ripples by well under the driver's 0.001 m² settle threshold, as a real filter's does
+        self.var_growth_m2_s = 0.01
         self.armed = False
         self.flying = False
         self.traj: tuple[float, np.ndarray, np.ndarray, float] | None = None
@@ -250,7 +252,9 @@ class EmulatedCrazyflie:
         elif ch == 1 and d[0] == 8:  # generic channel, EXT_POSE
             self.extpos.append(struct.unpack("<fffffff", d[1:29]))
         if self.params["stabilizer.estimator"] == 2:
-            self.var = max(self.var * 0.5, 1e-4)
+            # a scalar Kalman update with the fix's variance (3 cm)²: it settles at ~(3 cm)²
+            r = 0.03**2
+            self.var = self.var * r / (self.var + r)
 
     def _hl(self, d: bytes) -> None:
         now = time.monotonic()

@@ -45,6 +45,21 @@ def test_segment_clear_uses_the_lower_end_and_the_margins() -> None:
     assert not segment_clear((1.0, 1.5, 1.0), (4.0, 1.5, 1.1), [table])  # the low end is only 0.25 m above
     assert not segment_clear((1.0, 0.8, 0.9), (4.0, 0.8, 0.9), [table])  # 0.2 m beside: inside the margin
     assert segment_clear((1.0, 0.5, 0.9), (4.0, 0.5, 0.9), [table])  # 0.5 m beside
+
+
+def test_two_points_over_one_sofa_are_flown_straight_but_not_through_a_cabinet() -> None:
+    """Ends hovering over an obstacle, above its top, accept their own height over it; nothing lower."""
+    sofa = Obstacle(1.0, 1.0, 3.0, 2.0, 0.85)  # backrest top
+    seat_a, seat_b = (1.5, 1.5, 1.05), (2.5, 1.5, 1.05)  # 0.2 m above the top: under the 0.3 m clearance
+    assert segment_clear(seat_a, seat_b, [sofa])
+    assert not segment_clear(seat_a, (4.5, 1.5, 0.95), [sofa])  # off it, lower than the seat over it
+    assert segment_clear(seat_a, (4.5, 1.5, 1.05), [sofa])  # off the sofa at the same height
+    assert not segment_clear(
+        (0.0, 1.5, 1.05), (4.5, 1.5, 1.05), [sofa]
+    )  # neither end over it: full clearance
+    cabinet = Obstacle(1.0, 1.0, 1.5, 1.5, 2.0)
+    beside = (0.8, 1.2, 1.0)  # within the margin, below the top: accepts nothing
+    assert not segment_clear(beside, (3.0, 1.2, 1.0), [cabinet])
     with pytest.raises(ConfigError, match="footprint"):
         Obstacle(1.0, 1.0, 0.5, 2.0, 1.0)
 

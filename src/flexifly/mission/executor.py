@@ -14,6 +14,7 @@ Every path ends in a :class:`~flexifly.mission.result.FinalState` with the point
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -100,6 +101,8 @@ class MissionExecutor:
         self._goal_reached = goal_reached or (lambda: False)
         self._park = park
         self._parked = False
+        #: the last point flown to and arrived at (x, y, z m): the drone is there to within the arrival tolerance
+        self._at: tuple[float, float, float] | None = None
 
     # -- bookkeeping -----------------------------------------------------------------------------------------------
     def _fault(self, kind: FaultKind, detail: str) -> None:
@@ -141,11 +144,13 @@ class MissionExecutor:
         raise _Stop(FinalState.LANDED_AWAY)
 
     def _go(self, x: float, y: float, z: float, yaw: float = 0.0) -> None:
+        self._at = None
         for _ in range(3):
             res = self.drone.go_to(x, y, z, yaw)
             self._trace()
             self._check(res)
             if res.arrived:
+                self._at = (x, y, z)
                 return
         raise HardwareError(f"could not reach ({x:.2f}, {y:.2f}, {z:.2f}) m")
 
@@ -157,7 +162,10 @@ class MissionExecutor:
         otherwise climb to the cruise height, cross, and descend."""
         here = self.drone.pose()
         cruise = self._plan.cruise_z_m
+        # from the point it arrived at, if it is still there: its planned height, not the estimate's +-3 cm
         a = (here.x_m, here.y_m, here.z_m)
+        if self._at is not None and math.dist(self._at, a) <= 0.1:
+            a = (here.x_m, here.y_m, self._at[2])
         _, corners = self._space.path(a[:2], (target.x_m, target.y_m))
         if min(here.z_m, z) >= cruise - 0.02:
             for cx, cy in corners:
@@ -222,6 +230,21 @@ class MissionExecutor:
             self.drone.take_off()
             self._airborne = True
             self._go(pad.x_m, pad.y_m, pad.z_m + 1.0, pad.yaw_deg)
+
+    def _takeoff_height(self, stage: Stage, first: Target) -> float:
+        """How far above the pad to take off (m): straight up to the cruise height (the safe altitude, where the
+        first hop then starts), unless the straight climb from ``min_takeoff_m`` to the sortie's first point is
+        known to clear every obstacle; then only that far, and the first hop climbs or descends on the way."""
+        pad = self.station.pad
+        cruise = max(self._plan.cruise_z_m - pad.z_m, self.config.min_takeoff_m)
+        low = pad.z_m + self.config.min_takeoff_m
+        z = first.z_m + (self.config.drop_height_m if stage.kind is LegKind.DROP else 0.0)
+        obstacles = self._plan.obstacles
+        if obstacles is None or self._space.path((pad.x_m, pad.y_m), (first.x_m, first.y_m))[1]:
+            return cruise
+        if segment_clear((pad.x_m, pad.y_m, low), (first.x_m, first.y_m, z), obstacles):
+            return self.config.min_takeoff_m
+        return cruise
 
     # -- actions at a point ----------------------------------------------------------------------------------------
     def _act(self, stage: Stage, target: Target, leg_name: str) -> PointResult:
@@ -321,12 +344,12 @@ class MissionExecutor:
                     self._services.append(service)
                 self._sorties += 1
                 try:
-                    # straight up to the cruise height (the first hop then starts at the safe altitude)
-                    res = self.drone.take_off(
-                        max(self._plan.cruise_z_m - self.station.pad.z_m, self.config.min_takeoff_m)
-                    )
+                    height = self._takeoff_height(stage, remaining[0])
+                    res = self.drone.take_off(height)
                     self._airborne = True
                     self._check(res)
+                    pad = self.station.pad
+                    self._at = (pad.x_m, pad.y_m, pad.z_m + height) if res.arrived else None
                     while remaining and not self._cancelled() and not self._goal_reached():
                         target = remaining[0]
                         point = self._act(stage, target, self._leg_of(stage, target))

@@ -7,6 +7,11 @@ footprint grown by ``MARGIN_XY_M``, the lower of its two end heights is at least
 obstacle's top. The lower end height is used, not the height interpolated along the segment: moves are planned as
 straight lines, but gusts and a lagging controller do not keep to them exactly, and a Crazyflie's take-off and
 landing profiles are not straight; the conservative rule needs no tracking-error margin.
+
+An end that is itself over an obstacle (within the margin) and above its top, closer than the clearance (the seats
+of a sofa are sensed 0.6 m above the cushion, ~0.2 m above the backrest), lowers that obstacle's bar to its own
+height: the segment is never lower over the obstacle than the drone already hovers at that end, so two seats of
+one sofa are flown straight rather than by climbing to the cruise height and back.
 """
 
 from __future__ import annotations
@@ -88,9 +93,15 @@ def segment_clear(
     """Whether the straight flight a -> b (x, y, z in m) clears every obstacle (see the module docstring)."""
     low = min(a[2], b[2])
     for o in obstacles:
-        if low >= o.top_m + clearance_z_m:
+        bar = o.top_m + clearance_z_m
+        if low >= bar:
             continue
         grown = (o.x0 - margin_xy_m, o.y0 - margin_xy_m, o.x1 + margin_xy_m, o.y1 + margin_xy_m)
+        for end in (a, b):  # an end hovering over this obstacle, above its top, already accepts that height
+            if end[2] > o.top_m and grown[0] <= end[0] <= grown[2] and grown[1] <= end[1] <= grown[3]:
+                bar = min(bar, end[2])
+        if low >= bar:
+            continue
         if _overlaps(a[:2], b[:2], grown):
             return False
     return True
