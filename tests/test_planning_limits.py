@@ -91,8 +91,9 @@ def test_the_note_is_said_with_the_answer() -> None:
 
     result = Session("office", seed=2).ask("find my phone and bring it to me")
     assert result.status == "answered" and result.answer.startswith("Your phone is on ")
+    # the planner does not know the rack, so the note names no payload (it had listed some the station lacked)
     assert (
-        result.answer.endswith("(medicine, a snack, pellets).")
+        result.answer.endswith("payload hatch (ask what the station holds).")
         and "I cannot bring it to you" in result.answer
     )
 

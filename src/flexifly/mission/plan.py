@@ -328,7 +328,12 @@ def plan_mission(
         )  # fmt: skip
         return Stage(module.name, payload, tuple(members), tuple(sorties))
 
-    stage_cache = {gi: make_stage(gi) for gi in range(len(groups))}
+    def open_last(gi: int) -> bool:
+        return open_end and not is_search(_merge_targets(groups[gi][2]))
+
+    # one stage is also the last: plan it open at once (more stages: closed, to choose the order by)
+    single = len(groups) == 1
+    stage_cache = {gi: make_stage(gi, last=single and open_last(gi)) for gi in range(len(groups))}
 
     best: tuple[tuple[int, float], tuple[int, ...]] | None = None
     orders = itertools.permutations(range(len(groups))) if len(groups) <= 7 else [tuple(range(len(groups)))]
@@ -350,7 +355,7 @@ def plan_mission(
         raise InfeasibleMissionError("the legs' 'after' constraints form a cycle")
     (swaps, time_s), order = best
     stages = [stage_cache[gi] for gi in order]
-    if open_end and not is_search(_merge_targets(groups[order[-1]][2])):
+    if not single and open_last(order[-1]):
         stages[-1] = make_stage(order[-1], last=True)  # a search keeps its order (split_sorties)
         time_s = sum(so.duration_s for st in stages for so in st.sorties)
     return MissionPlan(

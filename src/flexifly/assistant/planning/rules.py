@@ -680,7 +680,7 @@ def _carry_found(seg: _Segment, legs: Sequence[Leg]) -> str | None:
     pronoun = "it" if what == ["it"] or what == ["one"] else "them"
     return (
         f"I cannot bring {pronoun} to you: the drone picks nothing up, it only drops what the ground station "
-        "loads into its payload hatch (medicine, a snack, pellets)."
+        "loads into its payload hatch (ask what the station holds)."
     )
 
 
