@@ -88,7 +88,8 @@ def test_scd4x_is_slow_and_humidity_lags() -> None:
     hum = _step_response("SHT3x", 1, 40.0, 60.0, 8.0)
     assert hum[-1].value == pytest.approx(60 - 20 * np.exp(-1), abs=0.5)
     temp = _step_response("SHT3x", 0, 20.0, 25.0, 12.0)
-    assert temp[-1].value == pytest.approx(25.0, abs=0.05)
+    # settled after 6 tau: the last readings average 25 °C (each has the part's 0.04 °C repeatability noise)
+    assert np.mean([r.value for r in temp[-8:]]) == pytest.approx(25.0, abs=0.05)
     assert all(abs(r.value * 100 - round(r.value * 100)) < 1e-6 for r in temp)  # 0.01 °C resolution
 
 

@@ -41,7 +41,7 @@ from flexifly.mission.route import (
     solve_open_path,
     solve_tour,
 )
-from flexifly.mission.settle import fit_settled
+from flexifly.mission.settle import fit_settled, sense_until_settled
 from flexifly.world.quantities import Quantity
 
 PAD = PadPose(0.5, 0.5, 0.3)
@@ -395,3 +395,27 @@ def test_first_sortie_needs_service_uses_the_plans_energy_at_the_stages_power() 
     assert first_sortie_needs_service(plan, lambda _: need / 0.8 - 1.0, 0.2)
     spec = get_module("light")
     assert powers == [spec.drone_power_w + spec.module_power_w]
+
+
+@pytest.mark.parametrize("quantity", [Quantity.TEMPERATURE, Quantity.HUMIDITY])
+def test_settle_checks_at_the_readings_not_on_a_grid(quantity: Quantity) -> None:
+    """The hover stops at the reading (or the tau/2 instant) that settles the channel, not up to a period later
+    on a grid from arrival; the fixed grid (``step_s``) never stops earlier."""
+    dwells = {}
+    for step in (None, 0.5):
+        drone = SimDrone(PAD, HotSpot(), seed=4)
+        drone.connector.attach(get_module("temp_moisture"), 0.0, 1.0, None)
+        drone.connect()
+        drone.take_off()
+        drone.go_to(2.0, 2.0, 1.0)
+        drone.hover(0.13)  # arrive off the sensor's reading phase
+        (reading,), interrupt = sense_until_settled(drone, (quantity,), step_s=step)
+        assert interrupt is None and reading.settled
+        dwells[step] = reading.dwell_s
+        if step is None:
+            t0 = drone.clock.now_s() - reading.dwell_s
+            at = t0 + reading.dwell_s
+            tau_half = 0.5 * drone.carrier.response_time_s(quantity)
+            last = max(t for t in reading.series.arrays()[0] if t <= at + 1e-9)
+            assert at - last <= 0.021 or abs(reading.dwell_s - tau_half) <= 0.021
+    assert dwells[None] <= dwells[0.5] + 1e-9

@@ -208,10 +208,13 @@ class SensorPart:
 
 SENSOR_PARTS: dict[str, tuple[SensorPart, ...]] = {
     # Sensirion SHT3x-DIS datasheet: T range -40..125 °C, resolution 0.01 °C, repeatability (high) 0.04 °C,
-    # tau63 > 2 s; RH 0..100 %, resolution 0.01 %RH, repeatability 0.08 %RH (0.1 typ), tau63 8 s.
+    # tau63 > 2 s; RH 0..100 %, resolution 0.01 %RH, repeatability 0.08 %RH (0.1 typ), tau63 8 s. Polled at 4 Hz
+    # (each poll two ~15 ms single-shot measurements, 12 % duty; the datasheet warns of self-heating at 10 mps):
+    # more readings per dwell tighten the settled fit, and the temperature dwell ends at tau/2 (1 s), not at the
+    # third reading (it was polled at 2 Hz: 1.5 s).
     "SHT3x": (
-        SensorPart("SHT3x", Quantity.TEMPERATURE, -40.0, 125.0, 0.01, 0.04, 2.0, 0.5),
-        SensorPart("SHT3x", Quantity.HUMIDITY, 0.0, 100.0, 0.01, 0.08, 8.0, 0.5),
+        SensorPart("SHT3x", Quantity.TEMPERATURE, -40.0, 125.0, 0.01, 0.04, 2.0, 0.25),
+        SensorPart("SHT3x", Quantity.HUMIDITY, 0.0, 100.0, 0.01, 0.08, 8.0, 0.25),
     ),
     # ROHM BH1750FVI: 1..65535 lx, H-resolution mode 1 lx, 120 ms integration; counts jitter ~1 lx plus ~1 %.
     "BH1750": (SensorPart("BH1750", Quantity.LIGHT, 0.0, 65535.0, 1.0, 1.0, 0.12, 0.2, relative_noise=0.01),),

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexifly.drone.base import Drone, DroneEventKind
+from flexifly.drone.base import CarrierBoard, Drone, DroneEventKind
 from flexifly.drone.sensors import Series
 from flexifly.mission.result import SettledReading
 from flexifly.world.quantities import UNITS, Quantity
@@ -95,6 +95,33 @@ class SettleRule:
 
 DEFAULT_RULE = SettleRule()
 
+#: the shortest hover between checks (s): one step of the simulated drone
+MIN_CHECK_STEP_S = 0.02
+
+
+def _next_check_s(
+    carrier: CarrierBoard,
+    pending: Sequence[Quantity],
+    periods: dict[Quantity, float],
+    taus: dict[Quantity, float],
+    t0: float,
+    now: float,
+    rule: SettleRule,
+) -> float:
+    """How long to hover until the rule may next change its mind on a ``pending`` channel (see
+    :func:`sense_until_settled`). A reading stamped on another clock than ``now``'s (its next one not due within a
+    period) falls back to waiting one period."""
+    waits = []
+    for q in pending:
+        latest = carrier.latest(q)
+        due = latest.t_s + periods[q] - now if latest is not None else periods[q]
+        waits.append(due if -1e-6 < due <= periods[q] + 1e-9 else periods[q])
+        enough = t0 + rule.min_tau_fraction * taus[q] - now
+        if enough > 1e-9:
+            waits.append(enough)
+    step = min(waits) if waits else min(periods.values())
+    return min(max(step, MIN_CHECK_STEP_S), rule.max_step_s)
+
 
 def sense_until_settled(
     drone: Drone,
@@ -107,22 +134,29 @@ def sense_until_settled(
     """Hover and read ``quantities`` until each has settled (or ``max_dwell_s``); returns readings and any interrupt.
 
     A channel has settled when its fit's standard error is within tolerance, the last ``rule.stable_fits`` fits
-    agree within tolerance, and ``rule`` says there is enough data. The hover advances by ``step_s`` (default: the
-    fastest channel's reading period, at most ``rule.max_step_s``). The dwell is capped at
-    min(``max_dwell_s``, 5 tau + 2 s).
+    agree within tolerance, and ``rule`` says there is enough data. The hover advances by ``step_s`` when given;
+    by default it lasts until the next moment the rule can change its mind: the next reading due on a channel not
+    yet settled (its latest reading + its period) or the instant a channel has ``min_tau_fraction`` of its tau,
+    whichever is first, at least one simulation step and at most ``rule.max_step_s`` (a fixed grid of reading
+    periods from arrival checked up to a period late). The dwell is capped at min(``max_dwell_s``, 5 tau + 2 s).
     """
     tolerances = tolerances or DEFAULT_TOLERANCES
     carrier = drone.carrier
     t0 = drone.clock.now_s()
     taus = {q: carrier.response_time_s(q) for q in quantities}
     periods = {q: carrier.sensor_period_s(q) for q in quantities}
-    step = step_s if step_s is not None else min(rule.max_step_s, *periods.values())
     limit = min(max_dwell_s, 5.0 * max(taus.values()) + 2.0)
     fits: dict[Quantity, FitResult | None] = dict.fromkeys(quantities)
     history: dict[Quantity, list[float]] = {q: [] for q in quantities}
     settled_at: dict[Quantity, float] = {}
     interrupt: DroneEventKind | None = None
     while True:
+        if step_s is not None:
+            step = step_s
+        else:
+            pending = [q for q in quantities if q not in settled_at]
+            now = drone.clock.now_s()
+            step = _next_check_s(carrier, pending, periods, taus, t0, now, rule)
         res = drone.hover(step)
         now = drone.clock.now_s()
         if res.interrupted_by is not None:
@@ -133,13 +167,13 @@ def sense_until_settled(
                 continue
             series = carrier.series(q, since_s=t0)
             previous = fits[q]
-            if previous is not None and len(series) == previous.n:
-                continue  # no new reading since the last fit
-            fit = fit_settled(series, t0, taus[q])
-            fits[q] = fit
+            if previous is None or len(series) != previous.n:  # a new reading: fit again
+                fits[q] = fit_settled(series, t0, taus[q])
+                if fits[q] is not None and fits[q].n >= rule.min_readings:
+                    history[q].append(fits[q].value)
+            fit = fits[q]  # (without a new reading, the last fit, checked again as time passes)
             if fit is None or fit.n < rule.min_readings:
                 continue
-            history[q].append(fit.value)
             tol = tolerances[q].of(fit.value)
             recent = history[q][-rule.stable_fits :]
             stable = len(recent) == rule.stable_fits and max(recent) - min(recent) <= tol
