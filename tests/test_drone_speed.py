@@ -76,7 +76,9 @@ def test_sensor_series_follows_the_air_with_the_lazy_carrier() -> None:
     d.hover(30.0)
     temp = d.carrier.series(Quantity.TEMPERATURE)
     t, v = temp.arrays()
-    assert np.all(np.diff(t) == pytest.approx(0.5, abs=0.021))  # SHT3x every 0.5 s, on the 20 ms step grid
+    # SHT3x at its part's period (4 Hz), on the 20 ms step grid
+    period = SENSOR_PARTS["SHT3x"][0].period_s
+    assert np.all(np.diff(t) == pytest.approx(period, abs=0.021))
     x = d.true_pose().x_m
     # the downwash ring's mean x is the centre's; a first-order lag trails a ramp by rate x tau (0.01 K/s x 2 s)
     expected = 20.0 + 2.0 * x + 0.01 * (t[-1] - 2.0)

@@ -101,8 +101,8 @@ def test_budget_uses_the_settling_rule_so_nine_seats_are_one_sortie() -> None:
     model = FlightModel()
     tm = get_module("temp_moisture")
     assert model.dwell_s(tm, (Quantity.TEMPERATURE,)) == pytest.approx(
-        1.5 + model.settle_margin_s
-    )  # 3 readings x 0.5 s
+        1.0 + model.settle_margin_s
+    )  # tau/2 = 1 s (3 readings at 4 Hz take 0.75 s)
     assert model.dwell_s(tm, (Quantity.HUMIDITY,)) == pytest.approx(4.0 + model.settle_margin_s)
     assert model.dwell_s(tm) == model.dwell_s(tm, (Quantity.HUMIDITY,))
     assert SettleRule().earliest_s(0.12, 0.2) == pytest.approx(0.6)
