@@ -93,30 +93,8 @@ def test_sensors_read_the_field_with_downwash_mixing() -> None:
         d.carrier.latest(Quantity.CO2)
 
 
-def test_camera_and_hatch() -> None:
-    seen: list[CameraView] = []
-
-    def render(view: CameraView) -> np.ndarray:
-        seen.append(view)
-        return np.zeros((view.height_px, view.width_px, 3), np.uint8)
-
-    d = SimDrone(PAD, renderer=render, seed=7)
-    d.connector.attach(get_module("camera"), 0.0, 1.0, None)
-    d.connect()
-    d.take_off()
-    d.go_to(2.0, 2.0, 1.0)
-    img = d.carrier.capture()
-    assert img.image.shape == (480, 640, 3)
-    assert seen[0].footprint_m(0.0)[0] == pytest.approx(2 * math.tan(math.radians(53.5 / 2)), rel=0.1)
-    with pytest.raises(HardwareError):
-        d.carrier.drop_payload()
-
-
-def test_the_close_up_camera_tilts_with_the_drone() -> None:
-    """The camera is fixed under the body, so while the drone accelerates it looks away from the acceleration: a
-    capture mid-move sees ground centimetres behind where the drone is; once the move has ended
-    at rest the view is within 2 cm of nadir (1.5 m up: the controller still trims gusts). The image carries what it saw (``seen``, simulation only)
-    and the estimated view the pictures are mapped with."""
+def _camera_drone() -> tuple[SimDrone, list[CameraView]]:
+    """A connected, flying simulated drone with the camera module whose renderer records every view it renders."""
     views: list[CameraView] = []
 
     def render(view: CameraView) -> np.ndarray:
@@ -127,9 +105,30 @@ def test_the_close_up_camera_tilts_with_the_drone() -> None:
     d.connector.attach(get_module("camera"), 0.0, 1.0, None)
     d.connect()
     d.take_off()
+    return d, views
+
+
+def test_camera_and_hatch() -> None:
+    d, seen = _camera_drone()
+    d.go_to(2.0, 2.0, 1.0)
+    img = d.carrier.capture()
+    assert img.image.shape == (480, 640, 3)
+    assert seen[0].footprint_m(0.0)[0] == pytest.approx(2 * math.tan(math.radians(53.5 / 2)), rel=0.1)
+    with pytest.raises(HardwareError):
+        d.carrier.drop_payload()
+
+
+def test_the_close_up_camera_tilts_with_the_drone() -> None:
+    """The camera is fixed under the body, so while the drone accelerates it looks away from the acceleration: a
+    capture mid-move sees ground centimetres behind where the drone is; once the move has ended at rest the view is
+    within 2 cm of nadir (1.5 m up: the controller still trims gusts). The image carries what it saw (``seen``,
+    simulation only) and the estimated view the pictures are mapped with."""
+    d, views = _camera_drone()
     d.go_to(1.0, 1.0, 1.5)
     d.hover(1.0)
-    d._plan_move(4.0, 1.0, 1.5)  # start a move along +x and capture during its acceleration
+    d._plan_move(
+        4.0, 1.0, 1.5
+    )  # start a move along +x without waiting for it, and capture while it accelerates
     d.hover(0.5)
     moving = d.carrier.capture()
     assert moving.seen is not None and moving.labels_view is moving.seen

@@ -1291,16 +1291,16 @@ def _patrol_legs(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place])
 
 def _sortie(
     ctx: LegContext,
-    index: int,
-    leg: Leg,
+    legs: list[MissionLeg],
     places: Sequence[Place],
     watch: _Watch,
 ) -> MissionResult:
-    """One watch sortie reading ``places`` and an ambient reference; the drone turns back at the first hit."""
-    targets = [sense_point(ctx, p, leg.modality, False) for p in places]
+    """One watch sortie flying ``legs`` (:func:`_patrol_legs` of ``places``: a reading at each, then the ambient
+    reference); the drone turns back at the first hit."""
+    targets = legs[0].targets[: len(places)]
     watch.place_of = {t.id: p for p, t in zip(places, targets, strict=True)}
     res = ctx.fly(
-        _patrol_legs(ctx, index, leg, places),
+        legs,
         on_point=watch.on_point,
         until=lambda: watch.found is not None,
         park=False,  # a watch's alert already goes out at the reading; its patrols are timed whole
@@ -1391,15 +1391,17 @@ def _drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place],
             looked_s = ctx.now_s
             pending.extend(_new_cues(ctx, cue_labels, known))
         while pending and ctx.now_s < end_s:
-            _sortie(ctx, index, leg, [pending.pop(0)], watch)
+            cue = [pending.pop(0)]
+            _sortie(ctx, _patrol_legs(ctx, index, leg, cue), cue, watch)
             if watch.found is not None:
                 return _alert(leg, index, q, watch.found)
         module = ctx.space.drone.module
         warm = (
             module is None or q not in module.quantities or ctx.space.drone.carrier.ready_at_s(q) <= ctx.now_s
         )
-        if places and warm and _patrol_fits(ctx, _patrol_legs(ctx, index, leg, places), last, end_s):
-            last = _sortie(ctx, index, leg, places, watch)
+        patrol = _patrol_legs(ctx, index, leg, places) if places and warm else None
+        if patrol is not None and _patrol_fits(ctx, patrol, last, end_s):
+            last = _sortie(ctx, patrol, places, watch)
             if watch.found is not None:
                 return _alert(leg, index, q, watch.found)
         ctx.wait(max(next_tick() - ctx.now_s, 0.0))

@@ -187,6 +187,10 @@ class SimDrone(Drone):
         self._bias_x = self._bias_y = 0.0  # IMU velocity bias (m/s)
         self._tx, self._ty, self._tz = self._px, self._py, self._pz
         self._track: _Track | None = None  # the planned move being flown (None: hold the set-point)
+        d = params.dynamics
+        self._limits = MoveLimits(
+            d.max_speed_xy_m_s, d.max_speed_z_m_s, d.max_accel_m_s2, d.yaw_rate_max_deg_s
+        )
         self._target_yaw = self._yaw
         self._events: list[DroneEvent] = []
         self._lost = False
@@ -388,10 +392,8 @@ class SimDrone(Drone):
         """Set the goal and plan the move to it from the estimate: the same rest-to-rest profile a Crazyflie is
         uploaded (:func:`~flexifly.drone.trajectory.path_profile`), which the controller tracks."""
         self._tx, self._ty, self._tz = x_m, y_m, z_m
-        d = self.params.dynamics
         delta = (x_m - self._ex, y_m - self._ey, z_m - self._ez)
-        limits = MoveLimits(d.max_speed_xy_m_s, d.max_speed_z_m_s, d.max_accel_m_s2, d.yaw_rate_max_deg_s)
-        profile = path_profile((*delta, 0.0), limits)
+        profile = path_profile((*delta, 0.0), self._limits)
         self._track = (
             None
             if profile is None

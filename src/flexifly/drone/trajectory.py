@@ -5,9 +5,9 @@ The Crazyflie's high-level ``go_to(duration)`` plans one 7th-order rest-to-rest 
 limit the simulator flies under (``params.DynamicsParams.max_speed_xy_m_s``). :func:`rest_to_rest` instead plans
 the move the simulated drone flies too (:class:`PathProfile`, tracked by ``SimDrone.go_to``): a straight line with
 a smooth speed ramp (quintic smoothstep in speed, so the acceleration is continuous and zero at both ends), a
-cruise at the limit, and the mirrored ramp down. Each piece is
-a polynomial of degree <= 7 in the piece's own time (s), the firmware's ``poly4d`` format (8 coefficients per axis,
-ascending powers), positions in metres (world frame) and yaw in radians.
+cruise at the limit, and the mirrored ramp down. Each piece is a polynomial of degree <= 7 in the piece's own time
+(s), the firmware's ``poly4d`` format (8 coefficients per axis, ascending powers), positions in metres (world
+frame) and yaw in radians.
 """
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ class PathProfile:
     def at(self, t_s: float) -> tuple[float, float, float]:
         """(s, ds/dt, d²s/dt²) at ``t_s`` after the start (at rest on the goal after the end)."""
         v, r = self.speed, self.ramp_s
-        total = 1.0 / v + r
+        total = self.duration_s
         if t_s <= 0.0:
             return 0.0, 0.0, 0.0
         if t_s >= total:

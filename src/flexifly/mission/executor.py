@@ -238,7 +238,7 @@ class MissionExecutor:
         pad = self.station.pad
         cruise = max(self._plan.cruise_z_m - pad.z_m, self.config.min_takeoff_m)
         low = pad.z_m + self.config.min_takeoff_m
-        z = first.z_m + (self.config.drop_height_m if stage.kind is LegKind.DROP else 0.0)
+        z = self._point_z(stage, first)
         obstacles = self._plan.obstacles
         if obstacles is None or self._space.path((pad.x_m, pad.y_m), (first.x_m, first.y_m))[1]:
             return cruise
@@ -247,11 +247,15 @@ class MissionExecutor:
         return cruise
 
     # -- actions at a point ----------------------------------------------------------------------------------------
+    def _point_z(self, stage: Stage, target: Target) -> float:
+        """The height the drone acts at over ``target`` (m): a drop's release height above it, else the target's."""
+        return target.z_m + (self.config.drop_height_m if stage.kind is LegKind.DROP else 0.0)
+
     def _act(self, stage: Stage, target: Target, leg_name: str) -> PointResult:
         kind = stage.kind
         module = stage.module
         if kind is LegKind.DROP:
-            self._travel(target, target.z_m + self.config.drop_height_m)
+            self._travel(target, self._point_z(stage, target))
             self._check(self.drone.hover(self.config.drop_settle_s))
             arrived = self.drone.pose()
             drop = self.drone.carrier.drop_payload()
