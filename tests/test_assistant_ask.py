@@ -77,6 +77,32 @@ def test_camera_baseline_reports_more_places_than_flexifly_confirms() -> None:
     assert camera.status == "answered" and camera.drone_time_s == 0.0
 
 
+def test_most_humid_seat_leaves_seats_that_cannot_win_early_and_says_so() -> None:
+    """One criterion: once a seat's plausible humidity lies below the best settled seat's, the drone moves on."""
+    result = Session("office", seed=1).ask("where is the most humid place to sit?")
+    assert result.status == "answered" and len(result.locations) == 1
+    cands = result.legs[0].candidates
+    best = next(c for c in cands if (c.x_m, c.y_m) == (result.locations[0].x_m, result.locations[0].y_m))
+    out = [c for c in cands if c.ruled_out]
+    assert not best.ruled_out and out and best.value_range is not None
+    assert all(c.value_range is not None and c.value_range[1] < best.value_range[0] for c in out)
+    assert all(len(c.series) < len(best.series) for c in out)  # left before the 4 s a humidity reading needs
+
+
+def test_the_station_fits_the_module_while_the_models_look(tmp_path) -> None:
+    """The plan names the temperature & moisture module before the cameras name the stove: the swap is asked for
+    first and collected at the flight, which then swaps nothing; the model time that ran meanwhile counts once."""
+    store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
+    result = Session("office", seed=1, store=store).ask("is my stove still on?")
+    assert result.status == "answered"
+    events = store.events(result.mission_id)
+    swaps = [e for e in events if e.kind is EventKind.SWAP]
+    assert [e.data.get("ahead", False) for e in swaps] == [True] and swaps[0].data["ok"]
+    planned = next(e for e in events if e.kind is EventKind.MISSION_PLANNED)
+    assert planned.data["swaps"] == 0 and planned.data["stages"][0]["module"] == "temp_moisture"
+    assert 0.0 < result.overlap_s <= min(result.model_time_s, swaps[0].data["duration_s"]) + 1e-9
+
+
 @pytest.mark.parametrize("command", ["", "   ", "x" * 600, "purple monkey dishwasher"])
 def test_bad_commands_fail_clearly(command: str) -> None:
     result = Session("office", seed=0).ask(command)

@@ -42,3 +42,18 @@ def test_execution_time_ends_at_the_answer_and_until_docked_adds_the_flight_home
     assert both.until_docked_s == pytest.approx((40.5 + 40.5) / 2)
     d = find.as_dict()
     assert d["return_s"] == 12.0 and d["until_docked_s"] == 40.5 and d["execution_time_s"] == 28.5
+
+
+def test_model_time_that_overlapped_the_swap_counts_once() -> None:
+    """0.4 s of the 0.5 s model time ran while the station swapped (inside the drone time): counted once; a
+    watch's execution time (model + response) has no swap in it and is unchanged."""
+    from dataclasses import replace
+
+    find = performance([replace(_rec(30.0), overlap_s=0.4), replace(_rec(50.0), overlap_s=0.4)])
+    assert find.execution_time_s == pytest.approx(0.5 + 40.0 - 0.4) and find.as_dict()["overlap_s"] == 0.4
+    assert find.until_docked_s == pytest.approx(40.1)
+    watch = performance([replace(_rec(500.0, 40.0), overlap_s=0.3)])
+    assert watch.execution_time_s == pytest.approx(40.5)
+    both = macro_performance([find, watch])
+    assert both.execution_time_s == pytest.approx((40.1 + 40.5) / 2)
+    assert both.overlap_s == pytest.approx(0.2)

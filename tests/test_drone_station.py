@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 import socket
 import threading
+import time
 
 import pytest
 import serial
@@ -13,7 +14,7 @@ from flexifly.drone.base import PadPose
 from flexifly.drone.modules import get_module
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station import STATIONS
-from flexifly.drone.station.base import BatteryService, PadKind, SlotContent, SwapFailure
+from flexifly.drone.station.base import BatteryService, PadKind, PendingSwap, SlotContent, SwapFailure
 from flexifly.drone.station.marlin import MarlinLink, MarlinStation, MarlinStationConfig, checksum
 from flexifly.drone.station.sim import SimStation
 from flexifly.errors import ConfigError, HardwareError
@@ -38,6 +39,23 @@ def test_swap_detach_attach_verify_under_15_s() -> None:
     assert second.ok and second.removed == "light" and d.module is not None and d.module.name == "co2"
     assert second.duration_s < 15.0
     assert any(s.module == "light" for s in st.rack())
+
+
+def test_a_simulated_swap_asked_ahead_runs_when_collected() -> None:
+    """The simulator's station does not work in the background: the swap runs, and its time passes, at result()."""
+    d, st = _docked()
+    pending = st.begin_swap(d, "light")
+    assert d.module is None and d.clock.now_s() == 0.0
+    res = pending.result()
+    assert res.ok and d.module is not None and d.module.name == "light"
+    assert d.clock.now_s() == pytest.approx(res.duration_s) and res.duration_s > 1.0
+    assert pending.result() is res  # collected once, asked again: the same result, no second swap
+
+    def broken() -> None:
+        raise HardwareError("conveyor jammed")
+
+    with pytest.raises(HardwareError, match="jammed"):
+        PendingSwap(broken, background=True).result()
 
 
 def test_swap_failures_are_reported() -> None:
@@ -197,6 +215,19 @@ def test_marlin_swap_over_gcode_with_resend() -> None:
     assert res.failure is SwapFailure.EMPTY_SLOT
     with pytest.raises(HardwareError, match="halted"):
         station.link.send("M999")
+
+
+def test_marlin_swap_asked_ahead_runs_in_the_background() -> None:
+    """The G-code exchange starts at begin_swap: the module is on before anyone asks for the result."""
+    drone = SimDrone(PAD, seed=1)
+    board, station = _marlin(drone, ["light", None, "co2"])
+    pending = station.begin_swap(drone, "light")
+    deadline = time.monotonic() + 20.0
+    while drone.module is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert drone.module is not None and drone.module.name == "light"
+    res = pending.result()
+    assert res.ok and res.attached == "light" and board.slots == [None, None, "co2"]
 
 
 def test_serial_address_errors() -> None:

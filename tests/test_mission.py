@@ -16,6 +16,7 @@ from flexifly.drone.sensors import Series
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import SlotContent
 from flexifly.drone.station.sim import SimStation
+from flexifly.errors import ConfigError
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.plan import (
     FlightModel,
@@ -30,6 +31,7 @@ from flexifly.mission.result import (
     LegKind,
     MissionResult,
     MissionStatus,
+    Objective,
     PointStatus,
     Target,
 )
@@ -41,7 +43,7 @@ from flexifly.mission.route import (
     solve_open_path,
     solve_tour,
 )
-from flexifly.mission.settle import fit_settled, sense_until_settled
+from flexifly.mission.settle import TAU_SPAN, Race, fit_settled, plausible_range, sense_until_settled
 from flexifly.world.quantities import Quantity
 
 PAD = PadPose(0.5, 0.5, 0.3)
@@ -419,3 +421,74 @@ def test_settle_checks_at_the_readings_not_on_a_grid(quantity: Quantity) -> None
             last = max(t for t in reading.series.arrays()[0] if t <= at + 1e-9)
             assert at - last <= 0.021 or abs(reading.dwell_s - tau_half) <= 0.021
     assert dwells[None] <= dwells[0.5] + 1e-9
+
+
+@pytest.mark.parametrize("tau_factor", [1.0 / TAU_SPAN, 1.0, TAU_SPAN])
+def test_plausible_range_holds_the_settled_value_when_tau_is_off_by_the_span(tau_factor: float) -> None:
+    """Readings of a first-order response whose real tau is anything within the span of the datasheet's: the
+    range holds the asymptote in nearly every noisy draw, and it narrows as readings come in."""
+    rng = np.random.default_rng(3)
+    held, widths = 0, {1.5: [], 4.0: []}
+    for _ in range(40):
+        t = np.arange(0.25, 4.01, 0.25)
+        y = 45.0 - 4.0 * np.exp(-t / (8.0 * tau_factor)) + rng.normal(0.0, 0.08, t.size)
+        for until in widths:
+            n = int(np.searchsorted(t, until + 1e-9))
+            lo, hi = plausible_range(
+                Series(Quantity.HUMIDITY, "% RH", "SHT3x", tuple(t[:n]), tuple(y[:n])), 0.0, 8.0
+            )
+            held += lo <= 45.0 <= hi
+            widths[until].append(hi - lo)
+    assert held >= 76
+    assert np.median(widths[4.0]) < 0.6 * np.median(widths[1.5])
+
+
+class Ridge:
+    """Humid at x = 3 m, drier away from it (a strip across the room)."""
+
+    def sample(self, quantity: Quantity, points_m: np.ndarray, t_s: float) -> np.ndarray:
+        p = np.asarray(points_m, dtype=float)
+        return 40.0 + 20.0 * np.exp(-((p[:, 0] - 3.0) ** 2) / (2 * 0.5**2))
+
+
+def _humidity_mission(objective: Objective | None) -> MissionResult:
+    # the tour flies pad -> a -> peak -> c (or back): the peak is always second, so one point comes after it
+    ts = (Target("a", 1.5, 2.0), Target("peak", 3.0, 2.0), Target("c", 4.5, 2.0))
+    drone = SimDrone(PAD, Ridge(), seed=2)
+    station = SimStation(PAD, "grooved", seed=2)
+    leg = Leg("hum", LegKind.SENSE, ts, (Quantity.HUMIDITY,), objective=objective)
+    return MissionExecutor(drone, station).run(plan_mission([leg], PAD, None))
+
+
+def test_a_race_leaves_a_point_that_cannot_be_the_maximum_before_it_settles() -> None:
+    raced, full = _humidity_mission(Objective.MAXIMUM), _humidity_mission(None)
+    assert raced.status is full.status is MissionStatus.COMPLETED
+    readings = {
+        name: {p.target.id: p.readings[0] for p in res.points}
+        for name, res in (("raced", raced), ("full", full))
+    }
+    assert not any(r.ruled_out for r in readings["full"].values())
+    peak = readings["raced"]["peak"]
+    assert peak.settled and not peak.ruled_out
+    order = [p.target.id for p in raced.points]
+    after, before = order[order.index("peak") + 1], order[0]
+    out = readings["raced"][after]
+    assert out.ruled_out and not out.settled and out.plausible[1] < peak.plausible[0]
+    assert out.dwell_s < readings["full"][after].dwell_s - 1.0  # humidity settles in >= tau / 2 = 4 s
+    assert readings["raced"][before].settled  # nothing to race against yet
+    best = max(readings["raced"], key=lambda k: readings["raced"][k].value)
+    assert best == "peak" and raced.duration_s < full.duration_s - 1.0
+
+
+def test_race_against_settled_readings_and_objective_needs_one_quantity() -> None:
+    assert Race.against(Quantity.HUMIDITY, Objective.MAXIMUM, []) is None
+    race = Race(Quantity.HUMIDITY, Objective.MINIMUM, 40.0)
+    assert race.rules_out((40.5, 41.0)) and not race.rules_out((39.9, 41.0))
+    with pytest.raises(ConfigError, match="exactly one quantity"):
+        Leg(
+            "x",
+            LegKind.SENSE,
+            (Target("a", 1.0, 1.0),),
+            (Quantity.HUMIDITY, Quantity.TEMPERATURE),
+            objective=Objective.MAXIMUM,
+        )

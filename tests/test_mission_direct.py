@@ -47,6 +47,17 @@ def test_segment_clear_uses_the_lower_end_and_the_margins() -> None:
     assert segment_clear((1.0, 0.5, 0.9), (4.0, 0.5, 0.9), [table])  # 0.5 m beside
 
 
+def test_a_climbing_segment_counts_its_height_over_the_obstacle_less_the_tracking_lag() -> None:
+    """From 0.6 m up to 2.0 m over 4 m: over the table's grown footprint it is >= 1.195 m high, 1.095 m with the
+    0.1 m lag, above the 1.05 m bar; the lower end alone (the old rule) is below it."""
+    table = Obstacle(2.0, 1.0, 3.0, 2.0, 0.75, "table")
+    low, high = (0.0, 1.5, 0.6), (4.0, 1.5, 2.0)
+    assert segment_clear(low, high, [table]) and segment_clear(high, low, [table])
+    assert not segment_clear(low, high, [table], tracking_z_m=0.2)  # a worse tracker: 0.995 m
+    assert not segment_clear(low, (4.0, 1.5, 1.6), [table])  # a shallower climb: 0.925 m with the lag
+    assert not segment_clear((1.9, 1.5, 0.6), high, [table])  # starting over the margin, at 0.6 m
+
+
 def test_two_points_over_one_sofa_are_flown_straight_but_not_through_a_cabinet() -> None:
     """Ends hovering over an obstacle, above its top, accept their own height over it; nothing lower."""
     sofa = Obstacle(1.0, 1.0, 3.0, 2.0, 0.85)  # backrest top

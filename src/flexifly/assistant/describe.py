@@ -84,8 +84,7 @@ def _from_closeups(
         if pt.image is None:
             return
         layer = ctx.space.closeup_labels(pt.image.labels_view)
-        answer = ctx.perception.vlm.ask(pt.image.image, GENERAL_PROMPT, "object", layer)
-        ctx.perception.stats.vlm_calls += 1
+        answer = ctx.perception.ask(pt.image.image, GENERAL_PROMPT, "object", layer)
         fid = pt.target.id.split(":")[1]
         found = _names(answer.objects, furniture)
         named[fid] += [n for n in found if n not in named[fid]]
@@ -128,8 +127,7 @@ def _from_ceiling(ctx: LegContext, items: Sequence[Furniture]) -> dict[str, list
             continue
         crop = np.ascontiguousarray(fmap.image[y0:y1, x0:x1])
         layer = labels.crop((x0, y0, x1, y1)) if labels is not None else None
-        answer = ctx.perception.vlm.ask(crop, GENERAL_PROMPT, "object", layer)
-        ctx.perception.stats.vlm_calls += 1
+        answer = ctx.perception.ask(crop, GENERAL_PROMPT, "object", layer)
         out[f.id] = _names(answer.objects, furniture)
     return out
 
@@ -146,8 +144,7 @@ def _whole_view(ctx: LegContext, index: int) -> LegOutcome:
         x0, y0, x1, y1 = (int(v) for v in r.box)
         crop = np.ascontiguousarray(snap.floor_map.image[y0:y1, x0:x1])
         layer = snap.labels.crop((x0, y0, x1, y1)) if snap.labels is not None else None
-        answer = ctx.perception.vlm.ask(crop, GENERAL_PROMPT, "object", layer)
-        ctx.perception.stats.vlm_calls += 1
+        answer = ctx.perception.ask(crop, GENERAL_PROMPT, "object", layer)
         seen += [n for n in _names(answer.objects, furniture) if n not in seen]
     summary = (
         f"The ceiling cameras see {_listing(seen)} (in {len(regions)} crops of their view)."

@@ -31,12 +31,21 @@ from flexifly.assistant.planning.lexicon import ROOM_PLACES, ROOMS
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TargetKind, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import Space
-from flexifly.drone.modules import module_for_quantity
+from flexifly.drone.modules import CAMERA, module_for_quantity
+from flexifly.drone.station.base import PendingSwap
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.layouts import SEARCH_HEIGHT_M, reference_point, surface_tile_views
 from flexifly.mission.obstacles import scenario_obstacles
 from flexifly.mission.plan import FlightModel, MissionPlan, first_sortie_needs_service, plan_mission
-from flexifly.mission.result import FinalState, LegKind, MissionResult, MissionStatus, PointResult, Target
+from flexifly.mission.result import (
+    FinalState,
+    LegKind,
+    MissionResult,
+    MissionStatus,
+    Objective,
+    PointResult,
+    Target,
+)
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
 from flexifly.world.model import Furniture, NoFlyZone, Room
@@ -97,6 +106,15 @@ SENSOR_GRID = 3  # the sensor baseline's 3 x 3 static network (seed's preliminar
 SENSOR_HEIGHT_M = 1.2
 
 
+@dataclass(frozen=True)
+class _Prefit:
+    """A swap asked for ahead of a flight: when (drone clock, s) and at what model time (s) it was asked for."""
+
+    pending: PendingSwap
+    clock_s: float
+    model_s: float
+
+
 @dataclass
 class LegContext:
     """What running a leg needs: the space, its perception, the system, and how to report."""
@@ -115,6 +133,10 @@ class LegContext:
     parked: MissionExecutor | None = None
     #: the command's last leg runs now: its flights may end where the answer is ready (routes with an open end)
     last_leg: bool = True
+    #: model time (s) that ran while the station fitted a module (:meth:`prefit`): the execution time counts it
+    #: once, inside the drone time of the swap
+    overlap_s: float = 0.0
+    _prefit: _Prefit | None = None
 
     @property
     def now_s(self) -> float:
@@ -123,6 +145,37 @@ class LegContext:
     @property
     def uses_drone(self) -> bool:
         return self.system == "flexifly"
+
+    def prefit(self, module: str, payload: str | None = None) -> None:
+        """Have the station fit ``module`` now, while the models look at the cameras' frames, so that the flight
+        which needs it does not wait for the swap (the plan names the module before perception names the places).
+        Only a docked drone, and only when another module is on; the next flight, wait or :meth:`finish_prefit`
+        collects it."""
+        drone = self.space.drone
+        if not self.uses_drone or self._prefit is not None or self.parked is not None or drone.flying:
+            return
+        if drone.module is not None and drone.module.name == module and payload is None:
+            return
+        station = self.space.station
+        if not station.dock(drone).seated:
+            return
+        pending = station.begin_swap(drone, module, payload)
+        self._prefit = _Prefit(pending, self.now_s, self.perception.stats.total_s)
+
+    def finish_prefit(self) -> None:
+        """Collect the swap :meth:`prefit` asked for: its time is drone time; the model time that ran meanwhile,
+        up to the swap's length, is :attr:`overlap_s`. A failed swap is reported; the flight's own swap retries."""
+        if self._prefit is None:
+            return
+        p, self._prefit = self._prefit, None
+        result = p.pending.result()
+        took = self.now_s - p.clock_s
+        self.drone_time_s += took
+        self.overlap_s += min(max(self.perception.stats.total_s - p.model_s, 0.0), took)
+        self.emit(
+            EventKind.SWAP,
+            {"ok": result.ok, "attached": result.attached, "duration_s": result.duration_s, "ahead": True},
+        )
 
     def look(
         self,
@@ -215,6 +268,7 @@ class LegContext:
         the drone waits at its last point for :meth:`home` (called by the next flight, look or wait, and by the
         session once the answer is out), so that the answer does not wait for the flight back."""
         self.home()
+        self.finish_prefit()
         plan = self.plan(legs, park)
         if plan is None:
             return MissionResult(MissionStatus.COMPLETED, FinalState.DOCKED, (), (), (), (), 0, 0.0, 0.0)
@@ -265,6 +319,7 @@ class LegContext:
     def wait(self, duration_s: float) -> None:
         """Let simulated time pass with the drone docked."""
         self.home()
+        self.finish_prefit()
         self.space.drone.wait(duration_s)
 
     def home(self) -> None:
@@ -357,6 +412,8 @@ def evidence_at(place: Place, point: PointResult | None, q: Quantity | None) -> 
         if q is None or r.quantity is q:
             t, v = r.series.arrays()
             ev.value, ev.unit = r.value, r.unit
+            ev.value_range = r.plausible if all(map(math.isfinite, r.plausible)) else None
+            ev.ruled_out = r.ruled_out
             ev.series = [SeriesPoint(t_s=float(a), value=float(b)) for a, b in zip(t, v, strict=True)]
     return ev
 
@@ -638,6 +695,9 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             locations=[_loc(p, p.score) for p in seen],
             candidates=[evidence_at(p, None, None) for p in seen],
         )
+    ctx.prefit(
+        CAMERA.name
+    )  # a search always flies close-ups: the station fits the camera while the models look
     survey = ctx.survey(labels)
     places = survey.places
     if not ctx.uses_drone:
@@ -667,8 +727,7 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             return
         z = surface_z.get(pt.target.id, pt.target.z_m - SEARCH_HEIGHT_M)
         layer = ctx.space.closeup_labels(pt.image.labels_view)
-        dets = ctx.perception.detector.detect(pt.image.image, [what], layer)
-        ctx.perception.stats.detector_calls += 1
+        dets = ctx.perception.detect(pt.image.image, [what], layer)
         dets = dets[dets.scores >= CONFIRM_SCORE]
         ev = CandidateEvidence(
             label=pt.target.id.split("@")[0],
@@ -850,10 +909,13 @@ def _sense_places(
     modality: Modality | None,
     seats: bool,
     up: bool,
+    race: bool,
 ) -> tuple[list[Measured], list[CandidateEvidence]]:
-    """Fly one sensing leg over ``places``; a place without a reading ranks last."""
+    """Fly one sensing leg over ``places``; a place without a reading ranks last. ``race``: the leg's answer is
+    the extreme place alone, so a place that plainly cannot be it is left before its reading settles."""
     targets = [sense_point(ctx, p, modality, seats) for p in places]
-    res = ctx.fly([MissionLeg(name, LegKind.SENSE, tuple(targets), (q,))])
+    objective = (Objective.MAXIMUM if up else Objective.MINIMUM) if race else None
+    res = ctx.fly([MissionLeg(name, LegKind.SENSE, tuple(targets), (q,), objective=objective)])
     by_id = {pt.target.id: pt for pt in res.points}
     measured, evidence = [], []
     for p in places:
@@ -873,6 +935,9 @@ def _sense_places(
 def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
     """ID by sensing (warmest seat; humid and bright spot): measure every candidate, pick the extreme."""
     first = legs[0][1]
+    modules = {module_for_quantity(quantity_of(lg)).name for _, lg in legs}
+    if len(modules) == 1:  # (two modules: the plan picks which flies first)
+        ctx.prefit(modules.pop())
     named_rooms = [t.label for t in first.targets if t.label in ROOMS.values()]  # "... in the living room"
     labels = [t.label for t in first.targets if t.label not in named_rooms] or ["chair"]
     seats = all(label in SEAT_LABELS for label in labels)
@@ -924,7 +989,9 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
         up = leg.decision is Decision.MAXIMUM
         directions.append(up)
         if ctx.system == "flexifly":
-            measured, evidence = _sense_places(ctx, f"leg{i}", q, places, leg.modality, seats, up)
+            # one criterion: only its extreme matters; several are ranked together, so each needs every value
+            race = len(legs) == 1
+            measured, evidence = _sense_places(ctx, f"leg{i}", q, places, leg.modality, seats, up, race)
             values = [m.value for m in measured]
             ext = pick_extreme(measured, up)
             best = places[ext.index]
@@ -1136,6 +1203,7 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     if leg.modality is Modality.CAMERA:
         return run_camera_state(ctx, index, leg)
     q = quantity_of(leg)
+    ctx.prefit(module_for_quantity(q).name)
     labels = [t.label for t in leg.targets] or ["stove"]
     places = ctx.look(labels, places_from_plan=True)[:1]
     what = spoken(labels[0])

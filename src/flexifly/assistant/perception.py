@@ -21,6 +21,7 @@ from flexifly.cameras.base import Camera, Frame
 from flexifly.cameras.base import LabelLayer as CameraLabels
 from flexifly.cameras.stitch import FloorMap, SurfacePlan, stitch
 from flexifly.errors import ConfigError
+from flexifly.models.types import Detections, VlmAnswer
 from flexifly.models.vision import LabelLayer, create_detector, create_vlm
 from flexifly.vision.grounding import ground
 from flexifly.vision.regions import propose_regions
@@ -76,6 +77,11 @@ class PerceptionStats:
     detector_calls: int = 0
     model_time_s: float = 0.0
     segment_time_s: float = 0.0
+
+    @property
+    def total_s(self) -> float:
+        """Model and segmentation time together (s, wall clock)."""
+        return self.model_time_s + self.segment_time_s
 
 
 @dataclass
@@ -174,6 +180,26 @@ class Perception:
         self._last: Snapshot | None = None
         for cam in self.cameras:
             cam.connect()
+
+    def ask(
+        self, image: np.ndarray, question: str, target: str, labels: LabelLayer | None = None
+    ) -> VlmAnswer:
+        """One VLM question about ``image`` outside the crop pipeline (a close-up), counted and timed."""
+        t0 = time.perf_counter()
+        answer = self.vlm.ask(image, question, target, labels)
+        self.stats.model_time_s += time.perf_counter() - t0
+        self.stats.vlm_calls += 1
+        return answer
+
+    def detect(
+        self, image: np.ndarray, phrases: Sequence[str], labels: LabelLayer | None = None
+    ) -> Detections:
+        """The detector on ``image`` outside the crop pipeline (a close-up), counted and timed."""
+        t0 = time.perf_counter()
+        dets = self.detector.detect(image, phrases, labels)
+        self.stats.model_time_s += time.perf_counter() - t0
+        self.stats.detector_calls += 1
+        return dets
 
     def snapshot(self) -> Snapshot:
         """Read every camera and stitch the frames into a floor map (from the cache when one was given).

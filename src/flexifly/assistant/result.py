@@ -39,6 +39,14 @@ class CandidateEvidence(BaseModel):
     source: str = Field("", description="why it was a candidate: the crop/detector that proposed it")
     score: float | None = None
     value: float | None = Field(None, description="settled reading in `unit` (sensing legs)")
+    value_range: tuple[float, float] | None = Field(
+        None,
+        description="where the settled value lies (lowest, highest in `unit`): fit noise and an uncertain tau",
+    )
+    ruled_out: bool = Field(
+        False,
+        description="sensing stopped before the reading settled: its range showed it could not be the answer",
+    )
     unit: str = ""
     series: list[SeriesPoint] = []
     image_ids: list[str] = []
@@ -83,6 +91,9 @@ class AskResult(BaseModel):
     return_s: float = 0.0
     #: the answer was sent while the drone still hovered at its last point (it then flew back)
     answered_early: bool = False
+    #: seconds of model_time_s that ran while the station fitted the flight's module (inside drone_time_s too):
+    #: the time to the answer counts them once
+    overlap_s: float = 0.0
     model_calls: int = 0
     prompts: int = 1
     images: list[str] = []

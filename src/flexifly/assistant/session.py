@@ -465,7 +465,7 @@ class Session:
                 plan=plan.model_dump(mode="json"),
                 sim_time_s=space.drone.clock.now_s() - t0,
                 drone_time_s=ctx.drone_time_s,
-                model_time_s=perception.stats.model_time_s + perception.stats.segment_time_s,
+                model_time_s=perception.stats.total_s,
                 model_calls=perception.stats.vlm_calls + perception.stats.detector_calls,
             )
             if self.trial is not None and self.stage:
@@ -480,7 +480,9 @@ class Session:
                 emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer, "returning": True})
                 result.answered_early = True
         finally:
+            ctx.finish_prefit()  # a leg that did not fly after all: the station still finishes the swap
             ctx.home()
+        result.overlap_s = ctx.overlap_s
         if result.answered_early:
             result.return_s = ctx.drone_time_s - answered_drone_s
             last = ctx.missions[-1]

@@ -64,6 +64,7 @@ class TrialRecord:
     error: str | None = None
     response_s: float | None = None
     return_s: float = 0.0
+    overlap_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -148,7 +149,8 @@ class Performance:
     went out (``return_s``, the flight back after it, is left out; ``until_docked_s`` puts it in), except for watches:
     a watch lasts as long as the user asked, so its execution time is model time + the response time (event to
     alert, mean over the events reported in time), which is what the seed's "actuate the drone to confirm" measures;
-    ``response_time_s`` is None for other tasks.
+    ``response_time_s`` is None for other tasks. ``overlap_s``: model time that ran while the station fitted the
+    flight's module (the swap's seconds are drone time too), counted once.
     """
 
     n: int
@@ -160,13 +162,14 @@ class Performance:
     wall_time_s: float
     response_time_s: float | None = None
     return_s: float = 0.0
+    overlap_s: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def execution_time_s(self) -> float:
-        return self.model_time_s + (
-            self.drone_time_s - self.return_s if self.response_time_s is None else self.response_time_s
-        )
+        if self.response_time_s is not None:
+            return self.model_time_s + self.response_time_s
+        return self.model_time_s + self.drone_time_s - self.return_s - self.overlap_s
 
     @property
     def until_docked_s(self) -> float:
@@ -187,6 +190,7 @@ class Performance:
             "wall_time_s": round(self.wall_time_s, 3),
             "response_time_s": None if self.response_time_s is None else round(self.response_time_s, 2),
             "return_s": round(self.return_s, 2),
+            "overlap_s": round(self.overlap_s, 3),
             "until_docked_s": round(self.until_docked_s, 2),
         }
 
@@ -207,6 +211,7 @@ def performance(records: Sequence[TrialRecord]) -> Performance:
         statistics.fmean(r.wall_time_s for r in records),
         statistics.fmean(responses) if responses else None,
         statistics.fmean(r.return_s for r in records),
+        statistics.fmean(r.overlap_s for r in records),
     )
 
 
@@ -217,7 +222,8 @@ def macro_performance(parts: Sequence[Performance]) -> Performance:
         return Performance(0, 0.0, None, 0.0, 0.0, 0.0, 0.0)
     epb = [p.executions_per_battery for p in parts if p.executions_per_battery is not None]
     # drone time as it counts for execution (response time for watches), so the macro mean adds up
-    counted = [p.execution_time_s - p.model_time_s for p in parts]
+    overlaps = [p.overlap_s if p.response_time_s is None else 0.0 for p in parts]
+    counted = [p.execution_time_s - p.model_time_s + o for p, o in zip(parts, overlaps, strict=True)]
     returns = [p.return_s if p.response_time_s is None else 0.0 for p in parts]
     responses = [p.response_time_s for p in parts if p.response_time_s is not None]
     return Performance(
@@ -230,4 +236,5 @@ def macro_performance(parts: Sequence[Performance]) -> Performance:
         statistics.fmean(p.wall_time_s for p in parts),
         None if len(responses) < len(parts) or not responses else statistics.fmean(responses),
         statistics.fmean(returns),
+        statistics.fmean(overlaps),
     )

@@ -160,7 +160,10 @@ def performance_table(doc: dict[str, Any]) -> str:
         "Watches (food burning, chemical spill) last as long as asked, so their execution time is model time + "
         "the response time from the event to the alert; their drone time is the whole watch's flying. "
         "Execution time ends when the answer goes out, at the last reading, close-up or drop; *until docked* adds the "
-        "flight home and the landing after it."
+        "flight home and the landing after it. The station fits the flight's module while the models look at the "
+        "cameras' frames; the model time that ran during that swap (mean "
+        f"{_num((perf.get('average') or {}).get('overlap_s'), '{:.2f}')} s over the sensing scenarios) is inside "
+        "the drone time too and counted once."
     )
     return "\n".join(lines)
 
@@ -361,7 +364,8 @@ def results_markdown(doc: dict[str, Any], segmentation: dict[str, Any] | None = 
         performance_table(doc),
         "",
         "Executions per battery = 1 / (mean fraction of a full pack's energy one execution draws, battery swaps "
-        "included). Execution time = model time + drone time (watches: + response time, see above). The seed "
+        "included). Execution time = model time + drone time - the model time that overlapped the module swap "
+        "(watches: model time + response time, see above). The seed "
         "splits time only in its in-the-wild table: "
         + ", ".join(f"{c} {m:.2f} s + {d:.2f} s" for c, (m, d) in paper.TIME_SPLIT_IN_THE_WILD.items())
         + " (model + drone).",
@@ -437,7 +441,7 @@ def write_csvs(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -
             s = paper.PERFORMANCE.get(key)
             for i, k in enumerate(("prompts_per_execution", "executions_per_battery", "execution_time_s")):
                 w.writerow(["performance", key, "flexifly", k, p[k], s[i] if s else ""])
-            for k in ("model_time_s", "drone_time_s", "return_s", "until_docked_s"):
+            for k in ("model_time_s", "drone_time_s", "return_s", "overlap_s", "until_docked_s"):
                 w.writerow(["performance", key, "flexifly", k, p.get(k), ""])
     raw = out / "trials.csv"
     with raw.open("w", newline="") as fh:
@@ -445,7 +449,7 @@ def write_csvs(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -
         cols = [
             "scenario", "index", "seed", "system", "status", "correct", "tp", "fp", "fn", "legs_correct",
             "offsets_m", "prompts", "model_time_s", "drone_time_s", "sim_time_s", "wall_time_s", "soc_used", "error",
-            "response_s", "return_s",
+            "response_s", "return_s", "overlap_s",
         ]  # fmt: skip
         w.writerow(cols)
         for r in records:
@@ -472,6 +476,7 @@ def write_csvs(doc: dict[str, Any], records: Sequence[TrialRecord], out: Path) -
                     d["error"] or "",
                     "" if r.response_s is None else f"{r.response_s:.2f}",
                     f"{r.return_s:.2f}",
+                    f"{r.overlap_s:.4f}",
                 ]
             )
     return summary, raw

@@ -79,7 +79,9 @@ MAX_PROMPTS = 4  # the command plus at most three answers from the simulated use
 #: rough relative cost of one trial (all systems), used only to start the slow ones first (better load balance)
 _COST = {"food_burning": 10.0, "chemical_spill": 4.0, **{t: 2.0 for t in MIDMISSION}}
 #: fields measured in wall-clock time (the only ones that differ between two runs with the same seed)
-WALL_CLOCK_FIELDS = frozenset({"wall_time_s", "model_time_s", "execution_time_s", "until_docked_s"})
+WALL_CLOCK_FIELDS = frozenset(
+    {"wall_time_s", "model_time_s", "execution_time_s", "until_docked_s", "overlap_s"}
+)
 
 
 @dataclass(frozen=True)
@@ -223,6 +225,7 @@ def _run_system(trial: Any, seed: int, system: str, cache: dict) -> TrialRecord:
         error=result.error,
         response_s=_response_s(result.legs, truth),
         return_s=result.return_s,
+        overlap_s=result.overlap_s,
     )
 
 

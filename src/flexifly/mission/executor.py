@@ -36,7 +36,7 @@ from flexifly.mission.result import (
     Target,
 )
 from flexifly.mission.route import FlightSpace
-from flexifly.mission.settle import DEFAULT_TOLERANCES, Tolerance, sense_until_settled
+from flexifly.mission.settle import DEFAULT_TOLERANCES, Race, Tolerance, sense_until_settled
 from flexifly.world.quantities import Quantity
 
 
@@ -267,8 +267,9 @@ class MissionExecutor:
             self._check(self.drone.hover(self.config.image_settle_s))
             image = self.drone.carrier.capture()
             return PointResult(target, leg_name, kind, module, PointStatus.DONE, arrived, image=image)
+        races = self._races(stage, target)
         readings, interrupt = sense_until_settled(
-            self.drone, stage.quantities(), self.config.tolerances, self.config.max_dwell_s
+            self.drone, stage.quantities(), self.config.tolerances, self.config.max_dwell_s, races=races
         )
         self._trace()
         status = PointStatus.DONE if interrupt is None else PointStatus.FAILED
@@ -281,10 +282,34 @@ class MissionExecutor:
                 raise
             # Localisation came back during the hold: sense again from here.
             readings, _ = sense_until_settled(
-                self.drone, stage.quantities(), self.config.tolerances, self.config.max_dwell_s
+                self.drone, stage.quantities(), self.config.tolerances, self.config.max_dwell_s, races=races
             )
             point = PointResult(target, leg_name, kind, module, PointStatus.DONE, arrived, readings=readings)
         return point
+
+    def _races(self, stage: Stage, target: Target) -> list[Race]:
+        """A race per quantity sensed at ``target`` whose every leg there has one objective, against the points of
+        those legs settled so far (in any sortie of this mission)."""
+        races = []
+        for q in stage.quantities():
+            legs = [
+                lg for lg in stage.legs if q in lg.quantities and any(t.id == target.id for t in lg.targets)
+            ]
+            objectives = {lg.objective for lg in legs}
+            if len(objectives) != 1 or None in objectives:
+                continue
+            names = {lg.name for lg in legs}
+            settled = [
+                r
+                for pt in self._points
+                if pt.leg in names and pt.status is PointStatus.DONE
+                for r in pt.readings
+                if r.quantity is q and r.settled
+            ]
+            race = Race.against(q, objectives.pop(), settled)
+            if race is not None:
+                races.append(race)
+        return races
 
     # -- stages ----------------------------------------------------------------------------------------------------
     def _swap(self, stage: Stage) -> bool:

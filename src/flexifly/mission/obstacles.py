@@ -3,10 +3,11 @@ between two points clears them.
 
 The executor flies between points at the planner's cruise height (climb, cross, descend) unless the straight
 segment is known to be clear. A segment is clear of an obstacle when, wherever it passes over the obstacle's
-footprint grown by ``MARGIN_XY_M``, the lower of its two end heights is at least ``CLEARANCE_Z_M`` above the
-obstacle's top. The lower end height is used, not the height interpolated along the segment: moves are planned as
-straight lines, but gusts and a lagging controller do not keep to them exactly, and a Crazyflie's take-off and
-landing profiles are not straight; the conservative rule needs no tracking-error margin.
+footprint grown by ``MARGIN_XY_M``, it is at least ``CLEARANCE_Z_M`` above the obstacle's top. Moves are flown as
+straight lines (the Crazyflie's go_to and the simulated drone plan one straight rest-to-rest profile), so the height
+over the footprint is the one interpolated along the segment, lowest where the segment enters or leaves the
+footprint; between the ends of a climbing or descending segment the drone may lag its reference, so there the
+height counts ``TRACKING_Z_M`` lower. A level segment is at its ends' height all along.
 
 An end that is itself over an obstacle (within the margin) and above its top, closer than the clearance (the seats
 of a sofa are sensed 0.6 m above the cushion, ~0.2 m above the backrest), lowers that obstacle's bar to its own
@@ -28,6 +29,9 @@ MARGIN_XY_M = 0.3
 #: vertical clearance above an obstacle's top (m): the drone's downwash and a 3-sigma height error (3 x 3 cm)
 #: plus a margin (design estimate)
 CLEARANCE_Z_M = 0.3
+#: how far a climbing or descending drone may sit below its straight reference (m): the simulated drone's
+#: measured tracking error stays within 8 cm (tests/test_drone_trajectory.py), rounded up
+TRACKING_Z_M = 0.1
 #: people as boxes (design estimates from adult anthropometry: 95th-percentile stature ~1.86 m, seated head
 #: ~1.35 m; a raised arm reaches ~2.2 m) on a 0.6 x 0.6 m footprint
 PERSON_TOP_M = {"standing": 1.9, "sitting": 1.4, "waving": 2.2}
@@ -63,15 +67,18 @@ def scenario_obstacles(scenario: Scenario) -> tuple[Obstacle, ...]:
     return tuple(out)
 
 
-def _overlaps(a: tuple[float, float], b: tuple[float, float], r: tuple[float, float, float, float]) -> bool:
-    """Does segment a-b touch the closed rectangle r (Liang-Barsky clipping)?"""
+def _overlap(
+    a: tuple[float, float], b: tuple[float, float], r: tuple[float, float, float, float]
+) -> tuple[float, float] | None:
+    """Where segment a-b is inside the closed rectangle r, as fractions (u0, u1) of the way from a to b; None if
+    it misses r (Liang-Barsky clipping)."""
     x0, y0, x1, y1 = r
     dx, dy = b[0] - a[0], b[1] - a[1]
     t0, t1 = 0.0, 1.0
     for p, q in ((-dx, a[0] - x0), (dx, x1 - a[0]), (-dy, a[1] - y0), (dy, y1 - a[1])):
         if p == 0.0:
             if q < 0.0:
-                return False
+                return None
             continue
         t = q / p
         if p < 0:
@@ -79,8 +86,8 @@ def _overlaps(a: tuple[float, float], b: tuple[float, float], r: tuple[float, fl
         else:
             t1 = min(t1, t)
         if t0 > t1:
-            return False
-    return True
+            return None
+    return t0, t1
 
 
 def segment_clear(
@@ -89,9 +96,11 @@ def segment_clear(
     obstacles: Sequence[Obstacle],
     margin_xy_m: float = MARGIN_XY_M,
     clearance_z_m: float = CLEARANCE_Z_M,
+    tracking_z_m: float = TRACKING_Z_M,
 ) -> bool:
     """Whether the straight flight a -> b (x, y, z in m) clears every obstacle (see the module docstring)."""
     low = min(a[2], b[2])
+    climb = b[2] - a[2]
     for o in obstacles:
         bar = o.top_m + clearance_z_m
         if low >= bar:
@@ -102,6 +111,14 @@ def segment_clear(
                 bar = min(bar, end[2])
         if low >= bar:
             continue
-        if _overlaps(a[:2], b[:2], grown):
+        span = _overlap(a[:2], b[:2], grown)
+        if span is None:
+            continue
+        if climb == 0.0:
             return False
+        # the height where the segment enters and leaves the footprint; lower by the tracking lag between the ends
+        for u in span:
+            z = a[2] + u * climb - (tracking_z_m if 0.0 < u < 1.0 else 0.0)
+            if z < bar:
+                return False
     return True

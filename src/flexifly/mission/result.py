@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -42,11 +43,20 @@ class LegKind(StrEnum):
     DROP = "drop"
 
 
+class Objective(StrEnum):
+    """What a sensing leg is for, when it is for one target: the largest or the smallest settled value."""
+
+    MAXIMUM = "maximum"
+    MINIMUM = "minimum"
+
+
 @dataclass(frozen=True)
 class Leg:
     """One part of a task: sense ``quantities`` at, image, or drop ``payload`` at ``targets``.
 
     ``after`` names legs that must be flown before this one (e.g. a drop chosen from a sensing leg's answer).
+    ``objective``: the leg asks only which target has the largest (smallest) settled value of its one quantity; a
+    point that plainly cannot be that target is sensed only until that is plain (``SettledReading.ruled_out``).
     """
 
     name: str
@@ -55,6 +65,7 @@ class Leg:
     quantities: tuple[Quantity, ...] = ()
     payload: str | None = None
     after: tuple[str, ...] = ()
+    objective: Objective | None = None
 
     def __post_init__(self) -> None:
         if not self.targets:
@@ -65,6 +76,8 @@ class Leg:
             raise ConfigError(
                 f"drop leg '{self.name}' needs exactly one target (the hatch holds one payload)"
             )
+        if self.objective is not None and (self.kind is not LegKind.SENSE or len(self.quantities) != 1):
+            raise ConfigError(f"leg '{self.name}': an objective needs a sensing leg of exactly one quantity")
 
 
 class PointStatus(StrEnum):
@@ -78,7 +91,10 @@ class SettledReading:
     """The value a sensor settles to at a point (``value`` in ``unit``) and the series it came from.
 
     ``value`` is the asymptote of a first-order response fitted to the series (with the part's tau); ``settled``
-    says the fit's uncertainty fell below the quantity's tolerance before the dwell limit.
+    says the fit's uncertainty fell below the quantity's tolerance before the dwell limit. ``plausible`` is the
+    range the settled value lies in allowing for the fit's noise and an uncertain tau
+    (:func:`~flexifly.mission.settle.plausible_range`); ``ruled_out``: sensing stopped before it settled because
+    that range lay wholly beyond the best reading of a leg with an objective (it cannot be the leg's answer).
     """
 
     quantity: Quantity
@@ -88,6 +104,8 @@ class SettledReading:
     settled: bool
     dwell_s: float
     series: Series
+    plausible: tuple[float, float] = (-math.inf, math.inf)
+    ruled_out: bool = False
 
 
 @dataclass(frozen=True)

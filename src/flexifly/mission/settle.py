@@ -5,6 +5,11 @@ the part's datasheet response time. Fitting A and B by linear least squares on t
 settled value A and its standard error; the drone stops hovering as soon as that error is below the quantity's
 tolerance. Fast sensors settle in a few readings; slow ones (SCD4x, humidity) are extrapolated instead of waited
 out for 5 tau.
+
+A leg that asks only for the largest (smallest) value races its points: once a point's plausible range (the fit
+under any tau within ``TAU_SPAN`` of the datasheet's, each with its confidence interval) lies wholly below (above)
+that of the best settled point so far, it cannot be the answer and the drone moves on (:class:`Race`). Only the
+points that could still win are sensed until settled.
 """
 
 from __future__ import annotations
@@ -12,12 +17,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from flexifly.drone.base import CarrierBoard, Drone, DroneEventKind
 from flexifly.drone.sensors import Series
-from flexifly.mission.result import SettledReading
+from flexifly.mission.result import Objective, SettledReading
 from flexifly.world.quantities import UNITS, Quantity
 
 
@@ -42,11 +48,22 @@ DEFAULT_TOLERANCES: dict[Quantity, Tolerance] = {
 }
 
 
+#: a part's tau63 is specified at the datasheet's airflow (1 m/s for the SHT3x); under a drone's downwash and in
+#: a module's housing it differs, so a plausible range allows any tau from tau / TAU_SPAN to tau x TAU_SPAN
+#: (design estimate)
+TAU_SPAN = 1.5
+#: two-sided confidence of each fit's interval in a plausible range (Student t on the fit's residual dof)
+RANGE_CONFIDENCE = 0.95
+#: readings before a race may rule a point out (dof >= 3: a noise estimate from fewer residuals is unreliable)
+RACE_MIN_READINGS = 5
+
+
 @dataclass(frozen=True)
 class FitResult:
     value: float
     stderr: float
     n: int
+    dof: int = 1
 
 
 def fit_settled(series: Series, t0_s: float, tau_s: float, floor_sigma: float = 0.0) -> FitResult | None:
@@ -67,7 +84,52 @@ def fit_settled(series: Series, t0_s: float, tau_s: float, floor_sigma: float = 
         cov = s2 * np.linalg.inv(x.T @ x)
     except np.linalg.LinAlgError:
         return None
-    return FitResult(float(coef[0]), math.sqrt(max(float(cov[0, 0]), 0.0)), n)
+    return FitResult(float(coef[0]), math.sqrt(max(float(cov[0, 0]), 0.0)), n, dof)
+
+
+@lru_cache(maxsize=64)
+def _t_quantile(dof: int) -> float:
+    from scipy.stats import t
+
+    return float(t.ppf(0.5 + RANGE_CONFIDENCE / 2, dof))
+
+
+def plausible_range(series: Series, t0_s: float, tau_s: float) -> tuple[float, float] | None:
+    """Where the settled value lies (lowest, highest; the series' unit): the union over tau / ``TAU_SPAN``, tau and
+    tau x ``TAU_SPAN`` of each fit's ``RANGE_CONFIDENCE`` interval. None with fewer than 3 readings."""
+    lo, hi = math.inf, -math.inf
+    for f in (1.0 / TAU_SPAN, 1.0, TAU_SPAN):
+        fit = fit_settled(series, t0_s, tau_s * f)
+        if fit is None:
+            return None
+        half = _t_quantile(fit.dof) * fit.stderr
+        lo, hi = min(lo, fit.value - half), max(hi, fit.value + half)
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class Race:
+    """A point of a leg that wants the largest (smallest) settled ``quantity``: ``bar`` is the highest lowest
+    (lowest highest) plausible value of the points settled so far. The point is ruled out once its own plausible
+    range lies wholly below (above) the bar; it cannot then be the leg's answer."""
+
+    quantity: Quantity
+    objective: Objective
+    bar: float
+
+    @staticmethod
+    def against(quantity: Quantity, objective: Objective, settled: Sequence[SettledReading]) -> Race | None:
+        """The race against the best of ``settled`` (readings of ``quantity`` that settled); None without one."""
+        if not settled:
+            return None
+        if objective is Objective.MAXIMUM:
+            return Race(quantity, objective, max(r.plausible[0] for r in settled))
+        return Race(quantity, objective, min(r.plausible[1] for r in settled))
+
+    def rules_out(self, plausible: tuple[float, float]) -> bool:
+        if self.objective is Objective.MAXIMUM:
+            return plausible[1] < self.bar
+        return plausible[0] > self.bar
 
 
 @dataclass(frozen=True)
@@ -130,8 +192,10 @@ def sense_until_settled(
     max_dwell_s: float = 90.0,
     step_s: float | None = None,
     rule: SettleRule = DEFAULT_RULE,
+    races: Sequence[Race] = (),
 ) -> tuple[tuple[SettledReading, ...], DroneEventKind | None]:
-    """Hover and read ``quantities`` until each has settled (or ``max_dwell_s``); returns readings and any interrupt.
+    """Hover and read ``quantities`` until each has settled or is ruled out by its race in ``races`` (or
+    ``max_dwell_s``); returns readings and any interrupt.
 
     A channel has settled when its fit's standard error is within tolerance, the last ``rule.stable_fits`` fits
     agree within tolerance, and ``rule`` says there is enough data. The hover advances by ``step_s`` when given;
@@ -145,6 +209,8 @@ def sense_until_settled(
     t0 = drone.clock.now_s()
     taus = {q: carrier.response_time_s(q) for q in quantities}
     periods = {q: carrier.sensor_period_s(q) for q in quantities}
+    race_of = {r.quantity: r for r in races if r.quantity in quantities}
+    ruled_out: set[Quantity] = set()
     limit = min(max_dwell_s, 5.0 * max(taus.values()) + 2.0)
     fits: dict[Quantity, FitResult | None] = dict.fromkeys(quantities)
     history: dict[Quantity, list[float]] = {q: [] for q in quantities}
@@ -167,7 +233,8 @@ def sense_until_settled(
                 continue
             series = carrier.series(q, since_s=t0)
             previous = fits[q]
-            if previous is None or len(series) != previous.n:  # a new reading: fit again
+            fresh = previous is None or len(series) != previous.n
+            if fresh:  # a new reading: fit again
                 fits[q] = fit_settled(series, t0, taus[q])
                 if fits[q] is not None and fits[q].n >= rule.min_readings:
                     history[q].append(fits[q].value)
@@ -180,6 +247,11 @@ def sense_until_settled(
             long_enough = now - t0 >= rule.min_tau_fraction * taus[q] - 1e-9
             if long_enough and stable and fit.stderr <= tol:
                 settled_at[q] = now
+            elif fresh and q in race_of and fit.n >= RACE_MIN_READINGS:
+                plausible = plausible_range(series, t0, taus[q])
+                if plausible is not None and race_of[q].rules_out(plausible):
+                    settled_at[q] = now
+                    ruled_out.add(q)
         if len(settled_at) == len(quantities) or now - t0 >= limit:
             break
     out = []
@@ -189,15 +261,18 @@ def sense_until_settled(
         if fit is None:
             last = series.values[-1] if len(series) else math.nan
             fit = FitResult(float(last), math.inf, len(series))
+        plausible = plausible_range(series, t0, taus[q]) if math.isfinite(fit.stderr) else None
         out.append(
             SettledReading(
                 q,
                 fit.value,
                 UNITS[q],
                 fit.stderr,
-                q in settled_at,
+                q in settled_at and q not in ruled_out,
                 settled_at.get(q, drone.clock.now_s()) - t0,
                 series,
+                plausible or (-math.inf, math.inf),
+                q in ruled_out,
             )
         )
     return tuple(out), interrupt

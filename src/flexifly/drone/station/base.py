@@ -3,12 +3,15 @@
 A mission lands the drone on :attr:`GroundStation.pad`, calls :meth:`dock` to learn whether the funnel seated it,
 then :meth:`swap_module` (detach, move the conveyor, attach, verify the identity the carrier board reads) and
 :meth:`service_battery`. Results are typed; failures are values with a :class:`SwapFailure` reason, not exceptions,
-so the mission can retry and report.
+so the mission can retry and report. :meth:`begin_swap` asks for a swap ahead of a flight, so that a station that
+works in the background fits the module while the caller does something else (the models look at the frames).
 """
 
 from __future__ import annotations
 
+import threading
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -74,6 +77,34 @@ class BatteryServiceResult:
     soc_after: float
 
 
+class PendingSwap:
+    """A module swap asked for ahead of time. In the background (``background=True``) it runs on its own thread from
+    now; otherwise :meth:`result` runs it. :meth:`result` returns its :class:`SwapResult` (raising what it raised)."""
+
+    def __init__(self, run: Callable[[], SwapResult], background: bool = False) -> None:
+        self._run = run
+        self._outcome: SwapResult | BaseException | None = None
+        self._thread: threading.Thread | None = None
+        if background:
+            self._thread = threading.Thread(target=self._work, name="station-swap", daemon=True)
+            self._thread.start()
+
+    def _work(self) -> None:
+        try:
+            self._outcome = self._run()
+        except BaseException as exc:  # handed to the caller of result()
+            self._outcome = exc
+
+    def result(self) -> SwapResult:
+        if self._thread is not None:
+            self._thread.join()
+        elif self._outcome is None:
+            self._work()
+        if isinstance(self._outcome, SwapResult):
+            return self._outcome
+        raise self._outcome  # what the swap raised (_work always sets one or the other)
+
+
 class GroundStation(ABC):
     """A docking and reconfiguration station with one landing pad."""
 
@@ -91,6 +122,11 @@ class GroundStation(ABC):
     @abstractmethod
     def swap_module(self, drone: Drone, module: str | None, payload: str | None = None) -> SwapResult:
         """Replace the drone's module by ``module`` (None: only remove); ``payload`` picks an actuator slot."""
+
+    def begin_swap(self, drone: Drone, module: str | None, payload: str | None = None) -> PendingSwap:
+        """:meth:`swap_module`, asked for now and collected with :meth:`PendingSwap.result`. This station swaps
+        when the result is asked for; a station that can work in the background overrides this to start at once."""
+        return PendingSwap(lambda: self.swap_module(drone, module, payload))
 
     @abstractmethod
     def service_battery(self, drone: Drone, min_soc: float = 0.95) -> BatteryServiceResult:

@@ -25,6 +25,7 @@ from flexifly.drone.station.base import (
     DockResult,
     GroundStation,
     PadKind,
+    PendingSwap,
     SlotContent,
     SwapFailure,
     SwapResult,
@@ -298,6 +299,11 @@ class MarlinStation(GroundStation):
         if seen.name != spec.name:
             return result(False, SwapFailure.WRONG_IDENTITY, f"carrier board reads '{seen.name}'", removed)
         return result(True, removed=removed)
+
+    def begin_swap(self, drone: Drone, module: str | None, payload: str | None = None) -> PendingSwap:
+        """The swap on a thread from now: the G-code exchange and the identity check need nothing from the caller,
+        which may meanwhile run the models (not fly the drone, nor talk to this station)."""
+        return PendingSwap(lambda: self.swap_module(drone, module, payload), background=True)
 
     def service_battery(self, drone: Drone, min_soc: float = 0.95) -> BatteryServiceResult:
         """Close the charger relay (``M42``) and wait until the drone reports ``min_soc``."""
