@@ -103,6 +103,23 @@ def test_the_station_fits_the_module_while_the_models_look(tmp_path) -> None:
     assert 0.0 < result.overlap_s <= min(result.model_time_s, swaps[0].data["duration_s"]) + 1e-9
 
 
+def test_a_missions_plan_picture_after_a_restart_still_shows_its_route(tmp_path) -> None:
+    import cv2
+    import numpy as np
+
+    def orange_px(png: bytes) -> int:
+        img = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)
+        return int((np.abs(img.astype(int) - (0, 140, 255)).sum(axis=2) < 40).sum())
+
+    db = f"sqlite:///{tmp_path / 'f.db'}"
+    first = Session("office", seed=2, store=open_store(db)).ask("is my stove still on?")
+    assert first.status == "answered" and len(first.route_m) > 2
+    restarted = Session("office", seed=2, store=open_store(db))
+    plain = orange_px(restarted.render_plan_png(None))
+    assert orange_px(restarted.render_plan_png(first.mission_id)) > plain + 1000  # the orange track
+    assert orange_px(restarted.render_plan_png("no-such-mission")) == plain
+
+
 @pytest.mark.parametrize("command", ["", "   ", "x" * 600, "purple monkey dishwasher"])
 def test_bad_commands_fail_clearly(command: str) -> None:
     result = Session("office", seed=0).ask(command)

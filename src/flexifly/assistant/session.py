@@ -191,7 +191,6 @@ class Session:
         self.snapshots = snapshots
         self.space: Space = build_space(world, self.config.devices(), seed, pace=self.config.sim_pace)
         self._results: dict[str, AskResult] = {}
-        self._paths: dict[str, list[tuple[float, float]]] = {}
 
     @staticmethod
     def _modalities(sc: Scenario) -> set[Modality] | None:
@@ -242,13 +241,25 @@ class Session:
         """At start-up: missions left running by a stopped process become interrupted; the drone is on its pad."""
         return self.store.mark_interrupted() if self.store is not None else []
 
+    def _result_of(self, mission_id: str) -> AskResult | None:
+        """A mission's result: this process's, else the store's (a mission answered before a restart)."""
+        result = self._results.get(mission_id)
+        if result is None and self.store is not None:
+            try:
+                stored = self.store.get_mission(mission_id).result
+            except ConfigError:  # no such mission
+                return None
+            if stored:
+                result = AskResult.model_validate(stored)
+        return result
+
     def render_plan_png(self, mission_id: str | None = None, caption: bool = False) -> bytes:
         """The floor plan (with the mission's answer locations when given) as PNG bytes; ``caption``: the whole
         answer in a band below the plan (the web page overlays the plan at its own size, so it gets one line)."""
         img = render_plan(self.space.world, t_s=self.space.drone.clock.now_s())
-        result = self._results.get(mission_id or "")
+        result = self._result_of(mission_id) if mission_id else None
         if result is not None:
-            _mark(img, self.space.world, result, self._paths.get(mission_id or "", []))
+            _mark(img, self.space.world, result, result.route_m)
             if caption:
                 img = _with_answer(img, result.answer)
             else:
@@ -494,7 +505,7 @@ class Session:
                 )
         result.drone_time_s = ctx.drone_time_s
         result.sim_time_s = space.drone.clock.now_s() - t0
-        self._paths[mid] = [(x, y) for m in ctx.missions for _, x, y, _ in m.path]
+        result.route_m = [(round(x, 3), round(y, 3)) for m in ctx.missions for _, x, y, _ in m.path]
         return result
 
     def _destination(
