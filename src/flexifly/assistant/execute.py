@@ -935,12 +935,24 @@ def _sense_places(
 def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -> list[LegOutcome]:
     """ID by sensing (warmest seat; humid and bright spot): measure every candidate, pick the extreme."""
     first = legs[0][1]
-    modules = {module_for_quantity(quantity_of(lg)).name for _, lg in legs}
-    if len(modules) == 1:  # (two modules: the plan picks which flies first)
-        ctx.prefit(modules.pop())
     named_rooms = [t.label for t in first.targets if t.label in ROOMS.values()]  # "... in the living room"
     labels = [t.label for t in first.targets if t.label not in named_rooms] or ["chair"]
     seats = all(label in SEAT_LABELS for label in labels)
+    rooms = [r for r in ctx.space.world.scenario.rooms if any(room_matches(r, n) for n in named_rooms)]
+    if named_rooms and not rooms:  # the floor plan says so: nothing to look at or fly
+        return [
+            leg_outcome(
+                i,
+                lg.task_class.value,
+                lg.modality.value if lg.modality else "",
+                "failed",
+                summary=f"This space has no {' or '.join(named_rooms)}.",
+            )
+            for i, lg in legs
+        ]
+    modules = {module_for_quantity(quantity_of(lg)).name for _, lg in legs}
+    if len(modules) == 1:  # (two modules: the plan picks which flies first)
+        ctx.prefit(modules.pop())
     if seats:  # free seats: one the cameras see somebody sitting on is not an answer (nor a place to fly to)
         people = ctx.look(["person"])
         places = [
@@ -951,18 +963,6 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
     else:
         places = _area_candidates(ctx, labels, [lg for _, lg in legs])
     if named_rooms:
-        rooms = [r for r in ctx.space.world.scenario.rooms if any(room_matches(r, n) for n in named_rooms)]
-        if not rooms:
-            return [
-                leg_outcome(
-                    i,
-                    lg.task_class.value,
-                    lg.modality.value if lg.modality else "",
-                    "failed",
-                    summary=f"This space has no {' or '.join(named_rooms)}.",
-                )
-                for i, lg in legs
-            ]
         places = [p for p in places if ctx.space.world.scenario.room_of(p.x_m, p.y_m) in rooms]
     found = len(places)
     if ctx.uses_drone and not seats:
@@ -1203,8 +1203,10 @@ def run_state(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
     if leg.modality is Modality.CAMERA:
         return run_camera_state(ctx, index, leg)
     q = quantity_of(leg)
-    ctx.prefit(module_for_quantity(q).name)
     labels = [t.label for t in leg.targets] or ["stove"]
+    items = named_furniture(ctx, labels)
+    if items and not any(near_no_fly(ctx, *f.center) for f in items):  # on the plan and none fenced: it flies
+        ctx.prefit(module_for_quantity(q).name)
     places = ctx.look(labels, places_from_plan=True)[:1]
     what = spoken(labels[0])
     if not places:

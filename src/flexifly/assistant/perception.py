@@ -26,7 +26,7 @@ from flexifly.models.vision import LabelLayer, create_detector, create_vlm
 from flexifly.vision.grounding import ground
 from flexifly.vision.regions import propose_regions
 from flexifly.vision.segmentation import create_segmenter
-from flexifly.vision.types import MaskSet, Region
+from flexifly.vision.types import MaskSet, Region, mask_box
 from flexifly.world.world import World
 
 #: segmenter for the 1 cm/px mosaic: worked at 800 px on the longer side (1.25 cm/px for the office) with segments
@@ -94,6 +94,7 @@ class Snapshot:
     _masks: MaskSet | None = None
     _regions: dict[str, list[Region]] = field(default_factory=dict)
     _coarse: np.ndarray | None = None
+    _rgb: np.ndarray | None = None
     _basis: Snapshot | None = None  # the snapshot whose pixels the masks were segmented from (None: this one)
     frames: tuple[Frame, ...] = ()
     _standing: Snapshot | None = None
@@ -106,6 +107,13 @@ class Snapshot:
             fmap = stitch(list(self.frames), (b.x0, b.y0, b.x1, b.y1))
             self._standing = Snapshot(fmap, self.t_s, _labels(fmap, world))
         return self._standing
+
+    def rgb(self) -> np.ndarray:
+        """The mosaic as a contiguous RGB image (read-only; made once, for segmenting and every grounding)."""
+        if self._rgb is None:
+            self._rgb = np.ascontiguousarray(self.floor_map.image[:, :, ::-1])
+            self._rgb.setflags(write=False)
+        return self._rgb
 
     def coarse(self) -> np.ndarray:
         """Chromaticity of the mosaic's block means (float32), for the layout-change test."""
@@ -250,15 +258,9 @@ class Perception:
             prov = snap.floor_map.provenance
             boxes = []
             for c in range(len(snap.floor_map.camera_ids)):
-                ys, xs = np.nonzero(prov == c)
-                if len(xs):
-                    boxes.append(
-                        Region(
-                            (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1),
-                            (),
-                            PER_CAMERA,
-                        )
-                    )
+                box = mask_box(prov == c)
+                if box is not None:
+                    boxes.append(Region(box, (), PER_CAMERA))
             w, h = snap.floor_map.size_px
             boxes.append(
                 Region((0, 0, w, h), (), PER_CAMERA)
@@ -270,7 +272,7 @@ class Perception:
         if method not in snap._regions:
             t0 = time.perf_counter()
             if snap._masks is None:
-                img = np.ascontiguousarray(snap.floor_map.image[:, :, ::-1])
+                img = snap.rgb()
                 h, w = img.shape[:2]
                 snap._masks = MaskSet.from_masks(self.segmenter.segment(img), (w, h))
             snap._regions[method] = propose_regions(snap._masks, self.k, method)
@@ -288,7 +290,7 @@ class Perception:
         if people and snap.frames:
             snap = snap.standing(self.world)
         regions = self.regions(snap, method)
-        img = np.ascontiguousarray(snap.floor_map.image[:, :, ::-1])
+        img = snap.rgb()
         places: list[Place] = []
         areas: list[tuple[float, float, float, float]] = []
         fmap = snap.floor_map

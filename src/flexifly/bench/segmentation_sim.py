@@ -109,7 +109,7 @@ def measure_mosaic(task: str, index: int, seed: int) -> MosaicOutcome:
     if labels is None:
         raise FlexiFlyError("the simulated mosaic has no label layer")
     t1 = time.perf_counter()
-    img = np.ascontiguousarray(snap.floor_map.image[:, :, ::-1])  # what Perception.regions segments (RGB)
+    img = snap.rgb()  # what Perception.regions segments (RGB)
     h, w = img.shape[:2]
     masks = MaskSet.from_masks(perc.segmenter.segment(img), (w, h))
     t2 = time.perf_counter()

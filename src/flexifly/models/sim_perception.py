@@ -24,6 +24,7 @@ from flexifly.errors import BackendError, ConfigError
 from flexifly.models.types import Detection, Detections, VlmAnswer
 from flexifly.models.vision import GENERAL_PROMPT, LabelLayer
 from flexifly.registry import Address
+from flexifly.vision.types import mask_box
 
 
 @dataclass(frozen=True)
@@ -101,14 +102,14 @@ class _Perception:
         p = self.params
         h, w = labels.labels.shape
         scale = p.input_side_px / max(h, w)
-        ids, counts = _label_counts(labels.labels)
+        ids, counts = labels.counts()
         n = len(ids)
         out = []
         for lab, cnt in zip(ids.tolist(), counts.tolist(), strict=True):
             side = np.sqrt(cnt) * scale
             p_size = p.p_max / (1.0 + np.exp(-(side - p.size50_px) / p.size_slope_px))
             frac = cnt / max(labels.total_px.get(lab, cnt), 1)
-            p_vis = np.clip((frac - p.visible_lo) / (p.visible_hi - p.visible_lo), 0.0, 1.0)
+            p_vis = min(max((frac - p.visible_lo) / (p.visible_hi - p.visible_lo), 0.0), 1.0)
             p_clutter = 1.0 / (1.0 + p.clutter_per_object * (n - 1))
             out.append((lab, _normal(labels.names.get(lab, "")), float(p_size * p_vis * p_clutter), cnt))
         return out
@@ -186,8 +187,7 @@ class SimDetector:
         found: list[Detection] = []
         for phrase in phrases:
             for lab, _, prob in self.perception.seen(image, phrase, labels):
-                ys, xs = np.nonzero(labels.labels == lab)  # type: ignore[union-attr]
-                box = np.array([xs.min(), ys.min(), xs.max() + 1, ys.max() + 1], dtype=np.float64)
+                box = np.array(mask_box(labels.labels == lab), dtype=np.float64)  # type: ignore[union-attr]
                 size = np.array([box[2] - box[0], box[3] - box[1]] * 2)
                 box = box + self.perception.rng.normal(0, self.perception.params.box_jitter, 4) * size
                 h, w = image.shape[:2]
@@ -195,11 +195,6 @@ class SimDetector:
                 if box[2] - box[0] >= 1 and box[3] - box[1] >= 1:
                     found.append(Detection(tuple(float(v) for v in box), round(prob, 4), phrase))  # type: ignore[arg-type]
         return Detections.from_list(found)
-
-
-def _label_counts(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(ids ascending, pixel counts) of the positive labels in ``labels``."""
-    return np.unique(labels[labels > 0], return_counts=True)
 
 
 def _perception(address: Address, params: SimPerceptionParams | None) -> _Perception:

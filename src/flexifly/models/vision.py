@@ -51,12 +51,17 @@ class LabelLayer:
 
     ``labels`` int32 H x W (0 = background, same pixel frame as the image); ``names`` label id -> class name;
     ``total_px`` label id -> the instance's pixel count in the *whole* source view, so a crop knows which fraction of
-    each object it holds (filled from ``labels`` when not given).
+    each object it holds (filled from ``labels`` when not given). A layer is never changed after it is made, so its
+    crops and label counts are kept once computed (every target asked of a snapshot reads the same crops).
     """
 
     labels: np.ndarray
     names: Mapping[int, str]
     total_px: Mapping[int, int] = field(default_factory=dict)
+    _crops: dict[tuple[int, int, int, int], LabelLayer] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+    _counts: tuple[np.ndarray, np.ndarray] | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.labels.ndim != 2 or not np.issubdtype(self.labels.dtype, np.integer):
@@ -64,13 +69,24 @@ class LabelLayer:
                 f"a label layer must be an integer H x W array, got {self.labels.dtype} {self.labels.shape}"
             )
         if not self.total_px:
-            ids, counts = np.unique(self.labels[self.labels > 0], return_counts=True)
-            object.__setattr__(self, "total_px", {int(i): int(c) for i, c in zip(ids, counts, strict=True)})
+            ids, counts = self.counts()
+            object.__setattr__(self, "total_px", dict(zip(ids.tolist(), counts.tolist(), strict=True)))
+
+    def counts(self) -> tuple[np.ndarray, np.ndarray]:
+        """(ids ascending, pixel counts) of the positive labels in the layer (a histogram: label ids are small)."""
+        if self._counts is None:
+            hist = np.bincount(self.labels[self.labels > 0])
+            ids = np.flatnonzero(hist)
+            object.__setattr__(self, "_counts", (ids, hist[ids]))
+        return self._counts  # type: ignore[return-value]
 
     def crop(self, box: tuple[int, int, int, int]) -> LabelLayer:
         """The layer inside ``box`` (x0, y0, x1, y1 px), keeping whole-view pixel counts."""
-        x0, y0, x1, y1 = box
-        return LabelLayer(self.labels[y0:y1, x0:x1], self.names, self.total_px)
+        layer = self._crops.get(box)
+        if layer is None:
+            x0, y0, x1, y1 = box
+            layer = self._crops[box] = LabelLayer(self.labels[y0:y1, x0:x1], self.names, self.total_px)
+        return layer
 
 
 class VisionLanguageModel(Protocol):

@@ -77,30 +77,24 @@ def labels_to_masks(labels: np.ndarray, scale: float = 1.0, min_area_px: int = 1
     neighbour only when ``scale != 1``.
     """
     import cv2
+    from scipy.ndimage import find_objects
 
-    w = labels.shape[1]
+    h, w = labels.shape
     flat = labels.ravel().astype(np.int64)
     n = int(flat.max()) + 1 if flat.size else 0
     counts = np.bincount(flat, minlength=n)
-    ys, xs = np.divmod(np.arange(flat.size), w)
-    sx = np.bincount(flat, weights=xs, minlength=n)
-    sy = np.bincount(flat, weights=ys, minlength=n)
-    order = np.argsort(flat, kind="stable")
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    present = counts > 0
-    xs_o, ys_o = xs[order], ys[order]
-    idx = starts[present]
-    x0 = np.minimum.reduceat(xs_o, idx)
-    x1 = np.maximum.reduceat(xs_o, idx) + 1
-    y0 = np.minimum.reduceat(ys_o, idx)
-    y1 = np.maximum.reduceat(ys_o, idx) + 1
-    ids = np.nonzero(present)[0]
+    # coordinate sums are whole numbers far below 2^53, so they are exact in any order
+    sx = np.bincount(flat, weights=np.tile(np.arange(w, dtype=np.float64), h), minlength=n)
+    sy = np.bincount(flat, weights=np.repeat(np.arange(h, dtype=np.float64), w), minlength=n)
+    boxes = find_objects(flat.reshape(h, w) + 1, n)  # bounding slices of label i at index i
+    ids = np.flatnonzero(counts)
     masks: list[Mask] = []
-    for j, lab in enumerate(ids):
+    for lab in ids.tolist():
         area = int(counts[lab] * scale * scale)
         if area < min_area_px:
             continue
-        bx0, by0, bx1, by1 = int(x0[j]), int(y0[j]), int(x1[j]), int(y1[j])
+        rows, cols = boxes[lab]
+        bx0, by0, bx1, by1 = cols.start, rows.start, cols.stop, rows.stop
         pix = labels[by0:by1, bx0:bx1] == lab
         box = (bx0, by0, bx1, by1)
         if scale != 1.0:

@@ -169,6 +169,10 @@ class FieldModel:
         self._room_boxes = np.array([r.box for r in self._rooms], dtype=np.float64)
         self._volumes = np.array([r.rect.area * scenario.ceiling_m for r in self._rooms])
         self._neighbours = self._door_neighbours()
+        # row i: whether each room index (and -1, outside every room, in the last column) neighbours room i
+        self._neighbour_lut = np.zeros((len(self._rooms), len(self._rooms) + 1), bool)
+        for i, near in enumerate(self._neighbours):
+            self._neighbour_lut[i, sorted(near)] = True
         self._emitters: list[_Emitter] = []
         self._lamps: list[_Lamp] = []
         self._compile_sources()
@@ -355,9 +359,7 @@ class FieldModel:
                 far += far_field(step.rate, float(self._volumes[em.room]), tau, transport)
             total += np.where(same, near + far, 0.0)
             if far and self._neighbours[em.room]:
-                total += np.where(
-                    np.isin(rooms, list(self._neighbours[em.room])), NEIGHBOUR_COUPLING * far, 0.0
-                )
+                total += np.where(self._neighbour_lut[em.room][rooms], NEIGHBOUR_COUPLING * far, 0.0)
         return total
 
     def _humidity(
