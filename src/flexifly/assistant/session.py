@@ -655,8 +655,8 @@ def _with_answer(img: np.ndarray, answer: str, max_lines: int = 6) -> np.ndarray
 
 
 def _mark(img: np.ndarray, world: World, result: AskResult, path: list[tuple[float, float]]) -> None:
-    """Draw the drone's estimated track (orange), the candidates it checked (blue, with readings) and the answer
-    (green) on a plan image made by :func:`render_plan` at its default scale."""
+    """Draw the drone's estimated track (orange), the candidates it checked (blue, with readings; grey: left before
+    settling, ruled out) and the answer (green) on a plan image made by :func:`render_plan` at its default scale."""
     from flexifly.world.render import PlanView
 
     b = world.scenario.bounds
@@ -668,15 +668,17 @@ def _mark(img: np.ndarray, world: World, result: AskResult, path: list[tuple[flo
     for leg in result.legs:
         for c in leg.candidates:
             p = view.px(c.x_m, c.y_m)
-            cv2.circle(img, p, 9, (200, 120, 0), 2, cv2.LINE_AA)
+            # a candidate left before its reading settled (it could not be the answer) in grey, its value approximate
+            ring, ink = ((150, 150, 150), (110, 110, 110)) if c.ruled_out else ((200, 120, 0), (150, 80, 0))
+            cv2.circle(img, p, 9, ring, 2, cv2.LINE_AA)
             if c.value is not None:
                 cv2.putText(
                     img,
-                    _ascii(f"{c.value:.1f} {c.unit}"),
+                    _ascii(f"{'~' if c.ruled_out else ''}{c.value:.1f} {c.unit}"),
                     (p[0] + 10, p[1] + 14),
                     font,
                     0.38,
-                    (150, 80, 0),
+                    ink,
                     1,
                     cv2.LINE_AA,
                 )
