@@ -103,6 +103,25 @@ def test_the_station_fits_the_module_while_the_models_look(tmp_path) -> None:
     assert 0.0 < result.overlap_s <= min(result.model_time_s, swaps[0].data["duration_s"]) + 1e-9
 
 
+def test_a_swap_ahead_that_fails_on_the_wire_leaves_the_flight_to_swap(tmp_path, monkeypatch) -> None:
+    """The station's link drops during the swap asked for ahead: reported, and the flight's own swap fits it."""
+    from flexifly.drone.station.base import PendingSwap
+    from flexifly.drone.station.sim import SimStation
+    from flexifly.errors import HardwareError
+
+    def dropped() -> None:
+        raise HardwareError("serial link lost")
+
+    # a station whose link fails during a swap asked for ahead (its ordinary swaps still work)
+    monkeypatch.setattr(SimStation, "begin_swap", lambda *a, **k: PendingSwap(dropped))
+    store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
+    result = Session("office", seed=1, store=store).ask("is my stove still on?")
+    assert result.status == "answered" and result.ground_truth and result.ground_truth["correct"]
+    swaps = [e.data for e in store.events(result.mission_id) if e.kind is EventKind.SWAP]
+    assert swaps[0]["ahead"] and not swaps[0]["ok"] and "serial link lost" in swaps[0]["error"]
+    assert any(sw["ok"] and not sw.get("ahead") for sw in swaps[1:])
+
+
 def test_a_missions_plan_picture_after_a_restart_still_shows_its_route(tmp_path) -> None:
     import cv2
     import numpy as np

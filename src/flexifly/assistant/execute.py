@@ -33,6 +33,7 @@ from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, S
 from flexifly.assistant.space import Space
 from flexifly.drone.modules import CAMERA, module_for_quantity
 from flexifly.drone.station.base import PendingSwap
+from flexifly.errors import HardwareError
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.layouts import SEARCH_HEIGHT_M, reference_point, surface_tile_views
 from flexifly.mission.obstacles import scenario_obstacles
@@ -168,14 +169,15 @@ class LegContext:
         if self._prefit is None:
             return
         p, self._prefit = self._prefit, None
-        result = p.pending.result()
+        try:
+            result = p.pending.result()
+            done = {"ok": result.ok, "attached": result.attached, "duration_s": result.duration_s}
+        except HardwareError as exc:  # the station's link failed mid-swap: the flight's own swap tries again
+            done = {"ok": False, "attached": None, "duration_s": self.now_s - p.clock_s, "error": str(exc)}
         took = self.now_s - p.clock_s
         self.drone_time_s += took
         self.overlap_s += min(max(self.perception.stats.total_s - p.model_s, 0.0), took)
-        self.emit(
-            EventKind.SWAP,
-            {"ok": result.ok, "attached": result.attached, "duration_s": result.duration_s, "ahead": True},
-        )
+        self.emit(EventKind.SWAP, {**done, "ahead": True})
 
     def look(
         self,
