@@ -167,7 +167,7 @@ function drawOverlay() {
     const p = pt(c);
     if (!p) continue;
     const q = px(p);
-    const cls = "cand" + (isAnswer(c) ? " best" : c.verdict === false ? " no" : "");
+    const cls = "cand" + (isAnswer(c) ? " best" : c.verdict === false || c.ruled_out ? " no" : "");
     svg("circle", { class: cls, cx: q[0], cy: q[1], r: 0.22 * s }, g).appendChild(titleOf(candText(c)));
     const t = svg("text", { class: "label", x: q[0] + 0.26 * s, y: q[1] - 4 }, g);
     t.textContent = c.label + (typeof c.value === "number" ? " " + fmt(c.value) + " " + (c.unit || "") : "");
@@ -204,7 +204,8 @@ function parseAt(label) { // "chair@3.48,5.74" -> [3.48, 5.74]
 function titleOf(text) { const t = document.createElementNS(SVGNS, "title"); t.textContent = text; return t; }
 function candText(c) {
   let t = c.label;
-  if (typeof c.value === "number") t += ": " + fmt(c.value) + " " + (c.unit || "");
+  if (typeof c.value === "number") t += ": " + (c.ruled_out ? "~" : "") + fmt(c.value) + " " + (c.unit || "");
+  if (c.ruled_out) t += " (left before it settled: it could not be the answer)";
   if (typeof c.score === "number") t += " (score " + fmt(c.score, 2) + ")";
   if (c.source) t += " — " + c.source;
   return t;
@@ -508,7 +509,8 @@ function renderMission() {
       const row = el("div", "ev");
       for (const iid of (c.image_ids || []).slice(0, 1)) { const im = el("img"); im.alt = c.label; setImg(im, "/api/images/" + iid); row.appendChild(im); }
       const v = isAnswer(c) ? el("span", "yes", "answer") : c.verdict === true ? el("span", "yes", "seen")
-        : c.verdict === false ? el("span", "no", "not seen") : el("span", "no", "–");
+        : c.verdict === false ? el("span", "no", "not seen") : c.ruled_out ? el("span", "no", "ruled out")
+        : el("span", "no", "–");
       row.append(v, el("span", "", candText(c)));
       ev.appendChild(row);
     }
