@@ -87,6 +87,7 @@ def test_most_humid_seat_leaves_seats_that_cannot_win_early_and_says_so() -> Non
     assert not best.ruled_out and out and best.value_range is not None
     assert all(c.value_range is not None and c.value_range[1] < best.value_range[0] for c in out)
     assert all(len(c.series) < len(best.series) for c in out)  # left before the 4 s a humidity reading needs
+    assert f"{len(out)} other places ruled out early" in result.answer
 
 
 def test_the_station_fits_the_module_while_the_models_look(tmp_path) -> None:
@@ -101,6 +102,16 @@ def test_the_station_fits_the_module_while_the_models_look(tmp_path) -> None:
     planned = next(e for e in events if e.kind is EventKind.MISSION_PLANNED)
     assert planned.data["swaps"] == 0 and planned.data["stages"][0]["module"] == "temp_moisture"
     assert 0.0 < result.overlap_s <= min(result.model_time_s, swaps[0].data["duration_s"]) + 1e-9
+
+
+def test_a_swap_asked_ahead_for_a_leg_that_does_not_fly_is_withdrawn() -> None:
+    """The office has no stool: the temperature module was asked for before the cameras looked, and nothing flew,
+    so the simulated station never swaps (no time passes, the drone keeps its module)."""
+    session = Session("office", seed=1, stage=False)
+    before = session.space.drone.module
+    result = session.ask("where is the warmest stool?")
+    assert result.status == "answered" and "found no stool" in result.answer
+    assert result.sim_time_s == 0.0 and result.overlap_s == 0.0 and session.space.drone.module is before
 
 
 def test_a_swap_ahead_that_fails_on_the_wire_leaves_the_flight_to_swap(tmp_path, monkeypatch) -> None:
@@ -137,6 +148,10 @@ def test_a_missions_plan_picture_after_a_restart_still_shows_its_route(tmp_path)
     plain = orange_px(restarted.render_plan_png(None))
     assert orange_px(restarted.render_plan_png(first.mission_id)) > plain + 1000  # the orange track
     assert orange_px(restarted.render_plan_png("no-such-mission")) == plain
+    other = Session(
+        "office", seed=3, store=open_store(db)
+    )  # another space: its plan does not show that route
+    assert orange_px(other.render_plan_png(first.mission_id)) == orange_px(other.render_plan_png(None))
 
 
 @pytest.mark.parametrize("command", ["", "   ", "x" * 600, "purple monkey dishwasher"])

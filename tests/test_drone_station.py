@@ -50,6 +50,11 @@ def test_a_simulated_swap_asked_ahead_runs_when_collected() -> None:
     assert res.ok and d.module is not None and d.module.name == "light"
     assert d.clock.now_s() == pytest.approx(res.duration_s) and res.duration_s > 1.0
     assert pending.result() is res  # collected once, asked again: the same result, no second swap
+    assert not pending.cancel()  # done: nothing to withdraw
+    withdrawn = st.begin_swap(d, "co2")
+    assert (
+        withdrawn.cancel() and d.module.name == "light" and d.clock.now_s() == pytest.approx(res.duration_s)
+    )
 
     def broken() -> None:
         raise HardwareError("conveyor jammed")
@@ -226,6 +231,7 @@ def test_marlin_swap_asked_ahead_runs_in_the_background() -> None:
     while drone.module is None and time.monotonic() < deadline:
         time.sleep(0.01)
     assert drone.module is not None and drone.module.name == "light"
+    assert not pending.cancel()  # under way on its thread: it cannot be withdrawn, only collected
     res = pending.result()
     assert res.ok and res.attached == "light" and board.slots == [None, None, "co2"]
 

@@ -109,8 +109,9 @@ SENSOR_HEIGHT_M = 1.2
 
 @dataclass(frozen=True)
 class _Prefit:
-    """A swap asked for ahead of a flight: when (drone clock, s) and at what model time (s) it was asked for."""
+    """A swap asked for ahead of a flight: for which module, when (drone clock, s) and at what model time (s)."""
 
+    module: str
     pending: PendingSwap
     clock_s: float
     model_s: float
@@ -153,7 +154,11 @@ class LegContext:
         Only a docked drone, and only when another module is on; the next flight, wait or :meth:`finish_prefit`
         collects it."""
         drone = self.space.drone
-        if not self.uses_drone or self._prefit is not None or self.parked is not None or drone.flying:
+        if self._prefit is not None:
+            if self._prefit.module == module:
+                return
+            self.drop_prefit()  # an earlier leg's, not flown: this leg's module instead
+        if not self.uses_drone or self.parked is not None or drone.flying:
             return
         if drone.module is not None and drone.module.name == module and payload is None:
             return
@@ -161,7 +166,7 @@ class LegContext:
         if not station.dock(drone).seated:
             return
         pending = station.begin_swap(drone, module, payload)
-        self._prefit = _Prefit(pending, self.now_s, self.perception.stats.total_s)
+        self._prefit = _Prefit(module, pending, self.now_s, self.perception.stats.total_s)
 
     def finish_prefit(self) -> None:
         """Collect the swap :meth:`prefit` asked for: its time is drone time; the model time that ran meanwhile,
@@ -174,10 +179,18 @@ class LegContext:
             done = {"ok": result.ok, "attached": result.attached, "duration_s": result.duration_s}
         except HardwareError as exc:  # the station's link failed mid-swap: the flight's own swap tries again
             done = {"ok": False, "attached": None, "duration_s": self.now_s - p.clock_s, "error": str(exc)}
-        took = self.now_s - p.clock_s
+        # the swap's own seconds (on hardware the clock also ran while the models did, before or after them)
+        took = min(float(done["duration_s"]), self.now_s - p.clock_s)
         self.drone_time_s += took
         self.overlap_s += min(max(self.perception.stats.total_s - p.model_s, 0.0), took)
         self.emit(EventKind.SWAP, {**done, "ahead": True})
+
+    def drop_prefit(self) -> None:
+        """The command ends with a swap asked for ahead that no flight collected: withdrawn if it has not started
+        (the simulated station), else collected (a station swapping in the background finishes it)."""
+        if self._prefit is not None and self._prefit.pending.cancel():
+            self._prefit = None
+        self.finish_prefit()
 
     def look(
         self,
@@ -999,12 +1012,20 @@ def run_sense_id(ctx: LegContext, index: int, legs: Sequence[tuple[int, Leg]]) -
             best = places[ext.index]
             locs = [_loc(best, None)]
             word = "highest" if up else "lowest"
-            others = sorted((m.value for j, m in enumerate(measured) if j != ext.index), reverse=up)
-            if others and math.isfinite(ext.margin_sigmas):
-                close = "; too close to call for certain" if ext.margin_sigmas < 2.0 else ""
-                ahead = f"next best {others[0]:.1f} {UNITS[q]}, {ext.margin_sigmas:.1f} σ apart{close}"
+            # the runner-up among the places sensed until they settled; the ruled-out ones were plainly behind
+            out = [ev.ruled_out for ev in evidence]
+            contenders = [m for j, m in enumerate(measured) if j == ext.index or not out[j]]
+            margin = pick_extreme(contenders, up).margin_sigmas
+            others = sorted(
+                (m.value for j, m in enumerate(measured) if j != ext.index and not out[j]), reverse=up
+            )
+            early = f"{count_of(sum(out), 'other place')} ruled out early" if any(out) else ""
+            if others and math.isfinite(margin):
+                close = "; too close to call for certain" if margin < 2.0 else ""
+                ahead = f"next best {others[0]:.1f} {UNITS[q]}, {margin:.1f} σ apart{close}"
+                ahead += f"; {early}" if early else ""
             else:
-                ahead = "the only place measured"
+                ahead = early or "the only place measured"
             on = where_words(ctx, best.x_m, best.y_m)
             name = on.split(" ", 1)[1] if on.startswith("on ") else f"the {best.label}"
             summary = (
@@ -1414,6 +1435,7 @@ def _prepare_module(ctx: LegContext, q: Quantity) -> None:
     """Fit the watch's sensor module at the station now, so it warms up on the pad while the cameras watch (a
     failed swap is left to the first sortie, which retries and reports it)."""
     ctx.home()
+    ctx.drop_prefit()  # an earlier leg's swap asked for ahead, not flown: not to be done after this one
     drone = ctx.space.drone
     name = module_for_quantity(q).name
     if not drone.flying and (drone.module is None or drone.module.name != name):

@@ -246,11 +246,13 @@ class Session:
         result = self._results.get(mission_id)
         if result is None and self.store is not None:
             try:
-                stored = self.store.get_mission(mission_id).result
+                record = self.store.get_mission(mission_id)
             except ConfigError:  # no such mission
                 return None
-            if stored:
-                result = AskResult.model_validate(stored)
+            config = record.config or {}
+            same_space = config.get("scenario") == self.scenario_name and config.get("seed") == self.seed
+            if record.result and same_space:  # (another space's route would be drawn on this plan)
+                result = AskResult.model_validate(record.result)
         return result
 
     def render_plan_png(self, mission_id: str | None = None, caption: bool = False) -> bytes:
@@ -491,7 +493,7 @@ class Session:
                 emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer, "returning": True})
                 result.answered_early = True
         finally:
-            ctx.finish_prefit()  # a leg that did not fly after all: the station still finishes the swap
+            ctx.drop_prefit()  # a swap asked for ahead that no flight collected (nothing flew after all)
             ctx.home()
         result.overlap_s = ctx.overlap_s
         if result.answered_early:

@@ -57,6 +57,10 @@ class Series:
     def arrays(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return np.asarray(self.t_s, dtype=float), np.asarray(self.values, dtype=float)
 
+    def head(self, n: int) -> Series:
+        """The first ``n`` readings."""
+        return Series(self.quantity, self.unit, self.part, self.t_s[:n], self.values[:n])
+
     def since(self, t0_s: float) -> Series:
         """The part of the series at or after ``t0_s``."""
         keep = [i for i, t in enumerate(self.t_s) if t >= t0_s]

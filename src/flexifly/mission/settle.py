@@ -261,7 +261,8 @@ def sense_until_settled(
         if fit is None:
             last = series.values[-1] if len(series) else math.nan
             fit = FitResult(float(last), math.inf, len(series))
-        plausible = plausible_range(series, t0, taus[q]) if math.isfinite(fit.stderr) else None
+        # the range of the readings the value was fitted to (a channel that settled first keeps reading on)
+        plausible = plausible_range(series.head(fit.n), t0, taus[q]) if math.isfinite(fit.stderr) else None
         out.append(
             SettledReading(
                 q,

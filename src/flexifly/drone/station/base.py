@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from flexifly.drone.base import Drone, PadPose
+from flexifly.errors import HardwareError
 
 
 class PadKind(StrEnum):
@@ -77,6 +78,10 @@ class BatteryServiceResult:
     soc_after: float
 
 
+def _withdrawn() -> SwapResult:
+    raise HardwareError("the swap was withdrawn before it started")
+
+
 class PendingSwap:
     """A module swap asked for ahead of time. In the background (``background=True``) it runs on its own thread from
     now; otherwise :meth:`result` runs it. :meth:`result` returns its :class:`SwapResult` (raising what it raised)."""
@@ -94,6 +99,14 @@ class PendingSwap:
             self._outcome = self._run()
         except BaseException as exc:  # handed to the caller of result()
             self._outcome = exc
+
+    def cancel(self) -> bool:
+        """Withdraw a swap that has not started (True: nothing was done); one already under way (on its thread, or
+        collected) cannot be withdrawn (False) and is still collected with :meth:`result`."""
+        if self._thread is not None or self._outcome is not None:
+            return False
+        self._run = _withdrawn
+        return True
 
     def result(self) -> SwapResult:
         if self._thread is not None:
