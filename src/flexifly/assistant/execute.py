@@ -710,9 +710,8 @@ def run_find(ctx: LegContext, index: int, leg: Leg) -> LegOutcome:
             locations=[_loc(p, p.score) for p in seen],
             candidates=[evidence_at(p, None, None) for p in seen],
         )
-    ctx.prefit(
-        CAMERA.name
-    )  # a search always flies close-ups: the station fits the camera while the models look
+    # a search always flies close-ups: the station fits the camera while the models look
+    ctx.prefit(CAMERA.name)
     survey = ctx.survey(labels)
     places = survey.places
     if not ctx.uses_drone:
@@ -1433,16 +1432,11 @@ def _new_cues(ctx: LegContext, labels: Sequence[str], known: list[Place]) -> lis
 
 def _prepare_module(ctx: LegContext, q: Quantity) -> None:
     """Fit the watch's sensor module at the station now, so it warms up on the pad while the cameras watch (a
-    failed swap is left to the first sortie, which retries and reports it)."""
+    failed swap is left to the first sortie, which retries and reports it): the swap ahead, collected at once (it
+    replaces an earlier leg's unflown one)."""
     ctx.home()
-    ctx.drop_prefit()  # an earlier leg's swap asked for ahead, not flown: not to be done after this one
-    drone = ctx.space.drone
-    name = module_for_quantity(q).name
-    if not drone.flying and (drone.module is None or drone.module.name != name):
-        t0 = ctx.now_s
-        if ctx.space.station.dock(drone).seated:
-            ctx.space.station.swap_module(drone, name)
-        ctx.drone_time_s += ctx.now_s - t0
+    ctx.prefit(module_for_quantity(q).name)
+    ctx.finish_prefit()
 
 
 def _quiet_watch(index: int, leg: Leg) -> LegOutcome:

@@ -261,7 +261,7 @@ class Session:
         img = render_plan(self.space.world, t_s=self.space.drone.clock.now_s())
         result = self._result_of(mission_id) if mission_id else None
         if result is not None:
-            _mark(img, self.space.world, result, result.route_m)
+            _mark(img, self.space.world, result)
             if caption:
                 img = _with_answer(img, result.answer)
             else:
@@ -656,7 +656,7 @@ def _with_answer(img: np.ndarray, answer: str, max_lines: int = 6) -> np.ndarray
     return np.vstack([img, band])
 
 
-def _mark(img: np.ndarray, world: World, result: AskResult, path: list[tuple[float, float]]) -> None:
+def _mark(img: np.ndarray, world: World, result: AskResult) -> None:
     """Draw the drone's estimated track (orange), the candidates it checked (blue, with readings; grey: left before
     settling, ruled out) and the answer (green) on a plan image made by :func:`render_plan` at its default scale."""
     from flexifly.world.render import PlanView
@@ -664,8 +664,8 @@ def _mark(img: np.ndarray, world: World, result: AskResult, path: list[tuple[flo
     b = world.scenario.bounds
     view = PlanView(b.x0, b.y1, 80.0, 40)
     font = cv2.FONT_HERSHEY_SIMPLEX
-    if len(path) > 1:
-        pts = np.array([view.px(x, y) for x, y in path], dtype=np.int32)
+    if len(result.route_m) > 1:
+        pts = np.array([view.px(x, y) for x, y in result.route_m], dtype=np.int32)
         cv2.polylines(img, [pts], False, (0, 140, 255), 2, cv2.LINE_AA)
     for leg in result.legs:
         for c in leg.candidates:
