@@ -97,3 +97,70 @@ def test_regions_cli_json_and_png(tmp_path: Path) -> None:
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert bad.returncode != 0 and "not found" in bad.stderr
+
+
+def _ties_image(seed: int) -> np.ndarray:
+    """Flat blocks (many equal edge weights, zero and not), a ramp and noise in one corner."""
+    rng = np.random.default_rng(seed)
+    img = np.zeros((96, 128, 3), np.uint8)
+    for _ in range(25):
+        x, y = rng.integers(0, 120), rng.integers(0, 90)
+        img[y : y + rng.integers(2, 30), x : x + rng.integers(2, 40)] = rng.integers(0, 256, 3)
+    img[:, :, 1] += np.arange(128, dtype=np.uint8)[None, :] // 8
+    img[60:, 80:] = rng.integers(0, 256, (36, 48, 3))
+    return img
+
+
+def _photo_like(seed: int) -> np.ndarray:
+    """Shading, objects and sensor noise, as in a photo or a rendered frame (no two edges weigh the same)."""
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    img = cv2.resize(rng.uniform(40, 220, (6, 8, 3)), (320, 240), interpolation=cv2.INTER_CUBIC)
+    for _ in range(12):
+        x, y, r = rng.integers(0, 300), rng.integers(0, 220), int(rng.integers(4, 30))
+        cv2.circle(img, (int(x), int(y)), r, rng.uniform(0, 255, 3).tolist(), -1)
+    img += rng.normal(0.0, 3.0, img.shape)
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_numba_kernel_gives_opencvs_labels(seed: int) -> None:
+    """The compiled kernel numbers the same segments as OpenCV's GraphSegmentation on a photo-like image (three
+    levels, as graph:// runs them), a grey copy and strips one or two pixels thin; on flat blocks (equal edge weights) the
+    merge pass agrees too, and the small-region pass leaves no segment below min_size in either."""
+    pytest.importorskip("numba")
+
+    from flexifly.vision.felzenszwalb import segment_labels
+
+    photo = _photo_like(seed)
+    blocks = _ties_image(seed)
+    cases = [
+        (photo, 0.8, 300.0, 40),
+        (photo[::2, ::2].copy(), 0.8, 150.0, 10),
+        (photo[::2, ::2].copy(), 0.8, 300.0, 20),
+        (np.ascontiguousarray(photo[:, :, 1]), 0.8, 300.0, 20),
+        (np.ascontiguousarray(photo[:2]), 0.8, 100.0, 5),
+        (np.ascontiguousarray(photo[:, :1]), 0.8, 100.0, 5),
+        (blocks, 0.8, 300.0, 1),
+        (blocks, 0.5, 50.0, 1),
+    ]
+    for img, sigma, k, min_size in cases:
+        ref = segment_labels(img, sigma, k, min_size, impl="opencv")
+        got = segment_labels(img, sigma, k, min_size, impl="numba")
+        assert got.dtype == np.int32 and got.shape == img.shape[:2]
+        assert ref.max() > 0  # the cases have segments to get wrong
+        np.testing.assert_array_equal(got, ref)
+    for impl in ("opencv", "numba"):
+        lab = segment_labels(blocks, 0.5, 50.0, 20, impl=impl)
+        assert np.bincount(lab.ravel()).min() >= 20 and lab.max() > 20
+
+
+def test_graph_impl_option() -> None:
+    photo = _photo_like(3)
+    a = create_segmenter("graph://?max_side=320&impl=opencv").segment(photo)
+    b = create_segmenter("graph://?max_side=320").segment(photo)
+    assert len(a) > 50
+    assert [m.box for m in a] == [m.box for m in b] and [m.area_px for m in a] == [m.area_px for m in b]
+    with pytest.raises(ConfigError, match="impl"):
+        create_segmenter("graph://?impl=cuda")

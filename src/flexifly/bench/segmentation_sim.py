@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import multiprocessing as mp
 import sys
 import time
 from collections.abc import Sequence
@@ -280,8 +279,9 @@ def run(
     if w == 1 or n == 1:
         results = [_measure(j) for j in jobs]
     else:
-        method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-        with mp.get_context(method).Pool(min(w, n)) as pool:
+        from flexifly.bench.pool import process_pool
+
+        with process_pool(min(w, n)) as pool:
             results = pool.map(_measure, jobs, chunksize=1)
     doc: dict[str, Any] = {"seed": seed, **summarize(results)}
     doc["wall_time_s"] = round(time.perf_counter() - t0, 2)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing as mp
 import os
 import statistics
 import sys
@@ -339,8 +338,9 @@ def run_units(
             for u in units:
                 done(run_unit(u))
         else:
-            method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-            with mp.get_context(method).Pool(min(workers, len(units))) as pool:
+            from flexifly.bench.pool import process_pool
+
+            with process_pool(min(workers, len(units))) as pool:
                 for recs in pool.imap_unordered(run_unit, units, chunksize=1):
                     done(recs)
     finally:

@@ -9,7 +9,9 @@ Address options (query): ``sigma`` (Gaussian pre-smoothing, px, default 0.8), ``
 resolution level; larger gives larger segments, default 300), ``min_size`` (smallest segment, px at working
 resolution, default 40), ``max_side`` (the image is downscaled so its longer side is at most this many px before
 segmenting, default 640; 0 keeps full size), ``half`` (extra levels on a half-size copy as ``k:min_size`` pairs,
-default ``150:10,300:20``; ``none`` for one level). Sources: sigma 0.8 from Felzenszwalb & Huttenlocher (2004); the
+default ``150:10,300:20``; ``none`` for one level), ``impl`` (``auto``: the numba kernel of
+:mod:`~flexifly.vision.felzenszwalb` when numba is installed, else OpenCV's own; ``opencv``; ``numba``: the same
+labels either way, the kernel about three times faster). Sources: sigma 0.8 from Felzenszwalb & Huttenlocher (2004); the
 levels were chosen on the even-indexed images of coco-indoor-dev and checked on the odd ones (docs/vision.md). Half-size
 levels cost about a quarter of the full-size one (about 25 ms vs 110 ms at 640 px here).
 """
@@ -22,6 +24,7 @@ import numpy as np
 
 from flexifly.errors import ConfigError
 from flexifly.registry import Address
+from flexifly.vision.felzenszwalb import IMPLEMENTATIONS, segment_labels
 from flexifly.vision.segmentation import check_image, labels_to_masks
 from flexifly.vision.types import Mask
 
@@ -53,6 +56,7 @@ class GraphSegmenter:
     min_size: int = 40
     max_side: int = 640
     half: tuple[tuple[float, int], ...] = DEFAULT_HALF_LEVELS
+    impl: str = "auto"
 
     @classmethod
     def from_address(cls, address: Address) -> GraphSegmenter:
@@ -64,6 +68,7 @@ class GraphSegmenter:
                 min_size=int(q.get("min_size", cls.min_size)),
                 max_side=int(q.get("max_side", cls.max_side)),
                 half=_parse_levels(q["half"]) if "half" in q else DEFAULT_HALF_LEVELS,
+                impl=q.get("impl", cls.impl),
             )
         except ValueError as exc:
             raise ConfigError(f"bad graph:// option in {address.raw!r}: {exc}") from exc
@@ -71,6 +76,8 @@ class GraphSegmenter:
             raise ConfigError(f"graph:// options out of range in {address.raw!r}")
         if any(k <= 0 or mn < 1 for k, mn in seg.half):
             raise ConfigError(f"graph:// half levels need k > 0 and min_size >= 1 in {address.raw!r}")
+        if seg.impl not in IMPLEMENTATIONS:
+            raise ConfigError(f"graph:// impl must be one of {', '.join(IMPLEMENTATIONS)} in {address.raw!r}")
         return seg
 
     def segment(self, image: np.ndarray) -> list[Mask]:
@@ -91,10 +98,8 @@ class GraphSegmenter:
         return masks
 
     def _level(self, img: np.ndarray, source_w: int, k: float, min_size: int) -> list[Mask]:
-        import cv2
-
-        seg = cv2.ximgproc.segmentation.createGraphSegmentation(self.sigma, k, min_size)
-        return labels_to_masks(seg.processImage(img), scale=source_w / img.shape[1])
+        labels = segment_labels(img, self.sigma, k, min_size, self.impl)
+        return labels_to_masks(labels, scale=source_w / img.shape[1])
 
 
 def create(address: Address) -> GraphSegmenter:
