@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from flexifly.accel import HAVE_NUMBA, njit
 from flexifly.errors import ConfigError
 
 #: implementations by name: ``auto`` takes numba when it imports, else OpenCV
@@ -75,23 +76,10 @@ def _opencv(image: NDArray[np.uint8], sigma: float, k: float, min_size: int) -> 
 
 def _kernel() -> Callable[..., Any] | None:
     """The compiled kernel, or None without numba."""
-    return _segment if _HAVE_NUMBA else None
+    return _segment if HAVE_NUMBA else None
 
 
-try:
-    import numba
-
-    _jit = numba.njit(cache=True, nogil=True)
-    _HAVE_NUMBA = True
-except ImportError:  # numba is optional: OpenCV segments instead
-
-    def _jit(fn: Callable[..., Any]) -> Callable[..., Any]:
-        return fn
-
-    _HAVE_NUMBA = False
-
-
-@_jit
+@njit
 def _find(parent: Any, p: int) -> int:
     while parent[p] != p:
         parent[p] = parent[parent[p]]  # path halving: the same roots, shorter walks
@@ -99,7 +87,7 @@ def _find(parent: Any, p: int) -> int:
     return p
 
 
-@_jit
+@njit
 def _weights(f: Any) -> Any:
     # edge e < h (w - 1): pixel (r, c) to (r, c + 1), row by row; then (r, c) to (r + 1, c). The colour
     # distance is summed in double and stored in float per channel, then its float square root, as OpenCV does.
@@ -118,7 +106,7 @@ def _weights(f: Any) -> Any:
     return out
 
 
-@_jit
+@njit
 def _radix_sort(keys: Any) -> Any:
     # stable LSD radix sort of non-negative float bit patterns (their order is the floats' order), 8 bits a pass
     n = keys.size
@@ -147,7 +135,7 @@ def _radix_sort(keys: Any) -> Any:
     return k, idx
 
 
-@_jit
+@njit
 def _segment(f: Any, k: Any, min_size: int) -> Any:
     h, w, _ = f.shape
     n, nr = h * w, h * (w - 1)
