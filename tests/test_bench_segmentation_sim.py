@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 from pathlib import Path
@@ -161,3 +162,23 @@ def test_results_md_section(run: tuple[dict, Path]) -> None:
         assert f"| {m} | " + " | ".join(f"{v:.2f}" for v in per_k.values()) + " |" in md
     assert f"specific {doc['prompt']['specific']:.2f} vs general {doc['prompt']['general']:.2f}" in md
     assert "levels out at about 90 %" in md  # the seed's finding beside ours
+
+
+def test_figure_mosaic_from_a_bench_trial_is_the_same() -> None:
+    """A bench tasks trial that is one of the figure's mosaics measures it on the snapshot its systems shared at
+    t = 0 (no second render or segmentation): the same outcome as measuring it afresh; the figure then takes it."""
+    from flexifly.bench.tasks import plan_units, run_unit
+
+    unit = next(u for u in plan_units(1, ["find_key"], ["flexifly", "arck"], 0) if u.index == 0)
+    res = run_unit(dataclasses.replace(unit, figure_seed=0))
+    assert [r.system for r in res.records] == ["flexifly", "arck"]
+    fresh = seg.measure_mosaic("find_key", 0, 0)
+    got = res.mosaic
+    assert got is not None and got.from_trial and not fresh.from_trial
+    assert got.objects == fresh.objects and got.objects
+    assert (got.seed, got.placed, got.vlm_calls, got.n_masks, got.n_crops) == (
+        fresh.seed, fresh.placed, fresh.vlm_calls, fresh.n_masks, fresh.n_crops,
+    )  # fmt: skip
+    doc = seg.run(seed=0, mosaics=2, workers=1, measured=[got])
+    assert doc["mosaics"] == 2 and doc["mosaics_from_trials"] == 1
+    assert run_unit(unit).mosaic is None  # only units asked for a mosaic measure one

@@ -76,6 +76,9 @@ class MosaicOutcome:
     n_masks: int
     n_crops: int
     times_s: tuple[float, float, float, float]
+    from_trial: bool = (
+        False  # the mosaic and masks came from the bench tasks trial (its first two times are not)
+    )
 
 
 def mentions(answer: VlmAnswer, name: str) -> bool:
@@ -87,8 +90,14 @@ def mentions(answer: VlmAnswer, name: str) -> bool:
     return f" {n} " in text
 
 
-def measure_mosaic(task: str, index: int, seed: int) -> MosaicOutcome:
-    """Render, segment and question one mosaic: trial ``index`` of ``task`` for the run seed ``seed``."""
+def measure_mosaic(
+    task: str, index: int, seed: int, trial: Any = None, snapshot: Any = None
+) -> MosaicOutcome:
+    """Render, segment and question one mosaic: trial ``index`` of ``task`` for the run seed ``seed``.
+
+    ``bench tasks`` passes the trial it has just run (``trial``) and that trial's shared snapshot at t = 0 with its
+    masks (``snapshot``: the same mosaic and masks this would compute, as its systems saw them), so that only the
+    region proposals and questions are done again; their render and segmentation times are then not counted."""
     from flexifly.assistant.perception import Perception
     from flexifly.assistant.space import SimSpace
     from flexifly.bench.tasks import trial_seed
@@ -100,17 +109,19 @@ def measure_mosaic(task: str, index: int, seed: int) -> MosaicOutcome:
 
     t0 = time.perf_counter()
     tseed = trial_seed(seed, task, index)
-    trial = make_trial(task, tseed, "office")
+    if trial is None:
+        trial = make_trial(task, tseed, "office")
     space = SimSpace.build(trial.world, tseed)  # as the assistant's Session does, with the trial's seed
     perc = Perception(trial.world, space.cameras, seed=tseed)
-    snap = perc.snapshot()
+    reused = snapshot is not None and snapshot._masks is not None
+    snap = snapshot if reused else perc.snapshot()
     labels = snap.labels
     if labels is None:
         raise FlexiFlyError("the simulated mosaic has no label layer")
     t1 = time.perf_counter()
     img = snap.rgb()  # what Perception.regions segments (RGB)
     h, w = img.shape[:2]
-    masks = MaskSet.from_masks(perc.segmenter.segment(img), (w, h))
+    masks = snap._masks if reused else MaskSet.from_masks(perc.segmenter.segment(img), (w, h))
     t2 = time.perf_counter()
     crops: dict[str, list[list[tuple[int, int, int, int]]]] = {
         m: [[r.box for r in propose_regions(masks, k, m)] for k in KS] for m in REGION_METHODS
@@ -186,7 +197,13 @@ def measure_mosaic(task: str, index: int, seed: int) -> MosaicOutcome:
         len(masks),
         len(holds),
         (t1 - t0, t2 - t1, t3 - t2, t4 - t3),
+        reused,
     )
+
+
+def figure_jobs(mosaics: int, seed: int) -> list[tuple[str, int, int]]:
+    """(task, trial index, run seed) of each of ``mosaics`` mosaics, in order."""
+    return [(TASKS[i % len(TASKS)], i // len(TASKS), seed) for i in range(mosaics)]
 
 
 def _measure(args: tuple[str, int, int]) -> MosaicOutcome:
@@ -246,8 +263,9 @@ def summarize(mosaics: Sequence[MosaicOutcome]) -> dict[str, Any]:
         "vlm_calls": sum(m.vlm_calls for m in mosaics),
         "masks_per_mosaic": _mean([m.n_masks for m in mosaics]),
         "crops_per_mosaic": _mean([m.n_crops for m in mosaics]),
+        # render and segmentation times only of mosaics rendered here (not those taken from bench tasks trials)
         "time_per_mosaic_s": {
-            name: _mean([m.times_s[i] for m in mosaics])
+            name: _mean([m.times_s[i] for m in mosaics if i >= 2 or not m.from_trial])
             for i, name in enumerate(("render_stitch", "segment", "regions", "vlm"))
         },
     }
@@ -263,10 +281,12 @@ def run(
     out: Path | None = None,
     mosaics: int | None = None,
     workers: int | None = None,
+    measured: Sequence[MosaicOutcome] = (),
 ) -> dict[str, Any]:
     """Measure ``mosaics`` mosaics (default 20, ``quick`` 4) in ``workers`` processes (default: the CPUs); with
-    ``out``, write seg_recall_vs_k.png, seg_recall_vs_size.png, seg_prompt.png and segmentation.json there."""
-    from flexifly.bench.tasks import default_workers
+    ``out``, write seg_recall_vs_k.png, seg_recall_vs_size.png, seg_prompt.png and segmentation.json there.
+    ``measured``: mosaics already measured (by :func:`measure_mosaic` in ``bench tasks``' trials), not redone."""
+    from flexifly.bench.tasks import default_workers, trial_seed
 
     n = mosaics if mosaics is not None else (QUICK_MOSAICS if quick else DEFAULT_MOSAICS)
     if not isinstance(n, int) or n < 1:
@@ -274,25 +294,30 @@ def run(
     w = default_workers() if workers is None else workers
     if w < 1:
         raise ConfigError(f"workers must be at least 1; got {w}")
-    jobs = [(TASKS[i % len(TASKS)], i // len(TASKS), seed) for i in range(n)]
+    jobs = figure_jobs(n, seed)
+    done = {(m.task, m.seed): m for m in measured}
+    todo = [j for j in jobs if (j[0], trial_seed(seed, j[0], j[1])) not in done]
     t0 = time.perf_counter()
-    if w == 1 or n == 1:
-        results = [_measure(j) for j in jobs]
+    if w == 1 or len(todo) <= 1:
+        fresh = [_measure(j) for j in todo]
     else:
         from flexifly.bench.pool import process_pool
 
-        with process_pool(min(w, n)) as pool:
-            results = pool.map(_measure, jobs, chunksize=1)
+        with process_pool(min(w, len(todo))) as pool:
+            fresh = pool.map(_measure, todo, chunksize=1)
+    done.update({(m.task, m.seed): m for m in fresh})
+    results = [done[(task, trial_seed(seed, task, i))] for task, i, _ in jobs]
     doc: dict[str, Any] = {"seed": seed, **summarize(results)}
-    doc["wall_time_s"] = round(time.perf_counter() - t0, 2)
+    doc["mosaics_from_trials"] = len(jobs) - len(todo)
+    doc["wall_time_s"] = round(time.perf_counter() - t0, 2)  # of the mosaics measured here
     if out is not None:
         try:
             doc["outputs"] = {k: str(p) for k, p in write_outputs(doc, Path(out)).items()}
         except OSError as exc:
             raise FlexiFlyError(f"could not write the segmentation results to {out}: {exc}") from exc
     sys.stderr.write(
-        f"bench segmentation-sim: {n} mosaics, {doc['objects']} objects, {doc['vlm_calls']} VLM questions, "
-        f"{doc['wall_time_s']:.1f} s\n"
+        f"bench segmentation-sim: {n} mosaics ({len(jobs) - len(todo)} measured in the trials), {doc['objects']} "
+        f"objects, {doc['vlm_calls']} VLM questions, {doc['wall_time_s']:.1f} s\n"
     )
     return doc
 

@@ -23,7 +23,7 @@ import sys
 import time
 import zlib
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -91,6 +91,8 @@ class Unit:
     index: int
     seed: int
     systems: tuple[str, ...]
+    #: the run seed when this trial's first mosaic is one of the segmentation figure's (measured in the worker)
+    figure_seed: int | None = None
 
     @property
     def task(self) -> str:
@@ -244,8 +246,17 @@ def _response_s(legs: Sequence[Any], truth: Any) -> float | None:
     return None
 
 
-def run_unit(unit: Unit) -> list[TrialRecord]:
-    """One trial: generate its world, run each system on it (sharing snapshots), score against the truth.
+@dataclass(frozen=True)
+class UnitResult:
+    """A trial's records, and its segmentation-figure mosaic when the unit asked for one (else None)."""
+
+    records: list[TrialRecord]
+    mosaic: Any = None
+
+
+def run_unit(unit: Unit) -> UnitResult:
+    """One trial: generate its world, run each system on it (sharing snapshots), score against the truth; then, for
+    a unit with ``figure_seed``, measure the segmentation figure on the mosaic its systems shared at t = 0.
 
     An unexpected exception in a system is recorded as that system's failed trial (status ``error``) so that one
     bug does not lose a long run; the report counts and lists them.
@@ -266,7 +277,13 @@ def run_unit(unit: Unit) -> list[TrialRecord]:
                 error=f"{type(exc).__name__}: {exc}",
             )  # fmt: skip
         out.append(_with_place(rec, unit))
-    return out
+    mosaic = None
+    snap = cache.get(0.0)
+    if unit.figure_seed is not None and snap is not None and snap._masks is not None:
+        from flexifly.bench.segmentation_sim import measure_mosaic
+
+        mosaic = measure_mosaic(unit.task, unit.index, unit.figure_seed, trial=trial, snapshot=snap)
+    return UnitResult(out, mosaic)
 
 
 def _with_place(rec: TrialRecord, unit: Unit) -> TrialRecord:
@@ -313,18 +330,26 @@ def default_workers() -> int:
 
 
 def run_units(
-    units: Sequence[Unit], workers: int, progress: bool = True, journal: Path | None = None
+    units: Sequence[Unit],
+    workers: int,
+    progress: bool = True,
+    journal: Path | None = None,
+    mosaics: list[Any] | None = None,
 ) -> list[TrialRecord]:
     """Run ``units`` in ``workers`` processes (in this process when 1); records sorted by (scenario, index, system).
 
     With ``journal``, every record is also appended to that JSON-lines file as its trial finishes, so a long run
-    that is stopped still leaves its measurements (:func:`load_records` reads them back).
+    that is stopped still leaves its measurements (:func:`load_records` reads them back). The segmentation-figure
+    mosaics measured by units with ``figure_seed`` are appended to ``mosaics`` when given.
     """
     bar = Progress(len(units)) if progress else None
     records: list[TrialRecord] = []
     fh = journal.open("w") if journal is not None else None
 
-    def done(recs: list[TrialRecord]) -> None:
+    def done(res: UnitResult) -> None:
+        recs = res.records
+        if res.mosaic is not None and mosaics is not None:
+            mosaics.append(res.mosaic)
         records.extend(recs)
         if fh is not None:
             for r in recs:
@@ -341,8 +366,8 @@ def run_units(
             from flexifly.bench.pool import process_pool
 
             with process_pool(min(workers, len(units))) as pool:
-                for recs in pool.imap_unordered(run_unit, units, chunksize=1):
-                    done(recs)
+                for res in pool.imap_unordered(run_unit, units, chunksize=1):
+                    done(res)
     finally:
         if fh is not None:
             fh.close()
@@ -505,6 +530,12 @@ def run(
     units = plan_units(n, scs, sys_, seed)
     if not units:
         raise ConfigError("nothing to run: actuation and mid-mission scenarios need the 'flexifly' system")
+    seg_quick = n < SEGMENTATION_FULL_TRIALS
+    if out is not None:  # the figure's mosaics that are this run's trials are measured in their workers
+        from flexifly.bench.segmentation_sim import DEFAULT_MOSAICS, QUICK_MOSAICS, figure_jobs
+
+        wanted = {(t, i) for t, i, _ in figure_jobs(QUICK_MOSAICS if seg_quick else DEFAULT_MOSAICS, seed)}
+        units = [replace(u, figure_seed=seed) if (u.scenario, u.index) in wanted else u for u in units]
     sys.stderr.write(
         f"bench tasks: {len(units)} trials ({n} per scenario, {len(scs)} scenarios, systems {', '.join(sys_)}) "
         f"on {w} worker{'s' if w != 1 else ''}\n"
@@ -514,7 +545,8 @@ def run(
     if out is not None:
         Path(out).mkdir(parents=True, exist_ok=True)
         journal = Path(out) / "trials.jsonl"
-    records = run_units(units, w, progress, journal)
+    mosaics: list[Any] = []
+    records = run_units(units, w, progress, journal, mosaics)
     wall = time.perf_counter() - t0
     doc = {
         "trials": n,
@@ -529,7 +561,7 @@ def run(
         from flexifly.bench.segmentation_sim import run as run_segmentation
 
         # the seed's segmentation figure on this seed's mosaics, its files in the same folder
-        seg = run_segmentation(seed=seed, quick=n < SEGMENTATION_FULL_TRIALS, out=Path(out), workers=w)
+        seg = run_segmentation(seed=seed, quick=seg_quick, out=Path(out), workers=w, measured=mosaics)
         try:
             written = write_all(doc, records, Path(out), segmentation=seg)
         except OSError as exc:
