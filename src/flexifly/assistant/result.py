@@ -95,7 +95,8 @@ class AskResult(BaseModel):
     #: the time to the answer counts them once
     overlap_s: float = 0.0
     model_calls: int = 0
-    #: the drone's estimated track over the command, (x, y) in metres, world frame (drawn on the plan)
+    #: the drone's estimated track over the command, (x, y) in metres, world frame (drawn on the plan), simplified
+    #: to within 1 cm (``mission.result.simplify_track``)
     route_m: list[tuple[float, float]] = []
     prompts: int = 1
     images: list[str] = []

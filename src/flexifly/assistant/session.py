@@ -29,7 +29,7 @@ from flexifly.assistant.status import Facts, rack_modalities, topic_of
 from flexifly.assistant.status import answer as answer_status
 from flexifly.assistant.truth import score
 from flexifly.errors import ConfigError, FlexiFlyError
-from flexifly.mission.result import FinalState
+from flexifly.mission.result import FinalState, simplify_track
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
 from flexifly.world.catalog import OBJECT_CLASSES
 from flexifly.world.generator import TASKS, Trial, make_trial
@@ -507,7 +507,9 @@ class Session:
                 )
         result.drone_time_s = ctx.drone_time_s
         result.sim_time_s = space.drone.clock.now_s() - t0
-        result.route_m = [(round(x, 3), round(y, 3)) for m in ctx.missions for _, x, y, _ in m.path]
+        result.route_m = simplify_track(
+            [(round(x, 3), round(y, 3)) for m in ctx.missions for _, x, y, _ in m.path]
+        )
         return result
 
     def _destination(

@@ -171,3 +171,40 @@ class MissionResult:
 
     def done(self) -> tuple[PointResult, ...]:
         return tuple(p for p in self.points if p.status is PointStatus.DONE)
+
+
+#: a stored track keeps its shape to within this (m): under a pixel of the 80 px/m plan picture
+TRACK_TOLERANCE_M = 0.01
+
+
+def simplify_track(
+    points_m: list[tuple[float, float]], tolerance_m: float = TRACK_TOLERANCE_M
+) -> list[tuple[float, float]]:
+    """The fewest of ``points_m`` (x, y in metres, in order) that keep every dropped point within ``tolerance_m`` of
+    the polyline through them (Ramer-Douglas-Peucker with point-to-segment distances, so hovering back and forth
+    is kept); the ends always stay. A long watch's track (five points a second) shrinks to its corners."""
+    n = len(points_m)
+    if n < 3:
+        return list(points_m)
+    p = [(float(x), float(y)) for x, y in points_m]
+    keep = [False] * n
+    keep[0] = keep[-1] = True
+    stack = [(0, n - 1)]
+    while stack:
+        a, b = stack.pop()
+        if b - a < 2:
+            continue
+        (ax, ay), (bx, by) = p[a], p[b]
+        dx, dy = bx - ax, by - ay
+        ll = dx * dx + dy * dy
+        worst, far = -1.0, a
+        for i in range(a + 1, b):
+            px, py = p[i]
+            t = 0.0 if ll == 0.0 else min(max(((px - ax) * dx + (py - ay) * dy) / ll, 0.0), 1.0)
+            d = math.hypot(px - (ax + t * dx), py - (ay + t * dy))
+            if d > worst:
+                worst, far = d, i
+        if worst > tolerance_m:
+            keep[far] = True
+            stack += [(a, far), (far, b)]
+    return [points_m[i] for i in range(n) if keep[i]]
