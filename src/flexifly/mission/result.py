@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+import numpy as np
+
 from flexifly.drone.base import CloseUpImage, DropReport, Pose
 from flexifly.drone.sensors import Series
 from flexifly.drone.station.base import BatteryServiceResult, SwapResult
@@ -186,25 +188,22 @@ def simplify_track(
     n = len(points_m)
     if n < 3:
         return list(points_m)
-    p = [(float(x), float(y)) for x, y in points_m]
-    keep = [False] * n
-    keep[0] = keep[-1] = True
+    p = np.asarray(points_m, dtype=np.float64).reshape(n, 2)
+    keep = np.zeros(n, dtype=bool)
+    keep[[0, -1]] = True
     stack = [(0, n - 1)]
     while stack:
         a, b = stack.pop()
         if b - a < 2:
             continue
-        (ax, ay), (bx, by) = p[a], p[b]
-        dx, dy = bx - ax, by - ay
-        ll = dx * dx + dy * dy
-        worst, far = -1.0, a
-        for i in range(a + 1, b):
-            px, py = p[i]
-            t = 0.0 if ll == 0.0 else min(max(((px - ax) * dx + (py - ay) * dy) / ll, 0.0), 1.0)
-            d = math.hypot(px - (ax + t * dx), py - (ay + t * dy))
-            if d > worst:
-                worst, far = d, i
-        if worst > tolerance_m:
+        d = p[b] - p[a]
+        rel = p[a + 1 : b] - p[a]
+        ll = float(d @ d)
+        t = np.zeros(len(rel)) if ll == 0.0 else np.clip(rel @ d / ll, 0.0, 1.0)
+        dist = np.hypot(rel[:, 0] - t * d[0], rel[:, 1] - t * d[1])
+        i = int(np.argmax(dist))
+        if dist[i] > tolerance_m:
+            far = a + 1 + i
             keep[far] = True
             stack += [(a, far), (far, b)]
-    return [points_m[i] for i in range(n) if keep[i]]
+    return [points_m[i] for i in np.flatnonzero(keep)]
