@@ -108,6 +108,12 @@ class Snapshot:
             self._standing = Snapshot(fmap, self.t_s, _labels(fmap, world))
         return self._standing
 
+    @property
+    def own_masks(self) -> MaskSet | None:
+        """The masks segmented from this snapshot's own pixels (None before any crops were asked for, or when they
+        were kept from an earlier snapshot of the same layout)."""
+        return self._masks if self._basis is None else None
+
     def rgb(self) -> np.ndarray:
         """The mosaic as a contiguous RGB image (read-only; made once, for segmenting and every grounding)."""
         if self._rgb is None:

@@ -113,7 +113,7 @@ def measure_mosaic(
         trial = make_trial(task, tseed, "office")
     space = SimSpace.build(trial.world, tseed)  # as the assistant's Session does, with the trial's seed
     perc = Perception(trial.world, space.cameras, seed=tseed)
-    reused = snapshot is not None and snapshot._masks is not None
+    reused = snapshot is not None and snapshot.own_masks is not None
     snap = snapshot if reused else perc.snapshot()
     labels = snap.labels
     if labels is None:
@@ -121,7 +121,7 @@ def measure_mosaic(
     t1 = time.perf_counter()
     img = snap.rgb()  # what Perception.regions segments (RGB)
     h, w = img.shape[:2]
-    masks = snap._masks if reused else MaskSet.from_masks(perc.segmenter.segment(img), (w, h))
+    masks = snap.own_masks if reused else MaskSet.from_masks(perc.segmenter.segment(img), (w, h))
     t2 = time.perf_counter()
     crops: dict[str, list[list[tuple[int, int, int, int]]]] = {
         m: [[r.box for r in propose_regions(masks, k, m)] for k in KS] for m in REGION_METHODS

@@ -279,7 +279,7 @@ def run_unit(unit: Unit) -> UnitResult:
         out.append(_with_place(rec, unit))
     mosaic = None
     snap = cache.get(0.0)
-    if unit.figure_seed is not None and snap is not None and snap._masks is not None:
+    if unit.figure_seed is not None and snap is not None and snap.own_masks is not None:
         from flexifly.bench.segmentation_sim import measure_mosaic
 
         mosaic = measure_mosaic(unit.task, unit.index, unit.figure_seed, trial=trial, snapshot=snap)
