@@ -282,7 +282,10 @@ def run_unit(unit: Unit) -> UnitResult:
     if unit.figure_seed is not None and snap is not None and snap.own_masks is not None:
         from flexifly.bench.segmentation_sim import measure_mosaic
 
-        mosaic = measure_mosaic(unit.task, unit.index, unit.figure_seed, trial=trial, snapshot=snap)
+        try:
+            mosaic = measure_mosaic(unit.task, unit.index, unit.figure_seed, trial=trial, snapshot=snap)
+        except Exception:  # the trial's records are kept; the figure measures this mosaic afresh (and reports)
+            mosaic = None
     return UnitResult(out, mosaic)
 
 
