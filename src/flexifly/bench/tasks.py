@@ -284,7 +284,9 @@ def run_unit(unit: Unit) -> UnitResult:
 
         try:
             mosaic = measure_mosaic(unit.task, unit.index, unit.figure_seed, trial=trial, snapshot=snap)
-        except Exception:  # the trial's records are kept; the figure measures this mosaic afresh (and reports)
+        except (
+            Exception
+        ):  # the trial's records are kept; the figure measures this mosaic afresh (and reports)
             mosaic = None
     return UnitResult(out, mosaic)
 
