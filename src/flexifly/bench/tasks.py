@@ -282,11 +282,10 @@ def run_unit(unit: Unit) -> UnitResult:
     if unit.figure_seed is not None and snap is not None and snap.own_masks is not None:
         from flexifly.bench.segmentation_sim import measure_mosaic
 
+        # a failure here keeps the trial's records; the figure then measures this mosaic afresh (and reports)
         try:
             mosaic = measure_mosaic(unit.task, unit.index, unit.figure_seed, trial=trial, snapshot=snap)
-        except (
-            Exception
-        ):  # the trial's records are kept; the figure measures this mosaic afresh (and reports)
+        except Exception:
             mosaic = None
     return UnitResult(out, mosaic)
 
