@@ -165,11 +165,13 @@ def _tone_in_place(e: NDArray[np.float32], knee: float) -> NDArray[np.float32]:
     return e
 
 
+@functools.lru_cache(maxsize=16)
 def _value_noise(seed: int) -> NDArray[np.float32]:
     """A tileable 512 x 512 texture in about [-1, 1]: value noise at two scales (2 cm and 8 cm at 100 px/m).
 
     Each random grid is wrapped by a margin of 4 cells (bicubic reads 2) and upsampled by an integer factor, which
-    gives the same pixels as upsampling a 3 x 3 tiling of it, at a ninth of the work.
+    gives the same pixels as upsampling a 3 x 3 tiling of it, at a ninth of the work. Kept per seed (read-only):
+    every system run on a trial builds the same cameras.
     """
     rng = np.random.default_rng(seed)
     out = np.zeros((_TEX, _TEX), np.float32)
@@ -181,7 +183,9 @@ def _value_noise(seed: int) -> NDArray[np.float32]:
             np.pad(g, pad, mode="wrap"), ((cells + 2 * pad) * f,) * 2, interpolation=cv2.INTER_CUBIC
         )
         out += weight * big[pad * f : pad * f + _TEX, pad * f : pad * f + _TEX]
-    return np.clip(out, -1.0, 1.0)
+    np.clip(out, -1.0, 1.0, out=out)
+    out.setflags(write=False)
+    return out
 
 
 def marker_plate(look: DroneLook, px_per_m: float = 1920.0) -> tuple[NDArray[np.uint8], float]:
