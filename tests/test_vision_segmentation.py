@@ -164,3 +164,23 @@ def test_graph_impl_option() -> None:
     assert [m.box for m in a] == [m.box for m in b] and [m.area_px for m in a] == [m.area_px for m in b]
     with pytest.raises(ConfigError, match="impl"):
         create_segmenter("graph://?impl=cuda")
+
+
+@pytest.mark.parametrize("address", ["graph://?max_side=320", "graph://?max_side=200&half=none&min_size=5"])
+def test_mask_set_equals_the_masks_gathered(address: str) -> None:
+    """graph://'s MaskSet (no per-mask pixels) has exactly the arrays of its masks gathered, in the same order."""
+    from flexifly.vision.segmentation import labels_to_mask_set, mask_set
+    from flexifly.vision.types import MaskSet
+
+    img = _photo_like(5)
+    seg = create_segmenter(address)
+    fast, slow = mask_set(seg, img), MaskSet.from_masks(seg.segment(img), (320, 240))
+    assert len(fast) > 20 and fast.image_wh == slow.image_wh == (320, 240)
+    for a, b in ((fast.boxes, slow.boxes), (fast.centroids, slow.centroids), (fast.areas, slow.areas)):
+        assert a.dtype == b.dtype and np.array_equal(a, b)
+    lab = np.repeat(np.repeat(np.arange(12, dtype=np.int32).reshape(3, 4), 3, 0), 5, 1)  # 9 x 20 blocks
+    for scale, min_area in ((1.0, 1), (2.0, 1), (1.7, 60)):
+        got = labels_to_mask_set(lab, (40, 18), scale, min_area)
+        want = MaskSet.from_masks(labels_to_masks(lab, scale, min_area), (40, 18))
+        assert np.array_equal(got.boxes, want.boxes) and np.array_equal(got.centroids, want.centroids)
+        assert np.array_equal(got.areas, want.areas) and len(got) == (12 if min_area == 1 else 0)

@@ -25,7 +25,7 @@ from flexifly.models.types import Detections, VlmAnswer
 from flexifly.models.vision import LabelLayer, create_detector, create_vlm
 from flexifly.vision.grounding import ground
 from flexifly.vision.regions import propose_regions
-from flexifly.vision.segmentation import create_segmenter
+from flexifly.vision.segmentation import create_segmenter, mask_set
 from flexifly.vision.types import MaskSet, Region, mask_box
 from flexifly.world.world import World
 
@@ -278,9 +278,7 @@ class Perception:
         if method not in snap._regions:
             t0 = time.perf_counter()
             if snap._masks is None:
-                img = snap.rgb()
-                h, w = img.shape[:2]
-                snap._masks = MaskSet.from_masks(self.segmenter.segment(img), (w, h))
+                snap._masks = mask_set(self.segmenter, snap.rgb())
             snap._regions[method] = propose_regions(snap._masks, self.k, method)
             self.stats.segment_time_s += time.perf_counter() - t0
         return snap._regions[method]

@@ -103,7 +103,7 @@ def measure_mosaic(
     from flexifly.bench.tasks import trial_seed
     from flexifly.models.vision import GENERAL_PROMPT, question_for
     from flexifly.vision.regions import REGION_METHODS, propose_regions
-    from flexifly.vision.types import MaskSet
+    from flexifly.vision.segmentation import mask_set
     from flexifly.world.generator import make_trial
     from flexifly.world.scenario import load_scenario
 
@@ -121,7 +121,7 @@ def measure_mosaic(
     t1 = time.perf_counter()
     img = snap.rgb()  # what Perception.regions segments (RGB)
     h, w = img.shape[:2]
-    masks = snap.own_masks if reused else MaskSet.from_masks(perc.segmenter.segment(img), (w, h))
+    masks = snap.own_masks if reused else mask_set(perc.segmenter, img)
     t2 = time.perf_counter()
     crops: dict[str, list[list[tuple[int, int, int, int]]]] = {
         m: [[r.box for r in propose_regions(masks, k, m)] for k in KS] for m in REGION_METHODS

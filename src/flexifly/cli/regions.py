@@ -9,8 +9,7 @@ import typer
 
 from flexifly.cli.output import emit, log
 from flexifly.vision.regions import DEFAULT_METHOD, REGION_METHODS, propose_regions
-from flexifly.vision.segmentation import DEFAULT_SEGMENTER, create_segmenter, read_image
-from flexifly.vision.types import MaskSet
+from flexifly.vision.segmentation import DEFAULT_SEGMENTER, create_segmenter, mask_set, read_image
 
 
 def regions(
@@ -25,7 +24,7 @@ def regions(
     img = read_image(image)
     h, w = img.shape[:2]
     t0 = time.perf_counter()
-    masks = MaskSet.from_masks(create_segmenter(segmenter).segment(img), (w, h))
+    masks = mask_set(create_segmenter(segmenter), img)
     t1 = time.perf_counter()
     crops = propose_regions(masks, k, method)
     t2 = time.perf_counter()

@@ -156,7 +156,7 @@ def regions(
     k: int = 5,
 ) -> dict[str, Any]:
     """Score every region method on real photos (default: the coco-indoor-dev set); see the module docstring."""
-    from flexifly.vision.segmentation import create_segmenter, read_image
+    from flexifly.vision.segmentation import create_segmenter, mask_set, read_image
 
     img_dir = Path(images) if images else DEV_SET / "images"
     ann = Path(annotations) if annotations else (DEV_SET / "instances.json" if not images else None)
@@ -178,7 +178,7 @@ def regions(
         img = read_image(img_dir / im["file_name"])
         h, w = img.shape[:2]
         t0 = time.perf_counter()
-        masks = MaskSet.from_masks(seg.segment(img), (w, h))
+        masks = mask_set(seg, img)
         seg_ms.append((time.perf_counter() - t0) * 1000)
         objs = objects[im["id"]]
         rel_size.extend(float(np.sqrt((o.box[2] - o.box[0]) * (o.box[3] - o.box[1]) / (w * h))) for o in objs)

@@ -21,8 +21,8 @@ import numpy as np
 from flexifly.models.types import Detections, VlmAnswer
 from flexifly.models.vision import Detector, LabelLayer, VisionLanguageModel, question_for
 from flexifly.vision.regions import DEFAULT_METHOD, propose_regions
-from flexifly.vision.segmentation import Segmenter, check_image
-from flexifly.vision.types import MaskSet, Region
+from flexifly.vision.segmentation import Segmenter, check_image, mask_set
+from flexifly.vision.types import Region
 
 #: Boxes from different crops are the same object when IoU >= this or when the smaller lies >= CONTAIN inside the other.
 MERGE_IOU = 0.5
@@ -110,10 +110,9 @@ def ground(
     """
     question = question_for(target)
     img = check_image(image)
-    h, w = img.shape[:2]
     t0 = time.perf_counter()
     if regions is None:  # compute once, query many: callers asking several targets pass the regions back in
-        masks = MaskSet.from_masks(segmenter.segment(img), (w, h))
+        masks = mask_set(segmenter, img)
         n_masks = len(masks)
         t1 = time.perf_counter()
         regions = propose_regions(masks, k, method)

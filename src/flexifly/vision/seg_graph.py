@@ -25,8 +25,8 @@ import numpy as np
 from flexifly.errors import ConfigError
 from flexifly.registry import Address
 from flexifly.vision.felzenszwalb import IMPLEMENTATIONS, segment_labels
-from flexifly.vision.segmentation import check_image, labels_to_masks
-from flexifly.vision.types import Mask
+from flexifly.vision.segmentation import check_image, labels_to_mask_set, labels_to_masks
+from flexifly.vision.types import Mask, MaskSet
 
 #: Default extra levels on the half-size copy: (k, min_size px at half resolution).
 DEFAULT_HALF_LEVELS: tuple[tuple[float, int], ...] = ((150.0, 10), (300.0, 20))
@@ -82,6 +82,23 @@ class GraphSegmenter:
 
     def segment(self, image: np.ndarray) -> list[Mask]:
         """Masks of every level, in the source frame (they overlap across levels)."""
+        src_w, levels = self._labels(image)
+        return [m for labels in levels for m in labels_to_masks(labels, scale=src_w / labels.shape[1])]
+
+    def mask_set(self, image: np.ndarray) -> MaskSet:
+        """:meth:`segment` as a :class:`MaskSet` (the same arrays, in the same order), without each mask's pixels."""
+        img = check_image(image)
+        wh = (img.shape[1], img.shape[0])
+        sets = [labels_to_mask_set(lab, wh, scale=wh[0] / lab.shape[1]) for lab in self._labels(img)[1]]
+        return MaskSet(
+            boxes=np.concatenate([m.boxes for m in sets]),
+            centroids=np.concatenate([m.centroids for m in sets]),
+            areas=np.concatenate([m.areas for m in sets]),
+            image_wh=wh,
+        )
+
+    def _labels(self, image: np.ndarray) -> tuple[int, list[np.ndarray]]:
+        """The source width (px) and the label image of each level (working resolution, then the half levels)."""
         import cv2
 
         img = check_image(image)
@@ -90,16 +107,11 @@ class GraphSegmenter:
             s = max(h, w) / self.max_side
             img = cv2.resize(img, (round(w / s), round(h / s)), interpolation=cv2.INTER_AREA)
         img = np.ascontiguousarray(img)
-        masks = self._level(img, w, self.k, self.min_size)
+        levels = [segment_labels(img, self.sigma, self.k, self.min_size, self.impl)]
         if self.half and min(img.shape[:2]) >= 8:
             small = cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2), interpolation=cv2.INTER_AREA)
-            for k, mn in self.half:
-                masks.extend(self._level(small, w, k, mn))
-        return masks
-
-    def _level(self, img: np.ndarray, source_w: int, k: float, min_size: int) -> list[Mask]:
-        labels = segment_labels(img, self.sigma, k, min_size, self.impl)
-        return labels_to_masks(labels, scale=source_w / img.shape[1])
+            levels += [segment_labels(small, self.sigma, k, mn, self.impl) for k, mn in self.half]
+        return w, levels
 
 
 def create(address: Address) -> GraphSegmenter:

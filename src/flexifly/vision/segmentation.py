@@ -13,7 +13,7 @@ import numpy as np
 
 from flexifly.errors import ConfigError
 from flexifly.registry import Address, Registry
-from flexifly.vision.types import Mask
+from flexifly.vision.types import Mask, MaskSet
 
 DEFAULT_SEGMENTER = "graph://"
 
@@ -69,14 +69,21 @@ def read_image(path: str | Path) -> np.ndarray:
     return check_image(np.ascontiguousarray(img[:, :, ::-1]))
 
 
-def labels_to_masks(labels: np.ndarray, scale: float = 1.0, min_area_px: int = 1) -> list[Mask]:
-    """Turn an int label image (one id per segment, ids >= 0) into masks.
+def mask_set(segmenter: Segmenter, image: np.ndarray) -> MaskSet:
+    """The :class:`MaskSet` of ``segmenter``'s masks of ``image``: from its own ``mask_set`` when it has one (the
+    same arrays without building each mask's pixels), else gathered from :meth:`Segmenter.segment`."""
+    fast = getattr(segmenter, "mask_set", None)
+    if fast is not None:
+        return fast(image)
+    h, w = image.shape[:2]
+    return MaskSet.from_masks(segmenter.segment(image), (w, h))
 
-    ``scale`` maps label-image pixels to source pixels (``> 1`` when the segmenter ran on a downscaled copy); boxes,
-    areas and centroids are given in the source frame, ``pixels`` stays at label resolution upscaled by nearest
-    neighbour only when ``scale != 1``.
-    """
-    import cv2
+
+def _label_stats(
+    labels: np.ndarray, scale: float, min_area_px: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per segment kept (area >= ``min_area_px`` in source pixels), in label order: its label, box at label
+    resolution (N, 4) int, box in the source frame (N, 4) int, area (source px) and centroid (N, 2) px."""
     from scipy.ndimage import find_objects
 
     h, w = labels.shape
@@ -86,27 +93,64 @@ def labels_to_masks(labels: np.ndarray, scale: float = 1.0, min_area_px: int = 1
     # coordinate sums are whole numbers far below 2^53, so they are exact in any order
     sx = np.bincount(flat, weights=np.tile(np.arange(w, dtype=np.float64), h), minlength=n)
     sy = np.bincount(flat, weights=np.repeat(np.arange(h, dtype=np.float64), w), minlength=n)
-    boxes = find_objects(flat.reshape(h, w) + 1, n)  # bounding slices of label i at index i
     ids = np.flatnonzero(counts)
+    area = (counts[ids] * scale * scale).astype(np.int64)  # truncated, as int() of the float
+    ids, area = ids[area >= min_area_px], area[area >= min_area_px]
+    slices = find_objects(flat.reshape(h, w) + 1, n)  # bounding slices of label i at index i
+    box = np.array(
+        [(sl[1].start, sl[0].start, sl[1].stop, sl[0].stop) for sl in (slices[i] for i in ids.tolist())],
+        dtype=np.int64,
+    ).reshape(-1, 4)
+    if scale != 1.0:
+        x0, y0 = (box[:, 0] * scale).astype(np.int64), (box[:, 1] * scale).astype(np.int64)
+        src = np.stack(
+            [
+                x0,
+                y0,
+                np.maximum(np.ceil(box[:, 2] * scale).astype(np.int64), x0 + 1),
+                np.maximum(np.ceil(box[:, 3] * scale).astype(np.int64), y0 + 1),
+            ],
+            axis=1,
+        )
+    else:
+        src = box
+    c = counts[ids]
+    cent = np.stack([(sx[ids] / c + 0.5) * scale - 0.5, (sy[ids] / c + 0.5) * scale - 0.5], axis=1)
+    return ids, box, src, area, cent
+
+
+def labels_to_mask_set(
+    labels: np.ndarray, image_wh: tuple[int, int], scale: float = 1.0, min_area_px: int = 1
+) -> MaskSet:
+    """:func:`labels_to_masks` gathered into a :class:`MaskSet` (the same boxes, centroids and areas) without
+    building each mask's pixels: what region proposal needs."""
+    _, _, src, area, cent = _label_stats(labels, scale, min_area_px)
+    return MaskSet(
+        boxes=src.astype(np.float64),
+        centroids=cent,
+        areas=area.astype(np.float64),
+        image_wh=(int(image_wh[0]), int(image_wh[1])),
+    )
+
+
+def labels_to_masks(labels: np.ndarray, scale: float = 1.0, min_area_px: int = 1) -> list[Mask]:
+    """Turn an int label image (one id per segment, ids >= 0) into masks.
+
+    ``scale`` maps label-image pixels to source pixels (``> 1`` when the segmenter ran on a downscaled copy); boxes,
+    areas and centroids are given in the source frame, ``pixels`` stays at label resolution upscaled by nearest
+    neighbour only when ``scale != 1``.
+    """
+    import cv2
+
+    ids, box, src, area, cent = _label_stats(labels, scale, min_area_px)
     masks: list[Mask] = []
-    for lab in ids.tolist():
-        area = int(counts[lab] * scale * scale)
-        if area < min_area_px:
-            continue
-        rows, cols = boxes[lab]
-        bx0, by0, bx1, by1 = cols.start, rows.start, cols.stop, rows.stop
+    for lab, (bx0, by0, bx1, by1), sbox, a, c in zip(
+        ids.tolist(), box.tolist(), src.tolist(), area.tolist(), cent.tolist(), strict=True
+    ):
         pix = labels[by0:by1, bx0:bx1] == lab
-        box = (bx0, by0, bx1, by1)
         if scale != 1.0:
-            box = (
-                int(bx0 * scale),
-                int(by0 * scale),
-                max(int(np.ceil(bx1 * scale)), int(bx0 * scale) + 1),
-                max(int(np.ceil(by1 * scale)), int(by0 * scale) + 1),
-            )
             pix = cv2.resize(
-                pix.astype(np.uint8), (box[2] - box[0], box[3] - box[1]), interpolation=cv2.INTER_NEAREST
+                pix.astype(np.uint8), (sbox[2] - sbox[0], sbox[3] - sbox[1]), interpolation=cv2.INTER_NEAREST
             ).astype(bool)
-        c = ((sx[lab] / counts[lab] + 0.5) * scale - 0.5, (sy[lab] / counts[lab] + 0.5) * scale - 0.5)
-        masks.append(Mask(pixels=pix, box=box, area_px=area, centroid_px=(float(c[0]), float(c[1]))))
+        masks.append(Mask(pixels=pix, box=tuple(sbox), area_px=a, centroid_px=(c[0], c[1])))
     return masks
