@@ -315,9 +315,10 @@ def run(
             doc["outputs"] = {k: str(p) for k, p in write_outputs(doc, Path(out)).items()}
         except OSError as exc:
             raise FlexiFlyError(f"could not write the segmentation results to {out}: {exc}") from exc
+    reused = f" ({len(jobs) - len(todo)} measured in the trials)" if len(todo) < len(jobs) else ""
     sys.stderr.write(
-        f"bench segmentation-sim: {n} mosaics ({len(jobs) - len(todo)} measured in the trials), {doc['objects']} "
-        f"objects, {doc['vlm_calls']} VLM questions, {doc['wall_time_s']:.1f} s\n"
+        f"bench segmentation-sim: {n} mosaics{reused}, {doc['objects']} objects, {doc['vlm_calls']} VLM questions, "
+        f"{doc['wall_time_s']:.1f} s\n"
     )
     return doc
 
