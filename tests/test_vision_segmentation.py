@@ -137,6 +137,7 @@ def test_numba_kernel_gives_opencvs_labels(seed: int) -> None:
     blocks = _ties_image(seed)
     cases = [
         (photo, 0.8, 300.0, 40),
+        (photo, 0.0, 300.0, 1),  # no smoothing (OpenCV takes sigma <= 0 as 0.001): integer weights tie often
         (photo[::2, ::2].copy(), 0.8, 150.0, 10),
         (photo[::2, ::2].copy(), 0.8, 300.0, 20),
         (np.ascontiguousarray(photo[:, :, 1]), 0.8, 300.0, 20),

@@ -263,7 +263,8 @@ def summarize(mosaics: Sequence[MosaicOutcome]) -> dict[str, Any]:
         "vlm_calls": sum(m.vlm_calls for m in mosaics),
         "masks_per_mosaic": _mean([m.n_masks for m in mosaics]),
         "crops_per_mosaic": _mean([m.n_crops for m in mosaics]),
-        # render and segmentation times only of mosaics rendered here (not those taken from bench tasks trials)
+        # render and segmentation times only of mosaics rendered here, not of those taken from bench tasks trials
+        # (null when every mosaic came from the trials: their render and segmentation are in the trials' time)
         "time_per_mosaic_s": {
             name: _mean([m.times_s[i] for m in mosaics if i >= 2 or not m.from_trial])
             for i, name in enumerate(("render_stitch", "segment", "regions", "vlm"))

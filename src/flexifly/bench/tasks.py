@@ -282,10 +282,15 @@ def run_unit(unit: Unit) -> UnitResult:
     if unit.figure_seed is not None and snap is not None and snap.own_masks is not None:
         from flexifly.bench.segmentation_sim import measure_mosaic
 
-        # a failure here keeps the trial's records; the figure then measures this mosaic afresh (and reports)
+        # a failure here keeps the trial's records; the figure then measures this mosaic afresh (its error, if it
+        # is one, is raised there)
         try:
             mosaic = measure_mosaic(unit.task, unit.index, unit.figure_seed, trial=trial, snapshot=snap)
-        except Exception:
+        except Exception as exc:
+            sys.stderr.write(
+                f"\nsegmentation figure: {unit.task} #{unit.index} from the trial failed "
+                f"({type(exc).__name__}: {exc}); measured afresh\n"
+            )
             mosaic = None
     return UnitResult(out, mosaic)
 

@@ -2,8 +2,8 @@
 
 OpenCV's ``cv2.ximgproc.segmentation`` implementation (the reference, and the fallback) spends most of its time on
 memory: it sorts four directed edges per pixel and then walks them in weight order, so every step of the union-find
-lands on a random pixel. :func:`segment_labels` computes the same partition (the same labels, numbered the same way)
-with a `numba <https://numba.pydata.org>`_ kernel about three times faster (90 ms against 300 ms for a 800 x 640
+lands on a random pixel. :func:`segment_labels` computes the same partition (the same labels, numbered the same way,
+except for exact ties in the small-region pass, below) with a `numba <https://numba.pydata.org>`_ kernel about three times faster (90 ms against 300 ms for a 800 x 640
 mosaic here): one edge per pixel pair, a stable radix sort that moves each edge's weight with its index, the edge's
 pixels computed from its index, and path halving in the union-find.
 
@@ -14,10 +14,12 @@ edges of equal weight does not matter for the merge pass: a merge within a group
 new component's threshold ``w + k / size`` at or above ``w``, so which components can still merge is fixed at the
 group's start. It can matter in the small-region pass: a region below ``min_size`` between two neighbours across
 edges of exactly equal weight joins whichever comes first. std::sort leaves that order unspecified (it differs
-between C++ libraries, so OpenCV's own labels can differ between platforms there); this kernel keeps pixel order
-on every platform. Exact ties need flat colour with no sensor noise (drawn test images); on the 47 photos of
-coco-indoor-dev (three levels each: 141 label images) and on the simulator's mosaics (``bench tasks --trials 10``
-gives the same document either way) the labels are identical, as the tests check on photo-like images.
+between C++ libraries, so OpenCV's own labels can differ between platforms there); this kernel orders equal
+weights by edge index (every horizontal edge, row by row, then every vertical one) on every platform, which is one
+of the orders OpenCV could produce. Exact ties need flat colour with no sensor noise, or no smoothing (sigma 0
+leaves integer pixel values): on drawn flat-colour images with ``min_size`` > 1 the labels can differ from OpenCV's here (about 1 % of the pixels in a test image); on the 47
+photos of coco-indoor-dev (three levels each: 141 label images) and on the simulator's mosaics (``bench tasks
+--trials 10`` gives the same document either way) they are identical, as the tests check on photo-like images.
 
 numba is an optional speed-up (``pip install 'flexifly[fast]'``); without it OpenCV runs.
 """
@@ -35,6 +37,7 @@ from flexifly.errors import ConfigError
 
 #: implementations by name: ``auto`` takes numba when it imports, else OpenCV
 IMPLEMENTATIONS: tuple[str, ...] = ("auto", "numba", "opencv")
+NUMBA_MISSING = "graph segmentation with impl=numba needs numba (pip install 'flexifly[fast]') and FLEXIFLY_NUMBA not set to 0"
 
 
 def segment_labels(
@@ -49,11 +52,12 @@ def segment_labels(
     kernel = _kernel() if impl in ("auto", "numba") else None
     if kernel is None:
         if impl == "numba":
-            raise ConfigError("graph segmentation with impl=numba needs numba: pip install 'flexifly[fast]'")
+            raise ConfigError(NUMBA_MISSING)
         return _opencv(image, sigma, k, min_size)
     import cv2
 
-    f = cv2.GaussianBlur(image.astype(np.float32), (0, 0), sigma, sigma)  # as OpenCV's own pre-filter
+    s = sigma if sigma > 0 else 0.001  # as OpenCV's setSigma (a blur of one tap: none)
+    f = cv2.GaussianBlur(image.astype(np.float32), (0, 0), s, s)  # as OpenCV's own pre-filter
     if f.ndim == 2:
         f = f[:, :, None]
     return kernel(np.ascontiguousarray(f), np.float32(k), int(min_size))

@@ -11,7 +11,8 @@ resolution, default 40), ``max_side`` (the image is downscaled so its longer sid
 segmenting, default 640; 0 keeps full size), ``half`` (extra levels on a half-size copy as ``k:min_size`` pairs,
 default ``150:10,300:20``; ``none`` for one level), ``impl`` (``auto``: the numba kernel of
 :mod:`~flexifly.vision.felzenszwalb` when numba is installed, else OpenCV's own; ``opencv``; ``numba``: the same
-labels either way, the kernel about three times faster). Sources: sigma 0.8 from Felzenszwalb & Huttenlocher (2004); the
+labels on photos and rendered frames, the kernel about three times faster; drawn flat colour can differ where a
+tiny region touches two neighbours across exactly equal edges, see that module). Sources: sigma 0.8 from Felzenszwalb & Huttenlocher (2004); the
 levels were chosen on the even-indexed images of coco-indoor-dev and checked on the odd ones (docs/vision.md). Half-size
 levels cost about a quarter of the full-size one (about 25 ms vs 110 ms at 640 px here).
 """
@@ -22,9 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flexifly.accel import HAVE_NUMBA
 from flexifly.errors import ConfigError
 from flexifly.registry import Address
-from flexifly.vision.felzenszwalb import IMPLEMENTATIONS, segment_labels
+from flexifly.vision.felzenszwalb import IMPLEMENTATIONS, NUMBA_MISSING, segment_labels
 from flexifly.vision.segmentation import check_image, labels_to_mask_set, labels_to_masks
 from flexifly.vision.types import Mask, MaskSet
 
@@ -78,6 +80,8 @@ class GraphSegmenter:
             raise ConfigError(f"graph:// half levels need k > 0 and min_size >= 1 in {address.raw!r}")
         if seg.impl not in IMPLEMENTATIONS:
             raise ConfigError(f"graph:// impl must be one of {', '.join(IMPLEMENTATIONS)} in {address.raw!r}")
+        if seg.impl == "numba" and not HAVE_NUMBA:
+            raise ConfigError(f"{address.raw!r}: {NUMBA_MISSING}")
         return seg
 
     def segment(self, image: np.ndarray) -> list[Mask]:
