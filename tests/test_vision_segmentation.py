@@ -185,3 +185,21 @@ def test_mask_set_equals_the_masks_gathered(address: str) -> None:
         want = MaskSet.from_masks(labels_to_masks(lab, scale, min_area), (40, 18))
         assert np.array_equal(got.boxes, want.boxes) and np.array_equal(got.centroids, want.centroids)
         assert np.array_equal(got.areas, want.areas) and len(got) == (12 if min_area == 1 else 0)
+
+
+def test_segment_speed_bench_compares_in_one_run() -> None:
+    """``bench segment-speed`` times both implementations on a simulated mosaic in the same run and checks that
+    their labels agree (no timing is asserted: this machine is shared)."""
+    pytest.importorskip("numba")
+    from flexifly.bench.registry import get_bench
+
+    doc = get_bench("segment-speed")(seed=0, quick=True)
+    m = doc["mosaic"]
+    assert m["size"] == [800, 640] and m["same_labels"] is True
+    assert (
+        m["opencv_ms"] > 0
+        and m["numba_ms"] > 0
+        and doc["speedup"] == round(m["opencv_ms"] / m["numba_ms"], 2)
+    )
+    assert doc["photos"]["n"] == len(doc["by_image"]) - 1
+    assert doc["photos"]["same_labels"] is True

@@ -24,6 +24,7 @@ BENCHES: dict[str, str] = {
     "tasks": "flexifly.bench.tasks:run",
     "segmentation-sim": "flexifly.bench.segmentation_sim:run",
     "render-speed": "flexifly.cameras.render_speed:speed",
+    "segment-speed": "flexifly.vision.bench:segment_speed",
 }
 
 

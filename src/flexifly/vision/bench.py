@@ -271,3 +271,55 @@ def _plots(
         f"{credit}. Per-image licence and source URL: {img_dir.parent}/instances.json\n"
     )
     return [str(p1), str(p2)]
+
+
+def segment_speed(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str, Any]:
+    """Milliseconds (best of a few runs) of one graph segmentation level with OpenCV's GraphSegmentation and with
+    the numba kernel, in the same run, on a simulated office mosaic (800 x 640, the assistant's working size) and on
+    the coco-indoor-dev photos when they are there (640 px, the default level), and whether the labels agree."""
+    import cv2
+
+    from flexifly.accel import HAVE_NUMBA
+    from flexifly.assistant.perception import Perception
+    from flexifly.assistant.space import SimSpace
+    from flexifly.vision.felzenszwalb import segment_labels, warm
+    from flexifly.vision.segmentation import read_image
+    from flexifly.world.generator import make_trial
+
+    if not HAVE_NUMBA:
+        raise ConfigError(
+            "bench segment-speed compares the numba kernel with OpenCV: pip install 'flexifly[fast]'"
+        )
+    warm()
+    repeats = 2 if quick else 5
+    trial = make_trial("find_phone", seed + 1, "office")
+    snap = Perception(trial.world, SimSpace.build(trial.world, seed + 1).cameras, seed=seed + 1).snapshot()
+    mosaic = snap.rgb()
+    h, w = mosaic.shape[:2]
+    s = max(h, w) / 800
+    images = {"mosaic": cv2.resize(mosaic, (round(w / s), round(h / s)), interpolation=cv2.INTER_AREA)}
+    photos = sorted((DEV_SET / "images").glob("*.jpg"))[: 3 if quick else 10] if DEV_SET.is_dir() else []
+    for p in photos:
+        images[p.name] = read_image(p)
+    rows: dict[str, Any] = {}
+    for name, img in images.items():
+        args = (img, 0.8, 300.0, 26 if name == "mosaic" else 40)
+        ocv = _time_ms(lambda a=args: segment_labels(*a, impl="opencv"), repeats)
+        nb = _time_ms(lambda a=args: segment_labels(*a, impl="numba"), repeats)
+        same = bool(np.array_equal(segment_labels(*args, impl="opencv"), segment_labels(*args, impl="numba")))
+        rows[name] = {"size": [img.shape[1], img.shape[0]], "opencv_ms": round(ocv, 2), "numba_ms": round(nb, 2),
+                      "same_labels": same}  # fmt: skip
+    photo_rows = [r for n, r in rows.items() if n != "mosaic"]
+    return {
+        "mosaic": rows["mosaic"],
+        "photos": {
+            "n": len(photo_rows),
+            "opencv_ms": round(float(np.mean([r["opencv_ms"] for r in photo_rows])), 2)
+            if photo_rows
+            else None,
+            "numba_ms": round(float(np.mean([r["numba_ms"] for r in photo_rows])), 2) if photo_rows else None,
+            "same_labels": all(r["same_labels"] for r in photo_rows),
+        },
+        "speedup": round(rows["mosaic"]["opencv_ms"] / rows["mosaic"]["numba_ms"], 2),
+        "by_image": rows,
+    }
