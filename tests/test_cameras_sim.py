@@ -82,3 +82,40 @@ def test_motion_blur_smears_the_drone(office: World) -> None:
         return float(np.abs(np.diff(g, axis=1)).mean())
 
     assert marker_edge_energy(4.0) < 0.8 * marker_edge_energy(0.0)
+
+
+def _floor_texture(scene: SimScene, cam: int, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Noise-free grey of the lit static layer at floor points ``pts`` in camera ``cam`` and where it sees floor."""
+    r = scene.cameras()[cam].renderer
+    st = r.static(0.0)
+    uv, front = r.cal.project(pts)
+    w, h = r.cal.size
+    u, v = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int)
+    ok = front & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    u, v = np.clip(u, 0, w - 1), np.clip(v, 0, h - 1)
+    return st.color[v, u].mean(axis=1), ok & (
+        st.labels[v, u] == st.labels[v[ok][0], u[ok][0]] if ok.any() else ok
+    )
+
+
+def test_one_texture_per_scene(office: World) -> None:
+    """The floor seen by two overlapping ceiling cameras shows the same fine texture in both (it belongs to the
+    scene; only the sensor noise is the camera's): their noise-free pixels there, less a 9 cm running mean (the
+    light), correlate at 0.70-0.96 over the office's overlaps (0.43-0.70 when each camera drew its own texture:
+    the floor tiles alone are shared)."""
+    scene = SimScene(office, seed=4)
+    n = len(office.scenario.cameras)
+    xs, ys = np.meshgrid(np.arange(0.0, 10.0, 0.013), np.arange(0.0, 8.0, 0.013))
+    pts = np.column_stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)])
+    seen = [_floor_texture(scene, c, pts) for c in range(n)]
+    corr = []
+    for a in range(n):
+        for b in range(a + 1, n):
+            both = seen[a][1] & seen[b][1]
+            if both.sum() > 2000:
+                ga, gb = seen[a][0][both], seen[b][0][both]
+                fine_a = ga - np.convolve(ga, np.ones(7) / 7, "same")
+                fine_b = gb - np.convolve(gb, np.ones(7) / 7, "same")
+                corr.append(np.corrcoef(fine_a[10:-10], fine_b[10:-10])[0, 1])
+    assert len(corr) >= 5
+    assert np.mean(corr) > 0.7 and min(corr) > 0.6

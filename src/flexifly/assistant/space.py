@@ -61,7 +61,10 @@ class CloseUps:
             resolution=(view.width_px, view.height_px),
         )
         renderer = CameraRenderer(
-            self.world, Calibration.from_mount(mount), seed=self.seed * 31 + self._frames
+            self.world,
+            Calibration.from_mount(mount),
+            seed=self.seed * 31 + self._frames,
+            texture_seed=self.seed,  # the ceiling cameras' texture of the same surfaces
         )
         image, labels, info, _ = renderer.render(view.t_s, None, None, self._frames, True)
         self._frames += 1

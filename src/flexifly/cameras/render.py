@@ -470,6 +470,9 @@ class _Surfaces:
 class CameraRenderer:
     """Renders what one calibrated camera sees of ``world``; deterministic for a given ``seed`` and frame index.
 
+    ``seed`` draws the sensor noise of this camera's frames; ``texture_seed`` (default ``seed``) the surfaces' fine
+    texture, which belongs to the scene: the cameras and close-ups of one scene pass the same one.
+
     The floor, ceiling, walls and furniture of a view are rasterised and shaded once per (calibration, floor plan)
     in a process and kept (:class:`_RoomLayer`); each trial's objects, people and station are z-buffered on top and
     shaded where they show. The result is identical to rasterising everything at once (the faces are drawn in the
@@ -485,6 +488,7 @@ class CameraRenderer:
         seed: int = 0,
         floor_markers: Sequence[FloorMarkerLike] = (),
         cache: bool = True,
+        texture_seed: int | None = None,
     ) -> None:
         self.world = world
         self.cache = cache
@@ -494,7 +498,8 @@ class CameraRenderer:
         self.seed = seed
         #: per-pixel world direction scaled so that its camera-frame z is 1 (world point = t + D * depth)
         self.D = _pixel_rays(calibration, cache)
-        self._tex = _value_noise(seed + 7)
+        #: the surfaces' texture: one per scene (``texture_seed``), so that a desk looks the same to every camera
+        self._tex = _value_noise((seed if texture_seed is None else texture_seed) + 7)
         levels, self.plate_side_m = _plate_pyramid(params.drone)
         self._plate_levels = list(levels)
         self._static: StaticLayer | None = None

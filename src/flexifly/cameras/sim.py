@@ -36,10 +36,12 @@ def shared_renderer(
     params: CameraSimParams,
     seed: int,
     floor_markers: Sequence[FloorMarkerLike] = (),
+    texture_seed: int | None = None,
 ) -> CameraRenderer:
-    """The renderer of ``mount`` on ``world`` with these parameters, built once per world."""
+    """The renderer of ``mount`` on ``world`` with these parameters, built once per world (``seed``: its sensor
+    noise; ``texture_seed``: the scene's surface texture, see :class:`CameraRenderer`)."""
     markers = tuple((m.id, m.x_m, m.y_m, m.size_m, m.yaw_deg) for m in floor_markers)
-    key = (mount.model_dump_json(), params, seed, markers)
+    key = (mount.model_dump_json(), params, seed, markers, texture_seed)
     with _RENDERER_LOCK:
         entry = _RENDERERS.get(id(world))
         if entry is None or entry[0] is not world:
@@ -51,7 +53,12 @@ def shared_renderer(
         renderer = entry[1].get(key)
         if renderer is None:
             renderer = CameraRenderer(
-                world, Calibration.from_mount(mount), params, seed=seed, floor_markers=floor_markers
+                world,
+                Calibration.from_mount(mount),
+                params,
+                seed=seed,
+                floor_markers=floor_markers,
+                texture_seed=texture_seed,
             )
             entry[1][key] = renderer
     return renderer
@@ -116,6 +123,7 @@ class SimCamera(Camera):
                 self.scene.params,
                 self.scene.seed * 1009 + index,
                 self.scene.floor_markers,
+                texture_seed=self.scene.seed,  # one texture per scene: a desk looks the same to every camera
             )
         return self._renderer
 
