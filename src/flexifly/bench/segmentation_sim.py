@@ -76,9 +76,8 @@ class MosaicOutcome:
     n_masks: int
     n_crops: int
     times_s: tuple[float, float, float, float]
-    from_trial: bool = (
-        False  # the mosaic and masks came from the bench tasks trial (its first two times are not)
-    )
+    #: the mosaic and masks came from the bench tasks trial (then the first two times are not theirs)
+    from_trial: bool = False
 
 
 def mentions(answer: VlmAnswer, name: str) -> bool:

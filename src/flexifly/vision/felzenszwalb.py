@@ -26,7 +26,6 @@ numba is an optional speed-up (``pip install 'flexifly[fast]'``); without it Ope
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -49,8 +48,7 @@ def segment_labels(
         raise ConfigError(
             f"unknown graph segmentation implementation {impl!r} (use {', '.join(IMPLEMENTATIONS)})"
         )
-    kernel = _kernel() if impl in ("auto", "numba") else None
-    if kernel is None:
+    if impl == "opencv" or not HAVE_NUMBA:
         if impl == "numba":
             raise ConfigError(NUMBA_MISSING)
         return _opencv(image, sigma, k, min_size)
@@ -60,15 +58,13 @@ def segment_labels(
     f = cv2.GaussianBlur(image.astype(np.float32), (0, 0), s, s)  # as OpenCV's own pre-filter
     if f.ndim == 2:
         f = f[:, :, None]
-    return kernel(np.ascontiguousarray(f), np.float32(k), int(min_size))
+    return _segment(np.ascontiguousarray(f), np.float32(k), int(min_size))
 
 
-def warm() -> bool:
-    """Compile (or load from numba's cache) the kernel now, before worker processes fork; whether it is there."""
-    kernel = _kernel()
-    if kernel is not None:
-        kernel(np.zeros((2, 2, 3), np.float32), np.float32(1.0), 1)
-    return kernel is not None
+def warm() -> None:
+    """Compile (or load from numba's cache) the kernel now, before worker processes fork (nothing without numba)."""
+    if HAVE_NUMBA:
+        _segment(np.zeros((2, 2, 3), np.float32), np.float32(1.0), 1)
 
 
 def _opencv(image: NDArray[np.uint8], sigma: float, k: float, min_size: int) -> NDArray[np.int32]:
@@ -76,11 +72,6 @@ def _opencv(image: NDArray[np.uint8], sigma: float, k: float, min_size: int) -> 
 
     seg = cv2.ximgproc.segmentation.createGraphSegmentation(sigma, k, min_size)
     return np.asarray(seg.processImage(image), dtype=np.int32)
-
-
-def _kernel() -> Callable[..., Any] | None:
-    """The compiled kernel, or None without numba."""
-    return _segment if HAVE_NUMBA else None
 
 
 @njit

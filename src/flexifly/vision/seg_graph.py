@@ -86,14 +86,15 @@ class GraphSegmenter:
 
     def segment(self, image: np.ndarray) -> list[Mask]:
         """Masks of every level, in the source frame (they overlap across levels)."""
-        src_w, levels = self._labels(image)
-        return [m for labels in levels for m in labels_to_masks(labels, scale=src_w / labels.shape[1])]
+        img = check_image(image)
+        w = img.shape[1]
+        return [m for lab in self._labels(img) for m in labels_to_masks(lab, scale=w / lab.shape[1])]
 
     def mask_set(self, image: np.ndarray) -> MaskSet:
         """:meth:`segment` as a :class:`MaskSet` (the same arrays, in the same order), without each mask's pixels."""
         img = check_image(image)
         wh = (img.shape[1], img.shape[0])
-        sets = [labels_to_mask_set(lab, wh, scale=wh[0] / lab.shape[1]) for lab in self._labels(img)[1]]
+        sets = [labels_to_mask_set(lab, wh, scale=wh[0] / lab.shape[1]) for lab in self._labels(img)]
         return MaskSet(
             boxes=np.concatenate([m.boxes for m in sets]),
             centroids=np.concatenate([m.centroids for m in sets]),
@@ -101,11 +102,10 @@ class GraphSegmenter:
             image_wh=wh,
         )
 
-    def _labels(self, image: np.ndarray) -> tuple[int, list[np.ndarray]]:
-        """The source width (px) and the label image of each level (working resolution, then the half levels)."""
+    def _labels(self, img: np.ndarray) -> list[np.ndarray]:
+        """The label image of each level of a checked image (working resolution, then the half levels)."""
         import cv2
 
-        img = check_image(image)
         h, w = img.shape[:2]
         if self.max_side and max(h, w) > self.max_side:
             s = max(h, w) / self.max_side
@@ -115,7 +115,7 @@ class GraphSegmenter:
         if self.half and min(img.shape[:2]) >= 8:
             small = cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2), interpolation=cv2.INTER_AREA)
             levels += [segment_labels(small, self.sigma, k, mn, self.impl) for k, mn in self.half]
-        return w, levels
+        return levels
 
 
 def create(address: Address) -> GraphSegmenter:
