@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from flexifly.assistant.session import Session
+from flexifly.assistant.session import Session, answer_line
 from flexifly.store import EventKind, MissionStatus, open_store
 
 
@@ -289,3 +289,16 @@ def test_a_failed_flight_back_after_the_answer_lands_the_drone_and_says_where(mo
     assert "could not get back onto the station (landed_away)" in result.answer
     assert not session.space.drone.flying
     assert events[-1].kind is EventKind.STATUS and events[-1].data["answer"] == result.answer
+
+
+def test_plan_caption_line_cuts_at_a_word() -> None:
+    """The web page's plan carries the answer on one line: cut at a word with " ...", never mid-word."""
+    answer = (
+        "The warmest place to sit is the armchair at (3.2, 1.4) m: 24.6 °C settled, 1.2 °C above the next "
+        "seat (the sofa at (1.0, 2.2) m, 23.4 °C) and 2.0 °C above the desk chairs by the window."
+    )
+    line = answer_line(answer, 640)  # 88 characters at the caption's font
+    assert line.endswith(" ...") and len(line) <= 88
+    words = line[: -len(" ...")].split()
+    assert words == answer.replace("°C", "degC").split()[: len(words)]  # whole words, in order
+    assert answer_line("Nothing burning.", 640) == "Nothing burning."

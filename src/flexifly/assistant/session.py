@@ -267,7 +267,7 @@ class Session:
             else:
                 cv2.putText(
                     img,
-                    _ascii(result.answer[:110]),
+                    answer_line(result.answer, img.shape[1]),
                     (10, img.shape[0] - 12),
                     cv2.FONT_HERSHEY_SIMPLEX,
                     0.42,
@@ -643,11 +643,23 @@ def _ascii(text: str) -> str:
     return text.encode("ascii", "replace").decode()
 
 
-def _with_answer(img: np.ndarray, answer: str, max_lines: int = 6) -> np.ndarray:
-    """``img`` with a white band below it holding the answer, wrapped (a long answer was cut at 110 characters)."""
+def _chars_per_line(width_px: int) -> int:
+    """Characters of the plan's caption font (Hershey simplex, scale 0.42) that fit ``width_px``."""
+    return max(40, int(width_px / 7.2))
+
+
+def answer_line(answer: str, width_px: int) -> str:
+    """``answer`` on one line of a plan ``width_px`` wide: cut at a word and ended with " ..." when too long."""
     import textwrap
 
-    width = max(40, int(img.shape[1] / 7.2))  # characters per line at font scale 0.42
+    return textwrap.shorten(_ascii(answer), _chars_per_line(width_px), placeholder=" ...")
+
+
+def _with_answer(img: np.ndarray, answer: str, max_lines: int = 6) -> np.ndarray:
+    """``img`` with a white band below it holding the answer, wrapped to the plan's width."""
+    import textwrap
+
+    width = _chars_per_line(img.shape[1])
     lines = textwrap.wrap(_ascii(answer), width) or [""]
     if len(lines) > max_lines:
         rest = textwrap.shorten(" ".join(lines[max_lines - 1 :]), width, placeholder=" ...")
