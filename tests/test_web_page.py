@@ -206,6 +206,9 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
             "!document.getElementById('answer').hidden && document.getElementById('answer-text').textContent"
         )
         assert b.js("document.querySelectorAll('#timeline li').length") >= 4
+        # every candidate in the evidence names its place: labels repeat ("chair"), positions do not
+        rows = b.js("[...document.querySelectorAll('#evidence .ev')].map(r => r.textContent)")
+        assert rows and all(re.search(r" at \(-?\d+\.\d, -?\d+\.\d\) m", r) for r in rows), rows
         assert b.js("document.querySelectorAll('#charts canvas').length") >= 1
         assert b.js("document.querySelectorAll('#history li').length") >= 1
         png = b.screenshot(shots / "web-laptop.png")

@@ -203,7 +203,8 @@ function parseAt(label) { // "chair@3.48,5.74" -> [3.48, 5.74]
 }
 function titleOf(text) { const t = document.createElementNS(SVGNS, "title"); t.textContent = text; return t; }
 function candText(c) {
-  let t = c.label;
+  let t = c.label; // labels repeat ("chair"): the position tells them apart
+  if (typeof c.x_m === "number" && typeof c.y_m === "number") t += " at (" + fmt(c.x_m) + ", " + fmt(c.y_m) + ") m";
   if (typeof c.value === "number") t += ": " + (c.ruled_out ? "~" : "") + fmt(c.value) + " " + (c.unit || "");
   if (c.ruled_out) t += " (left before it settled: it could not be the answer)";
   if (typeof c.score === "number") t += " (score " + fmt(c.score, 2) + ")";
