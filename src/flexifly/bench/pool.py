@@ -9,8 +9,10 @@ from multiprocessing.pool import Pool
 
 def process_pool(workers: int) -> Pool:
     """A pool of ``workers`` processes (use as a context manager)."""
-    from flexifly.vision.felzenszwalb import warm
+    from flexifly.cameras import render
+    from flexifly.vision import felzenszwalb
 
-    warm()
+    felzenszwalb.warm()
+    render.warm()
     method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
     return mp.get_context(method).Pool(workers)

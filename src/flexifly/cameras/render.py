@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from flexifly.accel import HAVE_NUMBA, njit
 from flexifly.cameras.base import BoxPx, Calibration, LabelInfo, clip_box
 from flexifly.cameras.params import DEFAULT_SIM, CameraSimParams, DroneLook, SceneLook, SensorParams
 from flexifly.cameras.scene import (
@@ -89,8 +90,25 @@ def _add_noise(
     negate: bool,
     out: NDArray[np.uint8],
 ) -> None:
-    """``out`` = 8-bit quantisation of ``sig`` + ``sigma`` x (+-)``draws``, in bands of rows that stay in the CPU
-    cache (the same arithmetic per pixel as on the whole frame at once, at a fraction of the memory traffic)."""
+    """``out`` = 8-bit quantisation of ``sig`` + ``sigma`` x (+-)``draws`` (H, W, 3): in one compiled pass where
+    numba is installed (:func:`_noise_kernel`; contiguous float32 inputs: whole frames), else in cache-sized bands of
+    numpy passes; the same numbers."""
+    flat = _flat(sig, sigma, draws, out) if HAVE_NUMBA else None
+    if flat is not None and sig.dtype == sigma.dtype == draws.dtype == np.float32:
+        _noise_kernel(flat[0], flat[1], flat[2], negate, flat[3])
+    else:
+        _add_noise_bands(sig, sigma, draws, negate, out)
+
+
+def _add_noise_bands(
+    sig: NDArray[np.float32],
+    sigma: NDArray[np.float32],
+    draws: NDArray[np.float32],
+    negate: bool,
+    out: NDArray[np.uint8],
+) -> None:
+    """:func:`_add_noise` in numpy, in bands of rows that stay in the CPU cache (the same arithmetic per pixel as on
+    the whole frame at once, at a fraction of the memory traffic)."""
     per_row = max(1, int(np.prod(sig.shape[1:])))
     rows = max(1, _BAND_VALUES // per_row)
     buf = np.empty((min(rows, sig.shape[0]), *sig.shape[1:]), np.float32)
@@ -104,6 +122,71 @@ def _add_noise(
         noisy += 0.5
         np.clip(noisy, 0, 255, out=noisy)
         out[r0:r1] = noisy  # truncation, as astype(uint8)
+
+
+@njit
+def _noise_kernel(
+    sig: NDArray[np.float32],
+    sigma: NDArray[np.float32],
+    draws: NDArray[np.float32],
+    negate: bool,
+    out: NDArray[np.uint8],
+) -> None:  # pragma: no cover - compiled
+    """:func:`_add_noise_bands`' float32 operations in its order, per value of flat contiguous arrays (a flat loop
+    is what the compiler vectorises)."""
+    half, lo, hi = np.float32(0.5), np.float32(0.0), np.float32(255.0)
+    for i in range(sig.shape[0]):
+        v = sigma[i] * draws[i]
+        if negate:
+            v = -v
+        v = v + sig[i]
+        v = v + half
+        out[i] = np.uint8(min(max(v, lo), hi))
+
+
+@njit
+def _light_kernel(
+    e: NDArray[np.float32],
+    emissive: NDArray[np.bool_],
+    gain: NDArray[np.float32],
+    albedo: NDArray[np.float32],
+    conversion_gain: np.float32,
+    read_var: np.float32,
+    color: NDArray[np.float32],
+    sig: NDArray[np.float32],
+    sigma: NDArray[np.float32],
+) -> None:  # pragma: no cover - compiled
+    """The per-pixel part of a relight in one pass over flat contiguous arrays (:meth:`CameraRenderer._light_bands`'
+    float32 operations in their order): colour = albedo x gain x exposure (1 where emissive), the colour clipped
+    to 0..255 DN (the noise's signal) and its noise sigma."""
+    one, lo, hi = np.float32(1.0), np.float32(0.0), np.float32(255.0)
+    for i in range(e.shape[0]):
+        ei = e[i]
+        if emissive[i]:
+            ei = one
+        g = gain[i] * ei
+        for c in range(3):
+            v = albedo[3 * i + c] * g
+            color[3 * i + c] = v
+            s = min(max(v, lo), hi)
+            sig[3 * i + c] = s
+            sigma[3 * i + c] = np.sqrt(s * conversion_gain + read_var)
+
+
+def warm() -> None:
+    """Compile (or load from numba's cache) the per-pixel kernels now, before worker processes fork (nothing
+    without numba)."""
+    if HAVE_NUMBA:
+        one = np.ones(3, np.float32)
+        _noise_kernel(one, one, one, False, np.zeros(3, np.uint8))
+        _light_kernel(one[:1], np.zeros(1, bool), one[:1], one, np.float32(1), np.float32(1), one, one, one)
+
+
+def _flat(*arrays: NDArray[np.generic]) -> list[NDArray[np.generic]] | None:
+    """Flat views of C-contiguous ``arrays`` (no copy), or None when one is not contiguous."""
+    if not all(a.flags.c_contiguous for a in arrays):
+        return None
+    return [a.reshape(-1) for a in arrays]
 
 
 class FloorMarkerLike(Protocol):
@@ -685,8 +768,9 @@ class CameraRenderer:
     def _light(self, s: _Surfaces, light_t_s: float) -> StaticLayer:
         """Light the surfaces: the light field sampled on a coarse grid at the visible surfaces, interpolated.
 
-        Worked through in cache-sized bands of rows (tone curve, colour, and the noise basis of the frames that
-        follow), with the same arithmetic per pixel as on the whole image at once.
+        Per pixel (exposure and tone curve, colour, and the noise basis of the frames that follow) in one compiled
+        pass where numba is installed and no floor markers are painted (:func:`_light_kernel`), else in cache-sized
+        bands of numpy passes (:meth:`_light_bands`); the same arithmetic per pixel either way.
         """
         h, w = s.on_floor.shape
         coarse = s.coarse_pts
@@ -697,8 +781,35 @@ class CameraRenderer:
         sensor = self.params.sensor
         color = np.empty((h, w, 3), np.float32)
         with_basis = not self.floor_markers  # markers are painted over the colour afterwards
+        sig, sigma = (np.empty_like(color), np.empty_like(color)) if with_basis else (color, color)
+        flat = _flat(response, s.emissive, s.gain, s.albedo) if HAVE_NUMBA and with_basis else None
+        if flat is not None:
+            response /= sensor.exposure_lux
+            _tone_in_place(response, sensor.highlight_knee)
+            cg, read_var = np.float32(sensor.conversion_gain_dn_per_e), np.float32(sensor.read_noise_dn**2)
+            _light_kernel(*flat, cg, read_var, color.reshape(-1), sig.reshape(-1), sigma.reshape(-1))
+        else:
+            self._light_bands(s, response, color, sig, sigma, with_basis)
+        if self.floor_markers:
+            self._paint_floor_markers(color, s.on_floor, response)
+        layer = StaticLayer(color=color, inv_depth=s.inv_depth, labels=s.labels, info=s.info)
         if with_basis:
-            sig, sigma = np.empty_like(color), np.empty_like(color)
+            self._basis = (layer, sig, sigma)
+        return layer
+
+    def _light_bands(
+        self,
+        s: _Surfaces,
+        response: NDArray[np.float32],
+        color: NDArray[np.float32],
+        sig: NDArray[np.float32],
+        sigma: NDArray[np.float32],
+        with_basis: bool,
+    ) -> None:
+        """The per-pixel part of :meth:`_light` in numpy, in cache-sized bands of rows (``response`` in lux is
+        overwritten by the exposure)."""
+        h, w = s.on_floor.shape
+        sensor = self.params.sensor
         rows = max(1, _BAND_VALUES // (3 * w))
         for r0 in range(0, h, rows):
             band = slice(r0, r0 + rows)
@@ -715,12 +826,6 @@ class CameraRenderer:
             if with_basis:
                 np.clip(color[band], 0.0, 255.0, out=sig[band])
                 _noise_sigma(sig[band], sensor, out=sigma[band])
-        if self.floor_markers:
-            self._paint_floor_markers(color, s.on_floor, response)
-        layer = StaticLayer(color=color, inv_depth=s.inv_depth, labels=s.labels, info=s.info)
-        if with_basis:
-            self._basis = (layer, sig, sigma)
-        return layer
 
     def _paint_floor_markers(
         self, color: NDArray[np.float32], on_floor: NDArray[np.bool_], response: NDArray[np.float32]
