@@ -211,12 +211,18 @@ def test_clarification_round_trip(served: Served) -> None:
     )
     assert r.status_code == 422 and "not one of the options" in r.json()["detail"]
     assert served.local.post(f"/api/missions/{mid}/answer", json={"answer": "1"}).status_code == 401
+    now_s = served.local.get("/api/state", headers=served.auth).json()["sim_time_s"]
     r = served.local.post(f"/api/missions/{mid}/answer", json={"answer": "1"}, headers=served.auth)
     assert r.status_code == 202 and r.json()["mission_id"] == mid
     served.settle()
     d = served.detail(mid)
     assert d["status"] == "answered", d
     assert d["answers"] == ["1"] and d["question"] is None and d["readings"]
+    # the answer is on the timeline at the simulated time it was given (the earlier tests' missions have run the
+    # clock on), not at 0 s
+    events = served.local.get(f"/api/missions/{mid}/events", headers=served.auth).json()["events"]
+    answered = next(e for e in events if e["kind"] == "command" and "answer" in e["data"])
+    assert answered["sim_time_s"] == pytest.approx(now_s)
     r = served.local.post(f"/api/missions/{mid}/answer", json={"answer": "1"}, headers=served.auth)
     assert r.status_code == 409  # no longer waiting
 

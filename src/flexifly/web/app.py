@@ -381,7 +381,9 @@ class _Api:
                 409, "busy", "the drone is busy with another mission", mission_id=self.runner.busy_mission
             )
         answers = [*self.answers_of(mission_id), answer]
-        self.store.add_event(Event(mission_id, EventKind.COMMAND, {"answer": answer, "answers": answers}))
+        self.store.add_event(
+            Event(mission_id, EventKind.COMMAND, {"answer": answer, "answers": answers}, self._now_s())
+        )
         system = str((rec.result or {}).get("system") or "flexifly")
         return self.submit(rec.command, system, answers, mission_id)
 
@@ -393,9 +395,15 @@ class _Api:
             ok = self.session.cancel(mission_id)
             return CancelOut(mission_id=mission_id, cancelled=ok, status=self.mission(mission_id).status)
         # waiting for an answer (or pending): nothing flies, so cancelling is a change of state only
-        self.store.add_event(Event(mission_id, EventKind.STATUS, {"status": MissionStatus.CANCELLED.value}))
+        self.store.add_event(
+            Event(mission_id, EventKind.STATUS, {"status": MissionStatus.CANCELLED.value}, self._now_s())
+        )
         rec = self.store.update_mission(mission_id, status=MissionStatus.CANCELLED)
         return CancelOut(mission_id=mission_id, cancelled=True, status=rec.status)
+
+    def _now_s(self) -> float:
+        """Simulated (or mission) time now, s: what the session's own events carry."""
+        return float(self.session.state().sim_time_s)
 
     def _all_events(self, mission_id: str) -> list[Event]:
         out: list[Event] = []
