@@ -302,3 +302,5 @@ def test_plan_caption_line_cuts_at_a_word() -> None:
     words = line[: -len(" ...")].split()
     assert words == answer.replace("°C", "degC").split()[: len(words)]  # whole words, in order
     assert answer_line("Nothing burning.", 640) == "Nothing burning."
+    long_word = answer_line("x" * 200 + " and more", 640)  # one word longer than the line: cut inside it
+    assert long_word == "x" * 84 + " ..."

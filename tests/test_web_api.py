@@ -211,20 +211,35 @@ def test_clarification_round_trip(served: Served) -> None:
     )
     assert r.status_code == 422 and "not one of the options" in r.json()["detail"]
     assert served.local.post(f"/api/missions/{mid}/answer", json={"answer": "1"}).status_code == 401
+    served.session.space.drone.wait(5.0)  # simulated time passes while the question waits (the drone docked)
     now_s = served.local.get("/api/state", headers=served.auth).json()["sim_time_s"]
+    assert now_s >= 5.0
     r = served.local.post(f"/api/missions/{mid}/answer", json={"answer": "1"}, headers=served.auth)
     assert r.status_code == 202 and r.json()["mission_id"] == mid
     served.settle()
     d = served.detail(mid)
     assert d["status"] == "answered", d
     assert d["answers"] == ["1"] and d["question"] is None and d["readings"]
-    # the answer is on the timeline at the simulated time it was given (the earlier tests' missions have run the
-    # clock on), not at 0 s
+    # the answer is on the timeline at the simulated time it was given, not at 0 s
     events = served.local.get(f"/api/missions/{mid}/events", headers=served.auth).json()["events"]
     answered = next(e for e in events if e["kind"] == "command" and "answer" in e["data"])
     assert answered["sim_time_s"] == pytest.approx(now_s)
     r = served.local.post(f"/api/missions/{mid}/answer", json={"answer": "1"}, headers=served.auth)
     assert r.status_code == 409  # no longer waiting
+
+
+def test_cancel_while_waiting_for_an_answer(served: Served) -> None:
+    """A mission waiting for an answer is cancelled without flying; its status event carries the simulated time."""
+    mid = served.submit("where is the best place to sit?")
+    served.settle()
+    assert served.detail(mid)["status"] == "needs_clarification"
+    served.session.space.drone.wait(3.0)
+    now_s = served.local.get("/api/state", headers=served.auth).json()["sim_time_s"]
+    r = served.local.post(f"/api/missions/{mid}/cancel", headers=served.auth)
+    assert r.status_code == 200 and r.json()["cancelled"] and r.json()["status"] == "cancelled", r.text
+    events = served.local.get(f"/api/missions/{mid}/events", headers=served.auth).json()["events"]
+    status = [e for e in events if e["kind"] == "status" and e["data"].get("status") == "cancelled"]
+    assert len(status) == 1 and status[0]["sim_time_s"] == pytest.approx(now_s) and now_s >= 3.0
 
 
 def test_busy_then_cancel(served: Served) -> None:

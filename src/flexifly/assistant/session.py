@@ -649,10 +649,13 @@ def _chars_per_line(width_px: int) -> int:
 
 
 def answer_line(answer: str, width_px: int) -> str:
-    """``answer`` on one line of a plan ``width_px`` wide: cut at a word and ended with " ..." when too long."""
+    """``answer`` on one line of a plan ``width_px`` wide: cut at a word and ended with " ..." when too long (mid-word
+    only when its first word alone is too long)."""
     import textwrap
 
-    return textwrap.shorten(_ascii(answer), _chars_per_line(width_px), placeholder=" ...")
+    text, width = _ascii(answer), _chars_per_line(width_px)
+    line = textwrap.shorten(text, width, placeholder=" ...")
+    return line if line != "..." or len(text) <= width else text[: width - 4] + " ..."
 
 
 def _with_answer(img: np.ndarray, answer: str, max_lines: int = 6) -> np.ndarray:

@@ -178,7 +178,9 @@ def warm() -> None:
     without numba)."""
     if HAVE_NUMBA:
         one = np.ones(3, np.float32)
-        _noise_kernel(one, one, one, False, np.zeros(3, np.uint8))
+        bank = one.copy()
+        bank.setflags(write=False)  # frames read their draws from the read-only noise bank
+        _noise_kernel(one, one, bank, False, np.zeros(3, np.uint8))
         _light_kernel(one[:1], np.zeros(1, bool), one[:1], one, np.float32(1), np.float32(1), one, one, one)
 
 

@@ -516,7 +516,7 @@ function renderMission() {
       ev.appendChild(row);
     }
   }
-  if (!ev.children.length) for (const l of res.locations || []) ev.appendChild(el("div", "ev", l.label + " at (" + fmt(l.x_m, 2) + ", " + fmt(l.y_m, 2) + ") m"));
+  if (!ev.children.length) for (const l of res.locations || []) ev.appendChild(el("div", "ev", l.label + " at (" + fmt(l.x_m) + ", " + fmt(l.y_m) + ") m"));
 }
 
 function showQuestion() {
