@@ -206,6 +206,15 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
             "!document.getElementById('answer').hidden && document.getElementById('answer-text').textContent"
         )
         assert b.js("document.querySelectorAll('#timeline li').length") >= 4
+        # the readings' labels on the map are placed clear of each other (neighbouring seats' labels overlapped)
+        overlaps = b.js(
+            "(() => { const bs = [...document.querySelectorAll('#overlay text.label')].map(t => t.getBBox());"
+            " let n = 0; for (let i = 0; i < bs.length; i++) for (let j = i + 1; j < bs.length; j++) {"
+            " const a = bs[i], c = bs[j];"
+            " if (a.x < c.x + c.width && c.x < a.x + a.width && a.y < c.y + c.height && c.y < a.y + a.height) n++; }"
+            " return [bs.length, n]; })()"
+        )
+        assert overlaps[0] >= 4 and overlaps[1] == 0, overlaps
         # every candidate in the evidence names its place: labels repeat ("chair"), positions do not
         rows = b.js("[...document.querySelectorAll('#evidence .ev')].map(r => r.textContent)")
         assert rows and all(re.search(r" at \(-?\d+\.\d, -?\d+\.\d\) m", r) for r in rows), rows

@@ -163,14 +163,17 @@ function drawOverlay() {
   }
   const route = routeOf(d);
   if (route.length > 1) svg("polyline", { class: "route", points: route.map((p) => px(p).join(",")).join(" ") }, g);
-  for (const c of candidatesOf(d)) {
-    const p = pt(c);
-    if (!p) continue;
-    const q = px(p);
+  const cands = candidatesOf(d).filter((c) => pt(c)).map((c) => [c, px(pt(c))]);
+  const rc = 0.22 * s;
+  const placed = cands.map(([, q]) => [q[0] - rc, q[1] - rc, q[0] + rc, q[1] + rc]); // labels avoid the circles too
+  for (const [c, q] of cands) {
     const cls = "cand" + (isAnswer(c) ? " best" : c.verdict === false || c.ruled_out ? " no" : "");
-    svg("circle", { class: cls, cx: q[0], cy: q[1], r: 0.22 * s }, g).appendChild(titleOf(candText(c)));
-    const t = svg("text", { class: "label", x: q[0] + 0.26 * s, y: q[1] - 4 }, g);
+    svg("circle", { class: cls, cx: q[0], cy: q[1], r: rc }, g).appendChild(titleOf(candText(c)));
+  }
+  for (const [c, q] of cands) {
+    const t = svg("text", { class: "label" }, g);
     t.textContent = c.label + (typeof c.value === "number" ? " " + fmt(c.value) + " " + (c.unit || "") : "");
+    placeLabel(t, q, 0.26 * s, placed);
   }
   if (S.track.length > 1) svg("polyline", { class: "track", points: S.track.map((p) => px(p).join(",")).join(" ") }, g);
   for (const o of (S.question && S.question.options) || []) {
@@ -200,6 +203,24 @@ function isAnswer(c) {
 function parseAt(label) { // "chair@3.48,5.74" -> [3.48, 5.74]
   const m = /@(-?[\d.]+),(-?[\d.]+)/.exec(label);
   return m ? [Number(m[1]), Number(m[2])] : null;
+}
+// Put label `t` (already in the SVG) beside the circle at `q` (radius `r` px): right above, right below, left above
+// or left below, the first spot clear of the boxes in `placed` (labels and circles, x0, y0, x1, y1 px), which it joins.
+function placeLabel(t, q, r, placed) {
+  const w = t.getBBox().width, h = t.getBBox().height;
+  const spots = [[q[0] + r, q[1] - 4], [q[0] + r, q[1] + h], [q[0] - r - w, q[1] - 4], [q[0] - r - w, q[1] + h]];
+  const at = ([x, y]) => {
+    t.setAttribute("x", x);
+    t.setAttribute("y", y);
+    const b = t.getBBox();
+    return [b.x, b.y, b.x + b.width, b.y + b.height];
+  };
+  const clear = (b) => !placed.some((o) => o[0] < b[2] && b[0] < o[2] && o[1] < b[3] && b[1] < o[3]);
+  for (const spot of spots) {
+    const box = at(spot);
+    if (clear(box)) { placed.push(box); return; }
+  }
+  placed.push(at(spots[0]));
 }
 function titleOf(text) { const t = document.createElementNS(SVGNS, "title"); t.textContent = text; return t; }
 function candText(c) {
