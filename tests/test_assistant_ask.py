@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from flexifly.assistant.session import Session, answer_line
+from flexifly.assistant.session import Session, _label_spot, answer_line
 from flexifly.store import EventKind, MissionStatus, open_store
 
 
@@ -304,3 +304,14 @@ def test_plan_caption_line_cuts_at_a_word() -> None:
     assert answer_line("Nothing burning.", 640) == "Nothing burning."
     long_word = answer_line("x" * 200 + " and more", 640)  # one word longer than the line: cut inside it
     assert long_word == "x" * 84 + " ..."
+
+
+def test_plan_labels_keep_clear_of_marks_and_labels() -> None:
+    """A reading's label goes right below its mark unless that spot covers another mark or label, then left."""
+    a, b = (100, 100), (150, 100)  # two candidates 50 px apart: a's label would run over b's circle
+    taken = [(x - 10, y - 10, x + 10, y + 10) for x, y in (a, b)]
+    spot_a = _label_spot("26.8 degC", a, 10, 0.38, taken)
+    spot_b = _label_spot("26.9 degC", b, 10, 0.38, taken)
+    assert spot_a[0] < a[0] and spot_b == (b[0] + 10, b[1] + 14)
+    lone = _label_spot("26.8 degC", (400, 400), 10, 0.38, [])
+    assert lone == (410, 414)

@@ -220,7 +220,9 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
         assert rows and all(re.search(r" at \(-?\d+\.\d, -?\d+\.\d\) m", r) for r in rows), rows
         assert b.js("document.querySelectorAll('#charts canvas').length") >= 1
         assert b.js("document.querySelectorAll('#history li').length") >= 1
-        b.wait("document.getElementById('plan').complete")  # the plan with the answer (set with the answer text)
+        b.wait(
+            "document.getElementById('plan').complete"
+        )  # the plan with the answer (set with the answer text)
         png = b.screenshot(shots / "web-laptop.png")
         assert png[:4] == b"\x89PNG" and len(png) > 20_000
         # a delivery with several fitting spots: the spots are numbered on the map; click one

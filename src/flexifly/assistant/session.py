@@ -673,6 +673,27 @@ def _with_answer(img: np.ndarray, answer: str, max_lines: int = 6) -> np.ndarray
     return np.vstack([img, band])
 
 
+def _label_spot(
+    text: str, at: tuple[int, int], gap_px: int, scale: float, taken: list[tuple[int, int, int, int]]
+) -> tuple[int, int]:
+    """Where to write ``text`` (its baseline's left end, px) beside the mark at ``at``: right below, left below,
+    right above or left above, the first spot whose box misses every box in ``taken`` (x0, y0, x1, y1 px), which
+    it joins; the first spot when none is free."""
+    (w, h), base = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, scale, 1)
+    x, y = at
+    spots = [(x + gap_px, y + 14), (x - gap_px - w, y + 14), (x + gap_px, y - 8), (x - gap_px - w, y - 8)]
+
+    def box(o: tuple[int, int]) -> tuple[int, int, int, int]:
+        return (o[0], o[1] - h, o[0] + w, o[1] + base)
+
+    def free(b: tuple[int, int, int, int]) -> bool:
+        return not any(t[0] < b[2] and b[0] < t[2] and t[1] < b[3] and b[1] < t[3] for t in taken)
+
+    spot = next((o for o in spots if free(box(o))), spots[0])
+    taken.append(box(spot))
+    return spot
+
+
 def _mark(img: np.ndarray, world: World, result: AskResult) -> None:
     """Draw the drone's estimated track (orange), the candidates it checked (blue, with readings; grey: left before
     settling, ruled out) and the answer (green) on a plan image made by :func:`render_plan` at its default scale."""
@@ -684,23 +705,18 @@ def _mark(img: np.ndarray, world: World, result: AskResult) -> None:
     if len(result.route_m) > 1:
         pts = np.array([view.px(x, y) for x, y in result.route_m], dtype=np.int32)
         cv2.polylines(img, [pts], False, (0, 140, 255), 2, cv2.LINE_AA)
-    for leg in result.legs:
-        for c in leg.candidates:
-            p = view.px(c.x_m, c.y_m)
-            # a candidate left before its reading settled (it could not be the answer) in grey, its value approximate
-            ring, ink = ((150, 150, 150), (110, 110, 110)) if c.ruled_out else ((200, 120, 0), (150, 80, 0))
-            cv2.circle(img, p, 9, ring, 2, cv2.LINE_AA)
-            if c.value is not None:
-                cv2.putText(
-                    img,
-                    _ascii(f"{'~' if c.ruled_out else ''}{c.value:.1f} {c.unit}"),
-                    (p[0] + 10, p[1] + 14),
-                    font,
-                    0.38,
-                    ink,
-                    1,
-                    cv2.LINE_AA,
-                )
+    cands = [(c, view.px(c.x_m, c.y_m)) for leg in result.legs for c in leg.candidates]
+    taken = [(p[0] - 10, p[1] - 10, p[0] + 10, p[1] + 10) for _, p in cands]  # labels keep off the circles
+    for c, p in cands:
+        # a candidate left before its reading settled (it could not be the answer) in grey, its value approximate
+        ring, ink = ((150, 150, 150), (110, 110, 110)) if c.ruled_out else ((200, 120, 0), (150, 80, 0))
+        cv2.circle(img, p, 9, ring, 2, cv2.LINE_AA)
+    for c, p in cands:
+        if c.value is not None:
+            text = _ascii(f"{'~' if c.ruled_out else ''}{c.value:.1f} {c.unit}")
+            ink = (110, 110, 110) if c.ruled_out else (150, 80, 0)
+            org = _label_spot(text, p, 10, 0.38, taken)
+            cv2.putText(img, text, org, font, 0.38, ink, 1, cv2.LINE_AA)
     for loc in result.locations:
         c = view.px(loc.x_m, loc.y_m)
         cv2.circle(img, c, 16, (0, 200, 0), 3, cv2.LINE_AA)
