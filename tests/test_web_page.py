@@ -245,6 +245,10 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
         b.wait(
             "[...document.querySelectorAll('#timeline li')].some(li => li.textContent.includes('You answered: 1'))"
         )
+        b.wait(  # the command run again with the answer says so on the timeline
+            "[...document.querySelectorAll('#timeline li')].some(li =>"
+            " li.textContent.includes('Planned again with your answers: bring me my medicine'))"
+        )
     finally:
         b.close()
     phone = Browser(390, 1400)

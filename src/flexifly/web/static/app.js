@@ -336,7 +336,9 @@ function addEvent(e, live) {
 function describe(e) {
   const d = e.data || {};
   switch (e.kind) {
-    case "command": return d.answer !== undefined ? "You answered: " + d.answer : "Command: " + (d.command || "");
+    case "command":
+      if (d.answer !== undefined) return "You answered: " + d.answer;
+      return ((d.answers || []).length ? "Planned again with your answers: " : "Command: ") + (d.command || "");
     case "plan": {
       const legs = d.legs || (d.plan && d.plan.legs) || [];
       const TASK = { id: "find", state: "check", surveillance: "watch", actuation: "deliver" };
