@@ -62,7 +62,7 @@ def test_noise_kernel_equals_numpy_bands(world: World, monkeypatch: pytest.Monke
     assert any(negated) and not all(negated)  # both signs were exercised
 
 
-def test_noise_kernel_clips_and_truncates() -> None:
+def test_noise_kernel_clips_and_truncates(monkeypatch: pytest.MonkeyPatch) -> None:
     """Quantisation at the ends: below 0 -> 0, above 255 -> 255, and x.9 truncates to x, as astype(uint8)."""
     sig = np.array([[[0.0, 255.0, 100.4]]], np.float32)
     sigma = np.array([[[5.0, 5.0, 1.0]]], np.float32)
@@ -70,5 +70,6 @@ def test_noise_kernel_clips_and_truncates() -> None:
     compiled = np.empty((1, 1, 3), np.uint8)
     plain = np.empty((1, 1, 3), np.uint8)
     render._add_noise(sig, sigma, draws, False, compiled)
-    render._add_noise_bands(sig, sigma, draws, False, plain)
+    monkeypatch.setattr(render, "HAVE_NUMBA", False)
+    render._add_noise(sig, sigma, draws, False, plain)
     assert compiled.tolist() == plain.tolist() == [[[0, 255, 100]]]

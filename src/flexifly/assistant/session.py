@@ -711,12 +711,9 @@ def _mark(img: np.ndarray, world: World, result: AskResult) -> None:
         # a candidate left before its reading settled (it could not be the answer) in grey, its value approximate
         ring, ink = ((150, 150, 150), (110, 110, 110)) if c.ruled_out else ((200, 120, 0), (150, 80, 0))
         cv2.circle(img, p, 9, ring, 2, cv2.LINE_AA)
-    for c, p in cands:
         if c.value is not None:
             text = _ascii(f"{'~' if c.ruled_out else ''}{c.value:.1f} {c.unit}")
-            ink = (110, 110, 110) if c.ruled_out else (150, 80, 0)
-            org = _label_spot(text, p, 10, 0.38, taken)
-            cv2.putText(img, text, org, font, 0.38, ink, 1, cv2.LINE_AA)
+            cv2.putText(img, text, _label_spot(text, p, 10, 0.38, taken), font, 0.38, ink, 1, cv2.LINE_AA)
     for loc in result.locations:
         c = view.px(loc.x_m, loc.y_m)
         cv2.circle(img, c, 16, (0, 200, 0), 3, cv2.LINE_AA)

@@ -91,24 +91,13 @@ def _add_noise(
     out: NDArray[np.uint8],
 ) -> None:
     """``out`` = 8-bit quantisation of ``sig`` + ``sigma`` x (+-)``draws`` (H, W, 3): in one compiled pass where
-    numba is installed (:func:`_noise_kernel`; contiguous float32 inputs: whole frames), else in cache-sized bands of
-    numpy passes; the same numbers."""
+    numba is installed (:func:`_noise_kernel`; contiguous float32 inputs: whole frames), else in numpy, in bands of
+    rows that stay in the CPU cache (the same arithmetic per pixel as on the whole frame at once, at a fraction of
+    the memory traffic); the same numbers either way."""
     flat = _flat(sig, sigma, draws, out) if HAVE_NUMBA else None
     if flat is not None and sig.dtype == sigma.dtype == draws.dtype == np.float32:
         _noise_kernel(flat[0], flat[1], flat[2], negate, flat[3])
-    else:
-        _add_noise_bands(sig, sigma, draws, negate, out)
-
-
-def _add_noise_bands(
-    sig: NDArray[np.float32],
-    sigma: NDArray[np.float32],
-    draws: NDArray[np.float32],
-    negate: bool,
-    out: NDArray[np.uint8],
-) -> None:
-    """:func:`_add_noise` in numpy, in bands of rows that stay in the CPU cache (the same arithmetic per pixel as on
-    the whole frame at once, at a fraction of the memory traffic)."""
+        return
     per_row = max(1, int(np.prod(sig.shape[1:])))
     rows = max(1, _BAND_VALUES // per_row)
     buf = np.empty((min(rows, sig.shape[0]), *sig.shape[1:]), np.float32)
@@ -132,8 +121,8 @@ def _noise_kernel(
     negate: bool,
     out: NDArray[np.uint8],
 ) -> None:  # pragma: no cover - compiled
-    """:func:`_add_noise_bands`' float32 operations in its order, per value of flat contiguous arrays (a flat loop
-    is what the compiler vectorises)."""
+    """:func:`_add_noise`'s numpy float32 operations in their order, per value of flat contiguous arrays (a flat
+    loop is what the compiler vectorises)."""
     half, lo, hi = np.float32(0.5), np.float32(0.0), np.float32(255.0)
     for i in range(sig.shape[0]):
         v = sigma[i] * draws[i]

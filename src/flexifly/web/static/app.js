@@ -207,7 +207,7 @@ function parseAt(label) { // "chair@3.48,5.74" -> [3.48, 5.74]
 // Put label `t` (already in the SVG) beside the circle at `q` (radius `r` px): right above, right below, left above
 // or left below, the first spot clear of the boxes in `placed` (labels and circles, x0, y0, x1, y1 px), which it joins.
 function placeLabel(t, q, r, placed) {
-  const w = t.getBBox().width, h = t.getBBox().height;
+  const { width: w, height: h } = t.getBBox();
   const spots = [[q[0] + r, q[1] - 4], [q[0] + r, q[1] + h], [q[0] - r - w, q[1] - 4], [q[0] - r - w, q[1] + h]];
   const at = ([x, y]) => {
     t.setAttribute("x", x);
