@@ -32,7 +32,9 @@ from flexifly.mission.result import (
     MissionResult,
     MissionStatus,
     Objective,
+    PointResult,
     PointStatus,
+    SettledReading,
     Target,
 )
 from flexifly.mission.route import (
@@ -44,7 +46,7 @@ from flexifly.mission.route import (
     solve_tour,
 )
 from flexifly.mission.settle import TAU_SPAN, Race, fit_settled, plausible_range, sense_until_settled
-from flexifly.world.quantities import Quantity
+from flexifly.world.quantities import UNITS, Quantity
 
 PAD = PadPose(0.5, 0.5, 0.3)
 
@@ -492,3 +494,42 @@ def test_race_against_settled_readings_and_objective_needs_one_quantity() -> Non
             (Quantity.HUMIDITY, Quantity.TEMPERATURE),
             objective=Objective.MAXIMUM,
         )
+
+
+def test_mission_plot_labels_each_place_once_with_what_was_done_there() -> None:
+    """Legs flown over the same pin share one marker: its label lists what was measured (a temperature & moisture
+    leg reads two quantities), a drop by its leg's name, and a failed leg marks the place red (worst status)."""
+    from flexifly.mission.plot import place_labels
+
+    def reading(q: Quantity, v: float) -> SettledReading:
+        return SettledReading(q, v, UNITS[q], 0.1, True, 5.0, Series(q, UNITS[q], "part", (0.0, 1.0), (v, v)))
+
+    a, b = Target("p0", 4.0, 3.0, 1.0), Target("p1", 1.0, 1.0, 1.0)
+    plant = Target("plant", 4.02, 3.01, 0.0)
+    points = (
+        PointResult(
+            a,
+            "humidity",
+            LegKind.SENSE,
+            "temp_moisture",
+            PointStatus.DONE,
+            readings=(reading(Quantity.HUMIDITY, 50.0), reading(Quantity.TEMPERATURE, 22.0)),
+        ),
+        PointResult(
+            b,
+            "humidity",
+            LegKind.SENSE,
+            "temp_moisture",
+            PointStatus.DONE,
+            readings=(reading(Quantity.HUMIDITY, 41.0),),
+        ),
+        PointResult(
+            a, "light", LegKind.SENSE, "light", PointStatus.DONE, readings=(reading(Quantity.LIGHT, 900.0),)
+        ),
+        PointResult(plant, "deliver", LegKind.DROP, "actuator", PointStatus.FAILED),
+    )
+    labels = place_labels(points)
+    assert [(lab.x_m, lab.y_m) for lab in labels] == [(4.0, 3.0), (1.0, 1.0)]
+    assert labels[0].text == "p0: humidity, temperature, light\nplant: deliver failed"
+    assert labels[0].status is PointStatus.FAILED and labels[1].status is PointStatus.DONE
+    assert labels[1].text == "p1: humidity"

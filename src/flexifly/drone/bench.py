@@ -254,8 +254,9 @@ def route_layouts(seed: int, quick: bool) -> dict[str, Any]:
     }
 
 
-def demo_mission(seed: int = 0) -> tuple[Any, SimStation]:
-    """A sense + sense + actuate mission over a small room with a warm, humid, bright corner."""
+def demo_mission(seed: int = 0) -> tuple[Any, SimStation, Any]:
+    """A sense + sense + actuate mission over a small room with a warm, humid, bright corner: (result, station,
+    plan)."""
     from flexifly.mission.executor import MissionExecutor
     from flexifly.mission.plan import plan_mission
     from flexifly.mission.result import Leg, LegKind, Target
@@ -285,7 +286,7 @@ def demo_mission(seed: int = 0) -> tuple[Any, SimStation]:
         Leg("deliver", LegKind.DROP, (Target("plant", 4.0, 3.0, 0.0),), payload="snack", after=("humidity",)),
     ]
     plan = plan_mission(legs, PAD, None, no_fly=[(2.8, 2.2, 3.3, 2.7)])
-    return MissionExecutor(drone, station).run(plan), station
+    return MissionExecutor(drone, station).run(plan), station, plan
 
 
 def _search_costs(
@@ -405,8 +406,8 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
     if out is not None:
         from flexifly.mission.plot import plot_mission
 
-        result, station = demo_mission(seed)
-        png = plot_mission(result, Path(out) / "drone_mission.png", station.pad)
+        result, station, plan = demo_mission(seed)
+        png = plot_mission(result, Path(out) / "drone_mission.png", station.pad, no_fly=plan.no_fly)
         doc["mission_plot"] = str(png)
         doc["mission_status"] = result.status.value
     return doc
