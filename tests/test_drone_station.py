@@ -10,7 +10,7 @@ import time
 import pytest
 import serial
 
-from flexifly.drone.base import PadPose
+from flexifly.drone.base import DroneEventKind, MoveResult, PadPose
 from flexifly.drone.modules import get_module
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station import STATIONS
@@ -111,6 +111,30 @@ def test_battery_swap_and_charge() -> None:
     assert res.method is BatteryService.CHARGE and res.soc_after >= 0.9 and res.duration_s > 1000
     with pytest.raises(ConfigError):
         SimStation(PAD, "bumpy")
+
+
+def test_a_charged_pack_warns_of_low_battery_again() -> None:
+    """The warning is latched per pack: after charging in place (no spares) it fires again on the next flight
+    (it did not, and the next flight ran until the motors cut)."""
+    d = SimDrone(PAD, seed=0)
+    d.connect()
+    st = SimStation(PAD, "grooved", spare_batteries=0, seed=0)
+
+    def fly_until_warned() -> DroneEventKind | None:
+        d.take_off(0.7)
+        while d.flying:
+            res = d.hover(2.0)
+            if res.interrupted_by in (DroneEventKind.LOW_BATTERY, DroneEventKind.BATTERY_DEPLETED):
+                return res.interrupted_by
+        return None
+
+    assert fly_until_warned() is DroneEventKind.LOW_BATTERY
+    d.land_on_pad(PAD)
+    assert st.dock(d).seated
+    assert st.service_battery(d).method is BatteryService.CHARGE
+    assert fly_until_warned() is DroneEventKind.LOW_BATTERY
+    with pytest.raises(HardwareError):
+        d.charge_battery(10.0)  # still flying
 
 
 # -- Marlin ------------------------------------------------------------------------------------------------------
@@ -234,6 +258,44 @@ def test_marlin_swap_asked_ahead_runs_in_the_background() -> None:
     assert not pending.cancel()  # under way on its thread: it cannot be withdrawn, only collected
     res = pending.result()
     assert res.ok and res.attached == "light" and board.slots == [None, None, "co2"]
+
+
+class ChargingDrone(SimDrone):
+    """The charger the board's relay switches: while pin 4 is high the pack charges at ``rate_c`` (0: broken)."""
+
+    def __init__(self, board_log: list[str], rate_c: float, **kw) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(PAD, **kw)
+        self.board_log, self.rate_c = board_log, rate_c
+
+    def wait(self, duration_s: float) -> MoveResult:  # type: ignore[override]
+        res = super().wait(duration_s)
+        relay = [c for c in self.board_log if c.startswith("M42 P4 ")]
+        if relay and relay[-1].endswith("S255") and self.rate_c > 0:
+            self.charge_battery(duration_s * self.rate_c)
+        return res
+
+
+@pytest.mark.parametrize("rate_c", [1.0, 0.0, 0.3])
+def test_marlin_charging_switches_the_relay_and_gives_up_on_a_charger_that_does_not_charge(
+    rate_c: float,
+) -> None:
+    """M42 closes the charger relay and opens it again; a pack that stops charging (a dead charger) or charges
+    far too slowly ends the wait with a named error instead of waiting forever (it did)."""
+    log: list[str] = []
+    drone = ChargingDrone(log, rate_c, seed=1, battery_soc=0.4)
+    board, station = _marlin(drone, ["light", None])
+    board.log = log
+    t0 = drone.clock.now_s()
+    if rate_c == 1.0:
+        res = station.service_battery(drone, 0.9)
+        assert res.method is BatteryService.CHARGE and res.soc_after >= 0.9
+        assert 0.5 * 3600 * 0.9 < res.duration_s < 0.5 * 3600 * 1.2  # half the capacity at 1C
+    else:
+        with pytest.raises(HardwareError, match="not charging" if rate_c == 0 else "too slow"):
+            station.service_battery(drone, 0.9)
+        assert drone.clock.now_s() - t0 < 1.5 * 1800 + 400
+    assert log[-1] == "M42 P4 S0"  # the relay is open again
+    assert log.count("M42 P4 S255") == 1
 
 
 def test_serial_address_errors() -> None:

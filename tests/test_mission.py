@@ -16,7 +16,7 @@ from flexifly.drone.sensors import Series
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import SlotContent
 from flexifly.drone.station.sim import SimStation
-from flexifly.errors import ConfigError
+from flexifly.errors import ConfigError, HardwareError
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.plan import (
     FlightModel,
@@ -200,6 +200,88 @@ def test_lost_localisation_holds_then_lands_and_keeps_data() -> None:
     assert [p.target.id for p in done] == ["a"] and done[0].readings
     assert not drone.flying
     assert any(p.target.id == "b" and p.status is PointStatus.SKIPPED for p in res.points)
+
+
+def _occluded_after(t_lost_s: float):
+    """A localiser factory whose camera fixes stop at ``t_lost_s`` (simulated s) and never come back."""
+    from flexifly.drone.localization import SimCameraLocalizer
+    from flexifly.drone.params import DEFAULT_PARAMS
+
+    def build(truth):
+        inner = SimCameraLocalizer(truth, None, DEFAULT_PARAMS.localization, 9)
+
+        class Occluded:
+            def estimate(self, t: float):
+                return None if t >= t_lost_s else inner.estimate(t)
+
+        return Occluded()
+
+    return build
+
+
+@pytest.mark.parametrize("warned_before", [False, True])
+def test_a_battery_running_out_during_a_hold_lands_or_is_reported_down(warned_before: bool) -> None:
+    """Holding for localisation on a weak battery: the low-battery warning lands it where it is (it cannot find
+    its way home); if the warning was already given, the cut-out is reported as one (final state down, a
+    battery fault), not as a safe landing with a point failed for 'not flying' (both happened before)."""
+    from flexifly.mission.executor import ExecutorConfig
+
+    drone = SimDrone(PAD, HotSpot(), localizer=_occluded_after(12.0), seed=1, battery_soc=0.25)
+    if warned_before:
+        drone._low_sent = True  # the sim's latch: this pack has warned already (a return cut short, say)
+    legs = [Leg("light", LegKind.SENSE, (Target("a", 3.0, 2.0),), (Quantity.LIGHT,))]
+    config = ExecutorConfig(hold_on_lost_s=600.0)
+    res = MissionExecutor(drone, SimStation(PAD, "grooved", seed=1), config=config).run(
+        plan_mission(legs, PAD)
+    )
+    kinds = [f.kind for f in res.faults]
+    assert kinds[0] is FaultKind.LOST_LOCALISATION and not drone.flying
+    assert res.status is MissionStatus.ABORTED
+    assert all(p.note != "drone is not flying (call take_off())" for p in res.points)
+    if warned_before:
+        assert res.final_state is FinalState.DOWN and FaultKind.BATTERY_DEPLETED in kinds
+    else:
+        assert res.final_state is FinalState.LANDED_AWAY and kinds[-1] is FaultKind.LOW_BATTERY
+        assert not drone.battery().depleted
+
+
+def test_a_station_that_fails_mid_mission_ends_it_with_what_was_measured() -> None:
+    """The battery service between sorties raises (a Marlin link timing out): run() returns (it raised before, and
+    the nine points measured in the first sortie were lost), the fault is named, the drone is on the pad."""
+    from flexifly.mission.plan import FlightModel
+
+    class FailingService(SimStation):
+        def service_battery(self, drone, min_soc=0.95):  # type: ignore[no-untyped-def]
+            raise HardwareError("Marlin did not answer 'M42 P4 S255' within 30 s")
+
+    ts = tuple(Target(f"p{i}", 1.0 + (i % 5), 1.5 + i // 5) for i in range(10))
+    plan = plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD)
+    drone = SimDrone(PAD, HotSpot(), seed=3, battery_soc=0.43)
+    station = FailingService(PAD, "grooved", seed=3)
+    res = MissionExecutor(drone, station, model=FlightModel(reserve_fraction=0.0)).run(plan)
+    assert res.status is MissionStatus.ABORTED and res.final_state is FinalState.DOCKED and not drone.flying
+    assert res.faults[-1].kind is FaultKind.STATION_FAILED and "M42" in res.faults[-1].detail
+    assert len(res.done()) == 9 and all(p.readings for p in res.done())
+
+
+def test_a_second_drop_without_a_named_payload_reloads_the_hatch() -> None:
+    """Two drops asking for no payload in particular: the first empties the hatch, so the second fetches a loaded
+    actuator from the rack (it flew with the empty hatch and failed in the air)."""
+    legs = [
+        Leg("d1", LegKind.DROP, (Target("a", 2.0, 2.0, 0.0),)),
+        Leg("d2", LegKind.DROP, (Target("b", 3.0, 1.0, 0.0),)),
+    ]
+    slots = [SlotContent("actuator", "snack"), SlotContent("actuator", "pills"), SlotContent()]
+    station = SimStation(PAD, "grooved", slots=slots, seed=1)
+    res = MissionExecutor(SimDrone(PAD, HotSpot(), seed=1), station).run(plan_mission(legs, PAD))
+    assert res.status is MissionStatus.COMPLETED
+    assert [p.drop.payload for p in res.points if p.drop is not None] == ["snack", "pills"]
+    assert [s.ok for s in res.swaps] == [True, True]
+    # nothing loaded is left: a third drop is refused at the station, not flown empty
+    res3 = MissionExecutor(
+        SimDrone(PAD, HotSpot(), seed=1), SimStation(PAD, "grooved", slots=[SlotContent("actuator")], seed=1)
+    ).run(plan_mission(legs[:1], PAD))
+    assert res3.points[0].status is PointStatus.SKIPPED and res3.faults[0].kind is FaultKind.SWAP_FAILED
 
 
 def test_failed_swap_is_reported_and_other_legs_fly() -> None:
@@ -533,3 +615,30 @@ def test_mission_plot_labels_each_place_once_with_what_was_done_there() -> None:
     assert labels[0].text == "p0: humidity, temperature, light\nplant: deliver failed"
     assert labels[0].status is PointStatus.FAILED and labels[1].status is PointStatus.DONE
     assert labels[1].text == "p1: humidity"
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: Target("a", 3.0, 2.0, -0.5), "below the floor"),
+        (lambda: Target("a", float("nan"), 2.0), "finite"),
+        (
+            lambda: plan_mission(
+                [Leg("l", LegKind.SENSE, (Target("a", 3.0, 2.0),), (Quantity.LIGHT,))], PAD, cruise_z_m=-1.0
+            ),
+            "cruise height",
+        ),
+        (
+            lambda: plan_mission(
+                [Leg("l", LegKind.SENSE, (Target("a", 3.0, 2.0),), (Quantity.LIGHT,))],
+                PAD,
+                cruise_z_m=float("inf"),
+            ),
+            "cruise height",
+        ),
+    ],
+)
+def test_targets_below_the_floor_and_impossible_cruise_heights_are_refused(make, match: str) -> None:
+    """They were flown: the drone went into the floor and ended 'landed_away' in the middle of the room."""
+    with pytest.raises(ConfigError, match=match):
+        make()

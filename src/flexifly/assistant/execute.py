@@ -32,7 +32,7 @@ from flexifly.assistant.planning.plan import Decision, Leg, Modality, TargetKind
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
 from flexifly.assistant.space import Space
 from flexifly.drone.modules import CAMERA, module_for_quantity
-from flexifly.drone.station.base import PendingSwap
+from flexifly.drone.station.base import PendingSwap, serves
 from flexifly.errors import HardwareError
 from flexifly.mission.executor import MissionExecutor
 from flexifly.mission.layouts import SEARCH_HEIGHT_M, reference_point, surface_tile_views
@@ -160,7 +160,12 @@ class LegContext:
             self.drop_prefit()  # an earlier leg's, not flown: this leg's module instead
         if not self.uses_drone or self.parked is not None or drone.flying:
             return
-        if drone.module is not None and drone.module.name == module and payload is None:
+        if (
+            drone.module is not None
+            and drone.module.name == module
+            and payload is None
+            and serves(module, None, drone.carrier.payload)
+        ):
             return
         station = self.space.station
         if not station.dock(drone).seated:

@@ -606,10 +606,23 @@ class SimDrone(Drone):
         if self._flying:
             raise HardwareError("cannot swap the battery in flight")
         old, self.battery_pack = self.battery_pack, battery
-        self._battery_state = battery.state()
+        self._fresh_pack()
+        return old
+
+    def charge_battery(self, duration_s: float) -> float:
+        """Charge the pack in place for ``duration_s`` (station charging, on the ground only); returns the new
+        state of charge (0-1). The low-battery warning is re-armed, as after a swap."""
+        if self._flying:
+            raise HardwareError("cannot charge the battery in flight")
+        soc = self.battery_pack.charge(duration_s)
+        self._fresh_pack()
+        return soc
+
+    def _fresh_pack(self) -> None:
+        """The pack changed on the ground: its resting voltage is what the filters start from, warning re-armed."""
+        self._battery_state = self.battery_pack.state()
         self._v_term = self._v_filt = self._battery_state.voltage_v
         self._low_sent = False
-        return old
 
 
 def from_address(address: Address, **kwargs: object) -> SimDrone:

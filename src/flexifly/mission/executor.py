@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 from flexifly.drone.base import Drone, DroneEventKind, MoveResult
 from flexifly.drone.modules import ModuleKind, get_module
-from flexifly.drone.station.base import BatteryServiceResult, GroundStation, SwapResult
+from flexifly.drone.station.base import BatteryServiceResult, GroundStation, SwapResult, serves
 from flexifly.errors import HardwareError
 from flexifly.mission.obstacles import segment_clear
 from flexifly.mission.plan import FlightModel, MissionPlan, Stage, sortie_energy_ok
@@ -114,9 +114,7 @@ class MissionExecutor:
 
     # -- motion with fault handling --------------------------------------------------------------------------------
     def _check(self, res: MoveResult) -> None:
-        if res.interrupted_by is DroneEventKind.BATTERY_DEPLETED or (
-            not self.drone.flying and self._airborne and self.drone.battery().depleted
-        ):
+        if self._motors_cut(res):
             self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery")
             raise _Stop(FinalState.DOWN)
         if not self.drone.flying and self._airborne:  # set down on a surface on the way (the pad, a table)
@@ -129,17 +127,37 @@ class MissionExecutor:
             if not self._returning:
                 raise _ReturnHome
 
+    def _motors_cut(self, res: MoveResult) -> bool:
+        return res.interrupted_by is DroneEventKind.BATTERY_DEPLETED or (
+            not self.drone.flying and self._airborne and self.drone.battery().depleted
+        )
+
     def _hold(self) -> None:
-        """Hover in place waiting for localisation; land safely where it is if it does not come back."""
+        """Hover in place waiting for localisation; land safely where it is if it does not come back, or at once
+        if the battery runs low meanwhile (it cannot find its way home); a cut-out while holding is reported as
+        one (the drone is down, not landed)."""
         self._fault(FaultKind.LOST_LOCALISATION, "holding position")
         waited = 0.0
         while waited < self.config.hold_on_lost_s:
-            self.drone.hover(0.5)
+            res = self.drone.hover(0.5)
             waited += 0.5
+            if self._motors_cut(res):
+                self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery while holding")
+                self._airborne = False
+                raise _Stop(FinalState.DOWN)
+            if res.interrupted_by is DroneEventKind.LOW_BATTERY:
+                self._fault(
+                    FaultKind.LOW_BATTERY, "battery low while holding without localisation: landing here"
+                )
+                break
             if self.drone.pose().localised:
                 return
-        self.drone.land_here()
+        res = self.drone.land_here()
         self._trace()
+        if self._motors_cut(res):
+            self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery while landing")
+            self._airborne = False
+            raise _Stop(FinalState.DOWN)
         self._airborne = False
         raise _Stop(FinalState.LANDED_AWAY)
 
@@ -210,6 +228,17 @@ class MissionExecutor:
                 self._trace()
             self._airborne = False
             raise _Stop(FinalState.LANDED_AWAY) from exc
+
+    def _set_down(self) -> FinalState:
+        """After a station fault: the drone is on the pad already, or is landed where it is."""
+        if not self.drone.flying:
+            self._airborne = False
+            return FinalState.DOCKED
+        res = self.drone.land_here()
+        self._trace()
+        cut = self._motors_cut(res)
+        self._airborne = False
+        return FinalState.DOWN if cut else FinalState.LANDED_AWAY
 
     def _land_at_station(self) -> None:
         pad = self.station.pad
@@ -314,7 +343,13 @@ class MissionExecutor:
     # -- stages ----------------------------------------------------------------------------------------------------
     def _swap(self, stage: Stage) -> bool:
         current = self.drone.module
-        if current is not None and current.name == stage.module and stage.payload is None:
+        # the module fits (a drop's hatch must hold something: the last drop may have emptied it)
+        if (
+            current is not None
+            and current.name == stage.module
+            and stage.payload is None
+            and serves(stage.module, None, self.drone.carrier.payload)
+        ):
             return True
         last: SwapResult | None = None
         for _ in range(self.config.swap_attempts + 1):
@@ -458,6 +493,9 @@ class MissionExecutor:
             final, stopped = stop.state, True
         except _Done:
             goal = True
+        except HardwareError as exc:  # the station failed (service, swap or docking: the drone is on the pad)
+            self._fault(FaultKind.STATION_FAILED, str(exc))
+            final, stopped = self._set_down(), True
         if self._parked:
             final = FinalState.HOVERING
         done_ids = {(p.leg, p.target.id) for p in self._points}

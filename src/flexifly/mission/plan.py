@@ -39,6 +39,9 @@ from flexifly.mission.route import (
 from flexifly.mission.settle import DEFAULT_RULE, SettleRule
 from flexifly.world.quantities import Quantity
 
+#: the lowest cruise height (m above the floor): lower, the drone would cruise in ground effect among chair legs
+MIN_CRUISE_Z_M = 0.5
+
 
 class InfeasibleMissionError(ConfigError):
     """The mission cannot be flown safely (a point is out of battery range, or constraints conflict)."""
@@ -305,6 +308,10 @@ def plan_mission(
     between points below the cruise height when the segment clears them; None keeps the cruise-height rule."""
     if not legs:
         raise ConfigError("a mission needs at least one leg")
+    if not (math.isfinite(cruise_z_m) and cruise_z_m >= MIN_CRUISE_Z_M):
+        raise ConfigError(
+            f"cruise height {cruise_z_m} m: it must be at least {MIN_CRUISE_Z_M} m above the floor"
+        )
     names = [leg.name for leg in legs]
     if len(set(names)) != len(names):
         raise ConfigError(f"leg names must be unique: {names}")

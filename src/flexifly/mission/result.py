@@ -30,6 +30,14 @@ class Target:
     find_probability: float = 0.0
 
     def __post_init__(self) -> None:
+        if not all(math.isfinite(v) for v in (self.x_m, self.y_m, self.z_m)):
+            raise ConfigError(
+                f"target '{self.id}': coordinates must be finite, got {(self.x_m, self.y_m, self.z_m)}"
+            )
+        if self.z_m < 0.0:
+            raise ConfigError(
+                f"target '{self.id}': z_m = {self.z_m} m is below the floor (z = 0, up positive)"
+            )
         if not (0.0 <= self.find_probability <= 1.0):  # also rejects NaN
             raise ConfigError(
                 f"target '{self.id}': find_probability must be in [0, 1], got {self.find_probability}"
@@ -132,6 +140,7 @@ class FaultKind(StrEnum):
     BATTERY_DEPLETED = "battery_depleted"
     INFEASIBLE = "infeasible"
     CANCELLED = "cancelled"
+    STATION_FAILED = "station_failed"  # the ground station raised (a link timeout, a stuck axis)
 
 
 @dataclass(frozen=True)

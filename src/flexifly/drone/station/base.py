@@ -16,7 +16,16 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from flexifly.drone.base import Drone, PadPose
+from flexifly.drone.modules import ModuleKind, get_module
 from flexifly.errors import HardwareError
+
+
+def serves(module: str | None, payload: str | None, held: str | None) -> bool:
+    """Whether a ``module`` holding ``held`` answers a request for ``module`` with ``payload``: the named payload;
+    asked for none, any module but an actuator with an empty hatch (it would fly to drop nothing)."""
+    if payload is not None:
+        return held == payload
+    return module is None or held is not None or get_module(module).kind is not ModuleKind.ACTUATOR
 
 
 class PadKind(StrEnum):

@@ -29,6 +29,7 @@ from flexifly.drone.station.base import (
     SlotContent,
     SwapFailure,
     SwapResult,
+    serves,
 )
 from flexifly.errors import ConfigError, HardwareError, MissingExtraError
 from flexifly.registry import Address
@@ -168,6 +169,12 @@ class MarlinStationConfig:
     slot_pitch_mm: float = 60.0  # conveyor travel (E axis) between neighbouring slots
     conveyor_feed_mm_min: float = 6000.0
     charge_rate_c: float = 1.0  # the charger's rate in C (capacity per hour): a full charge in about an hour
+    charge_stall_s: float = (
+        300.0  # no rise in charge for this long with the relay closed: the charger is not working
+    )
+    charge_slack: float = (
+        1.5  # give up after this many times the expected charging time (plus the stall window)
+    )
     gripper_down_z_mm: float = 5.0
     gripper_up_z_mm: float = 45.0  # module pressed onto the drone's connector
     gripper_feed_mm_min: float = 1500.0
@@ -249,7 +256,13 @@ class MarlinStation(GroundStation):
             return result(False, SwapFailure.NOT_DOCKED, "the drone has not landed")
         spec = get_module(module) if module is not None else None
         current = drone.module
-        if current is not None and spec is not None and current.name == spec.name and payload is None:
+        if (
+            current is not None
+            and spec is not None
+            and current.name == spec.name
+            and payload is None
+            and serves(spec.name, None, drone.carrier.payload)
+        ):
             return result(True)
         target = None
         if spec is not None:
@@ -257,7 +270,7 @@ class MarlinStation(GroundStation):
                 (
                     i
                     for i, s in enumerate(self._slots)
-                    if s.module == spec.name and (payload is None or s.payload == payload)
+                    if s.module == spec.name and serves(spec.name, payload, s.payload)
                 ),
                 None,
             )
@@ -306,18 +319,37 @@ class MarlinStation(GroundStation):
         return PendingSwap(lambda: self.swap_module(drone, module, payload), background=True)
 
     def service_battery(self, drone: Drone, min_soc: float = 0.95) -> BatteryServiceResult:
-        """Close the charger relay (``M42``) and wait until the drone reports ``min_soc``."""
+        """Close the charger relay (``M42``) and wait until the drone reports ``min_soc``; the relay is opened
+        again whatever happens. Raises :class:`HardwareError` when the charge stops rising for
+        ``charge_stall_s`` (a charger or contact fault) or takes ``charge_slack`` times longer than expected."""
         t0 = drone.clock.now_s()
-        if drone.battery().soc >= min_soc:
-            return BatteryServiceResult(BatteryService.NONE, 0.0, drone.battery().soc)
-        pin = self.config.charger_pin
-        self.link.send(f"M42 P{pin} S255")
+        soc = drone.battery().soc
+        if soc >= min_soc:
+            return BatteryServiceResult(BatteryService.NONE, 0.0, soc)
+        c = self.config
+        expected_s = self.battery_service_estimate_s(drone, min_soc)
+        deadline = t0 + c.charge_slack * expected_s + c.charge_stall_s
+        best, best_t = soc, t0
+        self.link.send(f"M42 P{c.charger_pin} S255")
         try:
-            while drone.battery().soc < min_soc:
+            while soc < min_soc:
                 drone.wait(10.0)
+                now, soc = drone.clock.now_s(), drone.battery().soc
+                if soc > best + 0.005:
+                    best, best_t = soc, now
+                if now - best_t >= c.charge_stall_s:
+                    raise HardwareError(
+                        f"the battery is not charging: {soc:.0%} after {now - t0:.0f} s with the charger relay"
+                        f" (pin {c.charger_pin}) closed; check the pad's contacts and the charger"
+                    )
+                if now >= deadline:
+                    raise HardwareError(
+                        f"charging too slow: {soc:.0%} after {now - t0:.0f} s (expected {min_soc:.0%} in about"
+                        f" {expected_s:.0f} s at {c.charge_rate_c:g}C)"
+                    )
         finally:
-            self.link.send(f"M42 P{pin} S0")
-        return BatteryServiceResult(BatteryService.CHARGE, drone.clock.now_s() - t0, drone.battery().soc)
+            self.link.send(f"M42 P{c.charger_pin} S0")
+        return BatteryServiceResult(BatteryService.CHARGE, drone.clock.now_s() - t0, soc)
 
     def battery_service_estimate_s(self, drone: Drone, min_soc: float = 0.95) -> float:
         """Charging in place at the pack's :attr:`MarlinStationConfig.charge_rate_c` (Crazyflie: about 1C)."""

@@ -31,6 +31,7 @@ from flexifly.drone.station.base import (
     SlotContent,
     SwapFailure,
     SwapResult,
+    serves,
 )
 from flexifly.errors import ConfigError, HardwareError
 from flexifly.registry import Address
@@ -150,7 +151,7 @@ class SimStation(GroundStation):
             return result(False, 0, SwapFailure.NOT_DOCKED, "dock() did not report the drone seated")
         current = sim.connector.module
         same = current is not None and module == current.name and sim.connector.seated
-        if same and (payload is None or sim.connector.payload == payload):
+        if same and serves(module, payload, sim.connector.payload):
             return result(True, 0)
         target = None
         if module is not None:
@@ -158,7 +159,7 @@ class SimStation(GroundStation):
                 (
                     i
                     for i, s in enumerate(self._slots)
-                    if s.module == module and (payload is None or s.payload == payload)
+                    if s.module == module and serves(module, payload, s.payload)
                 ),
                 None,
             )
@@ -239,7 +240,7 @@ class SimStation(GroundStation):
         pack = sim.battery_pack
         need_s = (min_soc - pack.soc) * 3600.0 / pack.params.charge_rate_c
         sim.wait(need_s)
-        pack.charge(need_s)
+        sim.charge_battery(need_s)
         self._charge_spares(sim.clock.now_s())
         return BatteryServiceResult(BatteryService.CHARGE, sim.clock.now_s() - t0, pack.soc)
 
