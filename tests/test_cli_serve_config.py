@@ -37,6 +37,9 @@ def test_config_pace_and_addresses(tmp_path: Path) -> None:
             "vlm sim:// reads the simulator's label layer",
         ),
         ("carrier: tcp://pi.local:7070\n", "carrier is the real drone's board"),
+        # options on the simulated devices were silently ignored (the scenario sets them up)
+        ('ground_station: "sim://?pad=wobbly"\n', "ground_station 'sim://[?]pad=wobbly'.*takes no options"),
+        ('drone: "sim://?seed=abc"\n', "simulated drone is set up by the scenario"),
     ],
 )
 def test_bad_config_names_the_setting(tmp_path: Path, text: str, match: str) -> None:

@@ -16,6 +16,17 @@ from flexifly.cli.main import main
         (["cameras", "list", "--bogus"], "No such option: --bogus"),
         (["nosuchcmd"], "No such command"),
         (["bench", "tasks", "--trials", "abc"], "Invalid value for '--trials'"),
+        # an option another benchmark takes (was a TypeError traceback)
+        (["bench", "drone", "--quick", "--trials", "5"], "benchmark 'drone' takes no --trials"),
+        (
+            ["bench", "regions", "--workers", "2"],
+            "takes no --workers (its own options: --images, --annotations)",
+        ),
+        # an --out that cannot be written is refused before the run (the results were lost after it)
+        (
+            ["bench", "drone", "--quick", "--out", "/proc/no-such-folder"],
+            "--out /proc/no-such-folder: cannot create",
+        ),
         (
             ["ask", "where is my phone?", "--seed", "-5"],
             "Invalid value for '--seed'",
@@ -43,3 +54,15 @@ def test_a_session_refuses_a_negative_seed() -> None:
 
     with pytest.raises(ConfigError, match="non-negative"):
         Session("office", seed=-1)
+
+
+def test_bench_refuses_an_out_that_is_a_file(
+    tmp_path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    f = tmp_path / "results"
+    f.write_text("keep me")
+    monkeypatch.setattr(sys, "argv", ["flexifly", "bench", "drone", "--quick", "--out", str(f)])
+    with pytest.raises(SystemExit) as exc:
+        main()
+    assert exc.value.code == 2 and "exists and is not a folder" in capsys.readouterr().err
+    assert f.read_text() == "keep me"

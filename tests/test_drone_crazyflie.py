@@ -562,6 +562,25 @@ def test_connect_timeout_is_a_hardware_error() -> None:
         quiet.close()
 
 
+def test_a_refused_link_is_one_line_without_cflibs_traceback(capsys: pytest.CaptureFixture[str]) -> None:
+    """Nothing listens on the port: the error names the cause on one line, and cflib's logged driver traceback is
+    not printed beside it (it was: ~20 lines twice)."""
+    closed = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    closed.bind(("127.0.0.1", 0))
+    port = closed.getsockname()[1]
+    closed.close()
+    drone = CrazyflieDrone(
+        f"udp://127.0.0.1:{port}",
+        CameraLocalizer(EmulatedCrazyflieStub()),
+        params=CrazyflieParams(connect_timeout_s=2.0),
+    )
+    with pytest.raises(HardwareError) as exc:
+        drone.connect()
+    message = str(exc.value)
+    assert "\n" not in message and "Traceback" not in message and "Connection refused" in message
+    assert "Traceback" not in capsys.readouterr().err
+
+
 class EmulatedCrazyflieStub:
     def true_pose(self) -> Pose:
         return Pose(0, 0, 0)
@@ -583,6 +602,9 @@ def test_registry_and_address_checks(emu: EmulatedCrazyflie) -> None:
         DRONES.create("radio://0/80/2M/E7E7E7E7E7", localizer=CameraLocalizer(emu), speed=3)
     d = DRONES.create("radio://0/80/2M/E7E7E7E7E7?cache=x", localizer=CameraLocalizer(emu))
     assert d.uri == "radio://0/80/2M/E7E7E7E7E7"
+    assert (
+        DRONES.create("usb://0", localizer=CameraLocalizer(emu)).uri == "usb://0"
+    )  # docs/hardware.md lists it
     with pytest.raises(HardwareError, match="not connected"):
         d.take_off()
 

@@ -147,6 +147,8 @@ def test_registry_and_bad_input() -> None:
     assert isinstance(d, SimDrone)
     with pytest.raises(UnknownBackendError, match="sim://"):
         DRONES.create("warp://x", start=PAD)
+    with pytest.raises(ConfigError, match="seed must be a non-negative whole number"):
+        DRONES.create("sim://?seed=abc", start=PAD)  # was a bare ValueError
     with pytest.raises(HardwareError):
         d.take_off()  # not connected
     d.connect()

@@ -306,3 +306,6 @@ def test_serial_address_errors() -> None:
     st = STATIONS.create("sim://?pad=plain", pad=PAD)
     assert isinstance(st, SimStation) and st.pad_kind is PadKind.PLAIN
     assert Address.parse("serial:///dev/ttyUSB0?baud=115200").query["baud"] == "115200"
+    for bad in ("abc", "-9600", "0"):  # "abc" was a ValueError traceback
+        with pytest.raises(ConfigError, match="baud must be a positive whole number"):
+            STATIONS.create(f"serial:///dev/ttyUSB0?baud={bad}", pad=PAD, reset_wait_s=0)

@@ -297,6 +297,34 @@ def test_failed_swap_is_reported_and_other_legs_fly() -> None:
     assert [p.leg for p in res.done()] == ["light"]
 
 
+def test_a_module_that_never_seats_is_retried_then_reported_and_nothing_is_flown() -> None:
+    """A connector that captures nothing: each leg's swap is tried 1 + swap_attempts times (each with the
+    station's own re-seating), then reported; no point is done, so the mission failed (it said 'partial'), and the
+    drone is still docked with the modules back in the rack."""
+    import dataclasses
+
+    from flexifly.drone.params import DEFAULT_PARAMS
+    from flexifly.mission.executor import ExecutorConfig
+
+    params = dataclasses.replace(
+        DEFAULT_PARAMS, station=dataclasses.replace(DEFAULT_PARAMS.station, connector_capture_mm=0.0)
+    )
+    legs = [
+        Leg("light", LegKind.SENSE, (Target("a", 2.0, 2.0),), (Quantity.LIGHT,)),
+        Leg("co2", LegKind.SENSE, (Target("a", 2.0, 2.0),), (Quantity.CO2,)),
+    ]
+    drone = SimDrone(PAD, HotSpot(), seed=1)
+    station = SimStation(PAD, "grooved", params=params, seed=1)
+    res = MissionExecutor(drone, station).run(plan_mission(legs, PAD))
+    tries = ExecutorConfig().swap_attempts + 1
+    assert [s.requested for s in res.swaps] == ["light"] * tries + ["co2"] * tries
+    assert all(s.failure is not None and s.failure.value == "not_seated" for s in res.swaps)
+    assert [f.kind for f in res.faults] == [FaultKind.SWAP_FAILED] * 2
+    assert res.status is MissionStatus.FAILED and res.final_state is FinalState.DOCKED and not drone.flying
+    assert res.sorties == 0 and {p.status for p in res.points} == {PointStatus.SKIPPED}
+    assert {"light", "co2"} <= {s.module for s in station.rack()}
+
+
 def test_battery_budget_swaps_before_a_sortie_it_cannot_fly() -> None:
     ts = tuple(Target(f"p{i}", 1.0 + i, 2.0) for i in range(3))
     res, _ = _run([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], battery_soc=0.12)

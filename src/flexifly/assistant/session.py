@@ -70,6 +70,13 @@ class DeploymentConfig:
         if all(sim.values()):
             if self.carrier:
                 raise ConfigError("carrier is the real drone's board: the simulated drone has its own")
+            for name in ("drone", "ground_station"):
+                address = getattr(self, name)
+                if address != "sim://":
+                    raise ConfigError(
+                        f"{name} '{address}': the simulated {name.replace('_', ' ')} is set up by the scenario (its"
+                        " station, pad and rack) and the seed, and takes no options: write sim://"
+                    )
             return None
         if any(sim.values()):
             real = ", ".join(k for k, v in sim.items() if not v)

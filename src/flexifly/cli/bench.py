@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 
 import typer
 
 from flexifly.bench.registry import BENCHES, get_bench
 from flexifly.cli.output import emit, log
+from flexifly.errors import ConfigError
 
 
 def bench(
@@ -37,5 +39,26 @@ def bench(
         ("workers", workers),
     )
     extra = {key: val for key, val in given if val is not None}
+    takes = inspect.signature(fn).parameters
+    open_ended = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in takes.values())
+    unknown = [] if open_ended else [key for key in extra if key not in takes]
+    if unknown:
+        accepted = [f"--{key}" for key, _ in given if key in takes]
+        raise ConfigError(
+            f"benchmark '{name}' takes no {', '.join(f'--{key}' for key in unknown)}"
+            f" (its own options: {', '.join(accepted) or 'none beyond --seed, --quick, --out, --json'})"
+        )
+    if out is not None:
+        _check_out(out)
     result = fn(seed=seed, quick=quick, out=out, **extra)
     emit(result, as_json)
+
+
+def _check_out(out: Path) -> None:
+    """Refuse an --out that cannot hold the tables before the run, not after it (the results would be lost)."""
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"--out {out}: cannot create the folder ({exc.strerror or exc})") from exc

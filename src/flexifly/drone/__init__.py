@@ -13,6 +13,7 @@ DRONES: Registry = Registry(
         "sim": "flexifly.drone.sim:from_address",
         "radio": "flexifly.drone.crazyflie:from_address",
         "udp": "flexifly.drone.crazyflie:from_address",
+        "usb": "flexifly.drone.crazyflie:from_address",
     },
 )
-"""Drone backends by scheme: ``sim://``, and ``radio://`` / ``udp://`` (CrazySim) for a real Crazyflie."""
+"""Drone backends by scheme: ``sim://``, and ``radio://`` / ``usb://`` / ``udp://`` (CrazySim) for a Crazyflie."""

@@ -25,6 +25,7 @@ events. Safety:
 from __future__ import annotations
 
 import contextlib
+import logging
 import math
 import threading
 from collections.abc import Callable
@@ -105,6 +106,17 @@ class CrazyflieParams:
     battery: BatteryParams = field(default_factory=lambda: DEFAULT_PARAMS.battery)  # 4S pack (seed)
 
 
+def _driver_message(err: BaseException) -> str:
+    """cflib's link errors carry the driver's traceback in their text: the message lines before it, on one line."""
+    lines = []
+    for line in str(err).splitlines():
+        if line.startswith("Traceback"):
+            break
+        if line.strip():
+            lines.append(line.strip())
+    return "; ".join(lines) or type(err).__name__
+
+
 def _import_cflib() -> SimpleNamespace:
     """cflib's pieces, imported only when a Crazyflie is used."""
     try:
@@ -115,6 +127,10 @@ def _import_cflib() -> SimpleNamespace:
         from cflib.crazyflie.syncCrazyflie import SyncCrazyflie
     except ImportError as err:
         raise MissingExtraError("the Crazyflie drone backend", "crazyflie", "cflib") from err
+    # cflib logs link errors with their driver's traceback; without a handler of the application's, Python's last
+    # resort prints them to stderr beside the one-line error this driver raises (an application's own logging
+    # configuration still receives them: the records propagate)
+    logging.getLogger("cflib").addHandler(logging.NullHandler())
     return SimpleNamespace(
         crtp=crtp,
         Crazyflie=Crazyflie,
@@ -292,7 +308,7 @@ class CrazyflieDrone(Drone):
             thread.join(2.0)
             raise HardwareError(f"{self.uri}: no Crazyflie answered within {self.params.connect_timeout_s} s")
         if errors:
-            raise HardwareError(f"{self.uri}: could not connect: {errors[0]}") from errors[0]
+            raise HardwareError(f"{self.uri}: could not connect: {_driver_message(errors[0])}") from errors[0]
 
     def _has_param(self, name: str) -> bool:
         return self._cf.param.toc.get_element_by_complete_name(name) is not None

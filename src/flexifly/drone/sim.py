@@ -630,5 +630,8 @@ def from_address(address: Address, **kwargs: object) -> SimDrone:
     if "start" not in kwargs:
         raise ConfigError("sim:// drone needs start=PadPose(...) (the station pad it starts on)")
     if "seed" in address.query and "seed" not in kwargs:
-        kwargs["seed"] = int(address.query["seed"])
+        raw = address.query["seed"]
+        if not raw.isdigit():
+            raise ConfigError(f"{address.raw}: seed must be a non-negative whole number, got '{raw}'")
+        kwargs["seed"] = int(raw)
     return SimDrone(**kwargs)  # type: ignore[arg-type]

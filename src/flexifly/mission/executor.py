@@ -541,6 +541,8 @@ class MissionExecutor:
             status = MissionStatus.COMPLETED
         elif self._stopped:
             status = MissionStatus.ABORTED
+        elif not done:
+            status = MissionStatus.FAILED
         else:
             status = MissionStatus.PARTIAL
         return MissionResult(

@@ -154,6 +154,7 @@ class MissionStatus(StrEnum):
     COMPLETED = "completed"  # every point done
     PARTIAL = "partial"  # some points done, the drone back in a known state
     ABORTED = "aborted"  # stopped by a fault before finishing
+    FAILED = "failed"  # flown to its end with no point done (every module swap failed, say)
     GOAL_REACHED = "goal_reached"  # stopped early: the caller's goal was met (the object was found)
 
 

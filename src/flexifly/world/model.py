@@ -227,6 +227,20 @@ class Station(_Strict):
     pad_height_m: PositiveM = 0.35
     slots: list[str | None] = []
 
+    @field_validator("slots")
+    @classmethod
+    def _known_modules(cls, v: list[str | None]) -> list[str | None]:
+        from flexifly.drone.modules import (
+            CATALOGUE,
+        )  # the drone layer's table (imported late: it imports world)
+
+        unknown = sorted({name for name in v if name is not None and name not in CATALOGUE})
+        if unknown:
+            raise ValueError(
+                f"unknown module(s) {unknown} in the rack; known: {', '.join(sorted(CATALOGUE))}"
+            )
+        return v
+
 
 class CameraMount(_Strict):
     """A ceiling camera: position (m), yaw (deg, 0 = image x axis points east, counter-clockwise), pitch (deg,

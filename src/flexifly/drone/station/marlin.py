@@ -363,7 +363,15 @@ def open_port(address: Address, timeout_s: float = 0.2) -> SerialPort:
         import serial
     except ImportError as exc:
         raise MissingExtraError("the Marlin ground station", "station", "pyserial") from exc
-    baud = int(address.query.get("baud", "115200"))
+    raw_baud = address.query.get("baud", "115200")
+    try:
+        baud = int(raw_baud)
+    except ValueError:
+        baud = 0
+    if baud <= 0:
+        raise ConfigError(
+            f"serial address '{address.raw}': baud must be a positive whole number, got '{raw_baud}'"
+        )
     url = f"socket://{address.netloc}" if address.netloc else address.path
     if not url:
         raise ConfigError(f"serial address names no port: '{address.raw}'")
