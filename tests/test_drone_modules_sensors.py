@@ -104,6 +104,20 @@ def test_mq3_warms_up_and_reads_through_adc() -> None:
     assert warm.value == pytest.approx(50.0, rel=0.05)
 
 
+def test_pms5003_readings_are_flagged_until_its_fan_has_run_30_s() -> None:
+    """The PMS5003's datasheet: data are stable 30 s after wake-up (the fan must pull air through first); earlier
+    readings are flagged invalid, later ones read the air (5 % noise, 1 µg/m³ steps, every second)."""
+    part = SENSOR_PARTS["PMS5003"][0]
+    s = SimSensor(part, np.random.default_rng(2), powered_at_s=10.0)
+    readings = [r for k in range(1, 4000) if (r := s.expose(10.0 + k * 0.02, 35.0)) is not None]
+    early = [r for r in readings if r.t_s < 10.0 + part.warmup_s]
+    late = [r for r in readings if r.t_s >= 10.0 + part.warmup_s + 5 * part.tau_s]
+    assert early and late and not any(r.valid for r in early) and all(r.valid for r in late)
+    assert abs(float(np.median([r.value for r in late])) - 35.0) <= 2.0
+    assert all(float(r.value).is_integer() for r in late)
+    assert 0.8 <= float(np.median(np.diff([r.t_s for r in readings]))) <= 1.2
+
+
 def test_light_range_and_resolution() -> None:
     rs = _step_response("BH1750", 0, 100.0, 80000.0, 2.0)
     assert rs[-1].value == 65535.0

@@ -157,3 +157,28 @@ def test_registry_and_bad_input() -> None:
     d.take_off()
     with pytest.raises(ConfigError):
         d.go_to(float("nan"), 1, 1)
+
+
+def _hover_near_pad(height_m: float, seed: int) -> tuple[float, float]:
+    """Hover ``height_m`` above the pad for 20 s: (mean electrical power in W, true yaw scatter in deg)."""
+    d = SimDrone(PAD, seed=seed)
+    d.connect()
+    d.take_off(0.8)
+    d.go_to(PAD.x_m, PAD.y_m, PAD.z_m + height_m)
+    d.hover(3.0)
+    e0, t0 = d.energy_used_j(), d.clock.now_s()
+    yaws = []
+    for _ in range(100):
+        d.hover(0.2)
+        yaws.append(d.true_pose().yaw_deg)
+    return (d.energy_used_j() - e0) / (d.clock.now_s() - t0), float(np.std(yaws))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_ground_effect_lifts_and_stirs_the_drone_near_the_pad(seed: int) -> None:
+    """5 cm above the pad the rotors' ground effect gives thrust for free (less power than at 1 m: ~5 %) and its
+    recirculation shakes the yaw (the seed's cause of landing misalignment: several times the scatter at 1 m)."""
+    high_w, high_yaw = _hover_near_pad(1.0, seed)
+    low_w, low_yaw = _hover_near_pad(0.05, seed)
+    assert 0.90 * high_w < low_w < 0.98 * high_w
+    assert low_yaw > 2.0 * high_yaw

@@ -348,6 +348,30 @@ def _low_battery_mid_sortie(park: bool) -> tuple[MissionExecutor, MissionResult]
     raise AssertionError("no charge in 40-49 % gave a low-battery warning mid-sortie")
 
 
+class _LeakyDrone(SimDrone):
+    """Every move costs 1 % of the pack more than the model says (an unmodelled load: a draught, a worn motor)."""
+
+    def go_to(self, x_m: float, y_m: float, z_m: float, yaw_deg: float = 0.0) -> MoveResult:
+        res = super().go_to(x_m, y_m, z_m, yaw_deg)
+        self.battery_pack._charge_ah -= 0.01 * self.battery_pack.capacity_ah
+        return res
+
+
+def test_a_sortie_draining_faster_than_planned_goes_home_before_a_leg_it_cannot_return_from() -> None:
+    """The plan fits one sortie, but the battery drains faster than planned: before each point the executor
+    checks that going there, reading it and flying home keeps the sortie's reserve, and goes home first when it
+    would not (before, only the low-battery warning brought it back, below that reserve); the rest is flown
+    after a battery swap."""
+    ts = tuple(Target(f"p{i}", 1.0 + (i % 5), 1.5 + i // 5) for i in range(10))
+    plan = plan_mission([Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD)
+    assert [len(s.targets) for s in plan.stages[0].sorties] == [10]
+    drone = _LeakyDrone(PAD, HotSpot(), seed=3, battery_soc=0.65)
+    res = MissionExecutor(drone, SimStation(PAD, "grooved", seed=3)).run(plan)
+    assert res.faults[0].kind is FaultKind.BATTERY_BUDGET and "kept in reserve" in res.faults[0].detail
+    assert res.status is MissionStatus.COMPLETED and res.final_state is FinalState.DOCKED
+    assert res.sorties == 2 and len(res.done()) == 10 and res.battery_services[0].method.value == "swap"
+
+
 def test_low_battery_in_flight_returns_then_finishes() -> None:
     """The low-battery sortie goes back, the battery is serviced, a second sortie finishes."""
     _, res = _low_battery_mid_sortie(park=False)
@@ -476,6 +500,7 @@ def test_bench_cli_json(tmp_path) -> None:
     assert all(abs(v) < 0.05 for v in doc["flight_time_vs_seed"].values())
     assert doc["landing"]["grooved"]["max_offset_m"] >= doc["landing"]["plain"]["max_offset_m"]
     assert doc["swap_time_median_s"] <= 15 and doc["swap_success_rate"] >= 0.95
+    assert 6.3 <= doc["landing_time_mean_s"] <= 9.3  # the seed's "about 7.8 s", within 1.5 s
     assert (tmp_path / "drone_mission.png").stat().st_size > 10_000
     # planned tours and open paths never lose to closest-first (exact up to 12 points)
     assert 0.5 < doc["route_length_vs_nearest"] <= 1.0 and 0.5 < doc["route_open_length_vs_nearest"] <= 1.0

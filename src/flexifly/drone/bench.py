@@ -40,15 +40,24 @@ def flight_time_s(module: str, seed: int = 0) -> float:
     return drone.clock.now_s() - t0
 
 
-def _land_once(drone: SimDrone, station: SimStation, aim: PadPose, rng: np.random.Generator) -> bool:
-    """Take off, fly ~1 m away, land aiming at ``aim``; True when the funnel seats the drone."""
+def _land_once(
+    drone: SimDrone,
+    station: SimStation,
+    aim: PadPose,
+    rng: np.random.Generator,
+    landing_s: list[float] | None = None,
+) -> bool:
+    """Take off, fly ~1 m away, land aiming at ``aim``; True when the funnel seats the drone. The landing's
+    duration (approach point to motors off, s) is appended to ``landing_s``."""
     if drone.battery_pack.soc < 0.35:
         station.dock(drone)
         station.service_battery(drone)
     drone.take_off()
     a = rng.uniform(0, 2 * math.pi)
     drone.go_to(PAD.x_m + math.cos(a), PAD.y_m + math.sin(a), 1.0, 0.0)
-    drone.land_on_pad(aim)
+    report = drone.land_on_pad(aim)
+    if landing_s is not None:
+        landing_s.append(report.duration_s)
     return station.dock(drone).seated
 
 
@@ -83,10 +92,13 @@ def landing_sweep(kind: PadKind, trials: int, seed: int) -> dict[str, float]:
     return {"max_offset_m": round(max_off, 3), "max_yaw_deg": max_yaw}
 
 
-def swap_trials(kind: PadKind, trials: int, seed: int) -> tuple[float, list[float], int]:
+def swap_trials(
+    kind: PadKind, trials: int, seed: int, landing_s: list[float] | None = None
+) -> tuple[float, list[float], int]:
     """Land and swap ``trials`` times (alternating two modules); landing re-tried up to 3 times as in missions.
 
-    Returns (first-landing seat rate, swap durations of successful swaps, successful swaps).
+    Returns (first-landing seat rate, swap durations of successful swaps, successful swaps); every landing's
+    duration (s) is appended to ``landing_s``.
     """
     rng = np.random.default_rng(seed + 100)
     station = SimStation(PAD, kind, seed=seed + 100)
@@ -100,7 +112,7 @@ def swap_trials(kind: PadKind, trials: int, seed: int) -> tuple[float, list[floa
     for i in range(trials):
         seated = False
         for attempt in range(3):
-            seated = _land_once(drone, station, PAD, rng)
+            seated = _land_once(drone, station, PAD, rng, landing_s)
             first_ok += seated and attempt == 0
             if seated:
                 break
@@ -367,10 +379,11 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
     swaps_per_pad = 15 if quick else 75
     landing: dict[str, dict[str, float]] = {}
     all_durations: list[float] = []
+    landing_s: list[float] = []
     swap_ok = 0
     for kind in (PadKind.PLAIN, PadKind.GROOVED):
         sweep = landing_sweep(kind, landing_trials, seed)
-        first, durations, ok = swap_trials(kind, swaps_per_pad, seed)
+        first, durations, ok = swap_trials(kind, swaps_per_pad, seed, landing_s)
         landing[kind.value] = {**sweep, "success_rate": round(first, 3)}
         all_durations += durations
         swap_ok += ok
@@ -386,6 +399,8 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
             for name in SEED_MODULES
         },
         "landing": landing,
+        # approach point to motors off over the swap trials' landings (seed: about 7.8 s on average)
+        "landing_time_mean_s": round(float(np.mean(landing_s)), 2),
         "swap_time_median_s": round(float(np.median(all_durations)), 2) if all_durations else None,
         "swap_success_rate": round(swap_ok / (2 * swaps_per_pad), 3),
         "drop_offset_median_m": round(float(np.median(drops)), 4),

@@ -384,6 +384,35 @@ class MissionExecutor:
             and (self._goal_reached() or (last_sortie and not remaining))
         )
 
+    def leg_energy_j(self, stage: Stage, target: Target, power_w: float) -> float:
+        """Planned energy (J) to fly from where the drone is to ``target``, act there, fly back and land (the
+        planner's model: cruise speed, arrival and dwell, landing)."""
+        here = self.drone.pose()
+        pad = self.station.pad
+        out_m, _ = self._space.path((here.x_m, here.y_m), (target.x_m, target.y_m))
+        back_m, _ = self._space.path((target.x_m, target.y_m), (pad.x_m, pad.y_m))
+        z = self._point_z(stage, target)
+        cruise = self._plan.cruise_z_m
+        vertical_m = abs(here.z_m - cruise) + 2 * abs(z - cruise) + abs(cruise - pad.z_m)
+        m = self.model
+        dwell = m.dwell_s(get_module(stage.module), stage.quantities() or None)
+        t_s = (out_m + back_m + vertical_m) / m.cruise_speed_m_s + m.arrive_s + dwell + m.landing_s
+        return t_s * power_w
+
+    def _check_budget(self, stage: Stage, target: Target, power_w: float, reserve_j: float) -> None:
+        """Never fly a leg that cannot return with the reserve: when going to ``target``, acting there and flying
+        home would dip into the reserve the sortie was started with, go home now (the battery is serviced and
+        the rest flown in a new sortie)."""
+        need = self.leg_energy_j(stage, target, power_w)
+        left = self.drone.usable_energy_j(power_w)
+        if left - need < reserve_j:
+            self._fault(
+                FaultKind.BATTERY_BUDGET,
+                f"returning before '{target.id}': it needs {need / 1000:.1f} kJ with the way home,"
+                f" {left / 1000:.1f} kJ left, {reserve_j / 1000:.1f} kJ kept in reserve",
+            )
+            raise _ReturnHome
+
     def _fly_stage(self, stage: Stage, last_stage: bool = True) -> None:
         spec = get_module(stage.module)
         power = spec.drone_power_w + spec.module_power_w
@@ -407,6 +436,8 @@ class MissionExecutor:
                     service: BatteryServiceResult = self.station.service_battery(self.drone)
                     self._services.append(service)
                 self._sorties += 1
+                # what this sortie must land with (the reserve the check above kept, in J)
+                reserve_j = self.model.reserve_fraction * self.drone.usable_energy_j(power)
                 try:
                     height = self._takeoff_height(stage, remaining[0])
                     res = self.drone.take_off(height)
@@ -416,6 +447,7 @@ class MissionExecutor:
                     self._at = (pad.x_m, pad.y_m, pad.z_m + height) if res.arrived else None
                     while remaining and not self._cancelled() and not self._goal_reached():
                         target = remaining[0]
+                        self._check_budget(stage, target, power, reserve_j)
                         point = self._act(stage, target, self._leg_of(stage, target))
                         self._points.append(point)
                         if self._on_point is not None:

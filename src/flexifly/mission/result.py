@@ -137,6 +137,9 @@ class FaultKind(StrEnum):
     LANDING_FAILED = "landing_failed"
     LOST_LOCALISATION = "lost_localisation"
     LOW_BATTERY = "low_battery"
+    BATTERY_BUDGET = (
+        "battery_budget"  # went home before a point it could not reach and return from with the reserve
+    )
     BATTERY_DEPLETED = "battery_depleted"
     INFEASIBLE = "infeasible"
     CANCELLED = "cancelled"
