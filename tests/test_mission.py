@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 import subprocess
 import sys
 
@@ -202,8 +203,8 @@ def test_lost_localisation_holds_then_lands_and_keeps_data() -> None:
     assert any(p.target.id == "b" and p.status is PointStatus.SKIPPED for p in res.points)
 
 
-def _occluded_after(t_lost_s: float):
-    """A localiser factory whose camera fixes stop at ``t_lost_s`` (simulated s) and never come back."""
+def _occluded(t_lost_s: float, t_back_s: float = math.inf):
+    """A localiser factory whose camera fixes stop from ``t_lost_s`` to ``t_back_s`` (simulated s)."""
     from flexifly.drone.localization import SimCameraLocalizer
     from flexifly.drone.params import DEFAULT_PARAMS
 
@@ -212,11 +213,23 @@ def _occluded_after(t_lost_s: float):
 
         class Occluded:
             def estimate(self, t: float):
-                return None if t >= t_lost_s else inner.estimate(t)
+                return None if t_lost_s <= t < t_back_s else inner.estimate(t)
 
         return Occluded()
 
     return build
+
+
+def test_localisation_lost_briefly_holds_then_carries_on() -> None:
+    """Fixes gone for 2 s mid-hop (somebody walks under a camera): the drone holds, the fixes return, the mission
+    completes docked with the hold on record."""
+    ts = (Target("a", 3.0, 2.0), Target("b", 5.0, 3.0))
+    drone = SimDrone(PAD, HotSpot(), localizer=_occluded(12.0, 14.0), seed=1)
+    legs = [Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))]
+    res = MissionExecutor(drone, SimStation(PAD, "grooved", seed=1)).run(plan_mission(legs, PAD))
+    assert [f.kind for f in res.faults] == [FaultKind.LOST_LOCALISATION] and 12.0 <= res.faults[0].t_s <= 14.0
+    assert res.status is MissionStatus.COMPLETED and res.final_state is FinalState.DOCKED
+    assert [p.target.id for p in res.done()] == ["a", "b"] and not drone.flying
 
 
 @pytest.mark.parametrize("warned_before", [False, True])
@@ -226,7 +239,7 @@ def test_a_battery_running_out_during_a_hold_lands_or_is_reported_down(warned_be
     battery fault), not as a safe landing with a point failed for 'not flying' (both happened before)."""
     from flexifly.mission.executor import ExecutorConfig
 
-    drone = SimDrone(PAD, HotSpot(), localizer=_occluded_after(12.0), seed=1, battery_soc=0.25)
+    drone = SimDrone(PAD, HotSpot(), localizer=_occluded(12.0), seed=1, battery_soc=0.25)
     if warned_before:
         drone._low_sent = True  # the sim's latch: this pack has warned already (a return cut short, say)
     legs = [Leg("light", LegKind.SENSE, (Target("a", 3.0, 2.0),), (Quantity.LIGHT,))]
