@@ -143,17 +143,35 @@ def drop_offsets(trials: int, seed: int, drop_height_m: float = 0.5, settle_s: f
     return out
 
 
+def _random_ratio(n: int, rng: np.random.Generator) -> float:
+    """Planned / closest-point-first tour length through ``n`` uniform random points in an 8 x 6 m room."""
+    start = (PAD.x_m, PAD.y_m, 1.2)
+    pts = [(float(rng.uniform(0, 8)), float(rng.uniform(0, 6)), 1.2) for _ in range(n)]
+    return plan_tour(start, pts).length_m / nearest_first(start, pts).length_m
+
+
 def route_ratio(tasks: int, seed: int) -> tuple[float, dict[int, float]]:
     """Mean tour length / closest-point-first length over random tasks with 5-9 candidates in an 8 x 6 m room."""
     rng = np.random.default_rng(seed + 300)
     ratios: dict[int, list[float]] = {}
-    start = (PAD.x_m, PAD.y_m, 1.2)
     for _ in range(tasks):
         n = int(rng.integers(5, 10))
-        pts = [(float(rng.uniform(0, 8)), float(rng.uniform(0, 6)), 1.2) for _ in range(n)]
-        ratios.setdefault(n, []).append(plan_tour(start, pts).length_m / nearest_first(start, pts).length_m)
+        ratios.setdefault(n, []).append(_random_ratio(n, rng))
     all_r = [r for v in ratios.values() for r in v]
     return float(np.mean(all_r)), {n: round(float(np.mean(v)), 3) for n, v in sorted(ratios.items())}
+
+
+#: larger random tasks: where closest-point-first falls 15 % behind the shortest tour
+LARGE_NS = (12, 16, 20, 25, 30)
+
+
+def route_ratio_large(tasks_per_n: int, seed: int) -> dict[int, float]:
+    """Mean planned / closest-first length on random tasks of each size in :data:`LARGE_NS` (exact tours up to
+    12 points, iterated local search above)."""
+    rng = np.random.default_rng(seed + 500)
+    return {
+        n: round(float(np.mean([_random_ratio(n, rng) for _ in range(tasks_per_n)])), 3) for n in LARGE_NS
+    }
 
 
 #: the module each layout family flies (its dwell enters the whole-sortie time)
@@ -415,6 +433,7 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         "route_hop_times_s": routes["hop_times_s"],
         "route_length_vs_nearest_random": round(ratio, 3),
         "route_length_vs_nearest_random_by_n": by_n,
+        "route_length_vs_nearest_random_large_by_n": route_ratio_large(4 if quick else 20, seed),
         # searches that end when the target is found: expected time to find and be back, search order vs others
         "search_expected_time": search_layouts(seed, quick),
     }
