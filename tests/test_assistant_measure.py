@@ -196,3 +196,20 @@ def test_comfort_bands_say_what_a_reading_means() -> None:
     assert "Cool, below the 20-26 °C comfort band: the hall." in said and "Warm, above" in said
     assert "the office" not in said
     assert "Humid, above" in _comfort(Quantity.HUMIDITY, [("a", 70.0), ("b", 50.0)])
+
+
+def test_a_station_that_stops_answering_fails_the_command_with_its_cause() -> None:
+    """The mission ends on the pad with a station fault; the command fails naming what the station was doing
+    and its error (not "could not measure", which hid the cause)."""
+    from flexifly.errors import HardwareError
+
+    session = Session("office", seed=1)
+
+    def broken(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise HardwareError("Marlin did not answer 'G1' within 30 s")
+
+    session.space.station.swap_module = broken  # type: ignore[method-assign]
+    result = session.ask("What is the CO2 level in the office?")
+    assert result.status == "failed"
+    assert "ground station failed while swapping to co2" in result.answer and "'G1'" in result.answer
+    assert not session.space.drone.flying

@@ -530,6 +530,29 @@ def test_low_battery_interrupts_motion(emu: EmulatedCrazyflie) -> None:
         assert drone.battery().low
 
 
+def test_the_state_of_charge_reads_the_same_under_load(emu: EmulatedCrazyflie) -> None:
+    """In flight the pack sags by I R: the SoC is read at the voltage with the sag put back, so a pack at 80 %
+    reads about 80 % hovering (it read ~60 % and its usable energy less than half, which would bring every sortie
+    home early under the in-flight battery budget)."""
+    from flexifly.drone.battery import Battery
+
+    loc = CameraLocalizer(emu)
+    with CrazyflieDrone(emu.uri, loc, params=FAST) as drone:
+        drone.take_off(0.5)
+        power = drone.flight_power_w()
+        pack = Battery(FAST.battery, 0.8)
+        pack.drain(power, 0.02)  # the terminal voltage a pack at 80 % shows at this load
+        emu.vbat_v = pack.state().voltage_v
+        time.sleep(1.5)  # through the voltage filter (0.2 s here) to within a millivolt
+        soc = drone.battery().soc
+        assert soc == pytest.approx(0.8, abs=0.03)
+        full = Battery(FAST.battery, 1.0).usable_energy_j(power)
+        assert drone.usable_energy_j(power) == pytest.approx(
+            Battery(FAST.battery, soc).usable_energy_j(power)
+        )
+        assert drone.usable_energy_j(power) > 0.6 * full
+
+
 def test_link_loss_mid_flight_raises_and_lands(emu: EmulatedCrazyflie) -> None:
     loc = CameraLocalizer(emu)
     drone = CrazyflieDrone(emu.uri, loc, params=FAST)

@@ -239,7 +239,7 @@ def test_a_battery_running_out_during_a_hold_lands_or_is_reported_down(warned_be
     battery fault), not as a safe landing with a point failed for 'not flying' (both happened before)."""
     from flexifly.mission.executor import ExecutorConfig
 
-    drone = SimDrone(PAD, HotSpot(), localizer=_occluded(12.0), seed=1, battery_soc=0.25)
+    drone = SimDrone(PAD, HotSpot(), localizer=_occluded(12.0), seed=1, battery_soc=0.4)
     if warned_before:
         drone._low_sent = True  # the sim's latch: this pack has warned already (a return cut short, say)
     legs = [Leg("light", LegKind.SENSE, (Target("a", 3.0, 2.0),), (Quantity.LIGHT,))]
@@ -256,6 +256,29 @@ def test_a_battery_running_out_during_a_hold_lands_or_is_reported_down(warned_be
     else:
         assert res.final_state is FinalState.LANDED_AWAY and kinds[-1] is FaultKind.LOW_BATTERY
         assert not drone.battery().depleted
+
+
+@pytest.mark.parametrize(
+    ("fails", "state"), [("swap_module", FinalState.DOCKED), ("dock", FinalState.ON_PAD_UNSEATED)]
+)
+def test_a_station_that_raises_on_a_swap_or_a_dock_ends_the_mission_on_the_pad(
+    fails: str, state: FinalState
+) -> None:
+    """The station's own error is named (what it was doing) and the mission ends where the drone is: seated
+    for a swap; on the pad but not known to be seated when checking the funnel failed."""
+
+    class Failing(SimStation):
+        pass
+
+    def broken(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise HardwareError("Marlin did not answer 'G1' within 30 s")
+
+    setattr(Failing, fails, broken)
+    legs = [Leg("co2", LegKind.SENSE, (Target("a", 2.0, 2.0),), (Quantity.CO2,))]
+    drone = SimDrone(PAD, HotSpot(), seed=2)
+    res = MissionExecutor(drone, Failing(PAD, "grooved", seed=2)).run(plan_mission(legs, PAD))
+    assert res.status is MissionStatus.ABORTED and res.final_state is state and not drone.flying
+    assert [f.kind for f in res.faults] == [FaultKind.STATION_FAILED] and "'G1'" in res.faults[0].detail
 
 
 def test_a_station_that_fails_mid_mission_ends_it_with_what_was_measured() -> None:
@@ -381,6 +404,7 @@ def test_a_sortie_draining_faster_than_planned_goes_home_before_a_leg_it_cannot_
     drone = _LeakyDrone(PAD, HotSpot(), seed=3, battery_soc=0.65)
     res = MissionExecutor(drone, SimStation(PAD, "grooved", seed=3)).run(plan)
     assert res.faults[0].kind is FaultKind.BATTERY_BUDGET and "kept in reserve" in res.faults[0].detail
+    assert res.faults[0].detail.startswith("returning first: 'p")
     assert res.status is MissionStatus.COMPLETED and res.final_state is FinalState.DOCKED
     assert res.sorties == 2 and len(res.done()) == 10 and res.battery_services[0].method.value == "swap"
 

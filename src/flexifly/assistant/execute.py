@@ -39,6 +39,7 @@ from flexifly.mission.layouts import SEARCH_HEIGHT_M, reference_point, surface_t
 from flexifly.mission.obstacles import scenario_obstacles
 from flexifly.mission.plan import FlightModel, MissionPlan, first_sortie_needs_service, plan_mission
 from flexifly.mission.result import (
+    FaultKind,
     FinalState,
     LegKind,
     MissionResult,
@@ -334,6 +335,9 @@ class LegContext:
         for sw in result.swaps:
             self.emit(EventKind.SWAP, {"ok": sw.ok, "attached": sw.attached, "duration_s": sw.duration_s})
         self.missions.append(result)
+        station = next((f for f in result.faults if f.kind is FaultKind.STATION_FAILED), None)
+        if station is not None:  # the mission ended on the pad; the command cannot go on without the station
+            raise HardwareError(f"the ground station failed while {station.detail}")
         return result
 
     def wait(self, duration_s: float) -> None:

@@ -813,13 +813,16 @@ class CrazyflieDrone(Drone):
         return self._guarded(land)
 
     def battery(self) -> BatteryState:
-        """Pack state from ``pm.vbat``: SoC by inverting the OCV curve (under load it reads a little low)."""
+        """Pack state from ``pm.vbat``: SoC by inverting the OCV curve at the voltage with the sag put back
+        (terminal + I R, I from the module table's power now), so it reads the same in flight as on the pad; the
+        sag had halved the usable energy read in flight (31 instead of 44 kJ on a full pack)."""
         tel = self._tel()
         bp = self.params.battery
         with self._lock:
             v_filt = self._vbat_filt if self._vbat_filt is not None else tel.vbat_v
-        soc = float(np.interp(v_filt / bp.cells, bp.ocv_cell_v, bp.ocv_soc))
         power = self._power_now_w()
+        ocv_v = v_filt + (power / v_filt if v_filt > 0 else 0.0) * bp.internal_resistance_ohm
+        soc = float(np.interp(ocv_v / bp.cells, bp.ocv_cell_v, bp.ocv_soc))
         return BatteryState(
             soc=soc,
             voltage_v=tel.vbat_v,

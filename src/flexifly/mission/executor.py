@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 from flexifly.drone.base import Drone, DroneEventKind, MoveResult
 from flexifly.drone.modules import ModuleKind, get_module
-from flexifly.drone.station.base import BatteryServiceResult, GroundStation, SwapResult, serves
+from flexifly.drone.station.base import BatteryServiceResult, DockResult, GroundStation, SwapResult, serves
 from flexifly.errors import HardwareError
 from flexifly.mission.obstacles import segment_clear
 from flexifly.mission.plan import FlightModel, MissionPlan, Stage, sortie_energy_ok
@@ -45,6 +45,8 @@ class ExecutorConfig:
     hold_on_lost_s: float = 5.0
     landing_attempts: int = 3
     swap_attempts: int = 2  # whole-swap retries after the station's own re-seating attempts
+    #: the in-flight battery check keeps this share of the planner's reserve (of a full pack) for the way home
+    in_flight_reserve: float = 0.5
     drop_height_m: float = 0.5  # release this far above the drop target's surface
     drop_settle_s: float = 2.0  # hover before release so the position estimate and the drone settle
     #: hover before a close-up: a move ends at rest with its acceleration ramped to zero, and 0.2 s after arrival
@@ -206,7 +208,7 @@ class MissionExecutor:
     def _return_and_land(self) -> None:
         if not self.drone.flying:  # it came down during the sortie (touched a surface): docked or landed away
             self._airborne = False
-            if self.station.dock(self.drone).seated:
+            if self._dock().seated:
                 return
             self._fault(FaultKind.LANDING_FAILED, "the drone came down away from the pad")
             raise _Stop(FinalState.LANDED_AWAY)
@@ -229,16 +231,13 @@ class MissionExecutor:
             self._airborne = False
             raise _Stop(FinalState.LANDED_AWAY) from exc
 
-    def _set_down(self) -> FinalState:
-        """After a station fault: the drone is on the pad already, or is landed where it is."""
-        if not self.drone.flying:
-            self._airborne = False
-            return FinalState.DOCKED
-        res = self.drone.land_here()
-        self._trace()
-        cut = self._motors_cut(res)
-        self._airborne = False
-        return FinalState.DOWN if cut else FinalState.LANDED_AWAY
+    def _dock(self) -> DockResult:
+        """:meth:`GroundStation.dock`; the station raising ends the mission on the pad, not confirmed seated."""
+        try:
+            return self.station.dock(self.drone)
+        except HardwareError as exc:
+            self._fault(FaultKind.STATION_FAILED, f"checking the funnel: {exc}")
+            raise _Stop(FinalState.ON_PAD_UNSEATED) from exc
 
     def _land_at_station(self) -> None:
         pad = self.station.pad
@@ -250,7 +249,7 @@ class MissionExecutor:
                 self._check(MoveResult(False, report.touchdown, report.duration_s, report.interrupted_by))
                 continue
             self._airborne = False
-            dock = self.station.dock(self.drone)
+            dock = self._dock()
             if dock.seated:
                 return
             self._fault(FaultKind.LANDING_FAILED, f"attempt {attempt}: {dock.reason}")
@@ -353,7 +352,11 @@ class MissionExecutor:
             return True
         last: SwapResult | None = None
         for _ in range(self.config.swap_attempts + 1):
-            last = self.station.swap_module(self.drone, stage.module, stage.payload)
+            try:
+                last = self.station.swap_module(self.drone, stage.module, stage.payload)
+            except HardwareError as exc:  # the drone sat seated on the pad for the swap
+                self._fault(FaultKind.STATION_FAILED, f"swapping to {stage.module}: {exc}")
+                raise _Stop(FinalState.DOCKED) from exc
             self._swaps.append(last)
             if last.ok:
                 return True
@@ -399,18 +402,29 @@ class MissionExecutor:
         t_s = (out_m + back_m + vertical_m) / m.cruise_speed_m_s + m.arrive_s + dwell + m.landing_s
         return t_s * power_w
 
-    def _check_budget(self, stage: Stage, target: Target, power_w: float, reserve_j: float) -> None:
-        """Never fly a leg that cannot return with the reserve: when going to ``target``, acting there and flying
-        home would dip into the reserve the sortie was started with, go home now (the battery is serviced and
-        the rest flown in a new sortie)."""
+    def _budget(self, stage: Stage, target: Target, power_w: float) -> tuple[bool, str]:
+        """Whether going to ``target`` from here, acting there and flying home keeps ``in_flight_reserve`` of
+        the planner's reserve of a full pack (and why not, for the fault).
+
+        Half the planner's: the planner's covers its estimates over a whole sortie, this one only the way home
+        from a measured state, so a pack charged to 95 % still flies a sortie planned for a full one."""
+        if not math.isfinite(stage.full_energy_j):
+            return True, ""
+        reserve_j = self.config.in_flight_reserve * self.model.reserve_fraction * stage.full_energy_j
         need = self.leg_energy_j(stage, target, power_w)
         left = self.drone.usable_energy_j(power_w)
-        if left - need < reserve_j:
-            self._fault(
-                FaultKind.BATTERY_BUDGET,
-                f"returning before '{target.id}': it needs {need / 1000:.1f} kJ with the way home,"
-                f" {left / 1000:.1f} kJ left, {reserve_j / 1000:.1f} kJ kept in reserve",
-            )
+        why = (
+            f"'{target.id}' needs {need / 1000:.1f} kJ with the way home, {left / 1000:.1f} kJ left,"
+            f" {reserve_j / 1000:.1f} kJ kept in reserve"
+        )
+        return left - need >= reserve_j, why
+
+    def _check_budget(self, stage: Stage, target: Target, power_w: float) -> None:
+        """Never fly a leg that cannot return with a reserve (:meth:`_budget`): go home now instead; the battery
+        is serviced and the rest flown in a new sortie."""
+        fits, why = self._budget(stage, target, power_w)
+        if not fits:
+            self._fault(FaultKind.BATTERY_BUDGET, f"returning first: {why}")
             raise _ReturnHome
 
     def _fly_stage(self, stage: Stage, last_stage: bool = True) -> None:
@@ -431,13 +445,16 @@ class MissionExecutor:
                 enough = sortie_energy_ok(
                     need, self.drone.usable_energy_j(power), self.model.reserve_fraction
                 )
-                if self._low_battery_return or not enough:
+                # the first leg is checked on the pad too: no take-off only to come straight back
+                if self._low_battery_return or not enough or not self._budget(stage, remaining[0], power)[0]:
                     self._low_battery_return = False
-                    service: BatteryServiceResult = self.station.service_battery(self.drone)
+                    try:
+                        service: BatteryServiceResult = self.station.service_battery(self.drone)
+                    except HardwareError as exc:  # on the pad, seated (the sortie before docked it)
+                        self._fault(FaultKind.STATION_FAILED, f"servicing the battery: {exc}")
+                        raise _Stop(FinalState.DOCKED) from exc
                     self._services.append(service)
                 self._sorties += 1
-                # what this sortie must land with (the reserve the check above kept, in J)
-                reserve_j = self.model.reserve_fraction * self.drone.usable_energy_j(power)
                 try:
                     height = self._takeoff_height(stage, remaining[0])
                     res = self.drone.take_off(height)
@@ -447,7 +464,7 @@ class MissionExecutor:
                     self._at = (pad.x_m, pad.y_m, pad.z_m + height) if res.arrived else None
                     while remaining and not self._cancelled() and not self._goal_reached():
                         target = remaining[0]
-                        self._check_budget(stage, target, power, reserve_j)
+                        self._check_budget(stage, target, power)
                         point = self._act(stage, target, self._leg_of(stage, target))
                         self._points.append(point)
                         if self._on_point is not None:
@@ -502,7 +519,7 @@ class MissionExecutor:
         final = FinalState.DOCKED
         stopped = goal = False
         try:
-            if not self.drone.flying and not self.station.dock(self.drone).seated:
+            if not self.drone.flying and not self._dock().seated:
                 self._fault(FaultKind.LANDING_FAILED, "the drone does not sit in the funnel at the start")
                 raise _Stop(FinalState.ON_PAD_UNSEATED)
             for i, stage in enumerate(plan.stages):
@@ -525,9 +542,6 @@ class MissionExecutor:
             final, stopped = stop.state, True
         except _Done:
             goal = True
-        except HardwareError as exc:  # the station failed (service, swap or docking: the drone is on the pad)
-            self._fault(FaultKind.STATION_FAILED, str(exc))
-            final, stopped = self._set_down(), True
         if self._parked:
             final = FinalState.HOVERING
         done_ids = {(p.leg, p.target.id) for p in self._points}

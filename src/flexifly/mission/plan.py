@@ -91,12 +91,16 @@ class Sortie:
 
 @dataclass(frozen=True)
 class Stage:
-    """Everything flown with one module (and payload): the legs it serves and its sorties."""
+    """Everything flown with one module (and payload): the legs it serves and its sorties.
+
+    ``full_energy_j``: what a full pack delivers at this stage's power (J), the planner's battery; each sortie was
+    cut to fit ``1 - reserve_fraction`` of it."""
 
     module: str
     payload: str | None
     legs: tuple[Leg, ...]
     sorties: tuple[Sortie, ...]
+    full_energy_j: float = math.inf
 
     def quantities(self) -> tuple[Quantity, ...]:
         out: list[Quantity] = []
@@ -321,10 +325,11 @@ def plan_mission(
     start = (pad.x_m, pad.y_m, cruise_z_m)
     full = Battery(params.battery)
 
+    def full_j(module: ModuleSpec) -> float:
+        return full.usable_energy_j(module.drone_power_w + module.module_power_w)
+
     def budget(module: ModuleSpec) -> float:
-        return full.usable_energy_j(module.drone_power_w + module.module_power_w) * (
-            1.0 - model.reserve_fraction
-        )
+        return full_j(module) * (1.0 - model.reserve_fraction)
 
     def make_stage(gi: int, last: bool = False) -> Stage:
         module, payload, members = groups[gi]
@@ -333,7 +338,7 @@ def plan_mission(
             start, _merge_targets(members), module, budget(module), model, space, cruise_z_m,
             quantities or None, open_end=last,
         )  # fmt: skip
-        return Stage(module.name, payload, tuple(members), tuple(sorties))
+        return Stage(module.name, payload, tuple(members), tuple(sorties), full_j(module))
 
     def open_last(gi: int) -> bool:
         return open_end and not is_search(_merge_targets(groups[gi][2]))
