@@ -104,3 +104,23 @@ def test_watering_is_a_water_delivery_the_station_may_not_hold() -> None:
     result = Session("home", seed=0, stage=False).ask("water the plants")
     assert result.status == "failed" and "cannot deliver the water" in result.answer
     assert result.sim_time_s == 0.0
+
+
+def test_a_rack_slot_can_say_what_its_actuator_holds(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """``actuator:water`` in the floor plan's rack: the station holds water now, so watering flies (the built-in
+    home's unnamed actuators hold medicine and snacks, and it was refused above); the hatch drops the water."""
+    from flexifly.world.scenario import builtin_path
+
+    text = builtin_path("home").read_text()
+    assert "slots: [camera, temp_moisture, light, pm25, alcohol, actuator, actuator]" in text
+    plan = tmp_path / "home_with_water.yaml"
+    plan.write_text(text.replace("alcohol, actuator, actuator]", "alcohol, 'actuator:water', actuator]"))
+    session = Session(str(plan), seed=0, stage=False)
+    assert [s.payload for s in session.space.station.rack() if s.module == "actuator"] == [
+        "water",
+        "medicine",
+    ]
+    result = session.ask("water the plants")
+    assert "cannot deliver the water" not in result.answer
+    assert result.status == "answered" and "water" in result.answer, result.answer
+    assert len(session.space.drone.carrier.drops_true_xy) == 1 and session.space.drone.carrier.payload is None

@@ -50,8 +50,8 @@ def test_hatch_and_camera_over_the_network_and_errors_are_hardware_errors() -> N
     try:
         with pytest.raises(HardwareError, match="empty"):
             remote.drop_payload()
-        board.load_payload("pills")
-        assert remote.payload == "pills"
+        remote.load_payload("pills")  # the station records what it loaded, over the network
+        assert board.payload == "pills" and remote.payload == "pills"
         report = remote.drop_payload()
         assert report.payload == "pills" and report.release.xyz() == (1.0, 2.0, 0.8)
         assert pin.history == [True, False] and remote.payload is None

@@ -246,6 +246,29 @@ def test_marlin_swap_over_gcode_with_resend() -> None:
         station.link.send("M999")
 
 
+def test_marlin_tells_the_carrier_what_the_hatch_holds_and_keeps_it_when_the_actuator_goes_back() -> None:
+    """The hatch cannot sense its payload: the station, which loaded it, records it on the carrier at the swap
+    (a drop then releases it), and an actuator put back keeps what it still holds in the rack's record."""
+    drone = SimDrone(PAD, seed=1)
+    board = EmulatedMarlin(drone, ["actuator", None, "light"])
+    port = serial.serial_for_url(f"socket://127.0.0.1:{board.port}", timeout=0.1)
+    link = MarlinLink(port, reply_timeout_s=5.0)
+    link.drain_banner()
+    slots = (SlotContent("actuator", "medicine"), SlotContent(), SlotContent("light"))
+    station = MarlinStation(link, MarlinStationConfig(pad=PAD, slots=slots))
+    res = station.swap_module(drone, "actuator", "medicine")
+    assert res.ok and drone.carrier.payload == "medicine"
+    assert (
+        station.swap_module(drone, "actuator", "medicine").attempts == 0
+    )  # already on, loaded: nothing to do
+    res = station.swap_module(drone, "light")
+    assert res.ok and station.rack()[0] == SlotContent("actuator", "medicine")  # back in the first free slot
+    res = station.swap_module(drone, "actuator")  # any loaded actuator
+    assert res.ok and drone.carrier.payload == "medicine"
+    res = station.swap_module(drone, "actuator", "snack")
+    assert not res.ok and "no rack slot holds 'actuator' with 'snack'" in res.detail
+
+
 def test_marlin_swap_asked_ahead_runs_in_the_background() -> None:
     """The G-code exchange starts at begin_swap: the module is on before anyone asks for the result."""
     drone = SimDrone(PAD, seed=1)

@@ -59,7 +59,14 @@ def test_a_good_file_parses() -> None:
         (lambda t: t.replace("on: desk1", "on: desk9"), "unknown furniture 'desk9'"),
         (lambda t: t + "colour: red\n", "unknown field"),
         # a rack module the catalogue does not know (validated as fine before; `ask` then failed on it)
-        (lambda t: t + "station: {at: [0.5, 0.5], slots: [light, bogus]}\n", "unknown module(s) ['bogus']"),
+        (
+            lambda t: t + "station: {at: [0.5, 0.5], slots: [light, bogus]}\n",
+            "unknown module 'bogus' in the rack",
+        ),
+        (
+            lambda t: t + "station: {at: [0.5, 0.5], slots: ['light:pills']}\n",
+            "only an actuator holds a payload",
+        ),
         (lambda t: t.replace("name: tiny\n", ""), "name: required field is missing"),
     ],
 )

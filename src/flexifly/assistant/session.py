@@ -28,6 +28,7 @@ from flexifly.assistant.space import Devices, SimSpace, Space, build_space
 from flexifly.assistant.status import Facts, rack_modalities, topic_of
 from flexifly.assistant.status import answer as answer_status
 from flexifly.assistant.truth import score
+from flexifly.drone.station.base import slot_content
 from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.mission.result import FinalState, simplify_track
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
@@ -202,7 +203,9 @@ class Session:
     @staticmethod
     def _modalities(sc: Scenario) -> set[Modality] | None:
         """What the station's rack lets the drone do (a command needing another module fails clearly)."""
-        return rack_modalities(sc.station.slots) if sc.station is not None else None
+        if sc.station is None:
+            return None
+        return rack_modalities(slot_content(entry).module for entry in sc.station.slots)
 
     # -- live state ------------------------------------------------------------------------------------------------
     @property

@@ -185,6 +185,10 @@ class CarrierBoard(Protocol):
 
     def drop_payload(self) -> DropReport: ...
 
+    def load_payload(self, payload: str) -> None:
+        """Record what the hatch holds: the station (or a person) loaded it, and the hatch cannot sense it."""
+        ...
+
     @property
     def payload(self) -> str | None: ...
 

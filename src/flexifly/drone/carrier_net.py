@@ -98,6 +98,9 @@ class CarrierServer(socketserver.ThreadingTCPServer):
                 return _drop(b.drop_payload())
             if op == "payload":
                 return b.payload
+            if op == "load_payload":
+                b.load_payload(str(req["payload"]))
+                return None
         raise ValueError(f"unknown carrier request {op!r}")
 
     def serve_in_thread(self) -> threading.Thread:
@@ -179,6 +182,9 @@ class RemoteCarrier:
     def drop_payload(self) -> DropReport:
         d = self._call("drop_payload")
         return DropReport(t_s=float(d["t_s"]), payload=d["payload"], release=Pose(**d["release"]))
+
+    def load_payload(self, payload: str) -> None:
+        self._call("load_payload", payload=payload)
 
     @property
     def payload(self) -> str | None:

@@ -190,6 +190,9 @@ class NoCarrier:
     def drop_payload(self) -> DropReport:
         raise self._none()
 
+    def load_payload(self, payload: str) -> None:
+        raise self._none()
+
     @property
     def payload(self) -> str | None:
         return None

@@ -236,6 +236,11 @@ class SimCarrier:
     def payload(self) -> str | None:
         return self.connector.payload if self.connector.seated else None
 
+    def load_payload(self, payload: str) -> None:
+        """Put ``payload`` in the hatch (what a station that cannot hand it over with the module records)."""
+        self._require(ModuleKind.ACTUATOR)
+        self.connector.payload = payload
+
     def drop_payload(self) -> DropReport:
         """Open the hatch: the payload falls from the true position, carried by the drone's velocity and drift."""
         self._require(ModuleKind.ACTUATOR)

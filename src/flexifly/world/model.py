@@ -219,7 +219,8 @@ class Event(_Strict):
 
 
 class Station(_Strict):
-    """The ground station: funnel pad (plain or grooved) at ``at``, pad top at ``pad_height_m``, module rack."""
+    """The ground station: funnel pad (plain or grooved) at ``at``, pad top at ``pad_height_m``, module rack
+    (``slots``: module names, ``actuator:medicine`` for a loaded actuator, null for an empty slot)."""
 
     id: str = "station"
     at: Vec2
@@ -230,15 +231,17 @@ class Station(_Strict):
     @field_validator("slots")
     @classmethod
     def _known_modules(cls, v: list[str | None]) -> list[str | None]:
-        from flexifly.drone.modules import (
-            CATALOGUE,
-        )  # the drone layer's table (imported late: it imports world)
+        """Each slot: empty (null), a module of the catalogue, or ``actuator:PAYLOAD`` (what its hatch holds)."""
+        from flexifly.drone.station.base import (
+            slot_content,
+        )  # the drone layer (imported late: it imports world)
+        from flexifly.errors import ConfigError
 
-        unknown = sorted({name for name in v if name is not None and name not in CATALOGUE})
-        if unknown:
-            raise ValueError(
-                f"unknown module(s) {unknown} in the rack; known: {', '.join(sorted(CATALOGUE))}"
-            )
+        for entry in v:
+            try:
+                slot_content(entry)
+            except ConfigError as exc:
+                raise ValueError(str(exc)) from None
         return v
 
 

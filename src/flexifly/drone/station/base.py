@@ -16,8 +16,8 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from flexifly.drone.base import Drone, PadPose
-from flexifly.drone.modules import ModuleKind, get_module
-from flexifly.errors import HardwareError
+from flexifly.drone.modules import CATALOGUE, ModuleKind, get_module
+from flexifly.errors import ConfigError, HardwareError
 
 
 def serves(module: str | None, payload: str | None, held: str | None) -> bool:
@@ -26,6 +26,13 @@ def serves(module: str | None, payload: str | None, held: str | None) -> bool:
     if payload is not None:
         return held == payload
     return module is None or held is not None or get_module(module).kind is not ModuleKind.ACTUATOR
+
+
+def wanted(module: str, payload: str | None) -> str:
+    """What a swap asked the rack for, in words: ``'actuator' with 'medicine'``, ``a loaded 'actuator'``."""
+    if payload is not None:
+        return f"'{module}' with '{payload}'"
+    return f"a loaded '{module}'" if get_module(module).kind is ModuleKind.ACTUATOR else f"'{module}'"
 
 
 class PadKind(StrEnum):
@@ -39,6 +46,24 @@ class SlotContent:
 
     module: str | None = None
     payload: str | None = None
+
+
+def slot_content(entry: str | None) -> SlotContent:
+    """A rack slot from a floor plan's ``station.slots`` entry: ``None`` (empty), a module name, or
+    ``actuator:PAYLOAD`` for an actuator loaded with PAYLOAD (e.g. ``actuator:medicine``)."""
+    if entry is None:
+        return SlotContent()
+    name, sep, payload = entry.partition(":")
+    if name.strip() not in CATALOGUE:
+        raise ConfigError(
+            f"unknown module '{name.strip()}' in the rack; known: {', '.join(sorted(CATALOGUE))}"
+        )
+    spec = get_module(name.strip())
+    if not sep:
+        return SlotContent(spec.name)
+    if spec.kind is not ModuleKind.ACTUATOR or not payload.strip():
+        raise ConfigError(f"rack slot '{entry}': only an actuator holds a payload (actuator:medicine)")
+    return SlotContent(spec.name, payload.strip())
 
 
 @dataclass(frozen=True)

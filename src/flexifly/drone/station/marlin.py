@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from flexifly.drone.base import Drone, PadPose
-from flexifly.drone.modules import get_module
+from flexifly.drone.modules import ModuleKind, get_module
 from flexifly.drone.station.base import (
     BatteryService,
     BatteryServiceResult,
@@ -30,6 +30,7 @@ from flexifly.drone.station.base import (
     SwapFailure,
     SwapResult,
     serves,
+    wanted,
 )
 from flexifly.errors import ConfigError, HardwareError, MissingExtraError
 from flexifly.registry import Address
@@ -260,8 +261,7 @@ class MarlinStation(GroundStation):
             current is not None
             and spec is not None
             and current.name == spec.name
-            and payload is None
-            and serves(spec.name, None, drone.carrier.payload)
+            and serves(spec.name, payload, drone.carrier.payload)
         ):
             return result(True)
         target = None
@@ -275,22 +275,27 @@ class MarlinStation(GroundStation):
                 None,
             )
             if target is None:
-                return result(False, SwapFailure.EMPTY_SLOT, f"no rack slot holds '{spec.name}'")
+                return result(
+                    False, SwapFailure.EMPTY_SLOT, f"no rack slot holds {wanted(spec.name, payload)}"
+                )
         removed = None
         try:
             if current is not None:
                 free = next((i for i, s in enumerate(self._slots) if s.module is None), None)
                 if free is None:
                     return result(False, SwapFailure.NO_FREE_SLOT, "the rack has no free slot")
+                # an actuator goes back with what its hatch still holds (the carrier's record of it)
+                held = drone.carrier.payload if current.kind is ModuleKind.ACTUATOR else None
                 self._conveyor_to(free)
                 self._gripper(up=True)
                 self._jaws(closed=True)
                 self._gripper(up=False)  # pulls the module off the magnets
                 self._jaws(closed=False)
                 removed = current.name
-                self._slots[free] = SlotContent(current.name, None)
+                self._slots[free] = SlotContent(current.name, held)
             if spec is None or target is None:
                 return result(True, removed=removed)
+            slot = self._slots[target]
             self._conveyor_to(target)
             self._jaws(closed=True)
             while True:
@@ -311,6 +316,10 @@ class MarlinStation(GroundStation):
             return result(False, SwapFailure.HARDWARE, str(exc), removed)
         if seen.name != spec.name:
             return result(False, SwapFailure.WRONG_IDENTITY, f"carrier board reads '{seen.name}'", removed)
+        if spec.kind is ModuleKind.ACTUATOR and slot.payload is not None:
+            drone.carrier.load_payload(
+                slot.payload
+            )  # the hatch cannot sense it: tell the carrier what it holds
         return result(True, removed=removed)
 
     def begin_swap(self, drone: Drone, module: str | None, payload: str | None = None) -> PendingSwap:

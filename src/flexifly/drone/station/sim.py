@@ -32,6 +32,7 @@ from flexifly.drone.station.base import (
     SwapFailure,
     SwapResult,
     serves,
+    wanted,
 )
 from flexifly.errors import ConfigError, HardwareError
 from flexifly.registry import Address
@@ -164,8 +165,9 @@ class SimStation(GroundStation):
                 None,
             )
             if target is None:
-                what = f"'{module}'" + (f" with '{payload}'" if payload else "")
-                return result(False, 0, SwapFailure.EMPTY_SLOT, f"no rack slot holds {what}")
+                return result(
+                    False, 0, SwapFailure.EMPTY_SLOT, f"no rack slot holds {wanted(module, payload)}"
+                )
         removed = None
         if current is not None:
             free = next((i for i, s in enumerate(self._slots) if s.module is None), None)
