@@ -108,7 +108,8 @@ def test_battery_swap_and_charge() -> None:
     st2.dock(d2)
     d2.battery_pack._charge_ah *= 0.5
     res = st2.service_battery(d2, 0.9)
-    assert res.method is BatteryService.CHARGE and res.soc_after >= 0.9 and res.duration_s > 1000
+    assert res.method is BatteryService.CHARGE and res.soc_after >= 0.9 - 1e-6 and res.duration_s > 1000
+    assert d2.battery_pack.soc == pytest.approx(res.soc_after)
     with pytest.raises(ConfigError):
         SimStation(PAD, "bumpy")
 

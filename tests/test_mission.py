@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from flexifly.drone.base import MoveResult, PadPose
+from flexifly.drone.base import DroneEventKind, MoveResult, PadPose
 from flexifly.drone.modules import get_module
 from flexifly.drone.sensors import Series
 from flexifly.drone.sim import SimDrone
@@ -230,6 +230,30 @@ def test_localisation_lost_briefly_holds_then_carries_on() -> None:
     assert [f.kind for f in res.faults] == [FaultKind.LOST_LOCALISATION] and 12.0 <= res.faults[0].t_s <= 14.0
     assert res.status is MissionStatus.COMPLETED and res.final_state is FinalState.DOCKED
     assert [p.target.id for p in res.done()] == ["a", "b"] and not drone.flying
+
+
+class _WarnsAsFixesReturn(SimDrone):
+    """Reports its (one) low-battery warning on the hover in which the camera fixes are back (from 14 s)."""
+
+    warned = False
+
+    def hover(self, duration_s: float) -> MoveResult:
+        res = super().hover(duration_s)
+        if not self.warned and self.clock.now_s() >= 14.0 and self.pose().localised:
+            self.warned = True
+            return MoveResult(res.arrived, res.pose, res.duration_s, DroneEventKind.LOW_BATTERY)
+        return res
+
+
+def test_a_low_battery_warning_as_localisation_comes_back_still_sends_the_drone_home() -> None:
+    """The warning fires once: the hold that sees it together with the returning fix goes home with it (it
+    would otherwise be lost and the sortie carry on to the cut-out)."""
+    ts = (Target("a", 3.0, 2.0), Target("b", 5.0, 3.0))
+    drone = _WarnsAsFixesReturn(PAD, HotSpot(), localizer=_occluded(12.0, 14.0), seed=1)
+    legs = [Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))]
+    res = MissionExecutor(drone, SimStation(PAD, "grooved", seed=1)).run(plan_mission(legs, PAD))
+    assert [f.kind for f in res.faults] == [FaultKind.LOST_LOCALISATION, FaultKind.LOW_BATTERY]
+    assert res.sorties == 2 and res.battery_services and res.status is MissionStatus.COMPLETED
 
 
 @pytest.mark.parametrize("warned_before", [False, True])

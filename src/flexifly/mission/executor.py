@@ -147,13 +147,18 @@ class MissionExecutor:
                 self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery while holding")
                 self._airborne = False
                 raise _Stop(FinalState.DOWN)
-            if res.interrupted_by is DroneEventKind.LOW_BATTERY:
+            low = res.interrupted_by is DroneEventKind.LOW_BATTERY
+            if self.drone.pose().localised:
+                if low:  # found again as the battery ran low: home, as for any low battery (the warning fires once)
+                    self._fault(FaultKind.LOW_BATTERY, f"{self.drone.battery().voltage_v:.2f} V under load")
+                    if not self._returning:
+                        raise _ReturnHome
+                return
+            if low:
                 self._fault(
                     FaultKind.LOW_BATTERY, "battery low while holding without localisation: landing here"
                 )
                 break
-            if self.drone.pose().localised:
-                return
         res = self.drone.land_here()
         self._trace()
         if self._motors_cut(res):

@@ -240,9 +240,13 @@ class SimStation(GroundStation):
             self._charge_spares(sim.clock.now_s())
             return BatteryServiceResult(BatteryService.SWAP, sim.clock.now_s() - t0, best.soc)
         pack = sim.battery_pack
-        need_s = (min_soc - pack.soc) * 3600.0 / pack.params.charge_rate_c
-        sim.wait(need_s)
-        sim.charge_battery(need_s)
+        # the module draws from the pack while it charges: charge again for what it drew (it ended at 94.6 %)
+        for _ in range(10):
+            need_s = (min_soc - pack.soc) * 3600.0 / pack.params.charge_rate_c
+            if need_s <= 1e-3:
+                break
+            sim.wait(need_s)
+            sim.charge_battery(need_s)
         self._charge_spares(sim.clock.now_s())
         return BatteryServiceResult(BatteryService.CHARGE, sim.clock.now_s() - t0, pack.soc)
 
