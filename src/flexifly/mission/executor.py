@@ -392,7 +392,7 @@ class MissionExecutor:
             and (self._goal_reached() or (last_sortie and not remaining))
         )
 
-    def leg_energy_j(self, stage: Stage, target: Target, power_w: float) -> float:
+    def _leg_energy_j(self, stage: Stage, target: Target, power_w: float) -> float:
         """Planned energy (J) to fly from where the drone is to ``target``, act there, fly back and land (the
         planner's model: cruise speed, arrival and dwell, landing)."""
         here = self.drone.pose()
@@ -416,7 +416,7 @@ class MissionExecutor:
         if not math.isfinite(stage.full_energy_j):
             return True, ""
         reserve_j = self.config.in_flight_reserve * self.model.reserve_fraction * stage.full_energy_j
-        need = self.leg_energy_j(stage, target, power_w)
+        need = self._leg_energy_j(stage, target, power_w)
         left = self.drone.usable_energy_j(power_w)
         why = (
             f"'{target.id}' needs {need / 1000:.1f} kJ with the way home, {left / 1000:.1f} kJ left,"

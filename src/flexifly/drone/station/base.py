@@ -53,17 +53,15 @@ def slot_content(entry: str | None) -> SlotContent:
     ``actuator:PAYLOAD`` for an actuator loaded with PAYLOAD (e.g. ``actuator:medicine``)."""
     if entry is None:
         return SlotContent()
-    name, sep, payload = entry.partition(":")
-    if name.strip() not in CATALOGUE:
-        raise ConfigError(
-            f"unknown module '{name.strip()}' in the rack; known: {', '.join(sorted(CATALOGUE))}"
-        )
-    spec = get_module(name.strip())
+    name, sep, payload = (part.strip() for part in entry.partition(":"))
+    spec = CATALOGUE.get(name)
+    if spec is None:
+        raise ConfigError(f"unknown module '{name}' in the rack; known: {', '.join(sorted(CATALOGUE))}")
     if not sep:
         return SlotContent(spec.name)
-    if spec.kind is not ModuleKind.ACTUATOR or not payload.strip():
+    if spec.kind is not ModuleKind.ACTUATOR or not payload:
         raise ConfigError(f"rack slot '{entry}': only an actuator holds a payload (actuator:medicine)")
-    return SlotContent(spec.name, payload.strip())
+    return SlotContent(spec.name, payload)
 
 
 @dataclass(frozen=True)
