@@ -100,6 +100,7 @@ class EmulatedCrazyflie:
         self.pos = np.array(start, dtype=float)
         self.yaw_deg = 0.0
         self.vbat_v = vbat_v
+        self.loaded_vbat_v: float | None = None  # the pack's voltage while the motors run (None: vbat_v)
         self.var = 1.0
         #: Kalman position variance growth without fixes (m²/s): large here so that the tests see it move at once
         # position variance growth without fixes (m²/s): a slow walk, so that between fixes at the driver's rate
@@ -328,7 +329,7 @@ class EmulatedCrazyflie:
             "stateEstimate.y": self.pos[1],
             "stateEstimate.z": self.pos[2],
             "stateEstimate.yaw": self.yaw_deg,
-            "pm.vbat": self.vbat_v,
+            "pm.vbat": self.loaded_vbat_v if self.flying and self.loaded_vbat_v is not None else self.vbat_v,
             "kalman.varPX": self.var,
             "kalman.varPY": self.var,
             "kalman.varPZ": self.var,
@@ -551,6 +552,30 @@ def test_the_state_of_charge_reads_the_same_under_load(emu: EmulatedCrazyflie) -
             Battery(FAST.battery, soc).usable_energy_j(power)
         )
         assert drone.usable_energy_j(power) > 0.6 * full
+
+
+def test_the_state_of_charge_does_not_jump_at_take_off_or_touchdown(emu: EmulatedCrazyflie) -> None:
+    """The sag is put back per telemetry sample at that sample's load, then low-passed: right after the motors
+    stop the reading stays where it was (filtering the loaded voltage for 2 s and correcting it with the power
+    after touchdown had read an 80 % pack as ~26 %, and the pad's battery checks then charged it for nothing)."""
+    import dataclasses
+
+    from flexifly.drone.battery import Battery
+
+    slow = dataclasses.replace(FAST, vbat_filter_s=2.0)  # the default filter, as on hardware
+    pack = Battery(slow.battery, 0.8)
+    emu.vbat_v = pack.state().voltage_v  # at rest
+    with CrazyflieDrone(emu.uri, CameraLocalizer(emu), params=slow) as drone:
+        pack.drain(drone.flight_power_w(), 0.02)
+        emu.loaded_vbat_v = pack.state().voltage_v  # while the motors run
+        time.sleep(0.3)
+        assert drone.battery().soc == pytest.approx(0.8, abs=0.04)
+        drone.take_off(0.5)
+        time.sleep(0.1)
+        assert drone.battery().soc == pytest.approx(0.8, abs=0.04)
+        drone.land_here()
+        time.sleep(0.1)
+        assert not drone.flying and drone.battery().soc == pytest.approx(0.8, abs=0.04)
 
 
 def test_link_loss_mid_flight_raises_and_lands(emu: EmulatedCrazyflie) -> None:

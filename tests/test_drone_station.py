@@ -155,6 +155,7 @@ class EmulatedMarlin:
         self.z = 0.0
         self.e = 0.0
         self.jaws_closed = False
+        self.jaws_stuck = False  # a jammed servo: M280 no longer moves the jaws
         self.log: list[str] = []
         self.srv = socket.socket()
         self.srv.bind(("127.0.0.1", 0))
@@ -199,7 +200,7 @@ class EmulatedMarlin:
             return "echo:busy: processing\nok\n"
         if word == "M114":
             return f"X:0.00 Y:0.00 Z:{self.z:.2f} E:{self.e:.2f} Count X:0 Y:0 Z:0\nok\n"
-        if word == "M280":
+        if word == "M280" and not self.jaws_stuck:
             self.jaws_closed = vals.get("S", 90) < 45
         if word == "G28":
             self.z = self.e = 0.0
@@ -268,6 +269,12 @@ def test_marlin_tells_the_carrier_what_the_hatch_holds_and_keeps_it_when_the_act
     assert res.ok and drone.carrier.payload == "medicine"
     res = station.swap_module(drone, "actuator", "snack")
     assert not res.ok and "no rack slot holds 'actuator' with 'snack'" in res.detail
+    # jammed jaws cannot pull the module off: the station sees it still attached, and the rack is unchanged
+    board.jaws_stuck = True
+    rack = station.rack()
+    res = station.swap_module(drone, "light")
+    assert not res.ok and res.failure is SwapFailure.HARDWARE and "'actuator' still attached" in res.detail
+    assert station.rack() == rack and drone.carrier.payload == "medicine"
 
 
 def test_marlin_swap_asked_ahead_runs_in_the_background() -> None:

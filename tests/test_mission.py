@@ -305,6 +305,37 @@ def test_a_station_that_raises_on_a_swap_or_a_dock_ends_the_mission_on_the_pad(
     assert [f.kind for f in res.faults] == [FaultKind.STATION_FAILED] and "'G1'" in res.faults[0].detail
 
 
+def test_a_station_failure_with_the_drone_in_the_air_lands_it_rather_than_report_it_docked() -> None:
+    """A mission may start in the air; when its first sortie needs a battery service the station refuses (the
+    drone is not on the pad): the drone lands where it is (it was left hovering and reported docked)."""
+    drone = SimDrone(PAD, seed=2, battery_soc=0.5)
+    station = SimStation(PAD, "grooved", seed=2)
+    drone.connect()
+    assert station.dock(drone).seated and station.swap_module(drone, "light").ok
+    drone.take_off(1.0)
+    ts = tuple(Target(f"p{i}", 1.0 + (i % 5), 1.5 + i // 5) for i in range(10))
+    plan = plan_mission([Leg("l", LegKind.SENSE, ts, (Quantity.LIGHT,))], PAD, "light")
+    res = MissionExecutor(drone, station).run(plan)
+    assert res.final_state is FinalState.LANDED_AWAY and not drone.flying
+    assert res.faults[-1].kind is FaultKind.STATION_FAILED and "on the pad" in res.faults[-1].detail
+
+
+def test_a_carrier_error_on_the_pad_is_a_fault_not_an_exception() -> None:
+    """The carrier board raising (its link, a sensor) while the drone waits on the pad ends the mission there with
+    the error named; run() returns (the assistant then fails the command with it)."""
+
+    class BrokenCarrierDrone(SimDrone):
+        @property
+        def module(self):  # type: ignore[no-untyped-def]  # the identity read goes through the carrier board
+            raise HardwareError("carrier board at tcp://pi.local:7070 unreachable")
+
+    legs = [Leg("co2", LegKind.SENSE, (Target("a", 2.0, 2.0),), (Quantity.CO2,))]
+    drone = BrokenCarrierDrone(PAD, HotSpot(), seed=2)
+    res = MissionExecutor(drone, SimStation(PAD, "grooved", seed=2)).run(plan_mission(legs, PAD))
+    assert res.status is MissionStatus.ABORTED and res.final_state is FinalState.DOCKED and not drone.flying
+    assert res.faults[-1].kind is FaultKind.HARDWARE_FAILED and "unreachable" in res.faults[-1].detail
+
+
 def test_a_station_that_fails_mid_mission_ends_it_with_what_was_measured() -> None:
     """The battery service between sorties raises (a Marlin link timing out): run() returns (it raised before, and
     the nine points measured in the first sortie were lost), the fault is named, the drone is on the pad."""

@@ -335,9 +335,13 @@ class LegContext:
         for sw in result.swaps:
             self.emit(EventKind.SWAP, {"ok": sw.ok, "attached": sw.attached, "duration_s": sw.duration_s})
         self.missions.append(result)
-        station = next((f for f in result.faults if f.kind is FaultKind.STATION_FAILED), None)
-        if station is not None:  # the mission ended on the pad; the command cannot go on without the station
-            raise HardwareError(f"the ground station failed while {station.detail}")
+        for (
+            fault
+        ) in result.faults:  # the mission ended where the drone was; the command cannot go on without it
+            if fault.kind is FaultKind.STATION_FAILED:
+                raise HardwareError(f"the ground station failed while {fault.detail}")
+            if fault.kind is FaultKind.HARDWARE_FAILED:
+                raise HardwareError(fault.detail)
         return result
 
     def wait(self, duration_s: float) -> None:

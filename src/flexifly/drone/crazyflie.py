@@ -238,6 +238,8 @@ class CrazyflieDrone(Drone):
         self._hl_lock = threading.Lock()  # one high-level command at a time (user thread vs watchdog)
         self._telemetry: _Telemetry | None = None
         self._vbat_filt: float | None = None
+        #: the open-circuit voltage estimate, low-passed like vbat: each sample with its own I R put back (V)
+        self._ocv_filt: float | None = None
         self._energy_j = 0.0
         self._event_log: list[DroneEvent] = []
         self._drained = 0
@@ -263,6 +265,7 @@ class CrazyflieDrone(Drone):
         self._lib = lib
         with self._lock:  # a fresh start after a failed or closed connection
             self._telemetry, self._vbat_filt, self._link_error, self._lost = None, None, None, False
+            self._ocv_filt = None
         _init_drivers(lib.crtp)
         cache = str(self.toc_cache_dir) if self.toc_cache_dir is not None else None
         cf = lib.Crazyflie(rw_cache=cache)
@@ -420,6 +423,10 @@ class CrazyflieDrone(Drone):
             self._vbat_filt = (
                 vbat if self._vbat_filt is None else self._vbat_filt + (vbat - self._vbat_filt) * k
             )
+            # the sag of this sample at this sample's load (filtering vbat and correcting after would mix the
+            # load before a take-off or touchdown with the voltage after it for the filter's 2 s)
+            ocv = vbat + (self._power_now_w() / vbat if vbat > 0 else 0.0) * bp.internal_resistance_ohm
+            self._ocv_filt = ocv if self._ocv_filt is None else self._ocv_filt + (ocv - self._ocv_filt) * k
             if self._flying and not self._low_sent and self._vbat_filt < bp.cells * bp.low_cell_v:
                 self._low_sent = True
                 self._event(DroneEventKind.LOW_BATTERY, f"{vbat:.2f} V")
@@ -817,14 +824,17 @@ class CrazyflieDrone(Drone):
 
     def battery(self) -> BatteryState:
         """Pack state from ``pm.vbat``: SoC by inverting the OCV curve at the voltage with the sag put back
-        (terminal + I R, I from the module table's power now), so it reads the same in flight as on the pad; the
-        sag had halved the usable energy read in flight (31 instead of 44 kJ on a full pack)."""
+        (terminal + I R per telemetry sample, I from the module table's power then, low-passed), so it reads the
+        same in flight as on the pad; the sag had halved the usable energy read in flight (31 instead of 44 kJ on
+        a full pack)."""
         tel = self._tel()
         bp = self.params.battery
+        power = self._power_now_w()
         with self._lock:
             v_filt = self._vbat_filt if self._vbat_filt is not None else tel.vbat_v
-        power = self._power_now_w()
-        ocv_v = v_filt + (power / v_filt if v_filt > 0 else 0.0) * bp.internal_resistance_ohm
+            ocv_v = self._ocv_filt
+        if ocv_v is None:
+            ocv_v = v_filt + (power / v_filt if v_filt > 0 else 0.0) * bp.internal_resistance_ohm
         soc = float(np.interp(ocv_v / bp.cells, bp.ocv_cell_v, bp.ocv_soc))
         return BatteryState(
             soc=soc,

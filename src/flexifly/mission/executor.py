@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NoReturn
 
 from flexifly.drone.base import Drone, DroneEventKind, MoveResult
 from flexifly.drone.modules import ModuleKind, get_module
@@ -239,10 +240,29 @@ class MissionExecutor:
     def _dock(self) -> DockResult:
         """:meth:`GroundStation.dock`; the station raising ends the mission on the pad, not confirmed seated."""
         try:
-            return self.station.dock(self.drone)
+            dock = self.station.dock(self.drone)
         except HardwareError as exc:
-            self._fault(FaultKind.STATION_FAILED, f"checking the funnel: {exc}")
-            raise _Stop(FinalState.ON_PAD_UNSEATED) from exc
+            self._seated = False
+            self._station_failed("checking the funnel", exc)
+        self._seated = dock.seated
+        return dock
+
+    def _station_failed(self, doing: str, exc: HardwareError) -> NoReturn:
+        """The station raised while ``doing``: the mission ends where the drone is (:meth:`_set_down`)."""
+        self._fault(FaultKind.STATION_FAILED, f"{doing}: {exc}")
+        raise _Stop(self._set_down()) from exc
+
+    def _set_down(self) -> FinalState:
+        """After a hardware fault: a flying drone lands where it is; one on the pad stays there (docked if the
+        funnel last said it sat seated)."""
+        if self.drone.flying:
+            res = self.drone.land_here()
+            self._trace()
+            cut = self._motors_cut(res)
+            self._airborne = self._seated = False
+            return FinalState.DOWN if cut else FinalState.LANDED_AWAY
+        self._airborne = False
+        return FinalState.DOCKED if self._seated else FinalState.ON_PAD_UNSEATED
 
     def _land_at_station(self) -> None:
         pad = self.station.pad
@@ -261,7 +281,7 @@ class MissionExecutor:
             if attempt == self.config.landing_attempts:
                 raise _Stop(FinalState.ON_PAD_UNSEATED)
             self.drone.take_off()
-            self._airborne = True
+            self._airborne, self._seated = True, False
             self._go(pad.x_m, pad.y_m, pad.z_m + 1.0, pad.yaw_deg)
 
     def _takeoff_height(self, stage: Stage, first: Target) -> float:
@@ -359,9 +379,8 @@ class MissionExecutor:
         for _ in range(self.config.swap_attempts + 1):
             try:
                 last = self.station.swap_module(self.drone, stage.module, stage.payload)
-            except HardwareError as exc:  # the drone sat seated on the pad for the swap
-                self._fault(FaultKind.STATION_FAILED, f"swapping to {stage.module}: {exc}")
-                raise _Stop(FinalState.DOCKED) from exc
+            except HardwareError as exc:
+                self._station_failed(f"swapping to {stage.module}", exc)
             self._swaps.append(last)
             if last.ok:
                 return True
@@ -455,15 +474,14 @@ class MissionExecutor:
                     self._low_battery_return = False
                     try:
                         service: BatteryServiceResult = self.station.service_battery(self.drone)
-                    except HardwareError as exc:  # on the pad, seated (the sortie before docked it)
-                        self._fault(FaultKind.STATION_FAILED, f"servicing the battery: {exc}")
-                        raise _Stop(FinalState.DOCKED) from exc
+                    except HardwareError as exc:
+                        self._station_failed("servicing the battery", exc)
                     self._services.append(service)
                 self._sorties += 1
                 try:
                     height = self._takeoff_height(stage, remaining[0])
                     res = self.drone.take_off(height)
-                    self._airborne = True
+                    self._airborne, self._seated = True, False
                     self._check(res)
                     pad = self.station.pad
                     self._at = (pad.x_m, pad.y_m, pad.z_m + height) if res.arrived else None
@@ -516,6 +534,7 @@ class MissionExecutor:
         self._returning = False
         self._low_battery_return = False
         self._airborne = self.drone.flying
+        self._seated = False  # what the funnel last said (a mission may start in the air)
         self._parked = False
         self._t0 = self.drone.clock.now_s()
         self._e0 = self.drone.energy_used_j()
@@ -547,6 +566,11 @@ class MissionExecutor:
             final, stopped = stop.state, True
         except _Done:
             goal = True
+        except (
+            HardwareError
+        ) as exc:  # the drone's or its carrier's own error (a link, a sensor): end where it is
+            self._fault(FaultKind.HARDWARE_FAILED, str(exc))
+            final, stopped = self._set_down(), True
         if self._parked:
             final = FinalState.HOVERING
         done_ids = {(p.leg, p.target.id) for p in self._points}

@@ -144,6 +144,7 @@ class FaultKind(StrEnum):
     INFEASIBLE = "infeasible"
     CANCELLED = "cancelled"
     STATION_FAILED = "station_failed"  # the ground station raised (a link timeout, a stuck axis)
+    HARDWARE_FAILED = "hardware_failed"  # the drone or its carrier board raised on the pad (a link, a sensor)
 
 
 @dataclass(frozen=True)

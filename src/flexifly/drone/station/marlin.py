@@ -291,6 +291,12 @@ class MarlinStation(GroundStation):
                 self._jaws(closed=True)
                 self._gripper(up=False)  # pulls the module off the magnets
                 self._jaws(closed=False)
+                # read the connector again: it must be empty (and the carrier forgets the old hatch's payload)
+                left = drone.module
+                if left is not None:
+                    return result(
+                        False, SwapFailure.HARDWARE, f"'{left.name}' still attached after the detach"
+                    )
                 removed = current.name
                 self._slots[free] = SlotContent(current.name, held)
             if spec is None or target is None:
@@ -304,6 +310,15 @@ class MarlinStation(GroundStation):
                 drone.wait(self.config.identity_wait_s)
                 seen = drone.module
                 if seen is not None:
+                    # the module has left its slot; the hatch cannot sense its payload: tell the carrier now,
+                    # before the gripper's last moves (an error there must not leave a stale record)
+                    self._slots[target] = SlotContent()
+                    if (
+                        seen.name == spec.name
+                        and spec.kind is ModuleKind.ACTUATOR
+                        and slot.payload is not None
+                    ):
+                        drone.carrier.load_payload(slot.payload)
                     break
                 self._gripper(up=False)
                 if attempts > self.config.attach_retries:
@@ -311,15 +326,10 @@ class MarlinStation(GroundStation):
                     return result(False, SwapFailure.NOT_SEATED, "no identity read after retries", removed)
             self._jaws(closed=False)
             self._gripper(up=False)
-            self._slots[target] = SlotContent()
         except HardwareError as exc:
             return result(False, SwapFailure.HARDWARE, str(exc), removed)
         if seen.name != spec.name:
             return result(False, SwapFailure.WRONG_IDENTITY, f"carrier board reads '{seen.name}'", removed)
-        if spec.kind is ModuleKind.ACTUATOR and slot.payload is not None:
-            drone.carrier.load_payload(
-                slot.payload
-            )  # the hatch cannot sense it: tell the carrier what it holds
         return result(True, removed=removed)
 
     def begin_swap(self, drone: Drone, module: str | None, payload: str | None = None) -> PendingSwap:
