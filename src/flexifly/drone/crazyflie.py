@@ -425,7 +425,7 @@ class CrazyflieDrone(Drone):
             )
             # the sag of this sample at this sample's load (filtering vbat and correcting after would mix the
             # load before a take-off or touchdown with the voltage after it for the filter's 2 s)
-            ocv = vbat + (self._power_now_w() / vbat if vbat > 0 else 0.0) * bp.internal_resistance_ohm
+            ocv = self._ocv_v(vbat)
             self._ocv_filt = ocv if self._ocv_filt is None else self._ocv_filt + (ocv - self._ocv_filt) * k
             if self._flying and not self._low_sent and self._vbat_filt < bp.cells * bp.low_cell_v:
                 self._low_sent = True
@@ -822,6 +822,11 @@ class CrazyflieDrone(Drone):
 
         return self._guarded(land)
 
+    def _ocv_v(self, vbat_v: float) -> float:
+        """The pack's open-circuit voltage (V) from a terminal voltage at the present load: vbat + I R."""
+        current = self._power_now_w() / vbat_v if vbat_v > 0 else 0.0
+        return vbat_v + current * self.params.battery.internal_resistance_ohm
+
     def battery(self) -> BatteryState:
         """Pack state from ``pm.vbat``: SoC by inverting the OCV curve at the voltage with the sag put back
         (terminal + I R per telemetry sample, I from the module table's power then, low-passed), so it reads the
@@ -832,9 +837,7 @@ class CrazyflieDrone(Drone):
         power = self._power_now_w()
         with self._lock:
             v_filt = self._vbat_filt if self._vbat_filt is not None else tel.vbat_v
-            ocv_v = self._ocv_filt
-        if ocv_v is None:
-            ocv_v = v_filt + (power / v_filt if v_filt > 0 else 0.0) * bp.internal_resistance_ohm
+            ocv_v = self._ocv_filt if self._ocv_filt is not None else self._ocv_v(v_filt)
         soc = float(np.interp(ocv_v / bp.cells, bp.ocv_cell_v, bp.ocv_soc))
         return BatteryState(
             soc=soc,

@@ -118,8 +118,7 @@ class MissionExecutor:
     # -- motion with fault handling --------------------------------------------------------------------------------
     def _check(self, res: MoveResult) -> None:
         if self._motors_cut(res):
-            self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery")
-            raise _Stop(FinalState.DOWN)
+            self._cut_out()
         if not self.drone.flying and self._airborne:  # set down on a surface on the way (the pad, a table)
             self._airborne = False
             raise HardwareError("the drone touched down before reaching its target")
@@ -135,6 +134,12 @@ class MissionExecutor:
             not self.drone.flying and self._airborne and self.drone.battery().depleted
         )
 
+    def _cut_out(self, when: str = "") -> NoReturn:
+        """The battery cut the motors (``when``: " while holding", ...): the drone is down where it fell."""
+        self._fault(FaultKind.BATTERY_DEPLETED, f"motors cut by the battery{when}")
+        self._airborne = False
+        raise _Stop(FinalState.DOWN)
+
     def _hold(self) -> None:
         """Hover in place waiting for localisation; land safely where it is if it does not come back, or at once
         if the battery runs low meanwhile (it cannot find its way home); a cut-out while holding is reported as
@@ -145,9 +150,7 @@ class MissionExecutor:
             res = self.drone.hover(0.5)
             waited += 0.5
             if self._motors_cut(res):
-                self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery while holding")
-                self._airborne = False
-                raise _Stop(FinalState.DOWN)
+                self._cut_out(" while holding")
             low = res.interrupted_by is DroneEventKind.LOW_BATTERY
             if self.drone.pose().localised:
                 if low:  # found again as the battery ran low: home, as for any low battery (the warning fires once)
@@ -163,9 +166,7 @@ class MissionExecutor:
         res = self.drone.land_here()
         self._trace()
         if self._motors_cut(res):
-            self._fault(FaultKind.BATTERY_DEPLETED, "motors cut by the battery while landing")
-            self._airborne = False
-            raise _Stop(FinalState.DOWN)
+            self._cut_out(" while landing")
         self._airborne = False
         raise _Stop(FinalState.LANDED_AWAY)
 
@@ -421,10 +422,9 @@ class MissionExecutor:
         z = self._point_z(stage, target)
         cruise = self._plan.cruise_z_m
         vertical_m = abs(here.z_m - cruise) + 2 * abs(z - cruise) + abs(cruise - pad.z_m)
-        m = self.model
-        dwell = m.dwell_s(get_module(stage.module), stage.quantities() or None)
-        t_s = (out_m + back_m + vertical_m) / m.cruise_speed_m_s + m.arrive_s + dwell + m.landing_s
-        return t_s * power_w
+        module = get_module(stage.module)
+        t_s = self.model.travel_s(out_m + back_m + vertical_m, 1, module, stage.quantities() or None)
+        return (t_s + self.model.landing_s) * power_w
 
     def _budget(self, stage: Stage, target: Target, power_w: float) -> tuple[bool, str]:
         """Whether going to ``target`` from here, acting there and flying home keeps ``in_flight_reserve`` of

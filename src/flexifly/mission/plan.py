@@ -78,6 +78,13 @@ class FlightModel:
         earliest = max((self.settle.earliest_s(p.tau_s, p.period_s) for p in parts), default=1.0)
         return earliest + self.settle_margin_s
 
+    def travel_s(
+        self, path_m: float, points: int, module: ModuleSpec, quantities: Sequence[Quantity] | None = None
+    ) -> float:
+        """Flying ``path_m`` (m, horizontal and vertical) at the cruise speed and acting at ``points`` points
+        (arrival and dwell), in s: a sortie's duration without its take-off and landing."""
+        return path_m / self.cruise_speed_m_s + points * (self.arrive_s + self.dwell_s(module, quantities))
+
 
 @dataclass(frozen=True)
 class Sortie:
@@ -226,10 +233,7 @@ def split_sorties(
         ordered = tuple(ts[i] for i in order)
         vertical = _vertical_m(ordered, cruise_z_m)
         duration = (
-            model.takeoff_s
-            + model.landing_s
-            + (length + vertical) / model.cruise_speed_m_s
-            + len(ts) * (model.arrive_s + model.dwell_s(module, quantities))
+            model.takeoff_s + model.landing_s + model.travel_s(length + vertical, len(ts), module, quantities)
         )
         return Sortie(ordered, length, duration, duration * power)
 
