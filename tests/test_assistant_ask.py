@@ -8,7 +8,8 @@ import sys
 
 import pytest
 
-from flexifly.assistant.session import Session, _label_spot, answer_line
+from flexifly.assistant.session import _label_spot, answer_line
+from flexifly.sim.session import open_session
 from flexifly.store import EventKind, MissionStatus, open_store
 
 
@@ -27,7 +28,7 @@ from flexifly.store import EventKind, MissionStatus, open_store
     ],
 )
 def test_seed_examples_answer_correctly_on_the_office(command: str, task: str) -> None:
-    session = Session("office", seed=2)
+    session = open_session("office", seed=2)
     result = session.ask(command)
     assert result.status == "answered", result.answer
     assert result.ground_truth is not None and result.ground_truth["task"] == task
@@ -39,7 +40,7 @@ def test_seed_examples_answer_correctly_on_the_office(command: str, task: str) -
 
 
 def test_find_phone_answer_names_a_place() -> None:
-    result = Session("office", seed=2).ask("where is my phone?")
+    result = open_session("office", seed=2).ask("where is my phone?")
     assert result.status == "answered", result.answer
     assert result.ground_truth is not None and result.ground_truth["task"] == "find_phone"
     # one phone: "is ... it" (a name clash once made every object plural); where it lies and the floor point
@@ -48,7 +49,7 @@ def test_find_phone_answer_names_a_place() -> None:
 
 
 def test_other_phrasings_plan_the_same_tasks() -> None:
-    session = Session("office", seed=2)
+    session = open_session("office", seed=2)
     for text, task in [
         ("any idea where my mobile went?", "find_phone"),
         ("I'm freezing, where should I sit?", "sit_temperature"),
@@ -60,7 +61,7 @@ def test_other_phrasings_plan_the_same_tasks() -> None:
 
 def test_vague_command_asks_then_answers(tmp_path) -> None:
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
-    session = Session("office", seed=2, store=store)
+    session = open_session("office", seed=2, store=store)
     first = session.ask("where is the best place to sit?")
     assert first.status == "needs_clarification" and first.question is not None
     texts = [o["text"] for o in first.question["options"]]
@@ -84,15 +85,15 @@ def test_vague_command_asks_then_answers(tmp_path) -> None:
 
 
 def test_camera_baseline_reports_more_places_than_flexifly_confirms() -> None:
-    drone = Session("office", seed=4).ask("where is the warmest place to sit?")
-    camera = Session("office", seed=4).ask("where is the warmest place to sit?", system="camera")
+    drone = open_session("office", seed=4).ask("where is the warmest place to sit?")
+    camera = open_session("office", seed=4).ask("where is the warmest place to sit?", system="camera")
     assert len(drone.locations) == 1
     assert camera.status == "answered" and camera.drone_time_s == 0.0
 
 
 def test_most_humid_seat_leaves_seats_that_cannot_win_early_and_says_so() -> None:
     """One criterion: once a seat's plausible humidity lies below the best settled seat's, the drone moves on."""
-    result = Session("office", seed=1).ask("where is the most humid place to sit?")
+    result = open_session("office", seed=1).ask("where is the most humid place to sit?")
     assert result.status == "answered" and len(result.locations) == 1
     cands = result.legs[0].candidates
     best = next(c for c in cands if (c.x_m, c.y_m) == (result.locations[0].x_m, result.locations[0].y_m))
@@ -107,7 +108,7 @@ def test_the_station_fits_the_module_while_the_models_look(tmp_path) -> None:
     """The plan names the temperature & moisture module before the cameras name the stove: the swap is asked for
     first and collected at the flight, which then swaps nothing; the model time that ran meanwhile counts once."""
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
-    result = Session("office", seed=1, store=store).ask("is my stove still on?")
+    result = open_session("office", seed=1, store=store).ask("is my stove still on?")
     assert result.status == "answered"
     events = store.events(result.mission_id)
     swaps = [e for e in events if e.kind is EventKind.SWAP]
@@ -120,7 +121,7 @@ def test_the_station_fits_the_module_while_the_models_look(tmp_path) -> None:
 def test_a_swap_asked_ahead_for_a_leg_that_does_not_fly_is_withdrawn() -> None:
     """The office has no stool: the temperature module was asked for before the cameras looked, and nothing flew,
     so the simulated station never swaps (no time passes, the drone keeps its module)."""
-    session = Session("office", seed=1, stage=False)
+    session = open_session("office", seed=1, stage=False)
     before = session.space.drone.module
     result = session.ask("where is the warmest stool?")
     assert result.status == "answered" and "found no stool" in result.answer
@@ -139,7 +140,7 @@ def test_a_swap_ahead_that_fails_on_the_wire_leaves_the_flight_to_swap(tmp_path,
     # a station whose link fails during a swap asked for ahead (its ordinary swaps still work)
     monkeypatch.setattr(SimStation, "begin_swap", lambda *a, **k: PendingSwap(dropped))
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
-    result = Session("office", seed=1, store=store).ask("is my stove still on?")
+    result = open_session("office", seed=1, store=store).ask("is my stove still on?")
     assert result.status == "answered" and result.ground_truth and result.ground_truth["correct"]
     swaps = [e.data for e in store.events(result.mission_id) if e.kind is EventKind.SWAP]
     assert swaps[0]["ahead"] and not swaps[0]["ok"] and "serial link lost" in swaps[0]["error"]
@@ -155,13 +156,13 @@ def test_a_missions_plan_picture_after_a_restart_still_shows_its_route(tmp_path)
         return int((np.abs(img.astype(int) - (0, 140, 255)).sum(axis=2) < 40).sum())
 
     db = f"sqlite:///{tmp_path / 'f.db'}"
-    first = Session("office", seed=2, store=open_store(db)).ask("is my stove still on?")
+    first = open_session("office", seed=2, store=open_store(db)).ask("is my stove still on?")
     assert first.status == "answered" and len(first.route_m) > 2
-    restarted = Session("office", seed=2, store=open_store(db))
+    restarted = open_session("office", seed=2, store=open_store(db))
     plain = orange_px(restarted.render_plan_png(None))
     assert orange_px(restarted.render_plan_png(first.mission_id)) > plain + 1000  # the orange track
     assert orange_px(restarted.render_plan_png("no-such-mission")) == plain
-    other = Session(
+    other = open_session(
         "office", seed=3, store=open_store(db)
     )  # another space: its plan does not show that route
     assert orange_px(other.render_plan_png(first.mission_id)) == orange_px(other.render_plan_png(None))
@@ -169,7 +170,7 @@ def test_a_missions_plan_picture_after_a_restart_still_shows_its_route(tmp_path)
 
 @pytest.mark.parametrize("command", ["", "   ", "x" * 600, "purple monkey dishwasher"])
 def test_bad_commands_fail_clearly(command: str) -> None:
-    result = Session("office", seed=0).ask(command)
+    result = open_session("office", seed=0).ask(command)
     assert result.status == "failed" and result.error
 
 
@@ -197,7 +198,7 @@ def test_cli_ask_json_is_one_document() -> None:
 
 
 def test_a_command_needing_a_module_the_space_lacks_says_so() -> None:
-    result = Session("home", seed=1).ask("what is the co2 level in the kitchen")
+    result = open_session("home", seed=1).ask("what is the co2 level in the kitchen")
     assert result.status == "failed" and "has no CO2 module" in result.answer and "cover" in result.answer
 
 
@@ -229,14 +230,14 @@ def test_cli_locate_reports_crops_and_candidates(tmp_path) -> None:
 
 def test_a_seat_somebody_sits_on_is_neither_an_answer_nor_flown_to() -> None:
     from flexifly.world.generator import make_trial
-    from flexifly.world.world import OCCUPIED_RADIUS_M
+    from flexifly.world.plan import OCCUPIED_RADIUS_M
 
     trial = make_trial("sit_temperature", 5, "office")
     sitting = [p.at for p in trial.world.scenario.people if p.posture == "sitting"]
     assert sitting, "the office has somebody sitting at a desk"
     free = trial.world.free_seats()
     assert 0 < len(free) < len(trial.world.seats())
-    session = Session("office", seed=5, trial=trial)
+    session = open_session("office", seed=5, trial=trial)
     events: list = []
     result = session.ask(trial.truth.command, ["temperature"], on_event=events.append)
     flown = [
@@ -265,7 +266,7 @@ def test_the_drone_comes_home_even_when_the_answer_fails_while_it_hovers(monkeyp
         raise FlexiFlyError("scoring broke")
 
     monkeypatch.setattr(session_module, "score", broken_score)
-    session = Session("office", seed=2)
+    session = open_session("office", seed=2)
     result = session.ask("is my stove still on?")
     assert seen == {"flying": True}  # the error came while the drone hovered at its last point
     assert result.status == "failed" and "scoring broke" in result.answer
@@ -283,7 +284,7 @@ def test_a_failed_flight_back_after_the_answer_lands_the_drone_and_says_where(mo
     import flexifly.assistant.session as session_module
     from flexifly.drone.base import MoveResult
 
-    session = Session("office", seed=2)
+    session = open_session("office", seed=2)
     real_score = session_module.score
 
     def score_then_stick(*args, **kwargs):

@@ -8,6 +8,7 @@ import numpy as np
 from flexifly.assistant.perception import Perception, box_crop
 from flexifly.cameras.sim import SimScene
 from flexifly.models.vision import LabelLayer
+from flexifly.world.plan import FloorPlan
 from flexifly.world.world import World
 
 
@@ -26,7 +27,8 @@ def _close_up() -> tuple[np.ndarray, LabelLayer, dict[str, tuple[int, int, int, 
 
 
 def test_the_vlm_on_the_box_crop_confirms_the_phone_and_seldom_a_look_alike_or_a_hallucination() -> None:
-    perception = Perception(World.load("office"), SimScene(World.load("office")).cameras(), seed=3)
+    world = World.load("office")
+    perception = Perception(FloorPlan.from_scenario(world.scenario), SimScene(world).cameras(), seed=3)
     image, layer, boxes = _close_up()
     n = 300
     rates = {

@@ -9,7 +9,7 @@ import pytest
 
 from flexifly.assistant.planning.clarify import ClarificationError, resolve, spot_question
 from flexifly.assistant.planning.rules import RulesPlanner
-from flexifly.assistant.session import Session
+from flexifly.sim.session import open_session
 from flexifly.world.generator import Trial, make_trial
 from flexifly.world.world import World
 
@@ -36,18 +36,18 @@ def test_nobody_seen_waving_asks_and_the_answer_is_delivered_to() -> None:
     people = [p.model_copy(update={"posture": "standing"}) for p in sc.people]
     trial = Trial(World(sc.model_copy(update={"people": people})), staged.truth, staged.seed)
     tx, ty = trial.truth.target_xy_m[0]
-    first = Session("office", seed=1355398083, trial=trial).ask(trial.truth.command)
+    first = open_session("office", seed=1355398083, trial=trial).ask(trial.truth.command)
     assert first.status == "needs_clarification" and "nobody waving" in first.answer
     assert first.question["options"], "the people the cameras see are offered"
     assert all(o["text"].startswith(("the person ", "person ")) for o in first.question["options"])
-    again = Session("office", seed=1355398083, trial=trial).ask(
+    again = open_session("office", seed=1355398083, trial=trial).ask(
         trial.truth.command, [f"x {tx:.2f}, y {ty:.2f}"]
     )
     assert again.status == "answered" and again.ground_truth["correct"], again.answer
 
 
 def test_the_people_offered_are_named_by_where_they_are() -> None:
-    result = Session("home", seed=0, stage=False).ask(
+    result = open_session("home", seed=0, stage=False).ask(
         "bring me my medicine"
     )  # bob sits on the sofa, not waving
     assert result.status == "needs_clarification"
@@ -57,7 +57,7 @@ def test_the_people_offered_are_named_by_where_they_are() -> None:
 
 def test_a_person_beside_a_no_fly_zone_gets_the_payload_beside_them() -> None:
     trial = make_trial("medicine_snack", 2070745913, "office")  # the person stands 0.3 m from the shelf zone
-    session = Session("office", seed=2070745913, trial=trial)
+    session = open_session("office", seed=2070745913, trial=trial)
     result = session.ask(trial.truth.command)
     assert result.ground_truth["correct"], result.answer
     (tx, ty) = trial.truth.legs[0].target_xy_m[0]
@@ -74,11 +74,11 @@ def test_a_person_beside_a_no_fly_zone_gets_the_payload_beside_them() -> None:
 def test_two_kettles_on_one_counter_are_both_sensed_and_the_boiling_one_wins() -> None:
     """A cold kettle beside the boiling one on the kitchen counter: each visible hint on a surface is a sensing
     point, so the warmest area is the counter, not a sunlit bench elsewhere."""
-    from flexifly.assistant.session import Session
+    from flexifly.sim.session import open_session
     from flexifly.world.generator import make_trial
 
     trial = make_trial("poison_warmest", 260946871, "office")
-    session = Session("office", seed=1, trial=trial)
+    session = open_session("office", seed=1, trial=trial)
     result = session.ask(trial.truth.command)
     assert result.ground_truth is not None and result.ground_truth["correct"], [
         leg.summary for leg in result.legs
@@ -90,10 +90,10 @@ def test_two_kettles_on_one_counter_are_both_sensed_and_the_boiling_one_wins() -
 def test_a_name_nobody_knows_asks_among_the_people_seen() -> None:
     # the office has no "bob" (its people have other names) and no place of that name
     assert all(h.id != "bob" for h in World.load("office").scenario.people)
-    first = Session("office", seed=0, stage=False).ask("bring snacks to bob")
+    first = open_session("office", seed=0, stage=False).ask("bring snacks to bob")
     assert first.status == "needs_clarification" and "cannot find 'bob'" in first.answer
     person = first.question["options"][0]
-    done = Session("office", seed=0, stage=False).ask("bring snacks to bob", ["1"])
+    done = open_session("office", seed=0, stage=False).ask("bring snacks to bob", ["1"])
     assert done.status == "answered" and done.sim_time_s > 0
     drop = done.legs[0].locations[0]
     assert math.hypot(drop.x_m - person["spot"]["x_m"], drop.y_m - person["spot"]["y_m"]) < 0.5
@@ -107,7 +107,7 @@ def test_watering_is_a_water_delivery_the_station_may_not_hold() -> None:
     assert act.payload == "water" and act.deliver_to_leg == 0 and sense.modality.value == "light"
     assert planner.plan("tell me if water leaks").legs[0].task_class.value == "surveillance"
     # the built-in home's actuator modules hold medicine and snacks: said before anything flies
-    result = Session("home", seed=0, stage=False).ask("water the plants")
+    result = open_session("home", seed=0, stage=False).ask("water the plants")
     assert result.status == "failed" and "cannot deliver the water" in result.answer
     assert result.sim_time_s == 0.0
 
@@ -121,7 +121,7 @@ def test_a_rack_slot_can_say_what_its_actuator_holds(tmp_path) -> None:  # type:
     assert "slots: [camera, temp_moisture, light, pm25, alcohol, actuator, actuator]" in text
     plan = tmp_path / "home_with_water.yaml"
     plan.write_text(text.replace("alcohol, actuator, actuator]", "alcohol, 'actuator:water', actuator]"))
-    session = Session(str(plan), seed=0, stage=False)
+    session = open_session(str(plan), seed=0, stage=False)
     assert [s.payload for s in session.space.station.rack() if s.module == "actuator"] == [
         "water",
         "medicine",

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from flexifly.assistant.planning.rules import RulesPlanner
-from flexifly.assistant.session import Session
 from flexifly.assistant.tasks.describe import _listing
+from flexifly.sim.session import open_session
 from flexifly.world.catalog import OBJECT_CLASSES
 
 
@@ -39,10 +39,10 @@ def test_a_thing_or_a_reading_is_no_description(command: str) -> None:
 
 
 def test_the_drone_names_what_is_on_each_desk() -> None:
-    session = Session("office", seed=0, stage=False)
+    session = open_session("office", seed=0, stage=False)
     result = session.ask("what is on my desk?")
     (leg,) = result.legs
-    world = session.space.world
+    world = session.stager.world
     truth: dict[str, set[str]] = {}
     for o in world.scenario.objects:
         if o.on:
@@ -65,14 +65,14 @@ def test_the_drone_names_what_is_on_each_desk() -> None:
 
 
 def test_the_whole_view_and_the_sensor_baseline() -> None:
-    result = Session("home", seed=0, stage=False).ask("what do you see?")
+    result = open_session("home", seed=0, stage=False).ask("what do you see?")
     assert result.sim_time_s == 0.0 and result.answer.startswith("The ceiling cameras see ")
     names = result.answer.split(" see ")[1].split(" (in ")[0].replace(" and ", ", ").split(", ")
     known = {c.replace("_", " ") for c in OBJECT_CLASSES} | {"ground station"}
     assert names and all(n.removeprefix("a ") in known for n in names), names
-    sensor = Session("home", seed=0, stage=False).ask("what is on the table?", system="sensor")
+    sensor = open_session("home", seed=0, stage=False).ask("what is on the table?", system="sensor")
     assert "cannot see" in sensor.answer
-    missing = Session("home", seed=0, stage=False).ask("what is on the workbench?")
+    missing = open_session("home", seed=0, stage=False).ask("what is on the workbench?")
     assert "no workbench" in missing.answer and missing.status == "answered"
 
 
@@ -88,14 +88,14 @@ def test_a_numbered_item_is_that_item() -> None:
         "cup",
         "desk 2",
     ]
-    result = Session("lab", seed=0, stage=False).ask("what is on bench 2?")
+    result = open_session("lab", seed=0, stage=False).ask("what is on bench 2?")
     (out,) = result.legs
     assert [loc.label for loc in out.locations] == ["bench 2"] and "bench 1" not in out.summary
 
 
 def test_a_room_is_described_by_what_lies_on_its_furniture() -> None:
     """ "what do you see in the bedroom?" said "This space has no bedroom" in a flat with one."""
-    result = Session("home", seed=0, stage=False).ask("what do you see in the bedroom", system="camera")
+    result = open_session("home", seed=0, stage=False).ask("what do you see in the bedroom", system="camera")
     assert result.status == "answered" and "no bedroom" not in result.answer
     assert (
         "on the desk" in result.answer and "laptop" in result.answer

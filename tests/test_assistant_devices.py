@@ -18,10 +18,11 @@ import pytest
 pytest.importorskip("cflib")
 pytest.importorskip("serial")
 
-from flexifly.assistant.session import DeploymentConfig, Session
+from flexifly.assistant.session import DeploymentConfig
 from flexifly.cameras.render import DronePose
 from flexifly.cameras.sim import SimScene
 from flexifly.errors import ConfigError
+from flexifly.sim.session import open_session
 from flexifly.world.world import World
 from test_drone_crazyflie import EmulatedCrazyflie
 from test_drone_station import EmulatedMarlin
@@ -60,7 +61,7 @@ def test_a_session_on_devices_answers_about_them_and_disarms_on_close(tmp_path: 
         detector="hf:///models/owlv2-base",
     )
     try:
-        session = Session("office", config=config)
+        session = open_session("office", config=config)
         try:
             assert not session.space.simulated
             assert emu.params["stabilizer.estimator"] == 2 and len(emu.extpos) > 5  # fixes from the cameras
@@ -97,4 +98,4 @@ def test_devices_need_a_pose_for_every_camera(tmp_path: Path) -> None:
         detector="hf:///models/owlv2-base",
     )
     with pytest.raises(ConfigError, match=r"add \?id=<one of cam"):
-        Session("office", config=config)
+        open_session("office", config=config)

@@ -15,6 +15,7 @@ from flexifly.assistant.tasks.measure import (
 )
 from flexifly.assistant.tasks.places import room_matches
 from flexifly.mission.layouts import PAD_CLEARANCE_M
+from flexifly.sim.session import open_session
 from flexifly.world import World
 from flexifly.world.quantities import Quantity
 
@@ -25,7 +26,7 @@ TOLERANCE = {Quantity.TEMPERATURE: 0.5, Quantity.HUMIDITY: 2.0, Quantity.CO2: 60
 
 def _check_against_truth(session: Session, leg: LegOutcome) -> int:
     q = Quantity(leg.modality)
-    world = session.space.world
+    world = session.stager.world
     checked = 0
     for c in leg.candidates:
         assert c.value is not None and c.series, c
@@ -37,7 +38,7 @@ def _check_against_truth(session: Session, leg: LegOutcome) -> int:
 
 
 def test_a_room_is_measured_across_its_air_and_the_answer_is_the_reading() -> None:
-    session = Session("home", seed=2, stage=False)
+    session = open_session("home", seed=2, stage=False)
     result = session.ask("what is the temperature in the kitchen and the living room?")
     (leg,) = result.legs
     assert result.status == "answered" and leg.status == "done"
@@ -45,15 +46,15 @@ def test_a_room_is_measured_across_its_air_and_the_answer_is_the_reading() -> No
     assert (
         _check_against_truth(session, leg) == 3
     )  # the 6 x 4.5 m living room gets two readings, the kitchen one
-    rooms = {r.id: r for r in session.space.world.scenario.rooms}
+    rooms = {r.id: r for r in session.stager.world.scenario.rooms}
     for c in leg.candidates:
         assert c.z_m == ROOM_SENSE_HEIGHT_M
-        assert session.space.world.scenario.room_of(c.x_m, c.y_m) is rooms[c.label]
+        assert session.stager.world.scenario.room_of(c.x_m, c.y_m) is rooms[c.label]
     assert {loc.label for loc in leg.locations} == {"kitchen", "living room"}
 
 
 def test_air_quality_is_pm25_and_co2_with_the_guide_values() -> None:
-    session = Session("office", seed=2, stage=False)
+    session = open_session("office", seed=2, stage=False)
     result = session.ask("check the air quality")
     pm, co2 = result.legs
     assert (pm.modality, co2.modality) == ("pm25", "co2") and pm.unit == "µg/m³" and co2.unit == "ppm"
@@ -64,7 +65,7 @@ def test_air_quality_is_pm25_and_co2_with_the_guide_values() -> None:
         len(pm.candidates) == 6 and 1 <= len(co2.candidates) < 6 and "one battery charge read" in co2.summary
     )
     # the home has no CO2 module: air quality there is what it can measure
-    home = Session("home", seed=2, stage=False).ask("check the air quality")
+    home = open_session("home", seed=2, stage=False).ask("check the air quality")
     assert [leg.modality for leg in home.legs] == ["pm25"] and home.status == "answered"
 
 
@@ -83,28 +84,28 @@ def test_guide_values_name_the_places_above_them() -> None:
 
 
 def test_furniture_and_rooms_the_space_lacks() -> None:
-    session = Session("office", seed=2, stage=False)
+    session = open_session("office", seed=2, stage=False)
     desks = session.ask("what's the humidity at my desk?")
     (leg,) = desks.legs
-    n_desks = sum(f.kind == "desk" for f in session.space.world.scenario.furniture)
+    n_desks = sum(f.kind == "desk" for f in session.stager.world.scenario.furniture)
     assert leg.summary.startswith(f"Humidity at the {n_desks} desks: ") and len(leg.candidates) == n_desks
     _check_against_truth(session, leg)
     for sc in ("office", "home"):  # a kitchen sink is no bathroom
-        bath = Session(sc, seed=2, stage=False).ask("what's the humidity in the bathroom?")
+        bath = open_session(sc, seed=2, stage=False).ask("what's the humidity in the bathroom?")
         assert "This space has no bathroom" in bath.answer and bath.sim_time_s == 0.0
-    none = Session("office", seed=2, stage=False).ask("how warm is the bedroom?")
+    none = open_session("office", seed=2, stage=False).ask("how warm is the bedroom?")
     assert none.legs[0].status == "failed" and "no bedroom (its rooms: office)" in none.answer
     assert none.sim_time_s == 0.0  # nothing flown
     # the open-plan office has no kitchen room, but its stove, counter and sink make one
-    kitchen = Session("office", seed=2, stage=False).ask("how warm is the kitchen?")
+    kitchen = open_session("office", seed=2, stage=False).ask("how warm is the kitchen?")
     (k,) = kitchen.legs
-    stove = next(f for f in session.space.world.scenario.furniture if f.kind == "stove")
+    stove = next(f for f in session.stager.world.scenario.furniture if f.kind == "stove")
     assert k.status == "done" and k.summary.startswith("Temperature in the kitchen: ")
     assert all(np.hypot(c.x_m - stove.center[0], c.y_m - stove.center[1]) < 4.0 for c in k.candidates)
 
 
 def test_a_closed_appliance_is_read_above_and_says_so() -> None:
-    result = Session("home", seed=2, stage=False).ask("how cold is the fridge?")
+    result = open_session("home", seed=2, stage=False).ask("how cold is the fridge?")
     (leg,) = result.legs
     fridge = next(f for f in World.load("home").scenario.furniture if f.kind == "fridge")
     assert leg.summary.startswith("Temperature at the fridge: ") and "cannot read inside it" in leg.summary
@@ -113,9 +114,9 @@ def test_a_closed_appliance_is_read_above_and_says_so() -> None:
 
 
 def test_camera_and_sensor_baselines() -> None:
-    camera = Session("home", seed=2, stage=False).ask("how humid is the bedroom?", system="camera")
+    camera = open_session("home", seed=2, stage=False).ask("how humid is the bedroom?", system="camera")
     assert "cannot measure humidity" in camera.answer and camera.legs[0].value is None
-    sensor = Session("home", seed=2, stage=False).ask("how humid is the bedroom?", system="sensor")
+    sensor = open_session("home", seed=2, stage=False).ask("how humid is the bedroom?", system="sensor")
     (leg,) = sensor.legs
     assert leg.summary.startswith("Static sensors, interpolated: Humidity in the bedroom: ")
     assert leg.value is not None and 20.0 < leg.value < 80.0 and sensor.sim_time_s == 0.0
@@ -124,7 +125,7 @@ def test_camera_and_sensor_baselines() -> None:
 @pytest.mark.parametrize("name", ["office", "home", "lab"])
 def test_room_points_are_in_free_air(name: str) -> None:
     world = World.load(name)
-    session = Session(name, seed=0, stage=False)
+    session = open_session(name, seed=0, stage=False)
     from flexifly.assistant.tasks.context import LegContext
     from flexifly.assistant.tasks.places import NO_FLY_MARGIN_M, near_no_fly
 
@@ -148,10 +149,10 @@ def test_room_names_match_the_space_rooms() -> None:
 
 
 def test_rooms_are_compared_by_their_air() -> None:
-    session = Session("home", seed=2, stage=False)
+    session = open_session("home", seed=2, stage=False)
     result = session.ask("which room is the warmest?")
     (leg,) = result.legs
-    world = session.space.world
+    world = session.stager.world
     true: dict[str, list[float]] = {}
     for c in leg.candidates:
         v = world.sample(Quantity.TEMPERATURE, np.array([[c.x_m, c.y_m, c.z_m]]), c.series[-1].t_s)[0]
@@ -163,24 +164,24 @@ def test_rooms_are_compared_by_their_air() -> None:
     assert said == best or means[best] - means[said] < TOLERANCE[Quantity.TEMPERATURE], (said, means)
     assert leg.summary.startswith(f"The {leg.locations[0].label} is the warmest room: ")
     # one room: nothing to compare, nothing flown
-    office = Session("office", seed=2, stage=False).ask("what is the coolest room?")
+    office = open_session("office", seed=2, stage=False).ask("what is the coolest room?")
     assert office.sim_time_s == 0.0 and "one room (the office)" in office.answer
 
 
 def test_a_spot_in_a_named_room_is_in_that_room() -> None:
-    session = Session("home", seed=2, stage=False)
+    session = open_session("home", seed=2, stage=False)
     result = session.ask("where's the coziest spot in the living room?")
     (leg,) = result.legs
-    sc = session.space.world.scenario
+    sc = session.stager.world.scenario
     living = next(r for r in sc.rooms if r.id == "living")
     assert leg.candidates and all(sc.room_of(c.x_m, c.y_m) is living for c in leg.candidates)
     assert sc.room_of(leg.locations[0].x_m, leg.locations[0].y_m) is living
-    attic = Session("office", seed=2, stage=False).ask("the warmest chair in the bedroom")
+    attic = open_session("office", seed=2, stage=False).ask("the warmest chair in the bedroom")
     assert "This space has no bedroom" in attic.answer and attic.sim_time_s == 0.0
 
 
 def test_two_rooms_named_are_compared() -> None:
-    result = Session("home", seed=2, stage=False).ask("which is warmer, the kitchen or the bedroom?")
+    result = open_session("home", seed=2, stage=False).ask("which is warmer, the kitchen or the bedroom?")
     (leg,) = result.legs
     assert {c.label for c in leg.candidates} == {"kitchen", "bedroom"}
     assert leg.locations[0].label in leg.summary and "warmest room" in leg.summary
@@ -204,7 +205,7 @@ def test_a_station_that_stops_answering_fails_the_command_with_its_cause() -> No
     and its error (not "could not measure", which hid the cause)."""
     from flexifly.errors import HardwareError
 
-    session = Session("office", seed=1)
+    session = open_session("office", seed=1)
 
     def broken(*args, **kwargs):  # type: ignore[no-untyped-def]
         raise HardwareError("Marlin did not answer 'G1' within 30 s")

@@ -5,15 +5,15 @@ from __future__ import annotations
 import numpy as np
 
 from flexifly.assistant.perception import Perception, layout_changed
-from flexifly.assistant.space import SimSpace
 from flexifly.cameras.render import _noise_window
+from flexifly.sim.space import SimSpace
 from flexifly.world.generator import make_trial
 
 
 def _watch(seed: int) -> tuple[SimSpace, Perception, float]:
     trial = make_trial("chemical_spill", seed, "office")
     space = SimSpace.build(trial.world, 1)
-    return space, Perception(trial.world, space.cameras), trial.truth.event_s
+    return space, Perception(space.plan, space.cameras, sim=space.sim), trial.truth.event_s
 
 
 def test_same_layout_keeps_crops_and_a_spill_resegments() -> None:

@@ -16,6 +16,7 @@ from flexifly.assistant.tasks.places import NO_FLY_MARGIN_M, reachable
 from flexifly.assistant.tasks.sense import runner_up_words, stated_accuracy
 from flexifly.mission.result import Target
 from flexifly.mission.route import FlightSpace
+from flexifly.sim.session import open_session
 from flexifly.world.quantities import Quantity
 
 FLAT = """
@@ -66,13 +67,13 @@ def flat(tmp_path: Path) -> str:
     "command", ["find a humid and bright spot for a plant", "put poison in the warmest area"]
 )
 def test_a_sensing_point_beside_a_no_fly_zone_is_flown_not_refused(flat: str, command: str) -> None:
-    result = Session(flat, seed=0, stage=False).ask(command)
+    result = open_session(flat, seed=0, stage=False).ask(command)
     assert result.status == "answered", result.answer
     assert "no-fly" not in result.answer and "lies inside" not in result.answer
 
 
 def test_an_unreachable_point_moves_to_the_nearest_one_the_planner_flies(flat: str) -> None:
-    session = Session(flat, seed=0, stage=False)
+    session = open_session(flat, seed=0, stage=False)
     space = FlightSpace(session.space.no_fly)
     holder = _Holder(session)
     t = Target("counter@4.20,1.05", 4.2, 1.05, 1.2)
@@ -99,7 +100,7 @@ def test_the_stated_accuracy_is_the_datasheets() -> None:
 
 
 def test_a_runner_up_within_the_accuracy_is_about_the_same_and_one_beyond_it_is_not(flat: str) -> None:
-    ctx = _Holder(Session(flat, seed=0, stage=False))
+    ctx = _Holder(open_session(flat, seed=0, stage=False))
     sofa = Place("sofa", 1.5, 3.2, 0.45, 0.5, (0.0, 0.0, 0.0, 0.0), from_detector=False)
     tie = runner_up_words(ctx, Quantity.TEMPERATURE, True, 21.3, sofa, Measured("sofa", 21.2, 0.02))  # type: ignore[arg-type]
     assert tie.startswith("the sofa at (1.5, 3.2) m is 0.1 °C lower, within the sensor's accuracy"), tie
@@ -115,7 +116,7 @@ def test_a_runner_up_within_the_accuracy_is_about_the_same_and_one_beyond_it_is_
 def test_a_sensing_point_inside_a_no_fly_zone_is_left_out_with_a_word(tmp_path: Path) -> None:
     path = tmp_path / "flat_zone_over_counter.yaml"  # the cooker's zone now covers the counter's east end
     path.write_text(FLAT.replace("box: [4.4, 0.0, 5.2, 0.8]", "box: [3.9, 0.5, 5.2, 1.6]"))
-    result = Session(str(path), seed=0, stage=False).ask("find a humid and bright spot for a plant")
+    result = open_session(str(path), seed=0, stage=False).ask("find a humid and bright spot for a plant")
     assert result.status == "answered", result.answer
     assert "left out: no point near it is clear of the no-fly zones" in result.answer, result.answer
     assert "lies inside" not in result.answer

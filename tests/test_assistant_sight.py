@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-from flexifly.assistant.session import Session
 from flexifly.assistant.tasks.words import item_name
+from flexifly.sim.session import open_session
 from flexifly.world import World
 from flexifly.world.generator import Trial, Truth
 from flexifly.world.model import WorldObject
@@ -14,20 +14,20 @@ from flexifly.world.model import WorldObject
 def test_is_there_a_thing_on_a_named_surface() -> None:
     world = World.load("office")
     cup = next(o for o in world.scenario.objects if o.cls == "cup" and o.on and o.on.startswith("table"))
-    result = Session("office", seed=3, stage=False).ask("is there a cup on the table?")
+    result = open_session("office", seed=3, stage=False).ask("is there a cup on the table?")
     (leg,) = result.legs
     assert result.status == "answered" and leg.state is True, leg.summary
     assert leg.summary.startswith("Yes") and leg.locations
     assert math.hypot(leg.locations[0].x_m - cup.at[0], leg.locations[0].y_m - cup.at[1]) < 0.5
     # the ceiling cameras alone answer too (a cup is small for them: yes or no, never a crash)
-    camera = Session("office", seed=3, stage=False).ask("is there a cup on the table?", system="camera")
+    camera = open_session("office", seed=3, stage=False).ask("is there a cup on the table?", system="camera")
     assert camera.status == "answered" and isinstance(camera.legs[0].state, bool)
-    sensor = Session("office", seed=3, stage=False).ask("is there a cup on the table?", system="sensor")
+    sensor = open_session("office", seed=3, stage=False).ask("is there a cup on the table?", system="sensor")
     assert sensor.legs[0].state is None and "cannot see" in sensor.legs[0].summary
 
 
 def test_people_are_answered_from_the_cameras() -> None:
-    result = Session("office", seed=3, stage=False).ask("is anyone in the office?")
+    result = open_session("office", seed=3, stage=False).ask("is anyone in the office?")
     (leg,) = result.legs
     assert leg.state is True and leg.locations and result.sim_time_s == 0.0  # no flight for a person
 
@@ -38,7 +38,7 @@ def test_a_watch_by_sight_reports_what_appears_after_it_started() -> None:
     box = WorldObject(id="late_box", cls="box", at=desk.center, on=desk.id, appear_s=95.0)
     world = World(sc.model_copy(update={"objects": [*sc.objects, box]}))
     truth = Truth("watch_box", "tell me if a box appears", ("late_box",), (desk.center,), event_s=95.0)
-    session = Session("office", seed=3, trial=Trial(world=world, truth=truth, seed=3))
+    session = open_session("office", seed=3, trial=Trial(world=world, truth=truth, seed=3))
     result = session.ask(truth.command)
     (leg,) = result.legs
     assert leg.event_s is not None and 95.0 <= leg.event_s <= 95.0 + 2 * 30.0, leg.summary
@@ -46,7 +46,7 @@ def test_a_watch_by_sight_reports_what_appears_after_it_started() -> None:
 
 
 def test_a_person_named_is_a_person_the_cameras_look_for() -> None:
-    result = Session("home", seed=1, stage=False).ask("where is bob?")  # bob sits on the home's sofa
+    result = open_session("home", seed=1, stage=False).ask("where is bob?")  # bob sits on the home's sofa
     (leg,) = result.legs
     assert leg.summary.startswith("The cameras see 1 person:") and "cannot tell who" in leg.summary
     assert result.sim_time_s == 0.0 and leg.locations  # no surface search for a "bob"
@@ -60,7 +60,7 @@ def test_people_in_a_room_or_on_a_seat() -> None:
     assert sc.room_of(*bob.at).id == "living"
 
     def ask(command: str) -> tuple[bool | None, str]:
-        result = Session("home", seed=1, stage=False).ask(command)
+        result = open_session("home", seed=1, stage=False).ask(command)
         assert result.sim_time_s == 0.0  # the ceiling cameras answer
         return result.legs[0].state, result.answer
 
@@ -79,14 +79,14 @@ def test_people_in_a_room_or_on_a_seat() -> None:
 def test_a_thing_on_a_named_item_is_looked_for_there_only() -> None:
     objects = {o.id: o for o in World.load("office").scenario.objects}
     assert objects["cup1"].on == "desk2" and objects["cup2"].on == "table1"
-    yes = Session("office", seed=3, stage=False).ask("is there a cup on desk 2?")
+    yes = open_session("office", seed=3, stage=False).ask("is there a cup on desk 2?")
     (leg,) = yes.legs
     assert leg.state is True
     assert (
         math.hypot(leg.locations[0].x_m - objects["cup1"].at[0], leg.locations[0].y_m - objects["cup1"].at[1])
         < 0.5
     )
-    no = Session("office", seed=3, stage=False).ask(
+    no = open_session("office", seed=3, stage=False).ask(
         "is there a cup on desk 4?"
     )  # the table's cup is not on it
     assert no.legs[0].state is False and all(
@@ -102,7 +102,7 @@ def test_free_and_taken_seats_are_counted_from_the_cameras() -> None:
     assert len(sat_on) == 1
 
     def ask(command: str) -> tuple[bool | None, str, list[str]]:
-        result = Session("office", seed=3, stage=False).ask(command)
+        result = open_session("office", seed=3, stage=False).ask(command)
         assert result.sim_time_s == 0.0
         leg = result.legs[0]
         return leg.state, leg.summary, [loc.label for loc in leg.locations]
@@ -122,7 +122,7 @@ def test_free_and_taken_seats_are_counted_from_the_cameras() -> None:
 
 
 def test_numbered_items_and_fenced_off_things_in_the_lab() -> None:
-    session = Session("lab", seed=0, stage=False)
+    session = open_session("lab", seed=0, stage=False)
     at_bench = session.ask("is anyone at bench 2?")  # an item by its number, not a kind: was "no bench 2"
     assert at_bench.legs[0].state is False and "nobody at bench 2" in at_bench.answer
     census = session.ask("how many benches are free?").answer  # carol sits on the stool at bench 3
@@ -141,7 +141,7 @@ def test_the_plural_of_a_thing_finds_every_one() -> None:
     sc = World.load("office").scenario
     laptops = {o.on for o in sc.objects if o.cls == "laptop"}
     assert laptops == {"desk1", "desk5"}
-    result = Session("office", seed=0, stage=False).ask("where are my laptops?")
+    result = open_session("office", seed=0, stage=False).ask("where are my laptops?")
     leg = result.legs[0]
     # both laptops, so the search went on past the first; on the honest twin (issue 21) the close-up detector
     # also confirms hallucinated boxes as confidently as true ones (two more here): FlexiFly's precision is its own issue

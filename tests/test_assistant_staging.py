@@ -7,11 +7,12 @@ from types import SimpleNamespace
 
 from flexifly.assistant.analysis import Measured, pick_extreme
 from flexifly.assistant.planning.rules import RulesPlanner
-from flexifly.assistant.session import Session
 from flexifly.assistant.tasks import places
 from flexifly.assistant.tasks.table import task_for
+from flexifly.sim.session import open_session
 from flexifly.world import World
 from flexifly.world.generator import make_find_trial
+from flexifly.world.plan import FloorPlan
 
 PLANNER = RulesPlanner()
 
@@ -31,7 +32,7 @@ def test_only_seat_questions_stage_seat_trials_and_only_warmest_poison_the_kettl
 
 
 def test_a_compound_place_delivers_to_its_kind() -> None:
-    result = Session("office", seed=2, stage=False).ask("deliver snacks to the kitchen table")
+    result = open_session("office", seed=2, stage=False).ask("deliver snacks to the kitchen table")
     assert result.status == "answered" and result.answer.startswith("Delivered the snack")
     table = next(f for f in World.load("office").scenario.furniture if f.kind == "table")
     loc = result.legs[0].locations[0]
@@ -43,16 +44,18 @@ def test_a_staged_sitting_trial_asks_the_way_the_command_does() -> None:
         ("where is the coolest place to sit?", "min"),
         ("where is the warmest place to sit?", "max"),
     ):
-        session = Session("office", seed=1)
+        session = open_session("office", seed=1)
         session._stage(session.plan(command))
-        assert session.trial is not None and session.trial.truth.direction == direction
-    session = Session("office", seed=1)
+        assert session.stager.trial is not None and session.stager.trial.truth.direction == direction
+    session = open_session("office", seed=1)
     session._stage(session.plan("where is the darkest place to sit?"))  # a lamp only adds light: none staged
-    assert session.trial is None
+    assert session.stager.trial is None
 
 
 def test_a_space_that_cannot_stage_the_task_still_answers() -> None:
-    result = Session("lab", seed=1).ask("is the stove on?")  # the lab has no stove to stage a trial around
+    result = open_session("lab", seed=1).ask(
+        "is the stove on?"
+    )  # the lab has no stove to stage a trial around
     assert result.status == "answered" and result.ground_truth is None
 
 
@@ -66,7 +69,7 @@ def test_a_find_trial_holds_the_only_one_of_its_kind() -> None:
 
 def test_corners_are_free_floor_in_each_room() -> None:
     world = World.load("office")
-    ctx = SimpleNamespace(space=SimpleNamespace(world=world))
+    ctx = SimpleNamespace(space=SimpleNamespace(plan=FloorPlan.from_scenario(world.scenario)))
     corners = places.room_corners(ctx)
     assert corners and all(p.label == "corner" and p.z_m == 0.0 for p in corners)
     for p in corners:
@@ -87,7 +90,7 @@ def test_a_runner_up_without_a_reading_gives_no_margin_to_print() -> None:
 
 
 def test_a_payload_the_station_does_not_hold_is_refused_before_any_flight() -> None:
-    result = Session("office", seed=3, stage=False).ask("put the plant in the brightest spot")
+    result = open_session("office", seed=3, stage=False).ask("put the plant in the brightest spot")
     assert result.status == "failed" and result.sim_time_s == 0.0
     assert "cannot deliver the plant" in result.answer and "medicine" in result.answer
 
@@ -102,7 +105,7 @@ def test_state_answers_use_the_state_asked_about() -> None:
 
 
 def test_a_slow_sensor_senses_the_likeliest_spots_one_battery_allows() -> None:
-    session = Session("office", seed=3, stage=False)
+    session = open_session("office", seed=3, stage=False)
     result = session.ask("i need somewhere with fresh air")  # CO2: ~40 s to settle at each spot
     assert result.status == "answered" and "likeliest" in result.answer
     assert result.sim_time_s < 600.0  # was 3200 s: four packs and a 40-minute charge

@@ -6,9 +6,9 @@ import pytest
 
 from flexifly.assistant.planning.bench import corpus
 from flexifly.assistant.result import DroneState, SystemState
-from flexifly.assistant.session import Session
 from flexifly.assistant.status import Facts, Topic, answer, rack_modalities, topic_of
 from flexifly.drone.station.base import SlotContent
+from flexifly.sim.session import open_session
 
 
 @pytest.mark.parametrize(
@@ -105,7 +105,7 @@ def test_battery_and_drone_answers_say_the_state() -> None:
 
 
 def test_session_answers_from_the_live_state_without_flying() -> None:
-    session = Session("office", seed=0)
+    session = open_session("office", seed=0)
     drone = session.space.drone
     t0 = drone.clock.now_s()
     result = session.ask("how much battery is left?")
@@ -149,6 +149,6 @@ def test_people_in_the_kitchen_corner_of_the_open_plan_office(tmp_path) -> None:
         yaml.write_text(
             text.replace("{id: alice, at: [3.6, 5.75], posture: sitting}", f"{{id: alice, at: {where}}}")
         )
-        result = Session(str(yaml), seed=0, stage=False).ask("who is in the kitchen?")
+        result = open_session(str(yaml), seed=0, stage=False).ask("who is in the kitchen?")
         assert result.legs[0].state is expect, result.answer
         assert ("nobody in the kitchen" in result.answer) is not expect

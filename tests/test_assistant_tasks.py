@@ -9,11 +9,11 @@ from flexifly.assistant.planning.llm_planner import system_prompt
 from flexifly.assistant.planning.plan import PlanError, TaskClass
 from flexifly.assistant.planning.rules import RulesPlanner
 from flexifly.assistant.result import LegOutcome, Location
-from flexifly.assistant.session import Session
 from flexifly.assistant.tasks import table
 from flexifly.assistant.tasks.context import Job, LegContext, leg_outcome, location
 from flexifly.assistant.tasks.systems import BySystem
 from flexifly.assistant.tasks.words import count_of
+from flexifly.sim.session import open_session
 from flexifly.world import World
 
 PLANNER = RulesPlanner()
@@ -52,7 +52,7 @@ COUNT = table.TaskHandler(
 
 def test_a_row_added_to_the_table_runs_its_legs() -> None:
     command = "how many people are in the office?"
-    counted = Session("office", seed=0, stage=False, tasks=(COUNT, *table.TASKS)).ask(command)
+    counted = open_session("office", seed=0, stage=False, tasks=(COUNT, *table.TASKS)).ask(command)
     people = [h.at for h in World.load("office").scenario.people]
     assert counted.status == "answered"
     assert counted.answer == f"I count {count_of(len(people), 'person', 'people')}."
@@ -62,9 +62,11 @@ def test_a_row_added_to_the_table_runs_its_legs() -> None:
         and abs(counted.locations[0].y_m - people[0][1]) < 0.5
     )
     # the sensor baseline gets the row's other strategy; the default table runs the same leg as a find
-    blind = Session("office", seed=0, stage=False, tasks=(COUNT, *table.TASKS)).ask(command, system="sensor")
+    blind = open_session("office", seed=0, stage=False, tasks=(COUNT, *table.TASKS)).ask(
+        command, system="sensor"
+    )
     assert blind.answer == "I count 0 people."
-    found = Session("office", seed=0, stage=False).ask(command)
+    found = open_session("office", seed=0, stage=False).ask(command)
     assert found.answer.startswith("The cameras see 1 person")
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from flexifly.assistant.result import LegOutcome, Location
-from flexifly.assistant.truth import HIT_RADIUS_M, score
+from flexifly.sim.truth import HIT_RADIUS_M, score
 from flexifly.world.generator import _SPOT_SURFACES, SEAT_MARGIN, _surface_points, make_trial
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from flexifly.assistant.session import Session
+from flexifly.sim.session import open_session
 from flexifly.world.generator import Trial, make_trial
 
 
@@ -14,7 +14,7 @@ def _answers(trial: Trial) -> list[str]:
 def test_watch_without_event_ends_within_the_watch() -> None:
     trial = make_trial("chemical_spill", 358795012, "office")  # a trial where nothing spills
     assert trial.truth.event_s is None
-    session = Session("office", seed=1, trial=trial)
+    session = open_session("office", seed=1, trial=trial)
     result = session.ask(trial.truth.command, _answers(trial))
     (leg,) = result.legs
     assert leg.event_s is None and "Nothing happened" in leg.summary
@@ -26,7 +26,7 @@ def test_watch_without_event_ends_within_the_watch() -> None:
 def test_spill_alert_goes_out_mid_patrol_as_soon_as_a_point_reads_high() -> None:
     trial = make_trial("chemical_spill", 99, "office")  # spills at 107.4 s
     assert trial.truth.event_s is not None
-    session = Session("office", seed=1, trial=trial)
+    session = open_session("office", seed=1, trial=trial)
     (leg,) = session.ask(trial.truth.command, _answers(trial)).legs
     assert leg.event_s is not None and leg.event_s >= trial.truth.event_s
     # the alert's time is the reading's, before the drone was back on its pad
@@ -39,7 +39,7 @@ def test_cameras_see_the_puddle_and_the_drone_flies_straight_there_to_confirm() 
         "chemical_spill", 103, "office"
     )  # spills at 46.3 s, while the MQ-3 warms up on the pad
     assert trial.truth.event_s is not None and trial.truth.event_s < 60.0
-    session = Session("office", seed=1, trial=trial)
+    session = open_session("office", seed=1, trial=trial)
     events: list = []
     result = session.ask(trial.truth.command, _answers(trial), on_event=events.append)
     (leg,) = result.legs

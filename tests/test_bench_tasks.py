@@ -9,7 +9,6 @@ import pytest
 from typer.testing import CliRunner
 
 from flexifly.assistant.result import LegOutcome, Location
-from flexifly.assistant.truth import ALERT_WITHIN_S, EVENT_RADIUS_M, score_leg
 from flexifly.bench import seed_values as paper
 from flexifly.bench.metrics import LegScore, TrialRecord, aggregate, macro, performance, prf
 from flexifly.bench.tasks import (
@@ -27,6 +26,7 @@ from flexifly.bench.tasks import (
     unstageable,
 )
 from flexifly.errors import ConfigError
+from flexifly.sim.truth import ALERT_WITHIN_S, EVENT_RADIUS_M, score_leg
 from flexifly.world.generator import Truth
 
 

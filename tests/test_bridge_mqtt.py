@@ -18,10 +18,10 @@ pytest.importorskip("paho.mqtt.client")
 import paho.mqtt.client as paho
 from fastapi.testclient import TestClient
 
-from flexifly.assistant.session import Session
 from flexifly.bridge import build_bridge
 from flexifly.bridge.mqtt import MqttSettings
 from flexifly.errors import ConfigError
+from flexifly.sim.session import open_session
 from flexifly.store import open_store
 from flexifly.web.app import create_app
 from mqtt_broker import Broker
@@ -87,7 +87,7 @@ class Served:
 
     def __init__(self, db: Path, scenario: str, url: str, webhook: str | None = None) -> None:
         self.store = open_store(f"sqlite:///{db}")
-        self.session = Session(scenario=scenario, seed=0, store=self.store)
+        self.session = open_session(scenario=scenario, seed=0, store=self.store)
         self.bridge = build_bridge(f"{url}?node={NODE}", webhook)
         assert self.bridge is not None
         self.app = create_app(self.session, self.store, integrations=(self.bridge,))

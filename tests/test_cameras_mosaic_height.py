@@ -11,6 +11,7 @@ from flexifly.cameras.sim import SimScene
 from flexifly.cameras.stitch import FloorMap, SurfacePlan, stitch
 from flexifly.errors import ConfigError
 from flexifly.world.model import Scenario
+from flexifly.world.plan import FloorPlan
 from flexifly.world.world import World
 
 
@@ -98,7 +99,7 @@ def test_kettle_hidden_from_the_nearest_camera_comes_from_the_one_that_sees_it()
     desk = fm.labels == next(k for k, v in fm.label_info.items() if v.id == "desk1")
     assert inside > fm.image[desk].astype(float).mean() + 20
     # the perception layer puts it there too, on the desk top
-    perception = Perception(world, SimScene(world).cameras())
+    perception = Perception(FloorPlan.from_scenario(world.scenario), SimScene(world).cameras())
     xyz = perception._to_world(fm, box)
     assert xyz is not None and np.hypot(xyz[0] - 2.5, xyz[1] - 2.0) < 0.05 and xyz[2] == pytest.approx(0.75)
 

@@ -49,11 +49,11 @@ def test_usage_errors_are_one_line(
 
 
 def test_a_session_refuses_a_negative_seed() -> None:
-    from flexifly.assistant.session import Session
     from flexifly.errors import ConfigError
+    from flexifly.sim.session import open_session
 
     with pytest.raises(ConfigError, match="non-negative"):
-        Session("office", seed=-1)
+        open_session("office", seed=-1)
 
 
 def test_bench_refuses_an_out_that_is_a_file(

@@ -12,10 +12,11 @@ from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.sim import SimStation
 from flexifly.errors import ConfigError
 from flexifly.mission.executor import MissionExecutor
-from flexifly.mission.obstacles import Obstacle, scenario_obstacles, segment_clear
+from flexifly.mission.obstacles import Obstacle, plan_obstacles, segment_clear
 from flexifly.mission.plan import FlightModel, plan_mission
 from flexifly.mission.result import FinalState, Leg, LegKind, MissionStatus, Target
 from flexifly.mission.settle import SettleRule
+from flexifly.world.plan import FloorPlan
 from flexifly.world.quantities import Quantity
 from flexifly.world.scenario import load_scenario
 
@@ -75,11 +76,13 @@ def test_two_points_over_one_sofa_are_flown_straight_but_not_through_a_cabinet()
         Obstacle(1.0, 1.0, 0.5, 2.0, 1.0)
 
 
-def test_scenario_obstacles_have_furniture_and_people() -> None:
-    sc = load_scenario("office")
-    obs = scenario_obstacles(sc)
-    assert len(obs) == len(sc.furniture) + len(sc.people)
+def test_plan_obstacles_have_furniture_and_the_people_seen() -> None:
+    plan = FloorPlan.from_scenario(load_scenario("office"))
+    obs = plan_obstacles(plan)
+    assert len(obs) == len(plan.furniture)  # the plan says where nobody is
     assert all(o.top_m > 0 and o.x0 < o.x1 for o in obs)
+    seen = plan_obstacles(plan, [(2.0, 3.0, "sitting")])
+    assert len(seen) == len(plan.furniture) + 1 and seen[-1].top_m == pytest.approx(1.4)
 
 
 def test_points_below_cruise_fly_straight_only_when_known_clear() -> None:

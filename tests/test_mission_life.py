@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from flexifly.assistant.session import Session
+from flexifly.sim.session import open_session
 from flexifly.store import EventKind, MissionStatus, open_store
 from flexifly.store.base import LIFE, MissionTransitionError, can_move
 
@@ -49,7 +49,7 @@ def test_cancel_during_the_flight_home_is_refused(tmp_path: Path) -> None:
     """The answer is out (``returning``) and the drone flies home: a cancel now cannot change the outcome, so it
     says so (it used to reply True while the mission ended answered)."""
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
-    session = Session("office", seed=2, store=store)
+    session = open_session("office", seed=2, store=store)
     first = session.ask(COMMAND)
     replies: list[bool] = []
 
@@ -69,7 +69,7 @@ def test_a_cancel_accepted_before_the_outcome_wins(tmp_path: Path, at: EventKind
     """A cancel the session accepted (True) always ends the mission cancelled, even when nothing flew (a question
     being asked: it used to end needs_clarification)."""
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
-    session = Session("office", seed=2, store=store)
+    session = open_session("office", seed=2, store=store)
     replies: list[bool] = []
     mid: list[str] = []
 
@@ -86,7 +86,7 @@ def test_a_cancel_accepted_before_the_outcome_wins(tmp_path: Path, at: EventKind
 
 def test_an_answer_after_a_cancel_does_not_fly(tmp_path: Path) -> None:
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
-    session = Session("office", seed=2, store=store)
+    session = open_session("office", seed=2, store=store)
     first = session.ask(COMMAND)
     store.update_mission(first.mission_id, MissionStatus.CANCELLED)  # what a cancel of a waiting mission does
     with pytest.raises(MissionTransitionError):
@@ -104,7 +104,7 @@ def test_cancel_and_answer_at_once_through_the_api(tmp_path: Path) -> None:
     from flexifly.web.app import create_app
 
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
-    session = Session("office", seed=2, store=store)
+    session = open_session("office", seed=2, store=store)
     app = create_app(session, store)
     _, token = app.state.tokens.create("t")
     auth = {"Authorization": f"Bearer {token}"}

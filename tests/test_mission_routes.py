@@ -20,8 +20,6 @@ from flexifly.mission.layouts import (
     MAX_PATROL_POINTS,
     LayoutFamily,
     TaskLayout,
-    builtin_layouts,
-    scenario_layouts,
 )
 from flexifly.mission.plan import plan_mission
 from flexifly.mission.result import Leg, LegKind, Target
@@ -36,9 +34,10 @@ from flexifly.mission.route import (
     time_matrix,
     tour_cost,
 )
+from flexifly.sim.layouts import builtin_layouts, scenario_layouts
 from flexifly.world import World
+from flexifly.world.plan import OCCUPIED_RADIUS_M, FloorPlan
 from flexifly.world.quantities import Quantity
-from flexifly.world.world import OCCUPIED_RADIUS_M
 
 
 @pytest.fixture(scope="module")
@@ -129,7 +128,7 @@ def _flown(ctx: SimpleNamespace, ts: list[Target]) -> np.ndarray:
 def test_layouts_match_what_the_assistant_flies() -> None:
     for name in ("office", "home", "lab"):
         world = World.load(name)
-        ctx = SimpleNamespace(space=SimpleNamespace(world=world))
+        ctx = SimpleNamespace(space=SimpleNamespace(plan=FloorPlan.from_scenario(world.scenario)))
         mine = {lay.family: np.array(sorted(lay.points_m)) for lay in scenario_layouts(name)}
         tiles = [t for t, _ in geo.surface_views(ctx)]
         np.testing.assert_allclose(mine[LayoutFamily.SURFACES], _flown(ctx, tiles))
@@ -204,9 +203,9 @@ def test_bench_reports_realistic_and_random_ratios() -> None:
 def test_reference_point_is_clear_of_the_sources_and_near_the_way() -> None:
     from flexifly.mission.layouts import REFERENCE_CLEARANCE_M, reference_point
 
-    world = World.load("office")
-    pad = world.scenario.station.at[:2]
-    sink = next(f for f in world.scenario.furniture if f.kind == "sink")
+    world = FloorPlan.from_scenario(World.load("office").scenario)
+    pad = world.station.at[:2]
+    sink = next(f for f in world.furniture if f.kind == "sink")
     place = (sink.center[0], sink.center[1], sink.top_m + 0.3)
     ref = reference_point(world, [place], place[2])
     assert math.dist(ref[:2], place[:2]) >= REFERENCE_CLEARANCE_M

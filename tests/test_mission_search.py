@@ -102,7 +102,8 @@ def test_bench_search_order_finds_sooner_on_the_built_in_surfaces() -> None:
 
 
 def test_a_search_split_into_sorties_flies_the_likely_spots_in_the_first() -> None:
-    from flexifly.mission.layouts import LayoutFamily, scenario_layouts
+    from flexifly.mission.layouts import LayoutFamily
+    from flexifly.sim.layouts import scenario_layouts
 
     lay = next(x for x in scenario_layouts("office") if x.family is LayoutFamily.SURFACES)
     pad = PadPose(lay.start_m[0], lay.start_m[1], 0.3)

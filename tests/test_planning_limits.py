@@ -88,9 +88,9 @@ def test_bringing_a_found_thing_is_refused_in_a_note_and_the_find_still_runs(
 
 
 def test_the_note_is_said_with_the_answer() -> None:
-    from flexifly.assistant.session import Session
+    from flexifly.sim.session import open_session
 
-    result = Session("office", seed=2).ask("find my phone and bring it to me")
+    result = open_session("office", seed=2).ask("find my phone and bring it to me")
     assert result.status == "answered" and result.answer.startswith("Your phone is on ")
     # the planner does not know the rack, so the note names no payload (it had listed some the station lacked)
     assert (
@@ -154,9 +154,9 @@ def test_an_animal_after_a_give_verb_receives_the_delivery(
 
 
 def test_food_the_station_does_not_hold_is_said_before_anything_flies() -> None:
-    from flexifly.assistant.session import Session
+    from flexifly.sim.session import open_session
 
-    result = Session("office", seed=0, stage=False).ask("give the cat some food")
+    result = open_session("office", seed=0, stage=False).ask("give the cat some food")
     assert (
         result.status == "failed" and "cannot deliver the food" in result.answer and result.sim_time_s == 0.0
     )

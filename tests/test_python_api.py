@@ -1,4 +1,4 @@
-"""The README's Python example (``from flexifly import Session``) runs as written and says what it promises."""
+"""The README's Python example (``from flexifly import open_session``) runs as written and says what it promises."""
 
 from __future__ import annotations
 
@@ -25,10 +25,16 @@ def test_the_readme_python_example_runs(
 
 def test_version_and_lazy_names() -> None:
     import flexifly
-    from flexifly import AskResult, DeploymentConfig, Session
+    from flexifly import AskResult, DeploymentConfig, Session, open_session
     from flexifly.assistant.session import Session as Real
+    from flexifly.sim.session import open_session as real_open
 
-    assert Session is Real and DeploymentConfig().sim_pace == 0.0 and AskResult.__name__ == "AskResult"
+    assert (
+        Session is Real
+        and open_session is real_open
+        and DeploymentConfig().sim_pace == 0.0
+        and AskResult.__name__ == "AskResult"
+    )
     assert re.fullmatch(r"\d+\.\d+\.\d+", flexifly.__version__)
     with pytest.raises(AttributeError):
         _ = flexifly.NoSuchThing  # type: ignore[attr-defined]

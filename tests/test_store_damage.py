@@ -93,13 +93,13 @@ def test_damaged_pages_met_while_serving_are_a_clear_4xx(tmp_path: Path) -> None
     pytest.importorskip("fastapi")
     from fastapi.testclient import TestClient
 
-    from flexifly.assistant.session import Session
+    from flexifly.sim.session import open_session
     from flexifly.web.app import create_app
 
     db = tmp_path / "flexifly.db"
     _filled(db, events=3000, image_kib=6 * 1024)  # larger than SQLite's 2 MiB page cache
     store = open_store(f"sqlite:///{db}")
-    app = create_app(Session("office", seed=0, store=store), store)
+    app = create_app(open_session("office", seed=0, store=store), store)
     client = TestClient(
         app, client=("127.0.0.1", 1), base_url="http://localhost", raise_server_exceptions=False
     )

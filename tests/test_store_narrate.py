@@ -7,7 +7,7 @@ import re
 
 import pytest
 
-from flexifly.assistant.session import Session
+from flexifly.sim.session import open_session
 from flexifly.store import open_store
 from flexifly.store.base import Event, EventKind
 from flexifly.store.narrate import narrate, value_text
@@ -96,7 +96,7 @@ def test_a_real_missions_events_read_as_sentences() -> None:
     from flexifly.web.schemas import EventOut
 
     store = open_store("sqlite:///:memory:")
-    session = Session(scenario="office", seed=4, store=store)
+    session = open_session(scenario="office", seed=4, store=store)
     try:
         session.ask("where is the warmest place to sit?")
     finally:

@@ -11,7 +11,7 @@ import pytest
 pytest.importorskip("fastapi")
 from fastapi.testclient import TestClient
 
-from flexifly.assistant.session import Session
+from flexifly.sim.session import open_session
 from flexifly.store import open_store
 from flexifly.web.app import create_app
 
@@ -22,7 +22,7 @@ REMOTE = ("203.0.113.7", 41000)  # TEST-NET-3: a client that is not on the loopb
 class Served:
     def __init__(self, db: Path) -> None:
         self.store = open_store(f"sqlite:///{db}")
-        self.session = Session(scenario="office", seed=0, store=self.store)
+        self.session = open_session(scenario="office", seed=0, store=self.store)
         self.app = create_app(self.session, self.store)
         _, self.token = self.app.state.tokens.create("test")
         self.auth = {"Authorization": f"Bearer {self.token}"}

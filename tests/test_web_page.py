@@ -29,7 +29,7 @@ pytest.importorskip("fastapi")
 uvicorn = pytest.importorskip("uvicorn")
 ws_client = pytest.importorskip("websockets.sync.client")
 
-from flexifly.assistant.session import Session  # noqa: E402
+from flexifly.sim.session import open_session  # noqa: E402
 from flexifly.store import open_store  # noqa: E402
 from flexifly.web.app import create_app  # noqa: E402
 from flexifly.world import load_scenario  # noqa: E402
@@ -145,7 +145,7 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, str]
     ]
     space = tmp_path_factory.mktemp("space") / "two_wavers.yaml"
     space.write_text(yaml.safe_dump(office))
-    app = create_app(Session(scenario=str(space), seed=0, store=store, stage=False), store)
+    app = create_app(open_session(scenario=str(space), seed=0, store=store, stage=False), store)
     _, token = app.state.tokens.create("browser")
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))

@@ -16,7 +16,7 @@ pytest.importorskip("fastapi")
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
-from flexifly.assistant.session import Session
+from flexifly.sim.session import open_session
 from flexifly.store import open_store
 from flexifly.web import tokens as tokens_mod
 from flexifly.web.app import WebSettings, create_app
@@ -52,7 +52,7 @@ class FakeClock:
 class Served:
     def __init__(self, db: Path, settings: WebSettings | None = None) -> None:
         self.store = open_store(f"sqlite:///{db}")
-        self.session = Session(scenario="office", seed=0, store=self.store)
+        self.session = open_session(scenario="office", seed=0, store=self.store)
         self.clock = FakeClock()
         self.app = create_app(
             self.session,

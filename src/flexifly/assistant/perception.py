@@ -17,6 +17,7 @@ from typing import Protocol, TypeVar
 
 import numpy as np
 
+from flexifly.assistant.space import SimChannel
 from flexifly.cameras.base import Camera, Frame
 from flexifly.cameras.base import LabelLayer as CameraLabels
 from flexifly.cameras.stitch import FloorMap, SurfacePlan, stitch
@@ -28,7 +29,7 @@ from flexifly.vision.grounding import ground
 from flexifly.vision.regions import propose_regions
 from flexifly.vision.segmentation import create_segmenter, mask_set
 from flexifly.vision.types import MaskSet, Region
-from flexifly.world.world import World
+from flexifly.world.plan import FloorPlan
 
 #: segmenter for the 1 cm/px mosaic: worked at 800 px on the longer side (1.25 cm/px for the office) with segments
 #: down to 26 px there, the same 0.4 dm² of floor as 40 px at full size, so phone-sized objects still get their own
@@ -105,13 +106,14 @@ class Snapshot:
     frames: tuple[Frame, ...] = ()
     _standing: Snapshot | None = None
 
-    def standing(self, world: World) -> Snapshot:
+    def standing(self, plan: FloorPlan, sim: SimChannel | None) -> Snapshot:
         """The same frames on the floor plane (z = 0) instead of the surfaces, for people: they stand on the floor,
-        and there a body smears straight away from its camera's nadir from the feet, which locates them."""
+        and there a body smears straight away from its camera's nadir from the feet, which locates them (``sim``:
+        the simulator's channel that names the labels simulated models read)."""
         if self._standing is None:
-            b = world.scenario.bounds
+            b = plan.bounds
             fmap = stitch(list(self.frames), (b.x0, b.y0, b.x1, b.y1))
-            self._standing = Snapshot(fmap, self.t_s, _labels(fmap, world))
+            self._standing = Snapshot(fmap, self.t_s, _labels(fmap, sim))
         return self._standing
 
     @property
@@ -153,30 +155,15 @@ def layout_changed(a: Snapshot, b: Snapshot) -> bool:
     return int(np.count_nonzero(moved)) > CHANGE_BLOCKS
 
 
-def sim_label_names(layer: CameraLabels, world: World) -> dict[int, str]:
-    """What a simulated model may call each label: furniture kind, object class, 'person waving' for waving people,
-    'ground station'."""
-    people = {p.id: p for p in world.scenario.people}
-    names: dict[int, str] = {}
-    for lid, info in layer.info.items():
-        if info.kind == "person":
-            person = people.get(info.id)
-            names[lid] = "person waving" if person is not None and person.posture == "waving" else "person"
-        elif info.kind == "station":  # its label's class is the pad type ("grooved"), not what one calls it
-            names[lid] = "ground station"
-        else:
-            names[lid] = info.cls.replace("_", " ")
-    return names
-
-
 class Perception:
     """Cameras -> mosaic -> crops -> VLM question per crop -> detector boxes -> places on the floor."""
 
     def __init__(
         self,
-        world: World,
+        plan: FloorPlan,
         cameras: Sequence[Camera],
         *,
+        sim: SimChannel | None = None,
         segmenter: str = MOSAIC_SEGMENTER,
         vlm: str = "sim://",
         detector: str = "sim://",
@@ -184,11 +171,13 @@ class Perception:
         seed: int = 0,
         cache: dict[float, Snapshot] | None = None,
     ) -> None:
-        """``cache`` (simulated time -> snapshot) lets several systems run on one world share its renders, masks and
-        crops (the benchmark runs four systems on every trial)."""
+        """``sim``: the simulator's channel (label layers for simulated models, the shared-render key; None on
+        devices); ``cache`` (simulated time -> snapshot) lets several systems run on one world share its renders,
+        masks and crops (the benchmark runs four systems on every trial)."""
         if not cameras:
             raise ConfigError("perception needs at least one camera")
-        self.world = world
+        self.plan = plan
+        self.sim = sim
         self.cameras = list(cameras)
         self.segmenter = create_segmenter(segmenter)
         self.vlm = create_vlm(_seeded(vlm, seed))
@@ -251,10 +240,10 @@ class Perception:
         A watch takes a snapshot every few tens of seconds of a room that mostly stays put; when the new mosaic shows
         the same layout as this perception's previous one (``layout_changed``), its masks and crops are kept instead
         of segmenting again (the crops are still read from the new pixels), as change-gated surveillance does."""
-        scene = getattr(self.cameras[0], "scene", None)
-        t_s = round(float(getattr(scene, "now", lambda: -1.0)()), 6)
-        if getattr(scene, "drone_pose", lambda: None)() is not None:
-            t_s = -1.0  # the drone is in view: this frame is this system's own, not shared
+        shared_s = self.sim.shared_frame_s() if self.sim is not None else None
+        t_s = (
+            -1.0 if shared_s is None else shared_s
+        )  # None: the drone is in view, the frame is this system's own
         if self.cache is not None and t_s >= 0 and t_s in self.cache:
             shared = self.cache[t_s]
             self._last = self._reuse(self._last, shared, copy=True) if shared._masks is None else shared
@@ -283,9 +272,9 @@ class Perception:
 
     def _snapshot(self) -> Snapshot:
         frames: list[Frame] = [cam.read() for cam in self.cameras]
-        b = self.world.scenario.bounds
-        fmap = stitch(frames, (b.x0, b.y0, b.x1, b.y1), plan=SurfacePlan.from_scenario(self.world.scenario))
-        return Snapshot(fmap, frames[0].t_s, _labels(fmap, self.world), frames=tuple(frames))
+        b = self.plan.bounds
+        fmap = stitch(frames, (b.x0, b.y0, b.x1, b.y1), plan=SurfacePlan.from_scenario(self.plan))
+        return Snapshot(fmap, frames[0].t_s, _labels(fmap, self.sim), frames=tuple(frames))
 
     def regions(self, snap: Snapshot, method: str) -> list[Region]:
         """Crops of ``snap`` by ``method`` (``whole`` for the camera baseline, an ``arck`` variant otherwise;
@@ -321,7 +310,7 @@ class Perception:
         """:meth:`locate`'s places and the floor areas of the crops the VLM said yes for."""
         people = bool(targets) and all(t.startswith("person") for t in targets)
         if people and snap.frames:
-            snap = snap.standing(self.world)
+            snap = snap.standing(self.plan, self.sim)
         regions = self.regions(snap, method)
         img = snap.rgb()
         places: list[Place] = []
@@ -374,9 +363,9 @@ class Perception:
             cam = fmap.calibrations[c].t
             nu, nv = fmap.floor_to_px(float(cam[0]), float(cam[1]))
             x, y = fmap.px_to_floor(min(max(nu, box[0]), box[2]), min(max(nv, box[1]), box[3]))
-            return (x, y, 0.0) if self.world.scenario.room_of(x, y) is not None else None
+            return (x, y, 0.0) if self.plan.room_of(x, y) is not None else None
         x, y = fmap.px_to_floor(cu, cv)
-        if self.world.scenario.room_of(x, y) is None:
+        if self.plan.room_of(x, y) is None:
             return None
         return (x, y, fmap.surface_m(cu, cv))
 
@@ -398,10 +387,11 @@ def box_crop(
     return c if c[2] > c[0] and c[3] > c[1] else None
 
 
-def _labels(fmap: FloorMap, world: World) -> LabelLayer | None:
-    if fmap.labels is None:
+def _labels(fmap: FloorMap, sim: SimChannel | None) -> LabelLayer | None:
+    """The mosaic's label layer for simulated models (None from real cameras, which have none)."""
+    if fmap.labels is None or sim is None:
         return None
-    return LabelLayer(fmap.labels, sim_label_names(CameraLabels(fmap.labels, fmap.label_info), world))
+    return LabelLayer(fmap.labels, sim.label_names(CameraLabels(fmap.labels, fmap.label_info)))
 
 
 class _Scored(Protocol):

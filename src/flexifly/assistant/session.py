@@ -3,13 +3,16 @@
 command -> plan (``rules://`` or a language model) -> clarification -> per leg: cameras -> crops -> VLM/detector ->
 candidates -> mission (module, route, swaps) -> measurements -> decision -> answer with evidence. Every step is stored
 and streamed as an :class:`~flexifly.store.base.Event`. On the simulator a command stages a matching seeded trial
-(a phone to find, a heater near a seat, ...) so that the answer can be scored against the truth.
+(a phone to find, a heater near a seat, ...) so that the answer can be scored against the truth: the session is
+handed a :class:`Stager` for that (``flexifly.sim.staging``), and holds only its floor plan and device handles
+(:func:`flexifly.sim.session.open_session` builds one on the simulator or on devices).
 """
 
 from __future__ import annotations
 
 import threading
 import time
+from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -21,21 +24,18 @@ from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, resolve
 from flexifly.assistant.planning.plan import Modality
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
-from flexifly.assistant.space import Devices, SimSpace, Space, build_space
+from flexifly.assistant.space import Devices, Space
 from flexifly.assistant.status import Facts, rack_modalities, topic_of
 from flexifly.assistant.status import answer as answer_status
 from flexifly.assistant.tasks import table
 from flexifly.assistant.tasks.context import SYSTEMS, Job, LegContext
 from flexifly.assistant.tasks.deliver import missing_payload
-from flexifly.assistant.truth import score
 from flexifly.drone.station.base import slot_content
 from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.mission.result import FinalState, simplify_track
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
-from flexifly.world.generator import TASKS, Trial, make_trial
-from flexifly.world.model import Scenario
-from flexifly.world.render import render_plan
-from flexifly.world.world import World
+from flexifly.world.plan import FloorPlan
+from flexifly.world.planview import PlanView, render_floor_plan
 
 MAX_COMMAND_CHARS = 500
 
@@ -93,54 +93,68 @@ class DeploymentConfig:
         return Devices(self.drone, self.ground_station, tuple(self.cameras), self.carrier)
 
 
+class Stager(ABC):
+    """The simulator's trial harness, behind one interface (the simulator's side: :mod:`flexifly.sim.staging`): for a
+    command, a space where it has a true answer (a staged, seeded trial); after the answer, its score against that
+    truth. The session puts the score in the result after the answer is decided and never reads it."""
+
+    @abstractmethod
+    def stage(self, task: str, direction: str | None) -> Space | None:
+        """A space with a trial of the generator task ``task`` staged, asking the way ``direction`` says ("max",
+        "min", None: either); None when this space cannot stage it (the command runs unscored on the current one)."""
+
+    @abstractmethod
+    def score(self, outcomes: Sequence[LegOutcome]) -> dict[str, Any] | None:
+        """The answer's legs scored against the staged trial's truth (None when no trial is staged)."""
+
+
 class Session:
     """One space and its devices; ``ask`` is thread-safe against ``cancel``/``state`` (one command at a time)."""
 
     def __init__(
         self,
-        scenario: str = "office",
+        space: Space,
         seed: int = 0,
         store: Store | None = None,
         config: DeploymentConfig | None = None,
-        stage: bool = True,
-        trial: Trial | None = None,
+        stager: Stager | None = None,
         snapshots: dict | None = None,
         tasks: Sequence[table.TaskHandler[Any]] = table.TASKS,
+        scenario: str | None = None,
+        stage: bool = True,
     ) -> None:
-        """``trial``: run on this generated world and score against its truth (instead of staging one per command);
+        """``space`` the floor plan and devices (never the simulated world); ``stager``: the simulator's trial
+        harness (stages a trial per command when ``stage``, and scores the answers; None on devices);
         ``snapshots``: a cache shared by sessions on the same trial so they share camera renders and crops;
-        ``tasks``: the table of task handlers that runs the plans' legs."""
+        ``tasks``: the table of task handlers that runs the plans' legs; ``scenario``: the name the store records
+        the space by (default the plan's)."""
         if seed < 0:
             raise ConfigError(f"seed must be a non-negative integer, got {seed}")
-        self.scenario_name = scenario
+        self.scenario_name = scenario if scenario is not None else space.plan.name
         self.seed = seed
         self.store = store
         self.config = config or DeploymentConfig()
         self.stage = stage
+        self.stager = stager
         self.tasks = tuple(tasks)
-        world = trial.world if trial is not None else World.load(scenario)  # loaded once for all below
-        self.modalities = self._modalities(world.scenario)
+        self.modalities = self._modalities(space.plan)
         self.planner = create_planner(
-            self.config.llm,
-            modules=self.modalities,
-            people=[h.id for h in world.scenario.people],
+            self.config.llm, modules=self.modalities, people=list(space.plan.people)
         )
         self._lock = threading.Lock()
         self._cancel: set[str] = set()
         self._committed: set[str] = set()  # missions whose outcome is settled: a cancel now is refused
         self._busy: str | None = None
-        self.trial: Trial | None = trial
-        self._fixed_trial = trial is not None
         self.snapshots = snapshots
-        self.space: Space = build_space(world, self.config.devices(), seed, pace=self.config.sim_pace)
+        self.space: Space = space
         self._results: dict[str, AskResult] = {}
 
     @staticmethod
-    def _modalities(sc: Scenario) -> set[Modality] | None:
+    def _modalities(plan: FloorPlan) -> set[Modality] | None:
         """What the station's rack lets the drone do (a command needing another module fails clearly)."""
-        if sc.station is None:
+        if plan.station is None:
             return None
-        return rack_modalities(slot_content(entry).module for entry in sc.station.slots)
+        return rack_modalities(slot_content(entry).module for entry in plan.station.slots)
 
     # -- live state ------------------------------------------------------------------------------------------------
     @property
@@ -152,7 +166,7 @@ class Session:
         p = d.pose()
         b = d.battery()
         return SystemState(
-            scenario=self.space.world.name,
+            scenario=self.space.plan.name,
             sim_time_s=d.clock.now_s(),
             drone=DroneState(
                 x_m=p.x_m if p.localised else None,
@@ -213,10 +227,12 @@ class Session:
     def render_plan_png(self, mission_id: str | None = None, caption: bool = False) -> bytes:
         """The floor plan (with the mission's answer locations when given) as PNG bytes; ``caption``: the whole
         answer in a band below the plan (the web page overlays the plan at its own size, so it gets one line)."""
-        img = render_plan(self.space.world, t_s=self.space.drone.clock.now_s())
+        t_s = self.space.drone.clock.now_s()
+        sim = self.space.sim  # the simulator draws its own picture; on devices, the floor plan alone
+        img = sim.plan_image(t_s) if sim is not None else render_floor_plan(self.space.plan, t_s)
         result = self._result_of(mission_id) if mission_id else None
         if result is not None:
-            _mark(img, self.space.world, result)
+            _mark(img, self.space.plan, result)
             if caption:
                 img = _with_answer(img, result.answer)
             else:
@@ -380,8 +396,9 @@ class Session:
                 "the static sensor baseline exists only in the simulator (its 3 x 3 sensor grid)"
             )
         perception = Perception(
-            space.world,
+            space.plan,
             space.cameras,
+            sim=space.sim,
             segmenter=self.config.segmenter,
             vlm=self.config.vlm,
             detector=self.config.detector,
@@ -436,9 +453,8 @@ class Session:
                 model_time_s=perception.stats.total_s,
                 model_calls=perception.stats.vlm_calls + perception.stats.detector_calls,
             )
-            if self.trial is not None and self.stage:
-                drops = list(getattr(space.drone.carrier, "drops_true_xy", []))
-                result.ground_truth = score(outcomes, self.trial.truth, drops)
+            if self.stager is not None and self.stage:  # the simulator's score; nothing reads it here
+                result.ground_truth = self.stager.score(outcomes)
             if ctx.parked is not None:  # the answer goes out now; the drone flies back after it
                 answered_drone_s = ctx.drone_time_s
                 if self.store is not None:
@@ -468,40 +484,15 @@ class Session:
         return result
 
     def _stage(self, plan: TaskPlan) -> None:
-        """On the simulator, put a world behind the command: a seeded trial of the matching task."""
-        if not self.stage or self._fixed_trial or not self.space.simulated:
+        """On the simulator, put a world behind the command: the stager's space with a trial of the matching task."""
+        if not self.stage or self.stager is None:
             return
         task = table.task_for(plan, self.tasks)
         if task is None:
             return
-        try:
-            if task.startswith("find:"):
-                from flexifly.world.generator import make_find_trial
-
-                trial = make_find_trial(task[5:], self.seed, self.space.world.scenario)
-            elif task in TASKS:
-                wanted = _direction(plan)
-                # "coolest": a trial staged for the coolest seat, not the warmest (none for "darkest": a lamp
-                # only adds light, so the generator stages the brightest; then the command runs unscored)
-                tries = (
-                    make_trial(task, self.seed + 7919 * k, self.scenario_name) for k in range(STAGE_TRIES)
-                )
-                found = next(
-                    (t for t in tries if wanted is None or t.truth.direction in (None, wanted)), None
-                )
-                if found is None:
-                    return
-                trial = found
-            else:
-                return
-        except ConfigError:  # this space cannot stage that trial (a lab has no stove): run on it as it is
-            return
-        self.trial = trial
-        self.space = SimSpace.build(trial.world, self.seed, t0_s=0.0, pace=self.config.sim_pace)
-
-
-#: seeds tried to stage a trial asking the same way as the command (the generator draws max or min)
-STAGE_TRIES = 16
+        space = self.stager.stage(task, _direction(plan))
+        if space is not None:
+            self.space = space
 
 
 def _direction(plan: TaskPlan) -> str | None:
@@ -575,12 +566,10 @@ def _label_spot(
     return spot
 
 
-def _mark(img: np.ndarray, world: World, result: AskResult) -> None:
+def _mark(img: np.ndarray, plan: FloorPlan, result: AskResult) -> None:
     """Draw the drone's estimated track (orange), the candidates it checked (blue, with readings; grey: left before
     settling, ruled out) and the answer (green) on a plan image made by :func:`render_plan` at its default scale."""
-    from flexifly.world.render import PlanView
-
-    b = world.scenario.bounds
+    b = plan.bounds
     view = PlanView(b.x0, b.y1, 80.0, 40)
     font = cv2.FONT_HERSHEY_SIMPLEX
     if len(result.route_m) > 1:

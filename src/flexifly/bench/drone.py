@@ -22,7 +22,7 @@ from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import PadKind
 from flexifly.drone.station.sim import SimStation
 from flexifly.mission.executor import MissionExecutor
-from flexifly.mission.layouts import LayoutFamily, builtin_layouts
+from flexifly.mission.layouts import LayoutFamily
 from flexifly.mission.plan import FlightModel, plan_mission
 from flexifly.mission.result import Leg, LegKind, Target
 from flexifly.mission.route import (
@@ -40,6 +40,7 @@ from flexifly.mission.route import (
     time_matrix,
     tour_cost,
 )
+from flexifly.sim.layouts import builtin_layouts
 from flexifly.world.quantities import Quantity
 from flexifly.world.world import World
 

@@ -1,6 +1,6 @@
 """Per-trial records and the seed's aggregate metrics over them.
 
-A trial is scored by :func:`flexifly.assistant.truth.score` (true/false positives and negatives per leg, ``correct``
+A trial is scored by :func:`flexifly.sim.truth.score` (true/false positives and negatives per leg, ``correct``
 per leg and for the whole trial, with the seed's definitions). Here the counts are summed per scenario and system:
 precision = tp / (tp + fp), recall = tp / (tp + fn), F1 their harmonic mean (0 when a ratio is undefined, as
 scikit-learn's ``zero_division=0``), accuracy = the fraction of correct trials. Class and overall averages are macro

@@ -99,8 +99,8 @@ def measure_mosaic(
     masks (``snapshot``: the same mosaic and masks this would compute, as its systems saw them), so that only the
     region proposals and questions are done again; their render and segmentation times are then not counted."""
     from flexifly.assistant.perception import Perception
-    from flexifly.assistant.space import SimSpace
     from flexifly.models.vision import GENERAL_PROMPT, question_for
+    from flexifly.sim.space import SimSpace
     from flexifly.vision.regions import REGION_METHODS, propose_regions
     from flexifly.vision.segmentation import mask_set
     from flexifly.world.generator import make_trial
@@ -111,7 +111,7 @@ def measure_mosaic(
     if trial is None:
         trial = make_trial(task, tseed, "office", "natural")  # the bench's headline trials
     space = SimSpace.build(trial.world, tseed)  # as the assistant's Session does, with the trial's seed
-    perc = Perception(trial.world, space.cameras, seed=tseed)
+    perc = Perception(space.plan, space.cameras, sim=space.sim, seed=tseed)
     reused = snapshot is not None and snapshot.own_masks is not None
     snap = snapshot if reused else perc.snapshot()
     labels = snap.labels

@@ -26,7 +26,6 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from flexifly.assistant.truth import DROP_RADIUS_M
 from flexifly.bench.metrics import (
     LegScore,
     Performance,
@@ -44,6 +43,7 @@ from flexifly.bench.segmentation_sim import DEFAULT_MOSAICS, QUICK_MOSAICS, figu
 from flexifly.bench.segmentation_sim import run as run_segmentation
 from flexifly.bench.trials import ACTUATION, MIDMISSION, SENSING, default_workers, trial_seed
 from flexifly.errors import ConfigError, FlexiFlyError
+from flexifly.sim.truth import DROP_RADIUS_M
 from flexifly.world.generator import BINARY_TASKS, PROTOCOLS
 
 #: every scenario name the harness knows, in report order
@@ -135,9 +135,9 @@ PAYLOADS_NEEDED: dict[str, tuple[str, ...]] = {
 
 def rack_payloads(space: str) -> list[str]:
     """What the simulated station's actuators in ``space`` hold: the floor plan's ``actuator:PAYLOAD`` slots, and
-    the simulator's default loads for the others (as :class:`flexifly.assistant.space.SimSpace` loads them)."""
-    from flexifly.assistant.space import DEFAULT_PAYLOADS
+    the simulator's default loads for the others (as :class:`flexifly.sim.space.SimSpace` loads them)."""
     from flexifly.drone.station.base import slot_content
+    from flexifly.sim.space import DEFAULT_PAYLOADS
     from flexifly.world.scenario import load_scenario
 
     st = load_scenario(space).station
@@ -270,13 +270,13 @@ def _off_footprint_m(f: Any, x_m: float, y_m: float) -> float:
 
 
 def _run_system(trial: Any, seed: int, system: str, cache: dict) -> TrialRecord:
-    from flexifly.assistant.session import Session
+    from flexifly.sim.session import open_session
 
     truth = trial.truth
     answers: list[str] = []
     wall = 0.0
     while True:
-        session = Session(trial=trial, seed=seed, snapshots=cache)
+        session = open_session(trial=trial, seed=seed, snapshots=cache)
         drone = session.space.drone
         e0 = drone.energy_used_j()
         result = session.ask(truth.command, answers, system=system)

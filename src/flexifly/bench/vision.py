@@ -19,8 +19,8 @@ import numpy as np
 
 from flexifly.accel import HAVE_NUMBA
 from flexifly.assistant.perception import Perception
-from flexifly.assistant.space import SimSpace
 from flexifly.errors import ConfigError
+from flexifly.sim.space import SimSpace
 from flexifly.vision.regions import (
     ASPECT_MAX,
     ASPECT_MIN,
@@ -301,7 +301,8 @@ def segment_speed(seed: int = 0, quick: bool = False, out: Path | None = None) -
     warm()
     repeats = 2 if quick else 5
     trial = make_trial("find_phone", seed + 1, "office")
-    snap = Perception(trial.world, SimSpace.build(trial.world, seed + 1).cameras, seed=seed + 1).snapshot()
+    space = SimSpace.build(trial.world, seed + 1)
+    snap = Perception(space.plan, space.cameras, sim=space.sim, seed=seed + 1).snapshot()
     mosaic = snap.rgb()
     h, w = mosaic.shape[:2]
     s = max(h, w) / 800

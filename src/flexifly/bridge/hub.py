@@ -60,8 +60,7 @@ class StartableSink(Sink, Protocol):
 
 def floor_of(session: AssistantSession) -> tuple[list[Room], tuple[float, float] | None]:
     """The rooms (id, box in world metres) and the station's position from the session's floor plan."""
-    world = getattr(getattr(session, "space", None), "world", None) or getattr(session, "world", None)
-    scenario = getattr(world, "scenario", None)
+    scenario = getattr(getattr(session, "space", None), "plan", None)
     if scenario is None:
         return [], None
     rooms: list[Room] = [(r.id, (r.box[0], r.box[1], r.box[2], r.box[3])) for r in scenario.rooms]

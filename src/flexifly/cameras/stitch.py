@@ -32,6 +32,7 @@ from flexifly.cameras.base import Calibration, Frame, LabelInfo
 from flexifly.errors import ConfigError
 from flexifly.world.catalog import FURNITURE_KINDS
 from flexifly.world.model import Scenario
+from flexifly.world.plan import FloorPlan
 
 #: a floor coordinate (m) or pixel coordinate, of one point or an array of them
 _Coord = TypeVar("_Coord", float, NDArray[np.float64])
@@ -85,8 +86,9 @@ class SurfacePlan:
     clutter_m: float = CLUTTER_M
 
     @classmethod
-    def from_scenario(cls, scenario: Scenario) -> SurfacePlan:
-        """The furniture and rooms of a scenario (its objects move between trials and are not part of the plan)."""
+    def from_scenario(cls, scenario: Scenario | FloorPlan) -> SurfacePlan:
+        """The furniture and rooms of a scenario or floor plan (objects move between trials and are not part of the
+        plan)."""
         blocks = tuple(
             Block(
                 float(r.x0),

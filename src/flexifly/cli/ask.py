@@ -46,8 +46,9 @@ def ask(
     check_text(command, "the command")
     for a in answer:
         check_text(a, "--answer")
-    from flexifly.assistant.session import DeploymentConfig, Session
+    from flexifly.assistant.session import DeploymentConfig
     from flexifly.cli.deployment import load_deployment
+    from flexifly.sim.session import open_session
     from flexifly.store.base import open_store
 
     store = open_store(db) if db else None
@@ -55,7 +56,7 @@ def ask(
         config, scenario, seed = load_deployment(config_file, scenario, seed, 0.0)
     else:
         config = DeploymentConfig(llm=llm, vlm=vlm, detector=detector)
-    session = Session(scenario=scenario, seed=seed, store=store, config=config, stage=stage)
+    session = open_session(scenario=scenario, seed=seed, store=store, config=config, stage=stage)
     try:
         _ask(session, command, list(answer), system, out, as_json)
     finally:

@@ -175,13 +175,13 @@ def served_app() -> Iterator[tuple[Any, dict[str, str], Callable[[], None]]]:
     """The real app over a session on the simulated office and a throw-away store: (client, auth, settle)."""
     from fastapi.testclient import TestClient
 
-    from flexifly.assistant.session import Session
+    from flexifly.sim.session import open_session
     from flexifly.store import open_store
     from flexifly.web.app import create_app
 
     with tempfile.TemporaryDirectory() as tmp:
         store = open_store(f"sqlite:///{Path(tmp) / 'fuzz.db'}")
-        app = create_app(Session("office", seed=0, store=store), store)
+        app = create_app(open_session("office", seed=0, store=store), store)
         _, token = app.state.tokens.create("fuzz")
         client = TestClient(
             app, client=("127.0.0.1", 1), base_url="http://localhost", raise_server_exceptions=False

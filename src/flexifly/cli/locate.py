@@ -32,7 +32,7 @@ def locate(
     import cv2
 
     from flexifly.assistant.perception import Perception
-    from flexifly.assistant.space import SimSpace
+    from flexifly.sim.space import SimSpace
     from flexifly.world import World
     from flexifly.world.catalog import OBJECT_CLASSES
     from flexifly.world.generator import make_find_trial
@@ -45,7 +45,9 @@ def locate(
     else:
         world = World.load(scenario)
     space = SimSpace.build(world, seed)
-    perception = Perception(world, space.cameras, vlm=vlm, detector=detector, k=k, seed=seed)
+    perception = Perception(
+        space.plan, space.cameras, sim=space.sim, vlm=vlm, detector=detector, k=k, seed=seed
+    )
     snap = perception.snapshot()
     places = perception.locate(snap, [label], method)
     regions = perception.regions(snap, method)

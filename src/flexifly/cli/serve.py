@@ -92,7 +92,8 @@ def serve(
         import fastapi  # noqa: F401
     except ImportError:
         raise MissingExtraError("flexifly serve", "web", "fastapi") from None
-    from flexifly.assistant.session import DeploymentConfig, Session
+    from flexifly.assistant.session import DeploymentConfig
+    from flexifly.sim.session import open_session
     from flexifly.store import open_store
     from flexifly.web.app import WebSettings, create_app
 
@@ -119,7 +120,7 @@ def serve(
     deployment = deployment or DeploymentConfig(sim_pace=WATCHABLE_SIM_PACE)
     if sim_speed is not None:
         deployment = dataclasses.replace(deployment, sim_pace=sim_speed)
-    session = Session(scenario=scenario, seed=seed, store=store, config=deployment)
+    session = open_session(scenario=scenario, seed=seed, store=store, config=deployment)
     loopback = host in LOOPBACK
     settings = WebSettings(
         open_loopback_reads=open_reads,

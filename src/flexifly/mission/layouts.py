@@ -29,9 +29,7 @@ from flexifly.drone.params import DEFAULT_PARAMS
 from flexifly.errors import ScenarioError
 from flexifly.mission.route import XYZ, Rect
 from flexifly.world.catalog import FURNITURE_KINDS
-from flexifly.world.model import Scenario
-from flexifly.world.scenario import builtin_names, load_scenario
-from flexifly.world.world import World
+from flexifly.world.plan import OCCUPIED_RADIUS_M, FloorPlan
 
 # Numbers the assistant's task handlers (flexifly.assistant.tasks, a layer above) use too: defined once, here.
 SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
@@ -70,7 +68,7 @@ class TaskLayout:
         return f"{self.scenario}/{self.family.value}"
 
 
-def _near_no_fly(sc: Scenario, x_m: float, y_m: float, margin_m: float) -> bool:
+def _near_no_fly(sc: FloorPlan, x_m: float, y_m: float, margin_m: float) -> bool:
     return any(
         z.box[0] - margin_m <= x_m <= z.box[2] + margin_m
         and z.box[1] - margin_m <= y_m <= z.box[3] + margin_m
@@ -78,13 +76,14 @@ def _near_no_fly(sc: Scenario, x_m: float, y_m: float, margin_m: float) -> bool:
     )
 
 
-def seat_points(world: World) -> list[XYZ]:
-    """Sensing points above every free seat (m; nobody sits there)."""
-    sc = world.scenario
+def seat_points(plan: FloorPlan, taken_xy: Sequence[tuple[float, float]] = ()) -> list[XYZ]:
+    """Sensing points above every free seat (m): nobody sits within OCCUPIED_RADIUS_M of it (``taken_xy``, where
+    people sit, m)."""
     return [
         (f.center[0], f.center[1], f.top_m + SEAT_HEAD_M)
-        for f in world.free_seats()
-        if not _near_no_fly(sc, f.center[0], f.center[1], FIXTURE_NO_FLY_MARGIN_M)
+        for f in plan.seats()
+        if all(math.hypot(f.center[0] - x, f.center[1] - y) >= OCCUPIED_RADIUS_M for x, y in taken_xy)
+        and not _near_no_fly(plan, f.center[0], f.center[1], FIXTURE_NO_FLY_MARGIN_M)
     ]
 
 
@@ -100,14 +99,14 @@ class SurfaceTile:
     area_m2: float
 
 
-def surface_tile_views(world: World, kinds: Sequence[str] = ()) -> list[SurfaceTile]:
+def surface_tile_views(plan: FloorPlan, kinds: Sequence[str] = ()) -> list[SurfaceTile]:
     """Close-up viewpoints covering every searchable surface (only those of ``kinds`` when given), in floor-plan
     order, one per close-up footprint (stepped TILE_OVERLAP of it), none inside a no-fly zone."""
     cam = DEFAULT_PARAMS.camera
     fw = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.hfov_deg) / 2)
     fh = 2 * SEARCH_HEIGHT_M * math.tan(math.radians(cam.vfov_deg) / 2)
     tiles: list[SurfaceTile] = []
-    for f in world.scenario.furniture:
+    for f in plan.furniture:
         if (
             not FURNITURE_KINDS[f.kind].surface
             or f.top_m > MAX_SURFACE_TOP_M
@@ -123,14 +122,14 @@ def surface_tile_views(world: World, kinds: Sequence[str] = ()) -> list[SurfaceT
                 x = r.x0 + (i + 0.5) * (r.x1 - r.x0) / nx
                 y = r.y0 + (j + 0.5) * (r.y1 - r.y0) / ny
                 z = f.top_m + SEARCH_HEIGHT_M
-                if not world.in_no_fly(x, y, z):
+                if not plan.in_no_fly(x, y, z):
                     tiles.append(SurfaceTile(f"search:{f.id}:{i}{j}", x, y, z, area))
     return tiles
 
 
-def surface_tiles(world: World) -> list[XYZ]:
+def surface_tiles(plan: FloorPlan) -> list[XYZ]:
     """The points (m) of :func:`surface_tile_views` over every searchable surface."""
-    return [(t.x_m, t.y_m, t.z_m) for t in surface_tile_views(world)]
+    return [(t.x_m, t.y_m, t.z_m) for t in surface_tile_views(plan)]
 
 
 #: an ambient reference this far from every watched place: a source's near field falls as e^(-r/L)/r
@@ -141,19 +140,19 @@ PAD_CLEARANCE_M = 0.8
 
 
 def reference_point(
-    world: World, places: Sequence[XYZ], z_m: float, pad_xy: tuple[float, float] | None = None
+    plan: FloorPlan, places: Sequence[XYZ], z_m: float, pad_xy: tuple[float, float] | None = None
 ) -> XYZ:
     """The ambient reference of a patrol or state check (m): the free 7 x 6 grid point at least
     :data:`REFERENCE_CLEARANCE_M` from every watched place (and :data:`PAD_CLEARANCE_M` from the pad) that adds the
     least flying to the trip from the pad (``pad_xy``; default the scenario's station) to the places; without one
     that far, the point farthest from them."""
-    b = world.scenario.bounds
-    if pad_xy is None and world.scenario.station is not None:
-        pad_xy = (world.scenario.station.at[0], world.scenario.station.at[1])
+    b = plan.bounds
+    if pad_xy is None and plan.station is not None:
+        pad_xy = (plan.station.at[0], plan.station.at[1])
     best, best_key = None, (1, 0.0)
     for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7):
         for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6):
-            if world.surface_height_m(float(x), float(y)) > 0 or world.in_no_fly(float(x), float(y), z_m):
+            if plan.surface_height_m(float(x), float(y)) > 0 or plan.in_no_fly(float(x), float(y), z_m):
                 continue
             if pad_xy is not None and math.dist(pad_xy, (x, y)) < PAD_CLEARANCE_M:
                 continue
@@ -174,9 +173,9 @@ def reference_point(
     return (best[0], best[1], z_m)
 
 
-def patrol_points(world: World) -> list[XYZ]:
+def patrol_points(plan: FloorPlan) -> list[XYZ]:
     """A spill patrol's sensing points (m): the watched surfaces, then the ambient reference."""
-    sc = world.scenario
+    sc = plan
     places = [
         (f.center[0], f.center[1], f.top_m + SPILL_ABOVE_SURFACE_M)
         for f in sc.furniture
@@ -185,28 +184,24 @@ def patrol_points(world: World) -> list[XYZ]:
     ][:MAX_PATROL_POINTS]
     if not places:
         return []
-    return [*places, reference_point(world, places, places[0][2])]
+    return [*places, reference_point(plan, places, places[0][2])]
 
 
-def scenario_layouts(scenario: str | Scenario, cruise_z_m: float = CRUISE_Z_M) -> list[TaskLayout]:
-    """The seats, surfaces and patrol candidate sets of one scenario (a built-in name, a YAML path or a model)."""
-    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-    if sc.station is None:
-        raise ScenarioError(f"scenario '{sc.name}' has no ground station; routes start and end there")
-    world = World(sc)
-    start = (sc.station.at[0], sc.station.at[1], cruise_z_m)
-    no_fly = tuple(z.box for z in sc.no_fly)
+def plan_layouts(
+    plan: FloorPlan, taken_xy: Sequence[tuple[float, float]] = (), cruise_z_m: float = CRUISE_Z_M
+) -> list[TaskLayout]:
+    """The seats, surfaces and patrol candidate sets of one floor plan; ``taken_xy`` where people sit (m; their
+    seats are not candidates)."""
+    if plan.station is None:
+        raise ScenarioError(f"scenario '{plan.name}' has no ground station; routes start and end there")
+    start = (plan.station.at[0], plan.station.at[1], cruise_z_m)
+    no_fly = tuple(z.box for z in plan.no_fly)
     out = []
     for family, points in (
-        (LayoutFamily.SEATS, seat_points(world)),
-        (LayoutFamily.SURFACES, surface_tiles(world)),
-        (LayoutFamily.PATROL, patrol_points(world)),
+        (LayoutFamily.SEATS, seat_points(plan, taken_xy)),
+        (LayoutFamily.SURFACES, surface_tiles(plan)),
+        (LayoutFamily.PATROL, patrol_points(plan)),
     ):
-        kept = tuple(p for p in points if not _near_no_fly(sc, p[0], p[1], FLY_NO_FLY_MARGIN_M))
-        out.append(TaskLayout(sc.name, family, start, kept, no_fly))
+        kept = tuple(p for p in points if not _near_no_fly(plan, p[0], p[1], FLY_NO_FLY_MARGIN_M))
+        out.append(TaskLayout(plan.name, family, start, kept, no_fly))
     return out
-
-
-def builtin_layouts(cruise_z_m: float = CRUISE_Z_M) -> list[TaskLayout]:
-    """Every built-in scenario's candidate sets (office, home, lab)."""
-    return [lay for name in builtin_names() for lay in scenario_layouts(name, cruise_z_m)]

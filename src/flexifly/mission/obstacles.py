@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from flexifly.errors import ConfigError
-from flexifly.world.model import Scenario
+from flexifly.world.plan import FloorPlan
 
 #: horizontal margin around an obstacle's footprint (m): the no-fly inflation the planner uses (0.3 m), which
 #: covers the drone's half-span (~0.12 m), the seed's localisation error (median 3.3 cm) and tracking overshoot
@@ -54,16 +54,16 @@ class Obstacle:
             raise ConfigError(f"obstacle footprint must have x0 < x1 and y0 < y1; got {self}")
 
 
-def scenario_obstacles(scenario: Scenario) -> tuple[Obstacle, ...]:
-    """The furniture and the people of ``scenario`` as obstacles (people where they are in the scenario)."""
+def plan_obstacles(plan: FloorPlan, people: Sequence[tuple[float, float, str]] = ()) -> tuple[Obstacle, ...]:
+    """The furniture of ``plan`` as obstacles, and ``people`` (x m, y m, posture) where someone saw them: the floor
+    plan does not say where anyone is."""
     out = [
         Obstacle(f.rect.x0, f.rect.y0, f.rect.x1, f.rect.y1, f.top_m, f"furniture {f.id}")
-        for f in scenario.furniture
+        for f in plan.furniture
     ]
     h = PERSON_SIDE_M / 2
-    for p in scenario.people:
-        x, y = p.at
-        out.append(Obstacle(x - h, y - h, x + h, y + h, PERSON_TOP_M.get(p.posture, 2.2), f"person {p.id}"))
+    for i, (x, y, posture) in enumerate(people):
+        out.append(Obstacle(x - h, y - h, x + h, y + h, PERSON_TOP_M.get(posture, 2.2), f"person {i}"))
     return tuple(out)
 
 

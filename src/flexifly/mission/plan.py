@@ -312,7 +312,7 @@ def plan_mission(
     ``open_end``: the mission's last sortie takes the shortest way to its last point rather than the shortest
     round trip (for an executor that parks there and answers before flying back; see :func:`split_sorties`).
 
-    ``obstacles`` (e.g. :func:`~flexifly.mission.obstacles.scenario_obstacles`) lets the executor fly straight
+    ``obstacles`` (e.g. :func:`~flexifly.mission.obstacles.plan_obstacles`) lets the executor fly straight
     between points below the cruise height when the segment clears them; None keeps the cruise-height rule."""
     if not legs:
         raise ConfigError("a mission needs at least one leg")

@@ -659,14 +659,16 @@ class _Api:
     def map(self) -> MapOut:
         """Geometry of the space as it is now (a simulated session stages a new trial per command) and the
         metre -> pixel mapping of the plan image (its size is measured once)."""
-        world = getattr(getattr(self.session, "space", None), "world", None) or getattr(
-            self.session, "world", None
-        )
-        if world is None:
-            from flexifly.world import World
+        plan = getattr(getattr(self.session, "space", None), "plan", None)
+        if plan is None:
+            from flexifly.world.plan import FloorPlan
+            from flexifly.world.scenario import load_scenario
 
-            world = World.load(self.session.state().scenario)
-        sc = world.scenario
+            plan = FloorPlan.from_scenario(load_scenario(self.session.state().scenario))
+        # the people where they are: the simulator's truth, for the person watching a simulation (none on devices)
+        world = getattr(getattr(self.session, "stager", None), "world", None)
+        people = list(world.scenario.people) if world is not None else []
+        sc = plan
         b = sc.bounds
         if self._plan_size is None:
             self._plan_size = png_size(self.session.render_plan_png(None))
@@ -687,7 +689,7 @@ class _Api:
                 {"id": f.id, "kind": f.kind, "box": [f.rect.x0, f.rect.y0, f.rect.x1, f.rect.y1]}
                 for f in sc.furniture
             ],
-            people=[{"id": p.id, "x_m": p.at[0], "y_m": p.at[1], "posture": p.posture} for p in sc.people],
+            people=[{"id": p.id, "x_m": p.at[0], "y_m": p.at[1], "posture": p.posture} for p in people],
             station=(
                 {"x_m": sc.station.at[0], "y_m": sc.station.at[1], "pad": sc.station.pad}
                 if sc.station is not None

@@ -1,11 +1,11 @@
-"""Top-down plan of a scenario: rooms, furniture, objects, people, station, cameras' footprints and a field heat map.
+"""Top-down plan of a simulated scenario: its floor plan (:mod:`.planview`) with the objects, people and sources
+where they are, and a field heat map (simulator truth: the picture the person watching a simulation sees).
 
 Deterministic: the same world and time give the same pixels (OpenCV drawing, no randomness, PNG encoding fixed).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -13,34 +13,24 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flexifly.errors import ConfigError
-from flexifly.world.catalog import FURNITURE_KINDS, OBJECT_CLASSES
-from flexifly.world.geometry import footprint_m
-from flexifly.world.model import Opening, Room
+from flexifly.world.catalog import OBJECT_CLASSES
+from flexifly.world.plan import FloorPlan
+from flexifly.world.planview import (
+    _FONT,
+    LEGEND_W_PX,
+    PlanView,
+    draw_cameras,
+    draw_furniture,
+    draw_no_fly,
+    draw_room_floors,
+    draw_station,
+    draw_walls,
+    plan_canvas,
+)
 from flexifly.world.quantities import UNITS, Quantity
 from flexifly.world.world import World
 
 _ASCII_UNITS = {"°C": "degC", "% RH": "%RH", "lux": "lux", "µg/m³": "ug/m3", "ppm": "ppm"}
-_FONT = cv2.FONT_HERSHEY_SIMPLEX
-_CAM_COLORS = [(200, 120, 0), (0, 140, 220), (150, 0, 150), (0, 150, 60), (90, 90, 200), (120, 120, 0)]
-
-
-@dataclass(frozen=True)
-class PlanView:
-    """Mapping between world metres and plan pixels: ``px = margin + (x - x0) * scale`` (y flipped: north up)."""
-
-    x0_m: float
-    y1_m: float
-    scale_px_per_m: float
-    margin_px: int
-
-    def px(self, x_m: float, y_m: float) -> tuple[int, int]:
-        return (
-            round(self.margin_px + (x_m - self.x0_m) * self.scale_px_per_m),
-            round(self.margin_px + (self.y1_m - y_m) * self.scale_px_per_m),
-        )
-
-    def pts(self, xy_m: NDArray[np.float64]) -> NDArray[np.int32]:
-        return np.array([self.px(float(x), float(y)) for x, y in xy_m], dtype=np.int32)
 
 
 def render_plan(
@@ -52,31 +42,15 @@ def render_plan(
 ) -> NDArray[np.uint8]:
     """BGR image of the plan at simulated time ``t_s``; with ``field``, that quantity at ``field_height_m`` as colour."""
     sc = world.scenario
-    b = sc.bounds
-    margin = 40
-    legend_w = 230
-    view = PlanView(b.x0, b.y1, scale_px_per_m, margin)
-    w_px = round((b.x1 - b.x0) * scale_px_per_m) + 2 * margin + legend_w
-    h_px = round((b.y1 - b.y0) * scale_px_per_m) + 2 * margin
-    img = np.full((h_px, w_px, 3), 255, np.uint8)
+    plan = FloorPlan.from_scenario(sc)
+    img, view = plan_canvas(plan, scale_px_per_m)
+    w_px = img.shape[1]
 
-    for room in sc.rooms:
-        cv2.rectangle(
-            img, view.px(room.box[0], room.box[3]), view.px(room.box[2], room.box[1]), (236, 236, 236), -1
-        )
+    draw_room_floors(img, view, plan)
     if field is not None:
-        _draw_field(img, world, view, field, field_height_m, t_s, w_px - legend_w + 10)
-    for zone in sc.no_fly:
-        _hatch(img, view.px(zone.box[0], zone.box[3]), view.px(zone.box[2], zone.box[1]))
-    for f in sc.furniture:
-        r = f.rect
-        color = FURNITURE_KINDS[f.kind].color_bgr
-        p0, p1 = view.px(r.x0, r.y1), view.px(r.x1, r.y0)
-        overlay = img.copy()
-        cv2.rectangle(overlay, p0, p1, color, -1)
-        cv2.addWeighted(overlay, 0.55, img, 0.45, 0, dst=img)
-        cv2.rectangle(img, p0, p1, (60, 60, 60), 1)
-        cv2.putText(img, f.id, (p0[0] + 2, p0[1] + 11), _FONT, 0.32, (20, 20, 20), 1, cv2.LINE_AA)
+        _draw_field(img, world, view, field, field_height_m, t_s, w_px - LEGEND_W_PX + 10)
+    draw_no_fly(img, view, plan)
+    draw_furniture(img, view, plan)
     for o in world.objects_at(t_s):
         w, d, _ = o.dims_m
         x, y = o.at
@@ -102,39 +76,10 @@ def render_plan(
         cv2.putText(
             img, f"{p.id} ({p.posture})", (c[0] + rad + 2, c[1] + 4), _FONT, 0.33, (0, 0, 0), 1, cv2.LINE_AA
         )
-    if sc.station is not None:
-        st = sc.station
-        half = 0.3
-        cv2.rectangle(
-            img,
-            view.px(st.at[0] - half, st.at[1] + half),
-            view.px(st.at[0] + half, st.at[1] - half),
-            (0, 90, 0),
-            2,
-        )
-        cv2.circle(img, view.px(*st.at), int(0.18 * scale_px_per_m), (0, 90, 0), 1, cv2.LINE_AA)
-        label = f"station ({st.pad})"
-        cv2.putText(
-            img,
-            label,
-            view.px(st.at[0] - half, st.at[1] - half - 0.18),
-            _FONT,
-            0.35,
-            (0, 90, 0),
-            1,
-            cv2.LINE_AA,
-        )
-    for i, cam in enumerate(sc.cameras):
-        color = _CAM_COLORS[i % len(_CAM_COLORS)]
-        poly = footprint_m(cam, 0.0)
-        if np.isfinite(poly).all():
-            cv2.polylines(img, [view.pts(poly)], True, color, 1, cv2.LINE_AA)
-        c = view.px(cam.at[0], cam.at[1])
-        cv2.drawMarker(img, c, color, cv2.MARKER_TRIANGLE_UP, 14, 2, cv2.LINE_AA)
-        cv2.putText(img, cam.id, (c[0] + 8, c[1] - 6), _FONT, 0.38, color, 1, cv2.LINE_AA)
-    for room in sc.rooms:
-        _draw_walls(img, view, room)
-    _legend(img, world, w_px - legend_w + 10, field, t_s)
+    draw_station(img, view, plan, scale_px_per_m)
+    draw_cameras(img, view, plan)
+    draw_walls(img, view, plan)
+    _legend(img, world, w_px - LEGEND_W_PX + 10, field, t_s)
     return img
 
 
@@ -202,42 +147,6 @@ def _draw_field(
     cv2.putText(
         img, f"{fmt(lo)} {unit}", (legend_x + 24, bar_top + bar_h), _FONT, 0.38, (0, 0, 0), 1, cv2.LINE_AA
     )
-
-
-def _draw_walls(img: NDArray[np.uint8], view: PlanView, room: Room) -> None:
-    x0, y0, x1, y1 = room.box
-    walls = {
-        "south": ((x0, y0), (x1, y0)),
-        "north": ((x0, y1), (x1, y1)),
-        "west": ((x0, y0), (x0, y1)),
-        "east": ((x1, y0), (x1, y1)),
-    }
-    for a, b in walls.values():
-        cv2.line(img, view.px(*a), view.px(*b), (30, 30, 30), 3)
-
-    def seg(o: Opening, color: tuple[int, int, int], thick: int) -> None:
-        (ax, ay), _ = walls[o.wall]
-        if o.wall in ("north", "south"):
-            p, q = (o.from_m, ay), (o.to_m, ay)
-        else:
-            p, q = (ax, o.from_m), (ax, o.to_m)
-        cv2.line(img, view.px(*p), view.px(*q), color, thick)
-
-    for win in room.windows:
-        seg(win, (235, 190, 90), 5)
-    for door in room.doors:
-        seg(door, (255, 255, 255), 5)
-
-
-def _hatch(img: NDArray[np.uint8], p0: tuple[int, int], p1: tuple[int, int]) -> None:
-    x0, y0 = p0
-    x1, y1 = p1
-    cv2.rectangle(img, p0, p1, (0, 0, 180), 1)
-    for k in range(x0 - (y1 - y0), x1, 8):
-        a = (max(k, x0), y0 + max(0, x0 - k))
-        b = (min(k + (y1 - y0), x1), y0 + min(y1 - y0, x1 - k))
-        if a[0] < b[0]:
-            cv2.line(img, a, b, (120, 120, 220), 1)
 
 
 def _legend(img: NDArray[np.uint8], world: World, x: int, field: Quantity | None, t_s: float) -> None:

@@ -1,4 +1,5 @@
-"""A loaded world: the scenario plus its fields, with the geometric queries other layers need."""
+"""A loaded world: the scenario plus its fields, with the geometric queries the simulator needs (simulator truth:
+the assistant, mission and vision layers get a :class:`~flexifly.world.plan.FloorPlan` instead)."""
 
 from __future__ import annotations
 
@@ -11,12 +12,9 @@ from numpy.typing import NDArray
 
 from flexifly.world.fields import FieldModel
 from flexifly.world.model import Furniture, Scenario, WorldObject
+from flexifly.world.plan import OCCUPIED_RADIUS_M
 from flexifly.world.quantities import Quantity
 from flexifly.world.scenario import load_scenario
-
-#: a seat is taken when a sitting person is this close to its centre (m): a chair is 0.5 x 0.5 m and a seated
-#: body's centre lies within ~0.3 m of it; the cameras locate people to ~0.15 m
-OCCUPIED_RADIUS_M = 0.5
 
 
 class World:

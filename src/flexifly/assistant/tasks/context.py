@@ -24,7 +24,7 @@ from flexifly.assistant.tasks.places import PLAN_MERGE_RADIUS_M, fixtures, furni
 from flexifly.drone.station.base import PendingSwap, serves
 from flexifly.errors import HardwareError
 from flexifly.mission.executor import MissionExecutor
-from flexifly.mission.obstacles import scenario_obstacles
+from flexifly.mission.obstacles import plan_obstacles
 from flexifly.mission.plan import MissionPlan, plan_mission
 from flexifly.mission.result import (
     FaultKind,
@@ -229,7 +229,7 @@ class LegContext:
             self.space.pad,
             attached,
             no_fly=self.space.no_fly,
-            obstacles=scenario_obstacles(self.space.world.scenario),
+            obstacles=plan_obstacles(self.space.plan),
             open_end=park and self.last_leg,
         )
 
@@ -409,7 +409,7 @@ def one_sortie_prefix(ctx: LegContext, targets: Sequence[Target], q: Quantity) -
             ctx.space.pad,
             None,
             no_fly=ctx.space.no_fly,
-            obstacles=scenario_obstacles(ctx.space.world.scenario),
+            obstacles=plan_obstacles(ctx.space.plan),
         )
         if sum(len(st.sorties) for st in plan.stages) <= 1:
             break

@@ -92,7 +92,7 @@ def confirmed(ctx: LegContext, places: Sequence[Place], target: str) -> list[Pla
     if snap is None:
         return list(places)
     if target.startswith("person") and snap.frames:  # people were read on the floor-plane mosaic
-        snap = snap.standing(ctx.space.world)
+        snap = snap.standing(ctx.space.plan, ctx.space.sim)
     image = snap.rgb()
     return [
         p

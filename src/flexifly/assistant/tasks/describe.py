@@ -33,7 +33,7 @@ MAX_LISTED = 6  # surfaces listed one by one in the answer; the rest are counted
 
 def _kinds(ctx: LegContext, label: str) -> str | None:
     """The floor-plan furniture kind ``label`` names ("kitchen counter" is a counter), None when the plan has none."""
-    kinds = {f.kind for f in ctx.space.world.scenario.furniture}
+    kinds = {f.kind for f in ctx.space.plan.furniture}
     for cand in (label.replace(" ", "_"), label.split()[-1] if label.split() else ""):
         if cand in kinds:
             return cand
@@ -72,7 +72,7 @@ def _from_closeups(
     kinds = sorted({f.kind for f in items})
     ids = {f.id for f in items}
     tiles = [t for t, _ in surface_views(ctx, kinds) if t.id.split(":")[1] in ids]
-    furniture = {f.kind for f in ctx.space.world.scenario.furniture}
+    furniture = {f.kind for f in ctx.space.plan.furniture}
     named: dict[str, list[str]] = {f.id: [] for f in items}
     evidence: list[CandidateEvidence] = []
 
@@ -107,7 +107,7 @@ def _from_ceiling(ctx: LegContext, items: Sequence[Furniture]) -> dict[str, list
     if ctx.snapshot is None:
         ctx.snapshot = ctx.perception.snapshot()
     fmap, labels = ctx.snapshot.floor_map, ctx.snapshot.labels
-    furniture = {f.kind for f in ctx.space.world.scenario.furniture}
+    furniture = {f.kind for f in ctx.space.plan.furniture}
     h, w = fmap.image.shape[:2]
     out: dict[str, list[str]] = {}
     for f in items:
@@ -195,7 +195,7 @@ def _whole_view(ctx: LegContext, index: int) -> LegOutcome:
         ctx.snapshot = ctx.perception.snapshot()
     snap = ctx.snapshot
     regions = ctx.perception.regions(snap, METHOD_BY_SYSTEM[ctx.system])
-    furniture = {f.kind for f in ctx.space.world.scenario.furniture}
+    furniture = {f.kind for f in ctx.space.plan.furniture}
     seen: list[str] = []
     for r in regions:
         x0, y0, x1, y1 = (int(v) for v in r.box)
@@ -218,13 +218,13 @@ def describe(ctx: LegContext, index: int, leg: Leg, how: Describer) -> LegOutcom
         return cannot
     if not leg.targets:
         return _whole_view(ctx, index)
-    furniture = ctx.space.world.scenario.furniture
+    furniture = ctx.space.plan.furniture
     items: list[Furniture] = []
     missing: list[str] = []
     for t in leg.targets:
         one = [f for f in furniture if f.id == t.label.replace(" ", "")]  # "bench 2" is the item bench2
         kind = _kinds(ctx, t.label)
-        rooms = [r for r in ctx.space.world.scenario.rooms if room_matches(r, t.label)]
+        rooms = [r for r in ctx.space.plan.rooms if room_matches(r, t.label)]
         if one:
             items += [f for f in one if f not in items]
         elif kind is None and rooms:  # "what is in the living room?": every item of furniture in it

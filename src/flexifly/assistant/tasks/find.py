@@ -124,7 +124,7 @@ class DroneFind:
         # the named ones: "is my phone on the desk?"), in the order that finds the target soonest on average; it ends
         # as soon as a close-up confirms it
         named = {t.label.replace(" ", "_") for t in leg.targets[1:] if t.kind is TargetKind.PLACE}
-        furniture = ctx.space.world.scenario.furniture
+        furniture = ctx.space.plan.furniture
         ids = {t.label.replace(" ", "") for t in leg.targets[1:]} & {f.id for f in furniture}  # "desk 2"
         kinds = sorted(named & {f.kind for f in furniture} | {f.kind for f in furniture if f.id in ids})
         tiles = surface_views(ctx, kinds)

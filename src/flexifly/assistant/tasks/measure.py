@@ -137,7 +137,7 @@ def area_points(
 ) -> list[tuple[float, float]]:
     """Reading points spread over ``box`` (x0, y0, x1, y1 m: a room, or the kitchen corner of an open-plan
     office), one per ROOM_SPACING_M square, each moved to the nearest free air inside a room."""
-    world = ctx.space.world
+    plan = ctx.space.plan
     pad = getattr(ctx.space, "pad", None)
     x0, y0, x1, y1 = box
     nx = max(1, int((x1 - x0) / ROOM_SPACING_M + 0.5))
@@ -148,7 +148,7 @@ def area_points(
             x0 + WALL_MARGIN_M <= x <= x1 - WALL_MARGIN_M and y0 + WALL_MARGIN_M <= y <= y1 - WALL_MARGIN_M
         ):
             return False
-        if near_no_fly(ctx, x, y, NO_FLY_MARGIN_M) or world.scenario.room_of(x, y) is None:
+        if near_no_fly(ctx, x, y, NO_FLY_MARGIN_M) or plan.room_of(x, y) is None:
             return False
         if any(math.hypot(x - p.x_m, y - p.y_m) < PERSON_CLEARANCE_M for p in people):
             return False
@@ -156,7 +156,7 @@ def area_points(
             return False  # not over the station: the air there is the drone's own take-off wash
         return all(
             not f.rect.contains(x, y) or f.top_m <= ROOM_SENSE_HEIGHT_M - FURNITURE_CLEARANCE_M
-            for f in world.scenario.furniture
+            for f in plan.furniture
         )
 
     out = []
@@ -183,8 +183,8 @@ def _target(name: str, x: float, y: float, z: float) -> Target:
 
 def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
     """Where ``leg`` reads, one group per place asked about, and what it could not find (sentences)."""
-    world = ctx.space.world
-    rooms = list(world.scenario.rooms)
+    plan = ctx.space.plan
+    rooms = list(plan.rooms)
     named_rooms: list[Room] = [] if leg.targets else rooms  # nothing named: every room
     others = []
     for t in leg.targets:
@@ -482,7 +482,7 @@ def compares_rooms(leg: Leg) -> bool:
 def rooms(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Reader) -> list[LegOutcome]:
     """Which room is warmest / brightest / ...: every room's air is read as for a measurement and the rooms are
     ranked by their mean (several criteria: by the summed z-scores, as for spots)."""
-    rooms = list(ctx.space.world.scenario.rooms)
+    rooms = list(ctx.space.plan.rooms)
     labels = [t.label for t in legs[0][1].targets]
     if labels != [lx.ROOMS_TARGET]:  # the rooms named, those this space has
         rooms = [r for r in rooms if any(room_matches(r, n) for n in labels)]

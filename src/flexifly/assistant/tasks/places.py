@@ -23,7 +23,7 @@ from flexifly.assistant.tasks.words import item_name
 from flexifly.mission.layouts import SEAT_HEAD_M, reference_point, surface_tile_views
 from flexifly.mission.result import Target
 from flexifly.world.model import Furniture, NoFlyZone, Room
-from flexifly.world.world import OCCUPIED_RADIUS_M
+from flexifly.world.plan import OCCUPIED_RADIUS_M
 
 AREA_MARGIN_M = 1.0  # a room made of fixtures (an office's kitchen corner) is the floor this far around them
 NO_FLY_MARGIN_M = 0.35  # keep targets this far from no-fly zones (the route planner inflates them by 0.3 m)
@@ -63,7 +63,7 @@ def reference_target(ctx: HasSpace, places: Sequence[Place], z_m: float) -> Targ
     """An ambient reference clear of every candidate and close to the drone's way (see ``reference_point``)."""
     pad = getattr(ctx.space, "pad", None)
     x, y, z = reference_point(
-        ctx.space.world, [(p.x_m, p.y_m, p.z_m) for p in places], z_m, (pad.x_m, pad.y_m) if pad else None
+        ctx.space.plan, [(p.x_m, p.y_m, p.z_m) for p in places], z_m, (pad.x_m, pad.y_m) if pad else None
     )
     return Target("ambient", x, y, z)
 
@@ -73,15 +73,15 @@ def light_references(ctx: HasSpace, place: Place, z_m: float) -> list[Target]:
     (a free pair of opposite directions, else one free point): daylight changes over metres (a window, a sunbeam),
     a lamp's own light falls off as 1/d^2, so nearby points on both sides show the daylight at the lamp and not
     the lamp. Empty when no point around it is free (the far reference is used)."""
-    world = ctx.space.world
-    room = world.scenario.room_of(place.x_m, place.y_m)
+    plan = ctx.space.plan
+    room = plan.room_of(place.x_m, place.y_m)
     r = LIGHT_REFERENCE_M
 
     def free(a: float) -> Target | None:
         x, y = place.x_m + r * math.cos(a), place.y_m + r * math.sin(a)
-        if room is None or world.scenario.room_of(x, y) is not room or near_no_fly(ctx, x, y):
+        if room is None or plan.room_of(x, y) is not room or near_no_fly(ctx, x, y):
             return None
-        z = max(z_m, world.surface_height_m(x, y) + REFERENCE_CLEARANCE_M)  # over a desk: 0.3 m above its top
+        z = max(z_m, plan.surface_height_m(x, y) + REFERENCE_CLEARANCE_M)  # over a desk: 0.3 m above its top
         return Target("ambient", x, y, z)
 
     angles = [k * math.pi / 4 for k in range(8)]
@@ -131,7 +131,7 @@ def named_furniture(ctx: HasSpace, labels: Sequence[str]) -> list[Furniture]:
     ids = {label.replace(" ", "") for label in labels}
     return [
         f
-        for f in ctx.space.world.scenario.furniture
+        for f in ctx.space.plan.furniture
         if f.kind in kinds or f.id in ids or item_name(f) in labels  # "coffee table 1" is ctable1
     ]
 
@@ -139,13 +139,13 @@ def named_furniture(ctx: HasSpace, labels: Sequence[str]) -> list[Furniture]:
 def where_words(ctx: HasSpace, x_m: float, y_m: float) -> str:
     """ "on desk 2", "on the sofa", "in the kitchen": where floor point (x, y) is, as a person says it ("" when
     neither an item nor a named room holds it)."""
-    furniture = ctx.space.world.scenario.furniture
+    furniture = ctx.space.plan.furniture
     under = [f for f in furniture if on_point(f, x_m, y_m)]
     if under:
         name = item_name(min(under, key=lambda f: f.rect.area), furniture)
         return f"on {name}" if name[-1:].isdigit() else f"on the {name}"
-    room = ctx.space.world.scenario.room_of(x_m, y_m)
-    if room is not None and len(ctx.space.world.scenario.rooms) > 1:
+    room = ctx.space.plan.room_of(x_m, y_m)
+    if room is not None and len(ctx.space.plan.rooms) > 1:
         return f"in the {ROOMS.get(room.id, room.id.replace('_', ' '))}"
     return ""
 
@@ -157,7 +157,7 @@ def on_point(f: Furniture, x_m: float, y_m: float, margin_m: float = 0.15) -> bo
 
 def no_fly_zone_at(ctx: HasSpace, x_m: float, y_m: float, margin_m: float = 0.0) -> NoFlyZone | None:
     """The no-fly zone whose footprint (grown by ``margin_m``) holds floor point (x, y), if any."""
-    for z in ctx.space.world.scenario.no_fly:
+    for z in ctx.space.plan.no_fly:
         x0, y0, x1, y1 = z.box
         if x0 - margin_m <= x_m <= x1 + margin_m and y0 - margin_m <= y_m <= y1 + margin_m:
             return z
@@ -173,7 +173,7 @@ def fixtures_area(ctx: HasSpace, label: str) -> tuple[float, float, float, float
     """The floor around the fixtures that make ``label`` a room ("the kitchen" of an open-plan office: its stove,
     counter and sink), AREA_MARGIN_M beyond them; None unless the space has two kinds of them outside any room of
     another name."""
-    sc = ctx.space.world.scenario
+    sc = ctx.space.plan
     kinds = {k.replace(" ", "_") for k in ROOM_PLACES.get(label, ())}
 
     def open_plan(f: Furniture) -> bool:
@@ -187,7 +187,7 @@ def fixtures_area(ctx: HasSpace, label: str) -> tuple[float, float, float, float
     if len({f.kind for f in found}) < 2:  # one sink is no bathroom: a room is several of its fixtures
         return None
     rects = [f.rect for f in found]
-    b = ctx.space.world.scenario.bounds
+    b = ctx.space.plan.bounds
     m = AREA_MARGIN_M
     return (
         max(b.x0, min(r.x0 for r in rects) - m),
@@ -211,9 +211,7 @@ def room_matches(room: Room, label: str) -> bool:
 def surface_views(ctx: HasSpace, kinds: Sequence[str] = ()) -> list[tuple[Target, float]]:
     """Close-up viewpoints covering every surface small things are left on (desks, tables, benches, counters,
     sofas, ...; only those of ``kinds`` when given), each with the floor area it covers (m²)."""
-    return [
-        (Target(t.id, t.x_m, t.y_m, t.z_m), t.area_m2) for t in surface_tile_views(ctx.space.world, kinds)
-    ]
+    return [(Target(t.id, t.x_m, t.y_m, t.z_m), t.area_m2) for t in surface_tile_views(ctx.space.plan, kinds)]
 
 
 def people_radius(f: Furniture) -> float:
@@ -230,13 +228,13 @@ def on_item(f: Furniture, p: Place, margin_m: float = 0.1) -> bool:
 def room_corners(ctx: HasSpace) -> list[Place]:
     """The floor in each room's corners, CORNER_INSET_M from both walls, where no furniture stands and the drone
     may fly ("put rat poison in the darkest corner")."""
-    world = ctx.space.world
+    plan = ctx.space.plan
     out = []
-    for room in world.scenario.rooms:
+    for room in plan.rooms:
         x0, y0, x1, y1 = room.box
         d = CORNER_INSET_M
         for x, y in ((x0 + d, y0 + d), (x1 - d, y0 + d), (x0 + d, y1 - d), (x1 - d, y1 - d)):
-            if near_no_fly(ctx, x, y) or any(f.rect.contains(x, y) for f in world.scenario.furniture):
+            if near_no_fly(ctx, x, y) or any(f.rect.contains(x, y) for f in plan.furniture):
                 continue
             out.append(Place("corner", x, y, 0.0, 0.5, (0.0, 0.0, 0.0, 0.0), from_detector=False))
     return out
@@ -246,11 +244,7 @@ def furniture_under(ctx: HasSpace, place: Place) -> Furniture | None:
     """The floor-plan furniture of ``place``'s kind whose footprint holds it."""
     kind = place.label.replace(" ", "_")
     return next(
-        (
-            f
-            for f in ctx.space.world.scenario.furniture
-            if f.kind == kind and f.rect.contains(place.x_m, place.y_m)
-        ),
+        (f for f in ctx.space.plan.furniture if f.kind == kind and f.rect.contains(place.x_m, place.y_m)),
         None,
     )
 
@@ -258,12 +252,12 @@ def furniture_under(ctx: HasSpace, place: Place) -> Furniture | None:
 def beside(ctx: HasSpace, place: Place) -> Place:
     """A free floor spot just beside the furniture under ``place``: the nearest point 0.3-0.9 m off its footprint
     that is on the floor, in a room and clear of no-fly zones (preferring the side facing the room's centre)."""
-    world = ctx.space.world
+    plan = ctx.space.plan
     kind = place.label.replace(" ", "_")
-    furniture = [f for f in world.scenario.furniture if f.kind == kind] or list(world.scenario.furniture)
+    furniture = [f for f in plan.furniture if f.kind == kind] or list(plan.furniture)
     f = min(furniture, key=lambda f: math.hypot(f.center[0] - place.x_m, f.center[1] - place.y_m))
     r = f.rect
-    cx, cy = world.scenario.bounds.center
+    cx, cy = plan.bounds.center
     for off in (0.3, 0.5, 0.7, 0.9):
         options = [
             (min(max(x, r.x0 - off), r.x1 + off), min(max(y, r.y0 - off), r.y1 + off))
@@ -277,8 +271,8 @@ def beside(ctx: HasSpace, place: Place) -> Place:
         free = [
             o
             for o in options
-            if world.scenario.room_of(*o) is not None
-            and world.surface_height_m(*o) == 0.0
+            if plan.room_of(*o) is not None
+            and plan.surface_height_m(*o) == 0.0
             and not near_no_fly(ctx, o[0], o[1], NO_FLY_MARGIN_M)
         ]
         if free:
@@ -303,11 +297,11 @@ def _clear_xy(ctx: HasSpace, x_m: float, y_m: float, max_shift_m: float) -> tupl
     does, searched on rings 5 cm apart up to ``max_shift_m``; None when there is none."""
     if not near_no_fly(ctx, x_m, y_m):
         return x_m, y_m
-    world = ctx.space.world
+    plan = ctx.space.plan
     for r in np.arange(0.05, max_shift_m + 1e-9, 0.05):
         for a in np.linspace(0.0, 2 * math.pi, 24, endpoint=False):
             x, y = x_m + r * math.cos(a), y_m + r * math.sin(a)
-            if not near_no_fly(ctx, x, y) and world.scenario.room_of(x, y) is not None:
+            if not near_no_fly(ctx, x, y) and plan.room_of(x, y) is not None:
                 return float(x), float(y)
     return None
 
@@ -327,7 +321,7 @@ def reachable(ctx: HasSpace, target: Target, max_shift_m: float = 0.5) -> Target
 def at_any(ctx: HasSpace, p: Place, labels: Sequence[str]) -> bool:
     """Whether ``p`` is in one of the rooms or on (or beside) one of the furniture items ``labels`` names (a kind
     or a numbered item)."""
-    sc = ctx.space.world.scenario
+    sc = ctx.space.plan
     room = sc.room_of(p.x_m, p.y_m)
     for label in labels:
         if room is not None and room_matches(room, label):

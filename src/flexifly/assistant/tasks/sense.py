@@ -45,8 +45,8 @@ from flexifly.drone.modules import module_for_quantity
 from flexifly.drone.params import SENSOR_PARTS
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, Objective
+from flexifly.world.plan import OCCUPIED_RADIUS_M
 from flexifly.world.quantities import UNITS, Quantity
-from flexifly.world.world import OCCUPIED_RADIUS_M
 
 MAX_SENSE_POINTS = (
     10  # budget of sensing points for an "area" question (about one battery with settling dwells)
@@ -241,7 +241,7 @@ def area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg])
             for c in VISUAL_CUES.get((lg.modality, lg.decision is Decision.MAXIMUM), ())
         )
     )
-    kinds = {f.kind for f in ctx.space.world.scenario.furniture}
+    kinds = {f.kind for f in ctx.space.plan.furniture}
     furniture = [label for label in labels if label.replace(" ", "_") in kinds]
     corners = room_corners(ctx) if "corner" in labels else []
     cues = list(
@@ -330,7 +330,7 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
     named_rooms = [t.label for t in first.targets if t.label in ROOMS.values()]  # "... in the living room"
     labels = [t.label for t in first.targets if t.label not in named_rooms] or ["chair"]
     seats = all(label in SEAT_LABELS for label in labels)
-    rooms = [r for r in ctx.space.world.scenario.rooms if any(room_matches(r, n) for n in named_rooms)]
+    rooms = [r for r in ctx.space.plan.rooms if any(room_matches(r, n) for n in named_rooms)]
     if named_rooms and not rooms:  # the floor plan says so: nothing to look at or fly
         return [
             leg_outcome(
@@ -355,7 +355,7 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
     else:
         places = area_candidates(ctx, labels, [lg for _, lg in legs])
     if named_rooms:
-        places = [p for p in places if ctx.space.world.scenario.room_of(p.x_m, p.y_m) in rooms]
+        places = [p for p in places if ctx.space.plan.room_of(p.x_m, p.y_m) in rooms]
     found = len(places)
     places = how.trim(ctx, places, [lg for _, lg in legs], seats)
     budget = (

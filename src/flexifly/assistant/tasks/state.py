@@ -115,7 +115,7 @@ class CamerasState:
         places = [t.label for t in leg.targets[1:]]
         seen = ctx.look([thing], big=person)
         if person and places:  # "is anyone in the kitchen?", "is the sofa free?": there only
-            sc = ctx.space.world.scenario
+            sc = ctx.space.plan
             unknown = [
                 label
                 for label in places

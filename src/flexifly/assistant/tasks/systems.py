@@ -14,7 +14,6 @@ import numpy as np
 
 from flexifly.assistant.tasks.context import SYSTEMS
 from flexifly.assistant.tasks.places import HasSpace
-from flexifly.drone.params import SENSOR_PARTS
 from flexifly.errors import ConfigError
 from flexifly.world.quantities import Quantity
 
@@ -45,19 +44,21 @@ class SensorGrid:
     """The preliminary study's baseline: 9 static sensors on a 3 x 3 grid, values interpolated by inverse distance."""
 
     def __init__(self, ctx: HasSpace, q: Quantity, seed: int) -> None:
-        b = ctx.space.world.scenario.bounds
+        b = ctx.space.plan.bounds
         xs = np.linspace(b.x0, b.x1, SENSOR_GRID * 2 + 1)[1::2]
         ys = np.linspace(b.y0, b.y1, SENSOR_GRID * 2 + 1)[1::2]
         self.points = np.array([[x, y, SENSOR_HEIGHT_M] for x in xs for y in ys])
-        self.world = ctx.space.world
-        self.q = q
-        self.rng = np.random.default_rng(seed)
-        part = next(p for parts in SENSOR_PARTS.values() for p in parts if p.quantity is q)
-        self.noise = float(part.noise_sigma)  # the same parts as the drone's modules
+        if ctx.space.sim is None:
+            raise ConfigError(
+                "the static sensor baseline exists only in the simulator (its 3 x 3 sensor grid)"
+            )
+        self.sensors = ctx.space.sim.static_sensors(
+            q, self.points, seed
+        )  # the same parts as the drone's modules
 
     def read(self, t_s: float) -> np.ndarray:
-        v = self.world.sample(self.q, self.points, t_s)
-        return v + self.rng.normal(0.0, self.noise, len(v))
+        """One reading per grid sensor at simulated time ``t_s``."""
+        return self.sensors.read(t_s)
 
     def at(self, xy: Sequence[tuple[float, float]], t_s: float) -> np.ndarray:
         values = self.read(t_s)

@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from flexifly.assistant.perception import Perception
-from flexifly.assistant.space import SimSpace
 from flexifly.assistant.tasks.context import METHOD_BY_SYSTEM
 from flexifly.models.sim_perception import PARAMS, SimDetector, SimVlm, _Perception
+from flexifly.sim.space import SimSpace
 from flexifly.world.generator import make_trial
 
 SEED_RECALL = {"camera": 0.26, "arck": 0.84}
@@ -36,7 +36,7 @@ def calibrate(
     for i in range(n):
         trial = make_trial("find_phone", seed + i)
         space = SimSpace.build(trial.world, seed + i)
-        perc = Perception(trial.world, space.cameras, seed=seed + i)
+        perc = Perception(space.plan, space.cameras, sim=space.sim, seed=seed + i)
         snap = perc.snapshot()
         for system in ("camera", "arck"):
             perc.regions(snap, METHOD_BY_SYSTEM[system])
