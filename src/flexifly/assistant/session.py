@@ -20,10 +20,10 @@ from typing import Any
 import cv2
 import numpy as np
 
-from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
+from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception, Snapshot
 from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, resolve
 from flexifly.assistant.planning.plan import Modality
-from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
+from flexifly.assistant.result import AskResult, DroneState, LegOutcome, System, SystemState
 from flexifly.assistant.space import Devices, Space
 from flexifly.assistant.status import Facts, rack_modalities, topic_of
 from flexifly.assistant.status import answer as answer_status
@@ -118,7 +118,7 @@ class Session:
         store: Store | None = None,
         config: DeploymentConfig | None = None,
         stager: Stager | None = None,
-        snapshots: dict | None = None,
+        snapshots: dict[float, Snapshot] | None = None,
         tasks: Sequence[table.TaskHandler[Any]] = table.TASKS,
         scenario: str | None = None,
         stage: bool = True,
@@ -274,7 +274,8 @@ class Session:
         on_event: Any = None,
     ) -> AskResult:
         """Run ``command`` end to end; never raises for a user's mistake (the result says what is wrong)."""
-        if system not in SYSTEMS:
+        chosen = next((s for s in SYSTEMS if s == system), None)  # the name as the typed literal
+        if chosen is None:
             raise FlexiFlyError(f"unknown system '{system}'; known: {', '.join(SYSTEMS)}")
         wall0 = time.perf_counter()
         record = None
@@ -308,7 +309,7 @@ class Session:
             raise
         try:
             emit(EventKind.COMMAND, {"command": command, "answers": list(answers), "system": system})
-            result = self._run(command, list(answers), system, mid, emit)
+            result = self._run(command, list(answers), chosen, mid, emit)
             if self._commit(mid) and result.status in ("answered", "needs_clarification"):
                 # a cancel before anything flew (a question; an answer from the system's state) wins too
                 result = AskResult(
@@ -365,7 +366,7 @@ class Session:
             current_mission=mission_id,
         )
 
-    def _run(self, command: str, answers: list[str], system: str, mid: str, emit: Any) -> AskResult:
+    def _run(self, command: str, answers: list[str], system: System, mid: str, emit: Any) -> AskResult:
         topic = topic_of(command)
         if topic is not None and not answers:  # about the system: answered from its state, nothing flies
             return AskResult(
@@ -377,8 +378,8 @@ class Session:
             )
         plan = self.plan(command, answers)
         emit(EventKind.PLAN, plan.report())
-        if plan.needs_clarification:
-            q = plan.question
+        q = plan.question  # None when the plan needs no clarification
+        if q is not None:
             emit(EventKind.QUESTION, q.model_dump(mode="json"))
             return AskResult(
                 mission_id=mid,
@@ -585,6 +586,6 @@ def _mark(img: np.ndarray, plan: FloorPlan, result: AskResult) -> None:
             text = _ascii(f"{'~' if c.ruled_out else ''}{c.value:.1f} {c.unit}")
             cv2.putText(img, text, _label_spot(text, p, 10, 0.38, taken), font, 0.38, ink, 1, cv2.LINE_AA)
     for loc in result.locations:
-        c = view.px(loc.x_m, loc.y_m)
-        cv2.circle(img, c, 16, (0, 200, 0), 3, cv2.LINE_AA)
-        cv2.putText(img, loc.label, (c[0] + 18, c[1] - 10), font, 0.5, (0, 120, 0), 1, cv2.LINE_AA)
+        at = view.px(loc.x_m, loc.y_m)
+        cv2.circle(img, at, 16, (0, 200, 0), 3, cv2.LINE_AA)
+        cv2.putText(img, loc.label, (at[0] + 18, at[1] - 10), font, 0.5, (0, 120, 0), 1, cv2.LINE_AA)

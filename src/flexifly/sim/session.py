@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from flexifly.assistant.perception import Snapshot
 from flexifly.assistant.session import DeploymentConfig, Session
 from flexifly.assistant.tasks import table
 from flexifly.errors import ConfigError
@@ -24,7 +25,7 @@ def open_session(
     config: DeploymentConfig | None = None,
     stage: bool = True,
     trial: Trial | None = None,
-    snapshots: dict | None = None,
+    snapshots: dict[float, Snapshot] | None = None,
     tasks: Sequence[table.TaskHandler[Any]] = table.TASKS,
 ) -> Session:
     """A session on ``scenario`` (a built-in name or a YAML path): the simulator by default, else the devices of

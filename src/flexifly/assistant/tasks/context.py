@@ -18,7 +18,7 @@ import numpy as np
 
 from flexifly.assistant.perception import PER_CAMERA, Perception, Place, Snapshot, Survey
 from flexifly.assistant.planning.plan import Leg, Modality, TaskPlan
-from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint
+from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint, System
 from flexifly.assistant.space import Space
 from flexifly.assistant.tasks.places import PLAN_MERGE_RADIUS_M, fixtures, furniture_under, reachable
 from flexifly.drone.station.base import PendingSwap, serves
@@ -40,7 +40,7 @@ from flexifly.store.base import EventKind
 from flexifly.world.quantities import Quantity
 
 #: the systems under test, by name
-SYSTEMS = ("flexifly", "camera", "arck", "sensor")
+SYSTEMS: tuple[System, ...] = ("flexifly", "camera", "arck", "sensor")
 WHOLE_VIEW = "whole"
 #: crops asked about by the camera baseline (the whole view) and by the others; a system that asks about the whole
 #: view reads big things there too, the others in each camera's own view

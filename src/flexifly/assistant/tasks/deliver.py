@@ -186,7 +186,7 @@ def destination(ctx: LegContext, job: Job) -> Place | AskResult:
                 dest = None
             if dest is not None:
                 return _at(dest.label, dest.x_m, dest.y_m)
-        q = asked.question
+        q = asked.clarifications[-1]  # the spot question just added (a running plan has no other)
         return AskResult(
             command="",
             status="needs_clarification",

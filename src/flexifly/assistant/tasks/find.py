@@ -97,9 +97,7 @@ class DroneFind:
                 (
                     int(k)
                     for k in np.argsort(-dets.scores)
-                    if ctx.perception.check_box(
-                        pt.image.image, tuple(float(v) for v in dets.boxes[k]), what, layer
-                    )
+                    if ctx.perception.check_box(pt.image.image, _box(dets.boxes[k]), what, layer)
                 ),
                 None,
             )
@@ -117,7 +115,7 @@ class DroneFind:
             evidence.append(ev)
             if agreed is not None:
                 k = agreed
-                x, y = closeup_floor_xy(pt.image.view, tuple(float(v) for v in dets.boxes[k]), z)
+                x, y = closeup_floor_xy(pt.image.view, _box(dets.boxes[k]), z)
                 found.append(Location(x_m=x, y_m=y, z_m=z, label=what, score=float(dets.scores[k])))
 
         # one search: the candidates and every surface (the candidates' too, a second look from another framing; only
@@ -158,8 +156,8 @@ class DroneFind:
             verb, it = ("are", "them") if is_plural(what) or many else ("is", "it")
             spots = []
             for loc in locs:
-                on = where_words(ctx, loc.x_m, loc.y_m)
-                spots.append(f"{on + ' ' if on else ''}at ({loc.x_m:.1f}, {loc.y_m:.1f}) m")
+                words = where_words(ctx, loc.x_m, loc.y_m)
+                spots.append(f"{words + ' ' if words else ''}at ({loc.x_m:.1f}, {loc.y_m:.1f}) m")
             name = plural_of(what) if many else what
             summary = (
                 f"Your {name} {verb} {'; '.join(spots)}; the drone's detector found {it} in a close-up and the "
@@ -204,6 +202,12 @@ def search_prior(
     if total <= 0:
         return [t for t, _ in items]
     return [dataclasses.replace(t, find_probability=min(1.0, w / total)) for t, w in items]
+
+
+def _box(row: np.ndarray) -> tuple[float, float, float, float]:
+    """One detector box row as (x0, y0, x1, y1) px."""
+    x0, y0, x1, y1 = (float(v) for v in row)
+    return (x0, y0, x1, y1)
 
 
 def closeup_floor_xy(

@@ -17,6 +17,7 @@ from typing import Protocol
 from flexifly.assistant.analysis import combined_rank
 from flexifly.assistant.perception import Place
 from flexifly.assistant.planning import lexicon as lx
+from flexifly.assistant.planning.lexicon import SEAT_LABELS
 from flexifly.assistant.planning.plan import Decision, Leg, TaskClass
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.assistant.tasks.context import (
@@ -27,9 +28,9 @@ from flexifly.assistant.tasks.context import (
     one_sortie_prefix,
     quantity_of,
 )
+from flexifly.assistant.tasks.legs import decision_of, modality_of
 from flexifly.assistant.tasks.places import (
     NO_FLY_MARGIN_M,
-    SEAT_LABELS,
     fixtures,
     fixtures_area,
     near_no_fly,
@@ -230,7 +231,7 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
             )
             continue
         places = [p for p in places if p not in fenced]
-        targets = tuple(sense_point(ctx, p, leg.modality, p.label in SEAT_LABELS) for p in places)
+        targets = tuple(sense_point(ctx, p, modality_of(leg), p.label in SEAT_LABELS) for p in places)
         the = "" if label[-1:].isdigit() else "the "  # "bench 2", "the bench"
         groups.append(
             Group(f"{the}{label}" if len(places) == 1 else f"the {len(places)} {plural_of(label)}", targets)
@@ -505,7 +506,7 @@ def rooms(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Reader) -> list
                 leg.modality.value if leg.modality else "",
                 "done",
                 summary=f'This space has one room ({only}): ask where in it, e.g. "the '
-                f'{lx.CRITERION_WORDS.get((leg.modality, leg.decision), "best") if leg.modality else "best"} spot".',
+                f'{lx.CRITERION_WORDS.get((modality_of(leg), decision_of(leg)), "best") if leg.modality else "best"} spot".',
             )
             for i, leg in legs
         ]
@@ -532,7 +533,9 @@ def rooms(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Reader) -> list
         order = sorted(means, key=lambda gv: -gv[1] if up else gv[1])
         best, value = order[0]
         others = ", ".join(f"{g.name.removeprefix('the ')} {_fmt(q, v)}" for g, v in order[1:])
-        word = lx.CRITERION_WORDS.get((leg.modality, leg.decision), "best") if leg.modality else "best"
+        word = (
+            lx.CRITERION_WORDS.get((modality_of(leg), decision_of(leg)), "best") if leg.modality else "best"
+        )
         summary = (
             f"{best.name[0].upper()}{best.name[1:]} is the {word} room: {_fmt(q, value)} on average"
             + (f" (then {others})." if others else " (the only room).")

@@ -14,7 +14,7 @@ import numpy as np
 
 from flexifly.assistant.analysis import Measured, combined_rank, pick_extreme
 from flexifly.assistant.perception import MERGE_RADIUS_M, Place, merge_places
-from flexifly.assistant.planning.lexicon import ROOMS
+from flexifly.assistant.planning.lexicon import ROOMS, SEAT_LABELS
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass, TaskPlan
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.assistant.tasks.context import (
@@ -27,9 +27,9 @@ from flexifly.assistant.tasks.context import (
     one_sortie_prefix,
     quantity_of,
 )
+from flexifly.assistant.tasks.legs import modality_of
 from flexifly.assistant.tasks.places import (
     PLAN_MERGE_RADIUS_M,
-    SEAT_LABELS,
     along_surface,
     fixtures,
     furniture_under,
@@ -107,7 +107,7 @@ class DroneRank:
     def rank(self, ctx: LegContext, i: int, leg: Leg, spots: Spots, race: bool) -> Ranked:
         q, up, places, seats = quantity_of(leg), leg.decision is Decision.MAXIMUM, spots.places, spots.seats
         # one criterion: only its extreme matters; several are ranked together, so each needs every value
-        measured, evidence = sense_places(ctx, f"leg{i}", q, places, leg.modality, seats, up, race)
+        measured, evidence = sense_places(ctx, f"leg{i}", q, places, modality_of(leg), seats, up, race)
         values = [m.value for m in measured]
         ext = pick_extreme(measured, up)
         best = places[ext.index]
@@ -212,7 +212,7 @@ class CamerasRank:
 
     def rank(self, ctx: LegContext, i: int, leg: Leg, spots: Spots, race: bool) -> Ranked:
         places = spots.places
-        cues = ctx.look(VISUAL_CUES.get((leg.modality, leg.decision is Decision.MAXIMUM), ()))
+        cues = ctx.look(VISUAL_CUES.get((modality_of(leg), leg.decision is Decision.MAXIMUM), ()))
         near = [
             p for p in places if any(math.hypot(p.x_m - c.x_m, p.y_m - c.y_m) < CUE_RADIUS_M for c in cues)
         ]
@@ -287,7 +287,7 @@ def within_one_battery(
     one in an hour. The candidates come best first, so the trimmed ones are the least likely."""
     kept = list(places)
     for leg in legs:
-        targets = [sense_point(ctx, p, leg.modality, seats) for p in kept]
+        targets = [sense_point(ctx, p, modality_of(leg), seats) for p in kept]
         kept = kept[: one_sortie_prefix(ctx, targets, quantity_of(leg))]
     return kept
 
@@ -297,7 +297,7 @@ def sense_places(
     name: str,
     q: Quantity,
     places: Sequence[Place],
-    modality: Modality | None,
+    modality: Modality,
     seats: bool,
     up: bool,
     race: bool,
@@ -366,7 +366,7 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
             leg_outcome(
                 i,
                 lg.task_class.value,
-                lg.modality.value,
+                modality_of(lg).value,
                 "done",
                 summary=f"The cameras found no {'/'.join(labels)} to compare.",
             )
@@ -384,7 +384,7 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
             leg_outcome(
                 i,
                 leg.task_class.value,
-                leg.modality.value,
+                modality_of(leg).value,
                 "done",
                 summary=ranked.summary,
                 locations=ranked.locations,

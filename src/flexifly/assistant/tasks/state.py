@@ -27,6 +27,7 @@ from flexifly.assistant.tasks.context import (
     quantity_of,
 )
 from flexifly.assistant.tasks.find import DroneFind, find
+from flexifly.assistant.tasks.legs import modality_of
 from flexifly.assistant.tasks.places import (
     at_any,
     fixtures_area,
@@ -139,7 +140,7 @@ class CamerasState:
 
     def sense(self, ctx: LegContext, check: Check) -> LegOutcome:
         place = check.place
-        cues = ctx.look(VISUAL_CUES.get((check.leg.modality, True), ()))
+        cues = ctx.look(VISUAL_CUES.get((modality_of(check.leg), True), ()))
         on = (
             any(math.hypot(c.x_m - place.x_m, c.y_m - place.y_m) < CUE_NEAR_M for c in cues)
             if cues
@@ -179,7 +180,7 @@ class DroneState(CamerasState):
                 "enough to check it.",
                 state=None,
             )
-        target = sense_point(ctx, place, check.leg.modality, False)
+        target = sense_point(ctx, place, modality_of(check.leg), False)
         refs = (light_references(ctx, place, target.z_m) if q is Quantity.LIGHT else []) or [
             reference_target(ctx, check.places, target.z_m)
         ]

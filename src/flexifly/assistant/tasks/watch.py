@@ -16,6 +16,7 @@ from flexifly.assistant.perception import MERGE_RADIUS_M, Place
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskPlan
 from flexifly.assistant.result import LegOutcome
 from flexifly.assistant.tasks.context import Job, LegContext, evidence_at, leg_outcome, location, quantity_of
+from flexifly.assistant.tasks.legs import modality_of
 from flexifly.assistant.tasks.places import PLAN_MERGE_RADIUS_M, reference_target, sense_point
 from flexifly.assistant.tasks.systems import BySystem, SensorGrid
 from flexifly.drone.modules import module_for_quantity
@@ -182,7 +183,7 @@ def alert(
     return leg_outcome(
         index,
         "surveillance",
-        leg.modality.value,
+        modality_of(leg).value,
         "done",
         summary=f"Alert: {leg.event or q.value} at {p.label} ({p.x_m:.1f}, {p.y_m:.1f}) m, "
         f"{rd.value:.0f} {rd.unit} vs {ref_m.value:.0f} ambient, at t = {alert_s:.0f} s.",
@@ -195,7 +196,7 @@ def alert(
 
 def patrol_legs(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place]) -> list[MissionLeg]:
     """What a watch sortie flies: a reading at each of ``places`` and an ambient reference."""
-    targets = [sense_point(ctx, p, leg.modality, False) for p in places]
+    targets = [sense_point(ctx, p, modality_of(leg), False) for p in places]
     ref = reference_target(ctx, places, targets[0].z_m)
     return [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (quantity_of(leg),))]
 
@@ -263,7 +264,7 @@ def quiet_watch(index: int, leg: Leg) -> LegOutcome:
     return leg_outcome(
         index,
         "surveillance",
-        leg.modality.value,
+        modality_of(leg).value,
         "done",
         summary=f"Nothing happened during the {leg.watch_s or 600:.0f} s watch.",
     )
@@ -276,7 +277,7 @@ def drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], 
     would end within the watch, for events no camera sees (fumes, smoke)."""
     q = quantity_of(leg)
     watch = Watch(q, leg.threshold_above_ambient or 0.0)
-    cue_labels = EVENT_CUES.get(leg.modality, ())
+    cue_labels = EVENT_CUES.get(modality_of(leg), ())
     t_start = ctx.now_s
     known = ctx.look(cue_labels, big=True) if cue_labels else []
     pending: list[Place] = []
