@@ -256,7 +256,7 @@ def test_a_seat_somebody_sits_on_is_neither_an_answer_nor_flown_to() -> None:
 
 def test_the_drone_comes_home_even_when_the_answer_fails_while_it_hovers(monkeypatch) -> None:
     """The drone is parked at its last point while the answer is made; an error then still brings it back."""
-    import flexifly.assistant.session as session_module
+    import flexifly.sim.staging as session_module  # where the staged trial is scored
     from flexifly.errors import FlexiFlyError
 
     seen: dict[str, bool] = {}
@@ -281,7 +281,7 @@ def test_the_drone_comes_home_even_when_the_answer_fails_while_it_hovers(monkeyp
 def test_a_failed_flight_back_after_the_answer_lands_the_drone_and_says_where(monkeypatch) -> None:
     """The drone cannot fly home after the answer went out (its hops stop arriving): it lands where it is, and the
     stored answer and the last event say so."""
-    import flexifly.assistant.session as session_module
+    import flexifly.sim.staging as session_module  # where the staged trial is scored
     from flexifly.drone.base import MoveResult
 
     session = open_session("office", seed=2)

@@ -138,3 +138,19 @@ def test_a_session_is_built_from_a_floor_plan_and_devices_not_a_world() -> None:
 
     hints = inspect.signature(Session.__init__).parameters
     assert "space" in hints and not any("world" in name or "trial" in name for name in hints)
+
+
+def test_the_floor_plan_picture_is_the_same_whatever_the_world_holds() -> None:
+    """A deployment's plan picture (``render_floor_plan``) draws the plan alone: moving people and objects, or
+    adding some, changes no pixel; the simulator's picture (``render_plan``) shows them."""
+    from flexifly.world.planview import render_floor_plan
+    from flexifly.world.render import render_plan
+
+    sc = World.load("office").scenario
+    data = sc.model_dump()
+    data["people"] = [{"id": "visitor", "at": [5.0, 2.0], "posture": "standing"}]
+    data["objects"] = [o for o in data["objects"] if o["cls"] != "cup"]
+    other = Scenario.model_validate(data)
+    a, b = render_floor_plan(FloorPlan.from_scenario(sc)), render_floor_plan(FloorPlan.from_scenario(other))
+    assert a.shape == b.shape and bool((a == b).all())
+    assert not bool((render_plan(World(sc)) == render_plan(World(other))).all())
