@@ -102,6 +102,35 @@ def test_no_module_of_the_system_under_test_can_import_simulator_truth() -> None
     assert done.returncode == 0, done.stdout[-3000:]
 
 
+def test_the_import_contract_catches_a_truth_import_through_another_module(tmp_path: Path) -> None:
+    """The contract is not vacuous: a copy of the package where a vision module imports a module that imports the
+    world (one hop) breaks it, and import-linter names the chain."""
+    import shutil
+
+    shutil.copytree(
+        ROOT / "src" / "flexifly", tmp_path / "flexifly", ignore=shutil.ignore_patterns("__pycache__")
+    )
+    (tmp_path / "flexifly" / "world" / "leak.py").write_text("from flexifly.world.world import World\n")
+    with (tmp_path / "flexifly" / "vision" / "types.py").open("a") as f:
+        f.write("\nfrom flexifly.world import leak  # noqa: E402\n")
+    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
+    done = subprocess.run(
+        [
+            str(Path(sys.executable).with_name("lint-imports")),
+            "--contract",
+            "information_barrier",
+            "--no-cache",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=False,
+        env={"PYTHONPATH": str(tmp_path), "PATH": ""},
+    )
+    assert done.returncode != 0 and "BROKEN" in done.stdout, done.stdout[-3000:]
+    assert "flexifly.vision.types -> flexifly.world.leak" in done.stdout
+
+
 def test_the_barrier_check_finds_a_world_the_session_would_hold() -> None:
     """The walk is not vacuous: a world planted anywhere under the session is found."""
     session = open_session("office", seed=0)
