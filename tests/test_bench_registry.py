@@ -12,8 +12,9 @@ def test_every_registered_benchmark_resolves_to_a_function_of_the_bench_layer() 
     for name, target in BENCHES.items():
         fn = get_bench(name)
         assert callable(fn) and "seed" in inspect.signature(fn).parameters, name
-        # the assistant's calibration and planning benches measure the assistant itself, from its own layer; the
-        # fuzzer drives the flexifly command too, so it lives in the cli layer
+        # the assistant's planning benches measure the assistant itself, from its own layer (the perception
+        # calibration reads staged trials' truth, so it is a bench module); the fuzzer drives the flexifly command
+        # too, so it lives in the cli layer
         assert target.startswith(("flexifly.bench.", "flexifly.assistant.", "flexifly.cli.fuzz:")), target
     moved = {"fields", "drone", "drone-speed", "arck-speed", "regions", "localization", "render-speed"}
     assert moved <= set(BENCHES)

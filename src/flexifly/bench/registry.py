@@ -14,7 +14,7 @@ from flexifly.errors import ConfigError
 
 BENCHES: dict[str, str] = {
     "fields": "flexifly.bench.world:fields_speed",
-    "perception-calibration": "flexifly.sim.calibrate:calibrate",
+    "perception-calibration": "flexifly.bench.perception_calibration:calibrate",
     "perception-audit": "flexifly.bench.perception_audit:run",
     "drone": "flexifly.bench.drone:run",
     "drone-speed": "flexifly.bench.drone:speed",
