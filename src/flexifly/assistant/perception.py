@@ -17,6 +17,7 @@ from typing import Protocol, TypeVar
 
 import numpy as np
 
+from flexifly.assistant.degraded import Blindness, TolerantDetector, TolerantVlm, Unanswered
 from flexifly.cameras.base import Camera, Frame
 from flexifly.cameras.base import LabelLayer as CameraLabels
 from flexifly.cameras.stitch import FloorMap, SurfacePlan, stitch
@@ -191,8 +192,9 @@ class Perception:
         self.world = world
         self.cameras = list(cameras)
         self.segmenter = create_segmenter(segmenter)
-        self.vlm = create_vlm(_seeded(vlm, seed))
-        self.detector = create_detector(_seeded(detector, seed + 1))
+        self.blind = Blindness()  # what a failing model server could not look at (a degraded answer says so)
+        self.vlm = TolerantVlm(create_vlm(_seeded(vlm, seed)), self.blind)
+        self.detector = TolerantDetector(create_detector(_seeded(detector, seed + 1)), self.blind)
         self.k = k
         self.cache = cache
         self.stats = PerceptionStats()
@@ -329,6 +331,7 @@ class Perception:
         fmap = snap.floor_map
         for target in targets:
             t0 = time.perf_counter()
+            det_calls = self.detector.calls
             res = ground(
                 img,
                 target,
@@ -342,6 +345,7 @@ class Perception:
             self.stats.model_time_s += time.perf_counter() - t0
             self.stats.vlm_calls += res.vlm_calls
             self.stats.detector_calls += res.detector_calls
+            self._name_unseen(snap, res.regions, res.answers, det_calls)
             for region, answer in zip(res.regions, res.answers, strict=True):
                 if answer.present:
                     x0, y0 = fmap.px_to_floor(region.box[0], region.box[1])
@@ -356,6 +360,31 @@ class Perception:
                 x, y, z = xy
                 places.append(Place(target, x, y, z, c.score, c.box_px, c.from_detector))
         return Survey(merge_places(places), areas)
+
+    def _name_unseen(
+        self, snap: Snapshot, regions: Sequence[Region], answers: Sequence[VlmAnswer], det_calls: int
+    ) -> None:
+        """Name the crops whose model calls failed in one grounding: which camera, where on the floor. The detector
+        is asked about the crops the VLM said yes for, in order, from call number ``det_calls`` on."""
+        fmap, n = snap.floor_map, len(regions)
+
+        def crop_words(i: int) -> str:
+            x0, y0, x1, y1 = regions[i].box
+            ax, ay = fmap.px_to_floor(x0, y1)
+            bx, by = fmap.px_to_floor(x1, y0)
+            c = fmap.camera_at((x0 + x1) / 2, (y0 + y1) / 2)
+            cam = f"{fmap.camera_ids[c]}, " if 0 <= c < len(fmap.camera_ids) else ""
+            lo, hi = _xy_m(min(ax, bx), min(ay, by)), _xy_m(max(ax, bx), max(ay, by))
+            return f"ceiling-camera crop {i + 1} of {n} ({cam}floor {lo}-{hi} m)"
+
+        for i, answer in enumerate(answers):
+            if isinstance(answer, Unanswered):
+                self.blind.name(answer.unseen, crop_words(i))
+        yes = [i for i, a in enumerate(answers) if a.present]
+        for k, i in enumerate(yes):
+            failed = self.detector.failed.get(det_calls + k)
+            if failed is not None:
+                self.blind.name(failed, crop_words(i))
 
     def _to_world(
         self, fmap: FloorMap, box: tuple[float, float, float, float], person: bool = False
@@ -379,6 +408,11 @@ class Perception:
         if self.world.scenario.room_of(x, y) is None:
             return None
         return (x, y, fmap.surface_m(cu, cv))
+
+
+def _xy_m(x_m: float, y_m: float) -> str:
+    """``(1.2, 3.4)``: to 0.1 m, never ``-0.0``."""
+    return f"({round(x_m, 1) + 0.0:.1f}, {round(y_m, 1) + 0.0:.1f})"
 
 
 def box_crop(

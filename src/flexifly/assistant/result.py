@@ -70,6 +70,19 @@ class LegOutcome(BaseModel):
     unit: str = ""
 
 
+class Unseen(BaseModel):
+    """Something a model could not look at during a command (a degraded answer says so instead of failing)."""
+
+    model: str = Field(description="the model's address, e.g. ollama://127.0.0.1:11434/llava")
+    role: Literal["vision-language model", "detector"]
+    what: str = Field(
+        description="what it was asked about: a ceiling-camera crop (camera, floor area), a close-up"
+    )
+    target: str = Field(description="what it was to look for")
+    why: str = Field(description="timeout, server error, unreachable, refused, malformed reply, or not asked")
+    detail: str = Field("", description="the failure as one line")
+
+
 class AskResult(BaseModel):
     """The answer to one command."""
 
@@ -102,6 +115,9 @@ class AskResult(BaseModel):
     images: list[str] = []
     map_image: str | None = None
     error: str | None = None
+    #: what the vision models could not look at (a model failed mid-command): the answer is degraded and says so;
+    #: empty when everything was seen. The status stays ``answered`` (store.base.LIFE has no other final answer).
+    degraded: list[Unseen] = []
 
 
 class DroneState(BaseModel):

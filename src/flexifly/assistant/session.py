@@ -17,6 +17,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from flexifly.assistant.degraded import degrade
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, resolve
 from flexifly.assistant.planning.plan import Modality
@@ -31,6 +32,7 @@ from flexifly.assistant.truth import score
 from flexifly.drone.station.base import slot_content
 from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.mission.result import FinalState, simplify_track
+from flexifly.models.wire import waiting_reports
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
 from flexifly.world.generator import TASKS, Trial, make_trial
 from flexifly.world.model import Scenario
@@ -292,7 +294,8 @@ class Session:
             raise
         try:
             emit(EventKind.COMMAND, {"command": command, "answers": list(answers), "system": system})
-            result = self._run(command, list(answers), system, mid, emit)
+            with waiting_reports(lambda w: emit(EventKind.WAITING, w.data())):  # a slow model: say so
+                result = self._run(command, list(answers), system, mid, emit)
             if self._commit(mid) and result.status in ("answered", "needs_clarification"):
                 # a cancel before anything flew (a question; an answer from the system's state) wins too
                 result = AskResult(
@@ -334,7 +337,10 @@ class Session:
                 {"status": result.status, "return_s": round(result.return_s, 2), "answer": result.answer},
             )
         else:
-            emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer})
+            emit(
+                EventKind.ANSWER,
+                {"status": result.status, "answer": result.answer, "unseen": len(result.degraded)},
+            )
         return result
 
     def facts(self, mission_id: str | None = None) -> Facts:
@@ -395,7 +401,16 @@ class Session:
                 return name
             return self.store.add_image(mid, name, _png(np.ascontiguousarray(rgb[:, :, ::-1])))
 
-        ctx = LegContext(space, perception, system, emit, lambda: mid in self._cancel, image_sink)
+        def emit_at(
+            kind: EventKind, data: dict[str, Any]
+        ) -> None:  # where the close-ups asked about are taken
+            if kind is EventKind.DRONE:
+                x, y = data.get("x_m"), data.get("y_m")
+                at = f"({x:.1f}, {y:.1f}) m" if isinstance(x, float) and isinstance(y, float) else None
+                perception.blind.at = at if data.get("target") else None
+            emit(kind, data)
+
+        ctx = LegContext(space, perception, system, emit_at, lambda: mid in self._cancel, image_sink)
         missing = missing_payload(
             ctx, plan
         )  # a payload the station does not hold: say so before flying anything
@@ -412,11 +427,13 @@ class Session:
                 end = table.group_end(legs, i, self.tasks)  # sensing legs read in one flight run together
                 ctx.last_leg = end == len(legs) - 1
                 job = Job(tuple((j, legs[j]) for j in range(i, end + 1)), plan, outcomes, answers)
+                unseen0 = len(perception.blind.log)
                 got = table.handler_for(legs[i], self.tasks)(ctx, job)
                 if isinstance(got, AskResult):  # a question to the person (which spot to deliver to)
                     got.mission_id, got.command, got.system = mid, command, system
                     emit(EventKind.QUESTION, got.question or {})
                     return got
+                degrade(got, perception.blind.log[unseen0:], lambda k: _target_of(plan, k))
                 outcomes.extend(got)
                 i = end + 1
             cancelled = self._commit(mid)
@@ -435,6 +452,7 @@ class Session:
                 drone_time_s=ctx.drone_time_s,
                 model_time_s=perception.stats.total_s,
                 model_calls=perception.stats.vlm_calls + perception.stats.detector_calls,
+                degraded=list(perception.blind.log),
             )
             if self.trial is not None and self.stage:
                 drops = list(getattr(space.drone.carrier, "drops_true_xy", []))
@@ -445,7 +463,15 @@ class Session:
                     self.store.update_mission(
                         mid, MissionStatus.RUNNING, plan=result.plan, result=result.model_dump(mode="json")
                     )
-                emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer, "returning": True})
+                emit(
+                    EventKind.ANSWER,
+                    {
+                        "status": result.status,
+                        "answer": result.answer,
+                        "returning": True,
+                        "unseen": len(result.degraded),
+                    },
+                )
                 result.answered_early = True
         finally:
             ctx.drop_prefit()  # a swap asked for ahead that no flight collected (nothing flew after all)
@@ -502,6 +528,12 @@ class Session:
 
 #: seeds tried to stage a trial asking the same way as the command (the generator draws max or min)
 STAGE_TRIES = 16
+
+
+def _target_of(plan: TaskPlan, index: int) -> str:
+    """What leg ``index`` of ``plan`` is about, in words ("phone"; "thing" when it names nothing)."""
+    leg = plan.legs[index] if 0 <= index < len(plan.legs) else None
+    return leg.targets[0].label if leg is not None and leg.targets else "thing"
 
 
 def _direction(plan: TaskPlan) -> str | None:

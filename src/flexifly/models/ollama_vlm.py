@@ -17,10 +17,13 @@ from flexifly.models.types import VlmAnswer
 from flexifly.models.vision import LabelLayer, parse_with_retry, png_bytes
 from flexifly.models.wire import (
     CallPolicy,
+    Failure,
+    ModelCallError,
     TransientBackendError,
     brief,
     call_with_retries,
     http_status_error,
+    transport_failure,
 )
 from flexifly.registry import Address
 
@@ -74,7 +77,7 @@ class OllamaVlm:
                 ) from None
             except (ConnectionError, OSError) as exc:
                 raise TransientBackendError(
-                    f"cannot reach Ollama at http://{self.host} ({brief(exc)})"
+                    f"cannot reach Ollama at http://{self.host} ({brief(exc)})", transport_failure(exc)
                 ) from None
             except Exception as exc:  # a body that is not Ollama's reply; httpx errors
                 raise _failure(self.name, exc) from None
@@ -97,5 +100,7 @@ def _failure(name: str, exc: Exception) -> BackendError:
     except ImportError:  # pragma: no cover - ollama needs httpx
         httpx = None  # type: ignore[assignment]
     if httpx is not None and isinstance(exc, httpx.TransportError):
-        return TransientBackendError(f"{name} failed: {brief(exc)}")
-    return BackendError(f"{name} sent a reply that is not Ollama's format ({brief(exc)})")
+        return TransientBackendError(f"{name} failed: {brief(exc)}", transport_failure(exc))
+    return ModelCallError(
+        f"{name} sent a reply that is not Ollama's format ({brief(exc)})", Failure.MALFORMED
+    )

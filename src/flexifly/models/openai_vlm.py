@@ -20,10 +20,13 @@ from flexifly.models.types import VlmAnswer
 from flexifly.models.vision import LabelLayer, parse_with_retry, png_bytes
 from flexifly.models.wire import (
     CallPolicy,
+    Failure,
+    ModelCallError,
     TransientBackendError,
     brief,
     call_with_retries,
     http_status_error,
+    transport_failure,
 )
 from flexifly.registry import Address
 
@@ -79,13 +82,14 @@ class OpenAiVlm:
                     ],
                 )
                 if not resp.choices:
-                    raise BackendError(f"{self.name} returned no choices")
+                    raise ModelCallError(f"{self.name} returned no choices", Failure.MALFORMED)
                 return resp.choices[0].message.content or ""
             except BackendError:
                 raise
             except openai.APIConnectionError as exc:  # (timeouts too)
                 raise TransientBackendError(
-                    f"cannot reach the OpenAI-compatible server for {self.name} ({brief(exc)})"
+                    f"cannot reach the OpenAI-compatible server for {self.name} ({brief(exc)})",
+                    transport_failure(exc),
                 ) from None
             except openai.APIStatusError as exc:
                 msg = (
@@ -94,8 +98,8 @@ class OpenAiVlm:
                 raise http_status_error(exc.status_code, msg) from None
             except Exception as exc:  # a body that is not the chat-completions format
                 kind = f"{brief(exc)}"
-                raise BackendError(
-                    f"{self.name} sent a reply that is not the OpenAI format ({kind})"
+                raise ModelCallError(
+                    f"{self.name} sent a reply that is not the OpenAI format ({kind})", Failure.MALFORMED
                 ) from None
 
         return parse_with_retry(lambda: call_with_retries(once, self.name, self.policy), self.name)

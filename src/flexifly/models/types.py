@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from flexifly.errors import BackendError, ConfigError
+from flexifly.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -109,8 +109,11 @@ class VlmAnswer(BaseModel):
             return cls.model_validate_json(text)
         except ValueError as exc:
             snippet = text if len(text) <= 200 else text[:200] + "..."
-            raise BackendError(
-                f"{backend} returned a malformed answer ({exc.__class__.__name__}): {snippet!r}"
+            from flexifly.models.wire import Failure, ModelCallError
+
+            raise ModelCallError(
+                f"{backend} returned a malformed answer ({exc.__class__.__name__}): {snippet!r}",
+                Failure.MALFORMED,
             ) from exc
 
 

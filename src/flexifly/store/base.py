@@ -68,6 +68,7 @@ class EventKind(StrEnum):
     ANSWER = "answer"
     ERROR = "error"
     STATUS = "status"
+    WAITING = "waiting"  # a model call still in flight (model, waited_s of limit_s, attempt of attempts)
 
 
 @dataclass(frozen=True)

@@ -139,8 +139,23 @@ def _answer(d: dict[str, Any]) -> str:
     if d.get("status") == "needs_clarification":
         return f"Waiting for your answer: {d.get('answer', '')}".rstrip(": ")
     prefix = {"failed": "Failed: ", "cancelled": ""}.get(str(d.get("status")), "")
+    unseen = d.get("unseen")
+    if isinstance(unseen, int) and not isinstance(unseen, bool) and unseen > 0:
+        prefix = f"Answered without {_plural(unseen, 'model look')} (a model failed): "
     text = prefix + str(d.get("answer") or d.get("status") or "answered")
     return text + (" (the drone flies back now)" if d.get("returning") else "")
+
+
+def _waiting(d: dict[str, Any]) -> str:
+    """``waiting for the model at ollama://host/llava (12 s of 60 s)``, with the try when it is not the first."""
+    text = f"Waiting for the model at {d.get('model') or 'the model server'}"
+    if _num(d.get("waited_s")) and _num(d.get("limit_s")):
+        text += f" ({d['waited_s']:.0f} s of {d['limit_s']:.0f} s"
+        attempt, attempts = d.get("attempt"), d.get("attempts")
+        if isinstance(attempt, int) and isinstance(attempts, int) and attempt > 1:
+            text += f", try {attempt} of {attempts}"
+        text += ")"
+    return text
 
 
 def _status(d: dict[str, Any]) -> str:
@@ -169,6 +184,7 @@ _BY_KIND: dict[EventKind, Callable[[dict[str, Any]], str]] = {
     EventKind.ANSWER: _answer,
     EventKind.ERROR: lambda d: f"Error: {d.get('error') or d.get('message') or 'unknown'}",
     EventKind.STATUS: _status,
+    EventKind.WAITING: _waiting,
 }
 
 

@@ -17,6 +17,7 @@ from flexifly.models.wire import (
     brief,
     call_with_retries,
     http_status_error,
+    transport_failure,
 )
 from flexifly.registry import Address
 
@@ -65,7 +66,7 @@ class OllamaLlm:
 
                 if isinstance(exc, httpx.TransportError):
                     raise TransientBackendError(
-                        f"the Ollama server at {self.host} failed: {brief(exc)}"
+                        f"the Ollama server at {self.host} failed: {brief(exc)}", transport_failure(exc)
                     ) from None
                 raise BackendError(
                     f"the Ollama server at {self.host} sent a reply that is not Ollama's format "

@@ -16,6 +16,7 @@ from flexifly.errors import BackendError, ConfigError, MissingExtraError
 from flexifly.models.llm.base import Message
 from flexifly.models.wire import (
     CallPolicy,
+    Failure,
     TransientBackendError,
     brief,
     call_with_retries,
@@ -83,7 +84,9 @@ class OpenAiLlm:
             except BackendError:
                 raise
             except self._openai.APITimeoutError:
-                raise TransientBackendError(f"the OpenAI-compatible server at {where} timed out") from None
+                raise TransientBackendError(
+                    f"the OpenAI-compatible server at {where} timed out", Failure.TIMEOUT
+                ) from None
             except self._openai.APIConnectionError as exc:
                 raise TransientBackendError(
                     f"cannot reach the OpenAI-compatible server at {where}: {brief(exc)}"

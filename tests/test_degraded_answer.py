@@ -1,0 +1,192 @@
+"""A vision model that fails or is slow mid-command, against a local HTTP server speaking Ollama's format (issue 24):
+the answer says what could not be seen and why, sensor readings still answer, a find says it could not confirm,
+no traceback; a slow model is reported while the command waits (``flexifly ask``'s progress, the web timeline)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
+
+import pytest
+
+from flexifly.assistant.session import DeploymentConfig, Session
+from flexifly.store.base import Event, EventKind
+from flexifly.store.narrate import narrate
+
+pytest.importorskip("ollama")
+
+
+def ollama_reply(present: bool) -> bytes:
+    content = json.dumps({"present": present, "objects": [], "description": "A floor."})
+    return json.dumps(
+        {
+            "model": "llava",
+            "created_at": "2026-01-01T00:00:00Z",
+            "message": {"role": "assistant", "content": content},
+            "done": True,
+        }
+    ).encode()
+
+
+class FakeOllama:
+    """``/api/chat`` answered by ``reply(call number) -> (status, body bytes, delay s)``."""
+
+    def __init__(self, reply: Callable[[int], tuple[int, bytes, float]]) -> None:
+        self.hits = 0
+        outer = self
+        lock = threading.Lock()
+
+        class Handler(BaseHTTPRequestHandler):
+            def log_message(self, *args: object) -> None:
+                pass
+
+            def do_POST(self) -> None:
+                self.rfile.read(int(self.headers.get("Content-Length", 0)))
+                with lock:
+                    n = outer.hits
+                    outer.hits += 1
+                status, body, delay_s = reply(n)
+                time.sleep(delay_s)
+                self.send_response(status)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(body)))
+                self.end_headers()
+                self.wfile.write(body)
+
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.port = self.httpd.server_address[1]
+        self.address = f"ollama://127.0.0.1:{self.port}/llava"
+        threading.Thread(target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
+
+    def close(self) -> None:
+        self.httpd.shutdown()
+        self.httpd.server_close()
+
+
+@pytest.fixture()
+def serve() -> Iterator[Callable[[Callable[[int], tuple[int, bytes, float]]], FakeOllama]]:
+    made: list[FakeOllama] = []
+
+    def start(reply: Callable[[int], tuple[int, bytes, float]]) -> FakeOllama:
+        made.append(FakeOllama(reply))
+        return made[-1]
+
+    yield start
+    for s in made:
+        s.close()
+
+
+ERROR = json.dumps({"error": "CUDA out of memory"}).encode()
+
+
+def test_a_dead_vlm_still_answers_a_sensing_task(serve: Callable) -> None:
+    """Every call 500: the seats come from the floor plan and the readings answer; the answer names what the model
+    could not look at (a server error, then 'not asked' once the model counts as down)."""
+    server = serve(lambda n: (500, ERROR, 0.0))
+    vlm = f"{server.address}?timeout=5&attempts=2&backoff=0"
+    session = Session(config=DeploymentConfig(vlm=vlm), seed=4)
+    result = session.ask("where is the warmest place to sit?")
+    assert result.status == "answered", result.answer
+    assert "°C" in result.answer and result.locations, result.answer
+    assert "Not everything could be seen" in result.answer and server.address in result.answer
+    whys = {u.why for u in result.degraded}
+    assert whys == {"server error", "not asked"}, whys
+    assert server.hits == 2 * 3, "three failures (two tries each), then the model is not asked again"
+    failed = [u for u in result.degraded if u.why == "server error"]
+    assert all(u.what.startswith("ceiling-camera crop ") and " m)" in u.what for u in failed), failed
+    assert all("500" in u.detail and "\n" not in u.detail for u in failed)
+
+
+def test_a_find_with_a_flaky_vlm_says_it_could_not_confirm(serve: Callable) -> None:
+    """Calls fail in turn with a 503 and a malformed body; the others say 'not there'. The find cannot confirm
+    anything and says so (with the reasons), instead of failing the command."""
+    replies = [(503, ERROR, 0.0), (200, b"<html>bad gateway</html>", 0.0), (200, ollama_reply(False), 0.0)]
+    server = serve(lambda n: replies[n % 3])
+    session = Session(config=DeploymentConfig(vlm=f"{server.address}?timeout=5&attempts=1&backoff=0"))
+    result = session.ask("where is my phone?")
+    assert result.status == "answered", result.answer
+    assert result.model_calls > 0 and result.error is None
+    assert not result.locations
+    assert "I could not confirm that" in result.answer and "your phone may be where" in result.answer
+    whys = {u.why for u in result.degraded}
+    assert {"server error", "malformed reply"} <= whys, whys
+    assert any(u.what.startswith("the close-up at ") for u in result.degraded), [
+        u.what for u in result.degraded
+    ]
+
+
+def test_a_slow_vlm_is_reported_while_the_command_waits(serve: Callable) -> None:
+    """The first call takes 2 s; with progress=0.5 the command reports the wait as events, narrated as 'Waiting for
+    the model at ollama://... (N s of 10 s)'."""
+    server = serve(lambda n: (200, ollama_reply(False), 2.0 if n == 0 else 0.0))
+    vlm = f"{server.address}?timeout=10&progress=0.5"
+    session = Session(config=DeploymentConfig(vlm=vlm))
+    seen: list[Event] = []
+    result = session.ask("where is my phone?", on_event=seen.append)
+    assert result.status == "answered" and not result.degraded
+    waits = [e for e in seen if e.kind is EventKind.WAITING]
+    assert waits, [e.kind for e in seen]
+    assert waits[0].data["model"] == server.address and waits[0].data["limit_s"] == 10.0
+    text = narrate(waits[0])
+    assert text.startswith(f"Waiting for the model at {server.address} (") and text.endswith(" s of 10 s)"), (
+        text
+    )
+
+
+def test_ask_prints_the_wait_and_the_degraded_answer(serve: Callable, tmp_path: Path) -> None:
+    """`flexifly ask` as a user runs it: the progress line while the model is slow, then the degraded answer,
+    exit 0, no traceback."""
+    server = serve(lambda n: (200, ollama_reply(False), 1.5) if n == 0 else (503, ERROR, 0.0))
+    vlm = f"{server.address}?timeout=10&attempts=1&progress=0.5"
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "flexifly.cli.main",
+            "ask",
+            "where is my phone?",
+            "--vlm",
+            vlm,
+            "--out",
+            "m.png",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "Traceback" not in run.stderr
+    assert f"Waiting for the model at {server.address} (" in run.stderr
+    assert "I could not confirm that" in run.stdout and "server error" in run.stdout
+
+
+def test_the_web_timeline_narrates_the_wait(serve: Callable, tmp_path: Path) -> None:
+    """Through the API: the mission's events include the wait, with its sentence (what the page shows)."""
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from flexifly.store import open_store
+    from flexifly.web.app import create_app
+
+    server = serve(lambda n: (200, ollama_reply(False), 1.5 if n == 0 else 0.0))
+    store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
+    session = Session(store=store, config=DeploymentConfig(vlm=f"{server.address}?timeout=10&progress=0.5"))
+    app = create_app(session, store)
+    _, token = app.state.tokens.create("test")
+    client = TestClient(app, base_url="http://localhost", headers={"Authorization": f"Bearer {token}"})
+    r = client.post("/api/commands", json={"command": "where is my phone?"})
+    assert r.status_code == 202, r.text
+    mid = r.json()["mission_id"]
+    assert app.state.runner.wait_idle(120)
+    events = client.get(f"/api/missions/{mid}/events").json()["events"]
+    waits = [e for e in events if e["kind"] == "waiting"]
+    assert waits and waits[0]["text"].startswith(f"Waiting for the model at {server.address} ("), events
+    assert client.get(f"/api/missions/{mid}").json()["status"] == "answered"
