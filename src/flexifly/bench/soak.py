@@ -4,7 +4,8 @@ between them, and the invariants that must hold across the restarts (issue 24).
 The server runs as a subprocess on a temporary SQLite database with the simulated devices (``--sim-speed 0``). A
 client submits a cycle of commands (sensing, finding, a delivery, a question about the system, a clarification that
 is answered, one that is cancelled, a cancel in flight, a command it cannot understand), follows each mission's
-events until the mission ends, and at each restart point kills the server with SIGKILL while a mission flies.
+events until the mission ends, and at each restart point kills the server with SIGKILL, in turn while a mission flies
+and while a mission waits for the answer to its question (answered on the restarted server, it must then fly).
 
 **Lost**, precisely:
 
@@ -71,8 +72,13 @@ CYCLE: tuple[Plan, ...] = (
     Plan("bring me my medicine", "wait", _ANSWERED),
     Plan("measure it", "wait", frozenset({"failed"})),
 )
-#: what flies at a kill (the mission in flight then ends interrupted, or answered when it was faster than the kill)
-KILLED = Plan("where is the warmest place to sit?", "kill", frozenset({"interrupted", "answered"}))
+#: what runs at a kill, in turn: a flight (it then ends interrupted, or answered when it was faster than the kill),
+#: and a question waiting for its answer (it must survive the restart: answered on the new server, it flies)
+KILLS: tuple[Plan, ...] = (
+    Plan("where is the warmest place to sit?", "kill", frozenset({"interrupted", "answered"})),
+    Plan("find it", "kill-question", _ANSWERED),
+)
+KILLED_STATUS = "killed"
 
 
 @dataclass
@@ -224,13 +230,20 @@ def _token(db: Path) -> str:
     return found.group(0)
 
 
-def drive(client: Client, plan: Plan, on_flight: Callable[[], None] | None = None) -> Outcome:
-    """Run one mission of ``plan`` through the API to its end (or, for ``kill``, until ``on_flight`` kills the
-    server once the drone flies). Raises ConfigError when the API misbehaves (a 5xx, a mission stuck)."""
-    r = client.post("/api/commands", {"command": plan.command})
-    if r.status_code != 202:
-        raise ConfigError(f"POST /api/commands '{plan.command}': {r.status_code} {r.text[:200]}")
-    mid = str(r.json()["mission_id"])
+def drive(
+    client: Client, plan: Plan, on_kill: Callable[[], None] | None = None, mission_id: str | None = None
+) -> Outcome:
+    """Run one mission of ``plan`` through the API to its end; for ``kill``, until ``on_kill`` has killed the
+    server once the drone flies (``kill-question``: once the mission waits for an answer). ``mission_id``: go on with
+    that mission (a question asked before a restart, answered now). Raises ConfigError when the API misbehaves (a
+    5xx, a mission stuck)."""
+    if mission_id is None:
+        r = client.post("/api/commands", {"command": plan.command})
+        if r.status_code != 202:
+            raise ConfigError(f"POST /api/commands '{plan.command}': {r.status_code} {r.text[:200]}")
+        mid = str(r.json()["mission_id"])
+    else:
+        mid = mission_id
     after, acted = 0, False
     t0 = time.monotonic()
     while time.monotonic() - t0 < MISSION_TIMEOUT_S:
@@ -238,24 +251,28 @@ def drive(client: Client, plan: Plan, on_flight: Callable[[], None] | None = Non
             after = max(after, int(e["seq"]))
             if e["kind"] == "drone" and not acted and plan.act in ("cancel", "kill"):
                 acted = True
-                if plan.act == "kill" and on_flight is not None:
-                    on_flight()
-                    return Outcome(mid, plan.command, "killed", plan.ends)
+                if plan.act == "kill" and on_kill is not None:
+                    on_kill()
+                    return Outcome(mid, plan.command, KILLED_STATUS, plan.ends)
                 c = client.post(f"/api/missions/{mid}/cancel")
                 if c.status_code not in (200, 409):
                     raise ConfigError(f"cancel {mid}: {c.status_code} {c.text[:200]}")
         status = str(client.mission(mid)["status"])
-        if status == MissionStatus.NEEDS_CLARIFICATION.value and not acted and plan.act in ("answer", "drop"):
+        waiting = status == MissionStatus.NEEDS_CLARIFICATION.value
+        if waiting and not acted and plan.act == "kill-question" and on_kill is not None:
+            on_kill()
+            return Outcome(mid, plan.command, KILLED_STATUS, plan.ends)
+        if waiting and not acted and plan.act in ("answer", "drop", "kill-question"):
             acted = True
             c = (
-                client.post(f"/api/missions/{mid}/answer", {"answer": "1"})
-                if plan.act == "answer"
-                else client.post(f"/api/missions/{mid}/cancel")
+                client.post(f"/api/missions/{mid}/cancel")
+                if plan.act == "drop"
+                else client.post(f"/api/missions/{mid}/answer", {"answer": "1"})
             )
             if c.status_code not in (200, 202):
                 raise ConfigError(f"{plan.act} {mid}: {c.status_code} {c.text[:200]}")
             continue
-        if status in _FINAL or (status == MissionStatus.NEEDS_CLARIFICATION.value and plan.act == "wait"):
+        if status in _FINAL or (waiting and plan.act == "wait"):
             client.events(mid, after)  # the last events (the answer)
             return Outcome(mid, plan.command, status, plan.ends)
         time.sleep(POLL_S)
@@ -292,7 +309,8 @@ def soak(missions: int = 200, restarts: int = 5, folder: Path | None = None) -> 
         try:
             for n in range(missions):
                 if n + 1 in bounds:
-                    outcomes.append(drive(client, KILLED, server.kill))
+                    kill = KILLS[bounds.index(n + 1) % len(KILLS)]
+                    outcomes.append(drive(client, kill, server.kill))
                     server.kill()  # (already dead when the drone flew; a mission faster than that ends first)
                     client.close()
                     committed.update(_committed(db))
@@ -307,8 +325,13 @@ def soak(missions: int = 200, restarts: int = 5, folder: Path | None = None) -> 
                     statuses = client.statuses()
                     left_running |= {m for m, s in statuses.items() if s in _LIVE}
                     for o in outcomes:
-                        if o.status == "killed":
-                            o.status = statuses.get(o.mission_id, "missing")
+                        if o.status != KILLED_STATUS:
+                            continue
+                        o.status = statuses.get(o.mission_id, "missing")
+                        if (
+                            o.status == MissionStatus.NEEDS_CLARIFICATION.value
+                        ):  # the question outlived the kill
+                            o.status = drive(client, KILLS[1], mission_id=o.mission_id).status
                 else:
                     outcomes.append(drive(client, CYCLE[n % len(CYCLE)]))
             statuses = client.statuses()
@@ -327,7 +350,7 @@ def soak(missions: int = 200, restarts: int = 5, folder: Path | None = None) -> 
     lost_readings |= (seen.readings | _readings(committed)) - final_events.keys()
     left_running |= {m for m, s in {**statuses, **stored}.items() if s in _LIVE}
     for o in outcomes:
-        o.status = stored.get(o.mission_id, "missing") if o.status in ("killed", *_LIVE) else o.status
+        o.status = stored.get(o.mission_id, "missing") if o.status in (KILLED_STATUS, *_LIVE) else o.status
     unexpected = [
         {"mission_id": o.mission_id, "command": o.command, "status": o.status, "expected": sorted(o.expected)}
         for o in outcomes
