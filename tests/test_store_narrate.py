@@ -110,3 +110,25 @@ def test_a_real_missions_events_read_as_sentences() -> None:
         assert not re.search(r"\d\.\d{3,}", line), line  # no float with more digits than its unit means
         assert "=" not in line and "{" not in line and "..." not in line and "[" not in line, line
         assert line[0].isupper() or line[0] == '"', line
+
+
+def test_a_wait_for_a_model_and_a_degraded_answer_are_sentences() -> None:
+    wait = {
+        "model": "ollama://host:11434/llava",
+        "waited_s": 12.2,
+        "limit_s": 60.0,
+        "attempt": 1,
+        "attempts": 3,
+    }
+    assert (
+        narrate(Event("m", EventKind.WAITING, wait))
+        == "Waiting for the model at ollama://host:11434/llava (12 s of 60 s)"
+    )
+    again = narrate(Event("m", EventKind.WAITING, {**wait, "attempt": 2}))
+    assert again.endswith("(12 s of 60 s, try 2 of 3)")
+    assert (
+        narrate(Event("m", EventKind.WAITING, {"model": "x", "waited_s": "soon"}))
+        == "Waiting for the model at x"
+    )
+    answer = narrate(Event("m", EventKind.ANSWER, {"status": "answered", "answer": "22.3 °C.", "unseen": 3}))
+    assert answer == "Answered without 3 model looks (a model failed): 22.3 °C."

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from flexifly.assistant.degraded import TolerantDetector, TolerantVlm
 from flexifly.assistant.perception import Perception
 from flexifly.assistant.space import SimSpace
 from flexifly.assistant.tasks.context import METHOD_BY_SYSTEM
@@ -52,8 +53,8 @@ def calibrate(
             hits = 0
             for k, (trial, perc, snap) in enumerate(cases):
                 rng = np.random.default_rng([seed, k, 7])
-                perc.vlm = SimVlm(_Perception(params, rng))
-                perc.detector = SimDetector(_Perception(params, rng))
+                perc.vlm = TolerantVlm(SimVlm(_Perception(params, rng)), perc.blind)
+                perc.detector = TolerantDetector(SimDetector(_Perception(params, rng)), perc.blind)
                 places = perc.locate(snap, ["phone"], METHOD_BY_SYSTEM[system])
                 tx, ty = trial.truth.target_xy_m[0]
                 hits += any(math.hypot(p.x_m - tx, p.y_m - ty) < 0.5 for p in places)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from flexifly.assistant.result import LegOutcome, Unseen
+from flexifly.assistant.result import LegOutcome, ModelRole, Unseen
 from flexifly.models.types import Detections, VlmAnswer
 from flexifly.models.vision import Detector, LabelLayer, VisionLanguageModel
 from flexifly.models.wire import ModelCallError
@@ -26,6 +26,8 @@ from flexifly.models.wire import ModelCallError
 #: crop, three after their retries mean the server is gone or overloaded)
 DOWN_AFTER = 3
 NOT_ASKED = "not asked"
+ROLE_VLM: ModelRole = "vision-language model"
+ROLE_DETECTOR: ModelRole = "detector"
 
 
 class Unanswered(VlmAnswer):
@@ -50,14 +52,14 @@ class Blindness:
     def down(self, model: str) -> bool:
         return self._streak.get(model, 0) >= DOWN_AFTER
 
-    def note(self, model: str, role: str, target: str, exc: ModelCallError | None) -> int:
+    def note(self, model: str, role: ModelRole, target: str, exc: ModelCallError | None) -> int:
         """Write down one call that failed (``exc``) or was not made (None: the model is down); its index."""
         if exc is not None:
             self._streak[model] = self._streak.get(model, 0) + 1
         why = exc.failure.value if exc is not None else NOT_ASKED
         detail = str(exc) if exc is not None else f"{model} had failed {DOWN_AFTER} times in a row"
         self.log.append(
-            Unseen(model=model, role=role, what=self.what(), target=target, why=why, detail=detail)  # type: ignore[arg-type]
+            Unseen(model=model, role=role, what=self.what(), target=target, why=why, detail=detail)
         )
         return len(self.log) - 1
 
@@ -116,10 +118,6 @@ class TolerantDetector:
             return Detections.empty()
         self.blind.answered(self.name)
         return dets
-
-
-ROLE_VLM = "vision-language model"
-ROLE_DETECTOR = "detector"
 
 
 def gaps_words(unseen: Sequence[Unseen]) -> str:

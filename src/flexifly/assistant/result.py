@@ -10,6 +10,7 @@ from flexifly.store.base import Event
 
 AskStatus = Literal["answered", "needs_clarification", "failed", "cancelled"]
 System = Literal["flexifly", "camera", "arck", "sensor"]
+ModelRole = Literal["vision-language model", "detector"]
 
 
 class Location(BaseModel):
@@ -74,7 +75,7 @@ class Unseen(BaseModel):
     """Something a model could not look at during a command (a degraded answer says so instead of failing)."""
 
     model: str = Field(description="the model's address, e.g. ollama://127.0.0.1:11434/llava")
-    role: Literal["vision-language model", "detector"]
+    role: ModelRole
     what: str = Field(
         description="what it was asked about: a ceiling-camera crop (camera, floor area), a close-up"
     )

@@ -337,10 +337,7 @@ class Session:
                 {"status": result.status, "return_s": round(result.return_s, 2), "answer": result.answer},
             )
         else:
-            emit(
-                EventKind.ANSWER,
-                {"status": result.status, "answer": result.answer, "unseen": len(result.degraded)},
-            )
+            emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer, **_unseen(result)})
         return result
 
     def facts(self, mission_id: str | None = None) -> Facts:
@@ -465,12 +462,7 @@ class Session:
                     )
                 emit(
                     EventKind.ANSWER,
-                    {
-                        "status": result.status,
-                        "answer": result.answer,
-                        "returning": True,
-                        "unseen": len(result.degraded),
-                    },
+                    {"status": result.status, "answer": result.answer, "returning": True, **_unseen(result)},
                 )
                 result.answered_early = True
         finally:
@@ -528,6 +520,11 @@ class Session:
 
 #: seeds tried to stage a trial asking the same way as the command (the generator draws max or min)
 STAGE_TRIES = 16
+
+
+def _unseen(result: AskResult) -> dict[str, int]:
+    """``{"unseen": n}`` for an answer event when the models could not look at ``n`` things (else nothing)."""
+    return {"unseen": len(result.degraded)} if result.degraded else {}
 
 
 def _target_of(plan: TaskPlan, index: int) -> str:
