@@ -253,6 +253,7 @@ class Perception:
         A watch takes a snapshot every few tens of seconds of a room that mostly stays put; when the new mosaic shows
         the same layout as this perception's previous one (``layout_changed``), its masks and crops are kept instead
         of segmenting again (the crops are still read from the new pixels), as change-gated surveillance does."""
+        self.blind.at = None  # the ceiling cameras look now, not the drone's
         scene = getattr(self.cameras[0], "scene", None)
         t_s = round(float(getattr(scene, "now", lambda: -1.0)()), 6)
         if getattr(scene, "drone_pose", lambda: None)() is not None:

@@ -398,9 +398,8 @@ class Session:
                 return name
             return self.store.add_image(mid, name, _png(np.ascontiguousarray(rgb[:, :, ::-1])))
 
-        def emit_at(
-            kind: EventKind, data: dict[str, Any]
-        ) -> None:  # where the close-ups asked about are taken
+        def emit_at(kind: EventKind, data: dict[str, Any]) -> None:
+            """``emit``, noting where the drone reached a point: a close-up a model fails on was taken there."""
             if kind is EventKind.DRONE:
                 x, y = data.get("x_m"), data.get("y_m")
                 at = f"({x:.1f}, {y:.1f}) m" if isinstance(x, float) and isinstance(y, float) else None
