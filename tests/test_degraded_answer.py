@@ -190,3 +190,22 @@ def test_the_web_timeline_narrates_the_wait(serve: Callable, tmp_path: Path) -> 
     waits = [e for e in events if e["kind"] == "waiting"]
     assert waits and waits[0]["text"].startswith(f"Waiting for the model at {server.address} ("), events
     assert client.get(f"/api/missions/{mid}").json()["status"] == "answered"
+
+
+def test_plan_reports_a_slow_planner(serve: Callable, tmp_path: Path) -> None:
+    """`flexifly plan` with a language model that takes 1.5 s: the wait is printed while it lasts (the reply is
+    not a plan, so it then ends with one line, no traceback)."""
+    server = serve(lambda n: (200, ollama_reply(False), 1.5))
+    llm = f"ollama://127.0.0.1:{server.port}/llama3.1:8b?timeout=10&attempts=1&progress=0.5"
+    run = subprocess.run(
+        [sys.executable, "-m", "flexifly.cli.main", "plan", "where is my phone?", "--llm", llm],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+        check=False,
+    )
+    assert f"Waiting for the model at ollama://127.0.0.1:{server.port}/llama3.1:8b (" in run.stderr, (
+        run.stderr
+    )
+    assert "Traceback" not in run.stderr

@@ -10,8 +10,11 @@ import typer
 
 from flexifly.assistant.planning import DEFAULT_PLANNER, ClarificationError, TaskPlan, create_planner, resolve
 from flexifly.assistant.status import topic_of
-from flexifly.cli.output import emit
+from flexifly.cli.output import emit, log
 from flexifly.inputs import check_text
+from flexifly.models.wire import waiting_reports
+from flexifly.store.base import Event, EventKind
+from flexifly.store.narrate import narrate
 
 
 def render(plan: TaskPlan) -> str:
@@ -91,7 +94,10 @@ def plan(
         emit(doc, as_json, text=lambda _: text)
         return
     planner = create_planner(llm)
-    result = resolve(planner.plan(command), answer, planner=planner.plan)
-    if result.needs_clarification and not as_json and _interactive():
-        result = _prompt(result, planner.plan)
+    with waiting_reports(
+        lambda w: log(narrate(Event("", EventKind.WAITING, w.data())))
+    ):  # a slow model: say so
+        result = resolve(planner.plan(command), answer, planner=planner.plan)
+        if result.needs_clarification and not as_json and _interactive():
+            result = _prompt(result, planner.plan)
     emit(result.report(), as_json, text=lambda _: render(result))

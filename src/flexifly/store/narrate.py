@@ -150,7 +150,8 @@ def _waiting(d: dict[str, Any]) -> str:
     """``waiting for the model at ollama://host/llava (12 s of 60 s)``, with the try when it is not the first."""
     text = f"Waiting for the model at {d.get('model') or 'the model server'}"
     if _num(d.get("waited_s")) and _num(d.get("limit_s")):
-        text += f" ({d['waited_s']:.0f} s of {d['limit_s']:.0f} s"
+        waited = f"{d['waited_s']:.1f}" if d["waited_s"] < 1 else f"{d['waited_s']:.0f}"  # (0.5 s, not 0 s)
+        text += f" ({waited} s of {d['limit_s']:.0f} s"
         attempt, attempts = d.get("attempt"), d.get("attempts")
         if isinstance(attempt, int) and isinstance(attempts, int) and attempt > 1:
             text += f", try {attempt} of {attempts}"
