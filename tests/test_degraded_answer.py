@@ -209,3 +209,22 @@ def test_plan_reports_a_slow_planner(serve: Callable, tmp_path: Path) -> None:
         run.stderr
     )
     assert "Traceback" not in run.stderr
+
+
+def test_locate_says_what_it_could_not_see(serve: Callable, tmp_path: Path) -> None:
+    """`flexifly locate`: one failed crop is listed in `unseen`; a model that answers nothing is an error line."""
+
+    def locate(server: FakeOllama) -> subprocess.CompletedProcess[str]:
+        vlm = f"{server.address}?attempts=1"
+        cmd = [sys.executable, "-m", "flexifly.cli.main", "locate", "phone", "--vlm", vlm, "--json"]
+        return subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path, timeout=300, check=False)
+
+    some = locate(serve(lambda n: (503, ERROR, 0.0) if n == 1 else (200, ollama_reply(False), 0.0)))
+    assert some.returncode == 0, some.stderr[-1000:]
+    unseen = json.loads(some.stdout)["unseen"]
+    assert [(u["why"], u["what"].startswith("ceiling-camera crop 2 of ")) for u in unseen] == [
+        ("server error", True)
+    ]
+    none = locate(serve(lambda n: (503, ERROR, 0.0)))
+    assert none.returncode != 0 and "Traceback" not in none.stderr
+    assert "nothing could be seen: the vision-language model at" in none.stderr

@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from flexifly.cli.output import emit, log
+from flexifly.errors import BackendError
 
 
 def locate(
@@ -31,6 +32,7 @@ def locate(
     """Snapshot the cameras, cut the mosaic into crops, ask the VLM and the detector, map boxes to the floor."""
     import cv2
 
+    from flexifly.assistant.degraded import gaps_words
     from flexifly.assistant.perception import Perception
     from flexifly.assistant.space import SimSpace
     from flexifly.world import World
@@ -49,6 +51,9 @@ def locate(
     snap = perception.snapshot()
     places = perception.locate(snap, [label], method)
     regions = perception.regions(snap, method)
+    calls = perception.stats.vlm_calls + perception.stats.detector_calls
+    if perception.blind.log and len(perception.blind.log) >= calls:  # not one model call answered
+        raise BackendError(f"nothing could be seen: {gaps_words(perception.blind.log)}")
     fmap = snap.floor_map
     doc = {
         "target": label,
@@ -61,6 +66,7 @@ def locate(
         ],
         "vlm_calls": perception.stats.vlm_calls,
         "detector_calls": perception.stats.detector_calls,
+        "unseen": [u.model_dump() for u in perception.blind.log],  # what a failing model could not look at
         "truth_xy_m": list(truth_xy) if truth_xy else None,
         "found": any(math.hypot(p.x_m - truth_xy[0], p.y_m - truth_xy[1]) < 0.5 for p in places)
         if truth_xy
@@ -88,5 +94,6 @@ def locate(
                 f"  ({c['x_m']:.2f}, {c['y_m']:.2f}) m on a {c['z_m']:.2f} m surface, score {c['score']:.2f}"
                 for c in d["candidates"]
             ]
+            + ([f"Not everything could be seen: {gaps_words(perception.blind.log)}."] if d["unseen"] else [])
         ),
     )
