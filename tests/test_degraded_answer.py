@@ -228,3 +228,38 @@ def test_locate_says_what_it_could_not_see(serve: Callable, tmp_path: Path) -> N
     none = locate(serve(lambda n: (503, ERROR, 0.0)))
     assert none.returncode != 0 and "Traceback" not in none.stderr
     assert "nothing could be seen: the vision-language model at" in none.stderr
+
+
+class _DownDetector:
+    """A detector server that is down: every call fails as the wire layer reports it (no detector backend speaks
+    HTTP yet, so this stands in for one)."""
+
+    name = "http://127.0.0.1:9/detector"
+
+    def detect(self, image: object, phrases: object, labels: object = None) -> object:
+        from flexifly.models.wire import Failure, ModelCallError
+
+        raise ModelCallError(f"cannot reach {self.name} (connection refused)", Failure.UNREACHABLE)
+
+
+def test_a_failing_detector_names_the_crops_the_vlm_said_yes_for() -> None:
+    """The simulated VLM answers, the detector fails: each failed call is named by the crop it was about (a crop
+    the VLM said yes for), and after three the detector is not asked again."""
+    from flexifly.assistant.degraded import TolerantDetector
+    from flexifly.assistant.perception import Perception
+    from flexifly.assistant.space import SimSpace
+    from flexifly.world.generator import make_find_trial
+
+    trial = make_find_trial("phone", 3, "office")
+    space = SimSpace.build(trial.world, 3)
+    perception = Perception(trial.world, space.cameras, seed=3)
+    perception.detector = TolerantDetector(_DownDetector(), perception.blind)  # type: ignore[arg-type]
+    snap = perception.snapshot()
+    survey = perception.survey(snap, ["phone", "desk", "chair"], "arck")
+    failed = perception.blind.log
+    assert failed, "the VLM said yes for no crop: nothing was asked of the detector"
+    assert {u.role for u in failed} == {"detector"}
+    assert [u.why for u in failed[:3]] == ["unreachable"] * len(failed[:3])
+    assert all(u.why == "not asked" for u in failed[3:])
+    assert all(u.what.startswith("ceiling-camera crop ") for u in failed), [u.what for u in failed]
+    assert not any(p.from_detector for p in survey.places)
