@@ -263,3 +263,13 @@ def test_a_failing_detector_names_the_crops_the_vlm_said_yes_for() -> None:
     assert all(u.why == "not asked" for u in failed[3:])
     assert all(u.what.startswith("ceiling-camera crop ") for u in failed), [u.what for u in failed]
     assert not any(p.from_detector for p in survey.places)
+
+
+def test_a_vlm_that_times_out_is_named_as_a_timeout(serve: Callable) -> None:
+    """Every reply comes after the 1 s timeout: three timeouts, then the model is not asked again; readings answer."""
+    server = serve(lambda n: (200, ollama_reply(False), 1.5))
+    session = Session(config=DeploymentConfig(vlm=f"{server.address}?timeout=1&attempts=1"), seed=4)
+    result = session.ask("where is the warmest place to sit?")
+    assert result.status == "answered" and "°C" in result.answer, result.answer
+    assert [u.why for u in result.degraded[:3]] == ["timeout"] * 3, result.degraded[:3]
+    assert "failed 3 times (timeout)" in result.answer
