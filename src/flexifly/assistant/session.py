@@ -20,6 +20,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from flexifly.assistant.degraded import degrade
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception, Snapshot
 from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, resolve
 from flexifly.assistant.planning.plan import Modality
@@ -33,6 +34,7 @@ from flexifly.assistant.tasks.deliver import missing_payload
 from flexifly.drone.station.base import slot_content
 from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.mission.result import FinalState, simplify_track
+from flexifly.models.wire import waiting_reports
 from flexifly.store.base import Event, EventKind, MissionStatus, Store
 from flexifly.world.plan import FloorPlan
 from flexifly.world.planview import PlanView, render_floor_plan
@@ -309,7 +311,8 @@ class Session:
             raise
         try:
             emit(EventKind.COMMAND, {"command": command, "answers": list(answers), "system": system})
-            result = self._run(command, list(answers), chosen, mid, emit)
+            with waiting_reports(lambda w: emit(EventKind.WAITING, w.data())):  # a slow model: say so
+                result = self._run(command, list(answers), chosen, mid, emit)
             if self._commit(mid) and result.status in ("answered", "needs_clarification"):
                 # a cancel before anything flew (a question; an answer from the system's state) wins too
                 result = AskResult(
@@ -351,7 +354,7 @@ class Session:
                 {"status": result.status, "return_s": round(result.return_s, 2), "answer": result.answer},
             )
         else:
-            emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer})
+            emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer, **_unseen(result)})
         return result
 
     def facts(self, mission_id: str | None = None) -> Facts:
@@ -413,7 +416,15 @@ class Session:
                 return name
             return self.store.add_image(mid, name, _png(np.ascontiguousarray(rgb[:, :, ::-1])))
 
-        ctx = LegContext(space, perception, system, emit, lambda: mid in self._cancel, image_sink)
+        def emit_at(kind: EventKind, data: dict[str, Any]) -> None:
+            """``emit``, noting where the drone reached a point: a close-up a model fails on was taken there."""
+            if kind is EventKind.DRONE:
+                x, y = data.get("x_m"), data.get("y_m")
+                at = f"({x:.1f}, {y:.1f}) m" if isinstance(x, float) and isinstance(y, float) else None
+                perception.blind.at = at if data.get("target") else None
+            emit(kind, data)
+
+        ctx = LegContext(space, perception, system, emit_at, lambda: mid in self._cancel, image_sink)
         missing = missing_payload(
             ctx, plan
         )  # a payload the station does not hold: say so before flying anything
@@ -430,11 +441,13 @@ class Session:
                 end = table.group_end(legs, i, self.tasks)  # sensing legs read in one flight run together
                 ctx.last_leg = end == len(legs) - 1
                 job = Job(tuple((j, legs[j]) for j in range(i, end + 1)), plan, outcomes, answers)
+                unseen0 = len(perception.blind.log)
                 got = table.handler_for(legs[i], self.tasks)(ctx, job)
                 if isinstance(got, AskResult):  # a question to the person (which spot to deliver to)
                     got.mission_id, got.command, got.system = mid, command, system
                     emit(EventKind.QUESTION, got.question or {})
                     return got
+                degrade(got, perception.blind.log[unseen0:], lambda k: _target_of(plan, k))
                 outcomes.extend(got)
                 i = end + 1
             cancelled = self._commit(mid)
@@ -453,6 +466,7 @@ class Session:
                 drone_time_s=ctx.drone_time_s,
                 model_time_s=perception.stats.total_s,
                 model_calls=perception.stats.vlm_calls + perception.stats.detector_calls,
+                degraded=list(perception.blind.log),
             )
             if self.stager is not None and self.stage:  # the simulator's score; nothing reads it here
                 result.ground_truth = self.stager.score(outcomes)
@@ -462,7 +476,10 @@ class Session:
                     self.store.update_mission(
                         mid, MissionStatus.RUNNING, plan=result.plan, result=result.model_dump(mode="json")
                     )
-                emit(EventKind.ANSWER, {"status": result.status, "answer": result.answer, "returning": True})
+                emit(
+                    EventKind.ANSWER,
+                    {"status": result.status, "answer": result.answer, "returning": True, **_unseen(result)},
+                )
                 result.answered_early = True
         finally:
             ctx.drop_prefit()  # a swap asked for ahead that no flight collected (nothing flew after all)
@@ -494,6 +511,17 @@ class Session:
         space = self.stager.stage(task, _direction(plan))
         if space is not None:
             self.space = space
+
+
+def _unseen(result: AskResult) -> dict[str, int]:
+    """``{"unseen": n}`` for an answer event when the models could not look at ``n`` things (else nothing)."""
+    return {"unseen": len(result.degraded)} if result.degraded else {}
+
+
+def _target_of(plan: TaskPlan, index: int) -> str:
+    """What leg ``index`` of ``plan`` is about, in words ("phone"; "thing" when it names nothing)."""
+    leg = plan.legs[index] if 0 <= index < len(plan.legs) else None
+    return leg.targets[0].label if leg is not None and leg.targets else "thing"
 
 
 def _direction(plan: TaskPlan) -> str | None:
