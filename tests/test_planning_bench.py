@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from flexifly.assistant.planning.bench import CAN_DO_WORDS, Phrasing, corpus, run_planner, score
+from flexifly.assistant.planning.bench import CAN_DO_WORDS, Phrasing, corpus, floor_plan, run_planner, score
 from flexifly.assistant.planning.rules import RulesPlanner
 
 CLASSES = {
@@ -24,19 +24,34 @@ CLASSES = {
     "refuse",
     "bad_input",
 }
+HELD_OUT2_CLASSES = CLASSES | {"floor"}  # the second held-out set adds names from a made-up floor plan
 
 
 def test_corpus_has_300_phrasings_in_every_class_split_in_halves() -> None:
     phrasings = corpus()
-    assert len(phrasings) >= 300
-    assert {p.group for p in phrasings} == CLASSES
+    first = [p for p in phrasings if p.split != "held-out2"]
+    assert len(first) >= 300
+    assert {p.group for p in first} == CLASSES
     for group in CLASSES:
-        splits = [p.split for p in phrasings if p.group == group]
+        splits = [p.split for p in first if p.group == group]
         assert abs(splits.count("dev") - splits.count("held-out")) <= 1
     tags = {t for p in phrasings for t in p.tags}
     assert {"typo", "colloquial", "indirect", "direction", "lookafter"} <= tags
     assert any(len(p.command) >= 10_000 for p in phrasings)  # 10 KB of text
-    assert len({p.command for p in phrasings}) == len(phrasings)
+    assert len({p.command for p in phrasings}) == len(phrasings)  # both files: no command twice
+
+
+def test_second_held_out_set_covers_every_class_and_the_floor_plan() -> None:
+    second = [p for p in corpus() if p.split == "held-out2"]
+    assert len(second) >= 120
+    assert {p.group for p in second} == HELD_OUT2_CLASSES
+    assert {"typo", "colloquial", "indirect", "direction", "lookafter", "floor"} <= {
+        t for p in second for t in p.tags
+    }
+    floored = [p for p in second if p.floor]
+    assert floored and all(p.group == "floor" for p in floored)
+    kinds = {i.kind for i in floor_plan()}
+    assert {"desk", "armchair", "window"} <= kinds
 
 
 def test_no_benchmark_phrasing_is_a_test_example() -> None:
@@ -73,7 +88,9 @@ def test_rules_only_run_reports_each_class_split_and_tag() -> None:
     result = run_planner("rules://?embeddings=off", phrasings)
     assert result["planner"] == "rules://"
     assert set(result["per_class"]) == {"bad_input", "deliver"}
-    assert result["commands"] == len(phrasings) == result["dev"]["commands"] + result["held_out"]["commands"]
+    splits = ("dev", "held_out", "held_out2")
+    assert result["commands"] == len(phrasings) == sum(result[s]["commands"] for s in splits)
+    assert result["held_out2"]["commands"] > 0
     assert result["correct"] + len(result["failures"]) == len(phrasings)
     assert result["per_class"]["bad_input"]["accuracy"] == 1.0  # every bad input is a plain answer
     assert "colloquial" in result["per_tag"]

@@ -2,8 +2,9 @@
 
 The corpus (``data/bench_phrasings.yaml``, 300+ commands) was written before the planner was tuned on it and is kept
 apart from the tests' examples. Each class alternates a dev half (looked at while improving the planner) and a
-held-out half (only scored): both are reported, so the held-out number says how the planner does on wording it was
-not tuned on. Scored with and without the learned embedding stage (``rules://?embeddings=off``); an entry is right
+held-out half (only scored). Its held-out half's misses were fixed in a later session, so a second set
+(``data/bench_phrasings_heldout2.yaml``, split ``held-out2``, with a made-up floor plan for the names of a person's
+own space) was written before the next change and is only scored: each split is reported on its own. Scored with and without the learned embedding stage (``rules://?embeddings=off``); an entry is right
 when the plan's legs ("task_class:modality:decision"), its first question's kind, the target or payload it names,
 or a refusal (a plain one-line answer saying what FlexiFly can do) are all as written down.
 """
@@ -21,6 +22,7 @@ from typing import Any
 import yaml
 
 from flexifly.assistant.planning import create_planner
+from flexifly.assistant.planning.places import FloorItem
 from flexifly.assistant.planning.plan import PlanError, TaskClass, TaskPlan
 from flexifly.errors import FlexiFlyError
 
@@ -34,40 +36,64 @@ class Phrasing:
 
     group: str
     command: str
-    split: str  # "dev" or "held-out"
+    split: str  # "dev", "held-out" or "held-out2"
     legs: tuple[str, ...] = ()
     ask: str | None = None
     target: str | None = None
     payload: str | None = None
     refuse: bool = False
     tags: tuple[str, ...] = ()
+    floor: bool = False  # planned with the file's floor plan (:func:`floor_plan`)
+
+
+#: the corpus files: the first split alternately into dev and held-out, the second all held out
+FILES = (("data/bench_phrasings.yaml", None), ("data/bench_phrasings_heldout2.yaml", "held-out2"))
+#: the group whose entries are planned with the floor plan (names from the person's own space)
+FLOOR_GROUP = "floor"
+
+
+def _load(name: str) -> dict[str, Any]:
+    text = resources.files("flexifly.assistant.planning").joinpath(name).read_text("utf-8")
+    loaded: dict[str, Any] = yaml.safe_load(text)
+    return loaded
+
+
+@cache
+def floor_plan() -> tuple[FloorItem, ...]:
+    """The made-up floor plan (``_floor`` of the corpus files) that the ``floor`` group is planned with."""
+    return tuple(
+        FloorItem(str(e["id"]), str(e["kind"]), float(e["x"]), float(e["y"]))
+        for name, _ in FILES
+        for e in _load(name).get("_floor", ())
+    )
 
 
 @cache
 def corpus() -> tuple[Phrasing, ...]:
-    """The benchmark's phrasings, each class split alternately into dev and held-out."""
-    text = (
-        resources.files("flexifly.assistant.planning")
-        .joinpath("data/bench_phrasings.yaml")
-        .read_text("utf-8")
-    )
+    """The benchmark's phrasings: the first file's classes split alternately into dev and held-out, the second
+    file's all ``held-out2``."""
     out: list[Phrasing] = []
-    for group, entries in yaml.safe_load(text).items():
-        for i, e in enumerate(entries):
-            out.append(
-                Phrasing(
-                    group=group,
-                    command=e["c"] * int(e.get("repeat", 1)),
-                    split="dev" if i % 2 == 0 else "held-out",
-                    legs=tuple(e.get("legs", ())),
-                    ask=e.get("ask"),
-                    target=e.get("target"),
-                    payload=e.get("payload"),
-                    refuse=bool(e.get("refuse", False)),
-                    tags=tuple(e.get("tags", ())),
-                )
-            )
+    for name, split in FILES:
+        for group, entries in _load(name).items():
+            if group.startswith("_"):
+                continue
+            out.extend(_phrasing(group, i, e, split) for i, e in enumerate(entries))
     return tuple(out)
+
+
+def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None) -> Phrasing:
+    return Phrasing(
+        group=group,
+        command=e["c"] * int(e.get("repeat", 1)),
+        split=split or ("dev" if i % 2 == 0 else "held-out"),
+        legs=tuple(e.get("legs", ())),
+        ask=e.get("ask"),
+        target=e.get("target"),
+        payload=e.get("payload"),
+        refuse=bool(e.get("refuse", False)),
+        tags=tuple(e.get("tags", ())),
+        floor=group == FLOOR_GROUP,
+    )
 
 
 def signature(plan: TaskPlan) -> tuple[str, ...]:
@@ -108,6 +134,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
     """Plan every phrasing with the planner at ``address``: accuracy per class, tag and split, time per command."""
     planner = create_planner(address)
     planner.plan("where is my phone?")  # load once (a model, if any) before timing
+    floored = create_planner(address, floor=floor_plan()) if any(p.floor for p in phrasings) else planner
     rows: list[tuple[Phrasing, bool, str]] = []
     times_s: list[float] = []
     cpu_start = time.process_time()
@@ -116,7 +143,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         error: str | None = None
         start = time.perf_counter()
         try:
-            plan = planner.plan(p.command)
+            plan = (floored if p.floor else planner).plan(p.command)
         except (PlanError, FlexiFlyError) as exc:
             error = str(exc)
         times_s.append(time.perf_counter() - start)
@@ -136,9 +163,13 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         **rate(rows),
         "dev": rate([r for r in rows if r[0].split == "dev"]),
         "held_out": rate([r for r in rows if r[0].split == "held-out"]),
+        "held_out2": rate([r for r in rows if r[0].split == "held-out2"]),
         "per_class": {g: rate([r for r in rows if r[0].group == g]) for g in groups},
         "per_class_held_out": {
             g: rate([r for r in rows if r[0].group == g and r[0].split == "held-out"]) for g in groups
+        },
+        "per_class_held_out2": {
+            g: rate([r for r in rows if r[0].group == g and r[0].split == "held-out2"]) for g in groups
         },
         "per_tag": {t: rate([r for r in rows if t in r[0].tags]) for t in tags},
         "mean_ms_per_command": 1000.0 * sum(times_s) / len(times_s),

@@ -1,7 +1,8 @@
-# `flexifly bench planning`: a second held-out set (issue 26, thirteenth session), written before the planner was
+# `flexifly bench planning`: a second held-out set (issue 26), written before the planner was
 # changed in that session and without running the planner on it; every entry is held out (only scored, never
-# tuned on). The first file's held-out half stopped being one when its misses were fixed in the twelfth session.
-# Same fields as bench_phrasings.yaml; kept apart from the tests' examples (tests/test_planning_bench.py).
+# tuned on). The first file's held-out half stopped being one when its misses were fixed in the previous session.
+# Ten first-draft entries that a test already used were reworded before any was looked at. Same fields as
+# bench_phrasings.yaml; kept apart from the tests' examples (tests/test_planning_bench.py).
 #
 # `_floor` is a made-up floor plan (no built-in space): the entries of the group `floor` are planned with it, the
 # way a Session hands the planner its space's items (ids as in a floor plan, kind, centre x, y in metres).
@@ -42,7 +43,7 @@ person:
   - {c: "is anyone home?", legs: [state:camera:present], target: person}
   - {c: "where's my wife", legs: [id:camera:present], target: person}
   - {c: "is there someone in the office", legs: [state:camera:present], target: person}
-  - {c: "is the armchair taken", legs: [state:camera:present], target: person}
+  - {c: "is someone sat in the armchair", legs: [state:camera:present], target: person}
   - {c: "where are the children", legs: [id:camera:present], target: person}
   - {c: "is grandad in the bedroom", legs: [state:camera:present], target: person}
   - {c: "is the sofa free for me to sit on", legs: [state:camera:absent], target: person}
@@ -87,11 +88,11 @@ compare:
 state:
   - {c: "did I leave the hob on", legs: [state:temperature:above_ambient], target: stove}
   - {c: "is the gas still on under the pan", legs: [state:temperature:above_ambient], target: stove, tags: [colloquial]}
-  - {c: "is the oven still hot", legs: [state:temperature:above_ambient], target: stove}
+  - {c: "is the oven still warm from earlier", legs: [state:temperature:above_ambient], target: stove}
   - {c: "have I left the kettle on", legs: [state:temperature:above_ambient], target: kettle}
   - {c: "is the tap still running in the bathroom", legs: [state:humidity:above_ambient], target: faucet}
-  - {c: "is the fridge door open", legs: [state:temperature:below_ambient], target: fridge}
-  - {c: "are the lights still on in the kitchen", legs: [state:light:above_ambient], target: lamp}
+  - {c: "did someone leave the freezer door open", legs: [state:temperature:below_ambient], target: fridge}
+  - {c: "did I leave the kitchen light on", legs: [state:light:above_ambient], target: lamp}
   - {c: "is the heating on in the bedroom", legs: [state:temperature:above_ambient], tags: [colloquial]}
   - {c: "is the toaster on", legs: [state:temperature:above_ambient]}
   - {c: "is the iron still hot", legs: [state:temperature:above_ambient]}
@@ -180,7 +181,7 @@ multi:
   - {c: "a dark, cool place for the wine", legs: [id:light:minimum, id:temperature:minimum]}
 
 describe:
-  - {c: "what's on the coffee table", legs: [state:camera:describe]}
+  - {c: "what's sitting on the coffee table at the moment", legs: [state:camera:describe]}
   - {c: "what's on the counter right now", legs: [state:camera:describe]}
   - {c: "describe what you see in the kitchen", legs: [state:camera:describe]}
   - {c: "anything on the bed?", legs: [state:camera:describe], tags: [colloquial]}
@@ -191,16 +192,16 @@ clarify:
   - {c: "where's the nicest spot", legs: ["id:?:?"], ask: criterion}
   - {c: "find me a good seat", legs: ["id:?:?"], ask: criterion}
   - {c: "what's the comfiest place to sit", legs: ["id:?:?"], ask: criterion, tags: [colloquial]}
-  - {c: "where should I put my plant", legs: ["id:?:?"], ask: criterion}
+  - {c: "where should my cactus go", legs: ["id:?:?"], ask: criterion}
   - {c: "find it", legs: ["id:?:?"], ask: target}
   - {c: "where did I leave it", legs: ["id:?:?"], ask: target}
-  - {c: "is it on?", legs: ["state:?:?"], ask: target}
+  - {c: "is it still running?", legs: ["state:?:?"], ask: target}
   - {c: "bring me stuff", legs: ["actuation:?:?"], ask: payload, tags: [colloquial]}
   - {c: "get me one", legs: ["actuation:?:?"], ask: payload}
   - {c: "watch the lab", legs: ["surveillance:?:?"], ask: target}
   - {c: "keep an eye out", legs: ["surveillance:?:?"], ask: target, tags: [colloquial]}
   - {c: "the best seat please", legs: ["id:?:?"], ask: criterion}
-  - {c: "i lost something", legs: ["id:?:?"], ask: target}
+  - {c: "I've misplaced something", legs: ["id:?:?"], ask: target}
 
 refuse:
   - {c: "turn on the heating", refuse: true}
@@ -219,7 +220,7 @@ refuse:
   - {c: "dim the lights", refuse: true}
 
 bad_input:
-  - {c: "...", refuse: true}
+  - {c: "…?", refuse: true}
   - {c: "🙂", refuse: true}
   - {c: "?!?!", refuse: true}
   - {c: "dove sono le mie chiavi", refuse: true}
@@ -237,7 +238,7 @@ floor:
   - {c: "what's on desk 2", legs: [state:camera:describe], target: desk 2, tags: [floor]}
   - {c: "is anyone sitting on the armchair next to the radiator", legs: [state:camera:present], target: armchair 2, tags: [floor]}
   - {c: "bring a snack to the sofa", legs: [actuation:actuator:deliver_to], target: sofa 1, payload: snack, tags: [floor]}
-  - {c: "is the armchair taken?", legs: [state:camera:present], ask: target, tags: [floor]}
+  - {c: "is anyone in the armchair?", legs: [state:camera:present], ask: target, tags: [floor]}
   - {c: "what's the temperature by the bookshelf", legs: [state:temperature:measure], target: bookshelf 1, tags: [floor]}
   - {c: "is Lisa's chair free", legs: [state:camera:absent], target: lisas chair, tags: [floor]}
   - {c: "bring water to the armchair near the radiator", legs: [actuation:actuator:deliver_to], target: armchair 2, payload: water, tags: [floor]}
