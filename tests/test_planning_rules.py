@@ -259,7 +259,8 @@ def test_bench_reports_accuracy() -> None:
     (rules,) = result["planners"]
     assert result["commands"] == rules["commands"] == len(rules["failures"]) + rules["correct"]
     assert 0.0 <= rules["accuracy"] <= 1.0 and rules["mean_ms_per_command"] > 0.0
-    assert rules["dev"]["commands"] + rules["held_out"]["commands"] == rules["commands"]
+    splits = ("dev", "held_out", "held_out2")
+    assert sum(rules[s]["commands"] for s in splits) == rules["commands"]
 
 
 @pytest.mark.parametrize(

@@ -14,6 +14,7 @@ import re
 from collections.abc import Callable, Sequence
 
 from flexifly.assistant.planning import lexicon as lx
+from flexifly.assistant.planning.criteria import extract_criteria
 from flexifly.assistant.planning.plan import (
     ClarificationError,
     Criterion,
@@ -32,7 +33,7 @@ from flexifly.assistant.planning.questions import (
     criterion_question,
     spot_question,
 )
-from flexifly.assistant.planning.rules import RulesPlanner, extract_criteria
+from flexifly.assistant.planning.rules import RulesPlanner
 from flexifly.assistant.planning.text import tokenise
 from flexifly.errors import BackendError
 

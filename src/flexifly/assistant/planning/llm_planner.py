@@ -15,7 +15,8 @@ from functools import lru_cache
 from flexifly.assistant.planning import lexicon as lx
 from flexifly.assistant.planning.clarify import check_modules
 from flexifly.assistant.planning.plan import Modality, PlanError, TaskPlan
-from flexifly.assistant.planning.rules import RulesPlanner, validate_command
+from flexifly.assistant.planning.refusals import validate_command
+from flexifly.assistant.planning.rules import RulesPlanner
 from flexifly.assistant.tasks.table import planner_description
 from flexifly.errors import ConfigError
 from flexifly.models.llm import DEFAULT_MAX_REPAIRS, Llm, Message, create_llm, generate

@@ -1,0 +1,85 @@
+"""Criteria a person names ("the warmest", "not too bright", "the air is so dry"): modality and direction, with
+negation, feelings, complaints and aversions turning the direction around (docs/planning.md, step 3)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from flexifly.assistant.planning import lexicon as lx
+from flexifly.assistant.planning.plan import (
+    Decision,
+    Modality,
+)
+from flexifly.assistant.planning.text import Word
+
+FLIP = {
+    Decision.MAXIMUM: Decision.MINIMUM,
+    Decision.MINIMUM: Decision.MAXIMUM,
+    Decision.ABOVE_AMBIENT: Decision.BELOW_AMBIENT,
+    Decision.BELOW_AMBIENT: Decision.ABOVE_AMBIENT,
+}
+
+
+@dataclass
+class Criteria:
+    """Criteria found in some words: (modality, decision) pairs in order, one per modality, and any vague word."""
+
+    pairs: list[tuple[Modality, Decision]] = field(default_factory=list)
+    vague: str | None = None
+    unsupported: tuple[str, str] | None = None  # (word as typed, what it would need)
+
+
+def extract_criteria(words: Sequence[Word]) -> Criteria:
+    """Criteria named in ``words``; a negator within ``NEGATION_WINDOW`` words turns the next one around, as does a
+    feeling ("I'm freezing") or a complaint ("the air is so dry"). One criterion per modality: the first mention,
+    unless a later one is asked for more plainly (a superlative, "more"/"less": "my skin is dry, where's the most
+    humid spot"; or what the person suffers from, ``AVERSIONS``: "the sun is in my eyes")."""
+    out = Criteria()
+    strength: dict[Modality, int] = {}
+    negated_at = -100
+    for i, w in enumerate(words):
+        if w.lemma in lx.NEGATORS:
+            negated_at = i
+            continue
+        if w.lemma in lx.AVERSIONS:
+            modality, decision = lx.AVERSIONS[w.lemma]
+            rank = 3
+        elif w.lemma in lx.CRITERIA:
+            modality, decision = lx.CRITERIA[w.lemma]
+            before = words[max(0, i - 2) : i]
+            feeling = any(p.lemma in lx.FEELING for p in before)
+            negated = i - negated_at <= lx.NEGATION_WINDOW
+            complaint = (  # not "tell me if it gets too stuffy": there "too stuffy" is the event
+                not negated
+                and any(p.lemma in lx.COMPLAINT_INTENSIFIERS for p in before[-1:])
+                and not any(p.lemma in lx.CONDITIONS for p in words[:i])
+                and words[0].lemma
+                not in lx.STATE_STARTS  # "is the room too dark?" asks, it does not complain
+            )
+            if feeling != negated or complaint:
+                decision = FLIP[decision]
+                negated_at = -100
+            asked = compares(w) or any(p.lemma in lx.COMPARATIVES for p in before[-1:])
+            rank = 2 if asked else 1
+        else:
+            rank = 0
+        if rank:
+            if modality not in strength:
+                out.pairs.append((modality, decision))
+                strength[modality] = rank
+            elif rank > strength[modality]:
+                out.pairs = [(m, decision if m is modality else d) for m, d in out.pairs]
+                strength[modality] = rank
+        elif w.lemma in lx.VAGUE and out.vague is None:
+            out.vague = w.raw
+        elif w.lemma in lx.UNSUPPORTED and out.unsupported is None:
+            out.unsupported = (w.raw, lx.UNSUPPORTED[w.lemma])
+    return out
+
+
+def compares(w: Word) -> bool:
+    """ "warmest", "hotter", "most", "highest": the words ask for a comparison, not a reading."""
+    if w.lemma in lx.COMPARATIVES or w.raw in lx.COMPARATIVES:
+        return True
+    return w.raw != w.lemma and w.lemma in lx.CRITERIA and w.raw.endswith(("est", "er"))

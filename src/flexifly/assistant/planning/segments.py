@@ -1,0 +1,210 @@
+"""Clauses of a command (split at conjunctions and sentence ends) and their kind: a delivery, a watch, a check, a
+search for a place, a reading, a description, a find, or a fragment continuing the clause before it."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from flexifly.assistant.planning import lexicon as lx
+from flexifly.assistant.planning.criteria import compares, extract_criteria
+from flexifly.assistant.planning.spans import (
+    describes,
+    has_generic_place,
+    measured_modalities,
+    places_in,
+    rooms_named,
+)
+from flexifly.assistant.planning.text import (
+    Word,
+    tokenise,
+)
+
+Kind = Literal["act", "surv", "state", "sense", "measure", "describe", "find", "fragment"]
+
+
+_WISH = frozenset({"need", "want", "like"})
+
+
+@dataclass
+class Segment:
+    """One clause of the command and what the planner made of it."""
+
+    words: list[Word]
+    kind: Kind = "fragment"
+    act_at: int = -1
+
+    @property
+    def lemmas(self) -> list[str]:
+        return [w.lemma for w in self.words]
+
+    @property
+    def text(self) -> str:
+        return " ".join(w.raw for w in self.words)[:200]
+
+
+def split_segments(words: list[Word]) -> list[Segment]:
+    """Clauses at conjunctions and sentence ends; a clause "while I ..." ("while I'm out") is context, dropped."""
+    segments: list[list[Word]] = [[]]
+    context: set[int] = set()
+    for i, w in enumerate(words):
+        if w.lemma in lx.CONJUNCTIONS or w.raw in {".", ","}:
+            if segments[-1]:
+                segments.append([])
+            nxt = words[i + 1].raw if i + 1 < len(words) else ""
+            if w.raw == "while" and nxt in lx.WHILE_PEOPLE:
+                context.add(len(segments) - 1)
+            continue
+        segments[-1].append(w)
+    return [Segment(words=s) for k, s in enumerate(segments) if s and k not in context]
+
+
+def classify(seg: Segment, command_start: str | None) -> None:
+    lem = seg.lemmas
+    content = [w for w in seg.words if w.lemma not in lx.POLITE]
+    start = content[0].lemma if content else None
+    question_start = (start in lx.WH or start in lx.STATE_STARTS) or (
+        command_start in lx.WH and start not in lx.ACT_VERBS
+    )
+    has = set(lem)
+    asks_for = next((i for i in range(1, len(lem)) if lem[i] == "have" and lem[i - 1] == "i"), None)
+    if asks_for is not None and any(w.lemma in lx.PAYLOADS for w in seg.words[asks_for:]):
+        seg.kind, seg.act_at = "act", asks_for  # "can I have my vitamins, please?"
+        return
+    if content and not question_start:
+        first = seg.words.index(content[0])
+        nxt = lem[first + 1] if first + 1 < len(lem) else ""
+        verb_like = (start != "get" or nxt in lx.PERSON_DEST | lx.DETERMINERS) and (
+            start != "water" or nxt in lx.DETERMINERS | lx.REFERENCES | {"plant", "flower"}
+        )  # "get me ...", "water the plants" (not "water is leaking")
+        asks_reading = any(
+            w.lemma in lx.MEASURE_NOUNS or w.raw in lx.READING_WORDS for w in seg.words[first + 1 : first + 4]
+        )  # "give me the temperature", "give me a reading of ..."
+        told = first > 0 and seg.words[first - 1].lemma in {"i", "we"}  # "I put my keys down somewhere"
+        if start in lx.ACT_VERBS and verb_like and not asks_reading and not told:
+            seg.kind, seg.act_at = "act", first
+            return
+        if told and start in lx.ACT_VERBS:
+            seg.kind = "find"  # what the person put somewhere is to be found
+            return
+        wish = next((i for i, lemma in enumerate(lem) if lemma in _WISH), None)
+        if wish is not None and any(w.lemma in lx.PAYLOADS for w in seg.words[wish:]):
+            seg.kind, seg.act_at = "act", wish
+            return
+    criteria = extract_criteria(seg.words)
+    notify = has & lx.NOTIFY_VERBS and has & lx.CONDITIONS
+    if has & lx.WATCH_VERBS or notify:
+        conditional_now = has & {"if", "incase", "should"} and not has & (lx.ONGOING | lx.CHANGES)
+        state_like = has & set(lx.STATE_OBJECTS) and has & lx.STATE_WORDS and not has & set(lx.EVENTS)
+        seg.kind = "state" if conditional_now and (has & lx.NOW_WORDS or state_like) else "surv"
+        return
+    lead = next((w.lemma for w in content if w.lemma not in lx.DETERMINERS), None)
+    if has & lx.OCCUPANCY.keys() and places_in(seg.words) and not has & lx.WATCH_VERBS:
+        seg.kind = (
+            "state"  # "how many desks are free?", "where is a free chair?": who sits where, by the cameras
+        )
+        return
+    if describes(seg.words, lead):
+        seg.kind = "describe"
+        return
+    if measured_modalities(seg.words, lead):
+        seg.kind = "measure"
+        return
+    checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
+    # "do you know where my keys are?", "I have no idea where my phone is": a find, not a check
+    lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate", "where"})
+    if start == "who":  # "who is in the kitchen?": whether anyone is there (the cameras cannot tell who)
+        seg.kind = "state"
+        return
+    named = {t.label for t in places_in(seg.words) + rooms_named(seg.words)}
+    if "than" in has and criteria.pairs and any(compares(w) for w in seg.words) and len(named) >= 2:
+        seg.kind = "sense"  # "is it warmer in the bedroom than in the living room?": which of them is
+        return
+    if start in lx.FEELING and criteria.pairs and not has & set(lx.STATE_OBJECTS):
+        # "I'm freezing": a warmer place ("I'm sweating, which chair is coolest": that chair)
+        seg.kind = "sense"
+        return
+    if (start in lx.STATE_STARTS or checks) and not lost:
+        placey = ("there" in has or has & set(lx.PURPOSES)) and (criteria.pairs or criteria.vague)
+        seg.kind = "sense" if placey else "state"
+        return
+    thing = any(w.lemma in lx.OBJECTS for w in seg.words)
+    # "where is my plant?" finds it; "where should I put my plant?", "a spot for my plant" choose a place for it
+    choosing = {
+        "should",
+        "could",
+        "can",
+        "would",
+        "shall",
+        "for",
+        "somewhere",
+        "spot",
+        "place",
+        "best",
+        "good",
+    }
+    if (
+        "plant" in has
+        and not has & choosing
+        and (start in lx.WH or has & lx.FIND_WORDS)
+        and not criteria.pairs
+    ):
+        seg.kind = "find"
+        return
+    if (
+        start in ("where", "wheres")
+        and thing
+        and not has & choosing
+        and not any(compares(w) for w in seg.words)
+        and not has & set(lx.PURPOSES)
+    ):
+        seg.kind = "find"  # "where is the ethanol?": the thing (its name is no criterion here)
+        return
+    if (
+        criteria.pairs
+        or criteria.unsupported
+        or (criteria.vague and not thing)
+        or (has_generic_place(seg.words) and not thing and (start in lx.WH or has & lx.FIND_WORDS))
+    ):
+        seg.kind = "sense"
+    elif has & set(lx.STATE_OBJECTS) and has & (lx.STATE_WORDS | {"check"}) and not has & lx.FIND_WORDS:
+        seg.kind = (
+            "state"  # "I think I left the faucet on, can you check?", "maybe the tap is still running?"
+        )
+    elif has & lx.FIND_WORDS or start in lx.WH:
+        seg.kind = "find"
+    elif has & set(lx.EVENTS):
+        seg.kind = "state"  # "water is leaking in the bathroom", "smoke in the kitchen!": check it now
+    else:
+        seg.kind = "fragment"
+
+
+def is_context(words: Sequence[Word]) -> bool:
+    """Words about how the person is ("I'm thirsty", "my head hurts") that name no criterion, thing, event or
+    state object: context for the request after them, not a task."""
+    lem = [w.lemma for w in words]
+    about_me = lem[:2] in (["i", "am"], ["i", "feel"]) or lem[:1] in (["im"], ["my"])
+    named = extract_criteria(words)
+    names = any(
+        w.lemma in lx.OBJECTS or w.lemma in lx.EVENTS or w.lemma in lx.STATE_OBJECTS or w.lemma in lx.PAYLOADS
+        for w in words
+    )
+    return about_me and not named.pairs and not named.vague and not names
+
+
+def drop_context(segments: list[Segment]) -> list[Segment]:
+    """A clause about how the person is, before their request ("I'm thirsty. Bring me a drink", "my head hurts
+    and ..."), is dropped when a request follows."""
+    if len(segments) >= 2 and is_context(segments[0].words) and segments[1].kind != "fragment":
+        return segments[1:]
+    return segments
+
+
+def strip_context(text: str) -> str:
+    """ "I'm peckish, bring me some crisps": the request after a leading clause about the person (commas are
+    not clause ends elsewhere: "a bright, humid spot")."""
+    head, comma, rest = text.partition(",")
+    if comma and rest.strip() and is_context(tokenise(head)):
+        return rest.strip()
+    return text
