@@ -65,3 +65,17 @@ def test_floor_items_come_from_a_floor_plan_with_its_windows() -> None:
         room = next(r for r in world.scenario.rooms if w.id.startswith(r.id))
         x0, y0, x1, y1 = room.box
         assert min(abs(w.x_m - x0), abs(w.x_m - x1), abs(w.y_m - y0), abs(w.y_m - y1)) < 1e-9
+
+
+def test_a_session_plans_with_its_own_floor_plan_and_replans_answers_with_its_planner() -> None:
+    """Session hands the planner its space's items: "the chair next to the desk" is that chair (the home's desk
+    has one chair beside it), and the planner that asked re-plans a free-text answer (it knows the floor too)."""
+    from flexifly.assistant.session import Session
+
+    session = Session("home", seed=1)
+    (leg,) = session.plan("is the chair next to the desk free?").legs
+    assert [t.label for t in leg.targets] == ["person", "chair 3"]
+    plain = create_planner("rules://?embeddings=off").plan("is the chair next to the desk free?")
+    assert "chair 3" not in {t.label for t in plain.legs[0].targets}  # the rules alone: every chair
+    answered = session.plan("help me find my bits", ["my book on the chair next to the desk"])
+    assert {t.label for t in answered.legs[0].targets} >= {"book", "chair 3"}

@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
-from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, resolve
+from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, floor_items, resolve
 from flexifly.assistant.planning.plan import Modality
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, SystemState
 from flexifly.assistant.space import Devices, SimSpace, Space, build_space
@@ -124,6 +124,7 @@ class Session:
             self.config.llm,
             modules=self.modalities,
             people=[h.id for h in world.scenario.people],
+            floor=floor_items(world.scenario.furniture, world.scenario.rooms),  # "Anna's desk"
         )
         self._lock = threading.Lock()
         self._cancel: set[str] = set()
@@ -247,7 +248,7 @@ class Session:
             raise PlanError("the command is empty; ask something like 'where is my phone?'")
         if len(text) > MAX_COMMAND_CHARS:
             raise PlanError(f"the command is {len(text)} characters long; the limit is {MAX_COMMAND_CHARS}")
-        return resolve(self.planner.plan(text), list(answers))
+        return resolve(self.planner.plan(text), list(answers), planner=self.planner.plan)
 
     def ask(
         self,
