@@ -24,6 +24,7 @@ import yaml
 from flexifly.assistant.planning import create_planner
 from flexifly.assistant.planning.places import FloorItem
 from flexifly.assistant.planning.plan import PlanError, TaskClass, TaskPlan
+from flexifly.assistant.planning.rules import RulesPlanner
 from flexifly.errors import FlexiFlyError
 
 #: words of which a refusal must name at least one: what FlexiFly can do instead
@@ -133,6 +134,8 @@ def score(p: Phrasing, plan: TaskPlan | None, error: str | None) -> tuple[bool, 
 def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
     """Plan every phrasing with the planner at ``address``: accuracy per class, tag and split, time per command."""
     planner = create_planner(address)
+    if isinstance(planner, RulesPlanner):
+        planner.warm_up()  # the model and its examples' vectors: loaded once per process, before timing
     planner.plan("where is my phone?")  # load once (a model, if any) before timing
     floored = create_planner(address, floor=floor_plan()) if any(p.floor for p in phrasings) else planner
     rows: list[tuple[Phrasing, bool, str]] = []

@@ -238,6 +238,11 @@ class SemanticStage:
     def encoder(self) -> SentenceEncoder:
         return encoder()
 
+    def load(self) -> None:
+        """Load the model and the examples' vectors now (seconds, once per process) rather than on the first
+        command that needs them."""
+        self._example_vectors()
+
     def _example_vectors(self) -> tuple[Any, Any]:
         if self._vectors is None:
             self._vectors = (self.encoder.encode(self._span_text), self.encoder.encode(self._task_text))

@@ -91,6 +91,11 @@ class RulesPlanner:
         self.floor = tuple(floor)
         self.address = "rules://" if semantic is None else "rules://?embeddings=on"
 
+    def warm_up(self) -> None:
+        """Load the embedding stage's model and examples now (a server or benchmark, before its first command)."""
+        if self.semantic is not None:
+            self.semantic.load()
+
     def plan(self, command: str) -> TaskPlan:
         """Turn ``command`` into a :class:`TaskPlan`; :class:`PlanError` when it cannot be understood.
 
