@@ -77,13 +77,13 @@ def test_the_stage_plans_what_the_tables_miss_and_the_rules_keep_the_structure()
     off = create_planner("rules://?embeddings=off")
     (leg,) = planner.plan("is the electric ring lit?").legs
     assert leg.task_class is TaskClass.STATE and "stove" in {t.label for t in leg.targets}
-    plan = planner.plan("pass me my heart tablets and a sandwich")
+    plan = planner.plan("pass me my heart tablets and a flapjack")
     assert [leg.payload for leg in plan.legs] == ["medicine", "snack"]
-    assert [leg.payload for leg in off.plan("pass me my heart tablets and a sandwich").legs] != [
+    assert [leg.payload for leg in off.plan("pass me my heart tablets and a flapjack").legs] != [
         "medicine",
         "snack",
     ]
-    assert plan.command == "pass me my heart tablets and a sandwich"  # the person's words are kept
+    assert plan.command == "pass me my heart tablets and a flapjack"  # the person's words are kept
 
 
 @needs_model

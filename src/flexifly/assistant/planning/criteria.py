@@ -30,6 +30,15 @@ class Criteria:
     unsupported: tuple[str, str] | None = None  # (word as typed, what it would need)
 
 
+def _body_feels(words: Sequence[Word], i: int) -> bool:
+    """ "my hands are cold", "my feet are freezing": a part of the person's body within three words before the
+    criterion at ``i`` (the person feels it, as in "I'm cold")."""
+    return any(
+        (words[j].lemma in lx.BODY_PARTS or words[j].raw in lx.BODY_PARTS) and words[j - 1].lemma == "my"
+        for j in range(max(1, i - 3), i)
+    )
+
+
 def extract_criteria(words: Sequence[Word]) -> Criteria:
     """Criteria named in ``words``; a negator within ``NEGATION_WINDOW`` words turns the next one around, as does a
     feeling ("I'm freezing") or a complaint ("the air is so dry"). One criterion per modality: the first mention,
@@ -48,7 +57,7 @@ def extract_criteria(words: Sequence[Word]) -> Criteria:
         elif w.lemma in lx.CRITERIA:
             modality, decision = lx.CRITERIA[w.lemma]
             before = words[max(0, i - 2) : i]
-            feeling = any(p.lemma in lx.FEELING for p in before)
+            feeling = any(p.lemma in lx.FEELING for p in before) or _body_feels(words, i)
             negated = i - negated_at <= lx.NEGATION_WINDOW
             complaint = (  # not "tell me if it gets too stuffy": there "too stuffy" is the event
                 not negated

@@ -17,7 +17,7 @@ from flexifly.assistant.planning.plan import (
     TargetKind,
     TaskClass,
 )
-from flexifly.assistant.planning.refusals import SUPPORTED
+from flexifly.assistant.planning.refusals import CAN_DO, SUPPORTED
 from flexifly.assistant.planning.segments import Segment
 from flexifly.assistant.planning.spans import (
     dedupe,
@@ -125,9 +125,22 @@ def carry_found(seg: Segment, legs: Sequence[Leg]) -> str | None:
     )
 
 
+def _consumed(words: Sequence[Word]) -> list[Word]:
+    """ "something to eat" is a snack, "something to drink" water (``CONSUME_VERBS``): the payload in one word."""
+    out = list(words)
+    for i in range(len(out) - 2):
+        what = lx.CONSUME_VERBS.get(out[i + 2].lemma) or lx.CONSUME_VERBS.get(out[i + 2].raw)
+        if out[i].lemma in lx.VAGUE_THINGS and out[i + 1].lemma == "to" and what is not None:
+            return [*out[:i], Word(raw=what, lemma=what), *out[i + 3 :]]
+    return out
+
+
 def act_of(seg: Segment, verb_at: int) -> Act:
     verb = seg.words[verb_at].lemma
-    after = seg.words[verb_at + 1 :]
+    need = lx.NEEDS.get(verb) or lx.NEEDS.get(seg.words[verb_at].raw)
+    if need is not None:  # "I'm parched": what meets the need, to the person
+        return Act(need, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, seg.text)
+    after = _consumed(seg.words[verb_at + 1 :])
     if verb == "water" and (not after or after[0].lemma not in lx.PERSON_DEST):  # "water the plants / it"
         if extract_criteria(
             after
@@ -171,6 +184,11 @@ def act_of(seg: Segment, verb_at: int) -> Act:
             payload_words.append(w)
     payload = payload_of(payload_words)
     text = seg.text
+    if verb in lx.LIFT_VERBS and payload is not None and payload not in lx.PAYLOADS.values():
+        raise PlanError(  # "carry the laundry upstairs"
+            f"I cannot {verb} the {payload}: the drone picks nothing up, it only drops what its ground station "
+            f"loads into its payload hatch. {CAN_DO}."
+        )
     if payload is None:  # "bring me something", "fetch it": ask what, with options
         return Act(None, [], None, False, text)
     if dest:
@@ -207,6 +225,30 @@ def _state_object_is_a_place(words: Sequence[Word]) -> bool:
     )
 
 
+def _appliance_meant(
+    words: Sequence[Word], event: lx.Condition | None, task: TaskClass
+) -> lx.Condition | None:
+    """The event, unless a check means a heating appliance's state: "is the gas ring burning?" (the appliance is
+    what burns: it is on), "did I leave the gas on?" (the gas cooker, not a gas leak). A watch keeps its event
+    ("watch the oven for smoke")."""
+    if event is None or task is not TaskClass.STATE:
+        return event
+    lemmas = {w.lemma for w in words}
+    subject = next(
+        (w for w in words if w.lemma not in lx.STATE_STARTS | lx.DETERMINERS | lx.POLITE | {"still"}), None
+    )
+    heater = subject is not None and subject.lemma in lx.STATE_OBJECTS
+    burning = any(w.raw.startswith("burn") for w in words) and not lemmas & lx.WATCHED_FOOD
+    if heater and subject is not None and burning and event is lx.EVENTS["burn"]:
+        meant = lx.STATE_OBJECTS[subject.lemma]
+        if meant.modality is Modality.TEMPERATURE:
+            return meant
+    leak = {"spill", "leak", "leakgas", "smell", "chemical", "solvent", "fume"}
+    if event is lx.EVENTS["gas"] and "gas" in lemmas and lemmas & {"on", "off", "lit"} and not lemmas & leak:
+        return lx.STATE_OBJECTS["hob"]
+    return event
+
+
 def condition_leg(seg: Segment, task: TaskClass) -> Leg | None:
     """A state or surveillance leg: an event, a state object, a criterion, or a camera check; None when the
     segment names nothing to check or watch ("keep an eye on the lab")."""
@@ -217,6 +259,7 @@ def condition_leg(seg: Segment, task: TaskClass) -> Leg | None:
     named = places_in(words)
     watch = watch_s(words) if task is TaskClass.SURVEILLANCE else None
     cond = next((lx.EVENTS[w.lemma] for w in words if w.lemma in lx.EVENTS), None)
+    cond = _appliance_meant(words, cond, task)
     if cond is None and not _state_object_is_a_place(words):
         cond = next((lx.STATE_OBJECTS[w.lemma] for w in words if w.lemma in lx.STATE_OBJECTS), None)
     lemmas = {w.lemma for w in words}

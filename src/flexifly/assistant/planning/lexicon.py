@@ -286,6 +286,16 @@ ONGOING = _words("ongoing")
 CHANGES = _words("changes")
 """After "tell me if": a state about to change ("if the heater comes on") is watched, not checked once."""
 FEELING = _words("feeling")
+NEEDS: dict[str, str] = _mapping("needs")
+"""How a person says what they need ("I'm thirsty"): the payload that meets it."""
+BODY_PARTS = _words("body_parts")
+"""Parts of the body: "my hands are cold" is a feeling, as "I'm cold" is."""
+IMPERATIVE_WATCH_VERBS = _words("imperative_watch_verbs")
+"""Watch verbs only at the start of a request ("mind the oven")."""
+LIFT_VERBS = _words("lift_verbs")
+CONSUME_VERBS: dict[str, str] = _mapping("consume_verbs")
+"""What one eats or drinks, by the verb: "something to eat" is a snack."""
+"""Verbs for moving what the station did not load ("carry the laundry upstairs"): refused."""
 """Before a criterion, these make it the person's feeling: "I'm freezing" asks for warmth."""
 
 STATE_STARTS = _words("state_starts")

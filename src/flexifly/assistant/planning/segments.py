@@ -60,9 +60,27 @@ def split_segments(words: list[Word]) -> list[Segment]:
     return [Segment(words=s) for k, s in enumerate(segments) if s and k not in context]
 
 
+def need_at(words: Sequence[Word]) -> int | None:
+    """Where a clause about the person says what they need ("I'm parched", "I am so hungry": ``NEEDS``); None
+    when it does not, or when it asks for something itself ("I'm hungry, bring me ...")."""
+    lem = [w.lemma for w in words]
+    if not (lem[:2] in (["i", "am"], ["i", "feel"]) or lem[:1] == ["im"]):
+        return None
+    if any(x in lx.ACT_VERBS or x in lx.WH for x in lem):
+        return None
+    return next((i for i, w in enumerate(words) if w.lemma in lx.NEEDS or w.raw in lx.NEEDS), None)
+
+
 def classify(seg: Segment, command_start: str | None) -> None:
-    lem = seg.lemmas
     content = [w for w in seg.words if w.lemma not in lx.POLITE]
+    if content and content[0].lemma in lx.IMPERATIVE_WATCH_VERBS:  # "mind the oven": watch it
+        at = seg.words.index(content[0])
+        seg.words[at] = content[0] = Word(raw=content[0].raw, lemma="watch")
+    lem = seg.lemmas
+    needs = need_at(seg.words)
+    if needs is not None:
+        seg.kind, seg.act_at = "act", needs  # "I'm parched": water for the person
+        return
     start = content[0].lemma if content else None
     question_start = (start in lx.WH or start in lx.STATE_STARTS) or (
         command_start in lx.WH and start not in lx.ACT_VERBS
@@ -113,7 +131,7 @@ def classify(seg: Segment, command_start: str | None) -> None:
         return
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
     # "do you know where my keys are?", "I have no idea where my phone is": a find, not a check
-    lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate", "where"})
+    lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate", "where", "somewhere"})
     if start == "who":  # "who is in the kitchen?": whether anyone is there (the cameras cannot tell who)
         seg.kind = "state"
         return
@@ -129,7 +147,11 @@ def classify(seg: Segment, command_start: str | None) -> None:
         placey = ("there" in has or has & set(lx.PURPOSES)) and (criteria.pairs or criteria.vague)
         seg.kind = "sense" if placey else "state"
         return
-    thing = any(w.lemma in lx.OBJECTS for w in seg.words)
+    # a thing, not a thing's furniture ("a spot for the cat bed" chooses a place)
+    thing = any(
+        w.lemma in lx.OBJECTS and (i + 1 == len(lem) or lem[i + 1] not in lx.FURNITURE)
+        for i, w in enumerate(seg.words)
+    )
     # "where is my plant?" finds it; "where should I put my plant?", "a spot for my plant" choose a place for it
     choosing = {
         "should",
@@ -185,7 +207,7 @@ def is_context(words: Sequence[Word]) -> bool:
     state object: context for the request after them, not a task."""
     lem = [w.lemma for w in words]
     about_me = lem[:2] in (["i", "am"], ["i", "feel"]) or lem[:1] in (["im"], ["my"])
-    named = extract_criteria(words)
+    named = extract_criteria([w for w in words if w.lemma not in lx.NEEDS])  # "my throat is parched": a need
     names = any(
         w.lemma in lx.OBJECTS or w.lemma in lx.EVENTS or w.lemma in lx.STATE_OBJECTS or w.lemma in lx.PAYLOADS
         for w in words
@@ -196,7 +218,9 @@ def is_context(words: Sequence[Word]) -> bool:
 def drop_context(segments: list[Segment]) -> list[Segment]:
     """A clause about how the person is, before their request ("I'm thirsty. Bring me a drink", "my head hurts
     and ..."), is dropped when a request follows."""
-    if len(segments) >= 2 and is_context(segments[0].words) and segments[1].kind != "fragment":
+    first = segments[0].words if segments else []
+    about = is_context(first) or need_at(first) is not None
+    if len(segments) >= 2 and about and segments[1].kind != "fragment":
         return segments[1:]
     return segments
 

@@ -6,8 +6,8 @@
 spans:
   give me: [gimme, gimmie, "pass me", "hand me", "chuck me", "toss me", "let me have", "lemme have"]
   pills: [tablets, capsules, lozenges, antibiotics, antihistamines, "cough syrup", "eye drops", insulin, "heart tablets", "cough medicine", "cold medicine", "blood pressure pills", "sleeping pills", "allergy pills"]
-  snack: [sandwich, "something to eat", nibbles, munchies, grub, "bite to eat", cake, yoghurt, "protein bar", pretzels, popcorn, muffin, flapjack]
-  water: ["something to drink", beverage, "glass of water", juice, lemonade, squash, refreshment]
+  snack: [sandwich, "something to eat", nibbles, munchies, grub, "bite to eat", cake, yoghurt, "protein bar", pretzels, popcorn, muffin, flapjack, croissant, bagel, doughnut, brownie, pastry, crackers, "cereal bar", "energy bar", "piece of fruit", grapes, orange, cheese, "bag of crisps"]
+  water: ["something to drink", beverage, "glass of water", juice, lemonade, squash, refreshment, "cup of water", soda, "fizzy drink", milk, "bottle of water"]
   poison: ["mouse bait", "slug pellets", "ant bait", "roach bait", "rat traps", "mouse poison"]
   seeds: ["bird food", "grass seed", "flower seeds", sow]
   hob: ["gas ring", "gas rings", "hob rings", "hot plates", cooktop, "gas hob", "induction hob", "electric rings"]
@@ -21,6 +21,7 @@ spans:
   sofa: [settee, loveseat, "chaise longue", futon, divan, lounger]
   chair: [recliner, "rocking chair", "office chair", beanbag, "dining chair"]
   counter: [worktop, "work surface", "kitchen top"]
+  heater: ["electric fire", "gas fire", "space heater", "storage heater", "fan heater", "electric heater", "central heating"]
   fridge: [icebox, "fridge freezer"]
   bed: [mattress, bunk, cot]
   food: [dinner, supper, lunch, breakfast, stew, soup, casserole, roast, curry, "the cooking"]

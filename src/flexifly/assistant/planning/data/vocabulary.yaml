@@ -74,6 +74,29 @@ ongoing:
   ["assoonas", "once", "until", "when", "whenever"]
 changes:
   ["come", "comes", "get", "gets", "go", "goes", "start", "starts", "switch", "switches", "turn", "turns"]
+needs:  # how a person says they need something the station can load ("I'm parched": water)
+  thirsty: water
+  parched: water
+  dehydrated: water
+  hungry: snack
+  starving: snack
+  peckish: snack
+  famished: snack
+body_parts:  # "my hands are cold": the person feels it (they want warmth), as "I'm cold"
+  ["hand", "hands", "foot", "feet", "toe", "toes", "finger", "fingers", "nose", "skin", "lip", "lips", "throat",
+   "ear", "ears", "leg", "legs", "back", "body"]
+imperative_watch_verbs:  # watch verbs only as the first word of a request ("mind the oven"; not "I don't mind")
+  ["mind"]
+consume_verbs:  # "something to eat": the payload that is eaten or drunk
+  eat: snack
+  munch: snack
+  nibble: snack
+  chew: snack
+  snack: snack
+  drink: water
+  sip: water
+lift_verbs:  # moving a thing the station did not load: the drone picks nothing up
+  ["carry", "lift", "move"]
 feeling:
   ["am", "feel", "feeling", "feels", "getting", "im"]
 state_starts:
@@ -145,7 +168,7 @@ vague_things:
   ["anything", "area", "away", "date", "day", "everything", "eye", "go", "going", "gone", "happen", "happening",
    "happens", "help", "home", "house", "it", "item", "lab", "laboratory", "nothing", "object", "odd", "office",
    "out", "place", "problem", "room", "something", "space", "strange", "stuff", "thing", "time", "trouble",
-   "unusual", "weather", "weird", "while", "wrong"]
+   "unusual", "usual", "weather", "weird", "while", "wrong"]
 found_references:
   ["it", "one", "ones", "them", "these", "they", "those"]
 here_words:
@@ -173,6 +196,9 @@ phrases:
   "gas rings": "hob"
   "gas hob": "hob"
   "gas burner": "burner"
+  "gas fire": "heater"
+  "to chill": "to relax"  # "a place to chill": to rest, not a cold place
+  "chill out": "relax"
   "or not": "ornot"
   "what time is it": "whattime"
   "what is the time": "whattime"
@@ -285,7 +311,14 @@ contractions:
   "gimme": "give me"
   "gimmie": "give me"
   "lemme": "let me"
+  "where'd": "where did"
+  "what'd": "what did"
+  "how'd": "how did"
+  # common misspellings that typo repair leaves alone (under 4 letters apart, or words of English themselves)
+  "knwo": "know"
+  "somthing": "something"
 irregular:
+  "heating": "heater"  # "the heating is on": the heater, not warmth
   "orchid": "plant"
   "orchids": "plant"
   "cactus": "plant"
@@ -366,6 +399,7 @@ not_tasks:  # what the drone cannot do: the words that ask for it
   "make tea or coffee (the drone only drops what its station loads)": ["tea", "cuppa"]
   "send messages or e-mails": ["email", "emails"]
   "tell the time": ["whattime"]
+  "read the news": ["news", "headlines"]
   "sense outdoors (the drone flies inside this space)": ["weather", "forecast", "raining", "rain", "snowing", "snow", "outside", "outdoors"]
 switch_verbs:  # what the drone cannot do: the words that ask for it
   "turn things on or off": ["turn", "switch", "dim"]
@@ -392,15 +426,15 @@ objects:  # canonical name: [synonyms]
   "ball": []
   "toy": ["toys"]
   "shoes": ["shoe", "sneakers", "slippers", "boots"]
-  "jacket": ["coat", "hoodie", "sweater"]
+  "jacket": ["coat", "hoodie", "sweater", "jumper", "pullover", "fleece"]
   "hat": ["cap", "beanie"]
-  "medicine": ["meds", "medication", "pills", "pill", "painkiller", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "tablets"]
-  "cat": ["kitten"]
+  "medicine": ["meds", "medication", "pills", "pill", "painkiller", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "tablets", "capsules", "capsule", "antihistamines", "antihistamine", "lozenges"]
+  "cat": ["kitten", "kitty"]
   "dog": ["puppy"]
   "ethanol bottle": ["ethanol", "ethanolbottle"]
 payloads:  # canonical name: [synonyms]
-  "medicine": ["meds", "medication", "pills", "pill", "tablets", "painkiller", "painkillers", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "remedy", "dose"]
-  "snack": ["snacks", "candy", "chocolate", "cookie", "cookies", "biscuit", "biscuits", "chips", "crisps", "granola", "nuts", "fruit", "apple", "banana", "sweets", "treat", "treats", "cracker", "bar"]
+  "medicine": ["meds", "medication", "pills", "pill", "tablets", "painkiller", "painkillers", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "remedy", "dose", "capsules", "capsule", "antihistamines", "antihistamine", "lozenges"]
+  "snack": ["snacks", "candy", "chocolate", "cookie", "cookies", "biscuit", "biscuits", "chips", "crisps", "granola", "nuts", "fruit", "apple", "banana", "sweets", "treat", "treats", "cracker", "bar", "sandwich", "cake", "muffin", "yoghurt", "yogurt"]
   "poison": ["ratpoison", "bait", "pesticide", "insecticide", "rodenticide", "trap", "repellent"]
   "water": ["drink"]
   "seeds": ["seed", "birdseed"]
@@ -460,7 +494,7 @@ occupancy:  # somebody there (occupied) or nobody (free)
   occupied: ["taken", "occupied", "busy"]
   free: ["free", "empty", "available", "vacant", "unoccupied"]
 criteria:  # "modality decision": the words that name it (before negation)
-  temperature maximum: ["warm", "hot", "sweltering", "sweating", "roasting", "toasty", "heated", "cozy", "cosy", "balmy", "temperature", "heat", "warmth", "tepid"]
+  temperature maximum: ["warm", "hot", "sweltering", "sweating", "roasting", "toasty", "heated", "cozy", "cosy", "snug", "snuggly", "balmy", "temperature", "heat", "warmth", "tepid"]
   temperature minimum: ["cool", "cold", "chilly", "chill", "freezing", "frigid", "breezy", "drafty", "draughty", "nippy", "icy", "coolness"]
   humidity maximum: ["humid", "damp", "moist", "wet", "muggy", "steamy", "soggy", "dank", "humidity", "moisture", "dampness", "wetness", "steam"]
   humidity minimum: ["dry", "arid", "dryness", "parched"]
