@@ -24,6 +24,10 @@ def planner():  # type: ignore[no-untyped-def]
         ("bring me something to munch on", ("actuation:actuator:deliver_to",), "snack"),
         ("get me something to sip", ("actuation:actuator:deliver_to",), "water"),
         ("fetch me my capsules", ("actuation:actuator:deliver_to",), "medicine"),
+        ("I'm dying of thirst", ("actuation:actuator:deliver_to",), "water"),
+        ("grab me a drink", ("actuation:actuator:deliver_to",), "water"),
+        ("I'd love a snack", ("actuation:actuator:deliver_to",), "snack"),
+        ("feed the fish", ("actuation:actuator:deliver_to",), "food"),  # a pet of its own
     ],
 )
 def test_needs_and_what_meets_them_are_deliveries(command: str, legs: tuple[str, ...], payload: str) -> None:
@@ -51,6 +55,11 @@ def test_needs_and_what_meets_them_are_deliveries(command: str, legs: tuple[str,
         ("where's a good spot for the dog bed", ("id:?:?",)),  # a place for the dog's bed: which criterion?
         ("where's a nice place to chill", ("id:?:?",)),  # to rest, not a cold place
         ("fetch me the usual", ("actuation:?:?",)),  # what is that? ask
+        ("where should I go", ("id:?:?",)),  # a place, by what criterion? (not: find what?)
+        ("the light's too harsh here, where else can I sit", ("id:light:minimum",)),  # less of what hurts
+        ("is the boiler on", ("state:temperature:above_ambient",)),  # the appliance, not "boil"
+        ("watch my little one while I cook", ("surveillance:camera:present",)),
+        ("have you spotted my earbuds", ("id:camera:present",)),
     ],
 )
 def test_everyday_wording(command: str, legs: tuple[str, ...]) -> None:
@@ -73,6 +82,13 @@ def test_what_the_drone_cannot_do_is_refused_with_what_it_can(command: str) -> N
         planner().plan(command)
     text = str(err.value)
     assert "\n" not in text and any(w in text for w in ("find", "check", "deliver"))
+
+
+@pytest.mark.parametrize("command", ["wo ist mein Handy", "waar zijn mijn sleutels", "dov è il mio telefono"])
+def test_another_language_without_accents_is_a_plain_answer(command: str) -> None:
+    with pytest.raises(PlanError, match="English only") as err:
+        planner().plan(command)
+    assert "find" in str(err.value)  # and what FlexiFly can do
 
 
 def test_carrying_what_the_station_loads_is_still_a_delivery() -> None:

@@ -192,6 +192,7 @@ STATE_OBJECTS: dict[str, Condition] = {
     "iron": Condition(T, UP, "on", ("soldering iron", "iron")),
     # appliances that heat the air around them while on: the same temperature check at what the cameras find
     "coffeemachine": Condition(T, UP, "on", ("coffee machine",)),
+    "boiler": Condition(T, UP, "on", ("boiler",)),
     "hotplate": Condition(T, UP, "on", ("hot plate", "stove")),
     "hairdryer": Condition(T, UP, "on", ("hair dryer",)),
     "straightener": Condition(T, UP, "on", ("hair straightener",)),

@@ -14,6 +14,7 @@ from flexifly.assistant.planning.text import (
     Word,
     known_words,
     lemma_candidates,
+    unknown_words,
 )
 
 SUPPORTED = "temperature, humidity, light, PM2.5, CO2 and alcohol vapour, or look with its camera"
@@ -100,4 +101,9 @@ def validate_command(command: str) -> str:
     foreign = sum(not c.isascii() for c in letters)
     if foreign >= 2 and foreign > 0.1 * len(letters):  # "où sont mes clés ?"; not "the café table"
         raise PlanError(f'I understand requests in English only, and "{text[:60]}" is not. {CAN_DO}.')
+    words = re.findall(r"[a-z]{2,}", text.lower())
+    unknown = unknown_words(text)
+    if len(unknown) >= 2 and 2 * len(unknown) >= len(words):  # "wo ist mein Handy", "asdf qwer"
+        shown = ", ".join(f'"{w}"' for w in unknown[:3])
+        raise PlanError(f"I understand requests in English only, and do not know {shown}. {CAN_DO}.")
     return text

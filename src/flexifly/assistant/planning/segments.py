@@ -24,7 +24,7 @@ from flexifly.assistant.planning.text import (
 Kind = Literal["act", "surv", "state", "sense", "measure", "describe", "find", "fragment"]
 
 
-_WISH = frozenset({"need", "want", "like"})
+_WISH = frozenset({"need", "want", "like", "love", "fancy", "crave"})
 
 
 @dataclass
@@ -131,7 +131,9 @@ def classify(seg: Segment, command_start: str | None) -> None:
         return
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
     # "do you know where my keys are?", "I have no idea where my phone is": a find, not a check
-    lost = bool(has & {"seen", "lost", "misplace", "misplaced", "find", "locate", "where", "somewhere"})
+    lost_words = {"seen", "lost", "misplace", "misplaced", "find", "locate", "where", "somewhere"}
+    raw = {w.raw for w in seg.words}
+    lost = bool(has & lost_words or raw & {"spotted", "noticed"})  # as typed: "spotted" is no "spot"
     if start == "who":  # "who is in the kitchen?": whether anyone is there (the cameras cannot tell who)
         seg.kind = "state"
         return
@@ -173,6 +175,9 @@ def classify(seg: Segment, command_start: str | None) -> None:
         and not criteria.pairs
     ):
         seg.kind = "find"
+        return
+    if start in ("where", "wheres") and has & {"should", "shall"} and not thing and not criteria.pairs:
+        seg.kind = "sense"  # "where should I go?": a place, by what? (a question)
         return
     if (
         start in ("where", "wheres")

@@ -152,6 +152,13 @@ def _english() -> frozenset[str]:
     return frozenset(SpellChecker(language="en", distance=1).word_frequency.keys())
 
 
+def unknown_words(text: str) -> list[str]:
+    """The words of ``text`` (2+ letters) that are neither English (the frequency dictionary) nor, after lemmas and
+    typo repair, a lexicon word: "wo ist mein Handy" has two ("ist", "mein")."""
+    tokens = re.findall(r"[a-z]+", text.lower())
+    return [t for t in tokens if len(t) >= 2 and t not in _english() and lemmatise(t) not in known_words()]
+
+
 @lru_cache(maxsize=4096)
 def lemmatise(token: str) -> str:
     """The lexicon lemma of ``token``; a typo within the cut-offs is corrected; unknown words come back as they are."""

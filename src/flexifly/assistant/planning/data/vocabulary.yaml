@@ -18,7 +18,8 @@ payload_examples:
 
 # what a person suffers from: they want the place with less of it ("the sun is in my eyes" -> "glare"), whatever
 # negator is near ("less glare" is still the darker place): word -> [modality, decision]
-aversions: {glare: [light, minimum], draught: [temperature, maximum], draft: [temperature, maximum]}
+aversions: {glare: [light, minimum], draught: [temperature, maximum], draft: [temperature, maximum],
+            harsh: [light, minimum], blinding: [light, minimum], stifling: [co2, minimum]}
 
 # intensifiers of a complaint: "the air is so dry" wants the other way (unless negated: "not too bright")
 complaint_intensifiers: [so, too, very, really, awfully, terribly, super, way]
@@ -41,7 +42,7 @@ negators:
   ["avoid", "avoiding", "away", "awayfrom", "fewest", "free", "lack", "lacking", "least", "less", "low", "lower",
    "lowest", "min", "minimal", "minimum", "never", "no", "nor", "not", "outof", "reduced", "un", "without"]
 animals:
-  ["cat", "dog"]
+  ["cat", "dog", "fish", "bird", "hamster", "rabbit"]
 people:
   ["anybody", "anyone", "baby", "boss", "boyfriend", "brother", "child", "children", "colleague", "coworker", "dad",
    "daughter", "everybody", "everyone", "father", "flatmate", "friend", "girlfriend", "grandfather", "grandma",
@@ -59,7 +60,7 @@ generic_place_words:
 unsensed_states:
   ["alarm", "door", "garage", "gate", "lock", "locked", "shutter", "window"]
 act_verbs:
-  ["sow", "bring", "carry", "deliver", "deposit", "dispense", "distribute", "drop", "feed", "fetch", "get", "give", "hand",
+  ["sow", "bring", "grab", "carry", "deliver", "deposit", "dispense", "distribute", "drop", "feed", "fetch", "get", "give", "hand",
    "lay", "leave", "pass", "place", "put", "scatter", "send", "set", "spread", "sprinkle", "take", "water"]
 put_verbs:
   ["deposit", "drop", "lay", "leave", "place", "put", "scatter", "set", "spread", "sprinkle"]
@@ -82,6 +83,8 @@ needs:  # how a person says they need something the station can load ("I'm parch
   starving: snack
   peckish: snack
   famished: snack
+  thirst: water
+  hunger: snack
 body_parts:  # "my hands are cold": the person feels it (they want warmth), as "I'm cold"
   ["hand", "hands", "foot", "feet", "toe", "toes", "finger", "fingers", "nose", "skin", "lip", "lips", "throat",
    "ear", "ears", "leg", "legs", "back", "body"]
@@ -197,6 +200,9 @@ phrases:
   "gas hob": "hob"
   "gas burner": "burner"
   "gas fire": "heater"
+  "little one": "child"
+  "little ones": "children"
+  "guinea pig": "guineapig"
   "to chill": "to relax"  # "a place to chill": to rest, not a cold place
   "chill out": "relax"
   "or not": "ornot"
@@ -312,13 +318,15 @@ contractions:
   "gimmie": "give me"
   "lemme": "let me"
   "where'd": "where did"
+  "i'd": "i would"
   "what'd": "what did"
   "how'd": "how did"
   # common misspellings that typo repair leaves alone (under 4 letters apart, or words of English themselves)
   "knwo": "know"
   "somthing": "something"
 irregular:
-  "heating": "heater"  # "the heating is on": the heater, not warmth
+  "heating": "heater"
+  "boiler": "boiler"  # the appliance, not "boil"  # "the heating is on": the heater, not warmth
   "orchid": "plant"
   "orchids": "plant"
   "cactus": "plant"
@@ -430,6 +438,10 @@ objects:  # canonical name: [synonyms]
   "hat": ["cap", "beanie"]
   "medicine": ["meds", "medication", "pills", "pill", "painkiller", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "tablets", "capsules", "capsule", "antihistamines", "antihistamine", "lozenges"]
   "cat": ["kitten", "kitty"]
+  "fish": ["goldfish"]
+  "bird": ["parrot", "budgie", "canary"]
+  "hamster": ["gerbil", "guineapig"]
+  "rabbit": ["bunny"]
   "dog": ["puppy"]
   "ethanol bottle": ["ethanol", "ethanolbottle"]
 payloads:  # canonical name: [synonyms]
