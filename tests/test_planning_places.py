@@ -79,3 +79,22 @@ def test_a_session_plans_with_its_own_floor_plan_and_replans_answers_with_its_pl
     assert "chair 3" not in {t.label for t in plain.legs[0].targets}  # the rules alone: every chair
     answered = session.plan("help me find my bits", ["my book on the chair next to the desk"])
     assert {t.label for t in answered.legs[0].targets} >= {"book", "chair 3"}
+
+
+def test_a_kind_the_lexicon_does_not_know_is_a_place_of_the_floor_plan() -> None:
+    """A floor plan's own kinds ("ottoman", "recliner") are places like a chair is; without the floor plan the
+    rules do not know them."""
+    items = [
+        FloorItem("ottoman1", "ottoman", 5.0, 5.0),
+        FloorItem("recliner1", "recliner", 3.0, 1.0),
+        FloorItem("recliner2", "recliner", 8.0, 8.0),
+        FloorItem("west_window_1", "window", 0.0, 1.0),
+    ]
+    floored = create_planner("rules://?embeddings=off", floor=items)
+    (leg,) = floored.plan("how warm is it next to the ottoman").legs
+    assert leg.decision is not None and [t.label for t in leg.targets] == ["ottoman"]
+    (leg,) = floored.plan("is the recliner by the window free?").legs
+    assert [t.label for t in leg.targets] == ["person", "recliner 1"]
+    assert "flooritem" not in floored.plan("what's on the ottoman?").model_dump_json()
+    (plain,) = create_planner("rules://?embeddings=off").plan("how warm is it next to the ottoman").legs
+    assert "ottoman" not in {t.label for t in plain.targets}

@@ -286,6 +286,8 @@ CONDITIONS = _words("conditions")
 ONGOING = _words("ongoing")
 CHANGES = _words("changes")
 """After "tell me if": a state about to change ("if the heater comes on") is watched, not checked once."""
+FLOOR_KIND_STAND_IN = "flooritem"
+"""A furniture word of the lexicon's own that stands for a floor plan's kind the lexicon does not know."""
 FEELING = _words("feeling")
 NEEDS: dict[str, str] = _mapping("needs")
 """How a person says what they need ("I'm thirsty"): the payload that meets it."""

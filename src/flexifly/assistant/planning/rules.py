@@ -65,10 +65,7 @@ from flexifly.assistant.planning.segments import (
     strip_context,
 )
 from flexifly.assistant.planning.spans import payload_of, places_in, rooms_named
-from flexifly.assistant.planning.text import (
-    Word,
-    tokenise,
-)
+from flexifly.assistant.planning.text import Word, known_words, lemmatise, tokenise
 from flexifly.registry import Address
 
 
@@ -104,13 +101,31 @@ class RulesPlanner:
         it is nearest to."""
         text = validate_command(command)
         mentions = find_mentions(text, self.floor) if self.floor else []
-        if not mentions:
-            return self._plan_words(text)
         said = text
         for m in reversed(mentions):  # "Anna's desk" -> "the desk" for the rules; the item is named after
             said = f"{said[: m.start]}the {m.kind.replace('_', ' ')}{said[m.end :]}"
-        plan = self._plan_words(said)
-        return name_items(plan.model_copy(update={"command": text}), mentions)
+        said, kind = self._stand_in(said)
+        if not mentions and kind is None:
+            return self._plan_words(text)
+        plan = self._plan_words(said).model_copy(update={"command": text})
+        if (
+            kind is not None
+        ):  # the stand-in back to the floor plan's own word (targets, clause texts, options)
+            plan = TaskPlan.model_validate_json(plan.model_dump_json().replace(lx.FLOOR_KIND_STAND_IN, kind))
+        return name_items(plan, mentions)
+
+    def _stand_in(self, text: str) -> tuple[str, str | None]:
+        """A kind of the floor plan's items that the lexicon does not know ("ottoman", "recliner") is a place all
+        the same: the rules read it as ``FLOOR_KIND_STAND_IN`` (one such kind per command, the first said) and
+        the plan names it again after."""
+        known = known_words()
+        for kind in sorted({i.kind.replace("_", " ") for i in self.floor}, key=text.lower().find):
+            if " " in kind or kind in known or lemmatise(kind) in known:
+                continue
+            pattern = re.compile(rf"\b{re.escape(kind)}s?\b", re.IGNORECASE)
+            if pattern.search(text):
+                return pattern.sub(lx.FLOOR_KIND_STAND_IN, text), kind
+        return text, None
 
     def _plan_example(self, command: str) -> TaskPlan:
         """A question's example command, planned by the rules alone for the same modules."""

@@ -53,7 +53,8 @@ furniture:
   ["armchair", "balcony", "bathroom", "bed", "bedroom", "bench", "bookshelf", "cabinet", "carpet", "chair",
    "corner", "couch", "couchtable", "counter", "countertop", "cupboard", "desk", "door", "doorway", "floor",
    "fridge", "hallway", "kitchen", "nightstand", "office", "oven", "rug", "shelf", "sink", "sofa", "stool", "stove",
-   "table", "wall", "window", "windowsill", "workbench"]
+   "table", "wall", "window", "windowsill", "workbench",
+   "flooritem"]  # lexicon.FLOOR_KIND_STAND_IN: a floor plan's own kind ("ottoman") while the rules read it
 generic_place_words:
   ["anywhere", "area", "location", "part", "place", "position", "region", "room", "site", "somewhere", "spot",
    "zone"]
