@@ -28,6 +28,8 @@ def planner():  # type: ignore[no-untyped-def]
         ("grab me a drink", ("actuation:actuator:deliver_to",), "water"),
         ("I'd love a snack", ("actuation:actuator:deliver_to",), "snack"),
         ("feed the fish", ("actuation:actuator:deliver_to",), "food"),  # a pet of its own
+        ("my mouth is dry, could you get me some water", ("actuation:actuator:deliver_to",), "water"),
+        ("time for my meds", ("actuation:actuator:deliver_to",), "medicine"),
     ],
 )
 def test_needs_and_what_meets_them_are_deliveries(command: str, legs: tuple[str, ...], payload: str) -> None:
@@ -60,6 +62,7 @@ def test_needs_and_what_meets_them_are_deliveries(command: str, legs: tuple[str,
         ("is the boiler on", ("state:temperature:above_ambient",)),  # the appliance, not "boil"
         ("watch my little one while I cook", ("surveillance:camera:present",)),
         ("have you spotted my earbuds", ("id:camera:present",)),
+        ("somewhere not so bright to watch tv", ("id:light:minimum",)),  # watching tv is why, not a watch
     ],
 )
 def test_everyday_wording(command: str, legs: tuple[str, ...]) -> None:
@@ -75,7 +78,13 @@ def test_a_target_follows_from_the_name_a_person_uses() -> None:
 
 @pytest.mark.parametrize(
     "command",
-    ["carry the washing upstairs", "move the sofa to the window", "turn up the heating", "what's the news"],
+    [
+        "carry the washing upstairs",
+        "move the sofa to the window",
+        "turn up the heating",
+        "what's the news",
+        "put the kettle on",
+    ],
 )
 def test_what_the_drone_cannot_do_is_refused_with_what_it_can(command: str) -> None:
     with pytest.raises(PlanError) as err:

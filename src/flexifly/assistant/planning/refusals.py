@@ -23,6 +23,9 @@ SUPPORTED = "temperature, humidity, light, PM2.5, CO2 and alcohol vapour, or loo
 def refuse_switching(words: Sequence[Word]) -> None:
     """ "turn off the stove": say the drone cannot switch things, and how to check them instead."""
     content = [w for w in words if w.lemma not in lx.POLITE]
+    put_on = len(content) > 2 and content[0].lemma == "put" and content[-1].raw == "on"
+    if put_on and content[-2].lemma in lx.STATE_OBJECTS:  # "put the kettle on": switch it on
+        content = [Word(raw="switch", lemma="switch"), *content[1:]]
     if not content or content[0].lemma not in lx.SWITCH_VERBS:
         return
     thing = next(

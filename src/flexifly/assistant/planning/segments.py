@@ -81,6 +81,9 @@ def classify(seg: Segment, command_start: str | None) -> None:
     if needs is not None:
         seg.kind, seg.act_at = "act", needs  # "I'm parched": water for the person
         return
+    if lem[:2] == ["time", "for"] and any(w.lemma in lx.PAYLOADS for w in seg.words[2:]):
+        seg.kind, seg.act_at = "act", 1  # "time for my meds": bring them
+        return
     start = content[0].lemma if content else None
     question_start = (start in lx.WH or start in lx.STATE_STARTS) or (
         command_start in lx.WH and start not in lx.ACT_VERBS
@@ -234,6 +237,16 @@ def strip_context(text: str) -> str:
     """ "I'm peckish, bring me some crisps": the request after a leading clause about the person (commas are
     not clause ends elsewhere: "a bright, humid spot")."""
     head, comma, rest = text.partition(",")
-    if comma and rest.strip() and is_context(tokenise(head)):
+    if comma and rest.strip() and (is_context(tokenise(head)) or _body_before_delivery(head, rest)):
         return rest.strip()
     return text
+
+
+def _body_before_delivery(head: str, rest: str) -> bool:
+    """ "my mouth is dry, could you get me some water": how the person's body is, before a delivery, is why
+    they ask (its "dry" is no place to find)."""
+    said = [w.lemma for w in tokenise(head)]
+    about_body = len(said) >= 2 and said[0] == "my" and said[1] in lx.BODY_PARTS
+    wanted = tokenise(rest)
+    delivery = any(w.lemma in lx.ACT_VERBS for w in wanted) and any(w.lemma in lx.PAYLOADS for w in wanted)
+    return about_body and delivery

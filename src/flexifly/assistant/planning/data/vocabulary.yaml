@@ -88,7 +88,7 @@ needs:  # how a person says they need something the station can load ("I'm parch
   hunger: snack
 body_parts:  # "my hands are cold": the person feels it (they want warmth), as "I'm cold"
   ["hand", "hands", "foot", "feet", "toe", "toes", "finger", "fingers", "nose", "skin", "lip", "lips", "throat",
-   "ear", "ears", "leg", "legs", "back", "body"]
+   "ear", "ears", "leg", "legs", "back", "body", "mouth", "eye", "eyes", "head"]
 imperative_watch_verbs:  # watch verbs only as the first word of a request ("mind the oven"; not "I don't mind")
   ["mind"]
 consume_verbs:  # "something to eat": the payload that is eaten or drunk
@@ -201,6 +201,11 @@ phrases:
   "gas hob": "hob"
   "gas burner": "burner"
   "gas fire": "heater"
+  "watch tv": "relax"  # a purpose, not a watch ("somewhere to watch tv")
+  "watch telly": "relax"
+  "watch the tv": "relax"
+  "watch a film": "relax"
+  "watch a movie": "relax"
   "little one": "child"
   "little ones": "children"
   "guinea pig": "guineapig"
