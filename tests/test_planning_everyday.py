@@ -30,6 +30,8 @@ def planner():  # type: ignore[no-untyped-def]
         ("feed the fish", ("actuation:actuator:deliver_to",), "food"),  # a pet of its own
         ("my mouth is dry, could you get me some water", ("actuation:actuator:deliver_to",), "water"),
         ("time for my meds", ("actuation:actuator:deliver_to",), "medicine"),
+        ("I could murder a biscuit", ("actuation:actuator:deliver_to",), "snack"),  # only a payload named
+        ("gimme summat to eat", ("actuation:actuator:deliver_to",), "snack"),
     ],
 )
 def test_needs_and_what_meets_them_are_deliveries(command: str, legs: tuple[str, ...], payload: str) -> None:

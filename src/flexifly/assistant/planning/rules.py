@@ -266,6 +266,11 @@ class RulesPlanner:
         if pending_sense is not None:
             b.sense(pending_sense)
         merge_repeats(b.legs, b.questions)
+        wanted = next((lx.PAYLOADS[w.lemma] for w in words if w.lemma in lx.PAYLOADS), None)
+        if not b.legs and wanted is not None:  # "I could murder a biscuit": nothing else asked, so bring it
+            b.act(
+                Act(wanted, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, text[:200])
+            )
         if not b.legs:
             raise NotUnderstoodError(f'I could not tell what to do from "{text[:80]}". {CAN_DO}.')
         plan = TaskPlan(command=text, legs=b.legs, clarifications=b.questions, notes=b.notes)

@@ -30,4 +30,4 @@ tasks:
   sense: ["where is a good place to sit", "find me a nice spot", "which seat should I take", "where should I put it"]
   state: ["is it still on", "did I leave it running", "check if it is switched on", "is everything off at home"]
   surveillance: ["look after the house while I'm out", "keep an eye on things", "watch the place for me", "tell me if anything happens", "guard the house", "mind the house", "keep the flat safe"]
-  actuation: ["bring me something", "give me that", "I need something brought over", "can you get me stuff", "hand it over"]
+  actuation: ["bring me something", "give me that", "I need something brought over", "can you get me stuff", "hand it over", "I'm hungry", "my stomach is rumbling", "I could eat something", "I could do with a drink", "I need my medicine"]

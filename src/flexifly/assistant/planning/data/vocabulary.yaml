@@ -330,6 +330,7 @@ contractions:
   # common misspellings that typo repair leaves alone (under 4 letters apart, or words of English themselves)
   "knwo": "know"
   "somthing": "something"
+  "summat": "something"  # dialect
 irregular:
   "heating": "heater"
   "boiler": "boiler"  # the appliance, not "boil"  # "the heating is on": the heater, not warmth
