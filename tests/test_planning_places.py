@@ -98,3 +98,13 @@ def test_a_kind_the_lexicon_does_not_know_is_a_place_of_the_floor_plan() -> None
     assert "flooritem" not in floored.plan("what's on the ottoman?").model_dump_json()
     (plain,) = create_planner("rules://?embeddings=off").plan("how warm is it next to the ottoman").legs
     assert "ottoman" not in {t.label for t in plain.targets}
+
+
+def test_an_owner_in_an_id_is_said_with_an_apostrophe() -> None:
+    """``dads_armchair`` is "Dad's armchair" (an id has no apostrophe); "desks" of ``desks_row`` stays a word."""
+    items = [FloorItem("dads_armchair", "armchair", 1.0, 1.0), FloorItem("armchair2", "armchair", 6.0, 6.0)]
+    floored = create_planner("rules://?embeddings=off", floor=items)
+    (leg,) = floored.plan("is Dad's armchair free?").legs
+    assert [t.label for t in leg.targets] == ["person", "dads armchair"]
+    (leg,) = floored.plan("bring my pills to dads armchair").legs
+    assert [t.label for t in leg.targets] == ["dads armchair"]

@@ -76,6 +76,13 @@ def _kind_words(kind: str) -> str:
 _POSSESSIVE = r"(?:['’]s)?"
 
 
+def _owner(word: str) -> str:
+    """A name word as said before the rest: "dads" in ``dads_armchair`` is also "dad's" (an id has no apostrophe)."""
+    if len(word) > 3 and word.endswith("s"):
+        return re.escape(word[:-1]) + r"['’]?s"
+    return re.escape(word)
+
+
 def find_mentions(text: str, items: Sequence[FloorItem]) -> list[Mention]:
     """Mentions of the floor plan's items in ``text``: names first ("Anna's desk"), then a kind told by a landmark
     ("the chair by the window"). A plain kind ("the chair") is no mention: it means every item of that kind."""
@@ -86,7 +93,8 @@ def find_mentions(text: str, items: Sequence[FloorItem]) -> list[Mention]:
         if len(words) < 2 or words[-1].isdigit() or " ".join(words) in kinds:
             continue  # "desk 3" is read by the rules planner already; a name is more than a kind
         joined = _POSSESSIVE + r"\s+"
-        m = re.search(r"\b" + joined.join(map(re.escape, words)) + r"\b", text, re.IGNORECASE)
+        said = [_owner(w) if k < len(words) - 1 else re.escape(w) for k, w in enumerate(words)]
+        m = re.search(r"\b" + joined.join(said) + r"\b", text, re.IGNORECASE)
         if m:
             out.append(Mention(m.start(), m.end(), item.kind, (item,)))
     near = "|".join(re.escape(w) for w in NEAR_WORDS)
