@@ -64,7 +64,11 @@ def test_needs_and_what_meets_them_are_deliveries(command: str, legs: tuple[str,
         ("is the boiler on", ("state:temperature:above_ambient",)),  # the appliance, not "boil"
         ("watch my little one while I cook", ("surveillance:camera:present",)),
         ("have you spotted my earbuds", ("id:camera:present",)),
-        ("somewhere not so bright to watch tv", ("id:light:minimum",)),  # watching tv is why, not a watch
+        ("somewhere not so bright to watch tv", ("id:light:minimum",)),
+        (
+            "is the bedroom or the office brighter",
+            ("id:light:maximum",),
+        ),  # which of the two, not a reading  # watching tv is why, not a watch
     ],
 )
 def test_everyday_wording(command: str, legs: tuple[str, ...]) -> None:

@@ -141,8 +141,9 @@ def classify(seg: Segment, command_start: str | None) -> None:
         seg.kind = "state"
         return
     named = {t.label for t in places_in(seg.words) + rooms_named(seg.words)}
-    if "than" in has and criteria.pairs and any(compares(w) for w in seg.words) and len(named) >= 2:
-        seg.kind = "sense"  # "is it warmer in the bedroom than in the living room?": which of them is
+    if has & {"than", "or"} and criteria.pairs and any(compares(w) for w in seg.words) and len(named) >= 2:
+        # "is it warmer in the bedroom than in the living room?", "is the bedroom or the office brighter?"
+        seg.kind = "sense"  # which of them is
         return
     if start in lx.FEELING and criteria.pairs and not has & set(lx.STATE_OBJECTS):
         # "I'm freezing": a warmer place ("I'm sweating, which chair is coolest": that chair)
