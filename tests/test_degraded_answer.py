@@ -179,7 +179,9 @@ def test_the_web_timeline_narrates_the_wait(serve: Callable, tmp_path: Path) -> 
 
     server = serve(lambda n: (200, ollama_reply(False), 1.5 if n == 0 else 0.0))
     store = open_store(f"sqlite:///{tmp_path / 'f.db'}")
-    session = open_session(store=store, config=DeploymentConfig(vlm=f"{server.address}?timeout=10&progress=0.5"))
+    session = open_session(
+        store=store, config=DeploymentConfig(vlm=f"{server.address}?timeout=10&progress=0.5")
+    )
     app = create_app(session, store)
     _, token = app.state.tokens.create("test")
     client = TestClient(app, base_url="http://localhost", headers={"Authorization": f"Bearer {token}"})

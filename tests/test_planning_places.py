@@ -65,3 +65,46 @@ def test_floor_items_come_from_a_floor_plan_with_its_windows() -> None:
         room = next(r for r in world.scenario.rooms if w.id.startswith(r.id))
         x0, y0, x1, y1 = room.box
         assert min(abs(w.x_m - x0), abs(w.x_m - x1), abs(w.y_m - y0), abs(w.y_m - y1)) < 1e-9
+
+
+def test_a_session_plans_with_its_own_floor_plan_and_replans_answers_with_its_planner() -> None:
+    """Session hands the planner its space's items: "the chair next to the desk" is that chair (the home's desk
+    has one chair beside it), and the planner that asked re-plans a free-text answer (it knows the floor too)."""
+    from flexifly.sim.session import open_session
+
+    session = open_session("home", seed=1)
+    (leg,) = session.plan("is the chair next to the desk free?").legs
+    assert [t.label for t in leg.targets] == ["person", "chair 3"]
+    plain = create_planner("rules://?embeddings=off").plan("is the chair next to the desk free?")
+    assert "chair 3" not in {t.label for t in plain.legs[0].targets}  # the rules alone: every chair
+    answered = session.plan("help me find my bits", ["my book on the chair next to the desk"])
+    assert {t.label for t in answered.legs[0].targets} >= {"book", "chair 3"}
+
+
+def test_a_kind_the_lexicon_does_not_know_is_a_place_of_the_floor_plan() -> None:
+    """A floor plan's own kinds ("ottoman", "recliner") are places like a chair is; without the floor plan the
+    rules do not know them."""
+    items = [
+        FloorItem("ottoman1", "ottoman", 5.0, 5.0),
+        FloorItem("recliner1", "recliner", 3.0, 1.0),
+        FloorItem("recliner2", "recliner", 8.0, 8.0),
+        FloorItem("west_window_1", "window", 0.0, 1.0),
+    ]
+    floored = create_planner("rules://?embeddings=off", floor=items)
+    (leg,) = floored.plan("how warm is it next to the ottoman").legs
+    assert leg.decision is not None and [t.label for t in leg.targets] == ["ottoman"]
+    (leg,) = floored.plan("is the recliner by the window free?").legs
+    assert [t.label for t in leg.targets] == ["person", "recliner 1"]
+    assert "flooritem" not in floored.plan("what's on the ottoman?").model_dump_json()
+    (plain,) = create_planner("rules://?embeddings=off").plan("how warm is it next to the ottoman").legs
+    assert "ottoman" not in {t.label for t in plain.targets}
+
+
+def test_an_owner_in_an_id_is_said_with_an_apostrophe() -> None:
+    """``dads_armchair`` is "Dad's armchair" (an id has no apostrophe); "desks" of ``desks_row`` stays a word."""
+    items = [FloorItem("dads_armchair", "armchair", 1.0, 1.0), FloorItem("armchair2", "armchair", 6.0, 6.0)]
+    floored = create_planner("rules://?embeddings=off", floor=items)
+    (leg,) = floored.plan("is Dad's armchair free?").legs
+    assert [t.label for t in leg.targets] == ["person", "dads armchair"]
+    (leg,) = floored.plan("bring my pills to dads armchair").legs
+    assert [t.label for t in leg.targets] == ["dads armchair"]

@@ -22,7 +22,7 @@ import numpy as np
 
 from flexifly.assistant.degraded import degrade
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception, Snapshot
-from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, resolve
+from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, floor_items, resolve
 from flexifly.assistant.planning.plan import Modality
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, System, SystemState
 from flexifly.assistant.space import Devices, Space
@@ -141,7 +141,10 @@ class Session:
         self.tasks = tuple(tasks)
         self.modalities = self._modalities(space.plan)
         self.planner = create_planner(
-            self.config.llm, modules=self.modalities, people=list(space.plan.people)
+            self.config.llm,
+            modules=self.modalities,
+            people=list(space.plan.people),
+            floor=floor_items(space.plan.furniture, space.plan.rooms),  # "Anna's desk"
         )
         self._lock = threading.Lock()
         self._cancel: set[str] = set()
@@ -265,7 +268,7 @@ class Session:
             raise PlanError("the command is empty; ask something like 'where is my phone?'")
         if len(text) > MAX_COMMAND_CHARS:
             raise PlanError(f"the command is {len(text)} characters long; the limit is {MAX_COMMAND_CHARS}")
-        return resolve(self.planner.plan(text), list(answers))
+        return resolve(self.planner.plan(text), list(answers), planner=self.planner.plan)
 
     def ask(
         self,

@@ -192,6 +192,7 @@ STATE_OBJECTS: dict[str, Condition] = {
     "iron": Condition(T, UP, "on", ("soldering iron", "iron")),
     # appliances that heat the air around them while on: the same temperature check at what the cameras find
     "coffeemachine": Condition(T, UP, "on", ("coffee machine",)),
+    "boiler": Condition(T, UP, "on", ("boiler",)),
     "hotplate": Condition(T, UP, "on", ("hot plate", "stove")),
     "hairdryer": Condition(T, UP, "on", ("hair dryer",)),
     "straightener": Condition(T, UP, "on", ("hair straightener",)),
@@ -285,7 +286,19 @@ CONDITIONS = _words("conditions")
 ONGOING = _words("ongoing")
 CHANGES = _words("changes")
 """After "tell me if": a state about to change ("if the heater comes on") is watched, not checked once."""
+FLOOR_KIND_STAND_IN = "flooritem"
+"""A furniture word of the lexicon's own that stands for a floor plan's kind the lexicon does not know."""
 FEELING = _words("feeling")
+NEEDS: dict[str, str] = _mapping("needs")
+"""How a person says what they need ("I'm thirsty"): the payload that meets it."""
+BODY_PARTS = _words("body_parts")
+"""Parts of the body: "my hands are cold" is a feeling, as "I'm cold" is."""
+IMPERATIVE_WATCH_VERBS = _words("imperative_watch_verbs")
+"""Watch verbs only at the start of a request ("mind the oven")."""
+LIFT_VERBS = _words("lift_verbs")
+CONSUME_VERBS: dict[str, str] = _mapping("consume_verbs")
+"""What one eats or drinks, by the verb: "something to eat" is a snack."""
+"""Verbs for moving what the station did not load ("carry the laundry upstairs"): refused."""
 """Before a criterion, these make it the person's feeling: "I'm freezing" asks for warmth."""
 
 STATE_STARTS = _words("state_starts")
