@@ -23,6 +23,7 @@ from flexifly.bridge import build_bridge
 from flexifly.bridge.mqtt import MqttSettings
 from flexifly.errors import ConfigError
 from flexifly.store import open_store
+from flexifly.store.narrate import option_line
 from flexifly.web.app import create_app
 from mqtt_broker import Broker
 
@@ -274,6 +275,49 @@ def test_a_command_over_mqtt_is_answered_with_its_mission_id(office: tuple[Serve
     assert len(served.store.list_missions()) == before  # none of them started anything
     state = served.mqtt_state()
     assert state["rejected"] == rejected + 5 and "bad_request" in state["last_error"]
+
+
+def test_a_clarification_over_mqtt_is_numbered_as_the_cli_and_page_number_it(
+    office: tuple[Served, Listener],
+) -> None:
+    """The question and its options ride on the mission topic, numbered exactly as the CLI prints them (the same
+    option_line), and the number answered over MQTT resumes the mission."""
+    served, ha = office
+    served.settle()
+    ha.publish(
+        f"{ROOT}/command",
+        {"token": served.token, "command": "where is the best place to sit?", "request_id": "q1"},
+    )
+    reply = ha.wait(lambda: [r for r in ha.json(f"{ROOT}/reply") if r.get("request_id") == "q1"], why="q1")[0]
+    mid = reply["mission_id"]
+    waiting = ha.wait(
+        lambda: [
+            m
+            for m in ha.json(f"{ROOT}/mission")
+            if m["mission_id"] == mid and m["status"] == "needs_clarification" and m.get("question")
+        ],
+        why="the question on the mission topic",
+    )[-1]
+    q = waiting["question"]
+    stored = served.store.get_mission(mid).result["question"]
+    assert q["text"] == stored["text"] and len(q["options"]) == len(stored["options"]) >= 2
+    assert q["lines"] == [option_line(o) for o in stored["options"]]
+    assert [o["number"] for o in q["options"]] == list(range(1, len(q["options"]) + 1))
+    assert q["lines"][0].startswith("1. ") and q["lines"][0][3:] == q["options"][0]["text"]
+    ha.publish(
+        f"{ROOT}/command", {"token": served.token, "answer": "1", "mission_id": mid, "request_id": "q2"}
+    )
+    got = ha.wait(lambda: [r for r in ha.json(f"{ROOT}/reply") if r.get("request_id") == "q2"], why="q2")[0]
+    assert got["ok"] is True, got
+    served.settle()
+    done = ha.wait(
+        lambda: [
+            m for m in ha.json(f"{ROOT}/mission") if m["mission_id"] == mid and m["status"] == "answered"
+        ],
+        timeout_s=120,
+        why="the answered mission",
+    )[-1]
+    assert done["question"] is None and done["answer"]
 
 
 def test_a_broker_that_refuses_the_credentials_is_said_and_missions_go_on(

@@ -21,6 +21,7 @@ from flexifly.assistant.perception import Perception
 from flexifly.assistant.space import SimSpace
 from flexifly.assistant.tasks.context import METHOD_BY_SYSTEM
 from flexifly.models.sim_perception import PARAMS, SimDetector, SimVlm, _Perception
+from flexifly.progress import track
 from flexifly.world.generator import make_trial
 
 SEED_RECALL = {"camera": 0.26, "arck": 0.84}
@@ -33,7 +34,7 @@ def calibrate(
 ) -> dict[str, Any]:
     n = trials or (6 if quick else 40)
     cases = []
-    for i in range(n):
+    for i in track(range(n), "perception-calibration: trials"):
         trial = make_trial("find_phone", seed + i)
         space = SimSpace.build(trial.world, seed + i)
         perc = Perception(trial.world, space.cameras, seed=seed + i)
@@ -45,7 +46,7 @@ def calibrate(
     clutter = [PARAMS.clutter_per_object]
     slope = PARAMS.size_slope_px
     rows: list[dict[str, Any]] = []
-    for s50, clut in itertools.product(size50, clutter):
+    for s50, clut in track(list(itertools.product(size50, clutter)), "perception-calibration: settings"):
         params = replace(PARAMS, size50_px=s50, clutter_per_object=clut)
         recall = {}
         for system in ("camera", "arck"):

@@ -23,6 +23,7 @@ from flexifly.cameras.localize import ArucoLocalizer
 from flexifly.cameras.render import DronePose
 from flexifly.cameras.sim import SimCamera, SimScene
 from flexifly.pixels import BoxPx
+from flexifly.progress import track
 from flexifly.world.world import World
 
 #: (x, y, z) m: a tour of the office at several heights (clearance over furniture is enforced per leg)
@@ -132,7 +133,7 @@ def localization(
     dur = duration_s if duration_s is not None else (60.0 if quick else 600.0)
     n = int(dur * fps)
     times, e2, ez, lost = [], [], [], 0
-    for k in range(n):
+    for k in track(range(n), "bench localization: frames"):
         t = k / fps
         truth = tour_pose(legs, t)
 

@@ -40,6 +40,7 @@ from flexifly.mission.route import (
     time_matrix,
     tour_cost,
 )
+from flexifly.progress import meter
 from flexifly.world.quantities import Quantity
 from flexifly.world.world import World
 
@@ -389,15 +390,24 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
     all_durations: list[float] = []
     landing_s: list[float] = []
     swap_ok = 0
-    for kind in (PadKind.PLAIN, PadKind.GROOVED):
-        sweep = landing_sweep(kind, landing_trials, seed)
-        first, durations, ok = swap_trials(kind, swaps_per_pad, seed, landing_s)
-        landing[kind.value] = {**sweep, "success_rate": round(first, 3)}
-        all_durations += durations
-        swap_ok += ok
-    drops = drop_offsets(10 if quick else 40, seed)
-    ratio, by_n = route_ratio(40 if quick else 200, seed)
-    routes = route_layouts(seed, quick)
+    with meter(7, "bench drone: parts") as part:  # two pads, drops, random routes, layouts, large, searches
+        for kind in (PadKind.PLAIN, PadKind.GROOVED):
+            sweep = landing_sweep(kind, landing_trials, seed)
+            first, durations, ok = swap_trials(kind, swaps_per_pad, seed, landing_s)
+            landing[kind.value] = {**sweep, "success_rate": round(first, 3)}
+            all_durations += durations
+            swap_ok += ok
+            part.advance()
+        drops = drop_offsets(10 if quick else 40, seed)
+        part.advance()
+        ratio, by_n = route_ratio(40 if quick else 200, seed)
+        part.advance()
+        routes = route_layouts(seed, quick)
+        part.advance()
+        large = route_ratio_large(4 if quick else 20, seed)
+        part.advance()
+        searches = search_layouts(seed, quick)
+        part.advance()
     doc: dict[str, Any] = {
         "flight_time_s": flight,
         "flight_time_vs_seed": {
@@ -423,9 +433,9 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         "route_hop_times_s": routes["hop_times_s"],
         "route_length_vs_nearest_random": round(ratio, 3),
         "route_length_vs_nearest_random_by_n": by_n,
-        "route_length_vs_nearest_random_large_by_n": route_ratio_large(4 if quick else 20, seed),
+        "route_length_vs_nearest_random_large_by_n": large,
         # searches that end when the target is found: expected time to find and be back, search order vs others
-        "search_expected_time": search_layouts(seed, quick),
+        "search_expected_time": searches,
     }
     if out is not None:
         from flexifly.mission.plot import plot_mission

@@ -24,6 +24,7 @@ import numpy as np
 from flexifly.errors import ConfigError
 from flexifly.models.sim_perception import PARAMS, SimDetector, SimPerceptionParams, SimVlm, _Perception
 from flexifly.models.vision import LabelLayer, question_for
+from flexifly.progress import track
 
 #: (target asked about, a look-alike of it from the model's table)
 PAIRS: tuple[tuple[str, str], ...] = (("phone", "remote"), ("keys", "scissors"))
@@ -126,13 +127,13 @@ def _vlm_ask(vlm: SimVlm) -> _Ask:
     return ask
 
 
-def _audit(ask: _Ask, layouts: int, repeats: int, seed: int) -> dict[str, Any]:
+def _audit(ask: _Ask, layouts: int, repeats: int, seed: int, name: str = "model") -> dict[str, Any]:
     """Ask one model about every (pair, cell, kind) on ``layouts`` random layouts, ``repeats`` times each."""
     rng = np.random.default_rng([seed, 21])
     conf: dict[tuple[str, int, int], list[float]] = {}
     asked: dict[tuple[str, int, int], int] = {}
     misses: dict[tuple[str, int, int], int] = {}
-    for target, alike in PAIRS:
+    for target, alike in track(PAIRS, f"perception-audit: {name}, pairs"):
         for side in SIDES_PX:
             for clutter in CLUTTER:
                 for kind in KINDS:
@@ -195,7 +196,7 @@ def run(
         "crops_per_cell": layouts * repeats,
     }
     for name, ask in models.items():
-        doc[name] = _audit(ask, layouts, repeats, seed)
+        doc[name] = _audit(ask, layouts, repeats, seed, name)
     goals = {}
     for name in models:
         a, p95 = doc[name]["auc"], doc[name]["lookalike"]["quantiles"]["p95"]

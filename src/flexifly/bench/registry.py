@@ -29,11 +29,26 @@ BENCHES: dict[str, str] = {
     "fuzz": "flexifly.cli.fuzz:run",
 }
 
+#: benchmarks whose document has its own text for people ("module:function" taking the document, returning text);
+#: the others are printed by the command line's generic summary
+TEXTS: dict[str, str] = {
+    "tasks": "flexifly.bench.report:results_markdown",
+}
+
 
 def get_bench(name: str) -> Callable[..., dict[str, Any]]:
     """The benchmark function registered as ``name``."""
     target = BENCHES.get(name)
     if target is None:
         raise ConfigError(f"unknown benchmark '{name}'; known: {', '.join(sorted(BENCHES))}")
+    module_name, _, attr = target.partition(":")
+    return getattr(importlib.import_module(module_name), attr)
+
+
+def get_text(name: str) -> Callable[[dict[str, Any]], str] | None:
+    """The function that writes benchmark ``name``'s document as text, when it has one."""
+    target = TEXTS.get(name)
+    if target is None:
+        return None
     module_name, _, attr = target.partition(":")
     return getattr(importlib.import_module(module_name), attr)

@@ -17,6 +17,7 @@ import numpy as np
 
 from flexifly.cameras.base import Calibration
 from flexifly.cameras.render import CameraRenderer, DronePose, StaticLayer
+from flexifly.progress import track
 from flexifly.world.generator import make_trial
 
 #: the generated tasks whose worlds are rendered (staged objects on surfaces, a heater by a seat, a stove, a waving
@@ -55,7 +56,7 @@ def speed(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[s
     frame_s: list[float] = []
     roi_s: list[float] = []
     worst_dn, identical = 0.0, True
-    for trial in trials:
+    for trial in track(trials, "bench render-speed: trials"):
         for i, m in enumerate(trial.world.scenario.cameras):
             cal = Calibration.from_mount(m)
             rs = trial.seed * 1009 + i

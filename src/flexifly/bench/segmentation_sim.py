@@ -33,6 +33,7 @@ import numpy as np
 from flexifly.bench.trials import default_workers, trial_seed
 from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.models.types import VlmAnswer
+from flexifly.progress import track
 
 #: the find trials whose mosaics are measured, alternating (mosaic i is trial i // 2 of TASKS[i % 2])
 TASKS: tuple[str, ...] = ("find_phone", "find_key")
@@ -298,12 +299,14 @@ def run(
     todo = [j for j in jobs if (j[0], trial_seed(seed, j[0], j[1])) not in done]
     t0 = time.perf_counter()
     if w == 1 or len(todo) <= 1:
-        fresh = [_measure(j) for j in todo]
+        fresh = [_measure(j) for j in track(todo, "bench segmentation-sim: mosaics")]
     else:
         from flexifly.bench.pool import process_pool
 
         with process_pool(min(w, len(todo))) as pool:
-            fresh = pool.map(_measure, todo, chunksize=1)
+            fresh = list(
+                track(pool.imap(_measure, todo, chunksize=1), "bench segmentation-sim: mosaics", len(todo))
+            )
     done.update({(m.task, m.seed): m for m in fresh})
     results = [done[(task, trial_seed(seed, task, i))] for task, i, _ in jobs]
     doc: dict[str, Any] = {"seed": seed, **summarize(results)}

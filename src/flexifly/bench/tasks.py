@@ -22,6 +22,7 @@ import sys
 import time
 import zlib
 from collections.abc import Sequence
+from contextlib import ExitStack
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -44,6 +45,7 @@ from flexifly.bench.segmentation_sim import DEFAULT_MOSAICS, QUICK_MOSAICS, figu
 from flexifly.bench.segmentation_sim import run as run_segmentation
 from flexifly.bench.trials import ACTUATION, MIDMISSION, SENSING, default_workers, trial_seed
 from flexifly.errors import ConfigError, FlexiFlyError
+from flexifly.progress import meter
 from flexifly.world.generator import BINARY_TASKS, PROTOCOLS
 
 #: every scenario name the harness knows, in report order
@@ -465,34 +467,6 @@ def answer_mode_share(records: Sequence[TrialRecord]) -> dict[str, dict[str, flo
 
 
 # --- running many ------------------------------------------------------------------------------------------------
-class Progress:
-    """A one-line progress bar on stderr (a new line every 2 % when stderr is not a terminal)."""
-
-    def __init__(self, total: int, label: str = "trials", stream: Any = None) -> None:
-        self.total = max(total, 1)
-        self.label = label
-        self.stream = stream or sys.stderr
-        self.done = 0
-        self.t0 = time.perf_counter()
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self._last_decile = -1
-
-    def step(self, n: int = 1) -> None:
-        self.done += n
-        frac = self.done / self.total
-        el = time.perf_counter() - self.t0
-        eta = el / frac - el if frac > 0 else 0.0
-        bar = "#" * int(30 * frac)
-        line = f"[{bar:<30}] {self.done}/{self.total} {self.label}  {el:5.0f} s elapsed, ~{eta:4.0f} s left"
-        if self.tty:
-            self.stream.write("\r" + line + ("\n" if self.done >= self.total else ""))
-            self.stream.flush()
-        elif int(50 * frac) != self._last_decile:
-            self._last_decile = int(50 * frac)
-            self.stream.write(line + "\n")
-            self.stream.flush()
-
-
 def run_units(
     units: Sequence[Unit],
     workers: int,
@@ -508,7 +482,8 @@ def run_units(
     mosaics measured by units with ``figure_seed`` are appended to ``mosaics`` when given; a trial its space cannot
     stage goes into ``skipped`` as (space, scenario) -> the reason (said once on stderr).
     """
-    bar = Progress(len(units)) if progress else None
+    stack = ExitStack()  # the progress meter (shown by the command line), closed with the journal
+    bar = stack.enter_context(meter(len(units), "bench tasks: trials")) if progress else None
     records: list[TrialRecord] = []
     fh = journal.open("w") if journal is not None else None
 
@@ -517,7 +492,7 @@ def run_units(
         if res.skipped is not None and skipped is not None and unit is not None:
             key = (unit.space, unit.scenario)
             if key not in skipped:
-                sys.stderr.write(f"\nbench tasks: skipping {unit.scenario} in {unit.space}: {res.skipped}\n")
+                sys.stderr.write(f"bench tasks: skipping {unit.scenario} in {unit.space}: {res.skipped}\n")
             skipped.setdefault(key, res.skipped)
         if res.mosaic is not None and mosaics is not None:
             mosaics.append(res.mosaic)
@@ -527,7 +502,7 @@ def run_units(
                 fh.write(json.dumps(asdict(r)) + "\n")
             fh.flush()
         if bar:
-            bar.step()
+            bar.advance()
 
     try:
         if workers <= 1 or len(units) <= 1:
@@ -540,6 +515,7 @@ def run_units(
                 for u, res in pool.imap_unordered(_run_indexed, units, chunksize=1):
                     done(res, u)
     finally:
+        stack.close()
         if fh is not None:
             fh.close()
     return sort_records(records)

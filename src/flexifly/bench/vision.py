@@ -21,6 +21,7 @@ from flexifly.accel import HAVE_NUMBA
 from flexifly.assistant.perception import Perception
 from flexifly.assistant.space import SimSpace
 from flexifly.errors import ConfigError
+from flexifly.progress import track
 from flexifly.vision.regions import (
     ASPECT_MAX,
     ASPECT_MIN,
@@ -187,7 +188,7 @@ def regions(
     stats: dict[str, dict[str, list[float]]] = {m: {"crops": [], "aspect": [], "ms": []} for m in methods}
     rel_size: list[float] = []
     seg_ms: list[float] = []
-    for im in image_list:
+    for im in track(image_list, "bench regions: images"):
         img = read_image(img_dir / im["file_name"])
         h, w = img.shape[:2]
         t0 = time.perf_counter()

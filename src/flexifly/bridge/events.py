@@ -18,6 +18,7 @@ from typing import Any, ClassVar, Protocol
 from flexifly.assistant.result import DroneState
 from flexifly.errors import FlexiFlyError
 from flexifly.store.base import Event, EventKind, MissionRecord, Store
+from flexifly.store.narrate import option_line
 
 #: a drone that is not flying and is this close to the station (m, horizontally) is docked; the grooved funnel pad
 #: centres a drone that lands within a few centimetres, so 0.3 m separates "on the pad" from "landed elsewhere"
@@ -61,6 +62,9 @@ class MissionUpdate:
     answer: str | None
     sim_time_s: float
     time: str
+    question: dict[str, Any] | None = None
+    """needs_clarification: ``{text, options: [{number, text}]}``, the options numbered as the CLI and the page
+    number them; answer with ``{"answer": "<number>", "mission_id": ...}`` on the command topic."""
 
     def payload(self) -> dict[str, Any]:
         return asdict(self)
@@ -108,6 +112,18 @@ class Alert:
         for k in ("value", "ambient", "x_m", "y_m"):
             d[k] = _round(d[k])
         return d
+
+
+def _question(q: Any) -> dict[str, Any] | None:
+    """A stored question as the bridge publishes it: its text and numbered options (nothing internal)."""
+    if not isinstance(q, dict) or not q.get("text"):
+        return None
+    options = [o for o in q.get("options") or [] if isinstance(o, dict)]
+    return {
+        "text": str(q["text"]),
+        "options": [{"number": o.get("number"), "text": o.get("text")} for o in options],
+        "lines": [option_line(o) for o in options],
+    }
 
 
 class Sink(Protocol):
@@ -244,6 +260,9 @@ class EventTranslator:
             str(answer) if answer is not None else None,
             e.sim_time_s,
             iso_time(e.wall_time or time.time()),
+            _question(e.data if e.kind is EventKind.QUESTION else (rec.result or {}).get("question"))
+            if status == "needs_clarification"
+            else None,
         )
         for s in sinks:
             s.on_mission(update)

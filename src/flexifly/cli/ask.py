@@ -8,11 +8,12 @@ from typing import TYPE_CHECKING
 
 import typer
 
+from flexifly.cli.options import DB_HELP, db_path
 from flexifly.cli.output import emit, log
 from flexifly.errors import ConfigError
 from flexifly.inputs import bad_character, check_text
 from flexifly.store.base import Event
-from flexifly.store.narrate import narrate
+from flexifly.store.narrate import narrate, option_line
 
 if TYPE_CHECKING:  # the assistant is imported when a command runs (the CLI starts fast)
     from flexifly.assistant.result import AskResult
@@ -30,7 +31,7 @@ def ask(
     llm: str = typer.Option("rules://", help="planner: rules:// | ollama://host:port/model | openai://model"),
     vlm: str = typer.Option("sim://", help="vision-language model address"),
     detector: str = typer.Option("sim://", help="open-vocabulary detector address"),
-    db: str | None = typer.Option(None, help="store address, e.g. sqlite:///flexifly.db (default: none)"),
+    db: str | None = typer.Option(None, "--db", help=f"{DB_HELP} (default: none, nothing kept)"),
     stage: bool = typer.Option(True, help="on the simulator, stage a seeded trial that matches the command"),
     out: Path | None = typer.Option(
         None, help="PNG of the plan with the answer (default: mission.png without --json)"
@@ -50,7 +51,7 @@ def ask(
     from flexifly.cli.deployment import load_deployment
     from flexifly.store.base import open_store
 
-    store = open_store(db) if db else None
+    store = open_store(f"sqlite:///{db_path(db, memory_ok=True)}") if db else None
     if config_file is not None:
         config, scenario, seed = load_deployment(config_file, scenario, seed, 0.0)
     else:
@@ -78,7 +79,7 @@ def _ask(
         q = result.question or {}
         log(q.get("text", "?"))
         for opt in q.get("options", []):
-            log(f"  {opt['number']}. {opt['text']}")
+            log(f"  {option_line(opt)}")
         from flexifly.assistant.answer_check import answer_problem
 
         while True:  # an answer that matches no option gets another try, not a failed mission
@@ -104,7 +105,7 @@ def _ask(
 def _text(r: AskResult) -> str:
     lines = [r.answer]
     if r.status == "needs_clarification" and r.question:
-        lines += [f"  {o['number']}. {o['text']}" for o in r.question.get("options", [])]
+        lines += [f"  {option_line(o)}" for o in r.question.get("options", [])]
         lines.append("answer with --answer N")
     if r.ground_truth is not None:
         lines.append(f"(simulated truth: {'correct' if r.ground_truth['correct'] else 'wrong'})")

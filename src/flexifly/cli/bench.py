@@ -1,4 +1,5 @@
-"""``flexifly bench NAME``: run a registered benchmark and print its JSON document."""
+"""``flexifly bench NAME``: run a registered benchmark; print its JSON document with ``--json``, else a readable
+summary (the benchmark's own text where the registry names one), with progress bars on stderr for a person."""
 
 from __future__ import annotations
 
@@ -7,8 +8,9 @@ from pathlib import Path
 
 import typer
 
-from flexifly.bench.registry import BENCHES, get_bench
-from flexifly.cli.output import emit, log
+from flexifly.bench.registry import BENCHES, get_bench, get_text
+from flexifly.cli.output import emit, log, progress_bars
+from flexifly.cli.summary import summary
 from flexifly.errors import ConfigError
 
 
@@ -58,8 +60,9 @@ def bench(
         )
     if out is not None:
         _check_out(out)
-    result = fn(seed=seed, quick=quick, out=out, **extra)
-    emit(result, as_json)
+    with progress_bars(as_json):
+        result = fn(seed=seed, quick=quick, out=out, **extra)
+    emit(result, as_json, get_text(name) or summary)
 
 
 def _check_out(out: Path) -> None:

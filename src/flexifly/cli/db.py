@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import typer
 
+from flexifly.cli.options import DB_HELP, db_path
 from flexifly.cli.output import emit, log
 from flexifly.errors import ConfigError
 
@@ -14,9 +13,7 @@ app = typer.Typer(help="The SQLite store: check it, repair it.", no_args_is_help
 
 @app.command("check")
 def check(
-    db: Path = typer.Option(
-        Path("flexifly.db"), "--db", help="SQLite store (missions, events, images, tokens)"
-    ),
+    db: str = typer.Option("flexifly.db", "--db", help=DB_HELP),
     repair: bool = typer.Option(
         False,
         "--repair",
@@ -27,7 +24,7 @@ def check(
     """Run SQLite's integrity check on DB; exit 1 when it is damaged (and not repaired)."""
     from flexifly.store import check as dbcheck
 
-    path = db.expanduser()
+    path = db_path(db)
     if not path.exists():
         raise ConfigError(f"database {path} does not exist")
     why = dbcheck.problem(path)

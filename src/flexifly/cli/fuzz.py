@@ -26,13 +26,14 @@ import math
 import tempfile
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
 from flexifly.errors import FlexiFlyError, MissingExtraError
+from flexifly.progress import meter
 
 QUICK_CASES = 100
 FULL_CASES = 1000
@@ -389,13 +390,19 @@ def office_doc() -> dict[str, Any]:
 
 # -- the benchmark -------------------------------------------------------------------------------------------------
 def _drive(
-    strategy: Any, cases: int, seed: int, check: Callable[[Any], tuple[str | None, str | None]]
+    strategy: Any,
+    cases: int,
+    seed: int,
+    check: Callable[[Any], tuple[str | None, str | None]],
+    label: str = "cases",
 ) -> Tally:
     from hypothesis import HealthCheck, Phase, given, settings
     from hypothesis import seed as hseed
 
     tally = Tally()
     t0 = time.perf_counter()
+    bar = ExitStack()
+    step = bar.enter_context(meter(cases, f"bench fuzz: {label}"))
 
     @hseed(seed)
     @settings(
@@ -409,8 +416,10 @@ def _drive(
     def run(case: Any) -> None:
         outcome, failure = check(case)
         tally.record(outcome, failure)
+        step.advance()
 
-    run()
+    with bar:
+        run()
     tally.seconds = time.perf_counter() - t0
     return tally
 
@@ -446,17 +455,17 @@ def run(
     report: dict[str, Any] = {"seed": seed, "cases_per_surface": cases, "surfaces": {}}
     with served_app() as (client, auth, settle):
         report["surfaces"]["api"] = _drive(
-            s.api, cases, seed, lambda req: _api_case(client, auth, req)
+            s.api, cases, seed, lambda req: _api_case(client, auth, req), "API requests"
         ).report()
         settle()
-    report["surfaces"]["cli"] = _drive(s.cli, cases, seed, cli_case).report()
+    report["surfaces"]["cli"] = _drive(s.cli, cases, seed, cli_case, "command lines").report()
     report["surfaces"]["floor_plans"] = _drive(
-        s.floor_plan_edits, cases, seed, lambda e: check_scenario(edited(office, e))
+        s.floor_plan_edits, cases, seed, lambda e: check_scenario(edited(office, e)), "floor plans"
     ).report()
-    replies = _drive(s.vlm_replies, cases, seed, check_vlm_reply).report()
-    plans = _drive(s.plan_replies, cases, seed, check_plan_reply).report()
+    replies = _drive(s.vlm_replies, cases, seed, check_vlm_reply, "VLM replies").report()
+    plans = _drive(s.plan_replies, cases, seed, check_plan_reply, "planner replies").report()
     report["surfaces"]["model_replies"] = {"vlm": replies, "planner": plans}
-    report["surfaces"]["images"] = _drive(s.images, cases, seed, check_image).report()
+    report["surfaces"]["images"] = _drive(s.images, cases, seed, check_image, "images").report()
     flat = [v for v in report["surfaces"].values() if "cases" in v] + [replies, plans]
     report["total_cases"] = sum(v["cases"] for v in flat)
     report["total_failures"] = sum(v["tracebacks_or_5xx"] for v in flat)

@@ -5,7 +5,8 @@ from __future__ import annotations
 import json
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from enum import Enum
 from pathlib import Path
 from typing import Any
@@ -53,3 +54,64 @@ def emit(document: Any, as_json: bool, text: Callable[[Any], str] | str | None =
 def log(message: str) -> None:
     """Progress for people: always on stderr, so ``--json`` output stays one document."""
     sys.stderr.write(message.rstrip("\n") + "\n")
+
+
+class BarDisplay:
+    """A :data:`flexifly.progress.Display` drawing rich progress bars on stderr, one line per open meter (one live
+    display for all of them: a benchmark that runs another inside it adds a line)."""
+
+    def __init__(self) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self._bars = Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("left"),
+            TimeRemainingColumn(),
+            console=Console(stderr=True),
+            transient=False,
+        )
+        self._open = 0
+
+    @contextmanager
+    def __call__(self, total: int, label: str) -> Iterator[_BarMeter]:
+        if self._open == 0:
+            self._bars.start()
+        self._open += 1
+        task = self._bars.add_task(label, total=total or None)
+        try:
+            yield _BarMeter(self._bars, task)
+        finally:
+            self._open -= 1
+            if self._open == 0:
+                self._bars.stop()
+
+
+class _BarMeter:
+    def __init__(self, bars: Any, task: Any) -> None:
+        self._bars, self._task = bars, task
+
+    def advance(self, steps: int = 1) -> None:
+        self._bars.advance(self._task, steps)
+
+
+def progress_bars(as_json: bool) -> AbstractContextManager[None]:
+    """Show long runs' progress as bars on stderr, only for a person: stderr a terminal and no ``--json``."""
+    from flexifly import progress
+
+    if as_json or not sys.stderr.isatty():
+        return nullcontext()
+    try:
+        return progress.showing(BarDisplay())
+    except ImportError:  # typer without rich (typer-slim): no bars
+        return nullcontext()

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from flexifly.cli.deployment import load_deployment, load_integrations
+from flexifly.cli.options import DB_HELP, db_path
 from flexifly.cli.output import emit, log
 from flexifly.errors import ConfigError, MissingExtraError
 
@@ -48,7 +49,7 @@ def serve(
     ),
     host: str = typer.Option("127.0.0.1", help="address to bind; anything but loopback exposes the API"),
     port: int = typer.Option(8000, min=1, max=65535, help="TCP port"),
-    db: Path = typer.Option(DEFAULT_DB, "--db", help="SQLite store (missions, events, images, tokens)"),
+    db_text: str = typer.Option(str(DEFAULT_DB), "--db", help=DB_HELP),
     seed: int = typer.Option(0, min=0, help="simulator seed"),
     open_reads: bool = typer.Option(
         True,
@@ -96,6 +97,7 @@ def serve(
     from flexifly.store import open_store
     from flexifly.web.app import WebSettings, create_app
 
+    db = db_path(db_text)
     if new_db:
         from flexifly.store.check import set_aside
 
@@ -143,14 +145,16 @@ def serve(
 
 
 def token(
-    db: Path = typer.Option(DEFAULT_DB, "--db", help="SQLite store the server uses"),
+    db_text: str = typer.Option(
+        str(DEFAULT_DB), "--db", help="the store file the server uses; sqlite:///PATH is the same"
+    ),
     name: str = typer.Option("cli", help="a note saying who or what the token is for"),
     list_: bool = typer.Option(False, "--list", help="list tokens (ids, names, last use) instead"),
     revoke: str | None = typer.Option(None, "--revoke", help="revoke the token with this id"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
 ) -> None:
     """Make a new API token for ``flexifly serve`` (printed once), or list or revoke tokens."""
-    tokens = _tokens(db)
+    tokens = _tokens(db_path(db_text))
     if list_:
         rows = [
             {

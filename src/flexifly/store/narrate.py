@@ -79,9 +79,14 @@ def _plan(d: dict[str, Any]) -> str:
     return text + (" — it needs a clarification" if d.get("clarify") else "")
 
 
+def option_line(option: dict[str, Any]) -> str:
+    """A clarification option as every surface shows it (CLI, page, MQTT): ``2. chair 3 (x 1.6 m, y 2.8 m)``."""
+    return f"{option.get('number')}. {option.get('text')}"
+
+
 def _question(d: dict[str, Any]) -> str:
     options = [o for o in d.get("options") or [] if isinstance(o, dict)]
-    listed = "; ".join(f"{o.get('number')}. {o.get('text')}" for o in options)
+    listed = "; ".join(option_line(o) for o in options)
     return f"Asked: {d.get('text', '')}" + (f" ({listed})" if listed else "")
 
 

@@ -23,6 +23,7 @@ import yaml
 from flexifly.assistant.planning import create_planner
 from flexifly.assistant.planning.plan import PlanError, TaskClass, TaskPlan
 from flexifly.errors import FlexiFlyError
+from flexifly.progress import track
 
 #: words of which a refusal must name at least one: what FlexiFly can do instead
 CAN_DO_WORDS = ("find", "check", "watch", "deliver", "sense", "measure", "look")
@@ -111,7 +112,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
     rows: list[tuple[Phrasing, bool, str]] = []
     times_s: list[float] = []
     cpu_start = time.process_time()
-    for p in phrasings:
+    for p in track(phrasings, f"bench planning: {address}"):
         plan: TaskPlan | None = None
         error: str | None = None
         start = time.perf_counter()

@@ -54,6 +54,8 @@ function svg(tag, attrs, parent) {
   if (parent) parent.appendChild(e);
   return e;
 }
+// a clarification option as every surface shows it (store/narrate.option_line: the CLI and MQTT say the same)
+const optionLine = (o) => o.number + ". " + (o.text || "");
 const fmt = (v, d = 1) => (typeof v === "number" && isFinite(v) ? v.toFixed(d) : "–");
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 function msg(text, bad) { const m = $("ask-msg"); m.textContent = text || ""; m.classList.toggle("err", !!bad); }
@@ -181,8 +183,8 @@ function drawOverlay() {
     if (!p) continue;
     const q = px(p);
     const spot = svg("circle", { class: "spot", cx: q[0], cy: q[1], r: 0.3 * s, tabindex: 0, role: "button",
-      "data-option": o.number, "aria-label": "deliver to " + (o.label || o.text) }, g);
-    spot.appendChild(titleOf(o.number + ". " + (o.label || o.text || "")));
+      "data-option": o.number, "aria-label": "deliver to " + o.text }, g);
+    spot.appendChild(titleOf(optionLine(o)));
     spot.addEventListener("click", () => sendAnswer(String(o.number)));
     const t = svg("text", { class: "spot-n", x: q[0] - 5, y: q[1] + 6 }, g);
     t.textContent = String(o.number);
@@ -554,7 +556,7 @@ function showQuestion() {
   opts.replaceChildren();
   let spots = 0;
   for (const o of q.options || []) {
-    const b = el("button", "", o.number + ". " + (o.label || o.text || ""));
+    const b = el("button", "", optionLine(o));
     b.type = "button"; b.dataset.option = o.number;
     b.addEventListener("click", () => sendAnswer(String(o.number)));
     opts.appendChild(b);
