@@ -178,6 +178,7 @@ def test_db_takes_one_form_everywhere(tmp_path: Path) -> None:
             capture_output=True,
             text=True,
             timeout=120,
+            cwd=tmp_path,  # its mission.png lands here, not in the checkout
         )
         assert r.returncode == 0, r.stderr
         check = subprocess.run(

@@ -17,6 +17,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from flexifly.assistant import picture
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception
 from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, resolve
 from flexifly.assistant.planning.plan import Modality
@@ -213,8 +214,10 @@ class Session:
     def render_plan_png(self, mission_id: str | None = None, caption: bool = False) -> bytes:
         """The floor plan (with the mission's answer locations when given) as PNG bytes; ``caption``: the whole
         answer in a band below the plan (the web page overlays the plan at its own size, so it gets one line)."""
-        img = render_plan(self.space.world, t_s=self.space.drone.clock.now_s())
         result = self._result_of(mission_id) if mission_id else None
+        if caption and result is not None and picture.available():  # Unicode text, legend, readings panel
+            return picture.mission_png(self.space.world, self.space.drone.clock.now_s(), result)
+        img = render_plan(self.space.world, t_s=self.space.drone.clock.now_s())
         if result is not None:
             _mark(img, self.space.world, result)
             if caption:

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from flexifly.drone.base import PadPose
 from flexifly.errors import MissingExtraError
@@ -57,6 +58,34 @@ def place_labels(points: tuple[PointResult, ...]) -> list[PlaceLabel]:
         PlaceLabel(x, y, "\n".join(f"{tid}: {', '.join(tags)}" for tid, tags in legs.items()), status)
         for x, y, legs, status in places
     ]
+
+
+@dataclass(frozen=True)
+class SeriesLine:
+    """One place's readings of one quantity for :func:`draw_readings`: samples (s, value) and the settled value."""
+
+    name: str
+    t_s: Sequence[float]
+    values: Sequence[float]
+    settled: float | None
+    ruled_out: bool = False
+
+
+def draw_readings(ax: Any, lines: Sequence[SeriesLine], ylabel: str, colour: Mapping[str, str]) -> None:
+    """Readings over time on the matplotlib axes ``ax``: each line's samples, then a dashed tick at the value it
+    settled to, named at its end (hollow where the race ruled the place out before it settled); ``colour`` by
+    name. Shared by ``bench drone --out``'s mission plot and ``flexifly ask``'s picture."""
+    for line in lines:
+        c = colour.get(line.name, "tab:blue")
+        ax.plot(line.t_s, line.values, ".-", ms=3, lw=0.8, color=c)
+        t_end = line.t_s[-1]
+        end = line.settled if line.settled is not None else line.values[-1]
+        span = max(1.0, 0.15 * (t_end - line.t_s[0]))
+        ax.plot([t_end, t_end + span], [end, end], "--", lw=1.2, color=c)
+        ax.plot(t_end + span, end, "o", ms=4, color=c, mfc="none" if line.ruled_out else c)
+        ax.annotate(line.name, (t_end + span, end), fontsize=7, xytext=(3, 2), textcoords="offset points")
+    ax.set_ylabel(ylabel)
+    ax.set_xlabel("time (s, simulated); dashed: settled value")
 
 
 def plot_mission(
@@ -135,25 +164,13 @@ def plot_mission(
     ax.set_title(title or f"mission: {result.status.value}, ends {result.final_state.value}")
     for row, q in enumerate(quantities):
         axq = fig.add_subplot(grid[row, 1])
-        for p in result.points:
-            for r in p.readings:
-                if r.quantity is not q or not len(r.series):
-                    continue
-                c = colour[p.target.id]
-                axq.plot(r.series.t_s, r.series.values, ".-", ms=3, lw=0.8, color=c)
-                t_end = r.series.t_s[-1]
-                span = max(1.0, 0.15 * (t_end - r.series.t_s[0]))
-                axq.plot([t_end, t_end + span], [r.value, r.value], "--", lw=1.2, color=c)
-                axq.plot(t_end + span, r.value, "o", ms=4, color=c, mfc="none" if r.ruled_out else c)
-                axq.annotate(
-                    p.target.id,
-                    (t_end + span, r.value),
-                    fontsize=7,
-                    xytext=(3, 2),
-                    textcoords="offset points",
-                )
-        axq.set_ylabel(f"{q.value} ({UNITS[q]})")
-        axq.set_xlabel("time (s, simulated); dashed: settled value")
+        lines = [
+            SeriesLine(p.target.id, tuple(r.series.t_s), tuple(r.series.values), r.value, r.ruled_out)
+            for p in result.points
+            for r in p.readings
+            if r.quantity is q and len(r.series)
+        ]
+        draw_readings(axq, lines, f"{q.value} ({UNITS[q]})", colour)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

@@ -49,12 +49,16 @@ def render_plan(
     field: Quantity | None = None,
     field_height_m: float = 1.0,
     scale_px_per_m: float = 80.0,
+    annotate: bool = True,
 ) -> NDArray[np.uint8]:
-    """BGR image of the plan at simulated time ``t_s``; with ``field``, that quantity at ``field_height_m`` as colour."""
+    """BGR image of the plan at simulated time ``t_s``; with ``field``, that quantity at ``field_height_m`` as colour.
+
+    ``annotate`` False: the shapes alone, no text, no cameras and no legend column (``flexifly ask``'s picture
+    writes its names, cameras and legend itself, in a Unicode font)."""
     sc = world.scenario
     b = sc.bounds
     margin = 40
-    legend_w = 230
+    legend_w = 230 if annotate else 0
     view = PlanView(b.x0, b.y1, scale_px_per_m, margin)
     w_px = round((b.x1 - b.x0) * scale_px_per_m) + 2 * margin + legend_w
     h_px = round((b.y1 - b.y0) * scale_px_per_m) + 2 * margin
@@ -76,7 +80,8 @@ def render_plan(
         cv2.rectangle(overlay, p0, p1, color, -1)
         cv2.addWeighted(overlay, 0.55, img, 0.45, 0, dst=img)
         cv2.rectangle(img, p0, p1, (60, 60, 60), 1)
-        cv2.putText(img, f.id, (p0[0] + 2, p0[1] + 11), _FONT, 0.32, (20, 20, 20), 1, cv2.LINE_AA)
+        if annotate:
+            cv2.putText(img, f.id, (p0[0] + 2, p0[1] + 11), _FONT, 0.32, (20, 20, 20), 1, cv2.LINE_AA)
     for o in world.objects_at(t_s):
         w, d, _ = o.dims_m
         x, y = o.at
@@ -84,13 +89,15 @@ def render_plan(
         p0 = (min(p0[0], p1[0] - 3), min(p0[1], p1[1] - 3))
         cv2.rectangle(img, p0, p1, OBJECT_CLASSES[o.cls].color_bgr, -1)
         cv2.rectangle(img, p0, p1, (0, 0, 0), 1)
-        cv2.putText(img, o.cls, (p1[0] + 2, p1[1]), _FONT, 0.3, (0, 0, 0), 1, cv2.LINE_AA)
+        if annotate:
+            cv2.putText(img, o.cls, (p1[0] + 2, p1[1]), _FONT, 0.3, (0, 0, 0), 1, cv2.LINE_AA)
     for s in sc.sources:
         pos = world.objects_by_id[s.on_object].at if s.on_object else s.at
         assert pos is not None, "a source has exactly one of 'at' and 'on_object' (the model validates it)"
         c = view.px(*pos)
         cv2.drawMarker(img, c, (0, 0, 220), cv2.MARKER_STAR, 12, 1, cv2.LINE_AA)
-        cv2.putText(img, s.kind, (c[0] + 6, c[1] + 12), _FONT, 0.3, (0, 0, 200), 1, cv2.LINE_AA)
+        if annotate:
+            cv2.putText(img, s.kind, (c[0] + 6, c[1] + 12), _FONT, 0.3, (0, 0, 200), 1, cv2.LINE_AA)
     for p in sc.people:
         c = view.px(*p.at)
         rad = int(0.22 * scale_px_per_m)
@@ -99,9 +106,17 @@ def render_plan(
         if p.posture == "waving":
             cv2.line(img, (c[0] - rad, c[1]), (c[0] - 2 * rad, c[1] - rad), (0, 0, 0), 2, cv2.LINE_AA)
             cv2.line(img, (c[0] + rad, c[1]), (c[0] + 2 * rad, c[1] - rad), (0, 0, 0), 2, cv2.LINE_AA)
-        cv2.putText(
-            img, f"{p.id} ({p.posture})", (c[0] + rad + 2, c[1] + 4), _FONT, 0.33, (0, 0, 0), 1, cv2.LINE_AA
-        )
+        if annotate:
+            cv2.putText(
+                img,
+                f"{p.id} ({p.posture})",
+                (c[0] + rad + 2, c[1] + 4),
+                _FONT,
+                0.33,
+                (0, 0, 0),
+                1,
+                cv2.LINE_AA,
+            )
     if sc.station is not None:
         st = sc.station
         half = 0.3
@@ -113,18 +128,18 @@ def render_plan(
             2,
         )
         cv2.circle(img, view.px(*st.at), int(0.18 * scale_px_per_m), (0, 90, 0), 1, cv2.LINE_AA)
-        label = f"station ({st.pad})"
-        cv2.putText(
-            img,
-            label,
-            view.px(st.at[0] - half, st.at[1] - half - 0.18),
-            _FONT,
-            0.35,
-            (0, 90, 0),
-            1,
-            cv2.LINE_AA,
-        )
-    for i, cam in enumerate(sc.cameras):
+        if annotate:
+            cv2.putText(
+                img,
+                f"station ({st.pad})",
+                view.px(st.at[0] - half, st.at[1] - half - 0.18),
+                _FONT,
+                0.35,
+                (0, 90, 0),
+                1,
+                cv2.LINE_AA,
+            )
+    for i, cam in enumerate(sc.cameras if annotate else ()):
         color = _CAM_COLORS[i % len(_CAM_COLORS)]
         poly = footprint_m(cam, 0.0)
         if np.isfinite(poly).all():
@@ -134,7 +149,8 @@ def render_plan(
         cv2.putText(img, cam.id, (c[0] + 8, c[1] - 6), _FONT, 0.38, color, 1, cv2.LINE_AA)
     for room in sc.rooms:
         _draw_walls(img, view, room)
-    _legend(img, world, w_px - legend_w + 10, field, t_s)
+    if annotate:
+        _legend(img, world, w_px - legend_w + 10, field, t_s)
     return img
 
 
