@@ -218,6 +218,17 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
         # every candidate in the evidence names its place: labels repeat ("chair"), positions do not
         rows = b.js("[...document.querySelectorAll('#evidence .ev')].map(r => r.textContent)")
         assert rows and all(re.search(r" at \(-?\d+\.\d, -?\d+\.\d\) m", r) for r in rows), rows
+        # each row says what it is (a drone reading, settled or left early), not "score 0.50 — camera" on every row
+        assert all("score" not in r and "— camera" not in r for r in rows), rows
+        assert all(re.search(r"drone reading ~?\d+\.\d °C", r) for r in rows), rows
+        assert any(re.search(r"chair \d\b", r) for r in rows), rows  # seats named as the answer names them
+        # the charts name places, not reading ids ("chair@8.80,4.65"); the plan under the overlay carries no marks,
+        # so the map prints each temperature once (on the overlay)
+        chart_text = b.js("[...document.querySelectorAll('#charts .t')].map(t => t.textContent).join('|')")
+        assert "@" not in chart_text and chart_text, chart_text
+        assert "mission_id" not in b.js("document.getElementById('plan').src")
+        labels = b.js("[...document.querySelectorAll('#overlay text.label')].map(t => t.textContent)")
+        assert len(labels) == len(set(labels)) and all(re.search(r"\d °C$", t) for t in labels), labels
         assert b.js("document.querySelectorAll('#charts canvas').length") >= 1
         assert b.js("document.querySelectorAll('#history li').length") >= 1
         b.wait(

@@ -41,6 +41,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 import flexifly
 from flexifly.assistant.answer_check import answer_problem
+from flexifly.assistant.tasks.words import item_name
 from flexifly.errors import FlexiFlyError
 from flexifly.store.base import (
     FINAL,
@@ -684,7 +685,12 @@ class _Api:
             margin_px=PLAN_MARGIN_PX,
             rooms=[{"id": r.id, "box": list(r.box)} for r in sc.rooms],
             furniture=[
-                {"id": f.id, "kind": f.kind, "box": [f.rect.x0, f.rect.y0, f.rect.x1, f.rect.y1]}
+                {
+                    "id": f.id,
+                    "kind": f.kind,
+                    "name": item_name(f, sc.furniture),  # as answers call it: "chair 6", "sofa"
+                    "box": [f.rect.x0, f.rect.y0, f.rect.x1, f.rect.y1],
+                }
                 for f in sc.furniture
             ],
             people=[{"id": p.id, "x_m": p.at[0], "y_m": p.at[1], "posture": p.posture} for p in sc.people],

@@ -116,8 +116,8 @@ async function loadMap() {
   refreshPlan();
 }
 function refreshPlan() {
-  const q = S.missionId ? "?mission_id=" + encodeURIComponent(S.missionId) : "";
-  setImg($("plan"), "/api/plan.png" + q + (q ? "&" : "?") + "t=" + Date.now());
+  // the plain plan: the overlay draws the mission (route, places, readings), so no value is printed twice
+  setImg($("plan"), "/api/plan.png?t=" + Date.now());
 }
 function queueDraw() {
   if (S.drawQueued) return;
@@ -174,7 +174,7 @@ function drawOverlay() {
   }
   for (const [c, q] of cands) {
     const t = svg("text", { class: "label" }, g);
-    t.textContent = c.label + (typeof c.value === "number" ? " " + fmt(c.value) + " " + (c.unit || "") : "");
+    t.textContent = placeName(c.label, c.x_m, c.y_m) + (typeof c.value === "number" ? " " + valueText(c.value, c.unit) : "");
     placeLabel(t, q, 0.26 * s, placed);
   }
   if (S.track.length > 1) svg("polyline", { class: "track", points: S.track.map((p) => px(p).join(",")).join(" ") }, g);
@@ -225,13 +225,44 @@ function placeLabel(t, q, r, placed) {
   placed.push(at(spots[0]));
 }
 function titleOf(text) { const t = document.createElementNS(SVGNS, "title"); t.textContent = text; return t; }
+// decimals a reading shows (store/narrate.UNIT_DECIMALS: the sensors' accuracy; one more below 10)
+const UNIT_DECIMALS = { "°C": 1, "% RH": 0, "lux": 0, "µg/m³": 0, "ppm": 0 };
+function valueText(v, unit) {
+  let d = unit in UNIT_DECIMALS ? UNIT_DECIMALS[unit] : 2;
+  if (d === 0 && Math.abs(v) < 10) d = 1;
+  return fmt(v, d) + (unit ? " " + unit : "");
+}
+// a place as the answer names it: the floor-plan item of that kind under it ("chair 6"), else its label
+function placeName(label, x, y) {
+  const m = S.map;
+  if (m && typeof x === "number" && typeof y === "number") {
+    const under = m.furniture.filter((f) => f.kind === label && f.box[0] <= x && x <= f.box[2] && f.box[1] <= y && y <= f.box[3]);
+    if (under.length && under[0].name) return under[0].name;
+  }
+  return label || "a point";
+}
+// a reading's target "chair@8.80,4.65" as a place name ("chair 8"; "chair at (8.8, 4.7) m" off the plan's items)
+function targetName(r) {
+  const [label, where] = String(r.target || r.label || "").split("@");
+  const [x, y] = (where || "").split(",").map(Number);
+  if (label === "ambient") return "ambient reference";
+  const name = placeName(label, x, y);
+  return name !== label || !isFinite(x) || !isFinite(y) ? name : label + " at (" + fmt(x) + ", " + fmt(y) + ") m";
+}
+const SOURCE_WORDS = { camera: "proposed by the ceiling cameras", search: "a place to search", closeup: "seen in the drone's close-up" };
+// what an evidence row is: the place (named and placed: names repeat, positions do not) and what was learnt there
 function candText(c) {
-  let t = c.label; // labels repeat ("chair"): the position tells them apart
+  let t = placeName(c.label, c.x_m, c.y_m);
   if (typeof c.x_m === "number" && typeof c.y_m === "number") t += " at (" + fmt(c.x_m) + ", " + fmt(c.y_m) + ") m";
-  if (typeof c.value === "number") t += ": " + (c.ruled_out ? "~" : "") + fmt(c.value) + " " + (c.unit || "");
-  if (c.ruled_out) t += " (left before it settled: it could not be the answer)";
-  if (typeof c.score === "number") t += " (score " + fmt(c.score, 2) + ")";
-  if (c.source) t += " — " + c.source;
+  if (typeof c.value === "number") {
+    t += c.ruled_out ? " — drone reading ~" + valueText(c.value, c.unit) + ", left before it settled (it could not be the answer)"
+      : " — drone reading " + valueText(c.value, c.unit) + " (settled)";
+  } else if (c.verdict === true) t += " — the drone's close look confirmed it";
+  else if (c.verdict === false) t += " — the drone's close look did not see it";
+  else {
+    t += " — " + (SOURCE_WORDS[c.source] || "a candidate");
+    if (typeof c.score === "number") t += ", confidence " + fmt(c.score, 2);
+  }
   return t;
 }
 
@@ -427,8 +458,8 @@ function renderCharts() {
     if (!(r.series || []).length) continue;
     const c = el("div", "chart");
     const head = el("div", "t");
-    head.append(el("span", "", (r.label || r.target || "?") + (r.quantity ? " · " + r.quantity : "")),
-      el("b", "", fmt(r.value, 2) + " " + (r.unit || "")));
+    head.append(el("span", "", targetName(r) + (r.quantity ? " · " + r.quantity : "")),
+      el("b", "", valueText(r.value, r.unit || "")));
     const cv = el("canvas");
     c.append(head, cv);
     box.appendChild(c);
@@ -449,13 +480,13 @@ function drawBars(cv, rs) {
   const labelW = Math.min(110, w * 0.4), rowH = (h - 6) / rs.length;
   ctx.font = "11px system-ui, sans-serif"; ctx.textBaseline = "middle";
   rs.forEach((r, i) => {
-    const y = 3 + i * rowH, name = String(r.label || r.target || "?");
-    ctx.fillStyle = "#374151"; ctx.fillText(name.slice(0, 16), 2, y + rowH / 2);
+    const y = 3 + i * rowH, name = targetName(r);
+    ctx.fillStyle = "#374151"; ctx.fillText(name.slice(0, 18), 2, y + rowH / 2);
     if (typeof r.value !== "number") return;
     const bw = (w - labelW - 50) * (r.value - lo) / (hi - lo);
     ctx.fillStyle = isAnswer(r) ? "#15803d" : "#1d6fd8";
     ctx.fillRect(labelW, y + 2, Math.max(2, bw), Math.max(4, rowH - 4));
-    ctx.fillStyle = "#111827"; ctx.fillText(fmt(r.value, 2), labelW + Math.max(2, bw) + 4, y + rowH / 2);
+    ctx.fillStyle = "#111827"; ctx.fillText(valueText(r.value, r.unit || ""), labelW + Math.max(2, bw) + 4, y + rowH / 2);
   });
 }
 function drawSeries(cv, series, settled) {
@@ -537,7 +568,7 @@ function renderMission() {
       for (const iid of (c.image_ids || []).slice(0, 1)) { const im = el("img"); im.alt = c.label; setImg(im, "/api/images/" + iid); row.appendChild(im); }
       const v = isAnswer(c) ? el("span", "yes", "answer") : c.verdict === true ? el("span", "yes", "seen")
         : c.verdict === false ? el("span", "no", "not seen") : c.ruled_out ? el("span", "no", "ruled out")
-        : el("span", "no", "–");
+        : el("span", "no", typeof c.value === "number" ? "checked" : "candidate");
       row.append(v, el("span", "", candText(c)));
       ev.appendChild(row);
     }
