@@ -34,9 +34,9 @@ def test_the_deployment_file_names_the_bridges(tmp_path: Path) -> None:
         "webhook": "https://hooks.example/ff",
     }
     f.write_text("mqtt: 5\n")
-    load_deployment(f, "office", 0, 0.0)
-    with pytest.raises(ConfigError, match="mqtt must be an address string"):
-        load_integrations(f)
+    for read in (load_integrations, lambda p: load_deployment(p, "office", 0, 0.0)):  # one model reads both
+        with pytest.raises(ConfigError, match="mqtt must be an address string"):
+            read(f)
 
 
 @pytest.mark.parametrize(
