@@ -264,3 +264,27 @@ def test_a_model_can_plan_readings_and_descriptions(server: FakeServer) -> None:
     assert "measure" in decisions and "describe" in decisions
     assert "measure (report the readings" in first["messages"][0]["content"]
     assert "state leg" in server.requests[1]["body"]["messages"][-1]["content"]
+
+
+@pytest.mark.parametrize("form", ["127.0.0.1:{port}", "http://127.0.0.1:{port}", ":{port}", "0.0.0.0:{port}"])
+def test_ollama_host_is_honoured_when_the_address_names_no_host(
+    server: FakeServer, monkeypatch: pytest.MonkeyPatch, form: str
+) -> None:
+    """``ollama:///model`` reaches the server OLLAMA_HOST names (as the ollama command reads it); an address with
+    its own host ignores the variable."""
+    server.replies = [VALID, VALID]
+    monkeypatch.setenv("OLLAMA_HOST", form.format(port=server.port))
+    plan = create_planner("ollama:///llama3.1:8b?timeout=5").plan("where is the warmest seat?")
+    assert plan.legs[0].modality is Modality.TEMPERATURE and len(server.requests) == 1
+    monkeypatch.setenv("OLLAMA_HOST", f"127.0.0.1:{free_port()}")  # nobody there: the address's own host wins
+    create_planner(addresses(server.port)["ollama"]).plan("where is the warmest seat?")
+    assert len(server.requests) == 2
+
+
+def test_a_bad_ollama_host_is_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    from flexifly.models.ollama_host import ollama_host
+
+    assert ollama_host("", {}) == "127.0.0.1:11434" and ollama_host("", {"OLLAMA_HOST": "gpu"}) == "gpu:11434"
+    for bad in ("host:99999", "http://host:11434/api/x"):
+        with pytest.raises(ConfigError, match="OLLAMA_HOST"):
+            ollama_host("", {"OLLAMA_HOST": bad})

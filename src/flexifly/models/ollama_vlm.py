@@ -22,6 +22,7 @@ from flexifly.models.wire import (
     call_with_retries,
     http_status_error,
 )
+from flexifly.models.ollama_host import ollama_host
 from flexifly.registry import Address
 
 SYSTEM = "Answer only with JSON matching the schema. 'present' is true only if the object is clearly visible."
@@ -84,10 +85,11 @@ class OllamaVlm:
 
 def create(address: Address) -> OllamaVlm:
     model = address.path.lstrip("/")
-    if not address.netloc or not model:
+    if not model:
         raise ConfigError(f"an Ollama address is ollama://host:port/model, got {address.raw!r}")
     policy = CallPolicy.from_address(address)
-    return OllamaVlm(host=address.netloc, model=model, timeout_s=policy.timeout_s, policy=policy)
+    host = ollama_host(address.netloc)  # ollama:///model: OLLAMA_HOST, else 127.0.0.1:11434
+    return OllamaVlm(host=host, model=model, timeout_s=policy.timeout_s, policy=policy)
 
 
 def _failure(name: str, exc: Exception) -> BackendError:

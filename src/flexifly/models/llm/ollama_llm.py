@@ -18,9 +18,9 @@ from flexifly.models.wire import (
     call_with_retries,
     http_status_error,
 )
+from flexifly.models.ollama_host import ollama_host
 from flexifly.registry import Address
 
-DEFAULT_HOST = "127.0.0.1:11434"
 DEFAULT_TIMEOUT_S = 60.0
 
 
@@ -84,4 +84,4 @@ def from_address(address: Address, **_: object) -> OllamaLlm:
     """Registry factory: ``ollama://host:port/model?timeout=60`` (and ``deadline``, ``attempts``, ``backoff``:
     :class:`~flexifly.models.wire.CallPolicy`)."""
     policy = CallPolicy.from_address(address, DEFAULT_TIMEOUT_S)
-    return OllamaLlm(address.netloc or DEFAULT_HOST, address.path.lstrip("/"), policy.timeout_s, policy)
+    return OllamaLlm(ollama_host(address.netloc), address.path.lstrip("/"), policy.timeout_s, policy)
