@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from flexifly.errors import BackendError, ConfigError, MissingExtraError
+from flexifly.models.ollama_host import ollama_host
 from flexifly.models.types import VlmAnswer
 from flexifly.models.vision import LabelLayer, parse_with_retry, png_bytes
 from flexifly.models.wire import (
@@ -22,7 +23,6 @@ from flexifly.models.wire import (
     call_with_retries,
     http_status_error,
 )
-from flexifly.models.ollama_host import ollama_host
 from flexifly.registry import Address
 
 SYSTEM = "Answer only with JSON matching the schema. 'present' is true only if the object is clearly visible."

@@ -11,6 +11,7 @@ from typing import Any
 
 from flexifly.errors import BackendError, ConfigError, MissingExtraError
 from flexifly.models.llm.base import Message
+from flexifly.models.ollama_host import ollama_host
 from flexifly.models.wire import (
     CallPolicy,
     TransientBackendError,
@@ -18,7 +19,6 @@ from flexifly.models.wire import (
     call_with_retries,
     http_status_error,
 )
-from flexifly.models.ollama_host import ollama_host
 from flexifly.registry import Address
 
 DEFAULT_TIMEOUT_S = 60.0
