@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from flexifly.errors import ConfigError, MissingExtraError
+from flexifly.models.local_weights import check_device, device, weights_folder
 from flexifly.models.types import Detections
 from flexifly.models.vision import LabelLayer
 from flexifly.registry import Address
@@ -29,6 +30,7 @@ class HfDetector:
     family: str
     threshold: float = 0.3
     text_threshold: float = 0.25
+    device: str = "cpu"
     calls: int = 0
     _model: Any = field(default=None, repr=False)
     _processor: Any = field(default=None, repr=False)
@@ -45,6 +47,7 @@ class HfDetector:
             import transformers
         except ImportError as exc:
             raise MissingExtraError("the hf:// detector", "transformers", "torch/transformers") from exc
+        check_device(self.device, "hf")
         if self.family == "owlv2":
             self._model = transformers.Owlv2ForObjectDetection.from_pretrained(str(self.path)).eval()
             self._processor = transformers.Owlv2Processor.from_pretrained(str(self.path))
@@ -53,6 +56,7 @@ class HfDetector:
                 str(self.path)
             ).eval()
             self._processor = transformers.AutoProcessor.from_pretrained(str(self.path))
+        self._model = self._model.to(self.device)
 
     def detect(
         self, image: np.ndarray, phrases: Sequence[str], labels: LabelLayer | None = None
@@ -66,7 +70,7 @@ class HfDetector:
             raise ConfigError("the detector needs at least one non-empty phrase")
         h, w = image.shape[:2]
         if self.family == "owlv2":
-            inputs = self._processor(text=[phrases], images=image, return_tensors="pt")
+            inputs = self._processor(text=[phrases], images=image, return_tensors="pt").to(self.device)
             with torch.no_grad():
                 out = self._model(**inputs)
             # OWLv2 pads to a square: boxes are relative to the padded side
@@ -80,7 +84,7 @@ class HfDetector:
             det = Detections.from_owlv2(res, phrases)
         else:
             text = ". ".join(p.lower() for p in phrases) + "."
-            inputs = self._processor(images=image, text=text, return_tensors="pt")
+            inputs = self._processor(images=image, text=text, return_tensors="pt").to(self.device)
             with torch.no_grad():
                 out = self._model(**inputs)
             res = self._processor.post_process_grounded_object_detection(
@@ -99,8 +103,8 @@ class HfDetector:
 
 
 def create(address: Address) -> HfDetector:
-    """``hf:///path/to/model?threshold=0.3``."""
-    path = Path(address.netloc + address.path) if address.netloc else Path(address.path)
+    """``hf:///path/to/model?threshold=0.3&device=cuda`` or ``hf://org/name`` from the local Hugging Face cache."""
+    path = weights_folder(address, "hf")
     cfg = path / "config.json"
     if not cfg.is_file():
         raise ConfigError(f"no model at {path} (expected a save_pretrained folder with config.json)")
@@ -113,6 +117,7 @@ def create(address: Address) -> HfDetector:
             model_type,
             float(address.query.get("threshold", 0.3)),
             float(address.query.get("text_threshold", 0.25)),
+            device(address, "hf"),
         )
     except ValueError as exc:
         raise ConfigError(f"bad hf:// option in {address.raw!r}: {exc}") from exc

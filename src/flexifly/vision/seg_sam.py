@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from flexifly.errors import ConfigError, MissingExtraError
+from flexifly.models.local_weights import check_device, device, weights_folder
 from flexifly.registry import Address
 from flexifly.vision.segmentation import check_image
 from flexifly.vision.types import Mask
@@ -51,6 +52,7 @@ class SamSegmenter:
     pred_iou_thresh: float = 0.5
     nms_iou: float = 0.7
     batch: int = 64
+    device: str = "cpu"
     _model: Any = field(default=None, repr=False)
     _processor: Any = field(default=None, repr=False)
 
@@ -64,7 +66,8 @@ class SamSegmenter:
             raise MissingExtraError("the sam:// segmenter", "transformers", "torch/transformers") from exc
         if not (self.path / "config.json").is_file():
             raise ConfigError(f"no SAM weights at {self.path} (expected a save_pretrained folder)")
-        self._model = SamModel.from_pretrained(str(self.path)).eval()
+        check_device(self.device, "sam")
+        self._model = SamModel.from_pretrained(str(self.path)).eval().to(self.device)
         self._processor = SamProcessor.from_pretrained(str(self.path))
 
     def segment(self, image: np.ndarray) -> list[Mask]:
@@ -79,7 +82,7 @@ class SamSegmenter:
         grid = np.stack(np.meshgrid(xs, ys), -1).reshape(-1, 2)
         inputs = self._processor(images=img, return_tensors="pt")
         with torch.no_grad():
-            emb = self._model.get_image_embeddings(inputs["pixel_values"])
+            emb = self._model.get_image_embeddings(inputs["pixel_values"].to(self.device))
         fulls: list[np.ndarray] = []
         scores: list[float] = []
         for s in range(0, len(grid), self.batch):
@@ -89,17 +92,19 @@ class SamSegmenter:
             )
             with torch.no_grad():
                 out = self._model(
-                    image_embeddings=emb, input_points=prompt["input_points"], multimask_output=True
+                    image_embeddings=emb,
+                    input_points=prompt["input_points"].to(self.device),
+                    multimask_output=True,
                 )
             masks = self._processor.image_processor.post_process_masks(
-                out.pred_masks, prompt["original_sizes"], prompt["reshaped_input_sizes"]
+                out.pred_masks.cpu(), prompt["original_sizes"], prompt["reshaped_input_sizes"]
             )[0]  # (points, 3, H, W) bool
-            iou = out.iou_scores[0].numpy()  # (points, 3)
+            iou = out.iou_scores[0].cpu().numpy()  # (points, 3)
             best = iou.argmax(1)
             for j in range(len(pts)):
                 if iou[j, best[j]] < self.pred_iou_thresh:
                     continue
-                m = masks[j, best[j]].numpy().astype(bool)
+                m = masks[j, best[j]].cpu().numpy().astype(bool)
                 if m.any():
                     fulls.append(m)
                     scores.append(float(iou[j, best[j]]))
@@ -112,8 +117,8 @@ class SamSegmenter:
 
 
 def create(address: Address) -> SamSegmenter:
-    """``sam:///path/to/weights?points_per_side=16``."""
-    path = Path(address.netloc + address.path) if address.netloc else Path(address.path)
+    """``sam:///path/to/weights?points_per_side=16&device=cuda`` or ``sam://org/name`` from the local HF cache."""
+    path = weights_folder(address, "sam")
     q = address.query
     try:
         return SamSegmenter(
@@ -122,6 +127,7 @@ def create(address: Address) -> SamSegmenter:
             pred_iou_thresh=float(q.get("pred_iou_thresh", 0.5)),
             nms_iou=float(q.get("nms_iou", 0.7)),
             batch=int(q.get("batch", 64)),
+            device=device(address, "sam"),
         )
     except ValueError as exc:
         raise ConfigError(f"bad sam:// option in {address.raw!r}: {exc}") from exc
