@@ -19,19 +19,23 @@ from flexifly import progress
 from flexifly.cli.options import db_path
 from flexifly.cli.summary import number_text, summary
 from flexifly.errors import ConfigError
+from flexifly.store.narrate import UNIT_DECIMALS
 
-#: decimals a number may show before its unit (store/narrate.UNIT_DECIMALS: the sensors' accuracy; one more
-#: below 10 in a whole-number unit); metres to the centimetre (localisation p95 1.9 cm), seconds to 0.1 s
-DECIMALS = {"°C": 1, "% RH": 1, "lux": 1, "µg/m³": 1, "ppm": 1, "s": 1, "m": 2, "V": 2}
-NUMBER = re.compile(r"(?<![\w.])[-+]?\d+\.(\d+)(?:\)|,|\s)*\s*(°C|% RH|lux|µg/m³|ppm|V|m|s)?(?![\w/])")
+#: decimals a number may show before its unit: the sensors' accuracy (store/narrate.UNIT_DECIMALS; a whole-number
+#: unit keeps one decimal below 10); metres to the centimetre (localisation p95 1.9 cm), seconds to 0.1 s, volts 0.01
+DECIMALS = {**UNIT_DECIMALS, "s": 1, "m": 2, "V": 2}
+NUMBER = re.compile(r"(?<![\w.])[-+±]?(\d+)\.(\d+)(?:\)|,|\s)*\s*(°C|% RH|lux|µg/m³|ppm|V|m|s)?(?![\w/])")
 
 
 def too_precise(line: str) -> list[str]:
     """The numbers in ``line`` that show more decimals than their unit means (2 at most without a unit)."""
     bad = []
     for m in NUMBER.finditer(line):
-        decimals, unit = len(m.group(1)), m.group(2)
-        if decimals > DECIMALS.get(unit or "", 2):
+        whole, decimals, unit = int(m.group(1)), len(m.group(2)), m.group(3)
+        allowed = DECIMALS.get(unit or "", 2)
+        if allowed == 0 and whole < 10:
+            allowed = 1
+        if decimals > allowed:
             bad.append(m.group(0).strip())
     return bad
 
@@ -68,13 +72,19 @@ def _strings(doc: Any) -> Iterator[str]:
 
 
 @pytest.mark.parametrize(
-    ("command", "seed"),
-    [("where is the warmest place to sit?", 4), ("is the stove on?", 1), ("bring the medicine to me", 1)],
+    ("command", "space", "seed"),
+    [
+        ("where is the warmest place to sit?", "office", 4),
+        ("is the stove on?", "office", 1),
+        ("bring the medicine to me", "office", 1),
+        ("where is the brightest seat?", "home", 1),  # was 23954.2 lux (±4790.8 lux)
+        ("is the faucet running?", "home", 1),  # was 44.2 % RH ... (-2.5): no unit
+    ],
 )
 def test_no_line_of_ask_shows_more_digits_than_its_unit_means(
-    command: str, seed: int, tmp_path: Path
+    command: str, space: str, seed: int, tmp_path: Path
 ) -> None:
-    proc = _ask(command, "--seed", str(seed), tmp=tmp_path)
+    proc = _ask(command, "--scenario", space, "--seed", str(seed), tmp=tmp_path)
     lines = (proc.stdout + proc.stderr).splitlines()
     assert len(lines) >= 5
     assert [(line, too_precise(line)) for line in lines if too_precise(line)] == []

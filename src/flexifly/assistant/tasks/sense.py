@@ -45,6 +45,7 @@ from flexifly.drone.modules import module_for_quantity
 from flexifly.drone.params import SENSOR_PARTS
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, Objective
+from flexifly.store.narrate import value_text
 from flexifly.world.quantities import UNITS, Quantity
 from flexifly.world.world import OCCUPIED_RADIUS_M
 
@@ -140,7 +141,7 @@ class DroneRank:
         )
         summary = (
             f"{name[0].upper()}{name[1:]} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
-            f"{measured[ext.index].value:.1f} {UNITS[q]} ({ahead}){spots.budget}{skipped}."
+            f"{value_text(measured[ext.index].value, UNITS[q])} ({ahead}){spots.budget}{skipped}."
         )
         return Ranked(values, [location(best, None)], evidence, summary)
 
@@ -173,10 +174,13 @@ def runner_up_words(
     lower = "lower" if up else "higher"
     if gap <= acc:
         return (
-            f"{name} is {gap:.1f} {unit} {lower}, within the sensor's accuracy (±{acc:.1f} {unit}), "
+            f"{name} is {value_text(gap, unit)} {lower}, within the sensor's accuracy (±{value_text(acc, unit)}), "
             "so they are about the same"
         )
-    return f"next best {name}, {gap:.1f} {unit} {lower}: more than the sensor's accuracy (±{acc:.1f} {unit})"
+    return (
+        f"next best {name}, {value_text(gap, unit)} {lower}: more than the sensor's accuracy "
+        f"(±{value_text(acc, unit)})"
+    )
 
 
 class GridRank:

@@ -45,6 +45,7 @@ from flexifly.assistant.tasks.words import at_words, count_of, item_name, plural
 from flexifly.drone.modules import module_for_quantity
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind
+from flexifly.store.narrate import value_text
 from flexifly.world.model import Furniture
 from flexifly.world.quantities import UNITS, Quantity
 
@@ -198,8 +199,8 @@ class DroneState(CamerasState):
         )
         beside = "beside it" if refs[0].id != "ambient" else "ambient"
         summary = (
-            f"{state_words(what, check.leg.event, on)}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
-            f"{rd.unit} {beside} ({'±0.0' if abs(excess) < 0.05 else f'{excess:+.1f}'})."
+            f"{state_words(what, check.leg.event, on)}: {value_text(rd.value, rd.unit)} above it vs "
+            f"{value_text(rr.value, rd.unit)} {beside} ({_signed(excess, rd.unit)})."
         )
         return check.outcome(
             "done",
@@ -226,7 +227,8 @@ class GridState:
         on = (value - ambient > check.threshold) if check.above else (ambient - value > check.threshold)
         return check.outcome(
             "done",
-            f"Static sensors: {value:.1f} {UNITS[q]} near the {check.what} vs {ambient:.1f} ambient.",
+            f"Static sensors: {value_text(value, UNITS[q])} near the {check.what} vs "
+            f"{value_text(ambient, UNITS[q])} ambient.",
             locations=[location(place)],
             state=on,
             ambient=ambient,
@@ -350,3 +352,9 @@ def ambient_of(readings: Sequence[Any]) -> Measured | None:
         return Measured("ambient", low.value, low.uncertainty)
     u = math.sqrt(sum(r.uncertainty**2 for r in readings)) / len(readings)
     return Measured("ambient", sum(values) / len(values), u)
+
+
+def _signed(excess: float, unit: str) -> str:
+    """The difference above the reference with its sign and unit, rounded as the readings are (``+5.1 °C``)."""
+    text = value_text(abs(excess), unit)
+    return ("±" if text.startswith(("0 ", "0.0 ")) else "+" if excess > 0 else "-") + text
