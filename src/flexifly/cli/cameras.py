@@ -132,7 +132,7 @@ def snapshot(
         else {"xyz_m": list(est.xyz()), "yaw_deg": est.yaw_deg, "cameras": list(est.cameras)},
     }
     log(f"wrote {out} ({fm.size_px[0]} x {fm.size_px[1]} px)")
-    emit(doc, as_json, lambda d: f"{d['out']}: drone estimate {d['drone_estimate']}")
+    emit(doc, as_json, _snapshot_text)
 
 
 @app.command("calibrate")
@@ -209,4 +209,16 @@ def calibrate(
             )
             for k, v in d["cameras"].items()
         ),
+    )
+
+
+def _snapshot_text(d: dict[str, Any]) -> str:
+    """``mosaic.png: drone at (2.41, 3.05, 0.80) m, yaw 12° (cam0, cam2)``: positions to the cm, yaw to the degree."""
+    est = d["drone_estimate"]
+    if est is None:
+        return f"{d['out']}: no drone estimate (no camera saw its markers)"
+    x, y, z = est["xyz_m"]
+    return (
+        f"{d['out']}: drone at ({x:.2f}, {y:.2f}, {z:.2f}) m, yaw {est['yaw_deg']:.0f}° "
+        f"(from {', '.join(est['cameras'])})"
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import typer
 
@@ -49,7 +50,7 @@ def show(
 ) -> None:
     """Everything in a scenario, as validated."""
     world = _world(name, task, seed)
-    emit(world.scenario, as_json, lambda _: world.scenario.model_dump_json(indent=2))
+    emit(world.scenario, as_json, lambda _: _yaml(world.scenario.model_dump(mode="json", exclude_none=True)))
 
 
 @app.command("validate")
@@ -134,3 +135,10 @@ def _world(name: str, task: str | None, seed: int | None) -> World:
     if task not in TASKS:
         raise ConfigError(f"unknown task '{task}'; known: {', '.join(TASKS)}")
     return make_trial(task, seed or 0, name).world
+
+
+def _yaml(doc: dict[str, Any]) -> str:
+    """The floor plan as YAML, the form it is written in (``--json`` for JSON)."""
+    import yaml
+
+    return yaml.safe_dump(doc, sort_keys=False, allow_unicode=True)
