@@ -153,6 +153,10 @@ def mission_figure(world: World, t_s: float, result: AskResult) -> tuple[Any, _P
         xy = np.array(result.route_m)
         ax.plot(xy[:, 0], xy[:, 1], "-", lw=2, color=TRACK, alpha=0.9)
     value_names: list[Name] = []
+
+    def is_answer(x_m: float, y_m: float) -> bool:
+        return any(abs(x_m - a.x_m) < 0.05 and abs(y_m - a.y_m) < 0.05 for a in result.locations)
+
     for c in cands:
         ring = RULED_OUT if c.ruled_out else CANDIDATE
         ax.plot(c.x_m, c.y_m, "o", ms=12, mfc="none", mec=ring, mew=2)
@@ -163,7 +167,10 @@ def mission_figure(world: World, t_s: float, result: AskResult) -> tuple[Any, _P
             if c.value is None
             else f"{named}: {'~' if c.ruled_out else ''}{value_text(c.value, c.unit)}"
         )
-        value_names.append(Name(text, c.x_m, c.y_m, "#005a96" if not c.ruled_out else "0.4", gap_px=9))
+        if is_answer(c.x_m, c.y_m):  # the answer's place: its name and reading once, in the answer's colour
+            value_names.insert(0, Name(text, c.x_m, c.y_m, "#007800", FONT_PT + 2, "bold", 16))
+        else:
+            value_names.append(Name(text, c.x_m, c.y_m, "#005a96" if not c.ruled_out else "0.4", gap_px=9))
     for loc in result.locations:
         ax.plot(loc.x_m, loc.y_m, "o", ms=22, mfc="none", mec=ANSWER, mew=3)
         marks.append((loc.x_m, loc.y_m, 16))
@@ -178,6 +185,10 @@ def mission_figure(world: World, t_s: float, result: AskResult) -> tuple[Any, _P
     answer_names = [
         Name(candidate_name(loc, sc.furniture), loc.x_m, loc.y_m, "#007800", FONT_PT + 2, "bold", 16)
         for loc in result.locations
+        if not any(
+            is_answer(c.x_m, c.y_m) and abs(c.x_m - loc.x_m) < 0.05 and abs(c.y_m - loc.y_m) < 0.05
+            for c in cands
+        )
     ]
     said = {n.text.split(":")[0] for n in [*answer_names, *value_names]}  # checked places are named once
     furniture_names = [

@@ -94,10 +94,11 @@ def _ask(
     picture = (
         out if out is not None else (None if as_json or result.status == "failed" else Path("mission.png"))
     )
+    emit(result, as_json, lambda r: _text(r))  # the answer first: the picture takes a second or two to draw
     if picture is not None:
+        sys.stdout.flush()
         picture.write_bytes(session.render_plan_png(result.mission_id, caption=True))
         log(f"wrote {picture}")
-    emit(result, as_json, lambda r: _text(r))
     if result.status == "failed":
         raise typer.Exit(1)
 
