@@ -205,3 +205,28 @@ def test_db_takes_one_form_everywhere(tmp_path: Path) -> None:
         timeout=60,
     )
     assert bad.returncode != 0 and bad.stderr.strip().count("\n") == 0 and "not an SQLite file" in bad.stderr
+
+
+def test_bars_are_drawn_for_a_person_only(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A terminal on stderr and no --json: rich bars; --json or no terminal: nothing installed, nothing drawn."""
+    import io
+
+    from flexifly.cli.output import progress_bars
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    term = Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    with progress_bars(as_json=True), progress.meter(3, "bench x: steps") as m:
+        m.advance(3)
+    assert term.getvalue() == ""
+    with progress_bars(as_json=False):
+        for _ in progress.track(range(3), "bench x: steps"):
+            pass
+    assert "bench x: steps" in term.getvalue() and "3/3" in term.getvalue()
+    monkeypatch.setattr(sys, "stderr", io.StringIO())  # not a terminal
+    with progress_bars(as_json=False), progress.meter(3, "bench y") as m:
+        m.advance(3)
+    assert sys.stderr.getvalue() == ""
