@@ -20,12 +20,13 @@ from typing import Any
 import cv2
 import numpy as np
 
+from flexifly.assistant import picture
 from flexifly.assistant.degraded import degrade
 from flexifly.assistant.perception import MOSAIC_SEGMENTER, Perception, Snapshot
 from flexifly.assistant.planning import PlanError, TaskPlan, create_planner, floor_items, resolve
 from flexifly.assistant.planning.plan import Modality
 from flexifly.assistant.result import AskResult, DroneState, LegOutcome, System, SystemState
-from flexifly.assistant.space import Devices, Space
+from flexifly.assistant.space import Devices, SceneMarks, Space
 from flexifly.assistant.status import Facts, rack_modalities, topic_of
 from flexifly.assistant.status import answer as answer_status
 from flexifly.assistant.tasks import table
@@ -234,8 +235,14 @@ class Session:
         answer in a band below the plan (the web page overlays the plan at its own size, so it gets one line)."""
         t_s = self.space.drone.clock.now_s()
         sim = self.space.sim  # the simulator draws its own picture; on devices, the floor plan alone
-        img = sim.plan_image(t_s) if sim is not None else render_floor_plan(self.space.plan, t_s)
         result = self._result_of(mission_id) if mission_id else None
+        if caption and result is not None and picture.available():  # Unicode text, legend, readings panel
+            if sim is not None:
+                base, marks = sim.plan_image(t_s, annotate=False), sim.scene_marks(t_s)
+            else:
+                base, marks = render_floor_plan(self.space.plan, t_s, annotate=False), SceneMarks()
+            return picture.mission_png(self.space.plan, base, marks, t_s, result)
+        img = sim.plan_image(t_s) if sim is not None else render_floor_plan(self.space.plan, t_s)
         if result is not None:
             _mark(img, self.space.plan, result)
             if caption:

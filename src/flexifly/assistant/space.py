@@ -43,6 +43,18 @@ class StaticSensors(Protocol):
         ...
 
 
+@dataclass(frozen=True)
+class SceneMarks:
+    """What the simulator's picture shows beyond the floor plan, for the person watching a simulation (a
+    deployment has none): people (name, posture, x, y), sources (kind, x, y) and objects (class, x, y) in metres,
+    world frame, and the scene's start time ("14:00")."""
+
+    people: tuple[tuple[str, str, float, float], ...] = ()
+    sources: tuple[tuple[str, float, float], ...] = ()
+    objects: tuple[tuple[str, float, float], ...] = ()
+    start_time: str | None = None
+
+
 class SimChannel(ABC):
     """What only the simulator has, behind one interface: the label layer simulated models read (real cameras have
     none), the sensor baseline's static sensors, the shared-render key of the simulated cameras and the simulator's
@@ -66,8 +78,13 @@ class SimChannel(ABC):
         drone is out of view), else None."""
 
     @abstractmethod
-    def plan_image(self, t_s: float) -> NDArray[np.uint8]:
-        """The simulator's top-down picture of the space at ``t_s`` (BGR; for the person watching a simulation)."""
+    def plan_image(self, t_s: float, annotate: bool = True) -> NDArray[np.uint8]:
+        """The simulator's top-down picture of the space at ``t_s`` (BGR; for the person watching a simulation);
+        ``annotate`` False: the shapes alone (no text, cameras or legend column)."""
+
+    @abstractmethod
+    def scene_marks(self, t_s: float) -> SceneMarks:
+        """What :meth:`plan_image` shows beyond the floor plan at ``t_s``, for a picture that writes its own names."""
 
 
 class Space(Protocol):

@@ -21,6 +21,7 @@ from flexifly.assistant.degraded import TolerantDetector, TolerantVlm
 from flexifly.assistant.perception import Perception
 from flexifly.assistant.tasks.context import METHOD_BY_SYSTEM
 from flexifly.models.sim_perception import PARAMS, SimDetector, SimVlm, _Perception
+from flexifly.progress import track
 from flexifly.sim.space import SimSpace
 from flexifly.world.generator import make_trial
 
@@ -34,7 +35,7 @@ def calibrate(
 ) -> dict[str, Any]:
     n = trials or (6 if quick else 40)
     cases = []
-    for i in range(n):
+    for i in track(range(n), "perception-calibration: trials"):
         trial = make_trial("find_phone", seed + i)
         space = SimSpace.build(trial.world, seed + i)
         perc = Perception(space.plan, space.cameras, sim=space.sim, seed=seed + i)
@@ -46,7 +47,7 @@ def calibrate(
     clutter = [PARAMS.clutter_per_object]
     slope = PARAMS.size_slope_px
     rows: list[dict[str, Any]] = []
-    for s50, clut in itertools.product(size50, clutter):
+    for s50, clut in track(list(itertools.product(size50, clutter)), "perception-calibration: settings"):
         params = replace(PARAMS, size50_px=s50, clutter_per_object=clut)
         recall = {}
         for system in ("camera", "arck"):

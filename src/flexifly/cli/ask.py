@@ -8,11 +8,12 @@ from typing import TYPE_CHECKING
 
 import typer
 
+from flexifly.cli.options import DB_HELP, db_path
 from flexifly.cli.output import emit, log
 from flexifly.errors import ConfigError
 from flexifly.inputs import bad_character, check_text
 from flexifly.store.base import Event
-from flexifly.store.narrate import narrate
+from flexifly.store.narrate import narrate, option_line
 
 if TYPE_CHECKING:  # the assistant is imported when a command runs (the CLI starts fast)
     from flexifly.assistant.result import AskResult
@@ -30,7 +31,7 @@ def ask(
     llm: str = typer.Option("rules://", help="planner: rules:// | ollama://host:port/model | openai://model"),
     vlm: str = typer.Option("sim://", help="vision-language model address"),
     detector: str = typer.Option("sim://", help="open-vocabulary detector address"),
-    db: str | None = typer.Option(None, help="store address, e.g. sqlite:///flexifly.db (default: none)"),
+    db: str | None = typer.Option(None, "--db", help=f"{DB_HELP} (default: none, nothing kept)"),
     stage: bool = typer.Option(True, help="on the simulator, stage a seeded trial that matches the command"),
     out: Path | None = typer.Option(
         None, help="PNG of the plan with the answer (default: mission.png without --json)"
@@ -51,7 +52,7 @@ def ask(
     from flexifly.sim.session import open_session
     from flexifly.store.base import open_store
 
-    store = open_store(db) if db else None
+    store = open_store(f"sqlite:///{db_path(db, memory_ok=True)}") if db else None
     if config_file is not None:
         config, scenario, seed = load_deployment(config_file, scenario, seed, 0.0)
     else:
@@ -79,7 +80,7 @@ def _ask(
         q = result.question or {}
         log(q.get("text", "?"))
         for opt in q.get("options", []):
-            log(f"  {opt['number']}. {opt['text']}")
+            log(f"  {option_line(opt)}")
         from flexifly.assistant.answer_check import answer_problem
 
         while True:  # an answer that matches no option gets another try, not a failed mission
@@ -94,10 +95,11 @@ def _ask(
     picture = (
         out if out is not None else (None if as_json or result.status == "failed" else Path("mission.png"))
     )
+    emit(result, as_json, lambda r: _text(r))  # the answer first: the picture takes a second or two to draw
     if picture is not None:
+        sys.stdout.flush()
         picture.write_bytes(session.render_plan_png(result.mission_id, caption=True))
         log(f"wrote {picture}")
-    emit(result, as_json, lambda r: _text(r))
     if result.status == "failed":
         raise typer.Exit(1)
 
@@ -105,7 +107,7 @@ def _ask(
 def _text(r: AskResult) -> str:
     lines = [r.answer]
     if r.status == "needs_clarification" and r.question:
-        lines += [f"  {o['number']}. {o['text']}" for o in r.question.get("options", [])]
+        lines += [f"  {option_line(o)}" for o in r.question.get("options", [])]
         lines.append("answer with --answer N")
     if r.ground_truth is not None:
         lines.append(f"(simulated truth: {'correct' if r.ground_truth['correct'] else 'wrong'})")

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from flexifly.errors import BackendError, ConfigError, MissingExtraError
+from flexifly.models.ollama_host import ollama_host
 from flexifly.models.types import VlmAnswer
 from flexifly.models.vision import LabelLayer, parse_with_retry, png_bytes
 from flexifly.models.wire import (
@@ -87,10 +88,11 @@ class OllamaVlm:
 
 def create(address: Address) -> OllamaVlm:
     model = address.path.lstrip("/")
-    if not address.netloc or not model:
+    if not model:
         raise ConfigError(f"an Ollama address is ollama://host:port/model, got {address.raw!r}")
     policy = CallPolicy.from_address(address)
-    return OllamaVlm(host=address.netloc, model=model, timeout_s=policy.timeout_s, policy=policy)
+    host = ollama_host(address.netloc)  # ollama:///model: OLLAMA_HOST, else 127.0.0.1:11434
+    return OllamaVlm(host=host, model=model, timeout_s=policy.timeout_s, policy=policy)
 
 
 def _failure(name: str, exc: Exception) -> BackendError:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from flexifly.assistant.space import Devices, DeviceSpace, SimChannel, Space, StaticSensors
+from flexifly.assistant.space import Devices, DeviceSpace, SceneMarks, SimChannel, Space, StaticSensors
 from flexifly.cameras.base import Calibration
 from flexifly.cameras.base import LabelLayer as CameraLabels
 from flexifly.cameras.render import CameraRenderer, DronePose
@@ -137,8 +137,22 @@ class WorldChannel(SimChannel):
             return None  # the drone is in view: this frame is this system's own, not shared
         return round(float(self._scene.now()), 6)
 
-    def plan_image(self, t_s: float) -> NDArray[np.uint8]:
-        return render_plan(self._world, t_s=t_s)
+    def plan_image(self, t_s: float, annotate: bool = True) -> NDArray[np.uint8]:
+        return render_plan(self._world, t_s=t_s, annotate=annotate)
+
+    def scene_marks(self, t_s: float) -> SceneMarks:
+        w = self._world
+        sc = w.scenario
+        sources = []
+        for s in sc.sources:  # an object's source is drawn at its object (named by it)
+            if s.at is not None and not s.on_object:
+                sources.append((s.kind, float(s.at[0]), float(s.at[1])))
+        return SceneMarks(
+            people=tuple((p.id, p.posture, float(p.at[0]), float(p.at[1])) for p in sc.people),
+            sources=tuple(sources),
+            objects=tuple((o.cls, float(o.at[0]), float(o.at[1])) for o in w.objects_at(t_s)),
+            start_time=str(sc.start_time),
+        )
 
 
 @dataclass

@@ -43,11 +43,14 @@ class PlanView:
         return np.array([self.px(float(x), float(y)) for x, y in xy_m], dtype=np.int32)
 
 
-def plan_canvas(plan: FloorPlan, scale_px_per_m: float = 80.0) -> tuple[NDArray[np.uint8], PlanView]:
-    """A white BGR image sized for ``plan`` (a margin around it and a legend column on the right) and its view."""
+def plan_canvas(
+    plan: FloorPlan, scale_px_per_m: float = 80.0, legend: bool = True
+) -> tuple[NDArray[np.uint8], PlanView]:
+    """A white BGR image sized for ``plan`` (a margin around it and, with ``legend``, a legend column on the
+    right) and its view."""
     b = plan.bounds
     view = PlanView(b.x0, b.y1, scale_px_per_m, MARGIN_PX)
-    w_px = round((b.x1 - b.x0) * scale_px_per_m) + 2 * MARGIN_PX + LEGEND_W_PX
+    w_px = round((b.x1 - b.x0) * scale_px_per_m) + 2 * MARGIN_PX + (LEGEND_W_PX if legend else 0)
     h_px = round((b.y1 - b.y0) * scale_px_per_m) + 2 * MARGIN_PX
     return np.full((h_px, w_px, 3), 255, np.uint8), view
 
@@ -66,8 +69,8 @@ def draw_no_fly(img: NDArray[np.uint8], view: PlanView, plan: FloorPlan) -> None
         _hatch(img, view.px(zone.box[0], zone.box[3]), view.px(zone.box[2], zone.box[1]))
 
 
-def draw_furniture(img: NDArray[np.uint8], view: PlanView, plan: FloorPlan) -> None:
-    """Each piece of furniture in its kind's colour, with its id."""
+def draw_furniture(img: NDArray[np.uint8], view: PlanView, plan: FloorPlan, annotate: bool = True) -> None:
+    """Each piece of furniture in its kind's colour, with its id (``annotate`` False: no text)."""
     for f in plan.furniture:
         r = f.rect
         color = FURNITURE_KINDS[f.kind].color_bgr
@@ -76,11 +79,14 @@ def draw_furniture(img: NDArray[np.uint8], view: PlanView, plan: FloorPlan) -> N
         cv2.rectangle(overlay, p0, p1, color, -1)
         cv2.addWeighted(overlay, 0.55, img, 0.45, 0, dst=img)
         cv2.rectangle(img, p0, p1, (60, 60, 60), 1)
-        cv2.putText(img, f.id, (p0[0] + 2, p0[1] + 11), _FONT, 0.32, (20, 20, 20), 1, cv2.LINE_AA)
+        if annotate:
+            cv2.putText(img, f.id, (p0[0] + 2, p0[1] + 11), _FONT, 0.32, (20, 20, 20), 1, cv2.LINE_AA)
 
 
-def draw_station(img: NDArray[np.uint8], view: PlanView, plan: FloorPlan, scale_px_per_m: float) -> None:
-    """The ground station's pad, a green square."""
+def draw_station(
+    img: NDArray[np.uint8], view: PlanView, plan: FloorPlan, scale_px_per_m: float, annotate: bool = True
+) -> None:
+    """The ground station's pad, a green square (with its name unless ``annotate`` is False)."""
     if plan.station is not None:
         st = plan.station
         half = 0.3
@@ -92,6 +98,8 @@ def draw_station(img: NDArray[np.uint8], view: PlanView, plan: FloorPlan, scale_
             2,
         )
         cv2.circle(img, view.px(*st.at), int(0.18 * scale_px_per_m), (0, 90, 0), 1, cv2.LINE_AA)
+        if not annotate:
+            return
         label = f"station ({st.pad})"
         cv2.putText(
             img,
@@ -123,16 +131,22 @@ def draw_walls(img: NDArray[np.uint8], view: PlanView, plan: FloorPlan) -> None:
         _room_walls(img, view, room)
 
 
-def render_floor_plan(plan: FloorPlan, t_s: float = 0.0, scale_px_per_m: float = 80.0) -> NDArray[np.uint8]:
+def render_floor_plan(
+    plan: FloorPlan, t_s: float = 0.0, scale_px_per_m: float = 80.0, annotate: bool = True
+) -> NDArray[np.uint8]:
     """BGR image of the floor plan alone (what a deployment knows of its space) at ``t_s`` s (named in the
-    legend), on the same canvas and scale as :func:`flexifly.world.render.render_plan`."""
-    img, view = plan_canvas(plan, scale_px_per_m)
+    legend), on the same canvas and scale as :func:`flexifly.world.render.render_plan`; ``annotate`` False: the
+    shapes alone (no text, cameras or legend column: ``flexifly ask``'s picture writes those in a Unicode font)."""
+    img, view = plan_canvas(plan, scale_px_per_m, legend=annotate)
     draw_room_floors(img, view, plan)
     draw_no_fly(img, view, plan)
-    draw_furniture(img, view, plan)
-    draw_station(img, view, plan, scale_px_per_m)
-    draw_cameras(img, view, plan)
+    draw_furniture(img, view, plan, annotate)
+    draw_station(img, view, plan, scale_px_per_m, annotate)
+    if annotate:
+        draw_cameras(img, view, plan)
     draw_walls(img, view, plan)
+    if not annotate:
+        return img
     x = img.shape[1] - LEGEND_W_PX + 10
     lines = [
         f"floor plan: {plan.name}",

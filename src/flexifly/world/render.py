@@ -39,18 +39,22 @@ def render_plan(
     field: Quantity | None = None,
     field_height_m: float = 1.0,
     scale_px_per_m: float = 80.0,
+    annotate: bool = True,
 ) -> NDArray[np.uint8]:
-    """BGR image of the plan at simulated time ``t_s``; with ``field``, that quantity at ``field_height_m`` as colour."""
+    """BGR image of the plan at simulated time ``t_s``; with ``field``, that quantity at ``field_height_m`` as colour.
+
+    ``annotate`` False: the shapes alone, no text, no cameras and no legend column (``flexifly ask``'s picture
+    writes its names, cameras and legend itself, in a Unicode font)."""
     sc = world.scenario
     plan = FloorPlan.from_scenario(sc)
-    img, view = plan_canvas(plan, scale_px_per_m)
+    img, view = plan_canvas(plan, scale_px_per_m, legend=annotate)
     w_px = img.shape[1]
 
     draw_room_floors(img, view, plan)
     if field is not None:
         _draw_field(img, world, view, field, field_height_m, t_s, w_px - LEGEND_W_PX + 10)
     draw_no_fly(img, view, plan)
-    draw_furniture(img, view, plan)
+    draw_furniture(img, view, plan, annotate)
     for o in world.objects_at(t_s):
         w, d, _ = o.dims_m
         x, y = o.at
@@ -58,13 +62,15 @@ def render_plan(
         p0 = (min(p0[0], p1[0] - 3), min(p0[1], p1[1] - 3))
         cv2.rectangle(img, p0, p1, OBJECT_CLASSES[o.cls].color_bgr, -1)
         cv2.rectangle(img, p0, p1, (0, 0, 0), 1)
-        cv2.putText(img, o.cls, (p1[0] + 2, p1[1]), _FONT, 0.3, (0, 0, 0), 1, cv2.LINE_AA)
+        if annotate:
+            cv2.putText(img, o.cls, (p1[0] + 2, p1[1]), _FONT, 0.3, (0, 0, 0), 1, cv2.LINE_AA)
     for s in sc.sources:
         pos = world.objects_by_id[s.on_object].at if s.on_object else s.at
         assert pos is not None, "a source has exactly one of 'at' and 'on_object' (the model validates it)"
         c = view.px(*pos)
         cv2.drawMarker(img, c, (0, 0, 220), cv2.MARKER_STAR, 12, 1, cv2.LINE_AA)
-        cv2.putText(img, s.kind, (c[0] + 6, c[1] + 12), _FONT, 0.3, (0, 0, 200), 1, cv2.LINE_AA)
+        if annotate:
+            cv2.putText(img, s.kind, (c[0] + 6, c[1] + 12), _FONT, 0.3, (0, 0, 200), 1, cv2.LINE_AA)
     for p in sc.people:
         c = view.px(*p.at)
         rad = int(0.22 * scale_px_per_m)
@@ -73,13 +79,23 @@ def render_plan(
         if p.posture == "waving":
             cv2.line(img, (c[0] - rad, c[1]), (c[0] - 2 * rad, c[1] - rad), (0, 0, 0), 2, cv2.LINE_AA)
             cv2.line(img, (c[0] + rad, c[1]), (c[0] + 2 * rad, c[1] - rad), (0, 0, 0), 2, cv2.LINE_AA)
-        cv2.putText(
-            img, f"{p.id} ({p.posture})", (c[0] + rad + 2, c[1] + 4), _FONT, 0.33, (0, 0, 0), 1, cv2.LINE_AA
-        )
-    draw_station(img, view, plan, scale_px_per_m)
-    draw_cameras(img, view, plan)
+        if annotate:
+            cv2.putText(
+                img,
+                f"{p.id} ({p.posture})",
+                (c[0] + rad + 2, c[1] + 4),
+                _FONT,
+                0.33,
+                (0, 0, 0),
+                1,
+                cv2.LINE_AA,
+            )
+    draw_station(img, view, plan, scale_px_per_m, annotate)
+    if annotate:
+        draw_cameras(img, view, plan)
     draw_walls(img, view, plan)
-    _legend(img, world, w_px - LEGEND_W_PX + 10, field, t_s)
+    if annotate:
+        _legend(img, world, w_px - LEGEND_W_PX + 10, field, t_s)
     return img
 
 

@@ -11,6 +11,7 @@ from typing import Any
 
 from flexifly.errors import BackendError, ConfigError, MissingExtraError
 from flexifly.models.llm.base import Message
+from flexifly.models.ollama_host import ollama_host
 from flexifly.models.wire import (
     CallPolicy,
     TransientBackendError,
@@ -21,7 +22,6 @@ from flexifly.models.wire import (
 )
 from flexifly.registry import Address
 
-DEFAULT_HOST = "127.0.0.1:11434"
 DEFAULT_TIMEOUT_S = 60.0
 
 
@@ -85,4 +85,4 @@ def from_address(address: Address, **_: object) -> OllamaLlm:
     """Registry factory: ``ollama://host:port/model?timeout=60`` (and ``deadline``, ``attempts``, ``backoff``:
     :class:`~flexifly.models.wire.CallPolicy`)."""
     policy = CallPolicy.from_address(address, DEFAULT_TIMEOUT_S)
-    return OllamaLlm(address.netloc or DEFAULT_HOST, address.path.lstrip("/"), policy.timeout_s, policy)
+    return OllamaLlm(ollama_host(address.netloc), address.path.lstrip("/"), policy.timeout_s, policy)
