@@ -141,34 +141,72 @@ PAD_CLEARANCE_M = 0.8
 
 
 def reference_point(
-    world: World, places: Sequence[XYZ], z_m: float, pad_xy: tuple[float, float] | None = None
+    world: World,
+    places: Sequence[XYZ],
+    z_m: float,
+    pad_xy: tuple[float, float] | None = None,
+    other_room: bool = False,
 ) -> XYZ:
     """The ambient reference of a patrol or state check (m): the free 7 x 6 grid point at least
     :data:`REFERENCE_CLEARANCE_M` from every watched place (and :data:`PAD_CLEARANCE_M` from the pad) that adds the
     least flying to the trip from the pad (``pad_xy``; default the scenario's station) to the places; without one
-    that far, the point farthest from them."""
+    that far, the point farthest from them.
+
+    With ``other_room``, only points in a room holding none of the places count (when the floor plan has one): a
+    source warms or fills its whole room's air as well as its near field (the far field, ``Q / (V λ)``: a 1.2 kW hob
+    raises a 47 m³ kitchen's air by ~13 °C at steady state, world/fields.py), so a reference in the same room
+    hides the source, while a room through a door sees about a seventh of that build-up."""
     b = world.scenario.bounds
     if pad_xy is None and world.scenario.station is not None:
         pad_xy = (world.scenario.station.at[0], world.scenario.station.at[1])
+    grid = [
+        (float(x), float(y))
+        for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7)
+        for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6)
+    ]
+    if other_room:
+        sc = world.scenario
+        theirs = {id(r) for p in places if (r := sc.room_of(p[0], p[1])) is not None}
+        elsewhere = [(x, y) for x, y in grid if (r := sc.room_of(x, y)) is not None and id(r) not in theirs]
+        if any(_free_reference(world, x, y, z_m, pad_xy) for x, y in elsewhere):
+            return _best_reference(world, places, z_m, pad_xy, elsewhere, clearance_m=0.0)
+    return _best_reference(world, places, z_m, pad_xy, grid)
+
+
+def _free_reference(world: World, x: float, y: float, z_m: float, pad_xy: tuple[float, float] | None) -> bool:
+    """Whether (x, y) can hold a reference reading at ``z_m``: over the floor, outside no-fly zones, off the pad."""
+    if world.surface_height_m(x, y) > 0 or world.in_no_fly(x, y, z_m):
+        return False
+    return pad_xy is None or math.dist(pad_xy, (x, y)) >= PAD_CLEARANCE_M
+
+
+def _best_reference(
+    world: World,
+    places: Sequence[XYZ],
+    z_m: float,
+    pad_xy: tuple[float, float] | None,
+    grid: Sequence[tuple[float, float]],
+    clearance_m: float = REFERENCE_CLEARANCE_M,
+) -> XYZ:
+    """:func:`reference_point`'s choice among the ``grid`` floor points (m), those ``clearance_m`` from every place
+    first (none needed in another room: walls keep a source's near field in its own room, world/fields.py)."""
+    b = world.scenario.bounds
     best, best_key = None, (1, 0.0)
-    for x in np.linspace(b.x0 + 0.8, b.x1 - 0.8, 7):
-        for y in np.linspace(b.y0 + 0.8, b.y1 - 0.8, 6):
-            if world.surface_height_m(float(x), float(y)) > 0 or world.in_no_fly(float(x), float(y), z_m):
-                continue
-            if pad_xy is not None and math.dist(pad_xy, (x, y)) < PAD_CLEARANCE_M:
-                continue
-            d = min((math.hypot(x - p[0], y - p[1]) for p in places), default=10.0)
-            key = (1, -d)
-            if d >= REFERENCE_CLEARANCE_M and pad_xy is not None:
-                key = (
-                    0,
-                    min(
-                        math.dist(pad_xy, (x, y)) + math.dist((x, y), p[:2]) - math.dist(pad_xy, p[:2])
-                        for p in places
-                    ),
-                )
-            if best is None or key < best_key:
-                best, best_key = (float(x), float(y)), key
+    for x, y in grid:
+        if not _free_reference(world, x, y, z_m, pad_xy):
+            continue
+        d = min((math.hypot(x - p[0], y - p[1]) for p in places), default=10.0)
+        key = (1, -d)
+        if d >= clearance_m and pad_xy is not None:
+            key = (
+                0,
+                min(
+                    math.dist(pad_xy, (x, y)) + math.dist((x, y), p[:2]) - math.dist(pad_xy, p[:2])
+                    for p in places
+                ),
+            )
+        if best is None or key < best_key:
+            best, best_key = (float(x), float(y)), key
     if best is None:
         best = (b.center[0], b.center[1])
     return (best[0], best[1], z_m)

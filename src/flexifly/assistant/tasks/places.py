@@ -59,11 +59,16 @@ def place_id(place: Place) -> str:
     return f"{place.label}@{place.x_m:.2f},{place.y_m:.2f}"
 
 
-def reference_target(ctx: HasSpace, places: Sequence[Place], z_m: float) -> Target:
-    """An ambient reference clear of every candidate and close to the drone's way (see ``reference_point``)."""
+def reference_target(ctx: HasSpace, places: Sequence[Place], z_m: float, other_room: bool = False) -> Target:
+    """An ambient reference clear of every candidate and close to the drone's way; with ``other_room``, in a room
+    holding none of them where the floor plan has one (see ``reference_point``)."""
     pad = getattr(ctx.space, "pad", None)
     x, y, z = reference_point(
-        ctx.space.world, [(p.x_m, p.y_m, p.z_m) for p in places], z_m, (pad.x_m, pad.y_m) if pad else None
+        ctx.space.world,
+        [(p.x_m, p.y_m, p.z_m) for p in places],
+        z_m,
+        (pad.x_m, pad.y_m) if pad else None,
+        other_room=other_room,
     )
     return Target("ambient", x, y, z)
 

@@ -180,8 +180,10 @@ class DroneState(CamerasState):
                 state=None,
             )
         target = sense_point(ctx, place, check.leg.modality, False)
+        # a lamp's references beside it (daylight varies over metres); a transported quantity's in another room
+        # (the thing warms or fills its own room's air too: a same-room reference hides a hob that is on)
         refs = (light_references(ctx, place, target.z_m) if q is Quantity.LIGHT else []) or [
-            reference_target(ctx, check.places, target.z_m)
+            reference_target(ctx, check.places, target.z_m, other_room=q is not Quantity.LIGHT)
         ]
         res = ctx.fly([MissionLeg(f"leg{index}", LegKind.SENSE, (target, *refs), (q,))])
         by_id = {pt.target.id: pt for pt in res.points}
@@ -196,7 +198,15 @@ class DroneState(CamerasState):
         on, excess = above_reference(
             Measured(what, rd.value, rd.uncertainty), rr, check.threshold, check.above
         )
-        beside = "beside it" if refs[0].id != "ambient" else "ambient"
+        room = ctx.space.world.scenario.room_of(refs[0].x_m, refs[0].y_m)
+        there = ctx.space.world.scenario.room_of(place.x_m, place.y_m)
+        beside = (
+            "beside it"
+            if refs[0].id != "ambient"
+            else f"in the {room.id.replace('_', ' ')}"
+            if room is not None and there is not None and room is not there
+            else "ambient"
+        )
         summary = (
             f"{state_words(what, check.leg.event, on)}: {rd.value:.1f} {rd.unit} above it vs {rr.value:.1f} "
             f"{rd.unit} {beside} ({'±0.0' if abs(excess) < 0.05 else f'{excess:+.1f}'})."
