@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 from flexifly.assistant.session import Session
 from flexifly.world.generator import Trial, make_trial
 
@@ -51,3 +53,34 @@ def test_cameras_see_the_puddle_and_the_drone_flies_straight_there_to_confirm() 
     assert ((loc.x_m - spot[0]) ** 2 + (loc.y_m - spot[1]) ** 2) ** 0.5 < 0.6
     # seen at the next 30 s look, confirmed by the sensor: well under one patrol's time
     assert leg.event_s is not None and 0.0 <= leg.event_s - trial.truth.event_s < 60.0
+
+
+def test_a_short_patrol_rests_on_the_pad_as_long_as_the_alert_bound_allows() -> None:
+    """A food watch patrols the stove and an ambient reference (~40 s): back to back it drew a battery per watch;
+    the patrols now start ALERT_BOUND_S minus a patrol apart, so an event just after a visit is still alerted in
+    time, and the drone rests on the pad in between."""
+    from flexifly.assistant.tasks.watch import ALERT_BOUND_S, patrol_gap_s
+
+    assert patrol_gap_s(40.0) == ALERT_BOUND_S - 40.0
+    assert patrol_gap_s(150.0) == 150.0  # a patrol longer than half the bound: back to back
+    trial = make_trial("food_burning", 5, "home", "natural", False)  # nothing burns
+    session = Session("home", seed=1, trial=trial)
+    events: list = []
+    result = session.ask(trial.truth.command, _answers(trial), on_event=events.append)
+    (leg,) = result.legs
+    assert leg.event_s is None and "Nothing happened" in leg.summary
+    starts = [e.sim_time_s for e in events if e.kind.value == "mission_planned"]
+    assert len(starts) >= 3
+    gaps = [b - a for a, b in itertools.pairwise(starts)]
+    # back to back they started every 60 s (a ~45 s patrol, on the cameras' 30 s clock); now every 90 s
+    assert min(gaps) > ALERT_BOUND_S / 2 and max(gaps) <= ALERT_BOUND_S
+
+
+def test_a_rested_watch_still_alerts_within_the_bound() -> None:
+    from flexifly.assistant.tasks.watch import ALERT_BOUND_S
+
+    trial = make_trial("food_burning", 5, "home", "natural", True)
+    assert trial.truth.event_s is not None
+    session = Session("home", seed=1, trial=trial)
+    (leg,) = session.ask(trial.truth.command, _answers(trial)).legs
+    assert leg.event_s is not None and 0.0 <= leg.event_s - trial.truth.event_s <= ALERT_BOUND_S

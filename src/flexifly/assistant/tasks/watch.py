@@ -26,6 +26,16 @@ from flexifly.mission.result import LegKind, MissionResult, PointResult
 from flexifly.world.quantities import Quantity
 
 PATROL_PERIOD_S = 30.0  # surveillance: time between patrols (camera snapshots or drone sorties)
+#: FlexiFly's promise for a sensed watch: an event at a watched place is alerted within this (the seed's watches
+#: alert within about a minute of the event; the evaluation counts an alert up to 120 s after it, issue 21). The
+#: drone rests on the pad between patrols as long as that allows (:func:`patrol_gap_s`) instead of flying them
+#: back to back: the batteries a watch drew were its evaluation's main cost (0.9 executions per battery)
+ALERT_BOUND_S = 120.0
+#: a watch's ambient reference is read again after this long (s): background PM2.5, alcohol vapour and CO2 change
+#: with the building's air exchange (about one air change an hour: an hour's time constant) and the alert margins
+#: are tens of units (35 µg/m³, 20 ppm), so a reading five minutes old still is the ambient; a patrol without it
+#: flies one point less
+AMBIENT_REFRESH_S = 300.0
 #: what the cameras see appear when a watched event happens (a watch sends the drone to confirm it)
 EVENT_CUES: dict[Modality, tuple[str, ...]] = {Modality.ALCOHOL: ("puddle",), Modality.PM25: ("smoke",)}
 
@@ -193,11 +203,19 @@ def alert(
     )
 
 
-def patrol_legs(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place]) -> list[MissionLeg]:
-    """What a watch sortie flies: a reading at each of ``places`` and an ambient reference."""
+def patrol_legs(
+    ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], reference: bool = True
+) -> list[MissionLeg]:
+    """What a watch sortie flies: a reading at each of ``places`` and (``reference``) an ambient reference."""
     targets = [sense_point(ctx, p, leg.modality, False) for p in places]
-    ref = reference_target(ctx, places, targets[0].z_m)
-    return [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, ref), (quantity_of(leg),))]
+    ref = (reference_target(ctx, places, targets[0].z_m),) if reference else ()
+    return [MissionLeg(f"leg{index}", LegKind.SENSE, (*targets, *ref), (quantity_of(leg),))]
+
+
+def reference_due(ctx: LegContext, watch: Watch) -> bool:
+    """Whether a patrol reads the ambient reference again: the first time, and once the last reading is
+    :data:`AMBIENT_REFRESH_S` old (between, the patrol reads the watched places only)."""
+    return watch.ambient is None or ctx.now_s - watch.ambient_t_s >= AMBIENT_REFRESH_S
 
 
 def sortie(
@@ -221,13 +239,18 @@ def sortie(
     return res
 
 
+def flight_s(res: MissionResult) -> float:
+    """The seconds a sortie flew (its battery services left out)."""
+    return res.duration_s - sum(b.duration_s for b in res.battery_services)
+
+
 def patrol_fits(ctx: LegContext, legs: list[MissionLeg], last: MissionResult | None, end_s: float) -> bool:
     """Whether another patrol flying ``legs`` (as long as ``last``) would end within the watch, a battery service
     first included when the executor would give it one (a spare's swap, or an hour of charging when no spare is
     charged): the plan's own energy estimate against what the battery gives now."""
     if last is None:
         return True
-    flight_s = last.duration_s - sum(b.duration_s for b in last.battery_services)
+    flown_s = flight_s(last)
     drone = ctx.space.drone
     plan = ctx.plan(legs, park=False)
     service_s = 0.0
@@ -235,7 +258,17 @@ def patrol_fits(ctx: LegContext, legs: list[MissionLeg], last: MissionResult | N
         plan, drone.usable_energy_j, FlightModel().reserve_fraction
     ):
         service_s = ctx.space.station.battery_service_estimate_s(drone)
-    return ctx.now_s + service_s + flight_s <= end_s
+    return ctx.now_s + service_s + flown_s <= end_s
+
+
+def patrol_gap_s(patrol_s: float) -> float:
+    """Start-to-start time (s) of patrols that each fly ``patrol_s``: an event that begins just after the drone
+    read a place is read on the next patrol's visit, one gap later, and alerted by the end of that visit's
+    reading, which takes less than a whole patrol: gap + flight <= :data:`ALERT_BOUND_S`; never less than the
+    flight itself (back to back, when a patrol takes half the bound or more). Plumes from the watched sources
+    pass the alert margin within seconds at the sensing point (world/fields.py's near field), so the bound is
+    the patrols' to spend."""
+    return max(patrol_s, ALERT_BOUND_S - patrol_s)
 
 
 def new_cues(ctx: LegContext, labels: Sequence[str], known: list[Place]) -> list[Place]:
@@ -272,8 +305,9 @@ def quiet_watch(index: int, leg: Leg) -> LegOutcome:
 def drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], end_s: float) -> LegOutcome:
     """Camera + FlexiFly watch. While the drone is docked the ceiling cameras look every PATROL_PERIOD_S on the
     watch's clock; a new visual cue (a puddle) sends the drone straight there to confirm with its sensor. The drone
-    also patrols the candidate places whenever its sensor is warm and a patrol (with the battery service it needs)
-    would end within the watch, for events no camera sees (fumes, smoke)."""
+    also patrols the candidate places, for events no camera sees (fumes, smoke), when its sensor is warm, the last
+    patrol started :func:`patrol_gap_s` ago (it rests on the pad in between) and a patrol (with the battery
+    service it needs) would end within the watch."""
     q = quantity_of(leg)
     watch = Watch(q, leg.threshold_above_ambient or 0.0)
     cue_labels = EVENT_CUES.get(leg.modality, ())
@@ -281,6 +315,7 @@ def drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], 
     known = ctx.look(cue_labels, big=True) if cue_labels else []
     pending: list[Place] = []
     last: MissionResult | None = None
+    last_start_s = -math.inf
     prepare_module(ctx, q)
 
     looked_s = t_start
@@ -306,8 +341,10 @@ def drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], 
         warm = (
             module is None or q not in module.quantities or ctx.space.drone.carrier.ready_at_s(q) <= ctx.now_s
         )
-        patrol = patrol_legs(ctx, index, leg, places) if places and warm else None
-        if patrol is not None and patrol_fits(ctx, patrol, last, end_s):
+        patrol = patrol_legs(ctx, index, leg, places, reference_due(ctx, watch)) if places and warm else None
+        due = last is None or ctx.now_s >= last_start_s + patrol_gap_s(flight_s(last)) - 1e-6
+        if patrol is not None and due and patrol_fits(ctx, patrol, last, end_s):
+            last_start_s = ctx.now_s
             last = sortie(ctx, patrol, places, watch)
             if watch.found is not None:
                 return alert(leg, index, q, watch.found)
