@@ -393,11 +393,35 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
         )
     if len(legs) > 1 and how.combines:
         finite = [[v if math.isfinite(v) else 0.0 for v in vals] for vals in per_leg_values]
-        best = places[combined_rank(finite, directions)]
-        for o in outcomes:
-            o.locations = [location(best, None)]
-        outcomes[-1].summary += f" Best on all criteria: {best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m."
+        quantities = [quantity_of(lg) for _, lg in legs]
+        both = near_best_on_all(finite, directions, quantities)
+        if both:  # a place as good as the best on every criterion, within the sensor's accuracy
+            best = places[both[combined_rank([[vals[j] for j in both] for vals in finite], directions)]]
+            for o in outcomes:
+                o.locations = [location(best, None)]
+            outcomes[
+                -1
+            ].summary += f" Best on all criteria: {best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m."
+        else:  # each criterion keeps its own place; the person hears that none is both, and the best balance
+            balance = places[combined_rank(finite, directions)]
+            outcomes[-1].summary += (
+                " No one place is best on every criterion within the sensor's accuracy; the best balance: "
+                f"{balance.label} at ({balance.x_m:.1f}, {balance.y_m:.1f}) m."
+            )
     return outcomes
+
+
+def near_best_on_all(
+    per_leg: Sequence[Sequence[float]], maximum: Sequence[bool], quantities: Sequence[Quantity]
+) -> list[int]:
+    """The places whose reading is within the module's stated accuracy of the best on every criterion (each
+    criterion's values in its quantity's unit): those the readings cannot tell from the best on any of them."""
+    keep = set(range(len(per_leg[0])))
+    for values, up, q in zip(per_leg, maximum, quantities, strict=True):
+        top = max(values) if up else min(values)
+        acc = stated_accuracy(q, top)
+        keep &= {j for j, v in enumerate(values) if abs(top - v) <= acc}
+    return sorted(keep)
 
 
 def run(ctx: LegContext, job: Job, how: Ranker) -> list[LegOutcome]:
