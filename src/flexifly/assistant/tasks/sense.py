@@ -30,6 +30,7 @@ from flexifly.assistant.tasks.context import (
 from flexifly.assistant.tasks.places import (
     PLAN_MERGE_RADIUS_M,
     SEAT_LABELS,
+    HasSpace,
     along_surface,
     fixtures,
     furniture_under,
@@ -52,6 +53,10 @@ MAX_SENSE_POINTS = (
     10  # budget of sensing points for an "area" question (about one battery with settling dwells)
 )
 CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
+#: a person the cameras see this close to a seat's centre sits on it (m): the seat's own radius (0.5 m) plus the
+#: cameras' error locating a seated person (places.AT_ITEM_RADIUS_M's 0.3 m; 0.58 m seen in a lab trial, a seated
+#: person under an oblique camera, issue 23)
+SEATED_RADIUS_M = 0.8
 
 
 def is_sense_id(leg: Leg) -> bool:
@@ -228,6 +233,34 @@ class CamerasRank:
         )
 
 
+def on_other_furniture(ctx: HasSpace, place: Place) -> bool:
+    """Whether a seat the cameras found lies on a floor-plan item of another kind (a 'stool' on the sink: a
+    look-alike or a hallucination; nobody sits there)."""
+    if not place.from_detector:
+        return False
+    kind = place.label.replace(" ", "_")
+    return any(
+        f.kind != kind and f.kind not in SEAT_LABELS and f.rect.contains(place.x_m, place.y_m)
+        for f in ctx.space.world.scenario.furniture
+    )
+
+
+def free_seats(seats: Sequence[Place], people: Sequence[Place]) -> list[Place]:
+    """The ``seats`` nobody sits on: a person the cameras see takes every seat place within the seat radius
+    (:data:`~flexifly.world.world.OCCUPIED_RADIUS_M`: a seat the cameras found and the floor plan's, one seat
+    twice), and the one nearest to them within :data:`SEATED_RADIUS_M` (a seated person's box, mapped to the floor,
+    lands half a metre off under an oblique camera); only the nearest, so that the margin does not take the free
+    seat beside theirs."""
+    taken: set[int] = set()
+    for h in people:
+        near = [(math.hypot(p.x_m - h.x_m, p.y_m - h.y_m), j) for j, p in enumerate(seats)]
+        taken.update(j for d, j in near if d < OCCUPIED_RADIUS_M)
+        d, j = min(near, default=(math.inf, -1))
+        if d < SEATED_RADIUS_M:
+            taken.add(j)
+    return [p for j, p in enumerate(seats) if j not in taken]
+
+
 def area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]) -> list[Place]:
     """Sensing points for an "area" question, within MAX_SENSE_POINTS: every floor-plan surface of the asked kinds
     once - at a visible hint standing on it (a kettle, a lamp: what a VLM would point at), else where the cameras
@@ -346,12 +379,10 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
     if len(modules) == 1:  # (two modules: the plan picks which flies first)
         ctx.prefit(modules.pop())
     if seats:  # free seats: one the cameras see somebody sitting on is not an answer (nor a place to fly to)
-        people = ctx.look(["person"])
-        places = [
-            p
-            for p in ctx.look(labels, places_from_plan=True)
-            if all(math.hypot(p.x_m - h.x_m, p.y_m - h.y_m) >= OCCUPIED_RADIUS_M for h in people)
-        ]
+        places = free_seats(
+            [p for p in ctx.look(labels, places_from_plan=True) if not on_other_furniture(ctx, p)],
+            ctx.look(["person"]),
+        )
     else:
         places = area_candidates(ctx, labels, [lg for _, lg in legs])
     if named_rooms:
