@@ -100,7 +100,7 @@ def test_most_humid_seat_leaves_seats_that_cannot_win_early_and_says_so() -> Non
     assert not best.ruled_out and out and best.value_range is not None
     assert all(c.value_range is not None and c.value_range[1] < best.value_range[0] for c in out)
     assert all(len(c.series) < len(best.series) for c in out)  # left before the 4 s a humidity reading needs
-    assert f"{len(out)} other places ruled out early" in result.answer
+    assert f"{len(out)} other place{'s' if len(out) != 1 else ''} ruled out early" in result.answer
 
 
 def test_the_station_fits_the_module_while_the_models_look(tmp_path) -> None:
