@@ -30,6 +30,7 @@ from flexifly.assistant.tasks.context import (
 from flexifly.assistant.tasks.legs import modality_of
 from flexifly.assistant.tasks.places import (
     PLAN_MERGE_RADIUS_M,
+    HasSpace,
     along_surface,
     fixtures,
     furniture_under,
@@ -53,6 +54,10 @@ MAX_SENSE_POINTS = (
     10  # budget of sensing points for an "area" question (about one battery with settling dwells)
 )
 CUE_RADIUS_M = 1.5  # a seat this close to a visible cue is what a camera-only system reports
+#: a person the cameras see this close to a seat's centre sits on it (m): the seat's own radius (0.5 m) plus the
+#: cameras' error locating a seated person (places.AT_ITEM_RADIUS_M's 0.3 m; 0.58 m seen in a lab trial, a seated
+#: person under an oblique camera, issue 23)
+SEATED_RADIUS_M = 0.8
 
 
 def is_sense_id(leg: Leg) -> bool:
@@ -232,6 +237,34 @@ class CamerasRank:
         )
 
 
+def on_other_furniture(ctx: HasSpace, place: Place) -> bool:
+    """Whether a seat the cameras found lies on a floor-plan item of another kind (a 'stool' on the sink: a
+    look-alike or a hallucination; nobody sits there)."""
+    if not place.from_detector:
+        return False
+    kind = place.label.replace(" ", "_")
+    return any(
+        f.kind != kind and f.kind not in SEAT_LABELS and f.rect.contains(place.x_m, place.y_m)
+        for f in ctx.space.plan.furniture
+    )
+
+
+def free_seats(seats: Sequence[Place], people: Sequence[Place]) -> list[Place]:
+    """The ``seats`` nobody sits on: a person the cameras see takes every seat place within the seat radius
+    (:data:`~flexifly.world.plan.OCCUPIED_RADIUS_M`: a seat the cameras found and the floor plan's, one seat
+    twice), and the one nearest to them within :data:`SEATED_RADIUS_M` (a seated person's box, mapped to the floor,
+    lands half a metre off under an oblique camera); only the nearest, so that the margin does not take the free
+    seat beside theirs."""
+    taken: set[int] = set()
+    for h in people:
+        near = [(math.hypot(p.x_m - h.x_m, p.y_m - h.y_m), j) for j, p in enumerate(seats)]
+        taken.update(j for d, j in near if d < OCCUPIED_RADIUS_M)
+        d, j = min(near, default=(math.inf, -1))
+        if d < SEATED_RADIUS_M:
+            taken.add(j)
+    return [p for j, p in enumerate(seats) if j not in taken]
+
+
 def area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg]) -> list[Place]:
     """Sensing points for an "area" question, within MAX_SENSE_POINTS: every floor-plan surface of the asked kinds
     once - at a visible hint standing on it (a kettle, a lamp: what a VLM would point at), else where the cameras
@@ -350,12 +383,10 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
     if len(modules) == 1:  # (two modules: the plan picks which flies first)
         ctx.prefit(modules.pop())
     if seats:  # free seats: one the cameras see somebody sitting on is not an answer (nor a place to fly to)
-        people = ctx.look(["person"])
-        places = [
-            p
-            for p in ctx.look(labels, places_from_plan=True)
-            if all(math.hypot(p.x_m - h.x_m, p.y_m - h.y_m) >= OCCUPIED_RADIUS_M for h in people)
-        ]
+        places = free_seats(
+            [p for p in ctx.look(labels, places_from_plan=True) if not on_other_furniture(ctx, p)],
+            ctx.look(["person"]),
+        )
     else:
         places = area_candidates(ctx, labels, [lg for _, lg in legs])
     if named_rooms:
@@ -397,11 +428,35 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
         )
     if len(legs) > 1 and how.combines:
         finite = [[v if math.isfinite(v) else 0.0 for v in vals] for vals in per_leg_values]
-        best = places[combined_rank(finite, directions)]
-        for o in outcomes:
-            o.locations = [location(best, None)]
-        outcomes[-1].summary += f" Best on all criteria: {best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m."
+        quantities = [quantity_of(lg) for _, lg in legs]
+        both = near_best_on_all(finite, directions, quantities)
+        if both:  # a place as good as the best on every criterion, within the sensor's accuracy
+            best = places[both[combined_rank([[vals[j] for j in both] for vals in finite], directions)]]
+            for o in outcomes:
+                o.locations = [location(best, None)]
+            outcomes[
+                -1
+            ].summary += f" Best on all criteria: {best.label} at ({best.x_m:.1f}, {best.y_m:.1f}) m."
+        else:  # each criterion keeps its own place; the person hears that none is both, and the best balance
+            balance = places[combined_rank(finite, directions)]
+            outcomes[-1].summary += (
+                " No one place is best on every criterion within the sensor's accuracy; the best balance: "
+                f"{balance.label} at ({balance.x_m:.1f}, {balance.y_m:.1f}) m."
+            )
     return outcomes
+
+
+def near_best_on_all(
+    per_leg: Sequence[Sequence[float]], maximum: Sequence[bool], quantities: Sequence[Quantity]
+) -> list[int]:
+    """The places whose reading is within the module's stated accuracy of the best on every criterion (each
+    criterion's values in its quantity's unit): those the readings cannot tell from the best on any of them."""
+    keep = set(range(len(per_leg[0])))
+    for values, up, q in zip(per_leg, maximum, quantities, strict=True):
+        top = max(values) if up else min(values)
+        acc = stated_accuracy(q, top)
+        keep &= {j for j, v in enumerate(values) if abs(top - v) <= acc}
+    return sorted(keep)
 
 
 def run(ctx: LegContext, job: Job, how: Ranker) -> list[LegOutcome]:
