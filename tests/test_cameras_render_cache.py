@@ -137,3 +137,18 @@ def test_one_off_views_are_not_cached(trial_world: World) -> None:
     assert _in_cache(twice)
     clear_caches()
     assert not _in_cache(twice)
+
+
+def test_trials_with_other_blinds_share_the_room_and_equal_fresh_renders() -> None:
+    """Blinds (drawn per natural trial) change the daylight, not the faces: one room layer serves every trial of a
+    floor plan, and its renders stay bit-identical to fresh ones, light and all."""
+    worlds = [make_trial("sit_light", seed, "office", "natural").world for seed in range(12)]
+    shadings = {tuple(w.shading for r in wd.scenario.rooms for w in r.windows) for wd in worlds}
+    assert len(shadings) > 1  # the blinds differ between these trials
+    for cam in CAMS:
+        keys = {_cached(wd, cam)._room_key for wd in worlds}
+        assert len(keys) == 1
+        for wd in worlds[:3]:
+            r = _cached(wd, cam, seed=11)
+            assert _in_cache(r)
+            _assert_identical(r.static(0.0), _fresh(wd, cam, seed=11))

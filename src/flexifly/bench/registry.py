@@ -27,6 +27,7 @@ BENCHES: dict[str, str] = {
     "render-speed": "flexifly.bench.render_speed:speed",
     "segment-speed": "flexifly.bench.vision:segment_speed",
     "fuzz": "flexifly.cli.fuzz:run",
+    "ask-latency": "flexifly.bench.ask_latency:run",
 }
 
 

@@ -73,7 +73,7 @@ MAX_PROMPTS = 4  # the command plus at most three answers from the simulated use
 _COST = {"food_burning": 10.0, "chemical_spill": 4.0, **{t: 2.0 for t in MIDMISSION}}
 #: fields measured in wall-clock time (the only ones that differ between two runs with the same seed)
 WALL_CLOCK_FIELDS = frozenset(
-    {"wall_time_s", "model_time_s", "execution_time_s", "until_docked_s", "overlap_s"}
+    {"wall_time_s", "cpu_time_s", "model_time_s", "execution_time_s", "until_docked_s", "overlap_s"}
 )
 
 
@@ -344,9 +344,18 @@ class UnitResult:
     mosaic: Any = None
     #: why the trial could not be staged in its space (then ``records`` is empty)
     skipped: str | None = None
+    #: CPU seconds the process running the unit spent on it (``time.process_time``; this machine's clock)
+    cpu_s: float = 0.0
 
 
 def run_unit(unit: Unit) -> UnitResult:
+    """:func:`_run_unit` with the CPU time it took (``UnitResult.cpu_s``)."""
+    c0 = time.process_time()
+    res = _run_unit(unit)
+    return replace(res, cpu_s=time.process_time() - c0)
+
+
+def _run_unit(unit: Unit) -> UnitResult:
     """One trial: generate its world, run each system on it (sharing snapshots), score against the truth; then, for
     a unit with ``figure_seed``, measure the segmentation figure on the mosaic its systems shared at t = 0.
 
@@ -500,13 +509,15 @@ def run_units(
     journal: Path | None = None,
     mosaics: list[Any] | None = None,
     skipped: dict[tuple[str, str], str] | None = None,
+    cpu_s: list[float] | None = None,
 ) -> list[TrialRecord]:
     """Run ``units`` in ``workers`` processes (in this process when 1); records sorted by (scenario, index, system).
 
     With ``journal``, every record is also appended to that JSON-lines file as its trial finishes, so a long run
     that is stopped still leaves its measurements (:func:`load_records` reads them back). The segmentation-figure
     mosaics measured by units with ``figure_seed`` are appended to ``mosaics`` when given; a trial its space cannot
-    stage goes into ``skipped`` as (space, scenario) -> the reason (said once on stderr).
+    stage goes into ``skipped`` as (space, scenario) -> the reason (said once on stderr); each unit's CPU seconds
+    (in whichever process ran it) are appended to ``cpu_s`` when given.
     """
     bar = Progress(len(units)) if progress else None
     records: list[TrialRecord] = []
@@ -522,6 +533,8 @@ def run_units(
         if res.mosaic is not None and mosaics is not None:
             mosaics.append(res.mosaic)
         records.extend(recs)
+        if cpu_s is not None:
+            cpu_s.append(res.cpu_s)
         if fh is not None:
             for r in recs:
                 fh.write(json.dumps(asdict(r)) + "\n")
@@ -777,7 +790,8 @@ def run(
         Path(out).mkdir(parents=True, exist_ok=True)
         journal = Path(out) / "trials.jsonl"
     mosaics: list[Any] = []
-    records = score_trivial(run_units(units, w, progress, journal, mosaics, skipped))
+    cpu: list[float] = []
+    records = score_trivial(run_units(units, w, progress, journal, mosaics, skipped, cpu))
     wall = time.perf_counter() - t0
     doc = {
         "trials": n,
@@ -787,6 +801,7 @@ def run(
         "scenarios": list(scs),
         "systems_run": list(sys_),
         "wall_time_s": round(wall, 2),
+        "cpu_time_s": round(sum(cpu), 2),
         **{k: v for k, v in summarize(records, n, scs, sys_, sps, skipped).items() if k != "trials"},
     }
     if out is not None:
@@ -853,6 +868,7 @@ def report_journal(
         "scenarios": list(scs),
         "systems_run": list(sys_),
         "wall_time_s": None,
+        "cpu_time_s": None,
         **{k: v for k, v in summarize(kept, n, scs, sys_, sps, skipped).items() if k != "trials"},
     }
     if out is not None:

@@ -206,8 +206,15 @@ def room_faces(world: World, look: SceneLook) -> tuple[list[Face], dict[int, Lab
 
 
 def room_key(world: World) -> str:
-    """What :func:`room_faces` depends on in the scenario (rooms with their openings, furniture, ceiling height)."""
-    return world.scenario.model_dump_json(include={"rooms", "furniture", "ceiling_m"})
+    """What :func:`room_faces` depends on in the scenario (rooms with their openings, furniture, ceiling height).
+
+    Not the blinds (an opening's ``shading``, drawn per trial): they change the daylight the fields let in, not the
+    faces, so every trial of a floor plan shares one room layer per camera."""
+    return world.scenario.model_dump_json(include={"rooms", "furniture", "ceiling_m"}, exclude=_NOT_FACES)
+
+
+#: the parts of the rooms that :func:`room_faces` does not draw
+_NOT_FACES = {"rooms": {"__all__": {"windows": {"__all__": {"shading"}}, "doors": {"__all__": {"shading"}}}}}
 
 
 def staged_faces(

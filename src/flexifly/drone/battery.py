@@ -52,19 +52,44 @@ def _current_a(params: BatteryParams, ocv_v: float, power_w: float) -> float | N
 
 
 def simulate_constant_power(
-    params: BatteryParams, capacity_ah: float, power_w: float, dt_s: float = 0.05
+    params: BatteryParams,
+    capacity_ah: float,
+    power_w: float,
+    dt_s: float = 0.05,
+    until_s: float = math.inf,
 ) -> float:
-    """Seconds a full pack of ``capacity_ah`` supplies ``power_w`` before the under-load cut-off."""
+    """Seconds a full pack of ``capacity_ah`` supplies ``power_w`` before the under-load cut-off (stopped at the
+    first step at or past ``until_s``, when the caller only asks whether the pack lasts that long).
+
+    :func:`_ocv_v` and :func:`_current_a` written out in the loop (the same operations in the same order: the same
+    numbers), as the capacity calibration runs this loop some hundred thousand steps at start-up."""
     charge_ah = capacity_ah
     t = 0.0
-    cutoff = params.cells * params.cutoff_cell_v
-    while True:
-        ocv = _ocv_v(params, charge_ah / capacity_ah)
-        current = _current_a(params, ocv, power_w)
-        if current is None or ocv - current * params.internal_resistance_ohm <= cutoff:
+    cells, r = params.cells, params.internal_resistance_ohm
+    cutoff = cells * params.cutoff_cell_v
+    xs, ys = params.ocv_soc, params.ocv_cell_v
+    x_first, x_last, y_first, y_last = xs[0], xs[-1], ys[0], ys[-1]
+    four_rp = 4.0 * r * power_w
+    two_r = 2.0 * r
+    while t < until_s:
+        soc = charge_ah / capacity_ah
+        if soc <= x_first:
+            ocv = cells * y_first
+        elif soc >= x_last:
+            ocv = cells * y_last
+        else:
+            j = bisect_right(xs, soc) - 1
+            slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+            ocv = cells * (slope * (soc - xs[j]) + ys[j])
+        disc = ocv * ocv - four_rp
+        if disc < 0.0:
+            return t
+        current = (ocv - math.sqrt(disc)) / two_r
+        if ocv - current * r <= cutoff:
             return t
         charge_ah -= current * dt_s / 3600.0
         t += dt_s
+    return t
 
 
 @lru_cache(maxsize=8)
@@ -77,7 +102,8 @@ def calibrated_capacity_ah(params: BatteryParams) -> float:
     lo, hi = 0.2 * params.label_capacity_ah, 3.0 * params.label_capacity_ah
     for _ in range(40):
         mid = 0.5 * (lo + hi)
-        if simulate_constant_power(params, mid, params.reference_power_w) < params.reference_flight_time_s:
+        ref_s = params.reference_flight_time_s
+        if simulate_constant_power(params, mid, params.reference_power_w, until_s=ref_s) < ref_s:
             lo = mid
         else:
             hi = mid

@@ -33,7 +33,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import erfc, erfcx
 
 from flexifly.world.model import Opening, Room, Scenario
 from flexifly.world.quantities import Quantity
@@ -131,21 +130,36 @@ class _Window:
 
 
 def near_field(
-    q_rate: float, r_m: NDArray[np.float64], tau_s: float | None, t: Transport
+    q_rate: float,
+    r_m: NDArray[np.float64],
+    tau_s: float | None,
+    t: Transport,
+    decay: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
     """Eddy-diffusion concentration at distance ``r_m`` a time ``tau_s`` after a source of rate ``q_rate`` started
-    (None: steady state), in the quantity's unit."""
+    (None: steady state), in the quantity's unit. ``decay``: ``exp(-r_m / L)`` when the caller has it already (the
+    same for every step of one source: :func:`decay_term`)."""
     d, lam = t.diffusivity_m2_s, t.loss_per_s
-    inv_l = math.sqrt(lam / d)
+    if decay is None:
+        decay = decay_term(r_m, t)
     if tau_s is None:
-        return q_rate * np.exp(-r_m * inv_l) / (4 * math.pi * d * r_m)
+        return q_rate * decay / (4 * math.pi * d * r_m)
     if tau_s <= 0:
         return np.zeros_like(r_m)
+    # imported here: scipy.special takes a good part of a second to import, and a command that samples no
+    # transported field (a find with the camera module) never needs it
+    from scipy.special import erfc, erfcx
+
     a = r_m / (2 * math.sqrt(d * tau_s))
     b = math.sqrt(lam * tau_s)
-    first = np.exp(-r_m * inv_l) * erfc(a - b)
+    first = decay * erfc(a - b)
     second = np.exp(-(a * a) - lam * tau_s) * erfcx(a + b)
     return q_rate / (8 * math.pi * d * r_m) * (first + second)
+
+
+def decay_term(r_m: NDArray[np.float64], t: Transport) -> NDArray[np.float64]:
+    """``exp(-r_m / L)``, L = sqrt(D / lambda): the steady plume's fall-off with distance in :func:`near_field`."""
+    return np.exp(-r_m * math.sqrt(t.loss_per_s / t.diffusivity_m2_s))
 
 
 def far_field(q_rate: float, volume_m3: float, tau_s: float | None, t: Transport) -> float:
@@ -192,6 +206,7 @@ class FieldModel:
             Quantity.ALCOHOL: a.alcohol_ppm,
         }
         self._last_temperature: tuple[float, bytes, NDArray[np.float64]] | None = None
+        self._last_rooms: tuple[bytes, NDArray[np.int64]] | None = None
         self._geometries: OrderedDict[bytes, _PointGeometry] = OrderedDict()
         self._geometry_lock = threading.Lock()
         rng = np.random.default_rng(scenario.seed + 7919)
@@ -271,6 +286,24 @@ class FieldModel:
     def rooms_of(self, points_m: NDArray[np.float64]) -> NDArray[np.int64]:
         """Index of the room holding each point (-1 outside every room)."""
         p = np.asarray(points_m, dtype=np.float64)
+        return self._rooms_of(p).copy()
+
+    def _rooms_of(self, p: NDArray[np.float64]) -> NDArray[np.int64]:
+        """:meth:`rooms_of` (read-only; not to be changed), remembered for the last small point set: a sensor module
+        asks for two to four quantities at the same points in a row (exact: the same points, the same rooms)."""
+        small = len(p) < GEOMETRY_CACHE_MIN_POINTS
+        if small:
+            key = p.tobytes()
+            last = self._last_rooms
+            if last is not None and last[0] == key:
+                return last[1]
+        rooms = self._rooms_inside(p)
+        if small:
+            rooms.setflags(write=False)
+            self._last_rooms = (key, rooms)
+        return rooms
+
+    def _rooms_inside(self, p: NDArray[np.float64]) -> NDArray[np.int64]:
         b = self._room_boxes
         inside = (
             (b[None, :, 0] <= p[:, None, 0])
@@ -294,7 +327,7 @@ class FieldModel:
                 return last[2].copy()
         if quantity is Quantity.LIGHT:
             return self._light(self._geometry(pts), t_s)
-        rooms = self.rooms_of(pts)
+        rooms = self._rooms_of(pts)
         if quantity is Quantity.HUMIDITY:
             return self._humidity(pts, rooms, t_s)
         total = self._ambient(quantity, pts, t_s) + self._transported(quantity, pts, rooms, t_s)
@@ -308,7 +341,7 @@ class FieldModel:
         pts = np.atleast_2d(np.asarray(points_m, dtype=np.float64))
         if quantity is Quantity.LIGHT:
             return self._light(self._geometry(pts), t_s) - self._ambient(quantity, pts, t_s)
-        rooms = self.rooms_of(pts)
+        rooms = self._rooms_of(pts)
         total = self._transported(quantity, pts, rooms, t_s)
         if quantity is Quantity.TEMPERATURE:
             total = total + self._sun_warming(pts, rooms, t_s)
@@ -355,11 +388,14 @@ class FieldModel:
             same = rooms == em.room
             near = np.zeros(len(pts))
             far = 0.0
+            decay = None  # exp(-r / L): the same for every step of this source
             for step in em.steps:
                 tau = None if step.start_s is None else t_s - step.start_s
                 if tau is not None and tau <= 0:
                     continue
-                near += near_field(step.rate, r, tau, transport)
+                if decay is None:
+                    decay = decay_term(r, transport)
+                near += near_field(step.rate, r, tau, transport, decay)
                 far += far_field(step.rate, float(self._volumes[em.room]), tau, transport)
             total += np.where(same, near + far, 0.0)
             if far and self._neighbours[em.room]:
@@ -486,7 +522,7 @@ class _PointGeometry:
     @property
     def rooms(self) -> NDArray[np.int64]:
         if self._rooms is None:
-            self._rooms = self.model.rooms_of(self.pts)
+            self._rooms = self.model._rooms_of(self.pts)
         return self._rooms
 
     def spatial(self) -> NDArray[np.float64]:
