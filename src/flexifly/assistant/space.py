@@ -163,6 +163,7 @@ class SimSpace:
             coverage=coverage or None,
             renderer=closeups,
             seed=seed,
+            unit_seed=world.unit_seed,  # the kit's sensor units (one kit for a benchmark run's trials)
         )
         station = SimStation(pad, st.pad, slots, seed=seed + 17)
         scene = SimScene(world, seed=seed, clock=drone.clock.now_s, drone_source=lambda: _drone_pose(drone))

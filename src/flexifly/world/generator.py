@@ -782,9 +782,10 @@ def make_trial(
     scenario: str | Scenario = "office",
     protocol: str = "restaged",
     outcome: bool | None = None,
+    unit_seed: int = 0,
 ) -> Trial:
     """Stage ``task`` in ``scenario`` with random placement from ``seed``; deterministic in (task, seed, scenario,
-    protocol, outcome). ``natural`` draws the trial's scene (clock, weather, blinds) and stages once; ``restaged``
+    protocol, outcome); ``unit_seed``: the kit's sensor units (:class:`~flexifly.world.world.World`). ``natural`` draws the trial's scene (clock, weather, blinds) and stages once; ``restaged``
     (the default, so existing seeds keep their worlds) keeps the floor plan's scene and re-stages sitting and spot
     trials until their answer is resolvable. Both show what a camera could see of an appliance that is on.
     ``outcome`` fixes whether a state task's appliance is on or a watched event happens (a benchmark balances them);
@@ -804,7 +805,7 @@ def make_trial(
     scene = Scene.draw(base, np.random.default_rng([seed, name_hash, SCENE_STREAM]))
     draft = _Draft(base=base, rng=rng, protocol=protocol, scene=scene, outcome=outcome)
     measure = spec.stage(draft)
-    world = World(draft.build())
+    world = World(draft.build(), unit_seed)
     return Trial(world=world, truth=measure(world), seed=seed, protocol=protocol, scene=scene)
 
 

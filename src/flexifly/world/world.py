@@ -22,14 +22,18 @@ OCCUPIED_RADIUS_M = 0.5
 class World:
     """A space to simulate or to deploy in. ``fields`` is a :class:`~flexifly.world.quantities.FieldSampler`."""
 
-    def __init__(self, scenario: Scenario) -> None:
+    def __init__(self, scenario: Scenario, unit_seed: int = 0) -> None:
+        """``unit_seed``: which physical sensor units the simulated kit has (the drone's modules and the static
+        sensor grid): each unit's fixed accuracy error is drawn from it, so a benchmark run draws one kit for all
+        its trials (``docs/world.md``, "Sensor units"). Simulator truth, like the fields."""
         self.scenario = scenario
         self.fields = FieldModel(scenario)
+        self.unit_seed = unit_seed
 
     @classmethod
-    def load(cls, name_or_path: str | Path) -> World:
+    def load(cls, name_or_path: str | Path, unit_seed: int = 0) -> World:
         """A built-in scenario by name (``office``, ``home``, ``lab``) or a YAML file."""
-        return cls(load_scenario(name_or_path))
+        return cls(load_scenario(name_or_path), unit_seed)
 
     @property
     def name(self) -> str:

@@ -6,6 +6,7 @@ one. The static sensor network (:class:`SensorGrid`) is the sensor baseline's in
 
 from __future__ import annotations
 
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Generic, TypeVar
@@ -15,11 +16,14 @@ import numpy as np
 from flexifly.assistant.tasks.context import SYSTEMS
 from flexifly.assistant.tasks.places import HasSpace
 from flexifly.drone.params import SENSOR_PARTS
+from flexifly.drone.sensors import UnitError
 from flexifly.errors import ConfigError
 from flexifly.world.quantities import Quantity
 
 SENSOR_GRID = 3  # the sensor baseline's 3 x 3 static network (seed's preliminary study)
 SENSOR_HEIGHT_M = 1.2
+#: the grid's stream in the kit's unit seed (the drone's modules use their module ids there)
+GRID_UNITS_STREAM = 0x6772_6964
 
 S = TypeVar("S")
 
@@ -42,7 +46,13 @@ class BySystem(Generic[S]):
 
 
 class SensorGrid:
-    """The preliminary study's baseline: 9 static sensors on a 3 x 3 grid, values interpolated by inverse distance."""
+    """The preliminary study's baseline: 9 static sensors on a 3 x 3 grid, values interpolated by inverse distance.
+
+    Each sensor is a unit of the same part as the drone's module for the quantity, with that unit's fixed accuracy
+    error (:class:`~flexifly.drone.sensors.UnitError`, the datasheet's accuracy and drift) drawn from the world's
+    ``unit_seed`` (the kit: the same units in every trial of a benchmark run) and the grid position, and the part's
+    repeatability as noise. Its sensors have been powered for long: no warm-up, no lag.
+    """
 
     def __init__(self, ctx: HasSpace, q: Quantity, seed: int) -> None:
         b = ctx.space.world.scenario.bounds
@@ -54,10 +64,19 @@ class SensorGrid:
         self.rng = np.random.default_rng(seed)
         part = next(p for parts in SENSOR_PARTS.values() for p in parts if p.quantity is q)
         self.noise = float(part.noise_sigma)  # the same parts as the drone's modules
+        channel = zlib.crc32(part.part.encode())
+        self.units = [
+            UnitError.draw(
+                part.accuracy, np.random.default_rng([self.world.unit_seed, GRID_UNITS_STREAM, channel, k])
+            )
+            for k in range(len(self.points))
+        ]
 
     def read(self, t_s: float) -> np.ndarray:
+        """Each sensor's reading at ``t_s``: the true value, its unit's error, the part's noise."""
         v = self.world.sample(self.q, self.points, t_s)
-        return v + self.rng.normal(0.0, self.noise, len(v))
+        error = np.array([u.error(float(x), t_s / 3600.0) for u, x in zip(self.units, v, strict=True)])
+        return v + error + self.rng.normal(0.0, self.noise, len(v))
 
     def at(self, xy: Sequence[tuple[float, float]], t_s: float) -> np.ndarray:
         values = self.read(t_s)

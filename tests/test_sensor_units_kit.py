@@ -1,0 +1,37 @@
+"""The sensor kit's units (issue 21): the static grid's sensors carry per-unit accuracy errors like the drone's
+modules, drawn from the world's ``unit_seed`` (the kit)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from flexifly.assistant.tasks.systems import SensorGrid
+from flexifly.drone.params import SENSOR_PARTS
+from flexifly.world.quantities import Quantity
+from flexifly.world.world import World
+
+
+def _grid(world: World, q: Quantity, seed: int = 0) -> SensorGrid:
+    return SensorGrid(SimpleNamespace(space=SimpleNamespace(world=world)), q, seed=seed)  # type: ignore[arg-type]
+
+
+def _errors(world: World, q: Quantity) -> np.ndarray:
+    """Each grid sensor's error at its true value, noise averaged away (mean of many readings minus truth)."""
+    g = _grid(world, q)
+    truth = world.sample(q, g.points, 60.0)
+    return np.mean([g.read(60.0) for _ in range(400)], axis=0) - truth
+
+
+def test_grid_sensors_have_their_units_errors_within_the_datasheet_band() -> None:
+    world = World.load("office", unit_seed=7)
+    part = next(p for parts in SENSOR_PARTS.values() for p in parts if p.quantity is Quantity.TEMPERATURE)
+    err = _errors(world, Quantity.TEMPERATURE)
+    # the repeatability averages out over 400 readings (sigma / 20); what is left is each unit's own error
+    assert np.all(np.abs(err) <= part.accuracy.offset_abs + 5 * part.noise_sigma / 20)
+    assert np.ptp(err) > 10 * part.noise_sigma / 20  # units differ from each other, beyond the noise
+    again = _errors(World.load("office", unit_seed=7), Quantity.TEMPERATURE)
+    assert np.allclose(err, again, atol=5 * part.noise_sigma / 20)  # the same kit: the same units
+    other = _errors(World.load("office", unit_seed=8), Quantity.TEMPERATURE)
+    assert not np.allclose(err, other, atol=5 * part.noise_sigma / 20)  # another kit
