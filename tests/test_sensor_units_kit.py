@@ -1,5 +1,5 @@
 """The sensor kit's units (issue 21): the static grid's sensors carry per-unit accuracy errors like the drone's
-modules, drawn from the world's ``unit_seed`` (the kit)."""
+modules, drawn from the world's ``unit_seed``, which a benchmark run draws once from its seed for all its trials."""
 
 from __future__ import annotations
 
@@ -7,8 +7,12 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from flexifly.assistant.space import SimSpace
 from flexifly.assistant.tasks.systems import SensorGrid
+from flexifly.bench.tasks import plan_units
+from flexifly.bench.trials import kit_seed
 from flexifly.drone.params import SENSOR_PARTS
+from flexifly.world.generator import make_trial
 from flexifly.world.quantities import Quantity
 from flexifly.world.world import World
 
@@ -35,3 +39,13 @@ def test_grid_sensors_have_their_units_errors_within_the_datasheet_band() -> Non
     assert np.allclose(err, again, atol=5 * part.noise_sigma / 20)  # the same kit: the same units
     other = _errors(World.load("office", unit_seed=8), Quantity.TEMPERATURE)
     assert not np.allclose(err, other, atol=5 * part.noise_sigma / 20)  # another kit
+
+
+def test_a_run_has_one_kit_for_all_its_trials_and_the_drone_gets_it() -> None:
+    units = plan_units(2, ["find_phone", "sit_temperature"], ["flexifly", "sensor"], 3, ["office", "home"])
+    assert {u.unit_seed for u in units} == {kit_seed(3)}
+    assert kit_seed(3) != kit_seed(4)
+    trial = make_trial("sit_temperature", units[0].seed, "office", "natural", unit_seed=kit_seed(3))
+    assert trial.world.unit_seed == kit_seed(3)
+    space = SimSpace.build(trial.world, seed=units[0].seed)
+    assert space.drone._carrier.unit_seed == kit_seed(3)

@@ -42,7 +42,7 @@ from flexifly.bench.metrics import (
 from flexifly.bench.report import write_all
 from flexifly.bench.segmentation_sim import DEFAULT_MOSAICS, QUICK_MOSAICS, figure_jobs, measure_mosaic
 from flexifly.bench.segmentation_sim import run as run_segmentation
-from flexifly.bench.trials import ACTUATION, MIDMISSION, SENSING, default_workers, trial_seed
+from flexifly.bench.trials import ACTUATION, MIDMISSION, SENSING, default_workers, kit_seed, trial_seed
 from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.world.generator import BINARY_TASKS, PROTOCOLS
 
@@ -91,6 +91,8 @@ class Unit:
     protocol: str = DEFAULT_PROTOCOL
     #: a yes/no scenario's outcome (on / the event happens), balanced in pairs under the natural protocol
     outcome: bool | None = None
+    #: the run's sensor kit (:func:`flexifly.bench.trials.kit_seed` of the run seed)
+    unit_seed: int = 0
 
     @property
     def task(self) -> str:
@@ -206,6 +208,7 @@ def plan_units(
                     outcome=balanced_outcome(seed, space, sc, i)
                     if protocol == "natural" and task in BINARY_TASKS
                     else None,
+                    unit_seed=kit_seed(seed),
                 )
                 for i in range(trials)
             )
@@ -365,7 +368,7 @@ def _run_unit(unit: Unit) -> UnitResult:
     from flexifly.world.generator import make_trial
 
     try:
-        trial = make_trial(unit.task, unit.seed, unit.space, unit.protocol, unit.outcome)
+        trial = make_trial(unit.task, unit.seed, unit.space, unit.protocol, unit.outcome, unit.unit_seed)
     except ConfigError as exc:  # this space cannot stage this task (no stove in a lab): skipped, not failed
         return UnitResult([], None, str(exc))
     cache: dict = {}

@@ -29,6 +29,13 @@ def trial_seed(seed: int, scenario: str, index: int) -> int:
     return zlib.crc32(f"flexifly-bench/{seed}/{scenario}/{index}".encode()) & 0x7FFFFFFF
 
 
+def kit_seed(seed: int) -> int:
+    """The seed of the run's sensor kit (the drone's modules and the static grid's sensors, each unit's fixed
+    accuracy error): one kit per run seed, the same for all its trials, so a unit's error is a property of the
+    kit, not redrawn per trial, and another run seed is another kit."""
+    return zlib.crc32(f"flexifly-bench/{seed}/kit".encode()) & 0x7FFFFFFF
+
+
 def default_workers() -> int:
     """The CPUs this process may use."""
     try:
