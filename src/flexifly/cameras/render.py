@@ -347,7 +347,9 @@ class _Lru(Generic[_K, _V]):
 #: per-pixel ray directions per calibration (11 MB each at 1280 x 720) and the shaded room as each camera sees it
 #: (about 40 MB each); 12 entries hold two scenarios' six ceiling cameras
 _RAYS: _Lru[tuple, NDArray[np.float32]] = _Lru(12)
-_ROOMS: _Lru[tuple, _RoomLayer] = _Lru(12)
+#: room layers per process: every camera of the three built-in spaces (6 + 9 + 6), as a benchmark run's trials
+#: alternate between the spaces (~18 MB each at 1280x720)
+_ROOMS: _Lru[tuple, _RoomLayer] = _Lru(24)
 
 
 def clear_caches() -> None:
@@ -513,13 +515,33 @@ def _gain(s: _Shading, tex: NDArray[np.float32]) -> NDArray[np.float32]:
 
 @dataclass(frozen=True)
 class _RoomLayer:
-    """The floor, ceiling, walls and furniture as one camera sees them: inverse depth (H, W) 1/m, the shading of
-    every pixel (flat) and the label table. Neither lit nor textured (the light field and the texture seed change
-    per trial), so it is shared by every trial on the same floor plan and calibration."""
+    """The floor, ceiling, walls and furniture as one camera sees them: inverse depth (H, W) 1/m, the face each pixel
+    sees (flat ids into ``table``), its texture index and carpet-tile gain, and the label table. Neither lit nor
+    textured (the light field and the texture seed change per trial), so it is shared by every trial on the same
+    floor plan and calibration. The per-face attributes are looked up from ``fid`` when asked for (:attr:`shading`:
+    the same values the shading pass stored, at 20 instead of 42 bytes a pixel kept)."""
 
     inv: NDArray[np.float32]
-    shading: _Shading
+    fid: NDArray[np.int32]
+    table: _FaceTable
+    tex_idx: NDArray[np.int32]
+    floor_gain: NDArray[np.float64]
     info: dict[int, LabelInfo]
+
+    @property
+    def shading(self) -> _Shading:
+        """Every pixel's shading (new, writable arrays but ``tex_idx`` and ``floor_gain``, which are read-only)."""
+        t, f = self.table, self.fid
+        return _Shading(
+            albedo=t.albedo[f],
+            shade=t.shade[f],
+            amp=t.amp[f],
+            tex_idx=self.tex_idx,
+            floor_gain=self.floor_gain,
+            on_floor=f == 0,
+            emissive=t.emissive[f],
+            labels=t.label[f],
+        )
 
 
 @dataclass
@@ -729,10 +751,12 @@ class CameraRenderer:
         faces, info = room_faces(self.world, self.params.look)
         inv, fid = self._floor_and_ceiling()
         drawn = _rasterize(faces, self.cal, self.D, inv, fid, 2)
-        s = self._shade_pixels(None, fid.ravel(), inv.ravel(), _FaceTable.of(drawn, self.params.look))
-        for a in (inv, *vars(s).values()):
+        table = _FaceTable.of(drawn, self.params.look)
+        s = self._shade_pixels(None, fid.ravel(), inv.ravel(), table)
+        flat = fid.ravel()
+        for a in (inv, flat, s.tex_idx, s.floor_gain):
             a.setflags(write=False)
-        return _RoomLayer(inv, s, info)
+        return _RoomLayer(inv, flat, table, s.tex_idx, s.floor_gain, info)
 
     def _surfaces_on_room(
         self, room: _RoomLayer, objects: tuple[str, ...], staged: list[Face], info: dict[int, LabelInfo]
@@ -746,13 +770,13 @@ class CameraRenderer:
         s = self._shade_pixels(
             idx, own.ravel()[idx], inv.ravel()[idx], _FaceTable.of(drawn, self.params.look)
         )
-        r = room.shading
+        r = room.shading  # new arrays, looked up from the room's face ids
         tex = self._tex.ravel()
         gain = _gain(r, tex)
         gain[idx] = _gain(s, tex)
-        albedo = r.albedo.copy()
+        albedo = r.albedo
         albedo[idx] = s.albedo
-        on_floor, emissive, labels = r.on_floor.copy(), r.emissive.copy(), r.labels.copy()
+        on_floor, emissive, labels = r.on_floor, r.emissive, r.labels
         on_floor[idx], emissive[idx], labels[idx] = s.on_floor, s.emissive, s.labels
         return _Surfaces(
             objects,
