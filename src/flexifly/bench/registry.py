@@ -28,6 +28,7 @@ BENCHES: dict[str, str] = {
     "segment-speed": "flexifly.bench.vision:segment_speed",
     "fuzz": "flexifly.cli.fuzz:run",
     "soak": "flexifly.bench.soak:run",
+    "ask-latency": "flexifly.bench.ask_latency:run",
 }
 
 #: benchmarks whose document has its own text for people ("module:function" taking the document, returning text);

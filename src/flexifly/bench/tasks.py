@@ -42,7 +42,7 @@ from flexifly.bench.metrics import (
 from flexifly.bench.report import write_all
 from flexifly.bench.segmentation_sim import DEFAULT_MOSAICS, QUICK_MOSAICS, figure_jobs, measure_mosaic
 from flexifly.bench.segmentation_sim import run as run_segmentation
-from flexifly.bench.trials import ACTUATION, MIDMISSION, SENSING, default_workers, trial_seed
+from flexifly.bench.trials import ACTUATION, MIDMISSION, SENSING, default_workers, kit_seed, trial_seed
 from flexifly.errors import ConfigError, FlexiFlyError
 from flexifly.progress import meter
 from flexifly.sim.truth import DROP_RADIUS_M
@@ -75,7 +75,7 @@ MAX_PROMPTS = 4  # the command plus at most three answers from the simulated use
 _COST = {"food_burning": 10.0, "chemical_spill": 4.0, **{t: 2.0 for t in MIDMISSION}}
 #: fields measured in wall-clock time (the only ones that differ between two runs with the same seed)
 WALL_CLOCK_FIELDS = frozenset(
-    {"wall_time_s", "model_time_s", "execution_time_s", "until_docked_s", "overlap_s"}
+    {"wall_time_s", "cpu_time_s", "model_time_s", "execution_time_s", "until_docked_s", "overlap_s"}
 )
 
 
@@ -93,6 +93,8 @@ class Unit:
     protocol: str = DEFAULT_PROTOCOL
     #: a yes/no scenario's outcome (on / the event happens), balanced in pairs under the natural protocol
     outcome: bool | None = None
+    #: the run's sensor kit (:func:`flexifly.bench.trials.kit_seed` of the run seed)
+    unit_seed: int = 0
 
     @property
     def task(self) -> str:
@@ -208,6 +210,7 @@ def plan_units(
                     outcome=balanced_outcome(seed, space, sc, i)
                     if protocol == "natural" and task in BINARY_TASKS
                     else None,
+                    unit_seed=kit_seed(seed),
                 )
                 for i in range(trials)
             )
@@ -346,9 +349,18 @@ class UnitResult:
     mosaic: Any = None
     #: why the trial could not be staged in its space (then ``records`` is empty)
     skipped: str | None = None
+    #: CPU seconds the process running the unit spent on it (``time.process_time``; this machine's clock)
+    cpu_s: float = 0.0
 
 
 def run_unit(unit: Unit) -> UnitResult:
+    """:func:`_run_unit` with the CPU time it took (``UnitResult.cpu_s``)."""
+    c0 = time.process_time()
+    res = _run_unit(unit)
+    return replace(res, cpu_s=time.process_time() - c0)
+
+
+def _run_unit(unit: Unit) -> UnitResult:
     """One trial: generate its world, run each system on it (sharing snapshots), score against the truth; then, for
     a unit with ``figure_seed``, measure the segmentation figure on the mosaic its systems shared at t = 0.
 
@@ -358,7 +370,7 @@ def run_unit(unit: Unit) -> UnitResult:
     from flexifly.world.generator import make_trial
 
     try:
-        trial = make_trial(unit.task, unit.seed, unit.space, unit.protocol, unit.outcome)
+        trial = make_trial(unit.task, unit.seed, unit.space, unit.protocol, unit.outcome, unit.unit_seed)
     except ConfigError as exc:  # this space cannot stage this task (no stove in a lab): skipped, not failed
         return UnitResult([], None, str(exc))
     cache: dict = {}
@@ -474,13 +486,15 @@ def run_units(
     journal: Path | None = None,
     mosaics: list[Any] | None = None,
     skipped: dict[tuple[str, str], str] | None = None,
+    cpu_s: list[float] | None = None,
 ) -> list[TrialRecord]:
     """Run ``units`` in ``workers`` processes (in this process when 1); records sorted by (scenario, index, system).
 
     With ``journal``, every record is also appended to that JSON-lines file as its trial finishes, so a long run
     that is stopped still leaves its measurements (:func:`load_records` reads them back). The segmentation-figure
     mosaics measured by units with ``figure_seed`` are appended to ``mosaics`` when given; a trial its space cannot
-    stage goes into ``skipped`` as (space, scenario) -> the reason (said once on stderr).
+    stage goes into ``skipped`` as (space, scenario) -> the reason (said once on stderr); each unit's CPU seconds
+    (in whichever process ran it) are appended to ``cpu_s`` when given.
     """
     stack = ExitStack()  # the progress meter (shown by the command line), closed with the journal
     bar = stack.enter_context(meter(len(units), "bench tasks: trials")) if progress else None
@@ -497,6 +511,8 @@ def run_units(
         if res.mosaic is not None and mosaics is not None:
             mosaics.append(res.mosaic)
         records.extend(recs)
+        if cpu_s is not None:
+            cpu_s.append(res.cpu_s)
         if fh is not None:
             for r in recs:
                 fh.write(json.dumps(asdict(r)) + "\n")
@@ -753,7 +769,8 @@ def run(
         Path(out).mkdir(parents=True, exist_ok=True)
         journal = Path(out) / "trials.jsonl"
     mosaics: list[Any] = []
-    records = score_trivial(run_units(units, w, progress, journal, mosaics, skipped))
+    cpu: list[float] = []
+    records = score_trivial(run_units(units, w, progress, journal, mosaics, skipped, cpu))
     wall = time.perf_counter() - t0
     doc = {
         "trials": n,
@@ -763,6 +780,7 @@ def run(
         "scenarios": list(scs),
         "systems_run": list(sys_),
         "wall_time_s": round(wall, 2),
+        "cpu_time_s": round(sum(cpu), 2),
         **{k: v for k, v in summarize(records, n, scs, sys_, sps, skipped).items() if k != "trials"},
     }
     if out is not None:
@@ -829,6 +847,7 @@ def report_journal(
         "scenarios": list(scs),
         "systems_run": list(sys_),
         "wall_time_s": None,
+        "cpu_time_s": None,
         **{k: v for k, v in summarize(kept, n, scs, sys_, sps, skipped).items() if k != "trials"},
     }
     if out is not None:

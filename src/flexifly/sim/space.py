@@ -10,6 +10,7 @@ it alone holds the world the devices read.
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +24,7 @@ from flexifly.cameras.sim import SimCamera, SimScene
 from flexifly.drone.base import CameraView, PadPose
 from flexifly.drone.clock import SimClock
 from flexifly.drone.params import SENSOR_PARTS
+from flexifly.drone.sensors import UnitError
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import SlotContent, rack_slots
 from flexifly.drone.station.sim import SimStation
@@ -98,9 +100,15 @@ class CloseUps:
         return None
 
 
+#: the grid's stream in the kit's unit seed (the drone's modules use their module ids there)
+GRID_UNITS_STREAM = 0x6772_6964
+
+
 class GridSensors:
-    """Static sensors on the simulated world's fields, each reading with the noise of the drone modules' part for
-    the quantity (the sensor baseline is given the same parts)."""
+    """Static sensors on the simulated world's fields: each a unit of the same part as the drone's module for the
+    quantity, with that unit's fixed accuracy error (:class:`~flexifly.drone.sensors.UnitError`, the datasheet's
+    accuracy and drift) drawn from the world's ``unit_seed`` (the kit: the same units in every trial of a benchmark
+    run) and the grid position, and the part's repeatability as noise. Powered for long: no warm-up, no lag."""
 
     def __init__(self, world: World, quantity: Quantity, points_m: NDArray[np.float64], seed: int) -> None:
         self.world = world
@@ -109,10 +117,19 @@ class GridSensors:
         self.rng = np.random.default_rng(seed)
         part = next(p for parts in SENSOR_PARTS.values() for p in parts if p.quantity is quantity)
         self.noise = float(part.noise_sigma)
+        channel = zlib.crc32(part.part.encode())
+        self.units = [
+            UnitError.draw(
+                part.accuracy, np.random.default_rng([world.unit_seed, GRID_UNITS_STREAM, channel, k])
+            )
+            for k in range(len(points_m))
+        ]
 
     def read(self, t_s: float) -> NDArray[np.float64]:
+        """Each sensor's reading at ``t_s``: the true value, its unit's error, the part's noise."""
         v = self.world.sample(self.quantity, self.points_m, t_s)
-        return v + self.rng.normal(0.0, self.noise, len(v))
+        error = np.array([u.error(float(x), t_s / 3600.0) for u, x in zip(self.units, v, strict=True)])
+        return v + error + self.rng.normal(0.0, self.noise, len(v))
 
 
 class WorldChannel(SimChannel):
@@ -204,6 +221,7 @@ class SimSpace:
             coverage=coverage or None,
             renderer=closeups,
             seed=seed,
+            unit_seed=world.unit_seed,  # the kit's sensor units (one kit for a benchmark run's trials)
         )
         station = SimStation(pad, st.pad, slots, seed=seed + 17)
         scene = SimScene(world, seed=seed, clock=drone.clock.now_s, drone_source=lambda: _drone_pose(drone))

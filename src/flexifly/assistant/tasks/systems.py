@@ -41,7 +41,11 @@ class BySystem(Generic[S]):
 
 
 class SensorGrid:
-    """The preliminary study's baseline: 9 static sensors on a 3 x 3 grid, values interpolated by inverse distance."""
+    """The preliminary study's baseline: 9 static sensors on a 3 x 3 grid, values interpolated by inverse distance.
+
+    Each sensor is a unit of the same part as the drone's module for the quantity, with its own fixed accuracy
+    error and the part's repeatability as noise (the simulator's :class:`~flexifly.sim.space.GridSensors`).
+    """
 
     def __init__(self, ctx: HasSpace, q: Quantity, seed: int) -> None:
         b = ctx.space.plan.bounds
