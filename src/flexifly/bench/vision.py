@@ -21,6 +21,7 @@ from flexifly.accel import HAVE_NUMBA
 from flexifly.assistant.perception import Perception
 from flexifly.assistant.space import SimSpace
 from flexifly.errors import ConfigError
+from flexifly.vision.objectness import ObjectnessModel
 from flexifly.vision.regions import (
     ASPECT_MAX,
     ASPECT_MIN,
@@ -28,6 +29,7 @@ from flexifly.vision.regions import (
     INPUT_SIDE_PX,
     MIN_SIDE_PX,
     REGION_METHODS,
+    needs_features,
     propose_regions,
 )
 from flexifly.vision.segmentation import create_segmenter, mask_set, read_image
@@ -161,6 +163,12 @@ def score_crops(crops: list[Region], objects: list[GtObject]) -> tuple[np.ndarra
     return intact.any(0), (intact & big).any(0)
 
 
+#: Folds of the leave-images-out cross-validation of the learned method on the dev set (images by file-name order,
+#: image i in fold i % CV_FOLDS); each fold's model is fitted on the other folds plus coco-objectness-train.
+CV_FOLDS = 5
+ORACLE = "oracle (GT boxes)"
+
+
 def regions(
     seed: int = 0,
     quick: bool = False,
@@ -170,35 +178,66 @@ def regions(
     segmenter: str = "graph://",
     k: int = 5,
 ) -> dict[str, Any]:
-    """Score every region method on real photos (default: the coco-indoor-dev set); see the module docstring."""
+    """Score every region method on real photos (default: the coco-indoor-dev set); see the module docstring.
+
+    The learned method (``arck-learned``) is cross-validated on the dev set (:data:`CV_FOLDS` folds, each model
+    trained on the other folds plus coco-objectness-train, which needs scikit-learn); on other photos it uses the
+    shipped model. ``oracle (GT boxes)`` is ``arck-window`` fed the small-class objects' boxes as masks.
+    """
+    from flexifly.vision.arck import arck_window
+    from flexifly.vision.arck_learned import arck_learned_with
+    from flexifly.vision.objectness import default_model
+
     img_dir = Path(images) if images else DEV_SET / "images"
     ann = Path(annotations) if annotations else (DEV_SET / "instances.json" if not images else None)
     if ann is None:
         raise ConfigError("--images needs --annotations (a COCO instances JSON)")
     image_list, objects = load_coco(ann)
-    image_list = [im for im in image_list if objects[im["id"]]]
-    image_list.sort(key=lambda im: im["file_name"])
+    all_list = sorted(image_list, key=lambda im: im["file_name"])
     if quick:
-        image_list = image_list[:8]
+        all_list = all_list[:8]
+    cv = img_dir.resolve() == (DEV_SET / "images").resolve()
     seg = create_segmenter(segmenter)
-    methods = list(REGION_METHODS)
+    learned = segmenter.startswith("graph://")
+    masks_of: dict[int, MaskSet] = {}
+    seg_ms: dict[int, float] = {}
+    for im in all_list:
+        img = read_image(img_dir / im["file_name"])
+        t0 = time.perf_counter()
+        masks_of[im["id"]] = mask_set(seg, img, features=learned)
+        seg_ms[im["id"]] = (time.perf_counter() - t0) * 1000
+    models: dict[int, ObjectnessModel] = {}
+    train_s = 0.0
+    if learned and cv:
+        t0 = time.perf_counter()
+        models = _cv_models(all_list, masks_of, ann, seg, seed)
+        train_s = time.perf_counter() - t0
+    elif learned:
+        models = {im["id"]: default_model() for im in all_list}
+    image_list = [im for im in all_list if objects[im["id"]]]
+    fold = {im["id"]: i % CV_FOLDS for i, im in enumerate(all_list)}
+    methods = [m for m in REGION_METHODS if learned or not needs_features(m)] + [ORACLE]
     ks = (1, 2, 3, 4, 5, 6, 8, 10) if out else (k,)
     per: dict[str, dict[int, list[np.ndarray]]] = {m: {kk: [] for kk in ks} for m in methods}
     stats: dict[str, dict[str, list[float]]] = {m: {"crops": [], "aspect": [], "ms": []} for m in methods}
     rel_size: list[float] = []
-    seg_ms: list[float] = []
+    folds: list[int] = []
     for im in image_list:
-        img = read_image(img_dir / im["file_name"])
-        h, w = img.shape[:2]
-        t0 = time.perf_counter()
-        masks = mask_set(seg, img)
-        seg_ms.append((time.perf_counter() - t0) * 1000)
+        masks = masks_of[im["id"]]
+        w, h = masks.image_wh
         objs = objects[im["id"]]
+        folds.extend([fold[im["id"]]] * len(objs))
         rel_size.extend(float(np.sqrt((o.box[2] - o.box[0]) * (o.box[3] - o.box[1]) / (w * h))) for o in objs)
+        gt_masks = MaskSet.from_boxes(np.array([o.box for o in objs]), (w, h))
         for m in methods:
             for kk in ks:
                 t0 = time.perf_counter()
-                crops = propose_regions(masks, kk, m)
+                if m == ORACLE:
+                    crops = arck_window(gt_masks, kk)
+                elif needs_features(m):
+                    crops = arck_learned_with(masks, kk, models[im["id"]])
+                else:
+                    crops = propose_regions(masks, kk, m)
                 dt = (time.perf_counter() - t0) * 1000
                 intact, zoom = score_crops(crops, objs)
                 per[m][kk].append(np.stack([intact, zoom]))
@@ -207,6 +246,7 @@ def regions(
                     stats[m]["crops"].append(len(crops))
                     stats[m]["aspect"].extend(ASPECT_MIN <= c.aspect <= ASPECT_MAX for c in crops)
     n_obj = len(rel_size)
+    fold_arr = np.array(folds)
     doc: dict[str, Any] = {
         "images": len(image_list),
         "objects": n_obj,
@@ -214,22 +254,67 @@ def regions(
         "min_side_px": MIN_SIDE_PX,
         "k": k,
         "segmenter": segmenter,
-        "segment_ms_per_image": round(float(np.mean(seg_ms)), 2),
+        "segment_ms_per_image": round(float(np.mean([seg_ms[im["id"]] for im in image_list])), 2),
+        "segment_features": learned,
+        "learned": (
+            f"{CV_FOLDS}-fold leave-images-out cross-validation ({train_s:.0f} s of training)"
+            if cv and learned
+            else ("shipped model" if learned else "not run (needs graph:// masks)")
+        ),
         "methods": {},
         "data": f"{img_dir} (COCO 2017 images under Flickr licences; annotations CC BY 4.0; see its README)",
     }
     for m in methods:
         arr = np.concatenate(per[m][k], axis=1)
+        by_fold = [float(arr[1][fold_arr == f].mean()) for f in range(CV_FOLDS) if np.any(fold_arr == f)]
         doc["methods"][m] = {
             "zoom_recall": round(float(arr[1].mean()), 4),
             "intact_rate": round(float(arr[0].mean()), 4),
+            "zoom_recall_by_fold": [round(v, 4) for v in by_fold],
+            "fold_sd": round(float(np.std(by_fold)), 4),
             "mean_crops": round(float(np.mean(stats[m]["crops"])), 3),
+            "max_crops": int(np.max(stats[m]["crops"])),
             "aspect_ok_rate": round(float(np.mean(stats[m]["aspect"])), 4),
             "ms_per_image": round(float(np.mean(stats[m]["ms"])), 3),
         }
     if out:
         doc["plots"] = _plots(Path(out), per, ks, k, np.array(rel_size), img_dir)
     return doc
+
+
+def _cv_models(
+    images: list[dict[str, Any]], masks_of: dict[int, MaskSet], ann: Path, seg: Any, seed: int
+) -> dict[int, ObjectnessModel]:
+    """Per dev image, the objectness model of its fold: fitted on the other folds' segments and on every segment
+    of coco-objectness-train (beside the dev set), labelled as ``flexifly train objectness`` does."""
+    from flexifly.vision.objectness_train import fit, image_examples, positive, read_coco
+
+    extra_dir = DEV_SET.parent / "coco-objectness-train"
+    if not extra_dir.is_dir():
+        raise ConfigError(f"cross-validating arck-learned needs {extra_dir} (the training photos)")
+    extra = read_coco(extra_dir / "images", extra_dir / "instances.json")
+    xs, ys = [], []
+    for im in extra.images:
+        x, y = image_examples(seg, extra.folder, im, extra.boxes[int(im["id"])])
+        xs.append(x)
+        ys.append(y)
+    dev = read_coco(DEV_SET / "images", ann)
+    by_fold: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(CV_FOLDS)]
+    for i, im in enumerate(images):
+        ms = masks_of[im["id"]]
+        gt = dev.boxes.get(int(im["id"]), np.zeros((0, 4)))
+        assert ms.features is not None
+        by_fold[i % CV_FOLDS].append((ms.features, positive(ms.boxes, gt)))
+    models: dict[int, ObjectnessModel] = {}
+    for f in range(CV_FOLDS):
+        rows = [r for g in range(CV_FOLDS) if g != f for r in by_fold[g]]
+        x = np.concatenate(xs + [r[0] for r in rows])
+        y = np.concatenate(ys + [r[1] for r in rows])
+        model = fit(x, y, seed)
+        for i, im in enumerate(images):
+            if i % CV_FOLDS == f:
+                models[im["id"]] = model
+    return models
 
 
 def _plots(

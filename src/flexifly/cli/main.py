@@ -15,6 +15,7 @@ from flexifly.cli import plan as plan_cli
 from flexifly.cli import regions as regions_cli
 from flexifly.cli import scenario as scenario_cli
 from flexifly.cli import serve as serve_cli
+from flexifly.cli import train as train_cli
 from flexifly.errors import FlexiFlyError
 
 app = typer.Typer(
@@ -53,6 +54,7 @@ app.command("plan")(plan_cli.plan)
 app.command("regions")(regions_cli.regions)
 app.command("serve")(serve_cli.serve)
 app.command("token")(serve_cli.token)
+app.add_typer(train_cli.app, name="train")
 
 
 def main() -> None:

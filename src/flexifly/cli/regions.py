@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 
 from flexifly.cli.output import emit, log
-from flexifly.vision.regions import DEFAULT_METHOD, REGION_METHODS, propose_regions
+from flexifly.vision.regions import DEFAULT_METHOD, REGION_METHODS, needs_features, propose_regions
 from flexifly.vision.segmentation import DEFAULT_SEGMENTER, create_segmenter, mask_set, read_image
 
 
@@ -24,7 +24,7 @@ def regions(
     img = read_image(image)
     h, w = img.shape[:2]
     t0 = time.perf_counter()
-    masks = mask_set(create_segmenter(segmenter), img)
+    masks = mask_set(create_segmenter(segmenter), img, features=needs_features(method))
     t1 = time.perf_counter()
     crops = propose_regions(masks, k, method)
     t2 = time.perf_counter()

@@ -321,10 +321,18 @@ def arck_window(masks: MaskSet, k: int = 5) -> list[Region]:
     ``graph://`` default) a cluttered area votes with many masks, so small crops go where many small things are.
     The gains are updated incrementally: after a pick only the masks it improved are re-scored.
     """
+    return greedy_windows(masks, k, None, "arck-window")
+
+
+def greedy_windows(masks: MaskSet, k: int, weight: np.ndarray | None, method: str) -> list[Region]:
+    """The greedy of :func:`arck_window`, each mask's credits scaled by ``weight`` (N,) >= 0 when given (the
+    learned method's object evidence; ``None`` = every mask 1). Masks of zero weight earn nothing."""
     check_k(k)
     rel = relevant_index(masks, WINDOW_OBJECT_FRACTION)
     grid = window_grid(masks.image_wh)
     credit = _window_credit(grid, masks.boxes[rel].astype(np.float32))  # (N, M)
+    if weight is not None:
+        credit *= np.asarray(weight, dtype=np.float32)[rel, None]
     best = np.zeros(len(rel), dtype=np.float32)
     gain = credit.sum(0)  # improvement of each window over `best`
     chosen: list[int] = []
@@ -344,8 +352,4 @@ def arck_window(masks: MaskSet, k: int = 5) -> list[Region]:
             gain -= sub.sum(0) - old.sum()
             best[changed] = new[:, 0]
     boxes = grid.boxes
-    return [_window_region(boxes[j], masks, rel[credit[:, j] > 0]) for j in chosen]
-
-
-def _window_region(box: np.ndarray, masks: MaskSet, members: np.ndarray) -> Region:
-    return to_region(box, masks.image_wh, members, "arck-window")
+    return [to_region(boxes[j], masks.image_wh, rel[credit[:, j] > 0], method) for j in chosen]

@@ -20,7 +20,7 @@ import numpy as np
 
 from flexifly.models.types import Detections, VlmAnswer
 from flexifly.models.vision import Detector, LabelLayer, VisionLanguageModel, question_for
-from flexifly.vision.regions import DEFAULT_METHOD, propose_regions
+from flexifly.vision.regions import DEFAULT_METHOD, needs_features, propose_regions
 from flexifly.vision.segmentation import Segmenter, check_image, mask_set
 from flexifly.vision.types import Region
 
@@ -112,7 +112,7 @@ def ground(
     img = check_image(image)
     t0 = time.perf_counter()
     if regions is None:  # compute once, query many: callers asking several targets pass the regions back in
-        masks = mask_set(segmenter, img)
+        masks = mask_set(segmenter, img, features=needs_features(method))
         n_masks = len(masks)
         t1 = time.perf_counter()
         regions = propose_regions(masks, k, method)

@@ -30,7 +30,10 @@ REGION_METHODS: dict[str, str] = {
     "arck-zoom": "flexifly.vision.arck:arck_zoom",
     "arck-cover": "flexifly.vision.arck:arck_cover",
     "arck-window": "flexifly.vision.arck:arck_window",
+    "arck-learned": "flexifly.vision.arck_learned:arck_learned",
 }
+#: Methods that read the masks' object-evidence features (``mask_set(..., features=True)``, ``graph://`` only).
+FEATURE_METHODS = frozenset({"arck-learned"})
 
 ProposeFn = Callable[[MaskSet, int], list[Region]]
 
@@ -56,6 +59,11 @@ def propose_regions(masks: MaskSet, k: int = 5, method: str = DEFAULT_METHOD) ->
         return [Region(box=(0, 0, w, h), members=(), method=method)]
     regions = get_region_method(method)(masks, k)
     return regions[:k]
+
+
+def needs_features(method: str) -> bool:
+    """Whether ``method`` needs the masks' object-evidence features (see :data:`FEATURE_METHODS`)."""
+    return method in FEATURE_METHODS
 
 
 def check_k(k: int) -> None:

@@ -20,6 +20,7 @@ levels cost about a quarter of the full-size one (about 25 ms vs 110 ms at 640 p
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -27,7 +28,7 @@ from flexifly.accel import HAVE_NUMBA
 from flexifly.errors import ConfigError
 from flexifly.registry import Address
 from flexifly.vision.felzenszwalb import IMPLEMENTATIONS, NUMBA_MISSING, segment_labels
-from flexifly.vision.segmentation import check_image, labels_to_mask_set, labels_to_masks
+from flexifly.vision.segmentation import check_image, label_stats, labels_to_masks
 from flexifly.vision.types import Mask, MaskSet
 
 #: Default extra levels on the half-size copy: (k, min_size px at half resolution).
@@ -59,6 +60,8 @@ class GraphSegmenter:
     max_side: int = 640
     half: tuple[tuple[float, int], ...] = DEFAULT_HALF_LEVELS
     impl: str = "auto"
+    #: ``mask_set(image, features=True)`` computes the learned region method's features
+    gives_features: ClassVar[bool] = True
 
     @classmethod
     def from_address(cls, address: Address) -> GraphSegmenter:
@@ -88,22 +91,37 @@ class GraphSegmenter:
         """Masks of every level, in the source frame (they overlap across levels)."""
         img = check_image(image)
         w = img.shape[1]
-        return [m for lab in self._labels(img) for m in labels_to_masks(lab, scale=w / lab.shape[1])]
+        return [m for _, lab in self._levels(img) for m in labels_to_masks(lab, scale=w / lab.shape[1])]
 
-    def mask_set(self, image: np.ndarray) -> MaskSet:
-        """:meth:`segment` as a :class:`MaskSet` (the same arrays, in the same order), without each mask's pixels."""
+    def mask_set(self, image: np.ndarray, features: bool = False) -> MaskSet:
+        """:meth:`segment` as a :class:`MaskSet` (the same arrays, in the same order), without each mask's pixels.
+
+        ``features=True`` also computes each mask's object-evidence features (:mod:`flexifly.vision.objectness`,
+        ~15-25 ms per 640 px photo) for the learned region method.
+        """
+        from flexifly.vision.objectness import cross_level_features, level_features
+
         img = check_image(image)
         wh = (img.shape[1], img.shape[0])
-        sets = [labels_to_mask_set(lab, wh, scale=wh[0] / lab.shape[1]) for lab in self._labels(img)]
-        return MaskSet(
-            boxes=np.concatenate([m.boxes for m in sets]),
-            centroids=np.concatenate([m.centroids for m in sets]),
-            areas=np.concatenate([m.areas for m in sets]),
-            image_wh=wh,
-        )
+        boxes, cents, areas, feats, level = [], [], [], [], []
+        for i, (level_img, lab) in enumerate(self._levels(img)):
+            ids, box, src, area, cent = label_stats(lab, wh[0] / lab.shape[1], 1)
+            boxes.append(src.astype(np.float64))
+            cents.append(cent)
+            areas.append(area.astype(np.float64))
+            level.append(np.full(len(ids), i))
+            if features:
+                feats.append(level_features(level_img, lab, ids, box, i))
+        b, c = np.concatenate(boxes), np.concatenate(cents)
+        f = None
+        if features:
+            f = np.concatenate(
+                [np.concatenate(feats), cross_level_features(b, c, np.concatenate(level), wh)], axis=1
+            )
+        return MaskSet(boxes=b, centroids=c, areas=np.concatenate(areas), image_wh=wh, features=f)
 
-    def _labels(self, img: np.ndarray) -> list[np.ndarray]:
-        """The label image of each level of a checked image (working resolution, then the half levels)."""
+    def _levels(self, img: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """(image, label image) of each level of a checked image (working resolution, then the half levels)."""
         import cv2
 
         h, w = img.shape[:2]
@@ -111,10 +129,10 @@ class GraphSegmenter:
             s = max(h, w) / self.max_side
             img = cv2.resize(img, (round(w / s), round(h / s)), interpolation=cv2.INTER_AREA)
         img = np.ascontiguousarray(img)
-        levels = [segment_labels(img, self.sigma, self.k, self.min_size, self.impl)]
+        levels = [(img, segment_labels(img, self.sigma, self.k, self.min_size, self.impl))]
         if self.half and min(img.shape[:2]) >= 8:
             small = cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2), interpolation=cv2.INTER_AREA)
-            levels += [segment_labels(small, self.sigma, k, mn, self.impl) for k, mn in self.half]
+            levels += [(small, segment_labels(small, self.sigma, k, mn, self.impl)) for k, mn in self.half]
         return levels
 
 

@@ -99,17 +99,28 @@ def read_image(path: str | Path) -> np.ndarray:
     return check_image(np.ascontiguousarray(img[:, :, ::-1]))
 
 
-def mask_set(segmenter: Segmenter, image: np.ndarray) -> MaskSet:
+def mask_set(segmenter: Segmenter, image: np.ndarray, features: bool = False) -> MaskSet:
     """The :class:`MaskSet` of ``segmenter``'s masks of ``image``: from its own ``mask_set`` when it has one (the
-    same arrays without building each mask's pixels), else gathered from :meth:`Segmenter.segment`."""
+    same arrays without building each mask's pixels), else gathered from :meth:`Segmenter.segment`.
+
+    ``features=True`` asks for the object-evidence features of the learned region method; only ``graph://``
+    computes them (other segmenters raise :class:`ConfigError`: their masks overlap freely, see docs/vision.md).
+    """
     fast = getattr(segmenter, "mask_set", None)
+    if features:
+        if fast is None or not getattr(segmenter, "gives_features", False):
+            raise ConfigError(
+                f"{type(segmenter).__name__} gives no object-evidence features; the learned region method needs "
+                "graph:// masks (docs/vision.md)"
+            )
+        return fast(image, features=True)
     if fast is not None:
         return fast(image)
     h, w = image.shape[:2]
     return MaskSet.from_masks(segmenter.segment(image), (w, h))
 
 
-def _label_stats(
+def label_stats(
     labels: np.ndarray, scale: float, min_area_px: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per segment kept (area >= ``min_area_px`` in source pixels), in label order: its label, box at label
@@ -154,7 +165,7 @@ def labels_to_mask_set(
 ) -> MaskSet:
     """:func:`labels_to_masks` gathered into a :class:`MaskSet` (the same boxes, centroids and areas) without
     building each mask's pixels: what region proposal needs."""
-    _, _, src, area, cent = _label_stats(labels, scale, min_area_px)
+    _, _, src, area, cent = label_stats(labels, scale, min_area_px)
     return MaskSet(
         boxes=src.astype(np.float64),
         centroids=cent,
@@ -172,7 +183,7 @@ def labels_to_masks(labels: np.ndarray, scale: float = 1.0, min_area_px: int = 1
     """
     import cv2
 
-    ids, box, src, area, cent = _label_stats(labels, scale, min_area_px)
+    ids, box, src, area, cent = label_stats(labels, scale, min_area_px)
     masks: list[Mask] = []
     for lab, (bx0, by0, bx1, by1), sbox, a, c in zip(
         ids.tolist(), box.tolist(), src.tolist(), area.tolist(), cent.tolist(), strict=True

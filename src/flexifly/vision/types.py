@@ -62,13 +62,16 @@ class MaskSet:
     """Struct-of-arrays view of N masks: what region proposal clusters on (never the pixels).
 
     ``boxes`` (N, 4) float px ``x0, y0, x1, y1``; ``centroids`` (N, 2) px ``x, y``; ``areas`` (N,) px;
-    ``image_wh`` the source image's ``(width, height)`` in px.
+    ``image_wh`` the source image's ``(width, height)`` in px. ``features`` (N, F) float32, optional: per-mask
+    object-evidence features (:mod:`flexifly.vision.objectness`) for the learned region method; ``None`` when the
+    segmenter was not asked for them.
     """
 
     boxes: np.ndarray
     centroids: np.ndarray
     areas: np.ndarray
     image_wh: tuple[int, int]
+    features: np.ndarray | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         w, h = self.image_wh
@@ -84,6 +87,8 @@ class MaskSet:
             np.any(self.boxes[:, 2] <= self.boxes[:, 0]) or np.any(self.boxes[:, 3] <= self.boxes[:, 1])
         ):
             raise ConfigError("degenerate mask box (x1 <= x0 or y1 <= y0)")
+        if self.features is not None and (self.features.ndim != 2 or len(self.features) != n):
+            raise ConfigError(f"mask features {self.features.shape} do not match {n} masks")
 
     def __len__(self) -> int:
         return len(self.boxes)
@@ -107,7 +112,8 @@ class MaskSet:
 
     def subset(self, index: np.ndarray) -> MaskSet:
         """The masks selected by ``index`` (bool mask or integer indices)."""
-        return MaskSet(self.boxes[index], self.centroids[index], self.areas[index], self.image_wh)
+        feats = None if self.features is None else self.features[index]
+        return MaskSet(self.boxes[index], self.centroids[index], self.areas[index], self.image_wh, feats)
 
 
 @dataclass(frozen=True)
