@@ -18,7 +18,7 @@ from flexifly.models.sim_perception import PARAMS, create_vlm
 from flexifly.models.types import VlmAnswer
 from flexifly.models.vision import GENERAL_PROMPT, LabelLayer, question_for
 from flexifly.registry import Address
-from flexifly.vision.regions import REGION_METHODS
+from flexifly.vision.regions import REGION_METHODS, needs_features
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +37,7 @@ def test_shape_and_denominators(run: tuple[dict, Path]) -> None:
     n = doc["objects"]
     assert 0 < n <= doc["objects_placed"]
     assert sum(doc["classes"].values()) == n
-    assert set(doc["recall_vs_k"]) == set(REGION_METHODS)
+    assert set(doc["recall_vs_k"]) == {m for m in REGION_METHODS if not needs_features(m)}
     for per_k in doc["recall_vs_k"].values():
         assert list(per_k) == [str(k) for k in seg.KS]
         assert all(_is_fraction(r, n) for r in per_k.values())
@@ -87,7 +87,9 @@ def test_one_mosaic_is_deterministic() -> None:
     assert a.objects == b.objects and a.vlm_calls == b.vlm_calls
     assert a.task == "find_key" and a.objects
     assert any(o.cls == "keys" for o in a.objects)  # the target is among the measured objects
-    assert all(len(o.specific[m]) == len(seg.KS) for o in a.objects for m in REGION_METHODS)
+    assert all(
+        len(o.specific[m]) == len(seg.KS) for o in a.objects for m in REGION_METHODS if not needs_features(m)
+    )
 
 
 def test_bad_counts() -> None:

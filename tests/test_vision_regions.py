@@ -7,16 +7,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flexifly.bench.vision import arck_speed, score_crops, synthetic_masks
+from flexifly.bench.vision import ORACLE, arck_speed, score_crops, synthetic_masks
 from flexifly.bench.vision import regions as regions_bench
 from flexifly.errors import ConfigError
 from flexifly.vision.arck import arck_seed, relevant_index
 from flexifly.vision.clustering import kmeans_labels, ward_tree
+from flexifly.vision.objectness import FEATURE_NAMES
 from flexifly.vision.regions import (
     ASPECT_MAX,
     ASPECT_MIN,
     REGION_METHODS,
     get_region_method,
+    needs_features,
     pad_to_aspect,
     propose_regions,
 )
@@ -47,6 +49,11 @@ def test_degenerate_boxes_rejected() -> None:
 @pytest.mark.parametrize("method", sorted(REGION_METHODS))
 def test_every_method_respects_budget_and_image(method: str) -> None:
     ms = _masks()
+    if needs_features(method):  # any finite features: the shipped scorer must still keep the budget
+        rng = np.random.default_rng(0)
+        ms = MaskSet(
+            ms.boxes, ms.centroids, ms.areas, ms.image_wh, rng.normal(size=(len(ms), len(FEATURE_NAMES)))
+        )
     for k in (1, 3, 5, 8):
         crops = propose_regions(ms, k, method)
         assert 1 <= len(crops) <= k
@@ -182,7 +189,8 @@ def test_regions_bench_quick_on_dev_set(tmp_path) -> None:  # type: ignore[no-un
     doc = regions_bench(seed=0, quick=True, out=None)
     assert doc["images"] == 8 and doc["objects"] > 0
     assert doc["input_side_px"] == 336 and doc["min_side_px"] == 32
-    assert set(doc["methods"]) == set(REGION_METHODS)
+    assert set(doc["methods"]) == set(REGION_METHODS) | {ORACLE}
+    assert doc["methods"]["arck-learned"]["max_crops"] <= 5
     assert doc["methods"]["whole"]["intact_rate"] == 1.0
     for m in doc["methods"].values():
         assert 0 <= m["zoom_recall"] <= m["intact_rate"] <= 1 and m["mean_crops"] <= 5

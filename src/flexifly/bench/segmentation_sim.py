@@ -101,7 +101,7 @@ def measure_mosaic(
     from flexifly.assistant.perception import Perception
     from flexifly.assistant.space import SimSpace
     from flexifly.models.vision import GENERAL_PROMPT, question_for
-    from flexifly.vision.regions import REGION_METHODS, propose_regions
+    from flexifly.vision.regions import REGION_METHODS, needs_features, propose_regions
     from flexifly.vision.segmentation import mask_set
     from flexifly.world.generator import make_trial
     from flexifly.world.scenario import load_scenario
@@ -124,7 +124,9 @@ def measure_mosaic(
     masks = own if own is not None else mask_set(perc.segmenter, img)  # (reused: the trial's own masks)
     t2 = time.perf_counter()
     crops: dict[str, list[list[tuple[int, int, int, int]]]] = {
-        m: [[r.box for r in propose_regions(masks, k, m)] for k in KS] for m in REGION_METHODS
+        m: [[r.box for r in propose_regions(masks, k, m)] for k in KS]
+        for m in REGION_METHODS
+        if not needs_features(m)
     }
     t3 = time.perf_counter()
 

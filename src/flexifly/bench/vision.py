@@ -21,7 +21,7 @@ from flexifly.accel import HAVE_NUMBA
 from flexifly.assistant.perception import Perception
 from flexifly.assistant.space import SimSpace
 from flexifly.errors import ConfigError
-from flexifly.vision.objectness import ObjectnessModel
+from flexifly.vision.objectness import FEATURE_NAMES, ObjectnessModel
 from flexifly.vision.regions import (
     ASPECT_MAX,
     ASPECT_MIN,
@@ -101,8 +101,13 @@ def arck_speed(seed: int = 0, quick: bool = False, out: Path | None = None) -> d
         result["masks"][str(n)] = round(
             _time_ms(lambda ms=ms: propose_regions(ms, k, DEFAULT_METHOD), repeats), 3
         )
+        # the learned method's time includes scoring its features (random ones here: the trees walk as deep)
+        ms_f = MaskSet(
+            ms.boxes, ms.centroids, ms.areas, ms.image_wh, rng.normal(size=(n, len(FEATURE_NAMES)))
+        )
         for name in REGION_METHODS:
-            t = _time_ms(lambda ms=ms, name=name: propose_regions(ms, k, name), repeats)
+            src = ms_f if needs_features(name) else ms
+            t = _time_ms(lambda ms=src, name=name: propose_regions(ms, k, name), repeats)
             result["methods"].setdefault(name, {})[str(n)] = round(t, 3)
         pts = ms.centroids
         km = _time_ms(lambda pts=pts: KMeans(n_clusters=k, n_init=1, random_state=seed).fit(pts), repeats)
@@ -194,8 +199,8 @@ def regions(
         raise ConfigError("--images needs --annotations (a COCO instances JSON)")
     image_list, objects = load_coco(ann)
     all_list = sorted(image_list, key=lambda im: im["file_name"])
-    if quick:
-        all_list = all_list[:8]
+    if quick:  # the first 8 photos with small-class objects (no cross-validation: the shipped model)
+        all_list = [im for im in all_list if objects[im["id"]]][:8]
     cv = img_dir.resolve() == (DEV_SET / "images").resolve()
     seg = create_segmenter(segmenter)
     learned = segmenter.startswith("graph://")
@@ -208,7 +213,7 @@ def regions(
         seg_ms[im["id"]] = (time.perf_counter() - t0) * 1000
     models: dict[int, ObjectnessModel] = {}
     train_s = 0.0
-    if learned and cv:
+    if learned and cv and not quick:
         t0 = time.perf_counter()
         models = _cv_models(all_list, masks_of, ann, seg, seed)
         train_s = time.perf_counter() - t0
@@ -258,8 +263,12 @@ def regions(
         "segment_features": learned,
         "learned": (
             f"{CV_FOLDS}-fold leave-images-out cross-validation ({train_s:.0f} s of training)"
-            if cv and learned
-            else ("shipped model" if learned else "not run (needs graph:// masks)")
+            if cv and learned and not quick
+            else (
+                ("shipped model (trained on these photos: not a held-out number)" if cv else "shipped model")
+                if learned
+                else "not run (needs graph:// masks)"
+            )
         ),
         "methods": {},
         "data": f"{img_dir} (COCO 2017 images under Flickr licences; annotations CC BY 4.0; see its README)",

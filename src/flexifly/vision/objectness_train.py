@@ -104,9 +104,7 @@ def fit(
     try:
         from sklearn.ensemble import HistGradientBoostingClassifier
     except ImportError as exc:
-        raise MissingExtraError(
-            "training the objectness model needs scikit-learn: pip install 'flexifly[bench]'"
-        ) from exc
+        raise MissingExtraError("training the objectness model", "bench", "scikit-learn") from exc
     if x.ndim != 2 or x.shape[1] != len(FEATURE_NAMES) or len(x) != len(y):
         raise ConfigError(f"training features must be (N, {len(FEATURE_NAMES)}) with N labels, got {x.shape}")
     if y.all() or not y.any():
