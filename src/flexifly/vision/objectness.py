@@ -232,13 +232,20 @@ class ObjectnessModel:
         x = np.asarray(features, dtype=np.float32)
         if x.ndim != 2 or x.shape[1] != len(FEATURE_NAMES):
             raise ConfigError(f"objectness features must be (N, {len(FEATURE_NAMES)}), got {x.shape}")
-        node = np.broadcast_to(self.roots[None, :], (len(x), len(self.roots))).copy()  # (N, T)
-        rows = np.arange(len(x))[:, None]
-        for _ in range(self.depth):
-            f = self.feature[node]
-            go_left = x[rows, f] <= self.threshold[node]
-            nxt = np.where(go_left, self.left[node], self.right[node])
-            node = np.where(self.is_leaf[node], node, nxt)
+        n, t = len(x), len(self.roots)
+        node = np.tile(self.roots, n)  # (N * T,) one walker per (sample, tree), sample-major
+        where = np.repeat(np.arange(n) * x.shape[1], t)  # offset of each walker's sample in x.ravel()
+        flat = x.ravel()
+        active = np.flatnonzero(~self.is_leaf[node])
+        for _ in range(self.depth):  # each step moves only the walkers not yet at a leaf
+            if not len(active):
+                break
+            cur = node[active]
+            go_left = flat[where[active] + self.feature[cur]] <= self.threshold[cur]
+            nxt = np.where(go_left, self.left[cur], self.right[cur])
+            node[active] = nxt
+            active = active[~self.is_leaf[nxt]]
+        node = node.reshape(n, t)
         raw = self.baseline + self.value[node].sum(1, dtype=np.float64)
         return (1.0 / (1.0 + np.exp(-raw))).astype(np.float32)
 
