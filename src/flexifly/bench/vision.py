@@ -343,12 +343,13 @@ def _plots(
     credit = "Photos: COCO 2017 (Flickr, CC licences), annotations CC BY 4.0"
     fig, ax = plt.subplots(figsize=(6, 4))
     for m, by_k in per.items():
-        ax.plot(ks, [np.concatenate(by_k[kk], axis=1)[1].mean() for kk in ks], marker="o", label=m)
+        ax.plot(ks, [np.concatenate(by_k[kk], axis=1)[1].mean() for kk in ks], label=m, **_style(m))
     ax.set_xlabel("k (crops)")
     ax.set_ylabel("zoom recall")
     ax.set_ylim(0, 1)
     ax.legend(fontsize=7)
     ax.set_title("Zoom recall vs number of crops", fontsize=9)
+    fig.subplots_adjust(bottom=0.2)
     fig.text(0.01, 0.01, credit, fontsize=6)
     p1 = out / "regions_recall_vs_k.png"
     fig.savefig(p1, dpi=120)
@@ -362,14 +363,15 @@ def _plots(
         ax.plot(
             centres,
             [z[bins == b].mean() if np.any(bins == b) else np.nan for b in range(5)],
-            marker="o",
             label=m,
+            **_style(m),
         )
     ax.set_xscale("log")
     ax.set_xlabel("object size relative to the image (sqrt of area fraction)")
     ax.set_ylabel(f"zoom recall at k = {k}")
     ax.set_ylim(0, 1)
     ax.legend(fontsize=7)
+    fig.subplots_adjust(bottom=0.2)
     fig.text(0.01, 0.01, credit, fontsize=6)
     p2 = out / "regions_recall_vs_size.png"
     fig.savefig(p2, dpi=120)
@@ -378,6 +380,16 @@ def _plots(
         f"{credit}. Per-image licence and source URL: {img_dir.parent}/instances.json\n"
     )
     return [str(p1), str(p2)]
+
+
+def _style(method: str) -> dict[str, Any]:
+    """Line style per method: the oracle black dashed, the learned method dashed over its unweighted twin, the
+    rest solid with markers (11 methods are more than matplotlib's 10 default colours)."""
+    if method == ORACLE:
+        return {"color": "black", "linestyle": "--", "marker": "x"}
+    if needs_features(method):
+        return {"color": "tab:red", "linestyle": "--", "marker": "s", "markersize": 4}
+    return {"marker": "o"}
 
 
 def segment_speed(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str, Any]:
