@@ -388,7 +388,7 @@ def _style(method: str) -> dict[str, Any]:
     if method == ORACLE:
         return {"color": "black", "linestyle": "--", "marker": "x"}
     if needs_features(method):
-        return {"color": "tab:red", "linestyle": "--", "marker": "s", "markersize": 4}
+        return {"color": "tab:cyan", "linestyle": "--", "marker": "s", "markersize": 4}
     return {"marker": "o"}
 
 
