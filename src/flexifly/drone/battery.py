@@ -14,6 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from flexifly.accel import HAVE_NUMBA, njit
 from flexifly.drone.params import DEFAULT_PARAMS, BatteryParams
 from flexifly.errors import ConfigError
 
@@ -63,11 +64,14 @@ def simulate_constant_power(
 
     :func:`_ocv_v` and :func:`_current_a` written out in the loop (the same operations in the same order: the same
     numbers), as the capacity calibration runs this loop some hundred thousand steps at start-up."""
-    charge_ah = capacity_ah
-    t = 0.0
     cells, r = params.cells, params.internal_resistance_ohm
     cutoff = cells * params.cutoff_cell_v
     xs, ys = params.ocv_soc, params.ocv_cell_v
+    if HAVE_NUMBA:  # the same loop compiled (the bisection at start-up runs it some 100 000 steps)
+        args = (float(cells), float(r), float(cutoff), np.array(xs, np.float64), np.array(ys, np.float64))
+        return float(_constant_power_kernel(*args, capacity_ah, power_w, dt_s, until_s))
+    charge_ah = capacity_ah
+    t = 0.0
     x_first, x_last, y_first, y_last = xs[0], xs[-1], ys[0], ys[-1]
     four_rp = 4.0 * r * power_w
     two_r = 2.0 * r
@@ -79,6 +83,48 @@ def simulate_constant_power(
             ocv = cells * y_last
         else:
             j = bisect_right(xs, soc) - 1
+            slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+            ocv = cells * (slope * (soc - xs[j]) + ys[j])
+        disc = ocv * ocv - four_rp
+        if disc < 0.0:
+            return t
+        current = (ocv - math.sqrt(disc)) / two_r
+        if ocv - current * r <= cutoff:
+            return t
+        charge_ah -= current * dt_s / 3600.0
+        t += dt_s
+    return t
+
+
+@njit
+def _constant_power_kernel(
+    cells: float,
+    r: float,
+    cutoff: float,
+    xs: np.ndarray,
+    ys: np.ndarray,
+    capacity_ah: float,
+    power_w: float,
+    dt_s: float,
+    until_s: float,
+) -> float:  # pragma: no cover - compiled
+    """:func:`simulate_constant_power`'s loop, the same float operations in the same order (the same numbers); the
+    OCV segment found by a linear scan, which gives bisect_right's index."""
+    n = xs.shape[0]
+    charge_ah = capacity_ah
+    t = 0.0
+    four_rp = 4.0 * r * power_w
+    two_r = 2.0 * r
+    while t < until_s:
+        soc = charge_ah / capacity_ah
+        if soc <= xs[0]:
+            ocv = cells * ys[0]
+        elif soc >= xs[n - 1]:
+            ocv = cells * ys[n - 1]
+        else:
+            j = 0
+            while j + 1 < n and xs[j + 1] <= soc:
+                j += 1
             slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
             ocv = cells * (slope * (soc - xs[j]) + ys[j])
         disc = ocv * ocv - four_rp

@@ -125,8 +125,6 @@ def label_stats(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per segment kept (area >= ``min_area_px`` in source pixels), in label order: its label, box at label
     resolution (N, 4) int, box in the source frame (N, 4) int, area (source px) and centroid (N, 2) px."""
-    from scipy.ndimage import find_objects
-
     h, w = labels.shape
     flat = labels.ravel().astype(np.int64)
     n = int(flat.max()) + 1 if flat.size else 0
@@ -136,12 +134,9 @@ def label_stats(
     sy = np.bincount(flat, weights=np.repeat(np.arange(h, dtype=np.float64), w), minlength=n)
     ids = np.flatnonzero(counts)
     area = (counts[ids] * scale * scale).astype(np.int64)  # truncated, as int() of the float
-    ids, area = ids[area >= min_area_px], area[area >= min_area_px]
-    slices = find_objects(flat.reshape(h, w) + 1, n)  # bounding slices of label i at index i
-    box = np.array(
-        [(sl[1].start, sl[0].start, sl[1].stop, sl[0].stop) for sl in (slices[i] for i in ids.tolist())],
-        dtype=np.int64,
-    ).reshape(-1, 4)
+    keep = area >= min_area_px
+    box = _label_boxes(flat, w, counts, ids)[keep]
+    ids, area = ids[keep], area[keep]
     if scale != 1.0:
         x0, y0 = (box[:, 0] * scale).astype(np.int64), (box[:, 1] * scale).astype(np.int64)
         src = np.stack(
@@ -158,6 +153,27 @@ def label_stats(
     c = counts[ids]
     cent = np.stack([(sx[ids] / c + 0.5) * scale - 0.5, (sy[ids] / c + 0.5) * scale - 0.5], axis=1)
     return ids, box, src, area, cent
+
+
+def _label_boxes(flat: np.ndarray, w: int, counts: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """Bounding box (x0, y0, x1, y1) px, stop exclusive, of each label in ``ids`` (those present, ascending) in the
+    row-major labels ``flat`` of width ``w``: per-label minima and maxima of the pixels' columns and rows, which is
+    what scipy.ndimage.find_objects gives, without importing scipy.ndimage (a quarter of a second) for it."""
+    if ids.size == 0:
+        return np.zeros((0, 4), np.int64)
+    order = np.argsort(flat, kind="stable")  # pixels grouped by label, each label's in row-major order
+    starts = (np.cumsum(counts) - counts)[ids]
+    col = order % w
+    row = order // w
+    return np.stack(
+        [
+            np.minimum.reduceat(col, starts),
+            row[starts],  # the first pixel of a label in row-major order is on its top row
+            np.maximum.reduceat(col, starts) + 1,
+            row[starts + counts[ids] - 1] + 1,  # and the last on its bottom row
+        ],
+        axis=1,
+    ).astype(np.int64)
 
 
 def labels_to_mask_set(
