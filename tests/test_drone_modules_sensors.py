@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
+from flexifly.drone import battery
 from flexifly.drone.battery import Battery, calibrated_capacity_ah
 from flexifly.drone.modules import CATALOGUE, DRONE_ONLY, get_module, module_by_id, module_for_quantity
 from flexifly.drone.params import DEFAULT_PARAMS, SENSOR_PARTS
@@ -125,3 +128,27 @@ def test_light_range_and_resolution() -> None:
     assert rs[-1].value == 65535.0
     rs = _step_response("BH1750", 0, 100.0, 123.4, 2.0)
     assert all(float(r.value).is_integer() for r in rs)
+
+
+@pytest.mark.parametrize(
+    ("capacity_ah", "power_w", "dt_s", "until_s"),
+    [
+        (0.884, 195.4, 0.05, math.inf),
+        (0.884, 50.0, 0.05, math.inf),
+        (0.3, 195.4, 0.1, math.inf),
+        (0.884, 195.4, 0.05, 100.0),
+        (0.884, 900.0, 0.05, math.inf),
+        (2.5, 120.0, 0.2, 500.0),
+    ],
+)
+def test_constant_power_kernel_gives_the_python_loops_numbers(
+    monkeypatch: pytest.MonkeyPatch, capacity_ah: float, power_w: float, dt_s: float, until_s: float
+) -> None:
+    """The compiled loop (numba) and the Python loop give bit-identical seconds, so results do not depend on
+    whether numba is installed."""
+    if not battery.HAVE_NUMBA:
+        pytest.skip("numba kernels are turned off (FLEXIFLY_NUMBA=0)")
+    p = DEFAULT_PARAMS.battery
+    compiled = battery.simulate_constant_power(p, capacity_ah, power_w, dt_s, until_s)
+    monkeypatch.setattr(battery, "HAVE_NUMBA", False)
+    assert compiled == battery.simulate_constant_power(p, capacity_ah, power_w, dt_s, until_s)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from flexifly.errors import ConfigError, UnknownBackendError
-from flexifly.vision.segmentation import create_segmenter, labels_to_masks, read_image
+from flexifly.vision.segmentation import create_segmenter, label_stats, labels_to_masks, read_image
 
 
 def _image() -> np.ndarray:
@@ -203,3 +203,25 @@ def test_segment_speed_bench_compares_in_one_run() -> None:
     )
     assert doc["photos"]["n"] == len(doc["by_image"]) - 1
     assert doc["photos"]["same_labels"] is True
+
+
+def test_label_boxes_match_scipy_find_objects() -> None:
+    """label_stats' boxes (numpy, no scipy.ndimage import at start-up) equal scipy.ndimage.find_objects' slices on
+    random and blocky label images with gaps in the label ids, at several scales and minimum areas."""
+    from scipy.ndimage import find_objects
+
+    rng = np.random.default_rng(0)
+    for trial in range(60):
+        h, w = (int(v) for v in rng.integers(1, 50, 2))
+        k = int(rng.integers(1, 30))
+        lab = rng.integers(0, k, (h, w))
+        if trial % 3 == 0:
+            lab = np.repeat(np.repeat(rng.integers(0, k, ((h + 3) // 4, (w + 3) // 4)), 4, 0), 4, 1)[:h, :w]
+        if trial % 5 == 0:
+            lab = lab * 3
+        for scale, min_area in ((1.0, 1), (2.0, 5), (1.5, 20)):
+            ids, box, _, _, _ = label_stats(lab, scale, min_area)
+            slices = find_objects(lab + 1, int(lab.max()) + 1)
+            want = [(s[1].start, s[0].start, s[1].stop, s[0].stop) for s in (slices[i] for i in ids.tolist())]
+            assert box.dtype == np.int64
+            assert box.tolist() == [list(b) for b in want]
