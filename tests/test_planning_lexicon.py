@@ -38,3 +38,24 @@ def test_the_other_layers_copies_agree_with_the_lexicon() -> None:
     from flexifly.mission.layouts import SPILL_SURFACES
 
     assert lx.SEAT_LABELS == SEAT_LABELS and lx.SPILL_SURFACES == SPILL_SURFACES
+
+
+def test_vocabulary_parsed_by_libyaml_equals_the_python_parser() -> None:
+    """The vocabulary is parsed by libyaml when PyYAML has it; the pure-Python safe loader gives the same tables."""
+    from importlib import resources
+
+    import yaml
+
+    from flexifly.assistant.planning import lexicon
+
+    text = resources.files("flexifly.assistant.planning").joinpath("data/vocabulary.yaml").read_text("utf-8")
+    assert lexicon._vocabulary() == yaml.load(text, Loader=yaml.SafeLoader)
+
+
+def test_english_words_equal_the_spellcheckers() -> None:
+    """The English word set read from pyspellchecker's dictionary file equals the words its SpellChecker holds."""
+    from spellchecker import SpellChecker
+
+    from flexifly.assistant.planning.text import _english
+
+    assert _english() == frozenset(SpellChecker(language="en", distance=1).word_frequency.keys())

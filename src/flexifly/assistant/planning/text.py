@@ -146,10 +146,22 @@ def _one_swap(a: str, b: str) -> bool:
 
 @lru_cache(maxsize=1)
 def _english() -> frozenset[str]:
-    """Words of English (pyspellchecker's frequency dictionary, loaded once: ~0.2 s)."""
-    from spellchecker import SpellChecker
+    """Words of English (pyspellchecker's frequency dictionary, loaded once): its lower-cased keys read straight from
+    the package's ``resources/en.json.gz`` (0.14 s), the same words a ``SpellChecker(language="en")`` holds without
+    the counts and letter tables it also builds (0.22 s); through ``SpellChecker`` when that file is not there."""
+    import gzip
+    import json
+    import pkgutil
 
-    return frozenset(SpellChecker(language="en", distance=1).word_frequency.keys())
+    try:
+        raw = pkgutil.get_data("spellchecker", "resources/en.json.gz")
+    except OSError:
+        raw = None
+    if raw is None:
+        from spellchecker import SpellChecker
+
+        return frozenset(SpellChecker(language="en", distance=1).word_frequency.keys())
+    return frozenset(key.lower() for key in json.loads(gzip.decompress(raw).decode("utf-8")))
 
 
 def unknown_words(text: str) -> list[str]:
