@@ -48,6 +48,7 @@ def _set(doc: dict[str, Any], path: str, value: Any) -> dict[str, Any]:
         ("ceiling_m", 0.5, "greater than or equal to 1.8"),
         ("furniture.0.center", [float("-inf"), 6.4], "finite number"),
         ("furniture.0.id", "desk\x1b[2J", "unprintable character U+001B"),
+        ("station.id", "sta\x1btion", "unprintable character U+001B"),
         ("objects.0.id", "", "at least 1 character"),
         ("people", [{"id": "p" * 65, "at": [1, 1]}], "at most 64 characters"),
         ("no_fly.0.z_m", [2.2, 0.0], "top > bottom"),

@@ -262,7 +262,7 @@ class Station(_Strict):
     The slots stay text here: which modules exist is the drone layer's to know, and it checks them when it builds
     the rack (:func:`flexifly.drone.station.base.rack_slots`; ``flexifly scenario validate`` runs that check)."""
 
-    id: str = "station"
+    id: Id = "station"
     at: Vec2
     pad: Literal["plain", "grooved"] = "grooved"
     pad_height_m: PositiveM = 0.35
