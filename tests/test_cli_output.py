@@ -230,3 +230,33 @@ def test_bars_are_drawn_for_a_person_only(monkeypatch: pytest.MonkeyPatch) -> No
     with progress_bars(as_json=False), progress.meter(3, "bench y") as m:
         m.advance(3)
     assert sys.stderr.getvalue() == ""
+
+
+def test_a_failing_ask_says_its_error_once_in_the_progress(tmp_path: Path) -> None:
+    """A planner that cannot be reached: the progress says the error once (not as an Error and again as Failed),
+    the final line says it again, and the exit status is 1."""
+    import socket
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "flexifly.cli.main",
+            "ask",
+            "find my keys",
+            "--llm",
+            f"ollama://127.0.0.1:{port}/m",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 1, proc.stderr
+    assert "Traceback" not in proc.stderr
+    final = [line for line in proc.stderr.splitlines() if "gave up after" in line]
+    assert len(final) == 1 and "] Error: " in final[0], proc.stderr
+    assert sum("gave up after" in line for line in proc.stdout.splitlines()) == 1, proc.stdout

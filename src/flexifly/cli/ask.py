@@ -12,7 +12,7 @@ from flexifly.cli.options import DB_HELP, db_path
 from flexifly.cli.output import emit, log
 from flexifly.errors import ConfigError
 from flexifly.inputs import bad_character, check_text
-from flexifly.store.base import Event
+from flexifly.store.base import Event, EventKind
 from flexifly.store.narrate import narrate, option_line
 
 if TYPE_CHECKING:  # the assistant is imported when a command runs (the CLI starts fast)
@@ -69,9 +69,21 @@ def _ask(
 ) -> None:
     """Ask, take answers at the terminal while the assistant asks, write the picture, print the result."""
 
+    last_error: list[str] = []  # the error the progress said last
+
     def progress(event: Event) -> None:
-        if not as_json:
-            log(f"[t={event.sim_time_s:6.1f} s] {narrate(event)}")
+        if as_json:
+            return
+        data = event.data or {}
+        if event.kind is EventKind.ERROR:
+            last_error[:] = [str(data.get("error") or data.get("message") or "")]
+        elif (
+            event.kind is EventKind.ANSWER
+            and data.get("status") == "failed"
+            and [str(data.get("answer"))] == last_error
+        ):
+            return  # the mission failed with the error just said (the final line says it once more)
+        log(f"[t={event.sim_time_s:6.1f} s] {narrate(event)}")
 
     while True:
         result = session.ask(command, answers, system=system, on_event=progress)
