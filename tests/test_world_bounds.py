@@ -112,6 +112,30 @@ def test_an_image_over_the_pixel_cap_is_refused_from_its_header(tmp_path: Path) 
     assert image_size_px(_png_header(640, 480)) == (640, 480)
 
 
+def test_a_png_cut_short_is_one_line_without_libpng_noise(tmp_path: Path) -> None:
+    """Half a PNG: refused in one line, and libpng says nothing on stderr (found by bench fuzz: 'libpng error: PNG
+    input buffer is incomplete' came before the reason)."""
+    import cv2
+    import numpy as np
+
+    ok, buf = cv2.imencode(".png", np.random.default_rng(0).integers(0, 255, (256, 256, 3), dtype=np.uint8))
+    assert ok
+    whole = tmp_path / "whole.png"
+    whole.write_bytes(buf.tobytes() + b"trailing bytes after IEND are allowed")
+    assert read_image(whole).shape == (256, 256, 3)
+    cut = tmp_path / "cut.png"
+    cut.write_bytes(buf.tobytes()[: len(buf) // 2])
+    r = subprocess.run(
+        [sys.executable, "-m", "flexifly.cli.main", "regions", str(cut)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 2 and r.stderr.strip().splitlines() == [
+        f"error: cannot read image {cut} (a PNG cut short: no IEND chunk)"
+    ], r.stderr
+
+
 def test_a_jpeg_size_is_read_from_its_frame_header(tmp_path: Path) -> None:
     import cv2
     import numpy as np
