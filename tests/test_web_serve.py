@@ -99,3 +99,49 @@ def test_serve_page_auth_and_restart_mid_mission(tmp_path: Path) -> None:
         assert r.status_code == 409 and "interrupted" in r.json()["detail"]
     finally:
         second.kill()
+
+
+def test_a_token_sent_in_a_url_is_refused_and_not_written_to_the_log(tmp_path: Path) -> None:
+    """Issue 24: ``?token=`` is refused, but the access log wrote the secret down; now it shows the id only."""
+    port = _free_port()
+    log = tmp_path / "serve.log"
+    cmd = [
+        sys.executable,
+        "-m",
+        "flexifly.cli.main",
+        "serve",
+        "--port",
+        str(port),
+        "--db",
+        str(tmp_path / "f.db"),
+    ]
+    proc = subprocess.Popen(
+        cmd, stdout=log.open("w"), stderr=subprocess.STDOUT
+    )  # uvicorn's access log: stdout
+    try:
+        deadline = time.time() + 60
+        token = ""
+        while time.time() < deadline and proc.poll() is None:
+            found = re.search(r"ffy_[0-9a-f]{8}_[A-Za-z0-9_\-]+", log.read_text())
+            try:
+                if found and httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
+                    token = found.group(0)
+                    break
+            except httpx.TransportError:
+                pass
+            time.sleep(0.2)
+        assert token, log.read_text()
+        r = httpx.post(
+            f"http://127.0.0.1:{port}/api/commands?token={token}", json={"command": "where is my phone?"}
+        )
+        assert r.status_code == 401
+    finally:
+        proc.terminate()
+        proc.wait(20)
+    text = log.read_text()
+    secret = token.split("_", 2)[2]
+    access = [line for line in text.splitlines() if "/api/commands" in line]
+    assert access and all(f"token=ffy_{token.split('_')[1]}_<redacted>" in line for line in access), text
+    assert text.count(secret) == 2, (
+        text
+    )  # only where the first start shows it once: the token and the page URL

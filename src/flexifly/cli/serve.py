@@ -142,6 +142,15 @@ def serve(
         log(f"open http://{shown}:{port}/  (POST requests need a token: flexifly token --db {db})")
     if not loopback:
         log(f"warning: serving on {host}: other machines can reach the API (reads need the token from there)")
+    import logging
+
+    from flexifly.web.tokens import RedactTokens
+
+    for name in (
+        "uvicorn.access",
+        "uvicorn.error",
+    ):  # a token sent in a URL (refused) is not written down either
+        logging.getLogger(name).addFilter(RedactTokens())
     uvicorn.run(app, host=host, port=port, log_level=log_level, proxy_headers=False, server_header=False)
 
 

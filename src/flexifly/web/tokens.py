@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import hmac
+import logging
 import math
 import re
 import secrets
@@ -42,6 +43,24 @@ _TOKEN = re.compile(r"ffy_([0-9a-f]{8})_([A-Za-z0-9_\-]{16,128})")
 """The shape of a token: anything else is refused before the database is asked (the shape is public)."""
 LAST_USED_EVERY_S = 60.0
 """``last_used`` is written at most this often per token, so reads do not turn into a write per request."""
+
+
+def redact(text: str) -> str:
+    """``text`` with the secret of every API token in it masked (the id stays, to tell which token it was)."""
+    return _TOKEN.sub(lambda m: f"{PREFIX}_{m.group(1)}_<redacted>", text)
+
+
+class RedactTokens(logging.Filter):
+    """Masks token secrets in log records: a client that puts its token in a URL is refused (tokens go in the
+    ``Authorization`` header only), but the access log would still have written the secret down."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if isinstance(record.msg, str):
+            record.msg = redact(record.msg)
+        if isinstance(record.args, tuple):
+            record.args = tuple(redact(a) if isinstance(a, str) else a for a in record.args)
+        return True
+
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS api_tokens (
