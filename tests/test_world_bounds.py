@@ -124,6 +124,9 @@ def test_a_png_cut_short_is_one_line_without_libpng_noise(tmp_path: Path) -> Non
     whole.write_bytes(buf.tobytes() + b"trailing bytes after IEND are allowed")
     assert read_image(whole).shape == (256, 256, 3)
     cut = tmp_path / "cut.png"
+    cut.write_bytes(buf.tobytes()[:-2])  # inside the IEND chunk's CRC
+    with pytest.raises(ConfigError, match="a PNG cut short"):
+        read_image(cut)
     cut.write_bytes(buf.tobytes()[: len(buf) // 2])
     r = subprocess.run(
         [sys.executable, "-m", "flexifly.cli.main", "regions", str(cut)],

@@ -92,9 +92,9 @@ def read_image(path: str | Path) -> np.ndarray:
             f"image {p} is {size[0]} x {size[1]} px; at most {MAX_IMAGE_PX // 1_000_000} megapixels are read"
         )
     raw = data.tobytes()
-    if (
-        raw.startswith(b"\x89PNG\r\n\x1a\n") and raw.rfind(b"IEND") < 0
-    ):  # libpng would print its own complaint
+    # a PNG ends with its IEND chunk (type, then a 4-byte CRC); without it libpng complains on stderr
+    end = raw.rfind(b"IEND")
+    if raw.startswith(b"\x89PNG\r\n\x1a\n") and (end < 0 or len(raw) < end + 8):
         raise ConfigError(f"cannot read image {p} (a PNG cut short: no IEND chunk)")
     img = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
     if img is None:
