@@ -15,6 +15,7 @@ whole room. Each bound's reason is at its constant.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -356,17 +357,12 @@ class Scenario(_Strict):
 
     @property
     def bounds(self) -> Box:
-        rects = [r.rect for r in self.rooms]
-        return Box(
-            x0=min(r.x0 for r in rects),
-            y0=min(r.y0 for r in rects),
-            x1=max(r.x1 for r in rects),
-            y1=max(r.y1 for r in rects),
-        )
+        """The rooms' bounding box (m)."""
+        return rooms_bounds(self.rooms)
 
     def room_of(self, x: float, y: float) -> Room | None:
         """The room containing floor point (x, y) in metres, or None."""
-        return next((r for r in self.rooms if r.rect.contains(x, y)), None)
+        return room_containing(self.rooms, x, y)
 
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
@@ -475,3 +471,19 @@ def camera_vfov_deg(cam: CameraMount) -> float:
     """Vertical field of view (deg) from the horizontal one and the aspect ratio (square pixels)."""
     w, h = cam.resolution
     return math.degrees(2 * math.atan(math.tan(math.radians(cam.hfov_deg) / 2) * h / w))
+
+
+def rooms_bounds(rooms: Sequence[Room]) -> Box:
+    """The bounding box (m) of ``rooms`` (a scenario's or a floor plan's)."""
+    rects = [r.rect for r in rooms]
+    return Box(
+        x0=min(r.x0 for r in rects),
+        y0=min(r.y0 for r in rects),
+        x1=max(r.x1 for r in rects),
+        y1=max(r.y1 for r in rects),
+    )
+
+
+def room_containing(rooms: Sequence[Room], x: float, y: float) -> Room | None:
+    """The first of ``rooms`` containing floor point (x, y) in metres, or None."""
+    return next((r for r in rooms if r.rect.contains(x, y)), None)

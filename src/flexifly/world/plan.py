@@ -17,7 +17,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
-from flexifly.world.model import Box, CameraMount, Furniture, NoFlyZone, Room, Scenario, Station
+from flexifly.world.model import (
+    Box,
+    CameraMount,
+    Furniture,
+    NoFlyZone,
+    Room,
+    Scenario,
+    Station,
+    room_containing,
+    rooms_bounds,
+)
 
 #: a seat is taken when a sitting person is this close to its centre (m): a chair is 0.5 x 0.5 m and a seated
 #: body's centre lies within ~0.3 m of it; the cameras locate people to ~0.15 m
@@ -56,17 +66,11 @@ class FloorPlan:
     @cached_property
     def bounds(self) -> Box:
         """The rooms' bounding box (m)."""
-        rects = [r.rect for r in self.rooms]
-        return Box(
-            x0=min(r.x0 for r in rects),
-            y0=min(r.y0 for r in rects),
-            x1=max(r.x1 for r in rects),
-            y1=max(r.y1 for r in rects),
-        )
+        return rooms_bounds(self.rooms)
 
     def room_of(self, x: float, y: float) -> Room | None:
         """The room containing floor point (x, y) in metres, or None."""
-        return next((r for r in self.rooms if r.rect.contains(x, y)), None)
+        return room_containing(self.rooms, x, y)
 
     @cached_property
     def furniture_by_id(self) -> dict[str, Furniture]:

@@ -293,6 +293,7 @@ CHANGES = _words("changes")
 FLOOR_KIND_STAND_IN = "flooritem"
 """A furniture word of the lexicon's own that stands for a floor plan's kind the lexicon does not know."""
 FEELING = _words("feeling")
+"""Before a criterion, these make it the person's feeling: "I'm freezing" asks for warmth."""
 NEEDS: dict[str, str] = _mapping("needs")
 """How a person says what they need ("I'm thirsty"): the payload that meets it."""
 BODY_PARTS = _words("body_parts")
@@ -300,10 +301,9 @@ BODY_PARTS = _words("body_parts")
 IMPERATIVE_WATCH_VERBS = _words("imperative_watch_verbs")
 """Watch verbs only at the start of a request ("mind the oven")."""
 LIFT_VERBS = _words("lift_verbs")
+"""Verbs for moving what the station did not load ("carry the laundry upstairs"): refused."""
 CONSUME_VERBS: dict[str, str] = _mapping("consume_verbs")
 """What one eats or drinks, by the verb: "something to eat" is a snack."""
-"""Verbs for moving what the station did not load ("carry the laundry upstairs"): refused."""
-"""Before a criterion, these make it the person's feeling: "I'm freezing" asks for warmth."""
 
 STATE_STARTS = _words("state_starts")
 NOW_WORDS = _words("now_words")
