@@ -33,11 +33,21 @@ def test_tables_come_from_the_data_file() -> None:
     assert lx.CRITERION_WORDS[(lx.T, lx.MAX)] == "warmest" and lx.CRITERIA["toasty"] == (lx.T, lx.MAX)
 
 
-def test_the_other_layers_copies_agree_with_the_lexicon() -> None:
-    from flexifly.assistant.tasks.places import SEAT_LABELS
-    from flexifly.mission.layouts import SPILL_SURFACES
+def test_spill_surfaces_are_the_lexicons_only() -> None:
+    """The spill surfaces are the spill event's targets in the lexicon; the route benchmark's patrol layout gets
+    them from there (the mission layer below has no copy of its own): its watched points are over exactly the
+    floor plan's furniture of those kinds."""
+    from flexifly.mission import layouts
+    from flexifly.world.plan import FloorPlan
+    from flexifly.world.scenario import load_scenario
 
-    assert lx.SEAT_LABELS == SEAT_LABELS and lx.SPILL_SURFACES == SPILL_SURFACES
+    assert lx.EVENTS["spill"].targets == lx.SPILL_SURFACES
+    assert not hasattr(layouts, "SPILL_SURFACES")
+    plan = FloorPlan.from_scenario(load_scenario("lab"))
+    watched = layouts.patrol_points(plan, lx.SPILL_SURFACES)[:-1]  # the last one is the ambient reference
+    kinds = {f.kind for f in plan.furniture for x, y, _ in watched if f.center == (x, y)}
+    assert watched and kinds and kinds <= set(lx.SPILL_SURFACES)
+    assert layouts.patrol_points(plan, ()) == []
 
 
 def test_vocabulary_parsed_by_libyaml_equals_the_python_parser() -> None:

@@ -9,8 +9,10 @@ functions):
   armchairs; nobody sitting on it) not within 0.3 m of a no-fly zone, sensed 0.6 m above the seat (a seated person's head).
 - ``surfaces`` (camera-module search for a lost object): one close-up viewpoint per footprint of the camera at 1.1 m
   above every surface at most 1.2 m high, tiles overlapping by 10 %, skipping tiles inside a no-fly volume.
-- ``patrol`` (spill watch): the benches, tables, counters and desks (the lexicon's spill surfaces; at most 12),
-  sensed 0.3 m above their tops, plus the ambient reference point: the free grid point farthest from them.
+- ``patrol`` (spill watch): the furniture of the kinds a spill is watched on (the planning lexicon's
+  ``SPILL_SURFACES``, read from its vocabulary data and handed in by the caller: that vocabulary lives a layer
+  above; at most 12), sensed 0.3 m above their tops, plus the ambient reference point: the free grid point
+  farthest from them.
 
 As in the assistant's ``fly``, targets within 0.2 m of a no-fly footprint are dropped. The start is the station at
 the planner's cruise height; the no-fly rectangles are the scenario's footprints.
@@ -36,7 +38,6 @@ SEAT_HEAD_M = 0.6  # seats are sensed where a seated person's head is
 SEARCH_HEIGHT_M = 1.1  # camera-module search height above a surface: a 1.1 x 0.8 m footprint, phone ~40 x 80 px (the assistant uses this one)
 TILE_OVERLAP = 0.9  # search tiles step 90 % of the close-up footprint
 MAX_SURFACE_TOP_M = 1.2  # taller furniture (shelves, fridges) is not searched
-SPILL_SURFACES = ("bench", "table", "counter", "desk")  # planning lexicon: where a chemical spill is watched
 SPILL_ABOVE_SURFACE_M = 0.3  # air is sensed 0.3 m above a surface
 MAX_PATROL_POINTS = 12  # a watch patrols at most this many places
 FIXTURE_NO_FLY_MARGIN_M = 0.3  # floor-plan fixtures this close to a no-fly zone are left out
@@ -213,14 +214,14 @@ def _best_reference(
     return (best[0], best[1], z_m)
 
 
-def patrol_points(plan: FloorPlan) -> list[XYZ]:
-    """A spill patrol's sensing points (m): the watched surfaces, then the ambient reference."""
+def patrol_points(plan: FloorPlan, surfaces: Sequence[str]) -> list[XYZ]:
+    """A spill patrol's sensing points (m): the furniture of the watched ``surfaces`` kinds (the planning lexicon's
+    ``SPILL_SURFACES``), then the ambient reference."""
     sc = plan
     places = [
         (f.center[0], f.center[1], f.top_m + SPILL_ABOVE_SURFACE_M)
         for f in sc.furniture
-        if f.kind in SPILL_SURFACES
-        and not _near_no_fly(sc, f.center[0], f.center[1], FIXTURE_NO_FLY_MARGIN_M)
+        if f.kind in surfaces and not _near_no_fly(sc, f.center[0], f.center[1], FIXTURE_NO_FLY_MARGIN_M)
     ][:MAX_PATROL_POINTS]
     if not places:
         return []
@@ -228,10 +229,14 @@ def patrol_points(plan: FloorPlan) -> list[XYZ]:
 
 
 def plan_layouts(
-    plan: FloorPlan, taken_xy: Sequence[tuple[float, float]] = (), cruise_z_m: float = CRUISE_Z_M
+    plan: FloorPlan,
+    spill_surfaces: Sequence[str],
+    taken_xy: Sequence[tuple[float, float]] = (),
+    cruise_z_m: float = CRUISE_Z_M,
 ) -> list[TaskLayout]:
-    """The seats, surfaces and patrol candidate sets of one floor plan; ``taken_xy`` where people sit (m; their
-    seats are not candidates)."""
+    """The seats, surfaces and patrol candidate sets of one floor plan; ``spill_surfaces`` the furniture kinds a
+    spill is watched on (:func:`patrol_points`), ``taken_xy`` where people sit (m; their seats are not
+    candidates)."""
     if plan.station is None:
         raise ScenarioError(f"scenario '{plan.name}' has no ground station; routes start and end there")
     start = (plan.station.at[0], plan.station.at[1], cruise_z_m)
@@ -240,7 +245,7 @@ def plan_layouts(
     for family, points in (
         (LayoutFamily.SEATS, seat_points(plan, taken_xy)),
         (LayoutFamily.SURFACES, surface_tiles(plan)),
-        (LayoutFamily.PATROL, patrol_points(plan)),
+        (LayoutFamily.PATROL, patrol_points(plan, spill_surfaces)),
     ):
         kept = tuple(p for p in points if not _near_no_fly(plan, p[0], p[1], FLY_NO_FLY_MARGIN_M))
         out.append(TaskLayout(plan.name, family, start, kept, no_fly))

@@ -435,7 +435,7 @@ READING_WORDS = frozenset(str(w) for w in _DATA["reading_words"])
 WHILE_PEOPLE = frozenset(str(w) for w in _DATA["while_people"])
 """A clause "while I ..." is context of the request, not a task of its own."""
 
-# --- for other layers: one home for these words (execute.SEAT_LABELS and mission.layouts.SPILL_SURFACES copy them)
+# --- for other layers: one home for these words (the task handlers and the route benchmark's layouts read them)
 SEAT_LABELS: frozenset[str] = frozenset(SEATS)
 """Targets that make a "place to sit" question (the seats of ``PURPOSES["sit"]``)."""
 SPILL_SURFACES: tuple[str, ...] = EVENTS["spill"].targets
