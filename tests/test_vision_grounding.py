@@ -60,7 +60,8 @@ def test_pipeline_finds_small_phone_and_counts_calls() -> None:
                 (c.score for c in res.candidates), reverse=True
             )
             for c in res.candidates:
-                assert c.floor_xy_m is not None
+                assert c.floor is not None and c.floor.label == "cell phone"
+                assert c.floor.xy == ((c.box_px[0] + c.box_px[2]) / 200, (c.box_px[1] + c.box_px[3]) / 200)
                 rx0, ry0, rx1, ry1 = c.region.box
                 assert rx0 <= c.box_px[0] + 1 and c.box_px[2] <= rx1 + 1
                 assert ry0 <= c.box_px[1] + 1 and c.box_px[3] <= ry1 + 1

@@ -31,6 +31,7 @@ from flexifly.vision.regions import propose_regions
 from flexifly.vision.segmentation import create_segmenter, mask_set
 from flexifly.vision.types import MaskSet, Region
 from flexifly.world.plan import FloorPlan
+from flexifly.world.points import FloorPoint
 
 #: segmenter for the 1 cm/px mosaic: worked at 800 px on the longer side (1.25 cm/px for the office) with segments
 #: down to 26 px there, the same 0.4 dm² of floor as 40 px at full size, so phone-sized objects still get their own
@@ -55,13 +56,10 @@ CHANGE_BLOCKS = 60
 
 
 @dataclass(frozen=True)
-class Place:
-    """A candidate place: world frame metres (z = height of the surface it rests on), what was asked, the score,
-    and the mosaic box (x0, y0, x1, y1 px) that supports it."""
+class Place(FloorPoint):
+    """A candidate place: a floor point labelled with what was asked, ``z_m`` the height of the surface it rests
+    on (m), the score, and the mosaic box (x0, y0, x1, y1 px) that supports it."""
 
-    label: str
-    x_m: float
-    y_m: float
     z_m: float
     score: float
     box_px: tuple[float, float, float, float]

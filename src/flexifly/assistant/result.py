@@ -7,19 +7,17 @@ from typing import Any, Literal, Protocol
 from pydantic import BaseModel, Field
 
 from flexifly.store.base import Event
+from flexifly.world.points import FloorPoint
 
 AskStatus = Literal["answered", "needs_clarification", "failed", "cancelled"]
 System = Literal["flexifly", "camera", "arck", "sensor"]
 ModelRole = Literal["vision-language model", "detector"]
 
 
-class Location(BaseModel):
+class Location(BaseModel, FloorPoint):
     """A place in the answer: world frame metres, with a label ("chair3", "phone on desk5")."""
 
-    x_m: float
-    y_m: float
     z_m: float = 0.0
-    label: str
     score: float | None = None
 
 
@@ -30,12 +28,9 @@ class SeriesPoint(BaseModel):
     value: float
 
 
-class CandidateEvidence(BaseModel):
+class CandidateEvidence(BaseModel, FloorPoint):
     """What was found or measured at one candidate spot."""
 
-    label: str
-    x_m: float
-    y_m: float
     z_m: float = 0.0
     source: str = Field("", description="why it was a candidate: the crop/detector that proposed it")
     score: float | None = None

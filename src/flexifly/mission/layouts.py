@@ -29,6 +29,7 @@ import numpy as np
 
 from flexifly.drone.params import DEFAULT_PARAMS
 from flexifly.errors import ScenarioError
+from flexifly.mission.result import Target
 from flexifly.mission.route import XYZ, Rect
 from flexifly.world.catalog import FURNITURE_KINDS
 from flexifly.world.plan import OCCUPIED_RADIUS_M, FloorPlan
@@ -90,13 +91,10 @@ def seat_points(plan: FloorPlan, taken_xy: Sequence[tuple[float, float]] = ()) -
 
 @dataclass(frozen=True)
 class SurfaceTile:
-    """One close-up viewpoint over a surface: ``id`` "search:<furniture>:<i><j>", the point (m) to image from and
-    the floor area of the surface it stands for (m²)."""
+    """One close-up viewpoint over a surface: the ``target`` to image from (id "search:<furniture>:<i><j>", m)
+    and the floor area of the surface it stands for (m²)."""
 
-    id: str
-    x_m: float
-    y_m: float
-    z_m: float
+    target: Target
     area_m2: float
 
 
@@ -124,13 +122,13 @@ def surface_tile_views(plan: FloorPlan, kinds: Sequence[str] = ()) -> list[Surfa
                 y = r.y0 + (j + 0.5) * (r.y1 - r.y0) / ny
                 z = f.top_m + SEARCH_HEIGHT_M
                 if not plan.in_no_fly(x, y, z):
-                    tiles.append(SurfaceTile(f"search:{f.id}:{i}{j}", x, y, z, area))
+                    tiles.append(SurfaceTile(Target(f"search:{f.id}:{i}{j}", x, y, z), area))
     return tiles
 
 
 def surface_tiles(plan: FloorPlan) -> list[XYZ]:
     """The points (m) of :func:`surface_tile_views` over every searchable surface."""
-    return [(t.x_m, t.y_m, t.z_m) for t in surface_tile_views(plan)]
+    return [t.target.xyz() for t in surface_tile_views(plan)]
 
 
 #: an ambient reference this far from every watched place: a source's near field falls as e^(-r/L)/r

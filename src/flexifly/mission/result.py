@@ -12,20 +12,19 @@ from flexifly.drone.base import CloseUpImage, DropReport, Pose
 from flexifly.drone.sensors import Series
 from flexifly.drone.station.base import BatteryServiceResult, SwapResult
 from flexifly.errors import ConfigError
+from flexifly.world.points import FloorPoint
 from flexifly.world.quantities import Quantity
 
 
 @dataclass(frozen=True)
-class Target:
-    """A point to visit: world-frame metres; ``z_m`` is the height to sense / image / drop from.
+class Target(FloorPoint):
+    """A point to visit: a :class:`~flexifly.world.points.FloorPoint` (its ``label`` is the target's id) and
+    ``z_m``, the height to sense / image / drop from (m, up positive).
 
     ``find_probability``: in a search (flown until its goal is reached), the probability that it ends here; a
     stage whose targets carry any is flown in the order of least expected time to find
     (:func:`~flexifly.mission.route.search_order`) instead of the shortest tour."""
 
-    id: str
-    x_m: float
-    y_m: float
     z_m: float = 1.0
     find_probability: float = 0.0
 
@@ -42,6 +41,11 @@ class Target:
             raise ConfigError(
                 f"target '{self.id}': find_probability must be in [0, 1], got {self.find_probability}"
             )
+
+    @property
+    def id(self) -> str:
+        """The target's name in mission records and routes: its floor point's label."""
+        return self.label
 
     def xyz(self) -> tuple[float, float, float]:
         return (self.x_m, self.y_m, self.z_m)

@@ -6,7 +6,8 @@ overlapping crops (NMS) -> candidates ranked by score, each with the crop that s
 and can run in a thread pool (``workers``) for network backends.
 
 Floor coordinates are the cameras layer's job: pass ``to_floor(box_px) -> (x_m, y_m)`` (world frame, metres, at the
-height of the surface under the box) and each candidate gets ``floor_xy_m``.
+height of the surface under the box) and each candidate gets its ``floor`` point (a
+:class:`~flexifly.world.points.FloorPoint` labelled with the target).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from flexifly.models.vision import Detector, LabelLayer, VisionLanguageModel, qu
 from flexifly.vision.regions import DEFAULT_METHOD, needs_features, propose_regions
 from flexifly.vision.segmentation import Segmenter, check_image, mask_set
 from flexifly.vision.types import Region
+from flexifly.world.points import FloorPoint
 
 #: Boxes from different crops are the same object when IoU >= this or when the smaller lies >= CONTAIN inside the other.
 MERGE_IOU = 0.5
@@ -38,7 +40,8 @@ FloorHook = Callable[[tuple[float, float, float, float]], tuple[float, float]]
 class Candidate:
     """A place where the target may be: ``box_px`` x0, y0, x1, y1 in the source image; ``score`` in [0, 1];
     ``region`` the crop that supports it best; ``support`` how many crops saw it; ``from_detector`` False for a
-    yes-region without detector boxes; ``floor_xy_m`` world x, y in metres when a floor hook was given."""
+    yes-region without detector boxes; ``floor`` its floor point (world frame, metres, labelled with the target)
+    when a floor hook was given."""
 
     box_px: tuple[float, float, float, float]
     score: float
@@ -46,7 +49,7 @@ class Candidate:
     region: Region
     support: int = 1
     from_detector: bool = True
-    floor_xy_m: tuple[float, float] | None = None
+    floor: FloorPoint | None = None
 
 
 @dataclass(frozen=True)
@@ -168,7 +171,7 @@ def ground(
                     region=regions[owner[keep]],
                     support=len({owner[g] for g in group}),
                     from_detector=from_det[keep],
-                    floor_xy_m=to_floor(box) if to_floor is not None else None,
+                    floor=FloorPoint(target, *to_floor(box)) if to_floor is not None else None,
                 )
             )
     return GroundingResult(

@@ -14,6 +14,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from flexifly.errors import FlexiFlyError
+from flexifly.world.points import FloorPoint
 from flexifly.world.quantities import Modality as Modality  # re-exported: the plan names its modality
 
 
@@ -77,14 +78,12 @@ class Target(BaseModel):
     kind: TargetKind = Field(TargetKind.PLACE, description="object asked about, candidate place, or person")
 
 
-class Spot(BaseModel):
+class Spot(BaseModel, FloorPoint):
     """A labelled floor location, metres in the world frame (x east, y north)."""
 
     model_config = ConfigDict(frozen=True)
 
-    label: str = Field(min_length=1, max_length=80)
-    x_m: float
-    y_m: float
+    label: str = Field(min_length=1, max_length=80)  # the floor point's label, bounded in a plan
 
 
 class Criterion(BaseModel):

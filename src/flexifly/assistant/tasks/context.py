@@ -193,7 +193,7 @@ class LegContext:
             places = plan + [
                 p
                 for p in places
-                if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= PLAN_MERGE_RADIUS_M for q in plan)
+                if all(p.distance_m(q) >= PLAN_MERGE_RADIUS_M for q in plan)
                 and furniture_under(self, p) is None  # on a plan item's footprint: that item (a 2 m sofa)
             ]
         fmap = self.snapshot.floor_map
@@ -349,9 +349,7 @@ def quantity_of(leg: Leg) -> Quantity:
 
 def evidence_at(place: Place, point: PointResult | None, q: Quantity | None) -> CandidateEvidence:
     """What was read at ``place`` (the settled value and its series for ``q``; every quantity when None)."""
-    ev = CandidateEvidence(
-        label=place.label, x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, source="camera", score=place.score
-    )
+    ev = CandidateEvidence(**place.point_fields(), z_m=place.z_m, source="camera", score=place.score)
     if point is None:
         return ev
     for r in point.readings:
@@ -375,7 +373,7 @@ def leg_outcome(
 
 def location(place: Place, score: float | None = None) -> Location:
     """``place`` as an answer's location."""
-    return Location(x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, label=place.label, score=score)
+    return Location(**place.point_fields(), z_m=place.z_m, score=score)
 
 
 def reachable_legs(ctx: LegContext, legs: Sequence[MissionLeg]) -> list[MissionLeg]:

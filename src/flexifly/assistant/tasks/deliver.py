@@ -17,6 +17,7 @@ from flexifly.assistant.tasks.places import beside, clear_of_no_fly, fixtures, w
 from flexifly.assistant.tasks.systems import BySystem
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, Target
+from flexifly.world.points import FloorPoint
 
 
 class Deliverer(Protocol):
@@ -44,7 +45,7 @@ class DroneDrop:
 
     def deliver(self, ctx: LegContext, index: int, leg: Leg, spot: Place) -> LegOutcome:
         spot = clear_of_no_fly(ctx, spot)
-        target = Target(f"drop:{leg.payload}", spot.x_m, spot.y_m, spot.z_m)
+        target = Target(**spot.point_fields(label=f"drop:{leg.payload}"), z_m=spot.z_m)
         res = ctx.fly([MissionLeg(f"leg{index}", LegKind.DROP, (target,), payload=leg.payload)])
         drop = next((p.drop for p in res.points if p.drop is not None), None)
         if drop is None:
@@ -125,8 +126,9 @@ def missing_payload(ctx: LegContext, plan: TaskPlan) -> str | None:
     return cannot_deliver(missing[0], loaded) if missing else None
 
 
-def _at(label: str, x_m: float, y_m: float) -> Place:
-    return Place(label, x_m, y_m, 0.0, 1.0, (0, 0, 0, 0))
+def _at(point: FloorPoint) -> Place:
+    """A delivery spot on the floor at a given ``point`` (the plan's spot, an earlier leg's place)."""
+    return Place(**point.point_fields(), z_m=0.0, score=1.0, box_px=(0, 0, 0, 0))
 
 
 def spot_name(ctx: LegContext, spot: Place, n: int) -> str:
@@ -140,18 +142,18 @@ def destination(ctx: LegContext, job: Job) -> Place | AskResult:
     else a waving person or the named place; a question (``needs_clarification``) when several fit."""
     plan, i, leg, outcomes, answers = job.plan, job.index, job.leg, job.done, job.answers
     if leg.destination is not None:
-        return _at(leg.destination.label, leg.destination.x_m, leg.destination.y_m)
+        return _at(leg.destination)
     if leg.deliver_to_leg is not None:
         src = next((o for o in outcomes if o.index == leg.deliver_to_leg), None)
         if src is None or not src.locations:
             raise PlanError("the earlier leg found no place to deliver to")
         loc = src.locations[0]
-        return _at(loc.label, loc.x_m, loc.y_m)
+        return _at(loc)
     if i > 0 and plan.legs[i - 1].task_class is TaskClass.ACTUATION and outcomes and outcomes[-1].locations:
         prev = plan.legs[i - 1]
         if prev.targets == leg.targets or not leg.targets:  # "medicine and a snack": same person
             loc = outcomes[-1].locations[0]
-            return _at(loc.label, loc.x_m, loc.y_m)
+            return _at(loc)
     spots = delivery_spots(ctx, leg)
     ask, text = len(spots) > 1, None
     waving = not leg.targets or leg.targets[0].label == "person waving"
@@ -185,7 +187,7 @@ def destination(ctx: LegContext, job: Job) -> Place | AskResult:
             except PlanError:
                 dest = None
             if dest is not None:
-                return _at(dest.label, dest.x_m, dest.y_m)
+                return _at(dest)
         q = asked.clarifications[-1]  # the spot question just added (a running plan has no other)
         return AskResult(
             command="",

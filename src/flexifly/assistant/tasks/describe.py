@@ -21,7 +21,7 @@ from flexifly.assistant.tasks.places import room_matches, surface_views
 from flexifly.assistant.tasks.systems import BySystem
 from flexifly.assistant.tasks.words import count_of, item_name
 from flexifly.mission.result import Leg as MissionLeg
-from flexifly.mission.result import LegKind, PointResult, Target
+from flexifly.mission.result import LegKind, PointResult
 from flexifly.models.vision import GENERAL_PROMPT
 from flexifly.world.model import Furniture
 
@@ -86,9 +86,7 @@ def _from_closeups(
         named[fid] += [n for n in found if n not in named[fid]]
         evidence.append(
             CandidateEvidence(
-                label=fid,
-                x_m=pt.target.x_m,
-                y_m=pt.target.y_m,
+                **pt.target.point_fields(label=fid),
                 z_m=pt.target.z_m,
                 source="closeup",
                 verdict=bool(found),
@@ -97,7 +95,7 @@ def _from_closeups(
         )
 
     if tiles:
-        targets = tuple(Target(t.id, t.x_m, t.y_m, t.z_m) for t in tiles)
+        targets = tuple(tiles)
         ctx.fly([MissionLeg(f"leg{index}", LegKind.IMAGE, targets)], on_point=describe)
     return named, evidence
 

@@ -104,9 +104,7 @@ class DroneFind:
             if agreed is None:
                 rejected[0] += len(dets)
             ev = CandidateEvidence(
-                label=pt.target.id.split("@")[0],
-                x_m=pt.target.x_m,
-                y_m=pt.target.y_m,
+                **pt.target.point_fields(label=pt.target.id.split("@")[0]),
                 z_m=z,
                 source="camera" if pt.target.id in surface_z else "search",
                 verdict=agreed is not None,
@@ -133,7 +131,8 @@ class DroneFind:
             places = [p for p in places if any(on_item(f, p) for f in on)]
         footprint = statistics.fmean(a for _, a in tiles) if tiles else 1.0
         candidates = [
-            (Target(place_id(p), p.x_m, p.y_m, p.z_m + CLOSEUP_HEIGHT_M), footprint) for p in places
+            (Target(**p.point_fields(label=place_id(p)), z_m=p.z_m + CLOSEUP_HEIGHT_M), footprint)
+            for p in places
         ]
         targets = search_prior(candidates, tiles, survey.yes_areas_m)
         # "where are my laptops?" (the plural of a singular thing): every one, so the search does not end at the first

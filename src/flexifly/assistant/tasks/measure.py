@@ -372,7 +372,13 @@ class DroneRead:
             for t in targets:
                 pt = by_id.get(t.id)
                 rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
-                place = Place(t.id.split("@")[0], t.x_m, t.y_m, t.z_m, 1.0, (0, 0, 0, 0), from_detector=False)
+                place = Place(
+                    **t.point_fields(label=t.id.split("@")[0]),
+                    z_m=t.z_m,
+                    score=1.0,
+                    box_px=(0, 0, 0, 0),
+                    from_detector=False,
+                )
                 evidence.append(evidence_at(place, pt, q))
                 if rd is not None and math.isfinite(rd.value):
                     values[t.id] = rd.value
@@ -401,9 +407,7 @@ class GridRead:
                 values[t.id] = float(v)
                 evidence.append(
                     CandidateEvidence(
-                        label=t.id.split("@")[0],
-                        x_m=t.x_m,
-                        y_m=t.y_m,
+                        **t.point_fields(label=t.id.split("@")[0]),
                         z_m=t.z_m,
                         value=float(v),
                         unit=UNITS[q],

@@ -49,9 +49,8 @@ class HasSpace(Protocol):
 
 def sense_point(ctx: HasSpace, place: Place, modality: Modality, seat: bool) -> Target:
     """Where to read ``place``: a seated person's head over a seat, else just above the surface (m)."""
-    if seat:
-        return Target(place_id(place), place.x_m, place.y_m, place.z_m + SEAT_HEAD_M)
-    return Target(place_id(place), place.x_m, place.y_m, place.z_m + SENSE_ABOVE_SURFACE_M.get(modality, 0.3))
+    above_m = SEAT_HEAD_M if seat else SENSE_ABOVE_SURFACE_M.get(modality, 0.3)
+    return Target(**place.point_fields(label=place_id(place)), z_m=place.z_m + above_m)
 
 
 def place_id(place: Place) -> str:
@@ -93,9 +92,9 @@ def light_references(ctx: HasSpace, place: Place, z_m: float) -> list[Target]:
     for a in angles[:4]:
         first, second = free(a), free(a + math.pi)
         if first is not None and second is not None:
-            return [dataclasses.replace(t, id=f"ambient{n}") for n, t in enumerate((first, second))]
+            return [dataclasses.replace(t, label=f"ambient{n}") for n, t in enumerate((first, second))]
     one = next((t for a in angles if (t := free(a)) is not None), None)
-    return [dataclasses.replace(one, id="ambient0")] if one else []
+    return [dataclasses.replace(one, label="ambient0")] if one else []
 
 
 def along_surface(ctx: HasSpace, place: Place) -> list[Place]:
@@ -115,7 +114,7 @@ def along_surface(ctx: HasSpace, place: Place) -> list[Place]:
         t = (i + 0.5) / n
         x = r.x0 + t * (r.x1 - r.x0) if along_x else f.center[0]
         y = f.center[1] if along_x else r.y0 + t * (r.y1 - r.y0)
-        out.append(Place(place.label, x, y, place.z_m, place.score, place.box_px, False))
+        out.append(dataclasses.replace(place, x_m=x, y_m=y, from_detector=False))
     return out
 
 
@@ -216,7 +215,7 @@ def room_matches(room: Room, label: str) -> bool:
 def surface_views(ctx: HasSpace, kinds: Sequence[str] = ()) -> list[tuple[Target, float]]:
     """Close-up viewpoints covering every surface small things are left on (desks, tables, benches, counters,
     sofas, ...; only those of ``kinds`` when given), each with the floor area it covers (m²)."""
-    return [(Target(t.id, t.x_m, t.y_m, t.z_m), t.area_m2) for t in surface_tile_views(ctx.space.plan, kinds)]
+    return [(t.target, t.area_m2) for t in surface_tile_views(ctx.space.plan, kinds)]
 
 
 def people_radius(f: Furniture) -> float:
@@ -282,10 +281,8 @@ def beside(ctx: HasSpace, place: Place) -> Place:
         ]
         if free:
             x, y = min(free, key=lambda o: math.hypot(o[0] - cx, o[1] - cy))
-            return Place(place.label, x, y, 0.0, place.score, place.box_px, place.from_detector)
-    return Place(
-        place.label, f.center[0], f.center[1], f.top_m, place.score, place.box_px, place.from_detector
-    )
+            return dataclasses.replace(place, x_m=x, y_m=y, z_m=0.0)
+    return dataclasses.replace(place, x_m=f.center[0], y_m=f.center[1], z_m=f.top_m)
 
 
 def clear_of_no_fly(ctx: HasSpace, place: Place, max_shift_m: float = 0.5) -> Place:
