@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import threading
 from collections.abc import Iterator
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
@@ -20,13 +19,14 @@ from flexifly.bridge.webhook import WebhookNotifier
 from flexifly.store.base import EventKind
 from mqtt_broker import Broker
 from test_bridge_mqtt import HA, ROOT, Listener, Served
+from wire import Request, WireServer
 
 SPILL = "tell me if any chemicals spill"
 #: the issue's goal: an HA event within 2 s of the mission event (the poll of the store is 0.2 s)
 ALERT_LATENCY_BOUND_S = 2.0
 
 
-class Receiver:
+class Receiver(WireServer):
     """A local webhook receiver: answers the first ``fail`` requests with 500, then 200; with ``hang`` it holds the
     very first one unanswered until ``release`` is set. Records every body."""
 
@@ -35,42 +35,24 @@ class Receiver:
         self.answers: list[int] = []
         self.release = threading.Event()
         self.arrived = threading.Event()
+        self.fail, self.hang = fail, hang
         if not hang:
             self.release.set()
-        outer = self
+        super().__init__(self._answer)
 
-        class Handler(BaseHTTPRequestHandler):
-            def do_POST(self) -> None:
-                body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
-                outer.bodies.append(body)
-                outer.arrived.set()
-                n = len(outer.bodies)
-                if n == 1 and hang:  # held until the test lets go; the sender gave up on it long before
-                    outer.release.wait(20)
-                    return
-                code = 500 if n <= fail else 200
-                outer.answers.append(code)
-                self.send_response(code)
-                self.send_header("Content-Length", "2")
-                self.end_headers()
-                self.wfile.write(b"{}")
-
-            def log_message(self, *args: Any) -> None:
-                return None
-
-        self.server = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.server.daemon_threads = True
-        self.thread = threading.Thread(target=self.server.serve_forever, daemon=True)
-        self.thread.start()
-
-    @property
-    def url(self) -> str:
-        return f"http://127.0.0.1:{self.server.server_address[1]}/hook"
+    def _answer(self, request: Request) -> tuple[int, bytes] | None:
+        self.bodies.append(request.json())
+        self.arrived.set()
+        if request.n == 0 and self.hang:  # held until the test lets go; the sender gave up on it long before
+            self.release.wait(20)
+            return None
+        code = 500 if request.n < self.fail else 200
+        self.answers.append(code)
+        return code, b"{}"
 
     def close(self) -> None:
         self.release.set()
-        self.server.shutdown()
-        self.server.server_close()
+        super().close()
 
 
 @pytest.fixture
@@ -92,7 +74,7 @@ def test_a_spill_alert_reaches_home_assistant_as_an_event_and_the_webhook(
 ) -> None:
     ha = Listener(broker.port, "ha-spill")
     hook = Receiver(fail=1)
-    served = Served(tmp_path / "f.db", "lab", broker.url, webhook=hook.url)
+    served = Served(tmp_path / "f.db", "lab", broker.url, webhook=hook.url("/hook"))
     try:
         ha.wait(lambda: ha.json(HA.format("event", "alert")), why="the alert event entity")
         mid = served.submit(SPILL)
@@ -179,7 +161,9 @@ def test_a_webhook_that_hangs_then_fails_is_retried_and_never_blocks(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
     hook = Receiver(fail=2, hang=True)
-    notifier = WebhookNotifier(hook.url, node="n", timeout_s=0.5, first_retry_s=0.05, max_retry_s=0.2)
+    notifier = WebhookNotifier(
+        hook.url("/hook"), node="n", timeout_s=0.5, first_retry_s=0.05, max_retry_s=0.2
+    )
     notifier.start()
     alert = Alert(
         id="m1-7-0",

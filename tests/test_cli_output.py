@@ -20,6 +20,7 @@ from flexifly.cli.options import db_path
 from flexifly.cli.summary import number_text, summary
 from flexifly.errors import ConfigError
 from flexifly.store.narrate import UNIT_DECIMALS
+from wire import free_port
 
 #: decimals a number may show before its unit: the sensors' accuracy (store/narrate.UNIT_DECIMALS; a whole-number
 #: unit keeps one decimal below 10); metres to the centimetre (localisation p95 1.9 cm), seconds to 0.1 s, volts 0.01
@@ -235,11 +236,7 @@ def test_bars_are_drawn_for_a_person_only(monkeypatch: pytest.MonkeyPatch) -> No
 def test_a_failing_ask_says_its_error_once_in_the_progress(tmp_path: Path) -> None:
     """A planner that cannot be reached: the progress says the error once (not as an Error and again as Failed),
     the final line says it again, and the exit status is 1."""
-    import socket
-
-    with socket.socket() as s:  # a port nobody listens on
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    port = free_port()  # a port nobody listens on
     proc = subprocess.run(
         [
             sys.executable,

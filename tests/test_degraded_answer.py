@@ -7,10 +7,8 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Callable, Iterator
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 import pytest
@@ -19,55 +17,28 @@ from flexifly.assistant.session import DeploymentConfig
 from flexifly.sim.session import open_session
 from flexifly.store.base import Event, EventKind
 from flexifly.store.narrate import narrate
+from wire import Request, WireServer, encode, ollama_chat
 
 pytest.importorskip("ollama")
 
 
 def ollama_reply(present: bool) -> bytes:
-    content = json.dumps({"present": present, "objects": [], "description": "A floor."})
-    return json.dumps(
-        {
-            "model": "llava",
-            "created_at": "2026-01-01T00:00:00Z",
-            "message": {"role": "assistant", "content": content},
-            "done": True,
-        }
-    ).encode()
+    return encode(
+        ollama_chat(json.dumps({"present": present, "objects": [], "description": "A floor."}), "llava")
+    )
 
 
-class FakeOllama:
+class FakeOllama(WireServer):
     """``/api/chat`` answered by ``reply(call number) -> (status, body bytes, delay s)``."""
 
     def __init__(self, reply: Callable[[int], tuple[int, bytes, float]]) -> None:
-        self.hits = 0
-        outer = self
-        lock = threading.Lock()
+        def answer(request: Request) -> tuple[int, bytes]:
+            status, body, delay_s = reply(request.n)
+            time.sleep(delay_s)
+            return status, body
 
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *args: object) -> None:
-                pass
-
-            def do_POST(self) -> None:
-                self.rfile.read(int(self.headers.get("Content-Length", 0)))
-                with lock:
-                    n = outer.hits
-                    outer.hits += 1
-                status, body, delay_s = reply(n)
-                time.sleep(delay_s)
-                self.send_response(status)
-                self.send_header("Content-Type", "application/json")
-                self.send_header("Content-Length", str(len(body)))
-                self.end_headers()
-                self.wfile.write(body)
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.port = self.httpd.server_address[1]
+        super().__init__(answer)
         self.address = f"ollama://127.0.0.1:{self.port}/llava"
-        threading.Thread(target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
-
-    def close(self) -> None:
-        self.httpd.shutdown()
-        self.httpd.server_close()
 
 
 @pytest.fixture()

@@ -3,8 +3,6 @@ RemoteCarrier reading it at the wire; errors cross the network as HardwareError,
 
 from __future__ import annotations
 
-import socket
-
 import numpy as np
 import pytest
 
@@ -16,6 +14,7 @@ from flexifly.errors import ConfigError, HardwareError
 from flexifly.registry import Address
 from flexifly.world.quantities import Quantity
 from test_drone_carrier_pi import SHT31, Pin, board_with
+from wire import free_port
 
 
 def _serve(board):  # -> (server, client)
@@ -74,9 +73,7 @@ def test_hatch_and_camera_over_the_network_and_errors_are_hardware_errors() -> N
 
 
 def test_absent_board_and_bad_addresses() -> None:
-    with socket.socket() as s:  # a port nobody listens on
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    port = free_port()  # a port nobody listens on
     with pytest.raises(HardwareError, match="unreachable"):
         RemoteCarrier("127.0.0.1", port, timeout_s=0.5).module_identity()
     remote = from_address(Address.parse("tcp://192.0.2.7:7071"))

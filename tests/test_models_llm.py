@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import json
-import socket
-import threading
 from collections.abc import Iterator
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import pytest
 
@@ -14,6 +11,7 @@ from flexifly.assistant.planning import Modality, PlanError, TaskClass, TaskPlan
 from flexifly.assistant.planning.llm_planner import LlmPlanner
 from flexifly.errors import BackendError, ConfigError, UnknownBackendError
 from flexifly.models.llm import Message, create_llm, generate
+from wire import Request, WireServer, chat_reply, encode, free_port
 
 VALID = json.dumps(
     {
@@ -31,88 +29,29 @@ SCHEMA_INVALID = json.dumps({"legs": [{"task_class": "id", "modality": "sonar", 
 NOT_JSON = "Sure! The warmest place is probably the sofa."
 
 
-class FakeServer:
+class FakeServer(WireServer):
     """Answers /api/chat (Ollama) and /v1/chat/completions (OpenAI) with scripted contents; records requests."""
 
     def __init__(self) -> None:
         self.replies: list[str] = []
-        self.requests: list[dict] = []
         self.status = 200
-        server = self
+        super().__init__(self._answer)
 
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *args: object) -> None:  # keep test output quiet
-                pass
-
-            def do_POST(self) -> None:
-                body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
-                server.requests.append({"path": self.path, "body": body})
-                if server.status != 200:
-                    payload = (
-                        {"error": {"message": "model not found"}}
-                        if "v1" in self.path
-                        else {"error": "model not found"}
-                    )
-                    self._send(server.status, payload)
-                    return
-                content = server.replies.pop(0) if len(server.replies) > 1 else server.replies[0]
-                if self.path == "/api/chat":
-                    self._send(
-                        200,
-                        {
-                            "model": body["model"],
-                            "created_at": "2026-01-01T00:00:00Z",
-                            "message": {"role": "assistant", "content": content},
-                            "done": True,
-                            "done_reason": "stop",
-                        },
-                    )
-                elif self.path == "/v1/chat/completions":
-                    self._send(
-                        200,
-                        {
-                            "id": "c1",
-                            "object": "chat.completion",
-                            "created": 0,
-                            "model": body["model"],
-                            "choices": [
-                                {
-                                    "index": 0,
-                                    "finish_reason": "stop",
-                                    "message": {"role": "assistant", "content": content},
-                                }
-                            ],
-                            "usage": {"prompt_tokens": 1, "completion_tokens": 1, "total_tokens": 2},
-                        },
-                    )
-                else:
-                    self._send(404, {"error": "no such path"})
-
-            def _send(self, status: int, payload: dict) -> None:
-                data = json.dumps(payload).encode()
-                self.send_response(status)
-                self.send_header("Content-Type", "application/json")
-                self.send_header("Content-Length", str(len(data)))
-                self.end_headers()
-                self.wfile.write(data)
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.port = self.httpd.server_address[1]
-        self.thread = threading.Thread(
-            target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
-        )
-        self.thread.start()
-
-    def close(self) -> None:
-        self.httpd.shutdown()
-        self.httpd.server_close()
+    def _answer(self, request: Request) -> tuple[int, bytes]:
+        if self.status != 200:
+            error = (
+                {"error": {"message": "model not found"}}
+                if "v1" in request.path
+                else {"error": "model not found"}
+            )
+            return self.status, encode(error)
+        return chat_reply(request, self.replies.pop(0) if len(self.replies) > 1 else self.replies[0])
 
 
 @pytest.fixture()
 def server() -> Iterator[FakeServer]:
-    s = FakeServer()
-    yield s
-    s.close()
+    with FakeServer() as s:
+        yield s
 
 
 def addresses(port: int) -> dict[str, str]:
@@ -122,12 +61,6 @@ def addresses(port: int) -> dict[str, str]:
     }
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.mark.parametrize("backend", ["ollama", "openai"])
 def test_valid_answer_with_schema_on_the_wire(server: FakeServer, backend: str) -> None:
     server.replies = [VALID]
@@ -135,7 +68,7 @@ def test_valid_answer_with_schema_on_the_wire(server: FakeServer, backend: str) 
     assert plan.command == "where is the warmest seat?"
     assert (plan.legs[0].task_class, plan.legs[0].modality) == (TaskClass.ID, Modality.TEMPERATURE)
     assert len(server.requests) == 1
-    body = server.requests[0]["body"]
+    body = server.requests[0].json()
     assert (
         body["messages"][0]["role"] == "system"
         and body["messages"][-1]["content"] == "where is the warmest seat?"
@@ -155,10 +88,10 @@ def test_invalid_then_repaired(server: FakeServer, backend: str) -> None:
     plan = create_planner(addresses(server.port)[backend]).plan("warmest seat")
     assert plan.legs[0].modality is Modality.TEMPERATURE
     assert len(server.requests) == 3
-    second = server.requests[1]["body"]["messages"]
+    second = server.requests[1].json()["messages"]
     assert second[-2] == {"role": "assistant", "content": NOT_JSON}
     assert "not valid" in second[-1]["content"] and "JSON" in second[-1]["content"]
-    third = server.requests[2]["body"]["messages"]
+    third = server.requests[2].json()["messages"]
     assert "modality" in third[-1]["content"]  # the validation error names the bad field
 
 
@@ -194,8 +127,8 @@ def test_complete_returns_text(server: FakeServer, backend: str) -> None:
     server.replies = ["Your phone is on the sofa."]
     llm = create_llm(addresses(server.port)[backend])
     assert llm.complete([Message("user", "phrase it")]) == "Your phone is on the sofa."
-    assert "format" not in server.requests[0]["body"] or server.requests[0]["body"]["format"] in (None, "")
-    assert "response_format" not in server.requests[0]["body"]
+    assert "format" not in server.requests[0].json() or server.requests[0].json()["format"] in (None, "")
+    assert "response_format" not in server.requests[0].json()
 
 
 def test_semantic_check_is_repaired_too(server: FakeServer) -> None:
@@ -207,7 +140,7 @@ def test_semantic_check_is_repaired_too(server: FakeServer) -> None:
     )
     assert isinstance(planner, LlmPlanner)
     assert planner.plan("a nice seat").legs[0].modality is Modality.TEMPERATURE
-    assert "humidity module" in server.requests[1]["body"]["messages"][-1]["content"]
+    assert "humidity module" in server.requests[1].json()["messages"][-1]["content"]
 
 
 def test_code_fences_are_accepted(server: FakeServer) -> None:
@@ -259,11 +192,11 @@ def test_a_model_can_plan_readings_and_descriptions(server: FakeServer) -> None:
     server.replies = [wrong, right]
     plan = create_planner(addresses(server.port)["ollama"]).plan("how warm is the kitchen?")
     assert [leg.decision.value for leg in plan.legs] == ["measure", "describe"]
-    first = server.requests[0]["body"]
+    first = server.requests[0].json()
     decisions = first["format"]["$defs"]["Decision"]["enum"]
     assert "measure" in decisions and "describe" in decisions
     assert "measure (report the readings" in first["messages"][0]["content"]
-    assert "state leg" in server.requests[1]["body"]["messages"][-1]["content"]
+    assert "state leg" in server.requests[1].json()["messages"][-1]["content"]
 
 
 @pytest.mark.parametrize("form", ["127.0.0.1:{port}", "http://127.0.0.1:{port}", ":{port}", "0.0.0.0:{port}"])

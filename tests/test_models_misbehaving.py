@@ -5,9 +5,7 @@ is loaded. Every failure is one BackendError line; transient ones are retried wi
 from __future__ import annotations
 
 import json
-import threading
 from collections.abc import Iterator
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import numpy as np
 import pytest
@@ -17,6 +15,7 @@ from flexifly.models.llm import Message, create_llm
 from flexifly.models.vision import create_vlm
 from flexifly.models.wire import CallPolicy, TransientBackendError, call_with_retries
 from flexifly.registry import Address
+from wire import WireServer, chat_reply
 
 pytest.importorskip("ollama")
 pytest.importorskip("openai")
@@ -24,56 +23,18 @@ pytest.importorskip("openai")
 VLM_JSON = json.dumps({"present": True, "objects": ["cup"], "description": "A cup."})
 
 
-class Misbehaving:
+class Misbehaving(WireServer):
     """Answers each POST with the next queued (status, body bytes); then a good Ollama/OpenAI reply."""
 
     def __init__(self) -> None:
         self.queue: list[tuple[int, bytes]] = []
-        self.hits = 0
-        outer = self
-
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *args: object) -> None:
-                pass
-
-            def do_POST(self) -> None:
-                self.rfile.read(int(self.headers.get("Content-Length", 0)))
-                outer.hits += 1
-                status, data = outer.queue.pop(0) if outer.queue else (200, outer.good(self.path))
-                self.send_response(status)
-                self.send_header("Content-Type", "application/json")
-                self.send_header("Content-Length", str(len(data)))
-                self.end_headers()
-                self.wfile.write(data)
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.port = self.httpd.server_address[1]
-        threading.Thread(target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
-
-    @staticmethod
-    def good(path: str) -> bytes:
-        msg = {"role": "assistant", "content": VLM_JSON}
-        if path == "/api/chat":
-            return json.dumps(
-                {"model": "m", "created_at": "2026-01-01T00:00:00Z", "message": msg, "done": True}
-            ).encode()
-        return json.dumps(
-            {
-                "id": "c",
-                "object": "chat.completion",
-                "created": 0,
-                "model": "m",
-                "choices": [{"index": 0, "message": msg, "finish_reason": "stop"}],
-            }
-        ).encode()
+        super().__init__(lambda request: self.queue.pop(0) if self.queue else chat_reply(request, VLM_JSON))
 
 
 @pytest.fixture()
 def server() -> Iterator[Misbehaving]:
-    s = Misbehaving()
-    yield s
-    s.httpd.shutdown()
-    s.httpd.server_close()
+    with Misbehaving() as s:
+        yield s
 
 
 def _vlm(kind: str, port: int, extra: str = "") -> object:
@@ -112,7 +73,8 @@ def test_5xx_is_retried_with_back_off_then_answers(server: Misbehaving, kind: st
     server.queue = [(503, err), (502, err)]
     answer = _vlm(kind, server.port).ask(IMAGE, "is there a cup?", "cup")  # type: ignore[attr-defined]
     assert answer.present and server.hits == 3
-    server.hits, server.queue = 0, [(503, err)] * 5
+    server.requests.clear()
+    server.queue = [(503, err)] * 5
     with pytest.raises(BackendError, match="gave up after 3 tries"):
         _llm(kind, server.port).complete([Message("user", "hi")])  # type: ignore[attr-defined]
     assert server.hits == 3

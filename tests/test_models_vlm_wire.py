@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 import json
-import socket
-import threading
 from collections.abc import Iterator
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import numpy as np
 import pytest
 
 from flexifly.errors import BackendError, ConfigError, UnknownBackendError
 from flexifly.models.vision import create_vlm, question_for
+from wire import WireServer, chat_reply, free_port
 
 pytest.importorskip("ollama")
 pytest.importorskip("openai")
@@ -20,74 +18,18 @@ pytest.importorskip("openai")
 GOOD = json.dumps({"present": True, "objects": ["cell phone"], "description": "A phone on the desk."})
 
 
-class _Server:
+class _Server(WireServer):
     """Answers /api/chat (Ollama) and /v1/chat/completions (OpenAI) with queued assistant contents."""
 
     def __init__(self) -> None:
         self.replies: list[str] = []
-        self.requests: list[dict] = []
-        outer = self
-
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *args: object) -> None:
-                pass
-
-            def do_POST(self) -> None:
-                body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
-                outer.requests.append({"path": self.path, "body": body})
-                content = outer.replies.pop(0) if outer.replies else GOOD
-                if self.path == "/api/chat":
-                    doc = {
-                        "model": body["model"],
-                        "created_at": "2026-01-01T00:00:00Z",
-                        "message": {"role": "assistant", "content": content},
-                        "done": True,
-                        "done_reason": "stop",
-                    }
-                elif self.path == "/v1/chat/completions":
-                    doc = {
-                        "id": "chatcmpl-1",
-                        "object": "chat.completion",
-                        "created": 0,
-                        "model": body["model"],
-                        "choices": [
-                            {
-                                "index": 0,
-                                "message": {"role": "assistant", "content": content},
-                                "finish_reason": "stop",
-                            }
-                        ],
-                        "usage": {"prompt_tokens": 1, "completion_tokens": 1, "total_tokens": 2},
-                    }
-                else:
-                    self.send_response(404)
-                    self.end_headers()
-                    return
-                data = json.dumps(doc).encode()
-                self.send_response(200)
-                self.send_header("Content-Type", "application/json")
-                self.send_header("Content-Length", str(len(data)))
-                self.end_headers()
-                self.wfile.write(data)
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.port = self.httpd.server_address[1]
-        self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
-        self.thread.start()
+        super().__init__(lambda request: chat_reply(request, self.replies.pop(0) if self.replies else GOOD))
 
 
 @pytest.fixture()
 def server() -> Iterator[_Server]:
-    s = _Server()
-    yield s
-    s.httpd.shutdown()
-    s.httpd.server_close()
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    with _Server() as s:
+        yield s
 
 
 IMG = np.zeros((40, 60, 3), np.uint8)
@@ -105,7 +47,7 @@ def test_success_sends_image_schema_and_temperature(server: _Server, which: int)
     vlm = create_vlm(_addresses(server.port)[which])
     ans = vlm.ask(IMG, question_for("cell phone"), "cell phone")
     assert ans.present and ans.objects == ["cell phone"]
-    body = server.requests[-1]["body"]
+    body = server.requests[-1].json()
     if which == 0:
         assert body["options"]["temperature"] == 0
         assert body["format"]["properties"]["present"]["type"] == "boolean"
@@ -138,7 +80,7 @@ def test_malformed_twice_raises_backend_error(server: _Server, which: int) -> No
 
 @pytest.mark.parametrize("which", [0, 1])
 def test_server_down_is_a_clear_error(which: int) -> None:
-    vlm = create_vlm(_addresses(_free_port())[which])
+    vlm = create_vlm(_addresses(free_port())[which])
     with pytest.raises(BackendError, match="reach"):
         vlm.ask(IMG, "q", "cell phone")
 

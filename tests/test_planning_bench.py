@@ -7,6 +7,7 @@ from pathlib import Path
 
 from flexifly.assistant.planning.bench import CAN_DO_WORDS, Phrasing, corpus, floor_plan, run_planner, score
 from flexifly.assistant.planning.rules import RulesPlanner
+from wire import Request, WireServer, chat_reply
 
 CLASSES = {
     "find",
@@ -97,63 +98,23 @@ def test_rules_only_run_reports_each_class_split_and_tag() -> None:
     assert set(CAN_DO_WORDS) >= {"find", "deliver"}
 
 
-class _RulesBehindTheWire:
+class _RulesBehindTheWire(WireServer):
     """A local server speaking Ollama's and OpenAI's chat formats whose "model" is the rules planner: the LLM
     planners are scored on the benchmark through the real wire path (request, schema, parsing, repair)."""
 
     def __init__(self) -> None:
-        import json
-        import threading
-        from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-
-        rules = RulesPlanner()
+        self.rules = RulesPlanner()
         self.commands: list[str] = []
-        outer = self
+        super().__init__(self._answer)
 
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *args: object) -> None:
-                pass
-
-            def do_POST(self) -> None:
-                body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
-                command = next(m["content"] for m in body["messages"] if m["role"] == "user")
-                outer.commands.append(command)
-                try:
-                    content = rules.plan(command).model_dump_json()
-                except Exception:  # the "model" answers anything; the planner must cope
-                    content = "I cannot help with that."
-                message = {"role": "assistant", "content": content}
-                if self.path == "/api/chat":
-                    payload = {
-                        "model": body["model"],
-                        "created_at": "2026-01-01T00:00:00Z",
-                        "message": message,
-                        "done": True,
-                        "done_reason": "stop",
-                    }
-                else:
-                    payload = {
-                        "id": "c",
-                        "object": "chat.completion",
-                        "created": 0,
-                        "model": body["model"],
-                        "choices": [{"index": 0, "finish_reason": "stop", "message": message}],
-                        "usage": {"prompt_tokens": 1, "completion_tokens": 1, "total_tokens": 2},
-                    }
-                data = json.dumps(payload).encode()
-                self.send_response(200)
-                self.send_header("Content-Type", "application/json")
-                self.send_header("Content-Length", str(len(data)))
-                self.end_headers()
-                self.wfile.write(data)
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.port = self.httpd.server_address[1]
-        threading.Thread(target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
-
-    def close(self) -> None:
-        self.httpd.shutdown()
-        self.httpd.server_close()
+    def _answer(self, request: Request) -> tuple[int, bytes]:
+        command = next(m["content"] for m in request.json()["messages"] if m["role"] == "user")
+        self.commands.append(command)
+        try:
+            content = self.rules.plan(command).model_dump_json()
+        except Exception:  # the "model" answers anything; the planner must cope
+            content = "I cannot help with that."
+        return chat_reply(request, content)
 
 
 def test_llm_planners_are_scored_on_the_benchmark_through_the_wire() -> None:

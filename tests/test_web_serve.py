@@ -6,7 +6,6 @@ from __future__ import annotations
 import os
 import re
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -15,19 +14,15 @@ from pathlib import Path
 import httpx
 import pytest
 
+from wire import free_port
+
 pytest.importorskip("fastapi")
 pytest.importorskip("uvicorn")
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 class Server:
     def __init__(self, db: Path, log: Path) -> None:
-        self.port = _free_port()
+        self.port = free_port()
         self.log = log
         self.base = f"http://127.0.0.1:{self.port}"
         cmd = [sys.executable, "-m", "flexifly.cli.main", "serve", "--port", str(self.port), "--db", str(db)]
@@ -103,7 +98,7 @@ def test_serve_page_auth_and_restart_mid_mission(tmp_path: Path) -> None:
 
 def test_a_token_sent_in_a_url_is_refused_and_not_written_to_the_log(tmp_path: Path) -> None:
     """Issue 24: ``?token=`` is refused, but the access log wrote the secret down; now it shows the id only."""
-    port = _free_port()
+    port = free_port()
     log = tmp_path / "serve.log"
     cmd = [
         sys.executable,

@@ -21,6 +21,7 @@ from flexifly.assistant.planning.plan import Leg, Modality, TaskPlan
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint, System
 from flexifly.assistant.space import Space
 from flexifly.assistant.tasks.places import PLAN_MERGE_RADIUS_M, fixtures, furniture_under, reachable
+from flexifly.assistant.tasks.words import item_name
 from flexifly.drone.station.base import PendingSwap, serves
 from flexifly.errors import HardwareError
 from flexifly.mission.executor import MissionExecutor
@@ -37,6 +38,7 @@ from flexifly.mission.result import (
 )
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
+from flexifly.world.model import Furniture
 from flexifly.world.quantities import Quantity
 
 #: the systems under test, by name
@@ -374,6 +376,12 @@ def leg_outcome(
 def location(place: Place, score: float | None = None) -> Location:
     """``place`` as an answer's location."""
     return Location(**place.point_fields(), z_m=place.z_m, score=score)
+
+
+def item_location(item: Furniture, among: Sequence[Furniture] = ()) -> Location:
+    """A floor-plan item as an answer's location: its centre and top (m), named as a person calls it ``among``
+    the space's items (:func:`~flexifly.assistant.tasks.words.item_name`)."""
+    return Location(label=item_name(item, among), x_m=item.center[0], y_m=item.center[1], z_m=item.top_m)
 
 
 def reachable_legs(ctx: LegContext, legs: Sequence[MissionLeg]) -> list[MissionLeg]:

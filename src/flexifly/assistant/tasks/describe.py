@@ -15,8 +15,8 @@ from typing import Protocol
 import numpy as np
 
 from flexifly.assistant.planning.plan import Decision, Leg
-from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
-from flexifly.assistant.tasks.context import METHOD_BY_SYSTEM, Job, LegContext, leg_outcome
+from flexifly.assistant.result import CandidateEvidence, LegOutcome
+from flexifly.assistant.tasks.context import METHOD_BY_SYSTEM, Job, LegContext, item_location, leg_outcome
 from flexifly.assistant.tasks.places import room_matches, surface_views
 from flexifly.assistant.tasks.systems import BySystem
 from flexifly.assistant.tasks.words import count_of, item_name
@@ -265,10 +265,7 @@ def describe(ctx: LegContext, index: int, leg: Leg, how: Describer) -> LegOutcom
         "camera",
         "done" if items else "failed",
         summary=summary,
-        locations=[
-            Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=item_name(f, furniture))
-            for f in with_things
-        ],
+        locations=[item_location(f, furniture) for f in with_things],
         candidates=evidence,
         state=bool(with_things) if items else None,
     )

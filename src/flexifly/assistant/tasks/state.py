@@ -22,6 +22,7 @@ from flexifly.assistant.tasks.context import (
     Job,
     LegContext,
     evidence_at,
+    item_location,
     leg_outcome,
     location,
     quantity_of,
@@ -345,9 +346,7 @@ def seat_census(index: int, leg: Leg, items: Sequence[Furniture], people: Sequen
         "done",
         summary,
         state=bool(hits),
-        locations=[
-            Location(x_m=f.center[0], y_m=f.center[1], z_m=f.top_m, label=item_name(f, items)) for f in hits
-        ],
+        locations=[item_location(f, items) for f in hits],
         candidates=[evidence_at(p, None, None) for p in people],
     )
 
