@@ -215,3 +215,18 @@ def test_a_station_that_stops_answering_fails_the_command_with_its_cause() -> No
     assert result.status == "failed"
     assert "ground station failed while swapping to co2" in result.answer and "'G1'" in result.answer
     assert not session.space.drone.flying
+
+
+def test_every_quantity_has_one_name_and_precision_for_answers_and_dashboards() -> None:
+    """A reading's name and decimals come from the quantity table (world.quantities), for the answer and for Home
+    Assistant alike: a new sensor quantity adds them there, not in each layer."""
+    from flexifly.bridge.homeassistant import Discovery, Topics
+    from flexifly.world.quantities import READING_DIGITS, quantity_name
+
+    assert [quantity_name(q) for q in Quantity] == [
+        "Temperature", "Humidity", "Light", "PM2.5", "CO2", "Alcohol vapour"
+    ]  # fmt: skip
+    assert set(READING_DIGITS) == set(Quantity)
+    ha = Discovery(Topics("flexifly", "n"))
+    assert ha.reading("alcohol", "lab", "ppm")[1]["name"] == "Alcohol vapour lab"
+    assert ha.reading("noise", "lab", "dB")[1]["name"] == "noise lab"  # not a quantity of ours: its own name

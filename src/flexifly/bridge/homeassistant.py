@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import flexifly
+from flexifly.world.quantities import Quantity, quantity_name
 
 #: FlexiFly's units -> the unit HA expects for the device class (HA validates the pair)
 HA_UNITS = {"°C": "°C", "% RH": "%", "lux": "lx", "µg/m³": "µg/m³", "ppm": "ppm"}
@@ -25,14 +26,6 @@ DEVICE_CLASSES = {
     "light": "illuminance",
     "pm25": "pm25",
     "co2": "carbon_dioxide",
-}
-QUANTITY_NAMES = {
-    "temperature": "Temperature",
-    "humidity": "Humidity",
-    "light": "Light",
-    "pm25": "PM2.5",
-    "co2": "CO2",
-    "alcohol": "Alcohol vapour",
 }
 DRONE_STATES = ["docked", "flying", "landed"]
 #: the one event type of the alert entity; what was seen is in the event's attributes (``what``, ``place``)
@@ -192,7 +185,7 @@ class Discovery:
 
     def reading(self, quantity: str, room: str | None, unit: str) -> tuple[str, dict[str, Any]]:
         """The last reading of ``quantity`` in ``room`` (its place and time as attributes)."""
-        name = QUANTITY_NAMES.get(quantity, quantity)
+        name = quantity_name(Quantity(quantity)) if quantity in set(Quantity) else quantity
         body: dict[str, Any] = {
             "name": f"{name} {room or 'unknown room'}",
             "state_topic": self.topics.reading(room, quantity),

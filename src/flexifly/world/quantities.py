@@ -74,6 +74,22 @@ class Modality(StrEnum):
 MODALITY_UNITS: dict[Modality, str] = {Modality.of(q): unit for q, unit in UNITS.items()}
 """Unit of each sensing modality's readings and thresholds."""
 
+READING_DIGITS: dict[Quantity, int] = {
+    Quantity.TEMPERATURE: 1,
+    Quantity.HUMIDITY: 0,
+    Quantity.LIGHT: 0,
+    Quantity.PM25: 1,
+    Quantity.CO2: 0,
+    Quantity.ALCOHOL: 1,
+}
+"""Decimals an answer gives a reading of each quantity (a measurement's mean and range)."""
+
+
+def quantity_name(quantity: Quantity) -> str:
+    """A quantity's name at the start of a sentence or on a dashboard: "Temperature", "PM2.5", "Alcohol vapour"."""
+    words = Modality.of(quantity).words
+    return words[:1].upper() + words[1:]
+
 
 class FieldSampler(Protocol):
     """Anything that gives the value of a field at points and a time.

@@ -46,7 +46,7 @@ from flexifly.mission.layouts import PAD_CLEARANCE_M
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, Target
 from flexifly.world.model import Room
-from flexifly.world.quantities import UNITS, Quantity
+from flexifly.world.quantities import READING_DIGITS, UNITS, Quantity, quantity_name
 
 ROOM_SENSE_HEIGHT_M = 1.1  # a room's air at a seated head (ISO 7726 / ASHRAE 55 measuring height)
 ROOM_SPACING_M = 4.0  # one reading per about 4 x 4 m of room (a 10 x 8 m office: 3 x 2 readings)
@@ -55,22 +55,6 @@ FURNITURE_CLEARANCE_M = 0.3  # a room reading may be this far above a desk or ta
 PERSON_CLEARANCE_M = 0.8  # and no closer to a person the cameras see (the drone flies at head height)
 CLOSED = frozenset({"fridge", "freezer", "oven", "cabinet", "cupboard"})  # read above them, not inside
 NUDGE_M = (0.0, 0.25, 0.5, 0.75, 1.0)  # a blocked reading point moves up to 1 m to free air
-DIGITS = {
-    Quantity.TEMPERATURE: 1,
-    Quantity.HUMIDITY: 0,
-    Quantity.LIGHT: 0,
-    Quantity.PM25: 1,
-    Quantity.CO2: 0,
-    Quantity.ALCOHOL: 1,
-}
-NAMES = {
-    Quantity.TEMPERATURE: "Temperature",
-    Quantity.HUMIDITY: "Humidity",
-    Quantity.LIGHT: "Light",
-    Quantity.PM25: "PM2.5",
-    Quantity.CO2: "CO2",
-    Quantity.ALCOHOL: "Alcohol vapour",
-}
 #: Indoor air guide values: (what being within them is, ((limit, what exceeding it means), ...)). PM2.5: WHO global
 #: air quality guidelines 2021, 24-hour mean 15 µg/m³. CO2: German Environment Agency (UBA 2008) indoor guide
 #: values, <= 1000 ppm harmless, 1000-2000 elevated, > 2000 unacceptable.
@@ -240,7 +224,7 @@ def measure_groups(ctx: LegContext, leg: Leg) -> tuple[list[Group], list[str]]:
 
 
 def _fmt(q: Quantity, v: float) -> str:
-    return f"{v:.{DIGITS[q]}f} {UNITS[q]}"
+    return f"{v:.{READING_DIGITS[q]}f} {UNITS[q]}"
 
 
 def _comfort(q: Quantity, means: Sequence[tuple[str, float]]) -> str:
@@ -285,7 +269,7 @@ def _describe(q: Quantity, group: Group, values: Sequence[tuple[Target, float]])
     if len(vs) > 1:
         lo, hi = min(values, key=lambda tv: tv[1]), max(values, key=lambda tv: tv[1])
         if group.room:
-            text += f" ({len(vs)} readings, {lo[1]:.{DIGITS[q]}f}-{_fmt(q, hi[1])})"
+            text += f" ({len(vs)} readings, {lo[1]:.{READING_DIGITS[q]}f}-{_fmt(q, hi[1])})"
         else:
             text += (
                 f" (from {_fmt(q, lo[1])} at ({lo[0].x_m:.1f}, {lo[0].y_m:.1f}) m"
@@ -457,7 +441,7 @@ def measure(ctx: LegContext, index: int, leg: Leg, how: Reader) -> LegOutcome:
     who = how.who
     if values:
         means = [(g.name, v) for g, v in got.means()]
-        summary = f"{who}{NAMES[q]} " + "; ".join(parts) + "." + _guide(q, means) + got.budget
+        summary = f"{who}{quantity_name(q)} " + "; ".join(parts) + "." + _guide(q, means) + got.budget
     elif got.groups:
         summary = f"The drone could not measure {q.value} at {'; '.join(g.name for g in got.groups)}."
     else:
