@@ -21,6 +21,7 @@ from flexifly.assistant.planning.plan import Leg, Modality, TaskPlan
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location, SeriesPoint, System
 from flexifly.assistant.space import Space
 from flexifly.assistant.tasks.places import PLAN_MERGE_RADIUS_M, fixtures, furniture_under, reachable
+from flexifly.assistant.tasks.words import item_name
 from flexifly.drone.station.base import PendingSwap, serves
 from flexifly.errors import HardwareError
 from flexifly.mission.executor import MissionExecutor
@@ -37,6 +38,7 @@ from flexifly.mission.result import (
 )
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.store.base import EventKind
+from flexifly.world.model import Furniture
 from flexifly.world.quantities import Quantity
 
 #: the systems under test, by name
@@ -193,7 +195,7 @@ class LegContext:
             places = plan + [
                 p
                 for p in places
-                if all(math.hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= PLAN_MERGE_RADIUS_M for q in plan)
+                if all(p.distance_m(q) >= PLAN_MERGE_RADIUS_M for q in plan)
                 and furniture_under(self, p) is None  # on a plan item's footprint: that item (a 2 m sofa)
             ]
         fmap = self.snapshot.floor_map
@@ -349,9 +351,7 @@ def quantity_of(leg: Leg) -> Quantity:
 
 def evidence_at(place: Place, point: PointResult | None, q: Quantity | None) -> CandidateEvidence:
     """What was read at ``place`` (the settled value and its series for ``q``; every quantity when None)."""
-    ev = CandidateEvidence(
-        label=place.label, x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, source="camera", score=place.score
-    )
+    ev = CandidateEvidence(**place.point_fields(), z_m=place.z_m, source="camera", score=place.score)
     if point is None:
         return ev
     for r in point.readings:
@@ -375,7 +375,13 @@ def leg_outcome(
 
 def location(place: Place, score: float | None = None) -> Location:
     """``place`` as an answer's location."""
-    return Location(x_m=place.x_m, y_m=place.y_m, z_m=place.z_m, label=place.label, score=score)
+    return Location(**place.point_fields(), z_m=place.z_m, score=score)
+
+
+def item_location(item: Furniture, among: Sequence[Furniture] = ()) -> Location:
+    """A floor-plan item as an answer's location: its centre and top (m), named as a person calls it ``among``
+    the space's items (:func:`~flexifly.assistant.tasks.words.item_name`)."""
+    return Location(label=item_name(item, among), x_m=item.center[0], y_m=item.center[1], z_m=item.top_m)
 
 
 def reachable_legs(ctx: LegContext, legs: Sequence[MissionLeg]) -> list[MissionLeg]:
