@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from flexifly.assistant.planning.bench import CAN_DO_WORDS, Phrasing, corpus, floor_plan, run_planner, score
 from flexifly.assistant.planning.rules import RulesPlanner
 
@@ -24,12 +26,14 @@ CLASSES = {
     "refuse",
     "bad_input",
 }
-HELD_OUT2_CLASSES = CLASSES | {"floor"}  # the second held-out set adds names from a made-up floor plan
+LATER_CLASSES = CLASSES | {
+    "floor"
+}  # the later held-out sets add names from a made-up floor plan of their own
 
 
 def test_corpus_has_300_phrasings_in_every_class_split_in_halves() -> None:
     phrasings = corpus()
-    first = [p for p in phrasings if p.split != "held-out2"]
+    first = [p for p in phrasings if p.split in ("dev", "held-out")]
     assert len(first) >= 300
     assert {p.group for p in first} == CLASSES
     for group in CLASSES:
@@ -38,19 +42,20 @@ def test_corpus_has_300_phrasings_in_every_class_split_in_halves() -> None:
     tags = {t for p in phrasings for t in p.tags}
     assert {"typo", "colloquial", "indirect", "direction", "lookafter"} <= tags
     assert any(len(p.command) >= 10_000 for p in phrasings)  # 10 KB of text
-    assert len({p.command for p in phrasings}) == len(phrasings)  # both files: no command twice
+    assert len({p.command for p in phrasings}) == len(phrasings)  # all files: no command twice
 
 
-def test_second_held_out_set_covers_every_class_and_the_floor_plan() -> None:
-    second = [p for p in corpus() if p.split == "held-out2"]
-    assert len(second) >= 120
-    assert {p.group for p in second} == HELD_OUT2_CLASSES
+@pytest.mark.parametrize(("split", "name"), [("held-out2", "heldout2"), ("held-out3", "heldout3")])
+def test_later_held_out_sets_cover_every_class_and_their_own_floor_plan(split: str, name: str) -> None:
+    later = [p for p in corpus() if p.split == split]
+    assert len(later) >= 120
+    assert {p.group for p in later} == LATER_CLASSES
     assert {"typo", "colloquial", "indirect", "direction", "lookafter", "floor"} <= {
-        t for p in second for t in p.tags
+        t for p in later for t in p.tags
     }
-    floored = [p for p in second if p.floor]
-    assert floored and all(p.group == "floor" for p in floored)
-    kinds = {i.kind for i in floor_plan()}
+    floored = [p for p in later if p.floor]
+    assert floored and all(p.group == "floor" and p.floor is not None and name in p.floor for p in floored)
+    kinds = {i.kind for i in floor_plan(floored[0].floor or "")}
     assert {"desk", "armchair", "window"} <= kinds
 
 
@@ -88,9 +93,9 @@ def test_rules_only_run_reports_each_class_split_and_tag() -> None:
     result = run_planner("rules://?embeddings=off", phrasings)
     assert result["planner"] == "rules://"
     assert set(result["per_class"]) == {"bad_input", "deliver"}
-    splits = ("dev", "held_out", "held_out2")
+    splits = ("dev", "held_out", "held_out2", "held_out3")
     assert result["commands"] == len(phrasings) == sum(result[s]["commands"] for s in splits)
-    assert result["held_out2"]["commands"] > 0
+    assert result["held_out2"]["commands"] > 0 and result["held_out3"]["commands"] > 0
     assert result["correct"] + len(result["failures"]) == len(phrasings)
     assert result["per_class"]["bad_input"]["accuracy"] == 1.0  # every bad input is a plain answer
     assert "colloquial" in result["per_tag"]

@@ -38,18 +38,24 @@ class Phrasing:
 
     group: str
     command: str
-    split: str  # "dev", "held-out" or "held-out2"
+    split: str  # "dev", "held-out", "held-out2" or "held-out3"
     legs: tuple[str, ...] = ()
     ask: str | None = None
     target: str | None = None
     payload: str | None = None
     refuse: bool = False
     tags: tuple[str, ...] = ()
-    floor: bool = False  # planned with the file's floor plan (:func:`floor_plan`)
+    floor: str | None = None  # the corpus file whose floor plan it is planned with (:func:`floor_plan`)
 
 
-#: the corpus files: the first split alternately into dev and held-out, the second all held out
-FILES = (("data/bench_phrasings.yaml", None), ("data/bench_phrasings_heldout2.yaml", "held-out2"))
+#: the corpus files: the first split alternately into dev and held-out, the later ones all held out
+FILES = (
+    ("data/bench_phrasings.yaml", None),
+    ("data/bench_phrasings_heldout2.yaml", "held-out2"),
+    ("data/bench_phrasings_heldout3.yaml", "held-out3"),
+)
+#: the later held-out splits, each reported on its own
+LATER_SPLITS = tuple(split for _, split in FILES if split is not None)
 #: the group whose entries are planned with the floor plan (names from the person's own space)
 FLOOR_GROUP = "floor"
 
@@ -61,11 +67,11 @@ def _load(name: str) -> dict[str, Any]:
 
 
 @cache
-def floor_plan() -> tuple[FloorItem, ...]:
-    """The made-up floor plan (``_floor`` of the corpus files) that the ``floor`` group is planned with."""
+def floor_plan(name: str) -> tuple[FloorItem, ...]:
+    """The made-up floor plan (``_floor`` of corpus file ``name``) that the file's ``floor`` group is planned with:
+    each file has its own, so a new file's items never change how an older file's entries are planned."""
     return tuple(
         FloorItem(str(e["id"]), str(e["kind"]), float(e["x"]), float(e["y"]))
-        for name, _ in FILES
         for e in _load(name).get("_floor", ())
     )
 
@@ -79,11 +85,11 @@ def corpus() -> tuple[Phrasing, ...]:
         for group, entries in _load(name).items():
             if group.startswith("_"):
                 continue
-            out.extend(_phrasing(group, i, e, split) for i, e in enumerate(entries))
+            out.extend(_phrasing(group, i, e, split, name) for i, e in enumerate(entries))
     return tuple(out)
 
 
-def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None) -> Phrasing:
+def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None, name: str) -> Phrasing:
     return Phrasing(
         group=group,
         command=e["c"] * int(e.get("repeat", 1)),
@@ -94,7 +100,7 @@ def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None) -> Phras
         payload=e.get("payload"),
         refuse=bool(e.get("refuse", False)),
         tags=tuple(e.get("tags", ())),
-        floor=group == FLOOR_GROUP,
+        floor=name if group == FLOOR_GROUP else None,
     )
 
 
@@ -138,7 +144,10 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
     if isinstance(planner, RulesPlanner):
         planner.warm_up()  # the model and its examples' vectors: loaded once per process, before timing
     planner.plan("where is my phone?")  # load once (a model, if any) before timing
-    floored = create_planner(address, floor=floor_plan()) if any(p.floor for p in phrasings) else planner
+    floored = {
+        name: create_planner(address, floor=floor_plan(name))
+        for name in {p.floor for p in phrasings if p.floor}
+    }
     rows: list[tuple[Phrasing, bool, str]] = []
     times_s: list[float] = []
     cpu_start = time.process_time()
@@ -147,7 +156,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         error: str | None = None
         start = time.perf_counter()
         try:
-            plan = (floored if p.floor else planner).plan(p.command)
+            plan = (floored[p.floor] if p.floor else planner).plan(p.command)
         except (PlanError, FlexiFlyError) as exc:
             error = str(exc)
         times_s.append(time.perf_counter() - start)
@@ -167,13 +176,16 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         **rate(rows),
         "dev": rate([r for r in rows if r[0].split == "dev"]),
         "held_out": rate([r for r in rows if r[0].split == "held-out"]),
-        "held_out2": rate([r for r in rows if r[0].split == "held-out2"]),
+        **{s.replace("-", "_"): rate([r for r in rows if r[0].split == s]) for s in LATER_SPLITS},
         "per_class": {g: rate([r for r in rows if r[0].group == g]) for g in groups},
         "per_class_held_out": {
             g: rate([r for r in rows if r[0].group == g and r[0].split == "held-out"]) for g in groups
         },
-        "per_class_held_out2": {
-            g: rate([r for r in rows if r[0].group == g and r[0].split == "held-out2"]) for g in groups
+        **{
+            f"per_class_{s.replace('-', '_')}": {
+                g: rate([r for r in rows if r[0].group == g and r[0].split == s]) for g in groups
+            }
+            for s in LATER_SPLITS
         },
         "per_tag": {t: rate([r for r in rows if t in r[0].tags]) for t in tags},
         "mean_ms_per_command": 1000.0 * sum(times_s) / len(times_s),
