@@ -10,13 +10,14 @@ from collections.abc import Callable
 from types import ModuleType
 from typing import Any
 
-_numba: ModuleType | None
-try:
-    import numba as _numba
-except ImportError:  # the numpy paths run instead
-    _numba = None
-if os.environ.get("FLEXIFLY_NUMBA", "1") == "0":  # the numpy paths even with numba installed
-    _numba = None
+_numba: ModuleType | None = None
+if (
+    os.environ.get("FLEXIFLY_NUMBA", "1") != "0"
+):  # "0": the numpy paths even with numba installed (not imported)
+    try:
+        import numba as _numba
+    except ImportError:  # the numpy paths run instead
+        _numba = None
 
 HAVE_NUMBA = _numba is not None
 

@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from flexifly import diskcache
 from flexifly.accel import HAVE_NUMBA, njit
 from flexifly.cameras.base import Calibration, LabelInfo, PoseLike, clip_box
 from flexifly.cameras.params import DEFAULT_SIM, CameraSimParams, DroneLook, SceneLook, SensorParams
@@ -362,6 +363,60 @@ def _calibration_key(cal: Calibration) -> tuple:
     return (cal.K.tobytes(), cal.R.tobytes(), cal.t.tobytes(), tuple(cal.size))
 
 
+#: the face-table columns of a stored room layer, in :class:`_FaceTable` order
+_TABLE_FIELDS = ("albedo", "shade", "axis", "amp", "label", "emissive")
+
+
+def _room_store_key(
+    cal: Calibration, look: SceneLook, faces: Sequence[Face], info: dict[int, LabelInfo]
+) -> str:
+    """The disk-cache key of a room layer: every input (calibration, look, faces, labels), this module's source and
+    OpenCV's version (it fills the polygons); "" when the source cannot be read (then nothing is stored)."""
+    code = diskcache.code_fingerprint(__file__)
+    if not code:
+        return ""
+    parts: list[bytes | str] = ["room-layer 1", code, cv2.__version__, *_calibration_key(cal)[:3]]
+    parts += [repr(tuple(cal.size)), repr(look), repr(sorted(info.items()))]
+    for f in faces:
+        parts += [np.asarray(f.poly, np.float64).tobytes(), np.asarray(f.normal, np.float64).tobytes()]
+        parts.append(repr((tuple(f.bgr), f.label, f.shade, f.axis, f.tex_amp, f.emissive)))
+    return diskcache.key_of(*parts)
+
+
+def _room_arrays(room: _RoomLayer) -> dict[str, NDArray[np.generic]]:
+    """A room layer as named arrays for the disk cache (its label table is recomputed with the key's faces)."""
+    arrays: dict[str, NDArray[np.generic]] = {
+        "inv": room.inv,
+        "fid": room.fid,
+        "tex_idx": room.tex_idx,
+        "floor_gain": room.floor_gain,
+    }
+    arrays.update({f"table.{n}": getattr(room.table, n) for n in _TABLE_FIELDS})
+    return arrays
+
+
+def _room_of_arrays(a: dict[str, NDArray[np.generic]], info: dict[int, LabelInfo]) -> _RoomLayer | None:
+    """The room layer of a disk-cache entry, or None when it does not have the arrays and types one has."""
+    want = {"inv": "float32", "fid": "int32", "tex_idx": "int32", "floor_gain": "float64"}
+    want.update({"table.albedo": "float32", "table.shade": "float32", "table.axis": "int8"})
+    want.update({"table.amp": "float32", "table.label": "int32", "table.emissive": "bool"})
+    if set(a) != set(want) or any(a[k].dtype != np.dtype(t) for k, t in want.items()):
+        return None
+    n, nf = a["inv"].size, len(a["table.shade"])
+    if a["inv"].ndim != 2 or any(a[k].shape != (n,) for k in ("fid", "tex_idx", "floor_gain")):
+        return None
+    if a["table.albedo"].shape != (nf, 3) or any(a[f"table.{f}"].shape != (nf,) for f in _TABLE_FIELDS[1:]):
+        return None
+    if n and (int(a["fid"].min()) < 0 or int(a["fid"].max()) >= nf):
+        return None  # a face id outside the table (or a texture index outside the texture) would not index
+    if n and (int(a["tex_idx"].min()) < 0 or int(a["tex_idx"].max()) >= _TEX * _TEX):
+        return None
+    table = _FaceTable(*(a[f"table.{f}"] for f in _TABLE_FIELDS))  # type: ignore[arg-type]
+    inv, fid = cast(NDArray[np.float32], a["inv"]), cast(NDArray[np.int32], a["fid"])
+    tex = cast(NDArray[np.int32], a["tex_idx"])
+    return _RoomLayer(inv, fid, table, tex, cast(NDArray[np.float64], a["floor_gain"]), info)
+
+
 def _pixel_rays(cal: Calibration, cache: bool = True) -> NDArray[np.float32]:
     """Per-pixel world direction (H, W, 3) scaled so that its camera-frame z is 1 (world point = t + D * depth);
     read-only, shared by every renderer of the same calibration (``cache``: look it up and keep it)."""
@@ -592,9 +647,12 @@ class CameraRenderer:
         floor_markers: Sequence[FloorMarkerLike] = (),
         cache: bool = True,
         texture_seed: int | None = None,
+        store: diskcache.ArrayStore | None = None,
     ) -> None:
         self.world = world
         self.cache = cache
+        #: where this view's room layer is kept between processes (a ceiling camera's; None: this process only)
+        self.store = store if cache else None
         self.floor_markers = list(floor_markers)
         self.cal = calibration
         self.params = params
@@ -642,9 +700,29 @@ class CameraRenderer:
         if self._room_key is None:
             self._room_key = (_calibration_key(self.cal), room_key(self.world), self.params.look)
         room = _ROOMS.get(self._room_key)
-        if room is None and _ROOMS.admit(self._room_key):
+        if room is None and self.store is not None:
+            room = self._stored_room(self.store)
+            _ROOMS.put(self._room_key, room)
+        elif room is None and _ROOMS.admit(self._room_key):
             room = self._room_layer()
             _ROOMS.put(self._room_key, room)
+        return room
+
+    def _stored_room(self, store: diskcache.ArrayStore) -> _RoomLayer:
+        """This view's room layer read from ``store``, or built now and written there (on its first request: a
+        ceiling camera is drawn again by the next trial or the next process). The entry's key hashes every input of
+        the layer (the calibration, the look, each room face with its label table) and this module's source, so an
+        entry is only ever read by the code and the room that wrote it."""
+        faces, info = room_faces(self.world, self.params.look)
+        key = _room_store_key(self.cal, self.params.look, faces, info)
+        got = store.get(key) if key else None
+        if got is not None:
+            room = _room_of_arrays(got[0], info)
+            if room is not None:
+                return room
+        room = self._room_layer(faces, info)
+        if key:
+            store.put(key, _room_arrays(room))
         return room
 
     def _floor_and_ceiling(self) -> tuple[NDArray[np.float32], NDArray[np.int32]]:
@@ -746,9 +824,13 @@ class CameraRenderer:
             info,
         )
 
-    def _room_layer(self) -> _RoomLayer:
-        """The room (floor, ceiling, walls, furniture) rasterised and shaded for this calibration."""
-        faces, info = room_faces(self.world, self.params.look)
+    def _room_layer(
+        self, faces: list[Face] | None = None, info: dict[int, LabelInfo] | None = None
+    ) -> _RoomLayer:
+        """The room (floor, ceiling, walls, furniture) rasterised and shaded for this calibration (``faces`` and
+        ``info``: :func:`room_faces` when already computed)."""
+        if faces is None or info is None:
+            faces, info = room_faces(self.world, self.params.look)
         inv, fid = self._floor_and_ceiling()
         drawn = _rasterize(faces, self.cal, self.D, inv, fid, 2)
         table = _FaceTable.of(drawn, self.params.look)

@@ -12,6 +12,7 @@ from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from flexifly import diskcache
 from flexifly.cameras.base import Calibration, Camera, Frame, LabelLayer, PoseLike
 from flexifly.cameras.params import DEFAULT_SIM, CameraSimParams
 from flexifly.cameras.render import CameraRenderer, DronePose, FloorMarkerLike
@@ -60,6 +61,7 @@ def shared_renderer(
                 seed=seed,
                 floor_markers=floor_markers,
                 texture_seed=texture_seed,
+                store=diskcache.store("rooms"),  # a ceiling camera: its room layer is kept between runs
             )
             entry[1][key] = renderer
     return renderer
