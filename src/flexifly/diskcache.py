@@ -7,8 +7,8 @@ It is the simulator's (like a real camera's own pixels, nothing the system under
 
 Files live in ``$FLEXIFLY_CACHE_DIR`` (default ``$XDG_CACHE_HOME/flexifly``, else ``~/.cache/flexifly``), one
 folder per kind of product; ``FLEXIFLY_DISK_CACHE=0`` turns the cache off. A file is ``MAGIC``, an 8-byte header
-length, a JSON header (the full key, the note, each array's dtype, shape, compressed length and CRC-32) and the
-zlib-compressed arrays (level 1: fast to write and read). Only plain numeric dtypes are accepted, nothing is
+length, a JSON header (the full key, the note, each array's dtype, shape and compressed length) and the
+zlib-compressed arrays (level 1: fast to write and read; zlib's own checksum finds a damaged array). Only plain numeric dtypes are accepted, nothing is
 unpickled. A file that is cut, corrupt, of another format or of another key reads as a miss (and is removed); a
 write goes to a temporary file that is renamed into place, so readers in other processes never see half a file.
 Each folder keeps its :data:`MAX_ENTRIES` most recently used files.
@@ -151,9 +151,7 @@ def _encode(key: str, arrays: Mapping[str, NDArray[Any]], note: Any) -> bytes:
         raw = a.tobytes()
         z = zlib.compress(raw, 1)
         blobs.append(z)
-        specs.append(
-            {"name": name, "dtype": a.dtype.str, "shape": list(a.shape), "z": len(z), "crc": zlib.crc32(raw)}
-        )
+        specs.append({"name": name, "dtype": a.dtype.str, "shape": list(a.shape), "z": len(z)})
     header = json.dumps({"key": key, "note": note, "arrays": specs}).encode()
     return b"".join([MAGIC, struct.pack("<Q", len(header)), header, *blobs])
 
@@ -179,7 +177,7 @@ def _decode(data: bytes, key: str) -> tuple[dict[str, NDArray[Any]], Any] | None
                 return None
             raw = zlib.decompress(data[at:end])
             at = end
-            if zlib.crc32(raw) != spec["crc"] or len(raw) != dtype.itemsize * int(np.prod(shape)):
+            if len(raw) != dtype.itemsize * int(np.prod(shape)):
                 return None
             a = np.frombuffer(raw, dtype=dtype).reshape(shape)
             arrays[str(spec["name"])] = a
