@@ -27,6 +27,11 @@ from flexifly.cli.main import main
             ["bench", "drone", "--quick", "--out", "/proc/no-such-folder"],
             "--out /proc/no-such-folder: cannot create",
         ),
+        # a picture into a folder that is not there is refused before the mission (was a traceback after it)
+        (
+            ["ask", "where is my phone?", "--out", "/proc/no-such-folder/m.png"],
+            "--out /proc/no-such-folder/m.png: folder /proc/no-such-folder does not exist",
+        ),
         (
             ["ask", "where is my phone?", "--seed", "-5"],
             "Invalid value for '--seed'",

@@ -47,13 +47,17 @@ def ask(
     check_text(command, "the command")
     for a in answer:
         check_text(a, "--answer")
+    if out is not None and not out.parent.is_dir():
+        raise ConfigError(f"--out {out}: folder {out.parent} does not exist")
     from flexifly.assistant.session import DeploymentConfig
-    from flexifly.cli.deployment import load_deployment
     from flexifly.sim.session import open_session
     from flexifly.store.base import open_store
 
     store = open_store(f"sqlite:///{db_path(db, memory_ok=True)}") if db else None
     if config_file is not None:
+        # the deployment file's model (pydantic) is imported only then
+        from flexifly.cli.deployment import load_deployment
+
         config, scenario, seed = load_deployment(config_file, scenario, seed, 0.0)
     else:
         config = DeploymentConfig(llm=llm, vlm=vlm, detector=detector)
