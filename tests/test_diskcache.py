@@ -211,3 +211,35 @@ def test_close_ups_and_uncached_renderers_store_nothing(tmp_path: Path, trial_wo
     clear_caches()
     CameraRenderer(trial_world, cal).static(0.0)  # no store (a close-up's renderer)
     assert list(tmp_path.glob("*.bin")) == []
+
+
+def test_uncompressed_entries_round_trip_and_find_damage(tmp_path: Path) -> None:
+    s = ArrayStore(tmp_path)
+    key = "r" * 64
+    s.put(key, ARRAYS, compress=False)
+    got = s.get(key)
+    assert got is not None and _same(got[0], ARRAYS)
+    path = s.path(key)
+    data = bytearray(path.read_bytes())
+    data[-3] ^= 0x01  # one bit of the last array: its CRC-32 no longer matches
+    path.write_bytes(bytes(data))
+    assert s.get(key) is None and not path.exists()
+
+
+def test_the_noise_bank_from_the_disk_is_the_drawn_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("FLEXIFLY_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("FLEXIFLY_DISK_CACHE", raising=False)
+    drawn = np.random.default_rng(render._NOISE_BANK_SEED).standard_normal(
+        render._NOISE_BANK_SIZE, np.float32
+    )
+    first = render._load_noise_bank()  # drawn and stored
+    assert (tmp_path / "noise").is_dir()
+    again = render._load_noise_bank()  # read back
+    assert np.array_equal(first, drawn) and np.array_equal(again, drawn) and not again.flags.writeable
+    (path,) = (tmp_path / "noise").glob("*.bin")
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x10
+    path.write_bytes(bytes(data))
+    assert np.array_equal(render._load_noise_bank(), drawn)  # a damaged file is drawn again, not read

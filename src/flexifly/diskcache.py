@@ -7,8 +7,9 @@ It is the simulator's (like a real camera's own pixels, nothing the system under
 
 Files live in ``$FLEXIFLY_CACHE_DIR`` (default ``$XDG_CACHE_HOME/flexifly``, else ``~/.cache/flexifly``), one
 folder per kind of product; ``FLEXIFLY_DISK_CACHE=0`` turns the cache off. A file is ``MAGIC``, an 8-byte header
-length, a JSON header (the full key, the note, each array's dtype, shape and compressed length) and the
-zlib-compressed arrays (level 1: fast to write and read; zlib's own checksum finds a damaged array). Only plain numeric dtypes are accepted, nothing is
+length, a JSON header (the full key, the note, each array's dtype, shape and stored length) and the arrays,
+zlib-compressed (level 1: fast to write and read; zlib's own checksum finds a damaged array) or as they are with a
+CRC-32 each. Only plain numeric dtypes are accepted, nothing is
 unpickled. A file that is cut, corrupt, of another format or of another key reads as a miss (and is removed); a
 write goes to a temporary file that is renamed into place, so readers in other processes never see half a file.
 Each folder keeps its :data:`MAX_ENTRIES` most recently used files.
@@ -104,15 +105,18 @@ class ArrayStore:
             os.utime(path)  # recently used
         return got
 
-    def put(self, key: str, arrays: Mapping[str, NDArray[Any]], note: Any = None) -> None:
+    def put(
+        self, key: str, arrays: Mapping[str, NDArray[Any]], note: Any = None, compress: bool = True
+    ) -> None:
         """Store ``arrays`` and ``note`` (JSON-able) under ``key``; a folder that cannot be written is left alone
-        (the cache is a speed-up, never a reason to fail)."""
+        (the cache is a speed-up, never a reason to fail). ``compress=False``: the arrays as they are, with a CRC-32
+        each (random numbers, which zlib cannot shrink, read five times faster so)."""
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=".tmp-", suffix=_SUFFIX)
             try:
                 with os.fdopen(fd, "wb") as f:
-                    f.write(_encode(key, arrays, note))
+                    f.write(_encode(key, arrays, note, compress))
                 os.replace(tmp, self.path(key))
             except BaseException:
                 _remove(Path(tmp))
@@ -141,17 +145,20 @@ def _remove(path: Path) -> None:
         path.unlink()
 
 
-def _encode(key: str, arrays: Mapping[str, NDArray[Any]], note: Any) -> bytes:
+def _encode(key: str, arrays: Mapping[str, NDArray[Any]], note: Any, compress: bool) -> bytes:
     blobs: list[bytes] = []
-    specs = []
+    specs: list[dict[str, Any]] = []
     for name, a in arrays.items():
         a = np.ascontiguousarray(a)
         if a.dtype.kind not in _KINDS:
             raise TypeError(f"disk cache: array {name!r} has dtype {a.dtype}, not a plain number type")
         raw = a.tobytes()
-        z = zlib.compress(raw, 1)
-        blobs.append(z)
-        specs.append({"name": name, "dtype": a.dtype.str, "shape": list(a.shape), "z": len(z)})
+        blob = zlib.compress(raw, 1) if compress else raw
+        blobs.append(blob)
+        spec: dict[str, Any] = {"name": name, "dtype": a.dtype.str, "shape": list(a.shape), "z": len(blob)}
+        if not compress:
+            spec["crc"] = zlib.crc32(raw)  # zlib's own checksum guards the compressed ones
+        specs.append(spec)
     header = json.dumps({"key": key, "note": note, "arrays": specs}).encode()
     return b"".join([MAGIC, struct.pack("<Q", len(header)), header, *blobs])
 
@@ -175,9 +182,11 @@ def _decode(data: bytes, key: str) -> tuple[dict[str, NDArray[Any]], Any] | None
             end = at + int(spec["z"])
             if dtype.kind not in _KINDS or end > len(data):
                 return None
-            raw = zlib.decompress(data[at:end])
+            raw = data[at:end] if "crc" in spec else zlib.decompress(data[at:end])
             at = end
             if len(raw) != dtype.itemsize * int(np.prod(shape)):
+                return None
+            if "crc" in spec and zlib.crc32(raw) != spec["crc"]:
                 return None
             a = np.frombuffer(raw, dtype=dtype).reshape(shape)
             arrays[str(spec["name"])] = a

@@ -68,10 +68,29 @@ def _noise_window(rng: np.random.Generator, shape: tuple[int, ...]) -> tuple[NDA
     if n > _NOISE_BANK_SIZE // 2:
         return rng.standard_normal(shape, dtype=np.float32), False
     if _noise_bank is None:
-        _noise_bank = np.random.default_rng(20261212).standard_normal(_NOISE_BANK_SIZE, dtype=np.float32)
-        _noise_bank.setflags(write=False)
+        _noise_bank = _load_noise_bank()
     off = int(rng.integers(0, _NOISE_BANK_SIZE - n + 1))
     return _noise_bank[off : off + n].reshape(shape), bool(rng.random() < 0.5)
+
+
+_NOISE_BANK_SEED = 20261212
+
+
+def _load_noise_bank() -> NDArray[np.float32]:
+    """The shared bank of standard normal draws (read-only): from the disk cache where it is (32 MB read in about
+    0.02 s; drawing it takes 0.1 s, paid by every process that renders), else drawn and stored there. Keyed by
+    numpy's version, whose generator draws it."""
+    store = diskcache.store("noise")
+    key = diskcache.key_of("noise-bank 1", np.__version__, str(_NOISE_BANK_SIZE), str(_NOISE_BANK_SEED))
+    got = store.get(key) if store is not None else None
+    bank = got[0].get("bank") if got is not None else None
+    if bank is not None and bank.dtype == np.float32 and bank.shape == (_NOISE_BANK_SIZE,):
+        return cast(NDArray[np.float32], bank)
+    bank = np.random.default_rng(_NOISE_BANK_SEED).standard_normal(_NOISE_BANK_SIZE, dtype=np.float32)
+    bank.setflags(write=False)
+    if store is not None:
+        store.put(key, {"bank": bank}, compress=False)
+    return bank
 
 
 def _noise_sigma(
