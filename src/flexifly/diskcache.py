@@ -175,6 +175,7 @@ def _decode(data: bytes, key: str) -> tuple[dict[str, NDArray[Any]], Any] | None
         if header.get("key") != key:
             return None
         at += n
+        view = memoryview(data)  # slices without copies
         arrays: dict[str, NDArray[Any]] = {}
         for spec in header["arrays"]:
             dtype = np.dtype(spec["dtype"])
@@ -182,7 +183,7 @@ def _decode(data: bytes, key: str) -> tuple[dict[str, NDArray[Any]], Any] | None
             end = at + int(spec["z"])
             if dtype.kind not in _KINDS or end > len(data):
                 return None
-            raw = data[at:end] if "crc" in spec else zlib.decompress(data[at:end])
+            raw = view[at:end] if "crc" in spec else zlib.decompress(view[at:end])
             at = end
             if len(raw) != dtype.itemsize * int(np.prod(shape)):
                 return None
