@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 
 from flexifly.bench.ask_latency import COMMAND, run
-from flexifly.bench.registry import BENCHES
+from flexifly.bench.registry import BENCHES, get_text
 
 
 def test_ask_latency_runs_the_cli_cold_and_warm_and_times_each_part() -> None:
@@ -31,3 +31,7 @@ def test_ask_latency_runs_the_cli_cold_and_warm_and_times_each_part() -> None:
         assert doc["numba"] is False  # flexifly ask takes the numpy paths unless told otherwise
     assert doc["goal"]["met"] == (doc["warm"]["answer_s"] <= doc["goal"]["answer_s_at_most"])
     assert doc["goal"]["met_cold"] == (doc["cold"]["answer_s"] <= doc["goal"]["answer_s_at_most"])
+    fmt = get_text("ask-latency")
+    assert fmt is not None
+    shown = fmt(doc)
+    assert f"answer {doc['warm']['answer_s']:.2f} s" in shown and "cold (an empty cache folder)" in shown

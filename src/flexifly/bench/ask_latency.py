@@ -217,3 +217,24 @@ def run(seed: int = 0, quick: bool = False, out: Path | None = None) -> dict[str
         (out / "ask_latency.json").write_text(json.dumps(doc, indent=2))
         doc["outputs"] = {"json": str(out / "ask_latency.json")}
     return doc
+
+
+def text(doc: dict[str, Any]) -> str:
+    """The document for people: the answer's and the exit's time, cold and warm, the parts and the goal."""
+
+    def series(s: dict[str, Any]) -> str:
+        cpu = f" ({s['answer_cpu_s']:.2f} s CPU)" if s.get("answer_cpu_s") is not None else ""
+        return f"answer {s['answer_s']:.2f} s{cpu}, exit {s['exit_s']:.2f} s ({s['cpu_s']:.2f} s CPU)"
+
+    p, g = doc["parts"], doc["goal"]
+    lines = [
+        f'flexifly ask "{doc["command"]}": median of {doc["runs"]}, wall seconds from spawn (the answer: the first '
+        "line the CLI prints, before it draws the picture)",
+        f"  cold (an empty cache folder): {series(doc['cold'])}",
+        f"  warm (the runs after):        {series(doc['warm'])}",
+        f"  parts (warm, CPU s): import {p['import_cpu_s']:.2f}, session {p['startup_cpu_s']:.2f}, "
+        f"ask {p['ask_cpu_s']:.2f}, picture {p['picture_cpu_s']:.2f}; numba {'on' if doc['numba'] else 'off'}",
+        f"  goal: the answer within {g['answer_s_at_most']:.1f} s: warm {'met' if g['met'] else 'not met'}, "
+        f"cold {'met' if g['met_cold'] else 'not met'}",
+    ]
+    return "\n".join(lines)

@@ -35,6 +35,7 @@ BENCHES: dict[str, str] = {
 #: the others are printed by the command line's generic summary
 TEXTS: dict[str, str] = {
     "tasks": "flexifly.bench.report:results_markdown",
+    "ask-latency": "flexifly.bench.ask_latency:text",
 }
 
 
