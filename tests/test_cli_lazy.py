@@ -65,6 +65,8 @@ def test_a_one_shot_ask_takes_the_numpy_paths_without_leaking_the_choice() -> No
     assert not any(str(m).startswith("numba") for m in got["modules"])  # type: ignore[attr-defined]
     told = _probe("ask", "", env={"FLEXIFLY_NUMBA": "1"})  # an explicit setting wins
     assert told["env"] == "1"
+    deployed = _probe("ask", "", "--config", "no-such-file.toml")  # a deployment may name impl=numba: kept
+    assert deployed["have_numba"] is not False
 
 
 def test_other_commands_keep_numba() -> None:

@@ -86,14 +86,17 @@ def _command_of(argv: list[str]) -> str | None:
 ONE_SHOT = frozenset({"ask"})
 
 
-def _numpy_for_one_shot(command: str | None) -> None:
+def _numpy_for_one_shot(command: str | None, argv: list[str]) -> None:
     """A one-shot command (:data:`ONE_SHOT`) takes the numpy paths of :mod:`flexifly.accel` unless
     ``FLEXIFLY_NUMBA`` says otherwise: importing numba and loading its cached kernels costs about 0.65 s of CPU in a
     fresh process (measured: 0.25 s the import, 0.4 s the first kernel load), more than the kernels save in one ask
     of the simulator; the numpy paths give the same numbers (:mod:`flexifly.accel`). Only in a process that has not
     imported :mod:`flexifly.accel` yet (so that every module of it sees the same choice); the variable is set only
-    while it is imported, so that no child process inherits it."""
+    while it is imported, so that no child process inherits it. Not with ``--config``: a deployment file may name
+    a compiled implementation (``graph://?impl=numba``), which must keep working."""
     if command not in ONE_SHOT or "FLEXIFLY_NUMBA" in os.environ or "flexifly.accel" in sys.modules:
+        return
+    if any(a == "--config" or a.startswith("--config=") for a in argv):
         return
     os.environ["FLEXIFLY_NUMBA"] = "0"
     try:
@@ -105,7 +108,7 @@ def _numpy_for_one_shot(command: str | None) -> None:
 def main() -> None:
     """Entry point: typed errors become a one-line message and a non-zero exit, never a traceback."""
     command = _command_of(sys.argv)
-    _numpy_for_one_shot(command)
+    _numpy_for_one_shot(command, sys.argv)
     try:
         rc = build_app(command)(standalone_mode=False)  # click returns the exit code of typer.Exit here
         if isinstance(rc, int) and rc:
