@@ -82,15 +82,16 @@ def _command_of(argv: list[str]) -> str | None:
     return argv[1] if len(argv) > 1 and argv[1] in _NAMES else None
 
 
-#: the commands that run once and exit, for which numba's start-up costs more than its kernels save
+#: the commands that run once and exit, for which numba's start-up costs as much as its kernels save
 ONE_SHOT = frozenset({"ask"})
 
 
 def _numpy_for_one_shot(command: str | None, argv: list[str]) -> None:
     """A one-shot command (:data:`ONE_SHOT`) takes the numpy paths of :mod:`flexifly.accel` unless
     ``FLEXIFLY_NUMBA`` says otherwise: importing numba and loading its cached kernels costs about 0.65 s of CPU in a
-    fresh process (measured: 0.25 s the import, 0.4 s the first kernel load), more than the kernels save in one ask
-    of the simulator; the numpy paths give the same numbers (:mod:`flexifly.accel`). Only in a process that has not
+    fresh process (measured: 0.25 s the import, 0.4 s the first kernel load), about what the kernels save in one ask
+    of the simulator (the answer's CPU is the same either way, the whole run's 0.3 s less without); the numpy
+    paths give the same numbers (:mod:`flexifly.accel`). Only in a process that has not
     imported :mod:`flexifly.accel` yet (so that every module of it sees the same choice); the variable is set only
     while it is imported, so that no child process inherits it. Not with ``--config``: a deployment file may name
     a compiled implementation (``graph://?impl=numba``), which must keep working."""
