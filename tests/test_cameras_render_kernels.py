@@ -73,3 +73,23 @@ def test_noise_kernel_clips_and_truncates(monkeypatch: pytest.MonkeyPatch) -> No
     monkeypatch.setattr(render, "HAVE_NUMBA", False)
     render._add_noise(sig, sigma, draws, False, plain)
     assert compiled.tolist() == plain.tolist() == [[[0, 255, 100]]]
+
+
+def test_room_surfaces_kernel_equals_numpy(world: World, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A trial's surfaces drawn on the cached room layer (albedo, gain, floor, emissive and label per pixel) are the
+    same from the compiled pass as from the numpy lookups."""
+    render.clear_caches()
+    warmup = _renderer(world, 2)
+    warmup.static(0.0)
+    _renderer(world, 2).static(0.0)  # the second request builds and keeps the room layer
+    compiled = _renderer(world, 2)
+    compiled.static(0.0)
+    with monkeypatch.context() as m:
+        m.setattr(render, "HAVE_NUMBA", False)
+        plain = _renderer(world, 2)
+        plain.static(0.0)
+    a, b = compiled._surfaces, plain._surfaces
+    assert a is not None and b is not None
+    for name in ("inv_depth", "on_floor", "albedo", "gain", "emissive", "labels"):
+        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+    assert a.labels.max() > 0 and a.on_floor.any() and not a.on_floor.all()

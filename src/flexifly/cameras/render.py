@@ -163,6 +163,40 @@ def _light_kernel(
             sigma[3 * i + c] = np.sqrt(s * conversion_gain + read_var)
 
 
+@njit
+def _room_surfaces_kernel(
+    fid: NDArray[np.int32],
+    tex_idx: NDArray[np.int32],
+    floor_gain: NDArray[np.float64],
+    t_albedo: NDArray[np.float32],
+    t_shade: NDArray[np.float32],
+    t_amp: NDArray[np.float32],
+    t_label: NDArray[np.int32],
+    t_emissive: NDArray[np.bool_],
+    tex: NDArray[np.float32],
+    albedo: NDArray[np.float32],
+    gain: NDArray[np.float32],
+    on_floor: NDArray[np.bool_],
+    emissive: NDArray[np.bool_],
+    labels: NDArray[np.int32],
+) -> None:  # pragma: no cover - compiled
+    """A room layer's per-pixel surfaces in one pass (flat arrays; ``albedo`` n x 3): the face table looked up at
+    each pixel's face id (:attr:`_RoomLayer.shading`) and the gain of :func:`_gain`, its float32 operations in
+    their order and the tile gain's product in float64 rounded to float32, as numpy's same_kind multiply does."""
+    one = np.float32(1.0)
+    for i in range(fid.shape[0]):
+        f = fid[i]
+        for c in range(3):
+            albedo[i, c] = t_albedo[f, c]
+        on_floor[i] = f == 0
+        emissive[i] = t_emissive[f]
+        labels[i] = t_label[f]
+        g = tex[tex_idx[i]] * t_amp[f]
+        g = g + one
+        g = g * t_shade[f]
+        gain[i] = np.float32(np.float64(g) * floor_gain[i])
+
+
 def warm() -> None:
     """Compile (or load from numba's cache) the per-pixel kernels now, before worker processes fork (nothing
     without numba)."""
@@ -172,6 +206,15 @@ def warm() -> None:
         bank.setflags(write=False)  # frames read their draws from the read-only noise bank
         _noise_kernel(one, one, bank, False, np.zeros(3, np.uint8))
         _light_kernel(one[:1], np.zeros(1, bool), one[:1], one, np.float32(1), np.float32(1), one, one, one)
+        fixed = [np.zeros(1, np.int32), np.zeros(1, np.int32), np.ones(1), np.ones(1, np.float32)]
+        for a in fixed:
+            a.setflags(write=False)  # the room layer's arrays and the texture are read-only
+        fid, tex_idx, floor_gain, tex = fixed
+        _room_surfaces_kernel(
+            fid, tex_idx, floor_gain, np.ones((1, 3), np.float32), one[:1], one[:1], np.zeros(1, np.int32),
+            np.zeros(1, bool), tex, np.empty((1, 3), np.float32), np.empty(1, np.float32), np.empty(1, bool),
+            np.empty(1, bool), np.empty(1, np.int32),
+        )  # fmt: skip
 
 
 def _flat(*arrays: NDArray[np.generic]) -> list[NDArray[np.generic]] | None:
@@ -770,13 +813,22 @@ class CameraRenderer:
         s = self._shade_pixels(
             idx, own.ravel()[idx], inv.ravel()[idx], _FaceTable.of(drawn, self.params.look)
         )
-        r = room.shading  # new arrays, looked up from the room's face ids
         tex = self._tex.ravel()
-        gain = _gain(r, tex)
+        if HAVE_NUMBA:  # the room's surfaces in one compiled pass (the same numbers as the numpy lines below)
+            n, t = h * w, room.table
+            albedo, gain = np.empty((n, 3), np.float32), np.empty(n, np.float32)
+            on_floor, emissive, labels = np.empty(n, bool), np.empty(n, bool), np.empty(n, np.int32)
+            _room_surfaces_kernel(
+                room.fid, room.tex_idx, room.floor_gain, t.albedo, t.shade, t.amp, t.label, t.emissive,
+                tex, albedo, gain, on_floor, emissive, labels,
+            )  # fmt: skip
+        else:
+            r = room.shading  # new arrays, looked up from the room's face ids
+            gain = _gain(r, tex)
+            albedo = r.albedo
+            on_floor, emissive, labels = r.on_floor, r.emissive, r.labels
         gain[idx] = _gain(s, tex)
-        albedo = r.albedo
         albedo[idx] = s.albedo
-        on_floor, emissive, labels = r.on_floor, r.emissive, r.labels
         on_floor[idx], emissive[idx], labels[idx] = s.on_floor, s.emissive, s.labels
         return _Surfaces(
             objects,

@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from flexifly.accel import HAVE_NUMBA
+from flexifly.world import field_kernels as fk
 from flexifly.world.model import Opening, Room, Scenario
 from flexifly.world.quantities import Quantity
 from flexifly.world.sources import SOURCE_KINDS
@@ -208,6 +210,8 @@ class FieldModel:
         self._last_temperature: tuple[float, bytes, NDArray[np.float64]] | None = None
         self._last_rooms: tuple[bytes, NDArray[np.int64]] | None = None
         self._geometries: OrderedDict[bytes, _PointGeometry] = OrderedDict()
+        #: per quantity, the emitters as arrays for the compiled small-point-set path (built on first use)
+        self._emitter_arrays: dict[Quantity, _EmitterArrays] = {}
         self._geometry_lock = threading.Lock()
         rng = np.random.default_rng(scenario.seed + 7919)
         self._drift_phase = {q: rng.uniform(0, 2 * math.pi, len(_DRIFT_PERIODS_S)) for q in Quantity}
@@ -327,6 +331,8 @@ class FieldModel:
                 return last[2].copy()
         if quantity is Quantity.LIGHT:
             return self._light(self._geometry(pts), t_s)
+        if HAVE_NUMBA and len(pts) < GEOMETRY_CACHE_MIN_POINTS:
+            return self._sample_compiled(quantity, pts, t_s)
         rooms = self._rooms_of(pts)
         if quantity is Quantity.HUMIDITY:
             return self._humidity(pts, rooms, t_s)
@@ -335,6 +341,83 @@ class FieldModel:
             total = total + self._sun_warming(pts, rooms, t_s)
             self._last_temperature = (t_s, key, total.copy())
         return total
+
+    def _sample_compiled(
+        self, quantity: Quantity, pts: NDArray[np.float64], t_s: float
+    ) -> NDArray[np.float64]:
+        """:meth:`sample` of a transported quantity at a small point set (a sensor module's) by the compiled kernels
+        of :mod:`flexifly.world.field_kernels`: the same operations as the numpy path, so the same numbers."""
+        rooms = np.empty(len(pts), np.int64)
+        fk.rooms_kernel(pts, self._room_boxes, rooms)
+        trans = self._transported_compiled(quantity, pts, rooms, t_s)
+        if quantity is Quantity.HUMIDITY:
+            temp = self.sample(Quantity.TEMPERATURE, pts, t_s)
+            rh_ambient = self._ambient(Quantity.HUMIDITY, pts, t_s)
+            out = np.empty(len(pts))
+            sat = float(saturation_vapour_g_m3(self.scenario.ambient.temperature_c))
+            fk.humidity_kernel(rh_ambient, sat, trans, temp, out)
+            return out
+        total = self._ambient(quantity, pts, t_s) + trans
+        if quantity is Quantity.TEMPERATURE:
+            total = total + SUN_WARMING_K_PER_KLUX * self._sunlit_compiled(pts, rooms, t_s) / 1000.0
+            self._last_temperature = (t_s, pts.tobytes(), total.copy())
+        return total
+
+    def _transported_compiled(
+        self, quantity: Quantity, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
+    ) -> NDArray[np.float64]:
+        """:meth:`_transported` by the kernels: the error functions' arguments, scipy's ``erfc`` / ``erfcx`` on
+        them (for sources switched on during the run), then the near and far fields."""
+        em = self._emitter_arrays.get(quantity)
+        if em is None:
+            em = self._emitter_arrays[quantity] = _EmitterArrays.of(self, quantity)
+        out = np.zeros(len(pts))
+        if not len(em.room):
+            return out
+        tr = TRANSPORT[quantity]
+        x_minus = np.zeros((len(em.start), len(pts)))
+        x_plus = np.zeros((len(em.start), len(pts)))
+        if em.timed:
+            # imported here: scipy.special takes a good part of a second to import (see near_field)
+            from scipy.special import erfc, erfcx
+
+            fk.transport_args_kernel(
+                pts,
+                em.pos,
+                em.rad2,
+                em.first,
+                em.start,
+                t_s,
+                tr.diffusivity_m2_s,
+                tr.loss_per_s,
+                x_minus,
+                x_plus,
+            )
+            x_minus, x_plus = erfc(x_minus), erfcx(x_plus)
+        fk.transported_kernel(
+            pts, rooms, em.pos, em.rad2, em.room, em.volume, em.neighbours, self._neighbour_lut, em.first,
+            em.start, em.rate, t_s, tr.diffusivity_m2_s, tr.loss_per_s, NEIGHBOUR_COUPLING, x_minus, x_plus, out,
+        )  # fmt: skip
+        return out
+
+    def _sunlit_compiled(
+        self, pts: NDArray[np.float64], rooms: NDArray[np.int64], t_s: float
+    ) -> NDArray[np.float64]:
+        """:meth:`_sunlit_lux` by the kernel (the same early outs: sun down, no sun, no windows)."""
+        direction, elevation = self.sun(t_s)
+        out = np.zeros(len(pts))
+        if elevation <= 0 or self.scenario.ambient.sun_lux <= 0:
+            return out
+        beam = self.scenario.ambient.sun_lux * GLAZING_TRANSMISSION * math.sin(math.radians(elevation))
+        w = self._win
+        if w is None:
+            return out
+        shading = w.shading if w.shading is not None else np.ones(len(w.room))
+        fk.sunlit_kernel(
+            pts, rooms, direction, w.room, w.origin, w.along, w.inward, w.width, w.sill, w.head, shading,
+            w.shading is not None, beam, out,
+        )  # fmt: skip
+        return out
 
     def excess(self, quantity: Quantity, points_m: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
         """What the sources add above ambient at the points (vapour density in g/m³ for humidity)."""
@@ -570,6 +653,39 @@ class _PointGeometry:
             assert w is not None, "sun terms are asked for only when the space has windows"
             self._sun_rooms = self.rooms[:, None] == w.room[None, :]
         return self._sun_rooms
+
+
+@dataclass(frozen=True)
+class _EmitterArrays:
+    """One quantity's emitters (those in a room) and their emission steps as arrays, for the compiled path: ``first``
+    (E + 1) indexes each emitter's steps; a step's ``start`` is NaN when it is steady (started long before t = 0)."""
+
+    pos: NDArray[np.float64]  # (E, 3) m
+    rad2: NDArray[np.float64]  # source radius squared (m²)
+    room: NDArray[np.int64]
+    volume: NDArray[np.float64]  # the emitter's room volume (m³)
+    neighbours: NDArray[np.bool_]  # whether that room has neighbours through doors
+    first: NDArray[np.int64]
+    start: NDArray[np.float64]
+    rate: NDArray[np.float64]
+    timed: bool  # some step starts during the run (the error functions are needed)
+
+    @classmethod
+    def of(cls, model: FieldModel, quantity: Quantity) -> _EmitterArrays:
+        ems = model._by_quantity[quantity]
+        steps = [s for e in ems for s in e.steps]
+        first = np.cumsum([0, *(len(e.steps) for e in ems)]).astype(np.int64)
+        return cls(
+            pos=np.array([e.position_m for e in ems], dtype=np.float64).reshape(-1, 3),
+            rad2=np.array([e.radius_m**2 for e in ems], dtype=np.float64),
+            room=np.array([e.room for e in ems], dtype=np.int64),
+            volume=np.array([float(model._volumes[e.room]) for e in ems], dtype=np.float64),
+            neighbours=np.array([bool(model._neighbours[e.room]) for e in ems], dtype=bool),
+            first=first,
+            start=np.array([np.nan if s.start_s is None else s.start_s for s in steps], dtype=np.float64),
+            rate=np.array([s.rate for s in steps], dtype=np.float64),
+            timed=any(s.start_s is not None for s in steps),
+        )
 
 
 @dataclass(frozen=True)
