@@ -11,8 +11,10 @@ def process_pool(workers: int) -> Pool:
     """A pool of ``workers`` processes (use as a context manager)."""
     from flexifly.cameras import render
     from flexifly.vision import felzenszwalb
+    from flexifly.world import field_kernels
 
     felzenszwalb.warm()
     render.warm()
+    field_kernels.warm()
     method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
     return mp.get_context(method).Pool(workers)

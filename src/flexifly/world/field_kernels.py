@@ -20,6 +20,17 @@ from flexifly.accel import njit
 
 
 @njit
+def ambient_kernel(
+    phases: NDArray[np.float64], base_drift: float, amplitude: float, out: NDArray[np.float64]
+) -> None:  # pragma: no cover - compiled
+    """The additive ambient level (:meth:`~flexifly.world.fields.FieldModel._ambient`, not light): base + drift plus
+    ``amplitude`` x the mean of the cosines of each point's (N, 3) Fourier-mode ``phases``."""
+    for i in range(phases.shape[0]):
+        spatial = ((math.cos(phases[i, 0]) + math.cos(phases[i, 1])) + math.cos(phases[i, 2])) / 3
+        out[i] = base_drift + amplitude * spatial
+
+
+@njit
 def rooms_kernel(pts: NDArray[np.float64], boxes: NDArray[np.float64], out: NDArray[np.int64]) -> None:
     """``out[i]``: the first room whose box (x0, y0, x1, y1) holds point ``i`` (edges included), else -1."""
     for i in range(pts.shape[0]):
@@ -206,3 +217,28 @@ def humidity_kernel(
         sat = e_s / (461.5 * (t + 273.15)) * 1000.0
         v = 100.0 * vapour / sat
         out[i] = min(max(v, 0.0), 100.0)
+
+
+def warm() -> None:
+    """Compile (or load from numba's cache) the kernels now, before benchmark workers fork (nothing without numba)."""
+    from flexifly.accel import HAVE_NUMBA
+
+    if not HAVE_NUMBA:
+        return
+    pts, boxes = np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0, 1.0]])
+    rooms = np.zeros(1, np.int64)
+    rooms_kernel(pts, boxes, rooms)
+    ambient_kernel(np.zeros((1, 3)), 1.0, 1.0, np.zeros(1))
+    one, first, start = np.ones(1), np.array([0, 1], np.int64), np.array([np.nan])
+    grid = np.zeros((1, 1))
+    transport_args_kernel(pts, pts, one, first, start, 1.0, 1.0, 1.0, grid, grid.copy())
+    lut = np.zeros((1, 2), bool)
+    transported_kernel(
+        pts, rooms, pts, one, rooms, one, np.zeros(1, bool), lut, first, start, one, 1.0, 1.0, 1.0, 0.1, grid,
+        grid.copy(), np.zeros(1),
+    )  # fmt: skip
+    unit = np.array([[1.0, 0.0, 0.0]])
+    sunlit_kernel(
+        pts, rooms, unit[0].copy(), rooms, pts, unit, unit.copy(), one, one, one, one, True, 1.0, np.zeros(1)
+    )
+    humidity_kernel(one, 1.0, one.copy(), one.copy(), np.zeros(1))

@@ -83,6 +83,7 @@ GEOMETRY_CACHE_MIN_POINTS = 256
 #: point sets kept per field model (six ceiling cameras, each with its current and previous set of objects); about
 #: 4 MB each for 3600 points and three windows
 GEOMETRY_CACHE_SIZE = 12
+_NO_STEPS = np.zeros((0, 0))
 
 
 def saturation_vapour_g_m3(temp_c: NDArray[np.float64] | float) -> NDArray[np.float64]:
@@ -352,12 +353,12 @@ class FieldModel:
         trans = self._transported_compiled(quantity, pts, rooms, t_s)
         if quantity is Quantity.HUMIDITY:
             temp = self.sample(Quantity.TEMPERATURE, pts, t_s)
-            rh_ambient = self._ambient(Quantity.HUMIDITY, pts, t_s)
+            rh_ambient = self._ambient_compiled(Quantity.HUMIDITY, pts, t_s)
             out = np.empty(len(pts))
             sat = float(saturation_vapour_g_m3(self.scenario.ambient.temperature_c))
             fk.humidity_kernel(rh_ambient, sat, trans, temp, out)
             return out
-        total = self._ambient(quantity, pts, t_s) + trans
+        total = self._ambient_compiled(quantity, pts, t_s) + trans
         if quantity is Quantity.TEMPERATURE:
             total = total + SUN_WARMING_K_PER_KLUX * self._sunlit_compiled(pts, rooms, t_s) / 1000.0
             self._last_temperature = (t_s, pts.tobytes(), total.copy())
@@ -375,9 +376,10 @@ class FieldModel:
         if not len(em.room):
             return out
         tr = TRANSPORT[quantity]
-        x_minus = np.zeros((len(em.start), len(pts)))
-        x_plus = np.zeros((len(em.start), len(pts)))
+        x_minus = x_plus = _NO_STEPS  # read only for steps that started during the run
         if em.timed:
+            x_minus = np.zeros((len(em.start), len(pts)))
+            x_plus = np.zeros((len(em.start), len(pts)))
             # imported here: scipy.special takes a good part of a second to import (see near_field)
             from scipy.special import erfc, erfcx
 
@@ -440,20 +442,37 @@ class FieldModel:
         """Ambient level at the points: base + slow drift, times/plus the smooth spatial term (``spatial``: that
         term already computed for these points by :meth:`_spatial`)."""
         base = self._base[quantity]
-        drift_amp, space_amp = DRIFT[quantity]
+        space_amp = DRIFT[quantity][1]
+        drift = self._drift(quantity, t_s)
+        if spatial is None:
+            spatial = self._spatial(quantity, pts)
+        if quantity is Quantity.LIGHT:
+            return (base + drift) * (1 + space_amp * spatial)
+        return base + drift + space_amp * spatial
+
+    def _drift(self, quantity: Quantity, t_s: float) -> float:
+        """The slow ambient drift of ``quantity`` at ``t_s`` (mean of a few sinusoids), in its unit."""
+        drift_amp = DRIFT[quantity][0]
         phases = self._drift_phase[quantity]
-        drift = (
+        return float(
             drift_amp
             * sum(
                 math.sin(2 * math.pi * t_s / p + ph) for p, ph in zip(_DRIFT_PERIODS_S, phases, strict=True)
             )
             / len(phases)
         )
-        if spatial is None:
-            spatial = self._spatial(quantity, pts)
-        if quantity is Quantity.LIGHT:
-            return (base + drift) * (1 + space_amp * spatial)
-        return base + drift + space_amp * spatial
+
+    def _ambient_compiled(
+        self, quantity: Quantity, pts: NDArray[np.float64], t_s: float
+    ) -> NDArray[np.float64]:
+        """:meth:`_ambient` of an additive quantity (not light) with the cosines and their mean compiled (the modes'
+        matrix product stays numpy's)."""
+        k, ph = self._modes[quantity]
+        out = np.empty(len(pts))
+        fk.ambient_kernel(
+            pts[:, :2] @ k.T + ph, self._base[quantity] + self._drift(quantity, t_s), DRIFT[quantity][1], out
+        )
+        return out
 
     def _spatial(self, quantity: Quantity, pts: NDArray[np.float64]) -> NDArray[np.float64]:
         """The smooth spatial variation (mean of a few Fourier modes, in [-1, 1]) at the points."""
