@@ -1,5 +1,6 @@
 """The field model's compiled path for small point sets (a drone's sensor module) gives the numpy path's numbers
-bit for bit, for every transported quantity, in rooms and outside them, before and after sources switch on."""
+bit for bit, for every quantity, in rooms and outside them, before and after sources switch on, with lamps on and
+off, blinds open and drawn, the sun up and down."""
 
 from __future__ import annotations
 
@@ -15,10 +16,19 @@ pytest.importorskip("numba")
 if not fields_module.HAVE_NUMBA:
     pytest.skip("numba kernels are turned off (FLEXIFLY_NUMBA=0)", allow_module_level=True)
 
-TRANSPORTED = (Quantity.TEMPERATURE, Quantity.HUMIDITY, Quantity.PM25, Quantity.CO2, Quantity.ALCOHOL)
-#: trials whose sources cover steady emitters (people), timed ones (a burning pan, an evaporating spill), a sunny
-#: scene and every space
+QUANTITIES = (
+    Quantity.TEMPERATURE,
+    Quantity.HUMIDITY,
+    Quantity.PM25,
+    Quantity.CO2,
+    Quantity.ALCOHOL,
+    Quantity.LIGHT,
+)
+#: trials whose sources cover steady emitters (people), timed ones (a burning pan, an evaporating spill), lamps,
+#: drawn blinds, sunny and overcast scenes, and every space
 TRIALS = (
+    ("sit_light", 0, "home"),
+    ("sit_light", 2, "office"),
     ("chemical_spill", 3, "home"),
     ("food_burning", 1, "office"),
     ("sit_temperature", 4, "lab"),
@@ -37,7 +47,7 @@ def test_compiled_small_sets_equal_the_numpy_path(
     y1 = max(r.box[3] for r in scenario.rooms)
     sources = [e.position_m for e in compiled._emitters]
     assert sources
-    emitters = {q: compiled._by_quantity[q] for q in TRANSPORTED}
+    emitters = {q: compiled._by_quantity.get(q, ()) for q in QUANTITIES}
     changed = 0
     for k in range(40):
         n = int(rng.integers(1, 7))
@@ -48,7 +58,7 @@ def test_compiled_small_sets_equal_the_numpy_path(
                 [rng.uniform(-0.3, x1 + 0.3, n), rng.uniform(-0.3, y1 + 0.3, n), rng.uniform(0.0, 3.0, n)]
             )
         t_s = float(rng.choice([0.0, rng.uniform(0.0, 600.0), rng.uniform(600.0, 5000.0)]))
-        for q in TRANSPORTED if k % 3 else TRANSPORTED[::-1]:  # humidity before and after temperature
+        for q in QUANTITIES if k % 3 else QUANTITIES[::-1]:  # humidity before and after temperature
             a = compiled.sample(q, pts, t_s)
             with monkeypatch.context() as m:
                 m.setattr(fields_module, "HAVE_NUMBA", False)

@@ -21,13 +21,66 @@ from flexifly.accel import njit
 
 @njit
 def ambient_kernel(
-    phases: NDArray[np.float64], base_drift: float, amplitude: float, out: NDArray[np.float64]
+    phases: NDArray[np.float64], base_drift: float, amplitude: float, relative: bool, out: NDArray[np.float64]
 ) -> None:  # pragma: no cover - compiled
-    """The additive ambient level (:meth:`~flexifly.world.fields.FieldModel._ambient`, not light): base + drift plus
-    ``amplitude`` x the mean of the cosines of each point's (N, 3) Fourier-mode ``phases``."""
+    """The ambient level (:meth:`~flexifly.world.fields.FieldModel._ambient`): base + drift plus ``amplitude`` x
+    the mean of the cosines of each point's (N, 3) Fourier-mode ``phases``, or times (1 + that) when ``relative``
+    (light)."""
     for i in range(phases.shape[0]):
         spatial = ((math.cos(phases[i, 0]) + math.cos(phases[i, 1])) + math.cos(phases[i, 2])) / 3
-        out[i] = base_drift + amplitude * spatial
+        if relative:
+            out[i] = base_drift * (1 + amplitude * spatial)
+        else:
+            out[i] = base_drift + amplitude * spatial
+
+
+@njit
+def light_kernel(
+    pts: NDArray[np.float64],
+    rooms: NDArray[np.int64],
+    lamp_pos: NDArray[np.float64],
+    lamp_cd: NDArray[np.float64],
+    lamp_room: NDArray[np.int64],
+    lamp_on: NDArray[np.bool_],
+    grid: NDArray[np.float64],
+    inward: NDArray[np.float64],
+    cell_area: NDArray[np.float64],
+    shading: NDArray[np.float64],
+    win_room: NDArray[np.int64],
+    luminance: float,
+    out: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled
+    """Lamps and window daylight of :meth:`~flexifly.world.fields.FieldModel._light` added to ``out`` (the ambient
+    level on entry): E = I cos(theta) / d² per lamp that is on, and per window the Lambertian sum over its 12
+    aperture cells (numpy's pairwise order for 12 values: eight partial sums paired, then the last four)."""
+    term = np.empty(grid.shape[1])
+    for i in range(pts.shape[0]):
+        px, py, pz = pts[i, 0], pts[i, 1], pts[i, 2]
+        total = out[i]
+        for k in range(lamp_pos.shape[0]):
+            if not lamp_on[k]:
+                continue
+            dx, dy, dz = lamp_pos[k, 0] - px, lamp_pos[k, 1] - py, lamp_pos[k, 2] - pz
+            dist2 = (dx * dx + dz * dz) + dy * dy + 0.01
+            cos_t = min(max(dz / math.sqrt(dist2), 0.0), 1.0)
+            total = total + (lamp_cd[k] * cos_t / dist2 if rooms[i] == lamp_room[k] else 0.0)
+        for w in range(grid.shape[0]):
+            lum_area = luminance * cell_area[w]
+            for c in range(grid.shape[1]):
+                dx, dy, dz = grid[w, c, 0] - px, grid[w, c, 1] - py, grid[w, c, 2] - pz
+                dist2 = (dx * dx + dz * dz) + dy * dy + 0.01
+                dist = math.sqrt(dist2)
+                dot = dx * inward[w, 0] + dy * inward[w, 1] + dz * inward[w, 2]
+                cos_w = min(max(-dot / dist, 0.0), 1.0)
+                cos_p = min(max(dz / dist, 0.0), 1.0)
+                term[c] = lum_area * cos_w * cos_p / dist2
+            e = ((term[0] + term[1]) + (term[2] + term[3])) + ((term[4] + term[5]) + (term[6] + term[7]))
+            for c in range(8, grid.shape[1]):
+                e = e + term[c]
+            if shading[w] != 1.0:
+                e = e * shading[w]
+            total = total + (e if rooms[i] == win_room[w] else 0.0)
+        out[i] = total
 
 
 @njit
@@ -228,7 +281,8 @@ def warm() -> None:
     pts, boxes = np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0, 1.0]])
     rooms = np.zeros(1, np.int64)
     rooms_kernel(pts, boxes, rooms)
-    ambient_kernel(np.zeros((1, 3)), 1.0, 1.0, np.zeros(1))
+    for relative in (False, True):
+        ambient_kernel(np.zeros((1, 3)), 1.0, 1.0, relative, np.zeros(1))
     one, first, start = np.ones(1), np.array([0, 1], np.int64), np.array([np.nan])
     grid = np.zeros((1, 1))
     transport_args_kernel(pts, pts, one, first, start, 1.0, 1.0, 1.0, grid, grid.copy())
@@ -242,3 +296,8 @@ def warm() -> None:
         pts, rooms, unit[0].copy(), rooms, pts, unit, unit.copy(), one, one, one, one, True, 1.0, np.zeros(1)
     )
     humidity_kernel(one, 1.0, one.copy(), one.copy(), np.zeros(1))
+    cells = np.zeros((1, 12, 3))
+    cells[0, :, 0] = 1.0
+    light_kernel(
+        pts, rooms, pts.copy(), one, rooms, np.ones(1, bool), cells, unit, one, one, rooms, 1.0, np.ones(1)
+    )  # fmt: skip

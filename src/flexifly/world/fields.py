@@ -213,6 +213,7 @@ class FieldModel:
         self._geometries: OrderedDict[bytes, _PointGeometry] = OrderedDict()
         #: per quantity, the emitters as arrays for the compiled small-point-set path (built on first use)
         self._emitter_arrays: dict[Quantity, _EmitterArrays] = {}
+        self._lamp_arrays: _LampArrays | None = None
         self._geometry_lock = threading.Lock()
         rng = np.random.default_rng(scenario.seed + 7919)
         self._drift_phase = {q: rng.uniform(0, 2 * math.pi, len(_DRIFT_PERIODS_S)) for q in Quantity}
@@ -330,6 +331,8 @@ class FieldModel:
             last = self._last_temperature
             if last is not None and last[0] == t_s and last[1] == key:
                 return last[2].copy()
+        if quantity is Quantity.LIGHT and HAVE_NUMBA and len(pts) < GEOMETRY_CACHE_MIN_POINTS:
+            return self._light_compiled(pts, t_s)
         if quantity is Quantity.LIGHT:
             return self._light(self._geometry(pts), t_s)
         if HAVE_NUMBA and len(pts) < GEOMETRY_CACHE_MIN_POINTS:
@@ -469,10 +472,30 @@ class FieldModel:
         matrix product stays numpy's)."""
         k, ph = self._modes[quantity]
         out = np.empty(len(pts))
-        fk.ambient_kernel(
-            pts[:, :2] @ k.T + ph, self._base[quantity] + self._drift(quantity, t_s), DRIFT[quantity][1], out
-        )
+        relative = quantity is Quantity.LIGHT
+        base_drift = self._base[quantity] + self._drift(quantity, t_s)
+        fk.ambient_kernel(pts[:, :2] @ k.T + ph, base_drift, DRIFT[quantity][1], relative, out)
         return out
+
+    def _light_compiled(self, pts: NDArray[np.float64], t_s: float) -> NDArray[np.float64]:
+        """:meth:`_light` of a small point set by the kernels (nothing kept: such sets move, as a module does)."""
+        rooms = np.empty(len(pts), np.int64)
+        fk.rooms_kernel(pts, self._room_boxes, rooms)
+        out = self._ambient_compiled(Quantity.LIGHT, pts, t_s)
+        la = self._lamp_arrays
+        if la is None:
+            la = self._lamp_arrays = _LampArrays.of(self)
+        _, elevation = self.sun(t_s)
+        outside = self.scenario.ambient.daylight_lux * max(
+            math.sin(math.radians(max(elevation, 0.0)) * 2.0), 0.1
+        )
+        luminance = GLAZING_TRANSMISSION * 0.5 * outside / math.pi  # as in _light
+        on = np.array([_on(lamp.intervals, t_s) for lamp in self._lamps], dtype=bool)
+        fk.light_kernel(
+            pts, rooms, la.pos, la.cd, la.room, on, la.grid, la.inward, la.cell_area, la.shading, la.win_room,
+            luminance, out,
+        )  # fmt: skip
+        return out + self._sunlit_compiled(pts, rooms, t_s)
 
     def _spatial(self, quantity: Quantity, pts: NDArray[np.float64]) -> NDArray[np.float64]:
         """The smooth spatial variation (mean of a few Fourier modes, in [-1, 1]) at the points."""
@@ -672,6 +695,34 @@ class _PointGeometry:
             assert w is not None, "sun terms are asked for only when the space has windows"
             self._sun_rooms = self.rooms[:, None] == w.room[None, :]
         return self._sun_rooms
+
+
+@dataclass(frozen=True)
+class _LampArrays:
+    """The lamps and the windows' aperture cells as arrays, for the compiled light of small point sets."""
+
+    pos: NDArray[np.float64]  # (L, 3) m
+    cd: NDArray[np.float64]  # luminous intensity (cd)
+    room: NDArray[np.int64]
+    grid: NDArray[np.float64]  # (W, 12, 3) aperture cell centres (m)
+    inward: NDArray[np.float64]  # (W, 3)
+    cell_area: NDArray[np.float64]  # (W,) m²
+    shading: NDArray[np.float64]  # (W,) fraction past the blind
+    win_room: NDArray[np.int64]
+
+    @classmethod
+    def of(cls, model: FieldModel) -> _LampArrays:
+        lamps, wins = model._lamps, model._windows
+        return cls(
+            pos=np.array([lamp.position_m for lamp in lamps], dtype=np.float64).reshape(-1, 3),
+            cd=np.array([lamp.intensity_cd for lamp in lamps], dtype=np.float64),
+            room=np.array([lamp.room for lamp in lamps], dtype=np.int64),
+            grid=np.array([w.grid_m for w in wins], dtype=np.float64).reshape(-1, 12, 3),
+            inward=np.array([w.inward for w in wins], dtype=np.float64).reshape(-1, 3),
+            cell_area=np.array([w.cell_area_m2 for w in wins], dtype=np.float64),
+            shading=np.array([w.shading for w in wins], dtype=np.float64),
+            win_room=np.array([w.room for w in wins], dtype=np.int64),
+        )
 
 
 @dataclass(frozen=True)
