@@ -206,7 +206,12 @@ def warm() -> None:
         bank.setflags(write=False)  # frames read their draws from the read-only noise bank
         _noise_kernel(one, one, bank, False, np.zeros(3, np.uint8))
         _light_kernel(one[:1], np.zeros(1, bool), one[:1], one, np.float32(1), np.float32(1), one, one, one)
-        fixed = [np.zeros(1, np.int32), np.zeros(1, np.int32), np.ones(1), np.ones(1, np.float32)]
+        fixed: list[NDArray[np.generic]] = [
+            np.zeros(1, np.int32),
+            np.zeros(1, np.int32),
+            np.ones(1),
+            np.ones(1, np.float32),
+        ]
         for a in fixed:
             a.setflags(write=False)  # the room layer's arrays and the texture are read-only
         fid, tex_idx, floor_gain, tex = fixed
