@@ -29,7 +29,7 @@ HELD_OUT2_CLASSES = CLASSES | {"floor"}  # the second held-out set adds names fr
 
 def test_corpus_has_300_phrasings_in_every_class_split_in_halves() -> None:
     phrasings = corpus()
-    first = [p for p in phrasings if p.split != "held-out2"]
+    first = [p for p in phrasings if p.split in ("dev", "held-out")]
     assert len(first) >= 300
     assert {p.group for p in first} == CLASSES
     for group in CLASSES:
@@ -88,9 +88,8 @@ def test_rules_only_run_reports_each_class_split_and_tag() -> None:
     result = run_planner("rules://?embeddings=off", phrasings)
     assert result["planner"] == "rules://"
     assert set(result["per_class"]) == {"bad_input", "deliver"}
-    splits = ("dev", "held_out", "held_out2")
-    assert result["commands"] == len(phrasings) == sum(result[s]["commands"] for s in splits)
-    assert result["held_out2"]["commands"] > 0
+    assert result["commands"] == len(phrasings) == sum(r["commands"] for r in result["splits"].values())
+    assert result["held_out2"]["commands"] > 0 and result["splits"]["held-out2"] == result["held_out2"]
     assert result["correct"] + len(result["failures"]) == len(phrasings)
     assert result["per_class"]["bad_input"]["accuracy"] == 1.0  # every bad input is a plain answer
     assert "colloquial" in result["per_tag"]

@@ -77,13 +77,33 @@ def test_the_stage_plans_what_the_tables_miss_and_the_rules_keep_the_structure()
     off = create_planner("rules://?embeddings=off")
     (leg,) = planner.plan("is the electric ring lit?").legs
     assert leg.task_class is TaskClass.STATE and "stove" in {t.label for t in leg.targets}
-    plan = planner.plan("pass me my heart tablets and a flapjack")
+    plan = planner.plan("pass me my heart tablets and a cupcake")
     assert [leg.payload for leg in plan.legs] == ["medicine", "snack"]
-    assert [leg.payload for leg in off.plan("pass me my heart tablets and a flapjack").legs] != [
+    assert [leg.payload for leg in off.plan("pass me my heart tablets and a cupcake").legs] != [
         "medicine",
         "snack",
     ]
-    assert plan.command == "pass me my heart tablets and a flapjack"  # the person's words are kept
+    assert plan.command == "pass me my heart tablets and a cupcake"  # the person's words are kept
+
+
+@needs_model
+def test_a_payload_the_tables_lack_is_the_station_payload_it_is_nearest_to() -> None:
+    """A delivery's unknown payload is read among the station's five payloads (the rules already said it is one),
+    only when one is clearly nearest; the rules keep the delivery's structure."""
+    stage = semantic_stage("on")
+    assert stage is not None
+    assert stage.payload_of("some antiseptic cream") == "medicine"
+    assert stage.payload_of("some shortbread") == "snack"
+    assert stage.payload_of("my passport") is None  # nothing the station loads is near
+    planner = create_planner("rules://?embeddings=on")
+    (leg,) = planner.plan("bring some antiseptic cream to the kitchen table").legs
+    assert leg.payload == "medicine" and [t.label for t in leg.targets] == ["kitchen table"]
+    (leg,) = (
+        create_planner("rules://?embeddings=off")
+        .plan("bring some antiseptic cream to the kitchen table")
+        .legs
+    )
+    assert leg.payload == "antiseptic cream"
 
 
 @needs_model

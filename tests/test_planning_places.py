@@ -92,7 +92,9 @@ def test_a_kind_the_lexicon_does_not_know_is_a_place_of_the_floor_plan() -> None
     ]
     floored = create_planner("rules://?embeddings=off", floor=items)
     (leg,) = floored.plan("how warm is it next to the ottoman").legs
-    assert leg.decision is not None and [t.label for t in leg.targets] == ["ottoman"]
+    assert leg.decision is not None and [t.label for t in leg.targets] == [
+        "ottoman 1"
+    ]  # the plan's one ottoman
     (leg,) = floored.plan("is the recliner by the window free?").legs
     assert [t.label for t in leg.targets] == ["person", "recliner 1"]
     assert "flooritem" not in floored.plan("what's on the ottoman?").model_dump_json()
@@ -108,3 +110,24 @@ def test_an_owner_in_an_id_is_said_with_an_apostrophe() -> None:
     assert [t.label for t in leg.targets] == ["person", "dads armchair"]
     (leg,) = floored.plan("bring my pills to dads armchair").legs
     assert [t.label for t in leg.targets] == ["dads armchair"]
+
+
+def test_a_kind_said_as_one_item_is_the_plans_only_one_or_asked_about() -> None:
+    """ "the sofa" with one sofa in the plan is that sofa; "the chair" of three, in a camera check, is asked about;
+    a comparison ("which chair is the warmest?") and "the chairs" stay every chair."""
+    (leg,) = planner().plan("put a biscuit on the sofa").legs
+    assert [t.label for t in leg.targets] == ["sofa 1"]
+    (leg,) = planner().plan("how bright is it by my sofa?").legs
+    assert [t.label for t in leg.targets] == ["sofa 1"]
+    plan = planner().plan("is anybody on the chair?")
+    q = plan.question
+    assert q is not None and q.kind == "target" and q.text == "Which chair do you mean?"
+    assert [o.text.split(" (")[0] for o in q.options] == ["chair 1", "chair 2", "chair 3"]
+    done = resolve(plan, ["3"])
+    assert [t.label for t in done.legs[0].targets] == ["person", "chair 3"] and not done.needs_clarification
+    assert not planner().plan("are the chairs free?").needs_clarification
+    (leg,) = planner().plan("which desk is the brightest?").legs
+    assert [t.label for t in leg.targets] == ["desk"]
+    # without a floor plan a kind is a kind
+    (leg,) = create_planner("rules://?embeddings=off").plan("put a biscuit on the sofa").legs
+    assert [t.label for t in leg.targets] == ["sofa"]

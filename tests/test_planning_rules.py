@@ -259,8 +259,9 @@ def test_bench_reports_accuracy() -> None:
     (rules,) = result["planners"]
     assert result["commands"] == rules["commands"] == len(rules["failures"]) + rules["correct"]
     assert 0.0 <= rules["accuracy"] <= 1.0 and rules["mean_ms_per_command"] > 0.0
-    splits = ("dev", "held_out", "held_out2")
-    assert sum(rules[s]["commands"] for s in splits) == rules["commands"]
+    # every corpus file is a split of its own (the first file's halves, held-out sets, the development set)
+    assert {"dev", "held-out", "held-out2", "dev3"} <= set(rules["splits"])
+    assert sum(r["commands"] for r in rules["splits"].values()) == rules["commands"]
 
 
 @pytest.mark.parametrize(

@@ -4,7 +4,10 @@ The corpus (``data/bench_phrasings.yaml``, 300+ commands) was written before the
 apart from the tests' examples. Each class alternates a dev half (looked at while improving the planner) and a
 held-out half (only scored). Its held-out half's misses were fixed in a later session, so a second set
 (``data/bench_phrasings_heldout2.yaml``, split ``held-out2``, with a made-up floor plan for the names of a person's
-own space) was written before the next change and is only scored: each split is reported on its own. Scored with and without the learned embedding stage (``rules://?embeddings=off``); an entry is right
+own space) was written before the next change and is only scored. Every further ``data/bench_phrasings_*.yaml`` is
+a split of its own, named by the file (``heldout3`` -> ``held-out3``, ``dev3`` -> ``dev3``: a development set,
+looked at while improving the planner), each planned with its own ``_floor``; each split is reported on its own.
+Scored with and without the learned embedding stage (``rules://?embeddings=off``); an entry is right
 when the plan's legs ("task_class:modality:decision"), its first question's kind, the target or payload it names,
 or a refusal (a plain one-line answer saying what FlexiFly can do) are all as written down.
 """
@@ -38,7 +41,7 @@ class Phrasing:
 
     group: str
     command: str
-    split: str  # "dev", "held-out" or "held-out2"
+    split: str  # "dev" / "held-out" (the first file's halves), else the file's own ("held-out2", "dev3", ...)
     legs: tuple[str, ...] = ()
     ask: str | None = None
     target: str | None = None
@@ -46,12 +49,36 @@ class Phrasing:
     refuse: bool = False
     tags: tuple[str, ...] = ()
     floor: bool = False  # planned with the file's floor plan (:func:`floor_plan`)
+    source: str = ""  # the corpus file it is from (whose ``_floor`` it is planned with)
 
 
-#: the corpus files: the first split alternately into dev and held-out, the second all held out
-FILES = (("data/bench_phrasings.yaml", None), ("data/bench_phrasings_heldout2.yaml", "held-out2"))
+#: the first corpus file: its classes alternate dev and held-out entries
+FIRST_FILE = "data/bench_phrasings.yaml"
 #: the group whose entries are planned with the floor plan (names from the person's own space)
 FLOOR_GROUP = "floor"
+
+
+def split_of(name: str) -> str | None:
+    """The split a corpus file's entries are scored as: None for the first file (alternating dev / held-out),
+    else from its name: ``bench_phrasings_heldout3.yaml`` -> "held-out3", ``bench_phrasings_dev3.yaml`` ->
+    "dev3"."""
+    stem = Path(name).name.removesuffix(".yaml")
+    if stem == "bench_phrasings":
+        return None
+    tail = stem.removeprefix("bench_phrasings_")
+    return "held-out" + tail.removeprefix("heldout") if tail.startswith("heldout") else tail
+
+
+def corpus_files() -> tuple[str, ...]:
+    """Every ``data/bench_phrasings*.yaml`` of the package, the first file first: a new set (a held-out set
+    written by someone else, a development set) is scored as its own split by being there."""
+    data = resources.files("flexifly.assistant.planning").joinpath("data")
+    names = sorted(
+        f"data/{f.name}"
+        for f in data.iterdir()
+        if f.name.startswith("bench_phrasings") and f.name.endswith(".yaml")
+    )
+    return tuple(sorted(names, key=lambda n: n != FIRST_FILE))
 
 
 def _load(name: str) -> dict[str, Any]:
@@ -61,11 +88,13 @@ def _load(name: str) -> dict[str, Any]:
 
 
 @cache
-def floor_plan() -> tuple[FloorItem, ...]:
-    """The made-up floor plan (``_floor`` of the corpus files) that the ``floor`` group is planned with."""
+def floor_plan(source: str | None = None) -> tuple[FloorItem, ...]:
+    """The made-up floor plan (``_floor``) of corpus file ``source`` that its ``floor`` group is planned with
+    (each file's own: one set's items must not change another's answers); None: every file's items."""
+    names = corpus_files() if source is None else (source,)
     return tuple(
         FloorItem(str(e["id"]), str(e["kind"]), float(e["x"]), float(e["y"]))
-        for name, _ in FILES
+        for name in names
         for e in _load(name).get("_floor", ())
     )
 
@@ -75,15 +104,15 @@ def corpus() -> tuple[Phrasing, ...]:
     """The benchmark's phrasings: the first file's classes split alternately into dev and held-out, the second
     file's all ``held-out2``."""
     out: list[Phrasing] = []
-    for name, split in FILES:
+    for name in corpus_files():
         for group, entries in _load(name).items():
             if group.startswith("_"):
                 continue
-            out.extend(_phrasing(group, i, e, split) for i, e in enumerate(entries))
+            out.extend(_phrasing(group, i, e, split_of(name), name) for i, e in enumerate(entries))
     return tuple(out)
 
 
-def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None) -> Phrasing:
+def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None, source: str = "") -> Phrasing:
     return Phrasing(
         group=group,
         command=e["c"] * int(e.get("repeat", 1)),
@@ -95,6 +124,7 @@ def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None) -> Phras
         refuse=bool(e.get("refuse", False)),
         tags=tuple(e.get("tags", ())),
         floor=group == FLOOR_GROUP,
+        source=source,
     )
 
 
@@ -138,7 +168,9 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
     if isinstance(planner, RulesPlanner):
         planner.warm_up()  # the model and its examples' vectors: loaded once per process, before timing
     planner.plan("where is my phone?")  # load once (a model, if any) before timing
-    floored = create_planner(address, floor=floor_plan()) if any(p.floor for p in phrasings) else planner
+    floored = {
+        s: create_planner(address, floor=floor_plan(s)) for s in {p.source for p in phrasings if p.floor}
+    }
     rows: list[tuple[Phrasing, bool, str]] = []
     times_s: list[float] = []
     cpu_start = time.process_time()
@@ -147,7 +179,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         error: str | None = None
         start = time.perf_counter()
         try:
-            plan = (floored if p.floor else planner).plan(p.command)
+            plan = (floored[p.source] if p.floor else planner).plan(p.command)
         except (PlanError, FlexiFlyError) as exc:
             error = str(exc)
         times_s.append(time.perf_counter() - start)
@@ -160,6 +192,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         return {"commands": len(sel), "correct": right, "accuracy": right / len(sel) if sel else None}
 
     groups = sorted({p.group for p in phrasings})
+    splits = list(dict.fromkeys(p.split for p in phrasings))
     tags = sorted({t for p in phrasings for t in p.tags})
     ordered = sorted(times_s)
     return {
@@ -174,6 +207,13 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         },
         "per_class_held_out2": {
             g: rate([r for r in rows if r[0].group == g and r[0].split == "held-out2"]) for g in groups
+        },
+        # every split on its own (the first file's halves, each further file: held-out sets, development sets)
+        "splits": {s: rate([r for r in rows if r[0].split == s]) for s in splits},
+        "per_class_by_split": {
+            s: {g: rate([r for r in rows if r[0].group == g and r[0].split == s]) for g in groups}
+            for s in splits
+            if s not in ("dev", "held-out")
         },
         "per_tag": {t: rate([r for r in rows if t in r[0].tags]) for t in tags},
         "mean_ms_per_command": 1000.0 * sum(times_s) / len(times_s),

@@ -4,11 +4,12 @@ named in place of their kind (:func:`name_items`)."""
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Collection, Sequence
 
 from flexifly.assistant.planning import lexicon as lx
 from flexifly.assistant.planning.legs import Act, Sense
-from flexifly.assistant.planning.places import Mention
+from flexifly.assistant.planning.places import FloorItem, Mention
 from flexifly.assistant.planning.plan import (
     ClarificationError,
     Decision,
@@ -240,13 +241,60 @@ def name_items(plan: TaskPlan, mentions: Sequence[Mention]) -> TaskPlan:
                 questions.append(spot_question(i, spots, text=f"Which {kind} do you mean?"))
             elif not leg.pending:
                 legs[i] = leg.model_copy(update={"modality": None, "decision": None})
-                choices = [
-                    Option(
-                        number=k + 1, text=f"{item.label} (x {item.x_m:.1f} m, y {item.y_m:.1f} m)", leg=made
-                    )
-                    for k, (item, made) in enumerate(zip(mention.items, options, strict=True))
-                ]
-                questions.append(
-                    Question(kind="target", leg=i, text=f"Which {kind} do you mean?", options=choices)
+                questions.append(_which(i, kind, mention.items, options))
+    return TaskPlan(command=plan.command, legs=legs, clarifications=questions, notes=plan.notes)
+
+
+def _which(leg: int, kind: str, items: Sequence[FloorItem], options: Sequence[Leg]) -> Question:
+    """ "Which chair do you mean?": each option the leg with one of the ``items``, told by its position."""
+    choices = [
+        Option(number=k + 1, text=f"{item.label} (x {item.x_m:.1f} m, y {item.y_m:.1f} m)", leg=made)
+        for k, (item, made) in enumerate(zip(items, options, strict=True))
+    ]
+    return Question(kind="target", leg=leg, text=f"Which {kind} do you mean?", options=choices)
+
+
+_ONE = r"(?:the|my|our|your|that|this)\s+(?:[a-z]+\s+)?"
+"""Before a kind said as one item ("the sofa", "my comfy chair"); "every chair", "the chairs" are all of them."""
+
+
+def name_single_kinds(plan: TaskPlan, items: Sequence[FloorItem]) -> TaskPlan:
+    """A kind said as one item ("bring a snack to the sofa", "is anyone in the armchair?") in a delivery, a camera
+    check or a reading: the floor plan's one item of that kind is named; of several, a camera check asks which (a
+    delivery's spot is asked by the executor among what it finds; a comparison or search takes every item)."""
+    by_kind: dict[str, list[FloorItem]] = {}
+    for item in items:
+        by_kind.setdefault(item.kind.replace("_", " "), []).append(item)
+    said = plan.command.lower()
+    legs = list(plan.legs)
+    questions = list(plan.clarifications)
+    for i, leg in enumerate(legs):
+        camera_check = leg.task_class is TaskClass.STATE and leg.modality is Modality.CAMERA
+        reading = leg.task_class is TaskClass.STATE and leg.decision is Decision.MEASURE
+        if leg.pending or any(q.leg == i for q in questions):
+            continue
+        if not (camera_check or reading or leg.task_class is TaskClass.ACTUATION):
+            continue
+        for target in leg.targets:
+            fits = by_kind.get(target.label, [])
+            one = re.search(rf"\b{_ONE}{re.escape(target.label)}\b(?!s)", said)
+            if target.kind is not TargetKind.PLACE or not fits or one is None:
+                continue
+            options = [
+                leg.model_copy(
+                    update={
+                        "targets": [
+                            t.model_copy(update={"label": item.label}) if t is target else t
+                            for t in leg.targets
+                        ]
+                    }
                 )
+                for item in fits
+            ]
+            if len(fits) == 1:
+                legs[i] = options[0]
+            elif camera_check:
+                legs[i] = leg.model_copy(update={"modality": None, "decision": None})
+                questions.append(_which(i, target.label, fits, options))
+            break
     return TaskPlan(command=plan.command, legs=legs, clarifications=questions, notes=plan.notes)

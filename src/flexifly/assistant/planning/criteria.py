@@ -39,6 +39,15 @@ def _body_feels(words: Sequence[Word], i: int) -> bool:
     )
 
 
+def _in_pain(words: Sequence[Word], i: int) -> bool:
+    """A word of pain (``PAIN_WORDS``: hurt, sore, aching) within ``NEGATION_WINDOW`` words before the criterion at
+    ``i``: what the person suffers from, as an aversion."""
+    return any(
+        words[j].lemma in lx.PAIN_WORDS or words[j].raw in lx.PAIN_WORDS
+        for j in range(max(0, i - lx.NEGATION_WINDOW), i)
+    )
+
+
 def extract_criteria(words: Sequence[Word]) -> Criteria:
     """Criteria named in ``words``; a negator within ``NEGATION_WINDOW`` words turns the next one around, as does a
     feeling ("I'm freezing") or a complaint ("the air is so dry"). One criterion per modality: the first mention,
@@ -53,6 +62,11 @@ def extract_criteria(words: Sequence[Word]) -> Criteria:
             continue
         if w.lemma in lx.AVERSIONS:
             modality, decision = lx.AVERSIONS[w.lemma]
+            rank = 3
+        elif w.lemma in lx.CRITERIA and _in_pain(words, i):
+            # "my eyes hurt from the light", "my throat is sore from the dry air": less of what hurts
+            modality, decision = lx.CRITERIA[w.lemma]
+            decision = FLIP[decision]
             rank = 3
         elif w.lemma in lx.CRITERIA:
             modality, decision = lx.CRITERIA[w.lemma]

@@ -49,6 +49,14 @@ SPAN_MIN_SIMILARITY = 0.78
 be taken ("food" ~ "something to eat" 0.76, "hungry" ~ "snack" 0.71, "photos" ~ "camera" 0.70) stay under it."""
 SPAN_MARGIN = 0.04
 """How far the nearest word must lead the nearest other word (ties are not guessed)."""
+PAYLOAD_MIN_SIMILARITY = 0.55
+"""Similarity a delivery's unknown payload ("a cupcake", "antiseptic cream") needs to its nearest payload example
+to be read as that payload (the station loads only its own: medicine, snack, water, poison, seeds). Lower than
+:data:`SPAN_MIN_SIMILARITY` because the rules have already said it is a payload: the choice is among five, not the
+whole lexicon. Set on this session's dev set (``dev3``): "shortbread" ~ snack 0.57, "antiseptic cream" ~ medicine
+0.58; "tissues" 0.54, "blanket" 0.49, "laundry" 0.48 stay what they are."""
+PAYLOAD_MARGIN = 0.1
+"""How far the nearest payload must lead the next ("wine": snack 0.70, water 0.67 is not guessed)."""
 TASK_MIN_SIMILARITY = 0.5
 """Similarity a whole command needs to a task example to be asked about as that task (else refused)."""
 MAX_SPANS = 16
@@ -234,6 +242,7 @@ class SemanticStage:
         self._task_name = [tasks[t] for t in self._task_text]
         self._known = known_words() | _context_words()
         self._vectors: tuple[Any, Any] | None = None
+        self._payloads: tuple[list[str], Any] | None = None
 
     @property
     def encoder(self) -> SentenceEncoder:
@@ -243,6 +252,7 @@ class SemanticStage:
         """Load the model and the examples' vectors now (seconds, once per process) rather than on the first
         command that needs them."""
         self._example_vectors()
+        self._payload_bank()
 
     def _example_vectors(self) -> tuple[Any, Any]:
         if self._vectors is None:
@@ -296,6 +306,30 @@ class SemanticStage:
         for a, b, sub in sorted(chosen, key=lambda c: -c[0]):
             out = out[:a] + sub.word + out[b:]
         return out, [c[2] for c in sorted(chosen, key=lambda c: c[0])]
+
+    def _payload_bank(self) -> tuple[list[str], Any]:
+        if self._payloads is None:
+            bank = dict(lx.PAYLOADS)
+            for word, examples in _examples()["spans"].items():
+                if word in lx.PAYLOADS:
+                    bank.update({str(e): lx.PAYLOADS[word] for e in examples})
+            texts = list(bank)
+            self._payloads = ([bank[t] for t in texts], self.encoder.encode(texts))
+        return self._payloads
+
+    def payload_of(self, phrase: str) -> str | None:
+        """The station's payload an unknown payload phrase means ("a cupcake" -> snack), or None when none is
+        near enough or two are as near (:data:`PAYLOAD_MIN_SIMILARITY`, :data:`PAYLOAD_MARGIN`)."""
+        if not any(self._unknown(w) for w in _WORD.findall(phrase.lower())):
+            return None  # words the rules read ("food": the cat's, not a snack) are theirs to settle
+        names, vectors = self._payload_bank()
+        sims = (self.encoder.encode([phrase.lower()]) @ vectors.T)[0].tolist()
+        best: dict[str, float] = {}
+        for name, sim in zip(names, sims, strict=True):
+            best[name] = max(best.get(name, -1.0), float(sim))
+        ranked = sorted(best.items(), key=lambda kv: -kv[1])
+        (top, first), second = ranked[0], ranked[1][1] if len(ranked) > 1 else 0.0
+        return top if first >= PAYLOAD_MIN_SIMILARITY and first - second >= PAYLOAD_MARGIN else None
 
     def task_of(self, text: str) -> tuple[str, float]:
         """The task class whose examples the whole command is nearest to, and the similarity."""

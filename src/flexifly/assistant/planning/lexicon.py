@@ -203,10 +203,10 @@ STATE_OBJECTS: dict[str, Condition] = {
     "3dprinter": Condition(T, UP, "on", ("3d printer", "printer")),
     **{w: Condition(H, UP, "running", ("faucet", "sink")) for w in ("faucet", "tap", "sink")},
     "shower": Condition(H, UP, "running", ("shower",)),
-    **{
-        w: Condition(PM, UP, "food burning", (w, "stove"))
-        for w in ("pan", "pot", "saucepan", "wok", "toaster")
-    },
+    **{w: Condition(H, UP, "running", ("bath", "faucet")) for w in ("bath", "bathtub", "tub")},
+    **{w: Condition(PM, UP, "food burning", (w, "stove")) for w in ("pan", "pot", "saucepan", "wok")},
+    # a toaster heats the air around it while on, as a kettle does ("is the toaster on?")
+    "toaster": Condition(T, UP, "on", ("toaster",)),
     "humidifier": Condition(H, UP, "on", ("humidifier",)),
     **{w: Condition(T, DOWN, "open", ("fridge",)) for w in ("fridge", "refrigerator", "freezer")},
     **{w: Condition(L, UP, "on", ("lamp",)) for w in ("lamp", "lights")},
@@ -434,6 +434,12 @@ READING_WORDS = frozenset(str(w) for w in _DATA["reading_words"])
 """After a delivery verb, these ask for a reading ("give me a reading of the temperature")."""
 WHILE_PEOPLE = frozenset(str(w) for w in _DATA["while_people"])
 """A clause "while I ..." is context of the request, not a task of its own."""
+PAIN_WORDS = frozenset(str(w) for w in _DATA["pain_words"])
+"""Words of pain: the criterion they are said of is what the person suffers from ("my eyes hurt from the light")."""
+IMPERATIVE_JOBS: dict[str, str] = _inverted("imperative_jobs")
+"""Verbs of jobs the drone cannot do, asked as an imperative ("book a taxi", "make me a coffee"): {verb: job}."""
+ENSURE_WORDS = frozenset(str(w) for w in _DATA["ensure_words"])
+""""make sure ...": a watch for an event ("... the pasta doesn't burn"), a check of a state ("... the oven is off")."""
 
 # --- for other layers: one home for these words (execute.SEAT_LABELS and mission.layouts.SPILL_SURFACES copy them)
 SEAT_LABELS: frozenset[str] = frozenset(SEATS)

@@ -64,12 +64,29 @@ def unknown_names(text: str) -> str:
     return _CAPITALISED.sub(lambda m: "the person" if is_name(m) else m.group(0), text)
 
 
+def _imperative_job(words: Sequence[Word]) -> str | None:
+    """The job a request asks for as an imperative the drone cannot do ("book a taxi", "make me a coffee", "call
+    my mum": ``IMPERATIVE_JOBS``): its verb first, then whom or what (a determiner or a person); None when it is
+    conditional ("call me if the stove is on" is a watch) or the verb is a noun ("dust levels in the lab?")."""
+    content = [w for w in words if w.lemma not in lx.POLITE or w.raw in lx.IMPERATIVE_JOBS]
+    if len(content) < 2 or any(w.lemma in lx.CONDITIONS for w in words):
+        return None
+    verb, nxt = content[0], content[1]
+    job = lx.IMPERATIVE_JOBS.get(verb.raw) or lx.IMPERATIVE_JOBS.get(verb.lemma)
+    whom = nxt.lemma in lx.DETERMINERS or nxt.lemma in lx.PERSON_DEST or nxt.raw in {"up", "out", "some"}
+    return job if job is not None and whom else None
+
+
 def refuse_other_jobs(words: Sequence[Word]) -> None:
-    """ "set a timer", "play some music", "is it raining?": say plainly that this is not what FlexiFly does."""
+    """ "set a timer", "play some music", "is it raining?", "book a taxi": say plainly that this is not what
+    FlexiFly does."""
     lemmas = {w.lemma for w in words} | {w.raw for w in words}
-    if lemmas & lx.FIND_WORDS:
-        return  # "where is my alarm clock?" is a search
-    job = next((lx.NOT_TASKS[w.raw] for w in words if w.raw in lx.NOT_TASKS), None)
+    named = (
+        None
+        if lemmas & lx.FIND_WORDS
+        else next((lx.NOT_TASKS[w.raw] for w in words if w.raw in lx.NOT_TASKS), None)
+    )
+    job = named or _imperative_job(words)  # "where is my alarm clock?" is a search; "make tea": the tea
     if job is not None:
         raise PlanError(
             f"I cannot {job}: FlexiFly finds things, checks states, reads the air and light, watches for events "

@@ -25,7 +25,7 @@ from collections.abc import Collection, Sequence
 
 from flexifly.assistant.planning import embedding
 from flexifly.assistant.planning import lexicon as lx
-from flexifly.assistant.planning.builder import Builder, merge_repeats, name_items
+from flexifly.assistant.planning.builder import Builder, merge_repeats, name_items, name_single_kinds
 from flexifly.assistant.planning.criteria import extract_criteria
 from flexifly.assistant.planning.legs import (
     Act,
@@ -106,13 +106,17 @@ class RulesPlanner:
             said = f"{said[: m.start]}the {m.kind.replace('_', ' ')}{said[m.end :]}"
         said, kind = self._stand_in(said)
         if not mentions and kind is None:
-            return self._plan_words(text)
+            return (
+                name_single_kinds(self._plan_words(text), self.floor)
+                if self.floor
+                else self._plan_words(text)
+            )
         plan = self._plan_words(said).model_copy(update={"command": text})
         if (
             kind is not None
         ):  # the stand-in back to the floor plan's own word (targets, clause texts, options)
             plan = TaskPlan.model_validate_json(plan.model_dump_json().replace(lx.FLOOR_KIND_STAND_IN, kind))
-        return name_items(plan, mentions)
+        return name_single_kinds(name_items(plan, mentions), self.floor)
 
     def _stand_in(self, text: str) -> tuple[str, str | None]:
         """A kind of the floor plan's items that the lexicon does not know ("ottoman", "recliner") is a place all
@@ -133,6 +137,33 @@ class RulesPlanner:
 
     def _plan_words(self, text: str) -> TaskPlan:
         """The rules' plan, with the embedding stage's help when there is one."""
+        if self.semantic is None:
+            return self._plan(text)
+        return self._known_payloads(self._plan_semantic(text))
+
+    def _known_payloads(self, plan: TaskPlan) -> TaskPlan:
+        """A delivery's payload the tables do not know ("a cupcake") read as the station's payload it is nearest
+        to (snack), when the stage is sure; the person's words stay in the leg's text."""
+        if self.semantic is None:
+            return plan
+        legs = list(plan.legs)
+        for i, leg in enumerate(legs):
+            known = set(lx.PAYLOADS.values())
+            to_animal = any(t.label in lx.ANIMALS for t in leg.targets)  # an animal's food is its own
+            if (
+                leg.task_class is TaskClass.ACTUATION
+                and leg.payload
+                and leg.payload not in known
+                and not to_animal
+            ):
+                meant = self.semantic.payload_of(leg.payload)
+                if meant is not None:
+                    legs[i] = leg.model_copy(update={"payload": meant})
+        return plan if legs == list(plan.legs) else plan.model_copy(update={"legs": legs})
+
+    def _plan_semantic(self, text: str) -> TaskPlan:
+        """The rules' plan of ``text`` with its unknown spans read by the stage, or a question for the task the
+        whole command is nearest to when the rules make nothing of it."""
         if self.semantic is None:
             return self._plan(text)
         rewritten, subs = self.semantic.rewrite(text)

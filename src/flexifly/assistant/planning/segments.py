@@ -25,6 +25,7 @@ Kind = Literal["act", "surv", "state", "sense", "measure", "describe", "find", "
 
 
 _WISH = frozenset({"need", "want", "like", "love", "fancy", "crave"})
+_WHICHEVER = frozenset({"whichever", "which", "each", "every", "both", "any"})
 
 
 @dataclass
@@ -89,7 +90,8 @@ def classify(seg: Segment, command_start: str | None) -> None:
         command_start in lx.WH and start not in lx.ACT_VERBS
     )
     has = set(lem)
-    asks_for = next((i for i in range(1, len(lem)) if lem[i] == "have" and lem[i - 1] == "i"), None)
+    # "can I have my vitamins, please?", "can I get a glass of water?"
+    asks_for = next((i for i in range(1, len(lem)) if lem[i] in {"have", "get"} and lem[i - 1] == "i"), None)
     if asks_for is not None and any(w.lemma in lx.PAYLOADS for w in seg.words[asks_for:]):
         seg.kind, seg.act_at = "act", asks_for  # "can I have my vitamins, please?"
         return
@@ -97,8 +99,8 @@ def classify(seg: Segment, command_start: str | None) -> None:
         first = seg.words.index(content[0])
         nxt = lem[first + 1] if first + 1 < len(lem) else ""
         verb_like = (start != "get" or nxt in lx.PERSON_DEST | lx.DETERMINERS) and (
-            start != "water" or nxt in lx.DETERMINERS | lx.REFERENCES | {"plant", "flower"}
-        )  # "get me ...", "water the plants" (not "water is leaking")
+            start != "water" or nxt in lx.DETERMINERS | lx.REFERENCES | _WHICHEVER | {"plant", "flower"}
+        )  # "get me ...", "water the plants", "water whichever plant ..." (not "water is leaking")
         asks_reading = any(
             w.lemma in lx.MEASURE_NOUNS or w.raw in lx.READING_WORDS for w in seg.words[first + 1 : first + 4]
         )  # "give me the temperature", "give me a reading of ..."
@@ -114,6 +116,11 @@ def classify(seg: Segment, command_start: str | None) -> None:
             seg.kind, seg.act_at = "act", wish
             return
     criteria = extract_criteria(seg.words)
+    if has & lx.ENSURE_WORDS and not has & lx.WATCH_VERBS:
+        # "make sure the pasta doesn't burn": a watch for the event; "make sure the oven is off": a check now
+        state_like = has & set(lx.STATE_OBJECTS) and has & lx.STATE_WORDS
+        seg.kind = "surv" if has & set(lx.EVENTS) or not state_like else "state"
+        return
     notify = has & lx.NOTIFY_VERBS and has & lx.CONDITIONS
     if has & lx.WATCH_VERBS or notify:
         conditional_now = has & {"if", "incase", "should"} and not has & (lx.ONGOING | lx.CHANGES)
@@ -121,6 +128,9 @@ def classify(seg: Segment, command_start: str | None) -> None:
         seg.kind = "state" if conditional_now and (has & lx.NOW_WORDS or state_like) else "surv"
         return
     lead = next((w.lemma for w in content if w.lemma not in lx.DETERMINERS), None)
+    if criteria.unsupported and not criteria.pairs:
+        seg.kind = "sense"  # "what's the wifi like in the bedroom?": no module senses it (said so)
+        return
     if has & lx.OCCUPANCY.keys() and places_in(seg.words) and not has & lx.WATCH_VERBS:
         seg.kind = (
             "state"  # "how many desks are free?", "where is a free chair?": who sits where, by the cameras

@@ -62,6 +62,9 @@ def _tables() -> Iterable[Iterable[str]]:
         lx.DETERMINERS,
         lx.PREPOSITIONS,
         lx.FILLER,
+        lx.PAIN_WORDS,
+        lx.IMPERATIVE_JOBS,
+        lx.ENSURE_WORDS,
     )
 
 

@@ -19,7 +19,25 @@ payload_examples:
 # what a person suffers from: they want the place with less of it ("the sun is in my eyes" -> "glare"), whatever
 # negator is near ("less glare" is still the darker place): word -> [modality, decision]
 aversions: {glare: [light, minimum], draught: [temperature, maximum], draft: [temperature, maximum],
-            harsh: [light, minimum], blinding: [light, minimum], stifling: [co2, minimum]}
+            harsh: [light, minimum], blinding: [light, minimum], stifling: [co2, minimum], squint: [light, minimum],
+            squinting: [light, minimum], dazzle: [light, minimum], dazzling: [light, minimum],
+            suffocating: [co2, minimum]}
+
+# words of pain: a criterion they are said of is what the person suffers from ("my eyes hurt from the light": less
+# light), as an aversion is
+pain_words: [hurt, hurts, hurting, sore, ache, aches, aching, sting, stinging, painful, pain, itchy, watering]
+
+# what the drone cannot do, asked as an imperative ("book a taxi", "make me a coffee", "call my mum"): refused with
+# the job named, unless the request is conditional ("call me if the stove is on" is a watch)
+imperative_jobs:
+  "book, order or buy things": [book, order, buy, reserve, purchase]
+  "cook, bake or make food and drinks (the drone only drops what its station loads)": [make, cook, bake, brew, prepare, microwave]
+  "clean or tidy up": [clean, hoover, vacuum, tidy, mop, sweep, wash, wipe, dust, polish, iron]
+  "call or message people": [call, ring, text, email, message, facetime, skype]
+  "play music, films or games": [play, sing, stream]
+
+# "make sure the pasta doesn't burn" is a watch; "make sure the oven is off" a check now
+ensure_words: [ensure, makesure]
 
 # intensifiers of a complaint: "the air is so dry" wants the other way (unless negated: "not too bright")
 complaint_intensifiers: [so, too, very, really, awfully, terribly, super, way]
@@ -48,7 +66,11 @@ people:
    "daughter", "everybody", "everyone", "father", "flatmate", "friend", "girlfriend", "grandfather", "grandma",
    "grandmother", "grandpa", "granny", "guest", "human", "husband", "intruder", "kid", "man", "mom", "mother",
    "mum", "partner", "people", "person", "roommate", "sister", "somebody", "someone", "son", "stranger", "teenager",
-   "toddler", "visitor", "who", "wife", "woman"]
+   "toddler", "visitor", "who", "wife", "woman",
+   "grandad", "granddad", "gran", "nan", "nana", "nanna", "grandson", "granddaughter", "grandchild", "grandkid", "aunt",
+   "auntie", "aunty", "uncle", "niece", "nephew", "cousin", "neighbour", "neighbor", "nanny", "babysitter", "carer",
+   "nurse", "lodger", "housemate", "hubby", "missus", "fiance", "fiancee", "mate", "pal", "buddy", "postman",
+   "courier", "burglar", "infant", "newborn", "twins"]
 furniture:
   ["armchair", "balcony", "bathroom", "bed", "bedroom", "bench", "bookshelf", "cabinet", "carpet", "chair",
    "corner", "couch", "couchtable", "counter", "countertop", "cupboard", "desk", "door", "doorway", "floor",
@@ -169,7 +191,7 @@ comparatives:
 whole_space:
   ["apartment", "building", "everywhere", "flat", "home", "house", "space"]
 vague_things:
-  ["anything", "area", "away", "date", "day", "everything", "eye", "go", "going", "gone", "happen", "happening",
+  ["apartment", "building", "flat", "premises", "property", "household", "anything", "area", "away", "date", "day", "everything", "eye", "go", "going", "gone", "happen", "happening",
    "happens", "help", "home", "house", "it", "item", "lab", "laboratory", "nothing", "object", "odd", "office",
    "out", "place", "problem", "room", "something", "space", "strange", "stuff", "thing", "time", "trouble",
    "unusual", "usual", "weather", "weird", "while", "wrong"]
@@ -232,6 +254,15 @@ phrases:
   "send me a message": "notify"
   "keep an eye on": "keepeye"
   "keep an eye out for": "keepeye"
+  "keep an eye out": "keepeye"
+  "keep an eye": "keepeye"
+  "make sure": "makesure"
+  "make certain": "makesure"
+  "see to it that": "makesure"
+  "do not let": "makesure not"
+  "telly remote": "tvremote"
+  "key fob": "keyfob"
+  "flip flops": "flipflops"
   "keep watch": "keepeye"
   "keep watch over": "keepeye"
   "watch over": "keepeye"
@@ -422,28 +453,28 @@ switch_verbs:  # what the drone cannot do: the words that ask for it
   "unplug things": ["unplug"]
 objects:  # canonical name: [synonyms]
   "phone": ["mobile", "cellphone", "cell", "smartphone", "iphone", "android", "handy", "telephone", "mobilephone", "fone"]
-  "keys": ["key", "keychain", "keyring", "carkey"]
+  "keys": ["key", "keychain", "keyring", "carkey", "keyfob", "fob"]
   "wallet": ["purse", "billfold", "cardholder"]
-  "glasses": ["spectacles", "specs", "eyeglasses", "sunglasses", "eyewear", "reading glasses"]
-  "remote": ["remotecontrol", "clicker", "controller", "tvremote"]
-  "laptop": ["notebookcomputer", "macbook", "computer", "pc"]
-  "headphones": ["earphones", "earbuds", "airpods", "headset", "earpods"]
-  "watch": ["smartwatch", "wristwatch"]
-  "bag": ["backpack", "handbag", "rucksack", "satchel", "tote"]
-  "cup": ["mug"]
-  "bottle": ["flask", "waterbottle"]
-  "book": ["novel"]
-  "charger": ["cable", "powerbank"]
-  "umbrella": []
-  "pen": ["pencil"]
+  "glasses": ["spectacles", "specs", "eyeglasses", "sunglasses", "eyewear", "reading glasses", "shades", "bifocals", "varifocals"]
+  "remote": ["remotecontrol", "clicker", "controller", "tvremote", "zapper", "doofer"]
+  "laptop": ["notebookcomputer", "macbook", "computer", "pc", "chromebook", "thinkpad"]
+  "headphones": ["earphones", "earbuds", "airpods", "headset", "earpods", "buds"]
+  "watch": ["smartwatch", "wristwatch", "fitbit"]
+  "bag": ["backpack", "handbag", "rucksack", "satchel", "tote", "briefcase", "holdall", "schoolbag", "bumbag", "duffel"]
+  "cup": ["mug", "tumbler", "beaker"]
+  "bottle": ["flask", "waterbottle", "thermos"]
+  "book": ["novel", "paperback", "hardback"]
+  "charger": ["cable", "powerbank", "adapter", "adaptor"]
+  "umbrella": ["brolly", "parasol"]
+  "pen": ["pencil", "biro", "marker", "crayon"]
   "tablet": ["ipad"]
   "camera": []
   "ball": []
-  "toy": ["toys"]
-  "shoes": ["shoe", "sneakers", "slippers", "boots"]
-  "jacket": ["coat", "hoodie", "sweater", "jumper", "pullover", "fleece"]
+  "toy": ["toys", "teddy", "doll", "lego"]
+  "shoes": ["shoe", "sneakers", "slippers", "boots", "trainers", "trainer", "sandals", "sandal", "flipflops", "heels", "loafers", "wellies", "wellingtons", "crocs", "plimsolls"]
+  "jacket": ["coat", "hoodie", "sweater", "jumper", "pullover", "fleece", "cardigan", "cardi", "blazer", "anorak", "parka", "raincoat", "gilet", "windbreaker"]
   "hat": ["cap", "beanie"]
-  "medicine": ["meds", "medication", "pills", "pill", "painkiller", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "tablets", "capsules", "capsule", "antihistamines", "antihistamine", "lozenges"]
+  "medicine": ["meds", "medication", "pills", "pill", "painkiller", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "tablets", "capsules", "capsule", "antihistamines", "antihistamine", "lozenges", "antibiotics", "antibiotic", "insulin", "antacid", "antacids", "nurofen", "calpol", "tylenol", "advil", "panadol", "remedies"]
   "cat": ["kitten", "kitty"]
   "fish": ["goldfish"]
   "bird": ["parrot", "budgie", "canary"]
@@ -452,11 +483,11 @@ objects:  # canonical name: [synonyms]
   "dog": ["puppy"]
   "ethanol bottle": ["ethanol", "ethanolbottle"]
 payloads:  # canonical name: [synonyms]
-  "medicine": ["meds", "medication", "pills", "pill", "tablets", "painkiller", "painkillers", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "remedy", "dose", "capsules", "capsule", "antihistamines", "antihistamine", "lozenges"]
-  "snack": ["snacks", "candy", "chocolate", "cookie", "cookies", "biscuit", "biscuits", "chips", "crisps", "granola", "nuts", "fruit", "apple", "banana", "sweets", "treat", "treats", "cracker", "bar", "sandwich", "cake", "muffin", "yoghurt", "yogurt"]
-  "poison": ["ratpoison", "bait", "pesticide", "insecticide", "rodenticide", "trap", "repellent"]
-  "water": ["drink"]
-  "seeds": ["seed", "birdseed"]
+  "medicine": ["meds", "medication", "pills", "pill", "tablets", "painkiller", "painkillers", "aspirin", "ibuprofen", "paracetamol", "vitamins", "prescription", "inhaler", "drugs", "remedy", "dose", "capsules", "capsule", "antihistamines", "antihistamine", "lozenges", "antibiotics", "antibiotic", "insulin", "antacid", "antacids", "nurofen", "calpol", "tylenol", "advil", "panadol", "remedies", "plasters", "plaster", "bandage", "syrup", "drops"]
+  "snack": ["snacks", "candy", "chocolate", "cookie", "cookies", "biscuit", "biscuits", "chips", "crisps", "granola", "nuts", "fruit", "apple", "banana", "sweets", "treat", "treats", "cracker", "bar", "sandwich", "cake", "muffin", "yoghurt", "yogurt", "biccy", "biccies", "bickies", "choccy", "sweetie", "sweeties", "lolly", "pretzel", "pretzels", "popcorn", "doughnut", "donut", "brownie", "pastry", "croissant", "bagel", "grapes", "crackers", "peanuts", "almonds", "flapjack", "scone", "bun", "nibbles", "munchies", "grub", "sarnie", "butty", "toastie", "cereal"]
+  "poison": ["ratpoison", "bait", "pesticide", "insecticide", "rodenticide", "trap", "repellent", "weedkiller", "mousetrap"]
+  "water": ["drink", "juice", "lemonade", "squash", "cola", "beverage", "refreshment", "smoothie", "h2o"]
+  "seeds": ["seed", "birdseed", "birdfeed"]
 rooms:  # canonical name: [synonyms]
   "kitchen": ["kitchenette"]
   "living room": ["livingroom", "lounge", "living"]
@@ -513,8 +544,8 @@ occupancy:  # somebody there (occupied) or nobody (free)
   occupied: ["taken", "occupied", "busy"]
   free: ["free", "empty", "available", "vacant", "unoccupied"]
 criteria:  # "modality decision": the words that name it (before negation)
-  temperature maximum: ["warm", "hot", "sweltering", "sweating", "roasting", "toasty", "heated", "cozy", "cosy", "snug", "snuggly", "balmy", "temperature", "heat", "warmth", "tepid"]
-  temperature minimum: ["cool", "cold", "chilly", "chill", "freezing", "frigid", "breezy", "drafty", "draughty", "nippy", "icy", "coolness"]
+  temperature maximum: ["warm", "hot", "sweltering", "sweating", "roasting", "toasty", "heated", "cozy", "cosy", "snug", "snuggly", "balmy", "temperature", "heat", "warmth", "tepid", "sweaty", "baking", "scorching", "sizzling", "overheated"]
+  temperature minimum: ["cool", "cold", "chilly", "chill", "freezing", "frigid", "breezy", "drafty", "draughty", "nippy", "icy", "coolness", "shivering", "shiver", "shivery", "frozen", "baltic", "perishing"]
   humidity maximum: ["humid", "damp", "moist", "wet", "muggy", "steamy", "soggy", "dank", "humidity", "moisture", "dampness", "wetness", "steam"]
   humidity minimum: ["dry", "arid", "dryness", "parched"]
   light maximum: ["bright", "sunny", "sunlit", "lit", "illuminated", "light", "brightness", "sunlight", "sun", "sunshine", "daylight", "luminous", "lighting"]
