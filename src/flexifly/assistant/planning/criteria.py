@@ -39,12 +39,42 @@ def _body_feels(words: Sequence[Word], i: int) -> bool:
     )
 
 
+_DEGREE = frozenset(
+    {
+        "a",
+        "bit",
+        "little",
+        "so",
+        "really",
+        "very",
+        "quite",
+        "rather",
+        "pretty",
+        "kind",
+        "of",
+        "too",
+        "all",
+        "super",
+    }
+)
+"""Words of degree between a feeling and what is felt ("I'm feeling a bit chilly", "I am so very cold")."""
+
+
+def _feels(words: Sequence[Word], i: int) -> bool:
+    """A feeling word (``FEELING``: am, feel, getting) just before the criterion at ``i``, past words of degree
+    only: "I'm freezing", "I'm feeling a bit chilly"; not "I am looking for a cold spot"."""
+    j = i - 1
+    while j >= 0 and words[j].lemma in _DEGREE and i - j <= lx.NEGATION_WINDOW:
+        j -= 1
+    return j >= 0 and (words[j].lemma in lx.FEELING or words[j].raw in lx.FEELING)
+
+
 def _in_pain(words: Sequence[Word], i: int) -> bool:
     """A word of pain (``PAIN_WORDS``: hurt, sore, aching) within ``NEGATION_WINDOW`` words before the criterion at
-    ``i``: what the person suffers from, as an aversion."""
+    ``i`` or two after it ("the sunlight hurts my eyes"): what the person suffers from, as an aversion."""
     return any(
         words[j].lemma in lx.PAIN_WORDS or words[j].raw in lx.PAIN_WORDS
-        for j in range(max(0, i - lx.NEGATION_WINDOW), i)
+        for j in range(max(0, i - lx.NEGATION_WINDOW), min(len(words), i + 3))
     )
 
 
@@ -71,7 +101,7 @@ def extract_criteria(words: Sequence[Word]) -> Criteria:
         elif w.lemma in lx.CRITERIA:
             modality, decision = lx.CRITERIA[w.lemma]
             before = words[max(0, i - 2) : i]
-            feeling = any(p.lemma in lx.FEELING for p in before) or _body_feels(words, i)
+            feeling = _feels(words, i) or _body_feels(words, i)
             negated = i - negated_at <= lx.NEGATION_WINDOW
             complaint = (  # not "tell me if it gets too stuffy": there "too stuffy" is the event
                 not negated

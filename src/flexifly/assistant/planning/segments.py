@@ -65,9 +65,12 @@ def need_at(words: Sequence[Word]) -> int | None:
     """Where a clause about the person says what they need ("I'm parched", "I am so hungry": ``NEEDS``); None
     when it does not, or when it asks for something itself ("I'm hungry, bring me ...")."""
     lem = [w.lemma for w in words]
-    if not (lem[:2] in (["i", "am"], ["i", "feel"]) or lem[:1] == ["im"]):
-        return None
-    if any(x in lx.ACT_VERBS or x in lx.WH for x in lem):
+    if not (lem[:2] in (["i", "am"], ["i", "feel"], ["i", "have"]) or lem[:1] == ["im"]):
+        return None  # "I'm parched", "I feel peckish", "I've got a headache"
+    got = {i for i in range(1, len(lem)) if lem[i] == "get" and lem[i - 1] == "have"}  # "I've got": has
+    if any(
+        (x in lx.ACT_VERBS and i not in got) or x in lx.WH or x in lx.FIND_WORDS for i, x in enumerate(lem)
+    ):
         return None
     return next((i for i, w in enumerate(words) if w.lemma in lx.NEEDS or w.raw in lx.NEEDS), None)
 
@@ -118,8 +121,8 @@ def classify(seg: Segment, command_start: str | None) -> None:
     criteria = extract_criteria(seg.words)
     if has & lx.ENSURE_WORDS and not has & lx.WATCH_VERBS:
         # "make sure the pasta doesn't burn": a watch for the event; "make sure the oven is off": a check now
-        state_like = has & set(lx.STATE_OBJECTS) and has & lx.STATE_WORDS
-        seg.kind = "surv" if has & set(lx.EVENTS) or not state_like else "state"
+        checked = bool(has & set(lx.STATE_OBJECTS) and has & lx.STATE_WORDS)
+        seg.kind = "surv" if has & set(lx.EVENTS) or not checked else "state"
         return
     notify = has & lx.NOTIFY_VERBS and has & lx.CONDITIONS
     if has & lx.WATCH_VERBS or notify:
@@ -144,7 +147,7 @@ def classify(seg: Segment, command_start: str | None) -> None:
         return
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
     # "do you know where my keys are?", "I have no idea where my phone is": a find, not a check
-    lost_words = {"seen", "lost", "misplace", "misplaced", "find", "locate", "where", "somewhere"}
+    lost_words = {"seen", "lost", "misplace", "misplaced", "find", "locate", "where", "somewhere", "anywhere"}
     raw = {w.raw for w in seg.words}
     lost = bool(has & lost_words or raw & {"spotted", "noticed"})  # as typed: "spotted" is no "spot"
     if start == "who":  # "who is in the kitchen?": whether anyone is there (the cameras cannot tell who)
@@ -225,7 +228,7 @@ def is_context(words: Sequence[Word]) -> bool:
     """Words about how the person is ("I'm thirsty", "my head hurts") that name no criterion, thing, event or
     state object: context for the request after them, not a task."""
     lem = [w.lemma for w in words]
-    about_me = lem[:2] in (["i", "am"], ["i", "feel"]) or lem[:1] in (["im"], ["my"])
+    about_me = lem[:2] in (["i", "am"], ["i", "feel"], ["i", "have"]) or lem[:1] in (["im"], ["my"])
     named = extract_criteria([w for w in words if w.lemma not in lx.NEEDS])  # "my throat is parched": a need
     names = any(
         w.lemma in lx.OBJECTS or w.lemma in lx.EVENTS or w.lemma in lx.STATE_OBJECTS or w.lemma in lx.PAYLOADS

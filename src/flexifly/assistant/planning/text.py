@@ -92,6 +92,30 @@ def _fuzzy_forms() -> dict[str, str]:
     return forms
 
 
+_REQUEST_VERBS = lx.ACT_VERBS | lx.WATCH_VERBS | {"find", "check", "locate", "look", "search"}
+_COMMA_IMPERATIVE = re.compile(r",\s*(?=(?:" + "|".join(sorted(_REQUEST_VERBS)) + r")\b)")
+
+
+def _comma_clauses(s: str) -> str:
+    """A comma between two requests ends a clause: the part before it asks something itself (a wh-word or an
+    imperative first) and an imperative follows ("where's the warmest room, take my meds there"). Other commas
+    are not clause ends: "a bright, humid spot", "the air is so dry, find me a seat" (the complaint is the
+    seat's criterion), "I'm thirsty, get me water" (the context is read with its request)."""
+    out: list[str] = []
+    for part in s.split(","):
+        clause = re.split(r" \. ", " ".join(out).rsplit(" . ", 1)[-1] if out else "")[-1]
+        first = next(iter(re.findall(r"[a-z]+", clause)), "")
+        asks = first in lx.WH or first in _REQUEST_VERBS
+        if out and asks and _COMMA_IMPERATIVE.match("," + part):
+            out.append(" . " + part)
+        elif out:
+            out[-1] += "," + part
+            continue
+        else:
+            out.append(part)
+    return "".join(out)
+
+
 def normalise(text: str) -> str:
     """Lower-case, expand contractions, fold multi-word phrases (``lexicon.PHRASES``) into single tokens."""
     s = text.lower().replace("’", "'").replace("‘", "'")
@@ -100,6 +124,9 @@ def normalise(text: str) -> str:
     s = re.sub(r"(\w)'s\b", r"\1", s)  # possessive: "mom's" -> "mom"
     s = re.sub(r"pm\s*2[.,]\s*5", "pm25", s)
     s = re.sub(r"[?!;]", " . ", s)  # a question or exclamation ends a sentence, as a full stop does
+    # a comma before an imperative ends a clause ("where's the warmest room, take my meds there"); other commas
+    # do not ("a bright, humid spot")
+    s = _comma_clauses(s)
     s = re.sub(r"[^a-z0-9.\s]", " ", s)
     s = re.sub(r"(?<!\d)\.|\.(?!\d)", " . ", s)
     s = " " + re.sub(r"\s+", " ", s).strip() + " "

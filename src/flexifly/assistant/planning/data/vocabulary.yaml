@@ -83,14 +83,15 @@ generic_place_words:
 unsensed_states:
   ["alarm", "door", "garage", "gate", "lock", "locked", "shutter", "window"]
 act_verbs:
-  ["sow", "bring", "grab", "carry", "deliver", "deposit", "dispense", "distribute", "drop", "feed", "fetch", "get", "give", "hand",
+  ["pop", "stick", "plonk", "chuck", "toss", "bung", "sow", "bring", "grab", "carry", "deliver", "deposit", "dispense", "distribute", "drop", "feed", "fetch", "get", "give", "hand",
    "lay", "leave", "pass", "place", "put", "scatter", "send", "set", "spread", "sprinkle", "take", "water"]
 put_verbs:
-  ["deposit", "drop", "lay", "leave", "place", "put", "scatter", "set", "spread", "sprinkle"]
+  ["pop", "stick", "plonk", "bung", "deposit", "drop", "lay", "leave", "place", "put", "scatter", "set", "spread", "sprinkle"]
 watch_verbs:
   ["babysit", "guard", "keepeye", "monitor", "observe", "supervise", "surveil", "watch"]
 notify_verbs:
-  ["alert", "beep", "call", "inform", "message", "notify", "ping", "remind", "shout", "signal", "tell", "text",
+  ["alert", "beep", "buzz", "call", "holler", "inform", "message", "notify", "ping", "remind", "ring", "shout",
+   "signal", "tell", "text",
    "wake", "warn"]
 conditions:
   ["assoonas", "if", "incase", "once", "should", "until", "when", "whenever"]
@@ -108,6 +109,11 @@ needs:  # how a person says they need something the station can load ("I'm parch
   famished: snack
   thirst: water
   hunger: snack
+  headache: medicine  # "I've got a headache": something for it
+  migraine: medicine
+  toothache: medicine
+  earache: medicine
+  backache: medicine
 body_parts:  # "my hands are cold": the person feels it (they want warmth), as "I'm cold"
   ["hand", "hands", "foot", "feet", "toe", "toes", "finger", "fingers", "nose", "skin", "lip", "lips", "throat",
    "ear", "ears", "leg", "legs", "back", "body", "mouth", "eye", "eyes", "head"]

@@ -1,0 +1,103 @@
+"""Mechanisms of the fifteenth session's planner work (issue 26), each tested in words of its own (none of them a
+benchmark phrasing): synonym groups as data, pain as an aversion, feelings said with words of degree, jobs asked as
+imperatives, "make sure" watches and checks, needs said with "I've got", a comma between two requests, and the
+benchmark's corpus files as splits of their own."""
+
+from __future__ import annotations
+
+import pytest
+
+from flexifly.assistant.planning.bench import signature, split_of
+from flexifly.assistant.planning.plan import PlanError
+from flexifly.assistant.planning.rules import RulesPlanner
+
+PLANNER = RulesPlanner()
+
+
+def _sig(command: str) -> tuple[str, ...]:
+    return signature(PLANNER.plan(command))
+
+
+@pytest.mark.parametrize(
+    ("command", "label"),
+    [
+        ("could you find my wellies", "shoes"),  # a synonym group of the vocabulary file
+        ("where did I leave the doofer", "remote"),
+        ("I've mislaid my cardigan", "jacket"),
+        ("has anyone seen my briefcase", "bag"),
+    ],
+)
+def test_colloquial_names_are_synonym_groups_of_the_vocabulary(command: str, label: str) -> None:
+    (leg,) = PLANNER.plan(command).legs
+    assert leg.targets[0].label == label
+
+
+@pytest.mark.parametrize(
+    ("command", "payload"),
+    [
+        ("fetch me a choccy biscuit", "snack"),
+        ("bring my insulin", "medicine"),
+        ("get me a lemonade", "water"),
+    ],
+)
+def test_payload_words_are_synonym_groups_too(command: str, payload: str) -> None:
+    (leg,) = PLANNER.plan(command).legs
+    assert leg.payload == payload
+
+
+def test_what_hurts_is_less_of_it() -> None:
+    """A word of pain before a criterion makes it an aversion, whichever criterion is said after."""
+    assert _sig("the sunlight hurts my eyes, where can I read") == ("id:light:minimum",)
+    assert _sig("my eyes are sore from the brightness, find me a dim seat") == ("id:light:minimum",)
+    assert _sig("where can I read in bright light") == ("id:light:maximum",)  # no pain: as said
+
+
+def test_a_feeling_reaches_past_words_of_degree_only() -> None:
+    assert _sig("I am getting rather cold, where should I sit") == ("id:temperature:maximum",)
+    assert _sig("I am looking for a cold spot") == ("id:temperature:minimum",)  # "am" is no feeling here
+
+
+@pytest.mark.parametrize(
+    "command",
+    ["book me a table at a restaurant", "cook us some dinner", "vacuum the hallway", "ring my sister"],
+)
+def test_jobs_asked_as_imperatives_are_refused_with_what_flexifly_does(command: str) -> None:
+    with pytest.raises(PlanError, match=r"I cannot .*FlexiFly finds things"):
+        PLANNER.plan(command)
+
+
+def test_a_job_verb_that_is_no_imperative_is_planned() -> None:
+    assert _sig("ring me if the sink starts leaking") == ("surveillance:humidity:above_ambient",)
+    assert _sig("where is my book") == ("id:camera:present",)
+
+
+def test_make_sure_is_a_watch_for_an_event_or_a_check_of_a_state() -> None:
+    assert _sig("make sure the rice does not burn") == ("surveillance:pm25:above_ambient",)
+    assert _sig("don't let the milk boil over") == ("surveillance:humidity:above_ambient",)
+    assert _sig("make sure the hob is off") == ("state:temperature:above_ambient",)
+
+
+def test_a_need_said_with_have_got_is_met() -> None:
+    (leg,) = PLANNER.plan("I've got a migraine").legs
+    assert leg.payload == "medicine"
+    assert _sig("I have a migraine, where is it darkest") == ("id:light:minimum",)  # a request follows
+
+
+def test_a_comma_between_two_requests_ends_a_clause() -> None:
+    assert _sig("which room is coolest, put the snack there") == (
+        "id:temperature:minimum",
+        "actuation:actuator:deliver_to",
+    )
+    assert _sig("a dark, dry spot please") == ("id:light:minimum", "id:humidity:minimum")  # one phrase
+
+
+def test_the_whole_space_named_is_no_thing_to_watch() -> None:
+    plan = PLANNER.plan("watch over the apartment")
+    assert plan.question is not None and plan.question.kind == "target"
+
+
+def test_every_corpus_file_is_a_split_named_by_its_file() -> None:
+    assert split_of("data/bench_phrasings.yaml") is None
+    assert split_of("data/bench_phrasings_heldout2.yaml") == "held-out2"
+    assert split_of("data/bench_phrasings_heldout7.yaml") == "held-out7"
+    assert split_of("data/bench_phrasings_dev3.yaml") == "dev3"
