@@ -69,6 +69,23 @@ def _feels(words: Sequence[Word], i: int) -> bool:
     return j >= 0 and (words[j].lemma in lx.FEELING or words[j].raw in lx.FEELING)
 
 
+def _said_of_here(words: Sequence[Word], i: int) -> bool:
+    """ "it's baltic in here, where can I go", "it feels chilly, find me a warm seat": the clause opens by saying how
+    it is here (it is / it feels + a plain criterion word) and then asks for a place: a complaint, the person
+    wants the other way. Not a superlative ("it is warmest where?") nor a question ("is it cold?")."""
+    lem = [w.lemma for w in words]
+    if (
+        len(lem) < 3
+        or lem[0] != "it"
+        or lem[1] not in {"is", "feel", "feels", "get", "gets"}
+        or compares(words[i])
+    ):
+        return False
+    if any(x not in _DEGREE for x in lem[2:i]):
+        return False
+    return any(x in lx.WH or x in lx.FIND_WORDS or x in lx.ACT_VERBS for x in lem[i + 1 :])
+
+
 def _in_pain(words: Sequence[Word], i: int) -> bool:
     """A word of pain (``PAIN_WORDS``: hurt, sore, aching) within ``NEGATION_WINDOW`` words before the criterion at
     ``i`` or two after it ("the sunlight hurts my eyes"): what the person suffers from, as an aversion."""
@@ -110,6 +127,7 @@ def extract_criteria(words: Sequence[Word]) -> Criteria:
                 and words[0].lemma
                 not in lx.STATE_STARTS  # "is the room too dark?" asks, it does not complain
             )
+            complaint = complaint or _said_of_here(words, i)
             if feeling != negated or complaint:
                 decision = FLIP[decision]
                 negated_at = -100

@@ -130,7 +130,8 @@ def _consumed(words: Sequence[Word]) -> list[Word]:
     out = list(words)
     for i in range(len(out) - 2):
         what = lx.CONSUME_VERBS.get(out[i + 2].lemma) or lx.CONSUME_VERBS.get(out[i + 2].raw)
-        if out[i].lemma in lx.VAGUE_THINGS and out[i + 1].lemma == "to" and what is not None:
+        thing = out[i].raw.isalpha() and out[i].lemma not in lx.PERSON_DEST | lx.PREPOSITIONS
+        if thing and out[i + 1].lemma == "to" and what is not None:  # "something / a bite to eat"
             return [*out[:i], Word(raw=what, lemma=what), *out[i + 3 :]]
     return out
 

@@ -159,6 +159,10 @@ def lemma_candidates(token: str) -> list[str]:
                 out.append(stem + "y")
             else:
                 add_stem(stem)
+    if (
+        len(token) > 3 and token.endswith("z") and token[-2] in "aeiouy"
+    ):  # "keyz", "shoez": a plural said with z
+        out.append(token[:-1] + "s")
     # least literal: the singular of a plural entry ("slipper" -> "slippers", "vitamin" -> "vitamins"); typo
     # matching used to reach these, and much else besides
     if len(token) >= 3 and token.isalpha() and not token.endswith("s"):

@@ -332,6 +332,7 @@ phrases:
   "meeting room": "meetingroom"
   "conference room": "meetingroom"
   "server room": "serverroom"
+  "utility room": "utilityroom"
   "laundry room": "laundryroom"
   "kids room": "nursery"
   "kids' room": "nursery"
@@ -508,6 +509,14 @@ rooms:  # canonical name: [synonyms]
   "basement": ["cellar"]
   "laundry room": ["laundryroom", "laundry"]
   "server room": ["serverroom"]
+  "study": []
+  "den": []
+  "utility room": ["utility", "utilityroom"]
+  "playroom": []
+  "attic": ["loft"]
+  "conservatory": ["sunroom"]
+  "landing": []
+  "pantry": ["larder"]
 number_words:
   "one": 1.0
   "two": 2.0
