@@ -101,3 +101,23 @@ def test_every_corpus_file_is_a_split_named_by_its_file() -> None:
     assert split_of("data/bench_phrasings_heldout2.yaml") == "held-out2"
     assert split_of("data/bench_phrasings_heldout7.yaml") == "held-out7"
     assert split_of("data/bench_phrasings_dev3.yaml") == "dev3"
+
+
+def test_a_watched_reading_that_falls_is_watched_below_ambient() -> None:
+    assert _sig("warn me if the humidity falls under 30") == ("surveillance:humidity:below_ambient",)
+    assert _sig("warn me if the humidity climbs") == ("surveillance:humidity:above_ambient",)
+
+
+def test_what_no_module_senses_beside_what_one_does_is_said_and_the_rest_planned() -> None:
+    plan = PLANNER.plan("find me a silent and bright corner")
+    assert signature(plan) == ("id:light:maximum",)
+    assert any("sound" in note for note in plan.notes)
+    with pytest.raises(PlanError, match="sound"):
+        PLANNER.plan("find me a silent corner")  # nothing else asked: said plainly
+
+
+def test_hurried_function_words_are_whole_words_only() -> None:
+    from flexifly.assistant.planning.text import normalise
+
+    assert normalise("wat is teh temp under ur desk") == "what is the temp under your desk"
+    assert normalise("water the plants") == "water the plants"  # "wat" inside a word stays

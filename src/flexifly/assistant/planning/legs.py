@@ -303,6 +303,11 @@ def condition_leg(seg: Segment, task: TaskClass) -> Leg | None:
         )
     if c.pairs:
         modality, decision = c.pairs[0]
+        said = {w.raw for w in words}
+        if decision is Decision.MAXIMUM and said & lx.FALLING_WORDS and not said & lx.RISING_WORDS:
+            decision = Decision.MINIMUM  # "tell me if the temperature drops below 18"
+        elif decision is Decision.MINIMUM and said & lx.RISING_WORDS and not said & lx.FALLING_WORDS:
+            decision = Decision.MAXIMUM  # "tell me if the cold goes above ..." (rare, but as said)
         updown = Decision.ABOVE_AMBIENT if decision is Decision.MAXIMUM else Decision.BELOW_AMBIENT
         hints = [Target(label=t) for t in lx.MODALITY_HINTS[modality]]
         return Leg(

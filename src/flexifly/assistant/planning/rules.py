@@ -236,7 +236,15 @@ class RulesPlanner:
                 b.act(act)
                 prev_act = act
             elif kind == "sense":
-                s = sense_of(seg)
+                try:
+                    s = sense_of(seg)
+                except PlanError as exc:
+                    if not extract_criteria(words).pairs:
+                        raise
+                    # "somewhere quiet and warm": what no module senses is said, the rest is planned
+                    b.notes.append(f"{exc}.")
+                    prev = seg
+                    continue
                 if (
                     prev_act is not None
                     and prev_act.sense is not None

@@ -120,7 +120,8 @@ def normalise(text: str) -> str:
     """Lower-case, expand contractions, fold multi-word phrases (``lexicon.PHRASES``) into single tokens."""
     s = text.lower().replace("’", "'").replace("‘", "'")
     for short, long in lx.CONTRACTIONS.items():
-        s = re.sub(rf"\b{re.escape(short)}", long, s)
+        end = r"\b" if short[-1].isalnum() else ""  # a whole word: "wat" is "what", "water" is water
+        s = re.sub(rf"\b{re.escape(short)}{end}", long, s)
     s = re.sub(r"(\w)'s\b", r"\1", s)  # possessive: "mom's" -> "mom"
     s = re.sub(r"pm\s*2[.,]\s*5", "pm25", s)
     s = re.sub(r"[?!;]", " . ", s)  # a question or exclamation ends a sentence, as a full stop does

@@ -36,6 +36,10 @@ imperative_jobs:
   "call or message people": [call, ring, text, email, message, facetime, skype]
   "play music, films or games": [play, sing, stream]
 
+# a watched reading that falls or rises ("tell me if the temperature drops below 18"): which way it is watched
+falling_words: [drop, drops, dropping, fall, falls, falling, dip, dips, below, under, lower, decrease, decreases, sinks]
+rising_words: [rise, rises, rising, climb, climbs, above, over, exceed, exceeds, increase, increases, spike, spikes]
+
 # "make sure the pasta doesn't burn" is a watch; "make sure the oven is off" a check now
 ensure_words: [ensure, makesure]
 
@@ -336,6 +340,7 @@ phrases:
   "laundry room": "laundryroom"
   "kids room": "nursery"
   "kids' room": "nursery"
+  "in use": "occupied"
   "light level": "light"
   "light levels": "light"
 contractions:
@@ -369,6 +374,20 @@ contractions:
   "knwo": "know"
   "somthing": "something"
   "summat": "something"  # dialect
+  # function words as people type them in a hurry (too short, or English words, for typo repair)
+  "waht": "what"
+  "wat": "what"
+  "wht": "what"
+  "whta": "what"
+  "wher": "where"
+  "whre": "where"
+  "wehre": "where"
+  "teh": "the"
+  "hte": "the"
+  "pls": "please"
+  "plz": "please"
+  "ur": "your"
+  "u": "you"
 irregular:
   "heating": "heater"
   "boiler": "boiler"  # the appliance, not "boil"  # "the heating is on": the heater, not warmth
@@ -462,7 +481,7 @@ objects:  # canonical name: [synonyms]
   "phone": ["mobile", "cellphone", "cell", "smartphone", "iphone", "android", "handy", "telephone", "mobilephone", "fone"]
   "keys": ["key", "keychain", "keyring", "carkey", "keyfob", "fob"]
   "wallet": ["purse", "billfold", "cardholder"]
-  "glasses": ["spectacles", "specs", "eyeglasses", "sunglasses", "eyewear", "reading glasses", "shades", "bifocals", "varifocals"]
+  "glasses": ["spectacles", "specs", "eyeglasses", "sunglasses", "eyewear", "reading glasses", "shades", "bifocals", "varifocals", "sunnies"]
   "remote": ["remotecontrol", "clicker", "controller", "tvremote", "zapper", "doofer"]
   "laptop": ["notebookcomputer", "macbook", "computer", "pc", "chromebook", "thinkpad"]
   "headphones": ["earphones", "earbuds", "airpods", "headset", "earpods", "buds"]
