@@ -121,3 +121,17 @@ def test_hurried_function_words_are_whole_words_only() -> None:
 
     assert normalise("wat is teh temp under ur desk") == "what is the temp under your desk"
     assert normalise("water the plants") == "water the plants"  # "wat" inside a word stays
+
+
+def test_an_animal_said_to_need_something_gets_it() -> None:
+    (leg,) = PLANNER.plan("the hamster seems starving").legs
+    assert (leg.payload, [t.label for t in leg.targets]) == ("food", ["hamster"])
+    (leg,) = PLANNER.plan("I think the rabbit is thirsty").legs
+    assert (leg.payload, [t.label for t in leg.targets]) == ("water", ["rabbit"])
+    assert _sig("is the rabbit thirsty?") != ("actuation:actuator:deliver_to",)  # a question is no request
+
+
+def test_what_is_on_it_after_a_look_at_furniture_describes_that_furniture() -> None:
+    plan = PLANNER.plan("have a look at the shelf and tell me what's on it")
+    assert signature(plan) == ("state:camera:describe",) and not plan.needs_clarification
+    assert [t.label for t in plan.legs[0].targets] == ["shelf"]

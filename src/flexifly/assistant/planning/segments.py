@@ -75,6 +75,17 @@ def need_at(words: Sequence[Word]) -> int | None:
     return next((i for i, w in enumerate(words) if w.lemma in lx.NEEDS or w.raw in lx.NEEDS), None)
 
 
+def animal_need_at(words: Sequence[Word]) -> int | None:
+    """Where a clause says an animal it names needs something ("the cat is hungry", "the dog looks thirsty"):
+    the need word after the animal; None otherwise."""
+    for i, w in enumerate(words):
+        if (w.lemma in lx.NEEDS or w.raw in lx.NEEDS) and any(
+            lx.OBJECTS.get(x.lemma) in lx.ANIMALS for x in words[:i]
+        ):
+            return i
+    return None
+
+
 def classify(seg: Segment, command_start: str | None) -> None:
     content = [w for w in seg.words if w.lemma not in lx.POLITE]
     if content and content[0].lemma in lx.IMPERATIVE_WATCH_VERBS:  # "mind the oven": watch it
@@ -82,6 +93,8 @@ def classify(seg: Segment, command_start: str | None) -> None:
         seg.words[at] = content[0] = Word(raw=content[0].raw, lemma="watch")
     lem = seg.lemmas
     needs = need_at(seg.words)
+    if needs is None and lem and lem[0] not in lx.WH | lx.STATE_STARTS:
+        needs = animal_need_at(seg.words)  # "the cat is hungry": feed the cat
     if needs is not None:
         seg.kind, seg.act_at = "act", needs  # "I'm parched": water for the person
         return

@@ -213,7 +213,8 @@ def describes(words: Sequence[Word], start: str | None) -> bool:
     room = any(lx.ROOMS.get(w.lemma) or lx.ROOMS.get(w.raw) for w in words)
     if room and "around" in has and has & {"look", "see"}:
         return True  # "look around the living room": what is there
-    placed = (bool(has & {"on", "at", "under", "in"}) and any(w.lemma in lx.FURNITURE for w in words)) or (
+    surface = any(w.lemma in lx.FURNITURE for w in words) or bool(has & {"it", "them"})  # "... what's on it"
+    placed = (bool(has & {"on", "at", "under", "in"}) and surface) or (
         "in" in has and room  # "what is in the living room?"
     )
     seeing = bool(has & {"see", "there"})
