@@ -139,12 +139,12 @@ def _consumed(words: Sequence[Word]) -> list[Word]:
 def act_of(seg: Segment, verb_at: int) -> Act:
     verb = seg.words[verb_at].lemma
     need = lx.NEEDS.get(verb) or lx.NEEDS.get(seg.words[verb_at].raw)
-    animal = next(
+    needy = next(
         (lx.OBJECTS[w.lemma] for w in seg.words[:verb_at] if lx.OBJECTS.get(w.lemma) in lx.ANIMALS), None
     )
-    if need is not None and animal is not None:  # "the cat is hungry": its food (or water), to the cat
+    if need is not None and needy is not None:  # "the cat is hungry": its food (or water), to the cat
         payload = "water" if need == "water" else "food"
-        return Act(payload, [Target(label=animal, kind=TargetKind.OBJECT)], None, False, seg.text)
+        return Act(payload, [Target(label=needy, kind=TargetKind.OBJECT)], None, False, seg.text)
     if need is not None:  # "I'm parched": what meets the need, to the person
         return Act(need, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, seg.text)
     after = _consumed(seg.words[verb_at + 1 :])
