@@ -143,8 +143,8 @@ def act_of(seg: Segment, verb_at: int) -> Act:
         (lx.OBJECTS[w.lemma] for w in seg.words[:verb_at] if lx.OBJECTS.get(w.lemma) in lx.ANIMALS), None
     )
     if need is not None and needy is not None:  # "the cat is hungry": its food (or water), to the cat
-        payload = "water" if need == "water" else "food"
-        return Act(payload, [Target(label=needy, kind=TargetKind.OBJECT)], None, False, seg.text)
+        meal = "water" if need == "water" else "food"
+        return Act(meal, [Target(label=needy, kind=TargetKind.OBJECT)], None, False, seg.text)
     if need is not None:  # "I'm parched": what meets the need, to the person
         return Act(need, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, seg.text)
     after = _consumed(seg.words[verb_at + 1 :])

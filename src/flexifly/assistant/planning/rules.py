@@ -282,10 +282,12 @@ class RulesPlanner:
                 places = places or rooms_named(seg.words)  # "what is in the living room?": that room
                 last = b.legs[-1] if b.legs else None
                 back = bool({"it", "there", "them"} & set(seg.lemmas)) and prev is not None
-                said = [t for t in places_in(prev.words) if t.label in lx.FURNITURE] if back and prev else []
+                looked = (
+                    [t for t in places_in(prev.words) if t.label in lx.FURNITURE] if back and prev else []
+                )
                 if (
                     not places
-                    and said
+                    and looked
                     and last is not None
                     and last.pending
                     and last.task_class in (TaskClass.ID, TaskClass.STATE)
@@ -293,7 +295,7 @@ class RulesPlanner:
                     # "look at the desk and tell me what's on it": the desk, described (not a search for nothing)
                     b.legs.pop()
                     b.questions[:] = [q for q in b.questions if q.leg != len(b.legs)]
-                    places, last = said, (b.legs[-1] if b.legs else None)
+                    places, last = looked, (b.legs[-1] if b.legs else None)
                 if not places and last is not None and last.decision is Decision.DESCRIBE:
                     prev = seg
                     continue  # "look around the kitchen and tell me what you see": the same description
