@@ -135,3 +135,11 @@ def test_what_is_on_it_after_a_look_at_furniture_describes_that_furniture() -> N
     plan = PLANNER.plan("have a look at the shelf and tell me what's on it")
     assert signature(plan) == ("state:camera:describe",) and not plan.needs_clarification
     assert [t.label for t in plan.legs[0].targets] == ["shelf"]
+
+
+def test_a_persons_thing_is_the_thing() -> None:
+    """ "my nephew's scooter": the scooter (the cameras cannot tell whose); "someone" stays a person."""
+    (leg,) = PLANNER.plan("have you seen my nephew's scooter").legs
+    assert [t.label for t in leg.targets] == ["scooter"]
+    (leg,) = PLANNER.plan("is my niece in the garden room").legs
+    assert leg.targets[0].label == "person"

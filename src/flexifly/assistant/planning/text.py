@@ -96,6 +96,13 @@ _REQUEST_VERBS = lx.ACT_VERBS | lx.WATCH_VERBS | {"find", "check", "locate", "lo
 _COMMA_IMPERATIVE = re.compile(r",\s*(?=(?:" + "|".join(sorted(_REQUEST_VERBS)) + r")\b)")
 
 
+_INDEFINITE = frozenset(
+    {"who", "anybody", "anyone", "everybody", "everyone", "somebody", "someone", "people"}
+)
+_OWNER = re.compile(r"\b(?:" + "|".join(sorted(lx.PEOPLE - _INDEFINITE)) + r")'s\s+(?=[a-z])")
+"""A person's possessive before a thing ("mum's glasses", "the baby's bottle"); "someone's at the door" is none."""
+
+
 def _comma_clauses(s: str) -> str:
     """A comma between two requests ends a clause: the part before it asks something itself (a wh-word or an
     imperative first) and an imperative follows ("where's the warmest room, take my meds there"). Other commas
@@ -122,6 +129,7 @@ def normalise(text: str) -> str:
     for short, long in lx.CONTRACTIONS.items():
         end = r"\b" if short[-1].isalnum() else ""  # a whole word: "wat" is "what", "water" is water
         s = re.sub(rf"\b{re.escape(short)}{end}", long, s)
+    s = _OWNER.sub("", s)  # "grandad's walking stick": the stick (the cameras cannot tell whose)
     s = re.sub(r"(\w)'s\b", r"\1", s)  # possessive: "mom's" -> "mom"
     s = re.sub(r"pm\s*2[.,]\s*5", "pm25", s)
     s = re.sub(r"[?!;]", " . ", s)  # a question or exclamation ends a sentence, as a full stop does

@@ -87,10 +87,10 @@ generic_place_words:
 unsensed_states:
   ["alarm", "door", "garage", "gate", "lock", "locked", "shutter", "window"]
 act_verbs:
-  ["pop", "stick", "plonk", "chuck", "toss", "bung", "sow", "bring", "grab", "carry", "deliver", "deposit", "dispense", "distribute", "drop", "feed", "fetch", "get", "give", "hand",
+  ["pop", "plonk", "chuck", "toss", "bung", "sow", "bring", "grab", "carry", "deliver", "deposit", "dispense", "distribute", "drop", "feed", "fetch", "get", "give", "hand",
    "lay", "leave", "pass", "place", "put", "scatter", "send", "set", "spread", "sprinkle", "take", "water"]
 put_verbs:
-  ["pop", "stick", "plonk", "bung", "deposit", "drop", "lay", "leave", "place", "put", "scatter", "set", "spread", "sprinkle"]
+  ["pop", "plonk", "bung", "deposit", "drop", "lay", "leave", "place", "put", "scatter", "set", "spread", "sprinkle"]
 watch_verbs:
   ["babysit", "guard", "keepeye", "monitor", "observe", "supervise", "surveil", "watch"]
 notify_verbs:
