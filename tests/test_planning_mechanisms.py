@@ -69,6 +69,9 @@ def test_jobs_asked_as_imperatives_are_refused_with_what_flexifly_does(command: 
 def test_a_job_verb_that_is_no_imperative_is_planned() -> None:
     assert _sig("ring me if the sink starts leaking") == ("surveillance:humidity:above_ambient",)
     assert _sig("where is my book") == ("id:camera:present",)
+    assert _sig("text me the humidity in the bathroom") == ("state:humidity:measure",)  # a reading, told
+    with pytest.raises(PlanError, match="call or message people"):
+        PLANNER.plan("message my landlord")
 
 
 def test_make_sure_is_a_watch_for_an_event_or_a_check_of_a_state() -> None:

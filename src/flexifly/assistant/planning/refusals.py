@@ -74,7 +74,17 @@ def _imperative_job(words: Sequence[Word]) -> str | None:
     verb, nxt = content[0], content[1]
     job = lx.IMPERATIVE_JOBS.get(verb.raw) or lx.IMPERATIVE_JOBS.get(verb.lemma)
     whom = nxt.lemma in lx.DETERMINERS or nxt.lemma in lx.PERSON_DEST or nxt.raw in {"up", "out", "some"}
-    return job if job is not None and whom else None
+    tells = (
+        verb.lemma in lx.NOTIFY_VERBS
+        and any(  # "text me the temperature": a reading, told
+            w.lemma in lx.MEASURE_NOUNS
+            or w.lemma in lx.CRITERIA
+            or w.lemma in lx.EVENTS
+            or w.lemma in lx.OBJECTS
+            for w in content[1:]
+        )
+    )
+    return job if job is not None and whom and not tells else None
 
 
 def refuse_other_jobs(words: Sequence[Word]) -> None:

@@ -195,7 +195,7 @@ common_words:
    "west", "wet", "where", "while", "white", "whole", "will", "wink", "wire", "wit", "wood", "wool", "worm",
    "write", "year", "yet", "zone"]
 measure_verbs:
-  ["check", "get", "give", "measure", "read", "report", "show", "tell"]
+  ["check", "get", "give", "measure", "read", "report", "show", "tell", "text", "message", "send", "ping"]
 comparatives:
   ["best", "highest", "least", "less", "lowest", "max", "maximum", "min", "minimum", "more", "most", "worst"]
 whole_space:
