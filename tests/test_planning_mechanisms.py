@@ -146,3 +146,10 @@ def test_a_persons_thing_is_the_thing() -> None:
     assert [t.label for t in leg.targets] == ["scooter"]
     (leg,) = PLANNER.plan("is my niece in the garden room").legs
     assert leg.targets[0].label == "person"
+
+
+@pytest.mark.parametrize(
+    "command", ["keep an ear out for the dog", "stand guard over the hallway for ten minutes"]
+)
+def test_looking_after_said_other_ways_is_a_watch(command: str) -> None:
+    assert PLANNER.plan(command).legs[0].task_class.value == "surveillance"
