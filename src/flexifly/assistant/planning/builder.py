@@ -260,8 +260,9 @@ _ONE = r"(?:the|my|our|your|that|this)\s+(?:[a-z]+\s+)?"
 
 def name_single_kinds(plan: TaskPlan, items: Sequence[FloorItem]) -> TaskPlan:
     """A kind said as one item ("bring a snack to the sofa", "is anyone in the armchair?") in a delivery, a camera
-    check or a reading: the floor plan's one item of that kind is named; of several, a camera check asks which (a
-    delivery's spot is asked by the executor among what it finds; a comparison or search takes every item)."""
+    check or a reading: the floor plan's one item of that kind is named; of several, a yes/no camera check asks
+    which (a description or a reading of each answers too; a delivery's spot is asked by the executor among what
+    it finds; a comparison or search takes every item)."""
     by_kind: dict[str, list[FloorItem]] = {}
     for item in items:
         by_kind.setdefault(item.kind.replace("_", " "), []).append(item)
@@ -270,6 +271,7 @@ def name_single_kinds(plan: TaskPlan, items: Sequence[FloorItem]) -> TaskPlan:
     questions = list(plan.clarifications)
     for i, leg in enumerate(legs):
         camera_check = leg.task_class is TaskClass.STATE and leg.modality is Modality.CAMERA
+        who = camera_check and leg.decision in (Decision.PRESENT, Decision.ABSENT)  # "is anyone in ...?"
         reading = leg.task_class is TaskClass.STATE and leg.decision is Decision.MEASURE
         if leg.pending or any(q.leg == i for q in questions):
             continue
@@ -293,7 +295,7 @@ def name_single_kinds(plan: TaskPlan, items: Sequence[FloorItem]) -> TaskPlan:
             ]
             if len(fits) == 1:
                 legs[i] = options[0]
-            elif camera_check:
+            elif who:  # a description or a reading of each is an answer too: only a yes/no needs the one
                 legs[i] = leg.model_copy(update={"modality": None, "decision": None})
                 questions.append(_which(i, target.label, fits, options))
             break
