@@ -153,3 +153,12 @@ def test_a_persons_thing_is_the_thing() -> None:
 )
 def test_looking_after_said_other_ways_is_a_watch(command: str) -> None:
     assert PLANNER.plan(command).legs[0].task_class.value == "surveillance"
+
+
+def test_emoji_among_words_are_the_words_they_stand_for_and_alone_are_no_words() -> None:
+    (leg,) = PLANNER.plan("have you seen my 🎧?").legs
+    assert leg.targets[0].label == "headphones"
+    (leg,) = PLANNER.plan("bring me a 🍫 please").legs
+    assert leg.payload == "snack"
+    with pytest.raises(PlanError, match="no words"):
+        PLANNER.plan("🎧🍫")

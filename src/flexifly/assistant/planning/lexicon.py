@@ -438,6 +438,8 @@ PAIN_WORDS = frozenset(str(w) for w in _DATA["pain_words"])
 """Words of pain: the criterion they are said of is what the person suffers from ("my eyes hurt from the light")."""
 IMPERATIVE_JOBS: dict[str, str] = _inverted("imperative_jobs")
 """Verbs of jobs the drone cannot do, asked as an imperative ("book a taxi", "make me a coffee"): {verb: job}."""
+EMOJI: dict[str, str] = _mapping("emoji")
+"""Emoji said among words ("where's my 📱"): the word each stands for."""
 FALLING_WORDS = frozenset(str(w) for w in _DATA["falling_words"])
 RISING_WORDS = frozenset(str(w) for w in _DATA["rising_words"])
 """A watched or checked reading that falls or rises ("... drops below 18", "... goes above 25"): its direction."""

@@ -96,6 +96,7 @@ _REQUEST_VERBS = lx.ACT_VERBS | lx.WATCH_VERBS | {"find", "check", "locate", "lo
 _COMMA_IMPERATIVE = re.compile(r",\s*(?=(?:" + "|".join(sorted(_REQUEST_VERBS)) + r")\b)")
 
 
+_EMOJI = re.compile("|".join(re.escape(e) for e in sorted(lx.EMOJI, key=len, reverse=True)))
 _INDEFINITE = frozenset(
     {"who", "anybody", "anyone", "everybody", "everyone", "somebody", "someone", "people"}
 )
@@ -126,6 +127,7 @@ def _comma_clauses(s: str) -> str:
 def normalise(text: str) -> str:
     """Lower-case, expand contractions, fold multi-word phrases (``lexicon.PHRASES``) into single tokens."""
     s = text.lower().replace("’", "'").replace("‘", "'")
+    s = _EMOJI.sub(lambda m: f" {lx.EMOJI[m.group(0)]} ", s) if _EMOJI.search(s) else s
     for short, long in lx.CONTRACTIONS.items():
         end = r"\b" if short[-1].isalnum() else ""  # a whole word: "wat" is "what", "water" is water
         s = re.sub(rf"\b{re.escape(short)}{end}", long, s)

@@ -40,6 +40,16 @@ imperative_jobs:
 falling_words: [drop, drops, dropping, fall, falls, falling, dip, dips, below, under, lower, decrease, decreases, sinks]
 rising_words: [rise, rises, rising, climb, climbs, above, over, exceed, exceeds, increase, increases, spike, spikes]
 
+# emoji said among words ("where's my 📱", "🔥 in the kitchen!"): the word they stand for. A command of emoji only
+# is still "no words" (refusals.validate_command reads the command before this)
+emoji: {"📱": phone, "☎": phone, "🔑": keys, "🗝": keys, "👓": glasses, "🕶": sunglasses, "👛": purse, "👜": handbag,
+        "🎒": backpack, "💻": laptop, "🎧": headphones, "⌚": watch, "☂": umbrella, "🌂": umbrella, "📚": book,
+        "📖": book, "💊": pills, "💉": medicine, "🍪": cookie, "🍫": chocolate, "🍎": apple, "🍌": banana,
+        "🥪": sandwich, "🍰": cake, "🧁": cake, "💧": water, "🥤": drink, "🚰": tap, "🔥": fire, "💨": smoke,
+        "🌡": temperature, "💡": light, "☀": sun, "🌞": sun, "🌑": dark, "🥶": cold, "🥵": hot, "🐱": cat, "🐈": cat,
+        "🐶": dog, "🐕": dog, "🐟": fish, "🐦": bird, "🌱": plant, "🪴": plant, "🌵": plant, "🐀": rat, "🐭": mouse,
+        "🛋": sofa, "🪑": chair, "🛏": bed, "🚿": shower, "🛁": bath, "🍳": pan, "☕": coffee, "🍵": tea}
+
 # "make sure the pasta doesn't burn" is a watch; "make sure the oven is off" a check now
 ensure_words: [ensure, makesure]
 
