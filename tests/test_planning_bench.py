@@ -55,8 +55,8 @@ def test_later_held_out_sets_cover_every_class_and_their_own_floor_plan(split: s
         t for p in later for t in p.tags
     }
     floored = [p for p in later if p.floor]
-    assert floored and all(p.group == "floor" and p.floor is not None and name in p.floor for p in floored)
-    kinds = {i.kind for i in floor_plan(floored[0].floor or "")}
+    assert floored and all(p.group == "floor" and name in p.source for p in floored)
+    kinds = {i.kind for i in floor_plan(floored[0].source)}
     assert {"desk", "armchair", "window"} <= kinds
 
 
@@ -94,9 +94,9 @@ def test_rules_only_run_reports_each_class_split_and_tag() -> None:
     result = run_planner("rules://?embeddings=off", phrasings)
     assert result["planner"] == "rules://"
     assert set(result["per_class"]) == {"bad_input", "deliver"}
-    splits = ("dev", "held_out", "held_out2", "held_out3")
-    assert result["commands"] == len(phrasings) == sum(result[s]["commands"] for s in splits)
-    assert result["held_out2"]["commands"] > 0 and result["held_out3"]["commands"] > 0
+    assert result["commands"] == len(phrasings) == sum(r["commands"] for r in result["splits"].values())
+    assert result["held_out2"]["commands"] > 0 and result["splits"]["held-out2"] == result["held_out2"]
+    assert result["splits"]["held-out3"]["commands"] > 0
     assert result["correct"] + len(result["failures"]) == len(phrasings)
     assert result["per_class"]["bad_input"]["accuracy"] == 1.0  # every bad input is a plain answer
     assert "colloquial" in result["per_tag"]

@@ -4,7 +4,10 @@ The corpus (``data/bench_phrasings.yaml``, 300+ commands) was written before the
 apart from the tests' examples. Each class alternates a dev half (looked at while improving the planner) and a
 held-out half (only scored). Its held-out half's misses were fixed in a later session, so a second set
 (``data/bench_phrasings_heldout2.yaml``, split ``held-out2``, with a made-up floor plan for the names of a person's
-own space) was written before the next change and is only scored: each split is reported on its own. Scored with and without the learned embedding stage (``rules://?embeddings=off``); an entry is right
+own space) was written before the next change and is only scored. Every further ``data/bench_phrasings_*.yaml`` is
+a split of its own, named by the file (``heldout3`` -> ``held-out3``, ``dev3`` -> ``dev3``: a development set,
+looked at while improving the planner), each planned with its own ``_floor``; each split is reported on its own.
+Scored with and without the learned embedding stage (``rules://?embeddings=off``); an entry is right
 when the plan's legs ("task_class:modality:decision"), its first question's kind, the target or payload it names,
 or a refusal (a plain one-line answer saying what FlexiFly can do) are all as written down.
 """
@@ -38,26 +41,44 @@ class Phrasing:
 
     group: str
     command: str
-    split: str  # "dev", "held-out", "held-out2" or "held-out3"
+    split: str  # "dev" / "held-out" (the first file's halves), else the file's own ("held-out2", "dev3", ...)
     legs: tuple[str, ...] = ()
     ask: str | None = None
     target: str | None = None
     payload: str | None = None
     refuse: bool = False
     tags: tuple[str, ...] = ()
-    floor: str | None = None  # the corpus file whose floor plan it is planned with (:func:`floor_plan`)
+    floor: bool = False  # planned with the file's floor plan (:func:`floor_plan`)
+    source: str = ""  # the corpus file it is from (whose ``_floor`` it is planned with)
 
 
-#: the corpus files: the first split alternately into dev and held-out, the later ones all held out
-FILES = (
-    ("data/bench_phrasings.yaml", None),
-    ("data/bench_phrasings_heldout2.yaml", "held-out2"),
-    ("data/bench_phrasings_heldout3.yaml", "held-out3"),
-)
-#: the later held-out splits, each reported on its own
-LATER_SPLITS = tuple(split for _, split in FILES if split is not None)
+#: the first corpus file: its classes alternate dev and held-out entries
+FIRST_FILE = "data/bench_phrasings.yaml"
 #: the group whose entries are planned with the floor plan (names from the person's own space)
 FLOOR_GROUP = "floor"
+
+
+def split_of(name: str) -> str | None:
+    """The split a corpus file's entries are scored as: None for the first file (alternating dev / held-out),
+    else from its name: ``bench_phrasings_heldout3.yaml`` -> "held-out3", ``bench_phrasings_dev3.yaml`` ->
+    "dev3"."""
+    stem = Path(name).name.removesuffix(".yaml")
+    if stem == "bench_phrasings":
+        return None
+    tail = stem.removeprefix("bench_phrasings_")
+    return "held-out" + tail.removeprefix("heldout") if tail.startswith("heldout") else tail
+
+
+def corpus_files() -> tuple[str, ...]:
+    """Every ``data/bench_phrasings*.yaml`` of the package, the first file first: a new set (a held-out set
+    written by someone else, a development set) is scored as its own split by being there."""
+    data = resources.files("flexifly.assistant.planning").joinpath("data")
+    names = sorted(
+        f"data/{f.name}"
+        for f in data.iterdir()
+        if f.name.startswith("bench_phrasings") and f.name.endswith(".yaml")
+    )
+    return tuple(sorted(names, key=lambda n: n != FIRST_FILE))
 
 
 def _load(name: str) -> dict[str, Any]:
@@ -67,11 +88,13 @@ def _load(name: str) -> dict[str, Any]:
 
 
 @cache
-def floor_plan(name: str) -> tuple[FloorItem, ...]:
-    """The made-up floor plan (``_floor`` of corpus file ``name``) that the file's ``floor`` group is planned with:
-    each file has its own, so a new file's items never change how an older file's entries are planned."""
+def floor_plan(source: str | None = None) -> tuple[FloorItem, ...]:
+    """The made-up floor plan (``_floor``) of corpus file ``source`` that its ``floor`` group is planned with
+    (each file's own: one set's items must not change another's answers); None: every file's items."""
+    names = corpus_files() if source is None else (source,)
     return tuple(
         FloorItem(str(e["id"]), str(e["kind"]), float(e["x"]), float(e["y"]))
+        for name in names
         for e in _load(name).get("_floor", ())
     )
 
@@ -81,15 +104,15 @@ def corpus() -> tuple[Phrasing, ...]:
     """The benchmark's phrasings: the first file's classes split alternately into dev and held-out, the second
     file's all ``held-out2``."""
     out: list[Phrasing] = []
-    for name, split in FILES:
+    for name in corpus_files():
         for group, entries in _load(name).items():
             if group.startswith("_"):
                 continue
-            out.extend(_phrasing(group, i, e, split, name) for i, e in enumerate(entries))
+            out.extend(_phrasing(group, i, e, split_of(name), name) for i, e in enumerate(entries))
     return tuple(out)
 
 
-def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None, name: str) -> Phrasing:
+def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None, source: str = "") -> Phrasing:
     return Phrasing(
         group=group,
         command=e["c"] * int(e.get("repeat", 1)),
@@ -100,7 +123,8 @@ def _phrasing(group: str, i: int, e: dict[str, Any], split: str | None, name: st
         payload=e.get("payload"),
         refuse=bool(e.get("refuse", False)),
         tags=tuple(e.get("tags", ())),
-        floor=name if group == FLOOR_GROUP else None,
+        floor=group == FLOOR_GROUP,
+        source=source,
     )
 
 
@@ -145,8 +169,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         planner.warm_up()  # the model and its examples' vectors: loaded once per process, before timing
     planner.plan("where is my phone?")  # load once (a model, if any) before timing
     floored = {
-        name: create_planner(address, floor=floor_plan(name))
-        for name in {p.floor for p in phrasings if p.floor}
+        s: create_planner(address, floor=floor_plan(s)) for s in {p.source for p in phrasings if p.floor}
     }
     rows: list[tuple[Phrasing, bool, str]] = []
     times_s: list[float] = []
@@ -156,7 +179,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         error: str | None = None
         start = time.perf_counter()
         try:
-            plan = (floored[p.floor] if p.floor else planner).plan(p.command)
+            plan = (floored[p.source] if p.floor else planner).plan(p.command)
         except (PlanError, FlexiFlyError) as exc:
             error = str(exc)
         times_s.append(time.perf_counter() - start)
@@ -169,6 +192,7 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         return {"commands": len(sel), "correct": right, "accuracy": right / len(sel) if sel else None}
 
     groups = sorted({p.group for p in phrasings})
+    splits = list(dict.fromkeys(p.split for p in phrasings))
     tags = sorted({t for p in phrasings for t in p.tags})
     ordered = sorted(times_s)
     return {
@@ -176,16 +200,20 @@ def run_planner(address: str, phrasings: Sequence[Phrasing]) -> dict[str, Any]:
         **rate(rows),
         "dev": rate([r for r in rows if r[0].split == "dev"]),
         "held_out": rate([r for r in rows if r[0].split == "held-out"]),
-        **{s.replace("-", "_"): rate([r for r in rows if r[0].split == s]) for s in LATER_SPLITS},
+        "held_out2": rate([r for r in rows if r[0].split == "held-out2"]),
         "per_class": {g: rate([r for r in rows if r[0].group == g]) for g in groups},
         "per_class_held_out": {
             g: rate([r for r in rows if r[0].group == g and r[0].split == "held-out"]) for g in groups
         },
-        **{
-            f"per_class_{s.replace('-', '_')}": {
-                g: rate([r for r in rows if r[0].group == g and r[0].split == s]) for g in groups
-            }
-            for s in LATER_SPLITS
+        "per_class_held_out2": {
+            g: rate([r for r in rows if r[0].group == g and r[0].split == "held-out2"]) for g in groups
+        },
+        # every split on its own (the first file's halves, each further file: held-out sets, development sets)
+        "splits": {s: rate([r for r in rows if r[0].split == s]) for s in splits},
+        "per_class_by_split": {
+            s: {g: rate([r for r in rows if r[0].group == g and r[0].split == s]) for g in groups}
+            for s in splits
+            if s not in ("dev", "held-out")
         },
         "per_tag": {t: rate([r for r in rows if t in r[0].tags]) for t in tags},
         "mean_ms_per_command": 1000.0 * sum(times_s) / len(times_s),

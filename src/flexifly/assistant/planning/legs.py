@@ -130,7 +130,8 @@ def _consumed(words: Sequence[Word]) -> list[Word]:
     out = list(words)
     for i in range(len(out) - 2):
         what = lx.CONSUME_VERBS.get(out[i + 2].lemma) or lx.CONSUME_VERBS.get(out[i + 2].raw)
-        if out[i].lemma in lx.VAGUE_THINGS and out[i + 1].lemma == "to" and what is not None:
+        thing = out[i].raw.isalpha() and out[i].lemma not in lx.PERSON_DEST | lx.PREPOSITIONS
+        if thing and out[i + 1].lemma == "to" and what is not None:  # "something / a bite to eat"
             return [*out[:i], Word(raw=what, lemma=what), *out[i + 3 :]]
     return out
 
@@ -138,6 +139,12 @@ def _consumed(words: Sequence[Word]) -> list[Word]:
 def act_of(seg: Segment, verb_at: int) -> Act:
     verb = seg.words[verb_at].lemma
     need = lx.NEEDS.get(verb) or lx.NEEDS.get(seg.words[verb_at].raw)
+    needy = next(
+        (lx.OBJECTS[w.lemma] for w in seg.words[:verb_at] if lx.OBJECTS.get(w.lemma) in lx.ANIMALS), None
+    )
+    if need is not None and needy is not None:  # "the cat is hungry": its food (or water), to the cat
+        meal = "water" if need == "water" else "food"
+        return Act(meal, [Target(label=needy, kind=TargetKind.OBJECT)], None, False, seg.text)
     if need is not None:  # "I'm parched": what meets the need, to the person
         return Act(need, [Target(label="person waving", kind=TargetKind.PERSON)], None, False, seg.text)
     after = _consumed(seg.words[verb_at + 1 :])
@@ -302,6 +309,11 @@ def condition_leg(seg: Segment, task: TaskClass) -> Leg | None:
         )
     if c.pairs:
         modality, decision = c.pairs[0]
+        said = {w.raw for w in words}
+        if decision is Decision.MAXIMUM and said & lx.FALLING_WORDS and not said & lx.RISING_WORDS:
+            decision = Decision.MINIMUM  # "tell me if the temperature drops below 18"
+        elif decision is Decision.MINIMUM and said & lx.RISING_WORDS and not said & lx.FALLING_WORDS:
+            decision = Decision.MAXIMUM  # "tell me if the cold goes above ..." (rare, but as said)
         updown = Decision.ABOVE_AMBIENT if decision is Decision.MAXIMUM else Decision.BELOW_AMBIENT
         hints = [Target(label=t) for t in lx.MODALITY_HINTS[modality]]
         return Leg(

@@ -25,6 +25,7 @@ Kind = Literal["act", "surv", "state", "sense", "measure", "describe", "find", "
 
 
 _WISH = frozenset({"need", "want", "like", "love", "fancy", "crave"})
+_WHICHEVER = frozenset({"whichever", "which", "each", "every", "both", "any"})
 
 
 @dataclass
@@ -64,11 +65,25 @@ def need_at(words: Sequence[Word]) -> int | None:
     """Where a clause about the person says what they need ("I'm parched", "I am so hungry": ``NEEDS``); None
     when it does not, or when it asks for something itself ("I'm hungry, bring me ...")."""
     lem = [w.lemma for w in words]
-    if not (lem[:2] in (["i", "am"], ["i", "feel"]) or lem[:1] == ["im"]):
-        return None
-    if any(x in lx.ACT_VERBS or x in lx.WH for x in lem):
+    if not (lem[:2] in (["i", "am"], ["i", "feel"], ["i", "have"]) or lem[:1] == ["im"]):
+        return None  # "I'm parched", "I feel peckish", "I've got a headache"
+    got = {i for i in range(1, len(lem)) if lem[i] == "get" and lem[i - 1] == "have"}  # "I've got": has
+    if any(
+        (x in lx.ACT_VERBS and i not in got) or x in lx.WH or x in lx.FIND_WORDS for i, x in enumerate(lem)
+    ):
         return None
     return next((i for i, w in enumerate(words) if w.lemma in lx.NEEDS or w.raw in lx.NEEDS), None)
+
+
+def animal_need_at(words: Sequence[Word]) -> int | None:
+    """Where a clause says an animal it names needs something ("the cat is hungry", "the dog looks thirsty"):
+    the need word after the animal; None otherwise."""
+    for i, w in enumerate(words):
+        if (w.lemma in lx.NEEDS or w.raw in lx.NEEDS) and any(
+            lx.OBJECTS.get(x.lemma) in lx.ANIMALS for x in words[:i]
+        ):
+            return i
+    return None
 
 
 def classify(seg: Segment, command_start: str | None) -> None:
@@ -78,6 +93,8 @@ def classify(seg: Segment, command_start: str | None) -> None:
         seg.words[at] = content[0] = Word(raw=content[0].raw, lemma="watch")
     lem = seg.lemmas
     needs = need_at(seg.words)
+    if needs is None and lem and lem[0] not in lx.WH | lx.STATE_STARTS:
+        needs = animal_need_at(seg.words)  # "the cat is hungry": feed the cat
     if needs is not None:
         seg.kind, seg.act_at = "act", needs  # "I'm parched": water for the person
         return
@@ -89,7 +106,8 @@ def classify(seg: Segment, command_start: str | None) -> None:
         command_start in lx.WH and start not in lx.ACT_VERBS
     )
     has = set(lem)
-    asks_for = next((i for i in range(1, len(lem)) if lem[i] == "have" and lem[i - 1] == "i"), None)
+    # "can I have my vitamins, please?", "can I get a glass of water?"
+    asks_for = next((i for i in range(1, len(lem)) if lem[i] in {"have", "get"} and lem[i - 1] == "i"), None)
     if asks_for is not None and any(w.lemma in lx.PAYLOADS for w in seg.words[asks_for:]):
         seg.kind, seg.act_at = "act", asks_for  # "can I have my vitamins, please?"
         return
@@ -97,8 +115,8 @@ def classify(seg: Segment, command_start: str | None) -> None:
         first = seg.words.index(content[0])
         nxt = lem[first + 1] if first + 1 < len(lem) else ""
         verb_like = (start != "get" or nxt in lx.PERSON_DEST | lx.DETERMINERS) and (
-            start != "water" or nxt in lx.DETERMINERS | lx.REFERENCES | {"plant", "flower"}
-        )  # "get me ...", "water the plants" (not "water is leaking")
+            start != "water" or nxt in lx.DETERMINERS | lx.REFERENCES | _WHICHEVER | {"plant", "flower"}
+        )  # "get me ...", "water the plants", "water whichever plant ..." (not "water is leaking")
         asks_reading = any(
             w.lemma in lx.MEASURE_NOUNS or w.raw in lx.READING_WORDS for w in seg.words[first + 1 : first + 4]
         )  # "give me the temperature", "give me a reading of ..."
@@ -114,6 +132,11 @@ def classify(seg: Segment, command_start: str | None) -> None:
             seg.kind, seg.act_at = "act", wish
             return
     criteria = extract_criteria(seg.words)
+    if has & lx.ENSURE_WORDS and not has & lx.WATCH_VERBS:
+        # "make sure the pasta doesn't burn": a watch for the event; "make sure the oven is off": a check now
+        checked = bool(has & set(lx.STATE_OBJECTS) and has & lx.STATE_WORDS)
+        seg.kind = "surv" if has & set(lx.EVENTS) or not checked else "state"
+        return
     notify = has & lx.NOTIFY_VERBS and has & lx.CONDITIONS
     if has & lx.WATCH_VERBS or notify:
         conditional_now = has & {"if", "incase", "should"} and not has & (lx.ONGOING | lx.CHANGES)
@@ -121,6 +144,9 @@ def classify(seg: Segment, command_start: str | None) -> None:
         seg.kind = "state" if conditional_now and (has & lx.NOW_WORDS or state_like) else "surv"
         return
     lead = next((w.lemma for w in content if w.lemma not in lx.DETERMINERS), None)
+    if criteria.unsupported and not criteria.pairs:
+        seg.kind = "sense"  # "what's the wifi like in the bedroom?": no module senses it (said so)
+        return
     if has & lx.OCCUPANCY.keys() and places_in(seg.words) and not has & lx.WATCH_VERBS:
         seg.kind = (
             "state"  # "how many desks are free?", "where is a free chair?": who sits where, by the cameras
@@ -134,7 +160,7 @@ def classify(seg: Segment, command_start: str | None) -> None:
         return
     checks = bool(has & {"check", "see", "whether"}) and bool(has & {"if", "whether"})
     # "do you know where my keys are?", "I have no idea where my phone is": a find, not a check
-    lost_words = {"seen", "lost", "misplace", "misplaced", "find", "locate", "where", "somewhere"}
+    lost_words = {"seen", "lost", "misplace", "misplaced", "find", "locate", "where", "somewhere", "anywhere"}
     raw = {w.raw for w in seg.words}
     lost = bool(has & lost_words or raw & {"spotted", "noticed"})  # as typed: "spotted" is no "spot"
     if start == "who":  # "who is in the kitchen?": whether anyone is there (the cameras cannot tell who)
@@ -215,7 +241,7 @@ def is_context(words: Sequence[Word]) -> bool:
     """Words about how the person is ("I'm thirsty", "my head hurts") that name no criterion, thing, event or
     state object: context for the request after them, not a task."""
     lem = [w.lemma for w in words]
-    about_me = lem[:2] in (["i", "am"], ["i", "feel"]) or lem[:1] in (["im"], ["my"])
+    about_me = lem[:2] in (["i", "am"], ["i", "feel"], ["i", "have"]) or lem[:1] in (["im"], ["my"])
     named = extract_criteria([w for w in words if w.lemma not in lx.NEEDS])  # "my throat is parched": a need
     names = any(
         w.lemma in lx.OBJECTS or w.lemma in lx.EVENTS or w.lemma in lx.STATE_OBJECTS or w.lemma in lx.PAYLOADS

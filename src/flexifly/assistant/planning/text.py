@@ -62,6 +62,9 @@ def _tables() -> Iterable[Iterable[str]]:
         lx.DETERMINERS,
         lx.PREPOSITIONS,
         lx.FILLER,
+        lx.PAIN_WORDS,
+        lx.IMPERATIVE_JOBS,
+        lx.ENSURE_WORDS,
     )
 
 
@@ -89,14 +92,52 @@ def _fuzzy_forms() -> dict[str, str]:
     return forms
 
 
+_REQUEST_VERBS = lx.ACT_VERBS | lx.WATCH_VERBS | {"find", "check", "locate", "look", "search"}
+_COMMA_IMPERATIVE = re.compile(r",\s*(?=(?:" + "|".join(sorted(_REQUEST_VERBS)) + r")\b)")
+
+
+_EMOJI = re.compile("|".join(re.escape(e) for e in sorted(lx.EMOJI, key=len, reverse=True)))
+_INDEFINITE = frozenset(
+    {"who", "anybody", "anyone", "everybody", "everyone", "somebody", "someone", "people"}
+)
+_OWNER = re.compile(r"\b(?:" + "|".join(sorted(lx.PEOPLE - _INDEFINITE)) + r")'s\s+(?=[a-z])")
+"""A person's possessive before a thing ("mum's glasses", "the baby's bottle"); "someone's at the door" is none."""
+
+
+def _comma_clauses(s: str) -> str:
+    """A comma between two requests ends a clause: the part before it asks something itself (a wh-word or an
+    imperative first) and an imperative follows ("where's the warmest room, take my meds there"). Other commas
+    are not clause ends: "a bright, humid spot", "the air is so dry, find me a seat" (the complaint is the
+    seat's criterion), "I'm thirsty, get me water" (the context is read with its request)."""
+    out: list[str] = []
+    for part in s.split(","):
+        clause = re.split(r" \. ", " ".join(out).rsplit(" . ", 1)[-1] if out else "")[-1]
+        first = next(iter(re.findall(r"[a-z]+", clause)), "")
+        asks = first in lx.WH or first in _REQUEST_VERBS
+        if out and asks and _COMMA_IMPERATIVE.match("," + part):
+            out.append(" . " + part)
+        elif out:
+            out[-1] += "," + part
+            continue
+        else:
+            out.append(part)
+    return "".join(out)
+
+
 def normalise(text: str) -> str:
     """Lower-case, expand contractions, fold multi-word phrases (``lexicon.PHRASES``) into single tokens."""
     s = text.lower().replace("’", "'").replace("‘", "'")
+    s = _EMOJI.sub(lambda m: f" {lx.EMOJI[m.group(0)]} ", s) if _EMOJI.search(s) else s
     for short, long in lx.CONTRACTIONS.items():
-        s = re.sub(rf"\b{re.escape(short)}", long, s)
+        end = r"\b" if short[-1].isalnum() else ""  # a whole word: "wat" is "what", "water" is water
+        s = re.sub(rf"\b{re.escape(short)}{end}", long, s)
+    s = _OWNER.sub("", s)  # "grandad's walking stick": the stick (the cameras cannot tell whose)
     s = re.sub(r"(\w)'s\b", r"\1", s)  # possessive: "mom's" -> "mom"
     s = re.sub(r"pm\s*2[.,]\s*5", "pm25", s)
     s = re.sub(r"[?!;]", " . ", s)  # a question or exclamation ends a sentence, as a full stop does
+    # a comma before an imperative ends a clause ("where's the warmest room, take my meds there"); other commas
+    # do not ("a bright, humid spot")
+    s = _comma_clauses(s)
     s = re.sub(r"[^a-z0-9.\s]", " ", s)
     s = re.sub(r"(?<!\d)\.|\.(?!\d)", " . ", s)
     s = " " + re.sub(r"\s+", " ", s).strip() + " "
@@ -129,6 +170,10 @@ def lemma_candidates(token: str) -> list[str]:
                 out.append(stem + "y")
             else:
                 add_stem(stem)
+    if (
+        len(token) > 3 and token.endswith("z") and token[-2] in "aeiouy"
+    ):  # "keyz", "shoez": a plural said with z
+        out.append(token[:-1] + "s")
     # least literal: the singular of a plural entry ("slipper" -> "slippers", "vitamin" -> "vitamins"); typo
     # matching used to reach these, and much else besides
     if len(token) >= 3 and token.isalpha() and not token.endswith("s"):

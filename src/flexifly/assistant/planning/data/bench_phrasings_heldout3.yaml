@@ -1,7 +1,9 @@
 # `flexifly bench planning`: a third held-out set (issue 26), written in the fifteenth session by the integrator, who
 # changed no planner code in that session; the engineer who changed the planner never saw this file, and it was
 # committed before it was run. Every entry is held out (only scored, never tuned on). Same fields as
-# bench_phrasings.yaml; none is copied from the other sets or from the tests.
+# bench_phrasings.yaml; none is copied from the other sets or from the tests. Seven entries that the planner's
+# engineer had written word for word into their development set (dev3) the same day were removed at the merge,
+# unrun: the engineer had seen them.
 #
 # `_floor` is a made-up floor plan of this file's own (no built-in space): the entries of the group `floor` are
 # planned with it (ids as in a floor plan, kind, centre x, y in metres).
@@ -21,7 +23,6 @@ _floor:
 find:
   - {c: "where on earth are my car keys", legs: [id:camera:present], target: keys, tags: [colloquial]}
   - {c: "help me look for my mobile", legs: [id:camera:present], target: phone, tags: [colloquial]}
-  - {c: "I can't see my reading glasses anywhere", legs: [id:camera:present], target: glasses}
   - {c: "has anyone seen my purse", legs: [id:camera:present], target: wallet, tags: [colloquial]}
   - {c: "where did the telly remote end up", legs: [id:camera:present], target: remote, tags: [colloquial]}
   - {c: "find my backpack please", legs: [id:camera:present], target: bag}
@@ -83,7 +84,6 @@ compare:
   - {c: "what's the most humid room in the flat", legs: [id:humidity:maximum], target: room}
   - {c: "which room has the brightest light", legs: [id:light:maximum], target: room}
   - {c: "is the bedroom warmer than the kitchen", legs: [id:temperature:maximum]}
-  - {c: "which room has the freshest air", legs: [id:co2:minimum], target: room}
   - {c: "dustiest room?", legs: [id:pm25:maximum], target: room}
 
 state:
@@ -92,7 +92,6 @@ state:
   - {c: "have I left a gas ring lit under the pan", legs: [state:temperature:above_ambient], target: stove, tags: [colloquial]}
   - {c: "did the kettle get switched off", legs: [state:temperature:above_ambient], target: kettle}
   - {c: "is water still running in the sink", legs: [state:humidity:above_ambient], target: faucet}
-  - {c: "did I leave the tap running", legs: [state:humidity:above_ambient], target: faucet}
   - {c: "is the shower going", legs: [state:humidity:above_ambient], target: shower, tags: [colloquial]}
   - {c: "did somebody leave the fridge open", legs: [state:temperature:below_ambient], target: fridge}
   - {c: "are the lights on in the bedroom", legs: [state:light:above_ambient], target: lamp}
@@ -115,7 +114,6 @@ measure:
   - {c: "measure the dust in the living room", legs: [state:pm25:measure]}
   - {c: "what's the temp in here", legs: [state:temperature:measure], tags: [colloquial]}
   - {c: "how damp is the basement", legs: [state:humidity:measure]}
-  - {c: "give me a reading of the light in the hall", legs: [state:light:measure]}
   - {c: "what is the air quality like in the bedroom", legs: [state:pm25:measure, state:co2:measure]}
   - {c: "hw warm is the lounge", legs: [state:temperature:measure], tags: [typo]}
   - {c: "how cold is the nursery", legs: [state:temperature:measure]}
@@ -182,7 +180,6 @@ multi:
 
 describe:
   - {c: "what's been left on the kitchen table", legs: [state:camera:describe]}
-  - {c: "what can you see on my desk", legs: [state:camera:describe]}
   - {c: "tell me what's in the hall", legs: [state:camera:describe]}
   - {c: "what's lying on the sofa", legs: [state:camera:describe]}
   - {c: "describe what is in the living room at the moment", legs: [state:camera:describe]}
@@ -223,8 +220,6 @@ bad_input:
   - {c: ". . .", refuse: true}
   - {c: "👍👍👍", refuse: true}
   - {c: "?? !!", refuse: true}
-  - {c: "wo ist meine Brille", refuse: true}
-  - {c: "où est mon téléphone", refuse: true}
   - {c: "我的手机在哪里", refuse: true}
   - {c: "find my phone ", repeat: 800, refuse: true}
   - {c: "blah blah blah", refuse: true}
