@@ -67,3 +67,15 @@ def test_missing_weights(tmp_path: Path) -> None:
 def test_box_nms() -> None:
     boxes = np.array([[0, 0, 10, 10], [0, 0, 10, 9], [20, 20, 30, 30]], float)
     assert box_nms(boxes, np.array([0.5, 0.9, 0.1]), 0.7).tolist() == [1, 2]
+
+
+def test_tiny_sam_masks_carry_per_mask_features_for_the_learned_scorer(tiny_sam: Path) -> None:
+    from flexifly.vision.objectness import FEATURE_NAMES, MASK_FEATURE_SET, mask_features
+    from flexifly.vision.segmentation import mask_set
+
+    img = np.random.default_rng(1).integers(0, 255, (96, 128, 3), dtype=np.uint8)
+    seg = create_segmenter(f"sam://{tiny_sam}?points_per_side=4&pred_iou_thresh=-10")
+    ms = mask_set(seg, img, features=True)
+    assert ms.feature_set == MASK_FEATURE_SET and ms.features is not None
+    assert ms.features.shape == (len(ms), len(FEATURE_NAMES)) and np.all(np.isfinite(ms.features))
+    np.testing.assert_allclose(ms.features, mask_features(img, seg.segment(img)), rtol=1e-6)

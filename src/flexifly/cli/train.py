@@ -27,12 +27,18 @@ def objectness(
     annotations: list[Path] = typer.Option(
         None, "--annotations", help="COCO instances JSON, one per --images"
     ),
+    segmenter: str = typer.Option(
+        "graph://",
+        "--segmenter",
+        help="whose masks to score: graph:// (its own features) or any other, e.g. sam://PATH (per-mask features)",
+    ),
     seed: int = typer.Option(0, min=0, help="learner seed (the same images and seed give the same file)"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON document"),
 ) -> None:
-    """Segment every annotated photo with graph://, label each segment by box IoU >= 0.5 with any annotated
+    """Segment every annotated photo (graph:// by default), label each segment by box IoU >= 0.5 with any annotated
     instance, fit gradient-boosted trees and write them as plain arrays (no scikit-learn needed to use them)."""
     from flexifly.vision.objectness_train import read_coco, train
+    from flexifly.vision.segmentation import create_segmenter
 
     folders = list(images or [])
     anns = list(annotations or [])
@@ -47,9 +53,10 @@ def objectness(
         )
     if out.suffix != ".npz":
         raise ConfigError(f"--out {out}: the model file must end in .npz")
+    create_segmenter(segmenter)  # a bad address fails here, before any photo is read
     sources = [read_coco(f, a) for f, a in zip(folders, anns, strict=True)]
     log(f"training objectness on {sum(len(s.images) for s in sources)} photos")
-    doc = train(sources, out, seed=seed)
+    doc = train(sources, out, segmenter=segmenter, seed=seed)
     emit(
         doc,
         as_json,

@@ -1,7 +1,8 @@
 """``arck-learned``: ``arck-window``'s greedy window cover with each mask's credit weighted by learned objectness.
 
-The masks must carry object-evidence features (``mask_set(segmenter, image, features=True)`` with ``graph://``);
-the scorer is the shipped :mod:`~flexifly.vision.objectness` model, or the file named by ``$FLEXIFLY_OBJECTNESS``.
+The masks must carry object-evidence features (``mask_set(segmenter, image, features=True)``), of the set the model
+was fitted on (``graph://``'s own, or per-mask ones for ``sam://`` and other segmenters); the scorer is the shipped
+:mod:`~flexifly.vision.objectness` model (``graph://``), or the file named by ``$FLEXIFLY_OBJECTNESS``.
 The candidate windows, hence the aspect range [0.67, 1.5], and the crop budget are ``arck-window``'s.
 """
 
@@ -32,9 +33,10 @@ def arck_learned_with(masks: MaskSet, k: int, model: ObjectnessModel) -> list[Re
     """``arck-learned`` with an explicit scorer (the bench's cross-validation folds pass their own)."""
     if masks.features is None:
         raise ConfigError(
-            "region method arck-learned needs object-evidence features: segment with graph:// and "
+            "region method arck-learned needs object-evidence features: "
             "mask_set(segmenter, image, features=True)"
         )
+    model.check_features(masks.feature_set)
     return greedy_windows(masks, k, mask_weights(model.score(masks.features)), "arck-learned")
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import functools
 import json
 import zipfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -25,9 +26,16 @@ from pathlib import Path
 import numpy as np
 
 from flexifly.errors import ConfigError
+from flexifly.vision.types import Mask
 
-#: Names the feature vector below; a model file stamped with another name (or other feature names) is refused.
+#: Names the feature vector below computed from ``graph://``'s label images; a model file stamped with another name
+#: (or other feature names) is refused.
 FEATURE_SET = "graph-segment-v1"
+#: The same names computed from masks known by their own pixels (``sam://``, any segmenter's ``segment()``, or masks
+#: passed in; :func:`mask_features`): overlapping masks, no graph levels (``level`` 0, the cross-level IoUs 0), so
+#: the values differ in kind from the graph ones and a model fitted on one set is refused for the other.
+MASK_FEATURE_SET = "mask-pixels-v1"
+FEATURE_SETS = (FEATURE_SET, MASK_FEATURE_SET)
 LEVEL_FEATURES = (
     "log_area_frac", "log_aspect", "fill", "cx", "cy", "border_sides", "l_mean", "a_mean", "b_mean", "l_std",
     "grad_inside", "grad_boundary", "edge_ratio", "compactness", "ring_contrast", "box_contrast", "grad_ring",
@@ -207,6 +215,52 @@ def cross_level_features(
     return out.astype(np.float32)
 
 
+def mask_layers(masks: Sequence[Mask], shape_hw: tuple[int, int]) -> list[np.ndarray]:
+    """Pack possibly overlapping masks into label images of masks that do not overlap (0 = no mask, ``i + 1`` =
+    mask ``i``), largest masks first, each into the first layer where none of its pixels is taken."""
+    layers: list[np.ndarray] = []
+    for i in sorted(range(len(masks)), key=lambda j: -masks[j].area_px):
+        m = masks[i]
+        x0, y0, x1, y1 = m.box
+        pix = np.asarray(m.pixels, dtype=bool)
+        for lab in layers:
+            window = lab[y0:y1, x0:x1]
+            if not np.any(window[pix]):
+                window[pix] = i + 1
+                break
+        else:
+            lab = np.zeros(shape_hw, dtype=np.int32)
+            lab[y0:y1, x0:x1][pix] = i + 1
+            layers.append(lab)
+    return layers
+
+
+def mask_features(image: np.ndarray, masks: Sequence[Mask]) -> np.ndarray:
+    """:data:`MASK_FEATURE_SET` features (N, len(FEATURE_NAMES)) float32 of masks known by their pixels.
+
+    ``image`` H x W x 3 uint8 RGB, the masks in its frame (boxes px, ``pixels`` over each box, as ``sam://`` and
+    every segmenter's ``segment()`` give them). Each mask is measured on its own pixels: the masks are packed into
+    layers that do not overlap (:func:`mask_layers`) and each layer goes through :func:`level_features` as a label
+    image, so a mask's boundary, ring and box contrast are the same whatever other masks there are; the
+    cross-mask features (clutter, containers) come from :func:`cross_level_features` over all masks as one level.
+    """
+    n = len(masks)
+    if n == 0:
+        return np.zeros((0, len(FEATURE_NAMES)), dtype=np.float32)
+    h, w = image.shape[:2]
+    out = np.zeros((n, len(LEVEL_FEATURES)), dtype=np.float32)
+    for lab in mask_layers(masks, (h, w)):
+        present = np.unique(lab)
+        ids = present[present > 0]
+        idx = ids - 1
+        box = np.array([masks[i].box for i in idx], dtype=np.int64).reshape(-1, 4)
+        out[idx] = level_features(image, lab, ids, box, 0)
+    boxes = np.array([m.box for m in masks], dtype=np.float64)
+    cents = np.array([m.centroid_px for m in masks], dtype=np.float64)
+    cross = cross_level_features(boxes, cents, np.zeros(n, dtype=np.int64), (w, h))
+    return np.concatenate([out, cross], axis=1)
+
+
 @dataclass(frozen=True)
 class ObjectnessModel:
     """A boosted tree ensemble over :data:`FEATURE_NAMES`: ``score(features)`` is P(segment is an object).
@@ -226,6 +280,23 @@ class ObjectnessModel:
     baseline: float
     depth: int
     meta: dict[str, object]
+    #: the file it was read from ("" for a model fitted in this process), for error messages
+    path: str = ""
+
+    @property
+    def feature_set(self) -> str:
+        """The features it was fitted on (:data:`FEATURE_SET` or :data:`MASK_FEATURE_SET`)."""
+        return str(self.meta.get("feature_set", ""))
+
+    def check_features(self, feature_set: str | None) -> None:
+        """Refuse masks whose features are not the ones this model was fitted on (a clear error, what to run)."""
+        if feature_set != self.feature_set:
+            where = f"objectness model {self.path}" if self.path else "this objectness model"
+            raise ConfigError(
+                f"{where} was trained on {self.feature_set!r} features but the masks carry {feature_set!r} "
+                f"(from another segmenter); train one on that segmenter's masks with "
+                f"`flexifly train objectness --segmenter URI --out FILE`"
+            )
 
     def score(self, features: np.ndarray) -> np.ndarray:
         """P(object) (N,) float32 for features (N, len(FEATURE_NAMES)); every tree walked in one vectorised pass."""
@@ -288,6 +359,7 @@ def load_model(path: Path | str) -> ObjectnessModel:
             baseline=float(arrays["baseline"]),
             depth=int(arrays["depth"]),
             meta=meta,
+            path=str(p),
         )
     except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
         raise ConfigError(f"objectness model {p} is corrupt ({type(exc).__name__}: {exc}); {fix}") from exc
@@ -295,10 +367,10 @@ def load_model(path: Path | str) -> ObjectnessModel:
     if not isinstance(meta, dict) or any(len(a) != n for a in (model.threshold, model.left, model.right,
                                                                 model.is_leaf, model.value)):  # fmt: skip
         raise ConfigError(f"objectness model {p} is corrupt (node arrays disagree); {fix}")
-    if meta.get("feature_set") != FEATURE_SET or tuple(meta.get("feature_names", ())) != FEATURE_NAMES:
+    if meta.get("feature_set") not in FEATURE_SETS or tuple(meta.get("feature_names", ())) != FEATURE_NAMES:
         raise ConfigError(
             f"objectness model {p} was trained on features {meta.get('feature_set')!r}, this code computes "
-            f"{FEATURE_SET!r}; retrain with `{TRAIN_HINT}`"
+            f"{' or '.join(repr(f) for f in FEATURE_SETS)}; retrain with `{TRAIN_HINT}`"
         )
     inner = ~model.is_leaf
     if n == 0 or np.any(model.feature[inner] < 0) or np.any(model.feature[inner] >= len(FEATURE_NAMES)) or np.any(

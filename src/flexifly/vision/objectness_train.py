@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from flexifly.errors import ConfigError, MissingExtraError
-from flexifly.vision.objectness import FEATURE_NAMES, FEATURE_SET, ObjectnessModel
+from flexifly.vision.objectness import FEATURE_NAMES, FEATURE_SET, FEATURE_SETS, ObjectnessModel
 from flexifly.vision.segmentation import Segmenter, create_segmenter, mask_set, read_image
 
 POSITIVE_IOU = 0.5
@@ -91,16 +91,29 @@ def positive(mask_boxes: np.ndarray, gt_boxes: np.ndarray, iou: float = POSITIVE
 def image_examples(
     seg: Segmenter, folder: Path, image: dict[str, Any], gt: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Features (N, F) and labels (N,) of one photo's ``graph://`` masks."""
+    """Features (N, F) and labels (N,) of one photo's masks (``graph://``'s, or any segmenter's per-mask ones)."""
     ms = mask_set(seg, read_image(folder / image["file_name"]), features=True)
     assert ms.features is not None  # mask_set(features=True) returns them or raises
     return ms.features, positive(ms.boxes, gt)
 
 
+def feature_set_of(seg: Segmenter) -> str:
+    """The feature set ``mask_set(seg, image, features=True)`` computes for this segmenter."""
+    from flexifly.vision.objectness import MASK_FEATURE_SET
+
+    has_own = getattr(seg, "mask_set", None) is not None and getattr(seg, "gives_features", False)
+    return FEATURE_SET if has_own else MASK_FEATURE_SET
+
+
 def fit(
-    x: np.ndarray, y: np.ndarray, seed: int = SEED, meta: dict[str, Any] | None = None
+    x: np.ndarray,
+    y: np.ndarray,
+    seed: int = SEED,
+    meta: dict[str, Any] | None = None,
+    feature_set: str = FEATURE_SET,
 ) -> ObjectnessModel:
-    """Fit the boosted trees on features ``x`` (N, F) and labels ``y`` (N,) and export them to numpy arrays."""
+    """Fit the boosted trees on features ``x`` (N, F) of ``feature_set`` and labels ``y`` (N,) and export them to
+    numpy arrays stamped with that set."""
     try:
         from sklearn.ensemble import HistGradientBoostingClassifier
     except ImportError as exc:
@@ -109,13 +122,17 @@ def fit(
         raise ConfigError(f"training features must be (N, {len(FEATURE_NAMES)}) with N labels, got {x.shape}")
     if y.all() or not y.any():
         raise ConfigError("training needs both object and non-object segments; got only one kind")
+    if feature_set not in FEATURE_SETS:
+        raise ConfigError(f"unknown feature set {feature_set!r}; known: {', '.join(FEATURE_SETS)}")
     clf = HistGradientBoostingClassifier(random_state=seed, **LEARNER).fit(x, y.astype(int))
     return export(
-        clf, {**(meta or {}), "seed": seed, "learner": LEARNER, "positives": int(y.sum()), "examples": len(y)}
+        clf,
+        {**(meta or {}), "seed": seed, "learner": LEARNER, "positives": int(y.sum()), "examples": len(y)},
+        feature_set,
     )
 
 
-def export(clf: Any, meta: dict[str, Any]) -> ObjectnessModel:
+def export(clf: Any, meta: dict[str, Any], feature_set: str = FEATURE_SET) -> ObjectnessModel:
     """Flatten a fitted binary HistGradientBoostingClassifier into :class:`ObjectnessModel` arrays."""
     import sklearn
 
@@ -138,7 +155,7 @@ def export(clf: Any, meta: dict[str, Any]) -> ObjectnessModel:
         baseline=float(np.ravel(clf._baseline_prediction)[0]),
         depth=int(nodes["depth"].max()) + 1,
         meta={
-            "feature_set": FEATURE_SET,
+            "feature_set": feature_set,
             "feature_names": list(FEATURE_NAMES),
             "positive_iou": POSITIVE_IOU,
             "sklearn": sklearn.__version__,
@@ -161,14 +178,15 @@ def train(
             ys.append(y)
             names.append(f"{src.folder.parent.name}/{im['file_name']}")
     x, y = np.concatenate(xs), np.concatenate(ys)
-    model = fit(x, y, seed, {"segmenter": segmenter, "images": names})
+    fset = feature_set_of(seg)
+    model = fit(x, y, seed, {"segmenter": segmenter, "images": names}, fset)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     try:
         model.save(out)
         sidecar = out.with_suffix(".txt")
         lines = [
-            f"objectness model {out.name}: feature set {FEATURE_SET}, trained by `flexifly train objectness` "
+            f"objectness model {out.name}: feature set {fset} ({segmenter} masks), trained by `flexifly train objectness` "
             f"(seed {seed}) on {len(names)} COCO 2017 photos ({int(y.sum())} object segments of {len(y)}).",
             "Photos: Flickr, under the licence named per line; COCO annotations CC BY 4.0.",
         ]
@@ -182,4 +200,4 @@ def train(
     except OSError as exc:
         raise ConfigError(f"cannot write the model to {out}: {exc}") from exc
     return {"out": str(out), "sources": str(sidecar), "images": len(names), "examples": len(y),
-            "positives": int(y.sum()), "feature_set": FEATURE_SET, "bytes": out.stat().st_size}  # fmt: skip
+            "positives": int(y.sum()), "feature_set": fset, "bytes": out.stat().st_size}  # fmt: skip

@@ -99,7 +99,7 @@ class GraphSegmenter:
         ``features=True`` also computes each mask's object-evidence features (:mod:`flexifly.vision.objectness`,
         ~15-25 ms per 640 px photo) for the learned region method.
         """
-        from flexifly.vision.objectness import cross_level_features, level_features
+        from flexifly.vision.objectness import FEATURE_SET, cross_level_features, level_features
 
         img = check_image(image)
         wh = (img.shape[1], img.shape[0])
@@ -118,7 +118,14 @@ class GraphSegmenter:
             f = np.concatenate(
                 [np.concatenate(feats), cross_level_features(b, c, np.concatenate(level), wh)], axis=1
             )
-        return MaskSet(boxes=b, centroids=c, areas=np.concatenate(areas), image_wh=wh, features=f)
+        return MaskSet(
+            boxes=b,
+            centroids=c,
+            areas=np.concatenate(areas),
+            image_wh=wh,
+            features=f,
+            feature_set=FEATURE_SET if features else None,
+        )
 
     def _levels(self, img: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """(image, label image) of each level of a checked image (working resolution, then the half levels)."""

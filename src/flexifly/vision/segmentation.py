@@ -108,17 +108,22 @@ def mask_set(segmenter: Segmenter, image: np.ndarray, features: bool = False) ->
     """The :class:`MaskSet` of ``segmenter``'s masks of ``image``: from its own ``mask_set`` when it has one (the
     same arrays without building each mask's pixels), else gathered from :meth:`Segmenter.segment`.
 
-    ``features=True`` asks for the object-evidence features of the learned region method; only ``graph://``
-    computes them (other segmenters raise :class:`ConfigError`: their masks overlap freely, see docs/vision.md).
+    ``features=True`` asks for the object-evidence features of the learned region method: ``graph://`` computes
+    its own from its label images (``graph-segment-v1``); any other segmenter's masks are measured on their own
+    pixels (:func:`flexifly.vision.objectness.mask_features`, ``mask-pixels-v1``: where ``sam://`` masks enter).
     """
     fast = getattr(segmenter, "mask_set", None)
     if features:
-        if fast is None or not getattr(segmenter, "gives_features", False):
-            raise ConfigError(
-                f"{type(segmenter).__name__} gives no object-evidence features; the learned region method needs "
-                "graph:// masks (docs/vision.md)"
-            )
-        return fast(image, features=True)
+        if fast is not None and getattr(segmenter, "gives_features", False):
+            return fast(image, features=True)
+        from flexifly.vision.objectness import MASK_FEATURE_SET, mask_features
+
+        img = check_image(image)
+        masks = segmenter.segment(img)
+        ms = MaskSet.from_masks(masks, (img.shape[1], img.shape[0]))
+        return MaskSet(
+            ms.boxes, ms.centroids, ms.areas, ms.image_wh, mask_features(img, masks), MASK_FEATURE_SET
+        )
     if fast is not None:
         return fast(image)
     h, w = image.shape[:2]

@@ -72,6 +72,8 @@ class MaskSet:
     areas: np.ndarray
     image_wh: tuple[int, int]
     features: np.ndarray | None = field(default=None, compare=False)
+    #: which features ``features`` holds (:data:`flexifly.vision.objectness.FEATURE_SETS`); ``None`` without them
+    feature_set: str | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         w, h = self.image_wh
@@ -113,7 +115,14 @@ class MaskSet:
     def subset(self, index: np.ndarray) -> MaskSet:
         """The masks selected by ``index`` (bool mask or integer indices)."""
         feats = None if self.features is None else self.features[index]
-        return MaskSet(self.boxes[index], self.centroids[index], self.areas[index], self.image_wh, feats)
+        return MaskSet(
+            self.boxes[index],
+            self.centroids[index],
+            self.areas[index],
+            self.image_wh,
+            feats,
+            self.feature_set,
+        )
 
 
 @dataclass(frozen=True)
