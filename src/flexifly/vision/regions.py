@@ -32,7 +32,7 @@ REGION_METHODS: dict[str, str] = {
     "arck-window": "flexifly.vision.arck:arck_window",
     "arck-learned": "flexifly.vision.arck_learned:arck_learned",
 }
-#: Methods that read the masks' object-evidence features (``mask_set(..., features=True)``, ``graph://`` only).
+#: Methods that read the masks' object-evidence features (``mask_set(..., features=True)``, ``graph://``'s own or per-mask ones).
 FEATURE_METHODS = frozenset({"arck-learned"})
 
 ProposeFn = Callable[[MaskSet, int], list[Region]]
