@@ -289,8 +289,9 @@ class ObjectnessModel:
         return str(self.meta.get("feature_set", ""))
 
     def check_features(self, feature_set: str | None) -> None:
-        """Refuse masks whose features are not the ones this model was fitted on (a clear error, what to run)."""
-        if feature_set != self.feature_set:
+        """Refuse masks whose features are named as another set than this model was fitted on (a clear error,
+        what to run); features built by hand without a set name (``None``) are taken as they are."""
+        if feature_set is not None and feature_set != self.feature_set:
             where = f"objectness model {self.path}" if self.path else "this objectness model"
             raise ConfigError(
                 f"{where} was trained on {self.feature_set!r} features but the masks carry {feature_set!r} "
