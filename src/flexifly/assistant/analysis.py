@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from enum import StrEnum
 
 #: a difference counts when it exceeds this many combined standard errors (two-sided ~99 %)
 SIGNIFICANCE_SIGMAS = 2.6
@@ -16,11 +17,67 @@ SIGNIFICANCE_SIGMAS = 2.6
 
 @dataclass(frozen=True)
 class Measured:
-    """A settled value (in the leg's unit) and its standard error at one candidate."""
+    """A settled value (in the leg's unit), its standard error (the readings' noise and the fit) and the reading's
+    stated accuracy (±, the part's datasheet, or the station reference's once the module was zeroed against it;
+    NaN: not known) at one candidate."""
 
     label: str
     value: float
     uncertainty: float
+    accuracy: float = math.nan
+
+
+def combine(first: Measured, again: Measured) -> Measured:
+    """Two readings of one place as one: their inverse-variance mean (the better-settled one counts more)."""
+    if not math.isfinite(first.value) or not math.isfinite(first.uncertainty):
+        return again
+    if not math.isfinite(again.value) or not math.isfinite(again.uncertainty):
+        return first
+    w1 = 1.0 / max(first.uncertainty, 1e-9) ** 2
+    w2 = 1.0 / max(again.uncertainty, 1e-9) ** 2
+    value = (w1 * first.value + w2 * again.value) / (w1 + w2)
+    return Measured(first.label, value, 1.0 / math.sqrt(w1 + w2), again.accuracy)
+
+
+class Separation(StrEnum):
+    """How the best of two readings stands against the runner-up."""
+
+    #: the readings separate them, by more than the sensor's accuracy
+    APART = "apart"
+    #: the readings separate them, but by less than the sensor's accuracy: about the same
+    WITHIN_ACCURACY = "within accuracy"
+    #: the readings' noise could still swap them, though they may be further apart than the accuracy
+    UNSURE = "unsure"
+    #: both lie within the sensor's accuracy of each other whatever the noise: about the same, for sure
+    SAME = "same"
+
+
+def separation(best: Measured, runner: Measured) -> Separation:
+    """Whether the readings tell ``best`` from ``runner``: the gap against the combined standard error
+    (:data:`SIGNIFICANCE_SIGMAS`) and against the reading's stated accuracy."""
+    gap = abs(best.value - runner.value)
+    sigma = math.hypot(best.uncertainty, runner.uncertainty)
+    acc = best.accuracy if math.isfinite(best.accuracy) else 0.0
+    if not math.isfinite(sigma):
+        return Separation.UNSURE
+    if gap + SIGNIFICANCE_SIGMAS * sigma <= acc:
+        return Separation.SAME
+    if gap < SIGNIFICANCE_SIGMAS * sigma:
+        return Separation.UNSURE
+    return Separation.APART if gap > acc else Separation.WITHIN_ACCURACY
+
+
+def decided(best: Measured, runner: Measured) -> bool:
+    """Whether more readings of the two could not change the answer: the readings already order them, or both
+    lie within the accuracy of each other whatever the noise (an honest "about the same")."""
+    return separation(best, runner) is not Separation.UNSURE
+
+
+def needed_uncertainty(best: Measured, runner: Measured) -> float:
+    """The standard error each of the two readings needs for :func:`decided` to hold at their present gap."""
+    gap = abs(best.value - runner.value)
+    acc = best.accuracy if math.isfinite(best.accuracy) else 0.0
+    return max(gap, acc - gap) / SIGNIFICANCE_SIGMAS / math.sqrt(2.0)
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,8 @@
 """Fly a :class:`~flexifly.mission.plan.MissionPlan` and record what was measured, whatever happens.
 
-Per stage: swap in the module (retried, then reported), wait out sensor warm-up on the pad, then fly its sorties.
+Per stage: swap in the module (retried, then reported), wait out sensor warm-up on the pad, zero a sensing module
+against the station's reference when the station has one (mission.calibrate; the readings of the mission come back
+corrected), then fly its sorties.
 Per sortie: check the battery can do it with the reserve (else service the battery at the station), take off,
 visit each target at cruise height around no-fly zones, descend, sense until settled / take a close-up / drop the
 payload, and return to land on the pad (landing retried when the funnel does not seat the drone). With ``park``
@@ -15,7 +17,7 @@ Every path ends in a :class:`~flexifly.mission.result.FinalState` with the point
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, MutableMapping
 from dataclasses import dataclass, field
 from typing import NoReturn
 
@@ -23,9 +25,11 @@ from flexifly.drone.base import Drone, DroneEventKind, MoveResult
 from flexifly.drone.modules import ModuleKind, get_module
 from flexifly.drone.station.base import BatteryServiceResult, DockResult, GroundStation, SwapResult, serves
 from flexifly.errors import HardwareError
+from flexifly.mission.calibrate import calibrate, corrected
 from flexifly.mission.obstacles import segment_clear
 from flexifly.mission.plan import FlightModel, MissionPlan, Stage, sortie_energy_ok
 from flexifly.mission.result import (
+    Calibration,
     Fault,
     FaultKind,
     FinalState,
@@ -96,12 +100,15 @@ class MissionExecutor:
         cancelled: Callable[[], bool] | None = None,
         goal_reached: Callable[[], bool] | None = None,
         park: bool = False,
+        calibrations: MutableMapping[str, tuple[Calibration, ...]] | None = None,
     ) -> None:
         """``on_point`` hears each point as it is done; ``cancelled`` is polled before each point (the drone then
         returns, lands and the mission ends as cancelled with what it measured); ``goal_reached`` likewise, polled
         after each point, ends the mission early as GOAL_REACHED (a search that found its object flies no further).
         ``park``: after the last point (or the goal) the drone hovers there instead of returning; the caller must
-        then call :meth:`return_home` (a low battery or a cancellation still returns at once)."""
+        then call :meth:`return_home` (a low battery or a cancellation still returns at once). ``calibrations``
+        keeps each module's calibration against the station's reference across missions while it stays attached
+        (module name -> its calibrations; a swap that fits the module again drops its entry)."""
         self.drone = drone
         self.station = station
         self.config = config or ExecutorConfig()
@@ -110,6 +117,7 @@ class MissionExecutor:
         self._cancelled = cancelled or (lambda: False)
         self._goal_reached = goal_reached or (lambda: False)
         self._park = park
+        self._known = calibrations if calibrations is not None else {}
         self._parked = False
         #: the last point flown to and arrived at (x, y, z m): the drone is there to within the arrival tolerance
         self._at: tuple[float, float, float] | None = None
@@ -373,6 +381,20 @@ class MissionExecutor:
         return races
 
     # -- stages ----------------------------------------------------------------------------------------------------
+    def _calibrate(self, stage: Stage) -> None:
+        """Zero the stage's sensing module against the station's reference, once per module picked up."""
+        reference = self.station.reference
+        module = self.drone.module
+        if reference is None or module is None or module.name in self._calibrated:
+            return
+        self._calibrated.add(module.name)
+        known = self._known.get(module.name)
+        if known is None and not self.drone.flying:
+            cals, notes = calibrate(self.drone, reference, module.name, module.part, stage.quantities())
+            known = self._known[module.name] = tuple(cals)
+            self._calibration_notes.extend(notes)
+        self._calibrations.extend(known or ())
+
     def _swap(self, stage: Stage) -> bool:
         current = self.drone.module
         # the module fits (a drop's hatch must hold something: the last drop may have emptied it)
@@ -391,6 +413,8 @@ class MissionExecutor:
                 self._station_failed(f"swapping to {stage.module}", exc)
             self._swaps.append(last)
             if last.ok:
+                if last.attempts:  # a module was fitted: its calibration is redone on the pad
+                    self._known.pop(stage.module, None)
                 return True
             if last.failure is not None and last.failure.value in (
                 "empty_slot",
@@ -465,6 +489,7 @@ class MissionExecutor:
             ready = max(self.drone.carrier.ready_at_s(q) for q in stage.quantities())
             if ready > self.drone.clock.now_s():
                 self.drone.wait(ready - self.drone.clock.now_s())
+            self._calibrate(stage)
         for n, sortie in enumerate(stage.sorties):
             last_sortie = last_stage and n == len(stage.sorties) - 1
             remaining = list(sortie.targets)
@@ -496,9 +521,9 @@ class MissionExecutor:
                         target = remaining[0]
                         self._check_budget(stage, target, power)
                         point = self._act(stage, target, self._leg_of(stage, target))
-                        self._points.append(point)
+                        self._points.append(point)  # as read: a race compares raw readings
                         if self._on_point is not None:
-                            self._on_point(point)
+                            self._on_point(corrected(point, self._calibrations))
                         remaining.pop(0)
                 except _ReturnHome:
                     self._low_battery_return = True
@@ -536,6 +561,9 @@ class MissionExecutor:
         self._points: list[PointResult] = []
         self._swaps: list[SwapResult] = []
         self._services: list[BatteryServiceResult] = []
+        self._calibrations: list[Calibration] = []
+        self._calibration_notes: list[str] = []
+        self._calibrated: set[str] = set()
         self._path: list[tuple[float, float, float, float]] = []
         self._sorties = 0
         self._returning = False
@@ -630,7 +658,7 @@ class MissionExecutor:
         return MissionResult(
             status=status,
             final_state=self._final,
-            points=tuple(self._points),
+            points=tuple(corrected(p, self._calibrations) for p in self._points),
             faults=tuple(self._faults),
             swaps=tuple(self._swaps),
             battery_services=tuple(self._services),
@@ -638,4 +666,6 @@ class MissionExecutor:
             duration_s=self.drone.clock.now_s() - self._t0,
             energy_j=self.drone.energy_used_j() - self._e0,
             path=tuple(self._path),
+            calibrations=tuple(self._calibrations),
+            calibration_notes=tuple(self._calibration_notes),
         )

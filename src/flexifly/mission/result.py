@@ -11,6 +11,7 @@ import numpy as np
 from flexifly.drone.base import CloseUpImage, DropReport, Pose
 from flexifly.drone.sensors import Series
 from flexifly.drone.station.base import BatteryServiceResult, SwapResult
+from flexifly.drone.station.reference import reference_accuracy
 from flexifly.errors import ConfigError
 from flexifly.world.quantities import Quantity
 
@@ -171,6 +172,37 @@ class FinalState(StrEnum):
 
 
 @dataclass(frozen=True)
+class Calibration:
+    """One quantity of a module zeroed against the reference: ``corrected = (reading - offset) / gain``.
+
+    ``offset`` (in the quantity's unit) and ``gain`` (a ratio) are what the module read minus (over) what the
+    reference read in the same ``duration_s`` seconds at ``reference_value``; ``uncertainty`` is the calibration's
+    standard error from the readings' spread (same unit as the value for an offset, a fraction for a gain:
+    ``relative``)."""
+
+    quantity: Quantity
+    module: str
+    reference_part: str
+    reference_value: float
+    offset: float
+    gain: float
+    uncertainty: float
+    duration_s: float
+    t_s: float
+    relative: bool = False
+
+    def correct(self, value: float) -> float:
+        """A reading of this module in this sortie, corrected."""
+        return (value - self.offset) / self.gain
+
+    def accuracy(self, value: float) -> float:
+        """± accuracy (the quantity's unit) of a corrected reading at ``value``: the reference's stated accuracy
+        plus twice the calibration's standard error (to the scale of the reference's typical band)."""
+        noise = 2.0 * self.uncertainty * (abs(value) if self.relative else 1.0)
+        return reference_accuracy(self.quantity, value) + noise
+
+
+@dataclass(frozen=True)
 class MissionResult:
     """Everything a mission did, including partial measurements when it stopped early."""
 
@@ -184,6 +216,9 @@ class MissionResult:
     duration_s: float
     energy_j: float
     path: tuple[tuple[float, float, float, float], ...] = field(default=())  # (t_s, x_m, y_m, z_m) estimated
+    #: the modules zeroed against the station's reference on the pad (mission.calibrate), and why any could not be
+    calibrations: tuple[Calibration, ...] = field(default=())
+    calibration_notes: tuple[str, ...] = field(default=())
 
     def done(self) -> tuple[PointResult, ...]:
         return tuple(p for p in self.points if p.status is PointStatus.DONE)

@@ -27,6 +27,7 @@ from flexifly.drone.params import SENSOR_PARTS
 from flexifly.drone.sensors import UnitError
 from flexifly.drone.sim import SimDrone
 from flexifly.drone.station.base import SlotContent, rack_slots
+from flexifly.drone.station.reference import SimReference
 from flexifly.drone.station.sim import SimStation
 from flexifly.errors import ConfigError
 from flexifly.models.vision import LabelLayer
@@ -223,7 +224,14 @@ class SimSpace:
             seed=seed,
             unit_seed=world.unit_seed,  # the kit's sensor units (one kit for a benchmark run's trials)
         )
-        station = SimStation(pad, st.pad, slots, seed=seed + 17)
+        reference = SimReference(
+            world.fields,
+            (pad.x_m, pad.y_m, pad.z_m - drone.params.downwash.sensor_below_m),  # the docked module's inlet
+            drone.clock.now_s,
+            unit_seed=world.unit_seed,  # the kit's reference units, like its modules
+            seed=seed + 19,
+        )
+        station = SimStation(pad, st.pad, slots, seed=seed + 17, reference=reference)
         scene = SimScene(world, seed=seed, clock=drone.clock.now_s, drone_source=lambda: _drone_pose(drone))
         cameras = scene.cameras()
         channel = WorldChannel(world, scene, closeups)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -23,10 +23,11 @@ from flexifly.assistant.space import Space
 from flexifly.assistant.tasks.places import PLAN_MERGE_RADIUS_M, fixtures, furniture_under, reachable
 from flexifly.drone.station.base import PendingSwap, serves
 from flexifly.errors import HardwareError
-from flexifly.mission.executor import MissionExecutor
+from flexifly.mission.executor import ExecutorConfig, MissionExecutor
 from flexifly.mission.obstacles import plan_obstacles
 from flexifly.mission.plan import MissionPlan, plan_mission
 from flexifly.mission.result import (
+    Calibration,
     FaultKind,
     FinalState,
     LegKind,
@@ -36,6 +37,7 @@ from flexifly.mission.result import (
     Target,
 )
 from flexifly.mission.result import Leg as MissionLeg
+from flexifly.mission.settle import DEFAULT_TOLERANCES, Tolerance
 from flexifly.store.base import EventKind
 from flexifly.world.quantities import Quantity
 
@@ -97,6 +99,8 @@ class LegContext:
     overlap_s: float = 0.0
     #: ids of the targets left out of a flight because no point near them can be reached (in a no-fly zone)
     unreachable: list[str] = field(default_factory=list)
+    #: each module's calibration against the station's reference, kept while it stays attached (mission.calibrate)
+    calibrations: dict[str, tuple[Calibration, ...]] = field(default_factory=dict)
     _prefit: _Prefit | None = None
 
     @property
@@ -239,11 +243,13 @@ class LegContext:
         on_point: Callable[[PointResult], None] | None = None,
         until: Callable[[], bool] | None = None,
         park: bool = True,
+        tolerances: Mapping[Quantity, Tolerance] | None = None,
     ) -> MissionResult:
         """Plan and fly ``legs`` from the station; every point is reported as it is done; ``until`` ends the
         mission early (the drone returns) once it is true, e.g. when the search found its target. With ``park``
         the drone waits at its last point for :meth:`home` (called by the next flight, look or wait, and by the
-        session once the answer is out), so that the answer does not wait for the flight back."""
+        session once the answer is out), so that the answer does not wait for the flight back. ``tolerances``
+        tighten (or loosen) when a reading counts as settled, per quantity: a longer dwell for a closer look."""
         self.home()
         self.finish_prefit()
         plan = self.plan(legs, park)
@@ -283,6 +289,8 @@ class LegContext:
             cancelled=self.cancelled,
             goal_reached=until,
             park=park,
+            calibrations=self.calibrations,
+            config=ExecutorConfig(tolerances={**DEFAULT_TOLERANCES, **(tolerances or {})}),
         )
         result = executor.run(plan)
         self.drone_time_s += self.now_s - t0

@@ -6,13 +6,22 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
-from flexifly.assistant.analysis import Measured, combined_rank, pick_extreme
+from flexifly.assistant.analysis import (
+    Measured,
+    Separation,
+    combine,
+    combined_rank,
+    decided,
+    needed_uncertainty,
+    pick_extreme,
+    separation,
+)
 from flexifly.assistant.perception import MERGE_RADIUS_M, Place, merge_places
 from flexifly.assistant.planning.lexicon import ROOMS, SEAT_LABELS
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass, TaskPlan
@@ -44,8 +53,9 @@ from flexifly.assistant.tasks.systems import BySystem, SensorGrid
 from flexifly.assistant.tasks.words import count_of
 from flexifly.drone.modules import module_for_quantity
 from flexifly.drone.params import SENSOR_PARTS
+from flexifly.mission.result import Calibration, LegKind, Objective
 from flexifly.mission.result import Leg as MissionLeg
-from flexifly.mission.result import LegKind, Objective
+from flexifly.mission.settle import DEFAULT_TOLERANCES, Tolerance
 from flexifly.store.narrate import value_text
 from flexifly.world.plan import OCCUPIED_RADIUS_M
 from flexifly.world.quantities import UNITS, Quantity
@@ -103,7 +113,10 @@ class Ranker(Protocol):
 
 
 class DroneRank:
-    """FlexiFly: one sensing flight over the places; the extreme with its margin over the runner-up."""
+    """FlexiFly: one sensing flight over the places; the extreme with its margin over the runner-up. When the
+    readings cannot tell the best two apart (:func:`~flexifly.assistant.analysis.decided`), one more flight reads
+    those two again with a longer dwell instead of reading new places, and stops there: after it, the answer says
+    how sure it is either way."""
 
     combines = True
 
@@ -113,28 +126,35 @@ class DroneRank:
     def rank(self, ctx: LegContext, i: int, leg: Leg, spots: Spots, race: bool) -> Ranked:
         q, up, places, seats = quantity_of(leg), leg.decision is Decision.MAXIMUM, spots.places, spots.seats
         # one criterion: only its extreme matters; several are ranked together, so each needs every value
-        measured, evidence = sense_places(ctx, f"leg{i}", q, places, modality_of(leg), seats, up, race)
+        sensed = sense_places(ctx, f"leg{i}", q, places, modality_of(leg), seats, up, race)
+        measured, evidence = sensed.measured, sensed.evidence
+        again = ""
+        if race:
+            measured, evidence, again = read_tie_again(
+                ctx, f"leg{i}", q, places, sensed, modality_of(leg), up
+            )
         values = [m.value for m in measured]
         ext = pick_extreme(measured, up)
         best = places[ext.index]
         word = "highest" if up else "lowest"
         # the runner-up among the places sensed until they settled; the ruled-out ones were plainly behind
         out = [ev.ruled_out for ev in evidence]
-        contenders = [m for j, m in enumerate(measured) if j == ext.index or not out[j]]
-        margin = pick_extreme(contenders, up).margin_sigmas
         others = sorted(
             (j for j, m in enumerate(measured) if j != ext.index and not out[j] and math.isfinite(m.value)),
             key=lambda j: measured[j].value,
             reverse=up,
         )
         early = f"{count_of(sum(out), 'other place')} ruled out early" if any(out) else ""
-        if others and math.isfinite(margin):
+        if others:
+            runner = measured[others[0]]
             ahead = runner_up_words(
-                ctx, q, up, measured[ext.index].value, places[others[0]], measured[others[0]]
+                ctx, q, up, measured[ext.index].value, places[others[0]], runner, measured[ext.index].accuracy
             )
             ahead += f"; {early}" if early else ""
+            sure = how_sure(measured[ext.index], runner, sensed.calibration, again)
         else:
             ahead = early or "the only place measured"
+            sure = how_sure(measured[ext.index], None, sensed.calibration, again)
         on = where_words(ctx, best.x_m, best.y_m)
         name = on.split(" ", 1)[1] if on.startswith("on ") else f"the {best.label}"
         left = sum(place_id(p) in ctx.unreachable for p in places)
@@ -146,9 +166,95 @@ class DroneRank:
         )
         summary = (
             f"{name[0].upper()}{name[1:]} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
-            f"{value_text(measured[ext.index].value, UNITS[q])} ({ahead}){spots.budget}{skipped}."
+            f"{value_text(measured[ext.index].value, UNITS[q])} ({ahead}){spots.budget}{skipped}. {sure}"
         )
         return Ranked(values, [location(best, None)], evidence, summary)
+
+
+#: a second look at two places the readings cannot tell apart settles each reading at least this far (in the
+#: quantity's unit, or as a fraction of the value): a fifth of the first look's tolerance; the fit's standard error
+#: falls as the square root of the dwell, so this is up to 25 times the readings, within the 90 s dwell limit
+AGAIN_TOLERANCE_FLOOR = 0.2
+
+
+@dataclass(frozen=True)
+class Sensed:
+    """One sensing flight's readings of ``q`` at the places: the values, the evidence and the calibration the
+    module had against the station's reference (None: not zeroed, the datasheet's accuracy holds)."""
+
+    measured: list[Measured]
+    evidence: list[CandidateEvidence]
+    calibration: Calibration | None
+
+
+def read_tie_again(
+    ctx: LegContext,
+    name: str,
+    q: Quantity,
+    places: Sequence[Place],
+    sensed: Sensed,
+    modality: Modality,
+    up: bool,
+) -> tuple[list[Measured], list[CandidateEvidence], str]:
+    """When the readings cannot tell the best two places apart, read those two again, longer, rather than new
+    places; the readings of each place are then combined. Returns the values, the evidence and a sentence on the
+    second look ("" when none was needed or none could be flown)."""
+    measured, evidence = list(sensed.measured), list(sensed.evidence)
+    open_ = [j for j, m in enumerate(measured) if not evidence[j].ruled_out and math.isfinite(m.value)]
+    if len(open_) < 2:
+        return measured, evidence, ""
+    a, b = sorted(open_, key=lambda j: measured[j].value, reverse=up)[:2]
+    if decided(measured[a], measured[b]):
+        return measured, evidence, ""
+    base = DEFAULT_TOLERANCES[q]
+    need = needed_uncertainty(measured[a], measured[b])
+    tolerance = Tolerance(
+        max(need, base.absolute * AGAIN_TOLERANCE_FLOOR), base.relative * AGAIN_TOLERANCE_FLOOR
+    )
+    seats = all(p.label in SEAT_LABELS for p in (places[a], places[b]))
+    second = sense_places(
+        ctx, f"{name}-again", q, [places[a], places[b]], modality, seats, up, False, {q: tolerance}
+    )
+    for j, m, ev in zip((a, b), second.measured, second.evidence, strict=True):
+        if math.isfinite(m.value):
+            measured[j] = combine(measured[j], m)
+            evidence[j] = ev
+    return measured, evidence, "I read the two closest places a second time, longer, to tell them apart."
+
+
+def how_sure(best: Measured, runner: Measured | None, calibration: Calibration | None, again: str) -> str:
+    """How sure the answer is, and why, in words a person reads (no statistics symbols)."""
+    zeroed = (
+        f" The sensor was checked against the station's reference {REFERENCE_WORDS.get(calibration.quantity, '')}"
+        f" before the flight (±{value_text(calibration.accuracy(best.value), UNITS[calibration.quantity])})."
+        if calibration is not None
+        else ""
+    )
+    if runner is None or not math.isfinite(runner.value):
+        head = "I am fairly sure: it is the only place with a reading to compare."
+    else:
+        sep = separation(best, runner)
+        if sep is Separation.APART:
+            head = "I am sure: the readings put it clearly ahead, by more than the sensor's accuracy."
+        elif sep is Separation.UNSURE:
+            head = (
+                "I am not sure: the two best places read so close that the sensor's noise could swap them, so "
+                "treat them as about the same."
+            )
+        else:
+            head = (
+                "The readings put it ahead, but by less than the sensor's accuracy, so the two best places are "
+                "about the same."
+            )
+    return " ".join(part for part in (again, head) if part) + zeroed
+
+
+#: what the station's reference is, in words, per quantity
+REFERENCE_WORDS = {
+    Quantity.TEMPERATURE: "thermometer",
+    Quantity.HUMIDITY: "hygrometer",
+    Quantity.LIGHT: "light meter",
+}
 
 
 def stated_accuracy(q: Quantity, value: float) -> float:
@@ -166,15 +272,22 @@ def stated_accuracy(q: Quantity, value: float) -> float:
 
 
 def runner_up_words(
-    ctx: LegContext, q: Quantity, up: bool, best: float, place: Place, runner: Measured
+    ctx: LegContext,
+    q: Quantity,
+    up: bool,
+    best: float,
+    place: Place,
+    runner: Measured,
+    accuracy: float = math.nan,
 ) -> str:
     """How the runner-up compares, in words a person reads: "the armchair is 0.3 °C lower, within the sensor's
-    accuracy (±0.2 °C), so they are about the same", or that it is further behind than the sensor's accuracy."""
+    accuracy (±0.2 °C), so they are about the same", or that it is further behind than the sensor's accuracy.
+    ``accuracy``: the reading's (a calibrated module's); NaN: the datasheet's (:func:`stated_accuracy`)."""
     on = where_words(ctx, place.x_m, place.y_m)
     name = on.split(" ", 1)[1] if on.startswith("on ") else f"the {place.label}"
     name += f" at ({place.x_m:.1f}, {place.y_m:.1f}) m"  # two points along one counter have one name
     gap = abs(best - runner.value)
-    acc = stated_accuracy(q, best)
+    acc = accuracy if math.isfinite(accuracy) else stated_accuracy(q, best)
     unit = UNITS[q]
     lower = "lower" if up else "higher"
     if gap <= acc:
@@ -338,26 +451,27 @@ def sense_places(
     seats: bool,
     up: bool,
     race: bool,
-) -> tuple[list[Measured], list[CandidateEvidence]]:
+    tolerances: Mapping[Quantity, Tolerance] | None = None,
+) -> Sensed:
     """Fly one sensing leg over ``places``; a place without a reading ranks last. ``race``: the leg's answer is
-    the extreme place alone, so a place that plainly cannot be it is left before its reading settles."""
+    the extreme place alone, so a place that plainly cannot be it is left before its reading settles;
+    ``tolerances``: when a reading counts as settled (a longer dwell for a second look)."""
     targets = [sense_point(ctx, p, modality, seats) for p in places]
     objective = (Objective.MAXIMUM if up else Objective.MINIMUM) if race else None
-    res = ctx.fly([MissionLeg(name, LegKind.SENSE, tuple(targets), (q,), objective=objective)])
+    res = ctx.fly(
+        [MissionLeg(name, LegKind.SENSE, tuple(targets), (q,), objective=objective)], tolerances=tolerances
+    )
+    cal = next((c for c in res.calibrations if c.quantity is q), None)
     by_id = {pt.target.id: pt for pt in res.points}
     measured, evidence = [], []
     for p in places:
         pt = by_id.get(place_id(p))
         rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
         evidence.append(evidence_at(p, pt, q))
-        measured.append(
-            Measured(
-                p.label,
-                rd.value if rd else (-math.inf if up else math.inf),
-                rd.uncertainty if rd else math.inf,
-            )
-        )
-    return measured, evidence
+        value = rd.value if rd else (-math.inf if up else math.inf)
+        acc = cal.accuracy(value) if cal is not None and rd else stated_accuracy(q, value) if rd else math.nan
+        measured.append(Measured(p.label, value, rd.uncertainty if rd else math.inf, acc))
+    return Sensed(measured, evidence, cal)
 
 
 def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list[LegOutcome]:

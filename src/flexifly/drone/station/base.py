@@ -17,6 +17,7 @@ from enum import StrEnum
 
 from flexifly.drone.base import Drone, PadPose
 from flexifly.drone.modules import CATALOGUE, ModuleKind, get_module
+from flexifly.drone.station.reference import ReferenceSensors
 from flexifly.errors import ConfigError, HardwareError
 
 
@@ -164,10 +165,13 @@ class PendingSwap:
 
 
 class GroundStation(ABC):
-    """A docking and reconfiguration station with one landing pad."""
+    """A docking and reconfiguration station with one landing pad; ``reference`` is its reference thermometer-
+    hygrometer and light sensor beside the pad (None: it has none), against which a module is zeroed when it is
+    picked up (:mod:`flexifly.mission.calibrate`)."""
 
     pad: PadPose
     pad_kind: PadKind
+    reference: ReferenceSensors | None = None
 
     @abstractmethod
     def dock(self, drone: Drone) -> DockResult:

@@ -5,6 +5,9 @@ as ser2net, opened as pyserial ``socket://HOST:PORT``).
 
 Axes: the conveyor belt runs on the extruder stepper (``M302 P1`` allows cold extrusion, ``M83`` relative E), the
 gripper rides the Z axis, the gripper jaws are a servo (``M280``), the battery charger relay is a pin (``M42``).
+The station's reference thermometer-hygrometer and light sensor (drone.station.reference) are not on the Marlin
+board: they sit on the station's own Raspberry Pi, served over the carrier board's wire protocol, and the address
+names it: ``serial:///dev/ttyUSB0?reference=tcp://station-pi:7071``.
 Host protocol: numbered lines with an XOR checksum (``N<n> <cmd>*<cs>``); wait for ``ok``; ``echo:busy`` is a
 keep-alive; ``Resend: <n>`` re-sends from line n; ``Error:`` without a resend is a fault (:class:`HardwareError`).
 """
@@ -32,6 +35,7 @@ from flexifly.drone.station.base import (
     serves,
     wanted,
 )
+from flexifly.drone.station.reference import BoardReference, ReferenceSensors
 from flexifly.errors import ConfigError, HardwareError, MissingExtraError
 from flexifly.registry import Address
 
@@ -190,7 +194,10 @@ class MarlinStationConfig:
 class MarlinStation(GroundStation):
     """Drives the station's conveyor, gripper and charger through a :class:`MarlinLink`."""
 
-    def __init__(self, link: MarlinLink, config: MarlinStationConfig) -> None:
+    def __init__(
+        self, link: MarlinLink, config: MarlinStationConfig, reference: ReferenceSensors | None = None
+    ) -> None:
+        self.reference = reference
         self.link = link
         self.config = config
         self.pad = config.pad
@@ -409,14 +416,22 @@ def from_address(
     reset_wait_s: float = 2.0,
     **config: Any,
 ) -> MarlinStation:
-    """Registry factory for ``serial://``: open the port, wait out the board's reset, drain the banner, home."""
+    """Registry factory for ``serial://``: open the port, wait out the board's reset, drain the banner, home;
+    ``?reference=tcp://HOST:PORT`` names the board that serves the station's reference sensors."""
+    reference = None
+    if "reference" in address.query:
+        from flexifly.drone.carrier_net import from_address as carrier_at
+
+        reference = BoardReference(carrier_at(Address.parse(address.query["reference"])))
     port = open_port(address)
     if reset_wait_s > 0:
         time.sleep(reset_wait_s)  # the board resets when the port opens
     link = MarlinLink(port)
     link.drain_banner()
     station = MarlinStation(
-        link, MarlinStationConfig(pad=pad, pad_kind=PadKind(pad_kind), slots=tuple(slots), **config)
+        link,
+        MarlinStationConfig(pad=pad, pad_kind=PadKind(pad_kind), slots=tuple(slots), **config),
+        reference,
     )
     station.home()
     return station

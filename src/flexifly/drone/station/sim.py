@@ -8,6 +8,8 @@
   their sockets (residual dock error + slot placement + yaw residual at the pin radius); otherwise the gripper
   backs off and tries again (``attach_retries``). The carrier board's identity read verifies each swap.
 - Battery: a charged spare from the rack is exchanged (``battery_swap_s``); spares charge at 1C while they wait.
+- Reference: ``reference`` (a :class:`~flexifly.drone.station.reference.SimReference` beside the pad, built by the
+  simulated space on its world's fields) or none.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from flexifly.drone.station.base import (
     serves,
     wanted,
 )
+from flexifly.drone.station.reference import ReferenceSensors
 from flexifly.errors import ConfigError, HardwareError
 from flexifly.registry import Address
 
@@ -58,7 +61,9 @@ class SimStation(GroundStation):
         spare_batteries: int = 2,
         params: SimParams = DEFAULT_PARAMS,
         seed: int = 0,
+        reference: ReferenceSensors | None = None,
     ) -> None:
+        self.reference = reference
         try:
             self.pad_kind = PadKind(pad_kind)
         except ValueError as exc:
