@@ -124,3 +124,20 @@ def combined_rank(per_leg: Sequence[Sequence[float]], maximum: Sequence[bool]) -
         for i, v in enumerate(values):
             score[i] += (v - mean) / sd * (1 if up else -1)
     return max(range(n), key=lambda i: score[i])
+
+
+def best_on_others(
+    per_leg: Sequence[Sequence[float]], maximum: Sequence[bool], leg: int, tied: Sequence[int]
+) -> int:
+    """Of the ``tied`` candidates (those criterion ``leg`` cannot tell apart), the one best on the other criteria:
+    the sum of their z-scores over every candidate (signed by direction). The first of ``tied`` without others."""
+    n = len(per_leg[0])
+    score = dict.fromkeys(tied, 0.0)
+    for k, (values, up) in enumerate(zip(per_leg, maximum, strict=True)):
+        if k == leg:
+            continue
+        mean = sum(values) / n
+        sd = math.sqrt(sum((v - mean) ** 2 for v in values) / n) or 1.0
+        for i in tied:
+            score[i] += (values[i] - mean) / sd * (1 if up else -1)
+    return max(tied, key=lambda i: score[i])

@@ -15,6 +15,7 @@ import numpy as np
 from flexifly.assistant.analysis import (
     Measured,
     Separation,
+    best_on_others,
     combine,
     combined_rank,
     decided,
@@ -53,7 +54,7 @@ from flexifly.assistant.tasks.systems import BySystem, SensorGrid
 from flexifly.assistant.tasks.words import count_of
 from flexifly.drone.modules import module_for_quantity
 from flexifly.drone.params import SENSOR_PARTS
-from flexifly.mission.result import Calibration, LegKind, Objective
+from flexifly.mission.result import Calibration, LegKind, Objective, Target
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.settle import DEFAULT_TOLERANCES, Tolerance
 from flexifly.store.narrate import value_text
@@ -126,7 +127,14 @@ class DroneRank:
     def rank(self, ctx: LegContext, i: int, leg: Leg, spots: Spots, race: bool) -> Ranked:
         q, up, places, seats = quantity_of(leg), leg.decision is Decision.MAXIMUM, spots.places, spots.seats
         # one criterion: only its extreme matters; several are ranked together, so each needs every value
-        sensed = sense_places(ctx, f"leg{i}", q, places, modality_of(leg), seats, up, race)
+        probes = lamp_probes(ctx, leg, places, seats)
+        sensed = fold_probes(
+            sense_places(
+                ctx, f"leg{i}", q, [*places, *(p for _, p in probes)], modality_of(leg), seats, up, race
+            ),
+            len(places),
+            [j for j, _ in probes],
+        )
         measured, evidence = sensed.measured, sensed.evidence
         again = ""
         if race:
@@ -177,6 +185,40 @@ class DroneRank:
 AGAIN_TOLERANCE_FLOOR = 0.2
 
 
+#: a lamp's light is brightest just under its shade and falls off within a few decimetres (an 800 lm desk lamp is
+#: a point source under a shade: 1/r² and the shade's cut-off), while the cameras place a small object on the
+#: floor plan only to about 0.15 m (its box's centre under an oblique view, issue 23: a lamp seen 0.15 m off read
+#: 1,760 lux where 6,700 lux lay under its shade); so a brightest-spot reading at a visible lamp also reads four
+#: points this far around it, and the place keeps its brightest
+LAMP_PROBE_M = 0.15
+
+
+def lamp_probes(ctx: LegContext, leg: Leg, places: Sequence[Place], seats: bool) -> list[tuple[int, Place]]:
+    """For a brightest-spot leg over surfaces: four points around each place at a visible lamp, as (index of the
+    place, point). None for seats (read at a seated head, not at a lamp) or for another criterion."""
+    if seats or modality_of(leg) is not Modality.LIGHT or leg.decision is not Decision.MAXIMUM:
+        return []
+    lamps = ctx.look(VISUAL_CUES.get((Modality.LIGHT, True), ()))
+    out = []
+    for j, p in enumerate(places):
+        if any(math.hypot(p.x_m - c.x_m, p.y_m - c.y_m) < MERGE_RADIUS_M for c in lamps):
+            for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+                x, y = p.x_m + dx * LAMP_PROBE_M, p.y_m + dy * LAMP_PROBE_M
+                out.append((j, dataclasses.replace(p, x_m=x, y_m=y)))
+    return out
+
+
+def fold_probes(sensed: Sensed, n: int, owners: Sequence[int]) -> Sensed:
+    """The first ``n`` places' readings, each the brightest of itself and its probes (``owners[k]``: the place
+    the k-th probe after them belongs to)."""
+    measured, evidence = list(sensed.measured[:n]), list(sensed.evidence[:n])
+    for k, j in enumerate(owners):
+        m, ev = sensed.measured[n + k], sensed.evidence[n + k]
+        if math.isfinite(m.value) and (not math.isfinite(measured[j].value) or m.value > measured[j].value):
+            measured[j], evidence[j] = dataclasses.replace(m, label=measured[j].label), ev
+    return Sensed(measured, evidence, sensed.calibration)
+
+
 @dataclass(frozen=True)
 class Sensed:
     """One sensing flight's readings of ``q`` at the places: the values, the evidence and the calibration the
@@ -225,8 +267,8 @@ def read_tie_again(
 def how_sure(best: Measured, runner: Measured | None, calibration: Calibration | None, again: str) -> str:
     """How sure the answer is, and why, in words a person reads (no statistics symbols)."""
     zeroed = (
-        f" The sensor was checked against the station's reference {REFERENCE_WORDS.get(calibration.quantity, '')}"
-        f" before the flight (±{value_text(calibration.accuracy(best.value), UNITS[calibration.quantity])})."
+        f" The sensor was zeroed against the station's reference {REFERENCE_WORDS.get(calibration.quantity, '')}"
+        f" (±{value_text(calibration.accuracy(best.value), UNITS[calibration.quantity])}) before the flight."
         if calibration is not None
         else ""
     )
@@ -429,6 +471,21 @@ def area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg])
     return out[: max(MAX_SENSE_POINTS, len(first) + len(extra))]
 
 
+#: an area's spot is read this far above its surface for every criterion (m): where a potted plant's leaves or a
+#: thing set there would be, and one point for all criteria, so that "humid and bright" compares one place at one
+#: height (light was read at 0.15 m and humidity at 0.3 m: a lamp's cone under its shade is brightest higher up,
+#: and a T3 table with a lamp read 2,000 lux at 0.15 m where 6,700 lux lay at 0.3 m, issue 23)
+SPOT_ABOVE_SURFACE_M = 0.3
+
+
+def spot_point(ctx: LegContext, place: Place, modality: Modality, seats: bool) -> Target:
+    """Where a sensing question reads ``place``: a seated head over a seat (:func:`sense_point`), else
+    :data:`SPOT_ABOVE_SURFACE_M` above the surface."""
+    if seats:
+        return sense_point(ctx, place, modality, seats)
+    return Target(place_id(place), place.x_m, place.y_m, place.z_m + SPOT_ABOVE_SURFACE_M)
+
+
 def within_one_battery(
     ctx: LegContext, places: Sequence[Place], legs: Sequence[Leg], seats: bool
 ) -> list[Place]:
@@ -437,7 +494,7 @@ def within_one_battery(
     one in an hour. The candidates come best first, so the trimmed ones are the least likely."""
     kept = list(places)
     for leg in legs:
-        targets = [sense_point(ctx, p, modality_of(leg), seats) for p in kept]
+        targets = [spot_point(ctx, p, modality_of(leg), seats) for p in kept]
         kept = kept[: one_sortie_prefix(ctx, targets, quantity_of(leg))]
     return kept
 
@@ -456,7 +513,7 @@ def sense_places(
     """Fly one sensing leg over ``places``; a place without a reading ranks last. ``race``: the leg's answer is
     the extreme place alone, so a place that plainly cannot be it is left before its reading settles;
     ``tolerances``: when a reading counts as settled (a longer dwell for a second look)."""
-    targets = [sense_point(ctx, p, modality, seats) for p in places]
+    targets = [spot_point(ctx, p, modality, seats) for p in places]
     objective = (Objective.MAXIMUM if up else Objective.MINIMUM) if race else None
     res = ctx.fly(
         [MissionLeg(name, LegKind.SENSE, tuple(targets), (q,), objective=objective)], tolerances=tolerances
@@ -469,7 +526,9 @@ def sense_places(
         rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
         evidence.append(evidence_at(p, pt, q))
         value = rd.value if rd else (-math.inf if up else math.inf)
-        acc = cal.accuracy(value) if cal is not None and rd else stated_accuracy(q, value) if rd else math.nan
+        # two places are compared at the module's datasheet accuracy even once it is zeroed: the zeroing removes
+        # the offset the two readings share, not what differs between them (self-heating over the sortie)
+        acc = stated_accuracy(q, value) if rd else math.nan
         measured.append(Measured(p.label, value, rd.uncertainty if rd else math.inf, acc))
     return Sensed(measured, evidence, cal)
 
@@ -557,6 +616,20 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
                 " No one place is best on every criterion within the sensor's accuracy; the best balance: "
                 f"{balance.label} at ({balance.x_m:.1f}, {balance.y_m:.1f}) m."
             )
+            # where a criterion cannot tell its best from others (within the sensor's accuracy), the one of them
+            # better on the other criteria is its answer: the person asked for both
+            for k, (o, q) in enumerate(zip(outcomes, quantities, strict=True)):
+                tied = near_best_on_all([finite[k]], [directions[k]], [q])
+                if len(tied) < 2:
+                    continue
+                pick = places[best_on_others(finite, directions, k, tied)]
+                if o.locations and (o.locations[0].x_m, o.locations[0].y_m) == (pick.x_m, pick.y_m):
+                    continue
+                o.locations = [location(pick, None)]
+                o.summary += (
+                    f" By {q.value} alone {count_of(len(tied), 'place')} are about the same; of them {pick.label} at "
+                    f"({pick.x_m:.1f}, {pick.y_m:.1f}) m is best on the other criteria, so it is the answer."
+                )
     return outcomes
 
 
