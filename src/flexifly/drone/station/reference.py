@@ -75,6 +75,8 @@ REFERENCE_PARTS: Mapping[Quantity, SensorPart] = MappingProxyType(
         ),
     }
 )
+#: how far back the simulated reference's readings are kept (s): any window a calibration asks for
+HISTORY_S = 30.0
 #: the reference's unit errors are drawn from the kit's seed and this identity (the modules use their EEPROM ids)
 REFERENCE_UNIT_ID = 0x0F00
 
@@ -135,20 +137,19 @@ class SimReference:
         if sensor is None:
             raise HardwareError(f"the station's reference does not read {quantity.value}")
         now = self._now()
-        t0 = now - max(window_s, 0.0)
         period = sensor.part.period_s
-        readings = [r for r in self._readings[quantity] if t0 <= r.t_s <= now]
-        last = readings[-1].t_s if readings else t0 - period
-        # the reference sits in still air and reads all the time; only the readings asked for are made
-        t = max(last + period, t0)
+        kept = [r for r in self._readings[quantity] if now - HISTORY_S <= r.t_s <= now]
+        # the reference reads all the time; the readings of the last HISTORY_S seconds are made when asked for
+        t = max(kept[-1].t_s + period if kept else -math.inf, now - HISTORY_S)
         while t <= now + 1e-9:
             air = float(self._fields.sample(quantity, self._point, t)[0])
             reading = sensor.expose(t, air)
             if reading is not None:
-                readings.append(reading)
+                kept.append(reading)
             t += period
-        self._readings[quantity] = readings
-        return Series.from_readings(quantity, sensor.part.part, readings)
+        self._readings[quantity] = kept
+        t0 = now - max(window_s, 0.0)
+        return Series.from_readings(quantity, sensor.part.part, [r for r in kept if r.t_s >= t0 - 1e-9])
 
 
 class SeriesBoard(Protocol):
