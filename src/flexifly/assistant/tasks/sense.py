@@ -238,8 +238,9 @@ def read_tie_again(
     modality: Modality,
     up: bool,
 ) -> tuple[list[Measured], list[CandidateEvidence], str]:
-    """When the readings cannot tell the best two places apart, read those two again, longer, rather than new
-    places; the readings of each place are then combined. Returns the values, the evidence and a sentence on the
+    """When the readings cannot tell the best two places apart, read those two again rather than new places, each
+    settled to the standard error the decision needs (a longer dwell where the first look's was not enough); the
+    readings of each place are then combined. Returns the values, the evidence and a sentence on the
     second look ("" when none was needed or none could be flown)."""
     measured, evidence = list(sensed.measured), list(sensed.evidence)
     open_ = [j for j, m in enumerate(measured) if not evidence[j].ruled_out and math.isfinite(m.value)]
@@ -261,7 +262,7 @@ def read_tie_again(
         if math.isfinite(m.value):
             measured[j] = combine(measured[j], m)
             evidence[j] = ev
-    return measured, evidence, "I read the two closest places a second time, longer, to tell them apart."
+    return measured, evidence, "I read the two closest places a second time to tell them apart."
 
 
 def how_sure(best: Measured, runner: Measured | None, calibration: Calibration | None, again: str) -> str:
