@@ -210,7 +210,7 @@ def test_the_real_station_reads_its_reference_over_the_carrier_wire_and_zeroes_a
         assert isinstance(station.reference, BoardReference)
         drone.wait(30.0)  # the Pi has been reading for a while
         series = station.reference.recent(T, 5.0)
-        assert series.part == "SHT45" and 5 <= len(series) <= 6
+        assert series.part == "SHT45" and 20 <= len(series) <= 21  # 4 Hz
         assert series.t_s[-1] - series.t_s[0] <= 5.0 + 1e-9 and series.t_s[-1] > 1000.0  # the Pi's clock
         assert series.values == board.ref.recent(T, 5.0).values  # what the Pi read, unchanged by the wire
         with pytest.raises(HardwareError, match="does not read"):

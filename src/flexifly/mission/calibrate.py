@@ -8,7 +8,7 @@ What is left is the reference's own accuracy (SHT45 ±0.1 °C, ±1.0 % RH; OPT30
 and whatever changes between the pad and the point (self-heating in flight, which this does not remove).
 
 Cost: :data:`WINDOW_S` seconds on the pad per module picked up (the drone waits with its motors off), and the two
-parts (about US$13 together, see the reference module).
+parts (about US$13 together, see the reference module): 2 s on the pad.
 """
 
 from __future__ import annotations
@@ -27,9 +27,9 @@ from flexifly.errors import HardwareError
 from flexifly.mission.result import Calibration, PointResult, SettledReading
 from flexifly.world.quantities import Quantity
 
-#: seconds the module and the reference read side by side on the pad: 20 module readings of an SHT3x at 4 Hz and
-#: 5 of the reference at 1 Hz, a standard error of ~0.01 °C / 0.02 % RH, far under the reference's accuracy
-WINDOW_S = 5.0
+#: seconds the module and the reference read side by side on the pad: 8 readings of each at 4 Hz (SHT3x, SHT45),
+#: 10 and 20 of the light parts, a standard error of ~0.01 °C / 0.02 % RH / 0.5 %, far under the reference's accuracy
+WINDOW_S = 2.0
 #: below this illuminance at the station (lux) a gain is not estimated: the BH1750's 1 lx resolution and the
 #: OPT3001's 5 % low-light linearity (datasheet, under 40 lux) would make it worse than the module's own ±20 %
 MIN_LIGHT_LUX = 40.0

@@ -5,10 +5,12 @@ Parts (each unit carries its own fixed accuracy error, drawn from its datasheet 
 
 - Sensirion SHT45 (SHT4x datasheet, version 6, February 2023): ±0.1 °C and ±1.0 % RH typical accuracy,
   repeatability (high precision) 0.04 °C and 0.08 % RH (3 sigma, as for the SHT3x), long-term drift < 0.03 °C/yr
-  and < 0.2 % RH/yr, tau63 2 s (T) and 4 s (RH); read once a second. About US$10 for one (distributor list price,
+  and < 0.2 % RH/yr, tau63 2 s (T) and 4 s (RH); polled at 4 Hz like the modules' SHT3x (an 8.3 ms high-precision
+  measurement each: 3 % duty, under the 10 % the datasheet advises against self-heating). About US$10 for one (distributor list price,
   order of magnitude; not checked here), ~1 mW while polled.
 - Texas Instruments OPT3001 (datasheet SBOS681, electrical characteristics): at 2000 lux input the output is
-  1800-2200 lux (min-max), taken as the unit's ±10 % gain band; resolution 0.01 lux; 800 ms conversion. Its noise
+  1800-2200 lux (min-max), taken as the unit's ±10 % gain band; the 100 ms conversion mode (resolution 0.08 lux in
+  its lowest range), read every 0.1 s. Its noise
   is not specified: 0.5 % of the reading plus 0.5 lux (estimate). About US$3 (order of magnitude; not checked).
 
 The interface is :class:`ReferenceSensors` (``recent``: the readings of the last seconds by the reference's own clock).
@@ -47,7 +49,7 @@ REFERENCE_PARTS: Mapping[Quantity, SensorPart] = MappingProxyType(
             0.01,
             0.04 / 3.0,
             2.0,
-            1.0,
+            0.25,
             accuracy=SensorAccuracy(offset_abs=0.1, drift_abs_per_h=0.03 / HOURS_PER_YEAR),
         ),
         Quantity.HUMIDITY: SensorPart(
@@ -58,7 +60,7 @@ REFERENCE_PARTS: Mapping[Quantity, SensorPart] = MappingProxyType(
             0.01,
             0.08 / 3.0,
             4.0,
-            1.0,
+            0.25,
             accuracy=SensorAccuracy(offset_abs=1.0, drift_abs_per_h=0.2 / HOURS_PER_YEAR),
         ),
         Quantity.LIGHT: SensorPart(
@@ -66,10 +68,10 @@ REFERENCE_PARTS: Mapping[Quantity, SensorPart] = MappingProxyType(
             Quantity.LIGHT,
             0.0,
             83865.0,
-            0.01,
+            0.08,
             0.5,
-            0.8,
-            0.8,
+            0.1,
+            0.1,
             relative_noise=0.005,
             accuracy=SensorAccuracy(gain_rel=0.10),
         ),
