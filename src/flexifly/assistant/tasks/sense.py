@@ -6,13 +6,23 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
-from flexifly.assistant.analysis import Measured, combined_rank, pick_extreme
+from flexifly.assistant.analysis import (
+    Measured,
+    Separation,
+    best_on_others,
+    combine,
+    combined_rank,
+    decided,
+    needed_uncertainty,
+    pick_extreme,
+    separation,
+)
 from flexifly.assistant.perception import MERGE_RADIUS_M, Place, merge_places
 from flexifly.assistant.planning.lexicon import ROOMS, SEAT_LABELS
 from flexifly.assistant.planning.plan import Decision, Leg, Modality, TaskClass, TaskPlan
@@ -44,8 +54,9 @@ from flexifly.assistant.tasks.systems import BySystem, SensorGrid
 from flexifly.assistant.tasks.words import count_of
 from flexifly.drone.modules import module_for_quantity
 from flexifly.drone.params import SENSOR_PARTS
+from flexifly.mission.result import Calibration, LegKind, Objective, Target
 from flexifly.mission.result import Leg as MissionLeg
-from flexifly.mission.result import LegKind, Objective
+from flexifly.mission.settle import DEFAULT_TOLERANCES, Tolerance
 from flexifly.store.narrate import value_text
 from flexifly.world.plan import OCCUPIED_RADIUS_M
 from flexifly.world.quantities import UNITS, Quantity
@@ -103,7 +114,10 @@ class Ranker(Protocol):
 
 
 class DroneRank:
-    """FlexiFly: one sensing flight over the places; the extreme with its margin over the runner-up."""
+    """FlexiFly: one sensing flight over the places; the extreme with its margin over the runner-up. When the
+    readings cannot tell the best two apart (:func:`~flexifly.assistant.analysis.decided`), one more flight reads
+    those two again with a longer dwell instead of reading new places, and stops there: after it, the answer says
+    how sure it is either way."""
 
     combines = True
 
@@ -113,28 +127,42 @@ class DroneRank:
     def rank(self, ctx: LegContext, i: int, leg: Leg, spots: Spots, race: bool) -> Ranked:
         q, up, places, seats = quantity_of(leg), leg.decision is Decision.MAXIMUM, spots.places, spots.seats
         # one criterion: only its extreme matters; several are ranked together, so each needs every value
-        measured, evidence = sense_places(ctx, f"leg{i}", q, places, modality_of(leg), seats, up, race)
+        probes = lamp_probes(ctx, leg, places, seats)
+        sensed = fold_probes(
+            sense_places(
+                ctx, f"leg{i}", q, [*places, *(p for _, p in probes)], modality_of(leg), seats, up, race
+            ),
+            len(places),
+            [j for j, _ in probes],
+        )
+        measured, evidence = sensed.measured, sensed.evidence
+        again = ""
+        if race:
+            measured, evidence, again = read_tie_again(
+                ctx, f"leg{i}", q, places, sensed, modality_of(leg), up
+            )
         values = [m.value for m in measured]
         ext = pick_extreme(measured, up)
         best = places[ext.index]
         word = "highest" if up else "lowest"
         # the runner-up among the places sensed until they settled; the ruled-out ones were plainly behind
         out = [ev.ruled_out for ev in evidence]
-        contenders = [m for j, m in enumerate(measured) if j == ext.index or not out[j]]
-        margin = pick_extreme(contenders, up).margin_sigmas
         others = sorted(
             (j for j, m in enumerate(measured) if j != ext.index and not out[j] and math.isfinite(m.value)),
             key=lambda j: measured[j].value,
             reverse=up,
         )
         early = f"{count_of(sum(out), 'other place')} ruled out early" if any(out) else ""
-        if others and math.isfinite(margin):
+        if others:
+            runner = measured[others[0]]
             ahead = runner_up_words(
-                ctx, q, up, measured[ext.index].value, places[others[0]], measured[others[0]]
+                ctx, q, up, measured[ext.index].value, places[others[0]], runner, measured[ext.index].accuracy
             )
             ahead += f"; {early}" if early else ""
+            sure = how_sure(measured[ext.index], runner, sensed.calibration, again)
         else:
             ahead = early or "the only place measured"
+            sure = how_sure(measured[ext.index], None, sensed.calibration, again)
         on = where_words(ctx, best.x_m, best.y_m)
         name = on.split(" ", 1)[1] if on.startswith("on ") else f"the {best.label}"
         left = sum(place_id(p) in ctx.unreachable for p in places)
@@ -146,9 +174,130 @@ class DroneRank:
         )
         summary = (
             f"{name[0].upper()}{name[1:]} at ({best.x_m:.1f}, {best.y_m:.1f}) m has the {word} {q.value}: "
-            f"{value_text(measured[ext.index].value, UNITS[q])} ({ahead}){spots.budget}{skipped}."
+            f"{value_text(measured[ext.index].value, UNITS[q])} ({ahead}){spots.budget}{skipped}. {sure}"
         )
         return Ranked(values, [location(best, None)], evidence, summary)
+
+
+#: a second look at two places the readings cannot tell apart settles each reading at least this far (in the
+#: quantity's unit, or as a fraction of the value): a fifth of the first look's tolerance; the fit's standard error
+#: falls as the square root of the dwell, so this is up to 25 times the readings, within the 90 s dwell limit
+AGAIN_TOLERANCE_FLOOR = 0.2
+
+
+#: a lamp's light is brightest just under its shade and falls off within a few decimetres (an 800 lm desk lamp is
+#: a point source under a shade: 1/r² and the shade's cut-off), while the cameras place a small object on the
+#: floor plan only to about 0.15 m (its box's centre under an oblique view, issue 23: a lamp seen 0.15 m off read
+#: 1,760 lux where 6,700 lux lay under its shade); so a brightest-spot reading at a visible lamp also reads four
+#: points this far around it, and the place keeps its brightest
+LAMP_PROBE_M = 0.15
+
+
+def lamp_probes(ctx: LegContext, leg: Leg, places: Sequence[Place], seats: bool) -> list[tuple[int, Place]]:
+    """For a brightest-spot leg over surfaces: four points around each place at a visible lamp, as (index of the
+    place, point). None for seats (read at a seated head, not at a lamp) or for another criterion."""
+    if seats or modality_of(leg) is not Modality.LIGHT or leg.decision is not Decision.MAXIMUM:
+        return []
+    lamps = ctx.look(VISUAL_CUES.get((Modality.LIGHT, True), ()))
+    out = []
+    for j, p in enumerate(places):
+        if any(math.hypot(p.x_m - c.x_m, p.y_m - c.y_m) < MERGE_RADIUS_M for c in lamps):
+            for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+                x, y = p.x_m + dx * LAMP_PROBE_M, p.y_m + dy * LAMP_PROBE_M
+                out.append((j, dataclasses.replace(p, x_m=x, y_m=y)))
+    return out
+
+
+def fold_probes(sensed: Sensed, n: int, owners: Sequence[int]) -> Sensed:
+    """The first ``n`` places' readings, each the brightest of itself and its probes (``owners[k]``: the place
+    the k-th probe after them belongs to)."""
+    measured, evidence = list(sensed.measured[:n]), list(sensed.evidence[:n])
+    for k, j in enumerate(owners):
+        m, ev = sensed.measured[n + k], sensed.evidence[n + k]
+        if math.isfinite(m.value) and (not math.isfinite(measured[j].value) or m.value > measured[j].value):
+            measured[j], evidence[j] = dataclasses.replace(m, label=measured[j].label), ev
+    return Sensed(measured, evidence, sensed.calibration)
+
+
+@dataclass(frozen=True)
+class Sensed:
+    """One sensing flight's readings of ``q`` at the places: the values, the evidence and the calibration the
+    module had against the station's reference (None: not zeroed, the datasheet's accuracy holds)."""
+
+    measured: list[Measured]
+    evidence: list[CandidateEvidence]
+    calibration: Calibration | None
+
+
+def read_tie_again(
+    ctx: LegContext,
+    name: str,
+    q: Quantity,
+    places: Sequence[Place],
+    sensed: Sensed,
+    modality: Modality,
+    up: bool,
+) -> tuple[list[Measured], list[CandidateEvidence], str]:
+    """When the readings cannot tell the best two places apart, read those two again rather than new places, each
+    settled to the standard error the decision needs (a longer dwell where the first look's was not enough); the
+    readings of each place are then combined. Returns the values, the evidence and a sentence on the
+    second look ("" when none was needed or none could be flown)."""
+    measured, evidence = list(sensed.measured), list(sensed.evidence)
+    open_ = [j for j, m in enumerate(measured) if not evidence[j].ruled_out and math.isfinite(m.value)]
+    if len(open_) < 2:
+        return measured, evidence, ""
+    a, b = sorted(open_, key=lambda j: measured[j].value, reverse=up)[:2]
+    if decided(measured[a], measured[b]):
+        return measured, evidence, ""
+    base = DEFAULT_TOLERANCES[q]
+    need = needed_uncertainty(measured[a], measured[b])
+    tolerance = Tolerance(
+        max(need, base.absolute * AGAIN_TOLERANCE_FLOOR), base.relative * AGAIN_TOLERANCE_FLOOR
+    )
+    seats = all(p.label in SEAT_LABELS for p in (places[a], places[b]))
+    second = sense_places(
+        ctx, f"{name}-again", q, [places[a], places[b]], modality, seats, up, False, {q: tolerance}
+    )
+    for j, m, ev in zip((a, b), second.measured, second.evidence, strict=True):
+        if math.isfinite(m.value):
+            measured[j] = combine(measured[j], m)
+            evidence[j] = ev
+    return measured, evidence, "I read the two closest places a second time to tell them apart."
+
+
+def how_sure(best: Measured, runner: Measured | None, calibration: Calibration | None, again: str) -> str:
+    """How sure the answer is, and why, in words a person reads (no statistics symbols)."""
+    zeroed = (
+        f" The sensor was zeroed against the station's reference {REFERENCE_WORDS.get(calibration.quantity, '')}"
+        f" (±{value_text(calibration.accuracy(best.value), UNITS[calibration.quantity])}) before the flight."
+        if calibration is not None
+        else ""
+    )
+    if runner is None or not math.isfinite(runner.value):
+        head = "I am fairly sure: it is the only place with a reading to compare."
+    else:
+        sep = separation(best, runner)
+        if sep is Separation.APART:
+            head = "I am sure: the readings put it clearly ahead, by more than the sensor's accuracy."
+        elif sep is Separation.UNSURE:
+            head = (
+                "I am not sure: the two best places read so close that the sensor's noise could swap them, so "
+                "treat them as about the same."
+            )
+        else:
+            head = (
+                "The readings put it ahead, but by less than the sensor's accuracy, so the two best places are "
+                "about the same."
+            )
+    return " ".join(part for part in (again, head) if part) + zeroed
+
+
+#: what the station's reference is, in words, per quantity
+REFERENCE_WORDS = {
+    Quantity.TEMPERATURE: "thermometer",
+    Quantity.HUMIDITY: "hygrometer",
+    Quantity.LIGHT: "light meter",
+}
 
 
 def stated_accuracy(q: Quantity, value: float) -> float:
@@ -166,15 +315,22 @@ def stated_accuracy(q: Quantity, value: float) -> float:
 
 
 def runner_up_words(
-    ctx: LegContext, q: Quantity, up: bool, best: float, place: Place, runner: Measured
+    ctx: LegContext,
+    q: Quantity,
+    up: bool,
+    best: float,
+    place: Place,
+    runner: Measured,
+    accuracy: float = math.nan,
 ) -> str:
     """How the runner-up compares, in words a person reads: "the armchair is 0.3 °C lower, within the sensor's
-    accuracy (±0.2 °C), so they are about the same", or that it is further behind than the sensor's accuracy."""
+    accuracy (±0.2 °C), so they are about the same", or that it is further behind than the sensor's accuracy.
+    ``accuracy``: the reading's (a calibrated module's); NaN: the datasheet's (:func:`stated_accuracy`)."""
     on = where_words(ctx, place.x_m, place.y_m)
     name = on.split(" ", 1)[1] if on.startswith("on ") else f"the {place.label}"
     name += f" at ({place.x_m:.1f}, {place.y_m:.1f}) m"  # two points along one counter have one name
     gap = abs(best - runner.value)
-    acc = stated_accuracy(q, best)
+    acc = accuracy if math.isfinite(accuracy) else stated_accuracy(q, best)
     unit = UNITS[q]
     lower = "lower" if up else "higher"
     if gap <= acc:
@@ -316,6 +472,21 @@ def area_candidates(ctx: LegContext, labels: Sequence[str], legs: Sequence[Leg])
     return out[: max(MAX_SENSE_POINTS, len(first) + len(extra))]
 
 
+#: an area's spot is read this far above its surface for every criterion (m): where a potted plant's leaves or a
+#: thing set there would be, and one point for all criteria, so that "humid and bright" compares one place at one
+#: height (light was read at 0.15 m and humidity at 0.3 m: a lamp's cone under its shade is brightest higher up,
+#: and a T3 table with a lamp read 2,000 lux at 0.15 m where 6,700 lux lay at 0.3 m, issue 23)
+SPOT_ABOVE_SURFACE_M = 0.3
+
+
+def spot_point(ctx: LegContext, place: Place, modality: Modality, seats: bool) -> Target:
+    """Where a sensing question reads ``place``: a seated head over a seat (:func:`sense_point`), else
+    :data:`SPOT_ABOVE_SURFACE_M` above the surface."""
+    if seats:
+        return sense_point(ctx, place, modality, seats)
+    return Target(place_id(place), place.x_m, place.y_m, place.z_m + SPOT_ABOVE_SURFACE_M)
+
+
 def within_one_battery(
     ctx: LegContext, places: Sequence[Place], legs: Sequence[Leg], seats: bool
 ) -> list[Place]:
@@ -324,7 +495,7 @@ def within_one_battery(
     one in an hour. The candidates come best first, so the trimmed ones are the least likely."""
     kept = list(places)
     for leg in legs:
-        targets = [sense_point(ctx, p, modality_of(leg), seats) for p in kept]
+        targets = [spot_point(ctx, p, modality_of(leg), seats) for p in kept]
         kept = kept[: one_sortie_prefix(ctx, targets, quantity_of(leg))]
     return kept
 
@@ -338,26 +509,29 @@ def sense_places(
     seats: bool,
     up: bool,
     race: bool,
-) -> tuple[list[Measured], list[CandidateEvidence]]:
+    tolerances: Mapping[Quantity, Tolerance] | None = None,
+) -> Sensed:
     """Fly one sensing leg over ``places``; a place without a reading ranks last. ``race``: the leg's answer is
-    the extreme place alone, so a place that plainly cannot be it is left before its reading settles."""
-    targets = [sense_point(ctx, p, modality, seats) for p in places]
+    the extreme place alone, so a place that plainly cannot be it is left before its reading settles;
+    ``tolerances``: when a reading counts as settled (a longer dwell for a second look)."""
+    targets = [spot_point(ctx, p, modality, seats) for p in places]
     objective = (Objective.MAXIMUM if up else Objective.MINIMUM) if race else None
-    res = ctx.fly([MissionLeg(name, LegKind.SENSE, tuple(targets), (q,), objective=objective)])
+    res = ctx.fly(
+        [MissionLeg(name, LegKind.SENSE, tuple(targets), (q,), objective=objective)], tolerances=tolerances
+    )
+    cal = next((c for c in res.calibrations if c.quantity is q), None)
     by_id = {pt.target.id: pt for pt in res.points}
     measured, evidence = [], []
     for p in places:
         pt = by_id.get(place_id(p))
         rd = next((r for r in (pt.readings if pt else ()) if r.quantity is q), None)
         evidence.append(evidence_at(p, pt, q))
-        measured.append(
-            Measured(
-                p.label,
-                rd.value if rd else (-math.inf if up else math.inf),
-                rd.uncertainty if rd else math.inf,
-            )
-        )
-    return measured, evidence
+        value = rd.value if rd else (-math.inf if up else math.inf)
+        # two places are compared at the module's datasheet accuracy even once it is zeroed: the zeroing removes
+        # the offset the two readings share, not what differs between them (self-heating over the sortie)
+        acc = stated_accuracy(q, value) if rd else math.nan
+        measured.append(Measured(p.label, value, rd.uncertainty if rd else math.inf, acc))
+    return Sensed(measured, evidence, cal)
 
 
 def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list[LegOutcome]:
@@ -443,6 +617,20 @@ def sense(ctx: LegContext, legs: Sequence[tuple[int, Leg]], how: Ranker) -> list
                 " No one place is best on every criterion within the sensor's accuracy; the best balance: "
                 f"{balance.label} at ({balance.x_m:.1f}, {balance.y_m:.1f}) m."
             )
+            # where a criterion cannot tell its best from others (within the sensor's accuracy), the one of them
+            # better on the other criteria is its answer: the person asked for both
+            for k, (o, q) in enumerate(zip(outcomes, quantities, strict=True)):
+                tied = near_best_on_all([finite[k]], [directions[k]], [q])
+                if len(tied) < 2:
+                    continue
+                pick = places[best_on_others(finite, directions, k, tied)]
+                if o.locations and (o.locations[0].x_m, o.locations[0].y_m) == (pick.x_m, pick.y_m):
+                    continue
+                o.locations = [location(pick, None)]
+                o.summary += (
+                    f" By {q.value} alone {count_of(len(tied), 'place')} are about the same; of them {pick.label} at "
+                    f"({pick.x_m:.1f}, {pick.y_m:.1f}) m is best on the other criteria, so it is the answer."
+                )
     return outcomes
 
 
