@@ -218,6 +218,17 @@ class Perception:
         target: str,
         labels: LabelLayer | None = None,
     ) -> bool:
+        """Whether the VLM, asked about the box's crop (:meth:`box_answer`), says a ``target`` is there."""
+        answer = self.box_answer(image, box_px, target, labels)
+        return answer is not None and answer.present
+
+    def box_answer(
+        self,
+        image: np.ndarray,
+        box_px: tuple[float, float, float, float],
+        target: str,
+        labels: LabelLayer | None = None,
+    ) -> VlmAnswer | None:
         """A second, independent opinion on a detector's box (x0, y0, x1, y1 px of ``image``): the VLM asked "Is
         there a ``target`` in the image?" about the box's crop with some context around it.
 
@@ -226,15 +237,16 @@ class Perception:
         #84); their usual mitigation is a VQA model asked about the box. A true target fills the crop and is
         answered almost always, a look-alike or a box on something else seldom. Each box is asked about once: a VLM
         at temperature 0 (the Ollama backend's setting) answers the same crop the same way, so asking again would be
-        no new evidence, although the simulated one draws afresh."""
+        no new evidence, although the simulated one draws afresh.
+
+        None for a box with no pixels in the image; an :class:`~flexifly.assistant.degraded.Unanswered` when the
+        model failed (then it did not disagree: it did not answer)."""
         crop = box_crop(box_px, image.shape[1], image.shape[0])
         if crop is None:
-            return False
+            return None
         x0, y0, x1, y1 = crop
         layer = labels.crop(crop) if labels is not None else None
-        return self.ask(
-            np.ascontiguousarray(image[y0:y1, x0:x1]), question_for(target), target, layer
-        ).present
+        return self.ask(np.ascontiguousarray(image[y0:y1, x0:x1]), question_for(target), target, layer)
 
     def snapshot(self) -> Snapshot:
         """Read every camera and stitch the frames into a floor map (from the cache when one was given).

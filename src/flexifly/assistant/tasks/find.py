@@ -6,6 +6,7 @@ tell)."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 import statistics
 from collections.abc import Sequence
@@ -13,23 +14,45 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from flexifly.assistant.degraded import Unanswered
 from flexifly.assistant.perception import Survey, merge_places
 from flexifly.assistant.planning.plan import Leg, Modality, TargetKind, TaskPlan
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.assistant.tasks.context import Job, LegContext, evidence_at, leg_outcome, location
-from flexifly.assistant.tasks.places import on_item, place_id, surface_views, where_words
+from flexifly.assistant.tasks.places import (
+    near_no_fly,
+    on_item,
+    place_id,
+    reachable,
+    surface_views,
+    where_words,
+)
 from flexifly.assistant.tasks.systems import BySystem
 from flexifly.assistant.tasks.words import count_of, is_plural, plural_of
 from flexifly.drone.modules import CAMERA
+from flexifly.drone.params import DEFAULT_PARAMS
 from flexifly.mission.layouts import SEARCH_HEIGHT_M
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, PointResult, Target
 from flexifly.world.catalog import OBJECT_CLASSES
-from flexifly.world.geometry import pixel_to_plane
+from flexifly.world.geometry import pixel_to_plane, project
 from flexifly.world.model import CameraMount
 
 CLOSEUP_HEIGHT_M = 0.9  # camera module height above a candidate's surface
-CONFIRM_SCORE = 0.35  # a close-up confirms at Grounding DINO's usual box threshold
+#: a close-up's detector boxes scoring at least this go to the VLM's box check. Lower than Grounding DINO's usual
+#: 0.35 box threshold: a detector's score tells how well a thing was seen, not what it is (a look-alike scores like
+#: the target, GroundingDINO #84), so the check on the box's crop carries the precision and the threshold only
+#: trades boxes asked about against targets missed. Calibrated on the development runs (bench tasks --seed 101, the
+#: two find scenarios, 20 trials a space): at 0.35 the phone or keys, seen whole in a close-up, got a box scoring
+#: 0.28-0.34 and went unconfirmed in 3 of 120 trials, with no look-alike boxes below 0.35 confirmed
+CONFIRM_SCORE = 0.2
+#: a close-up of a surface spot inside a no-fly footprint (a bed under a "no flying over the bed" zone) is taken from
+#: the nearest point clear of the zone at most EDGE_MAX_SHIFT_M away, high enough that the spot is in the frame at
+#: least EDGE_FRAME_MARGIN of the frame from its border, but never higher than CEILING_CLEARANCE_M under the
+#: ceiling (a small quadrotor's ceiling effect draws it up within a few rotor diameters; 0.4 m keeps it clear)
+EDGE_MAX_SHIFT_M = 1.2
+EDGE_FRAME_MARGIN = 0.08
+CEILING_CLEARANCE_M = 0.4
 #: search prior (see ``search_prior``): a yes from the VLM for a crop multiplies the odds that the target is in it
 #: by its likelihood ratio, recall / false-yes rate; POPE (Li et al. 2023) measures LLaVA-class models asking "Is
 #: there a <object> in the image?" on COCO at about 0.8 recall and 0.1 false yes, so 8. A no is not used: small
@@ -82,7 +105,8 @@ class DroneFind:
         evidence: list[CandidateEvidence] = []
         found: list[Location] = []
         surface_z = {place_id(p): p.z_m for p in places}
-        rejected = [0]  # detector boxes the VLM did not confirm
+        rejected = [0]  # detector boxes the VLM, asked about them, said no to
+        unasked = [0]  # detector boxes whose VLM check failed (a model error: no answer, not a no)
 
         def check(pt: PointResult) -> None:
             if pt.image is None:
@@ -93,16 +117,16 @@ class DroneFind:
             dets = dets[dets.scores >= CONFIRM_SCORE]
             # a box is a find only when the VLM, asked about the box's crop, agrees: the detector's score says
             # nothing about what the box is on (a look-alike or a hallucination scores like the target)
-            agreed = next(
-                (
-                    int(k)
-                    for k in np.argsort(-dets.scores)
-                    if ctx.perception.check_box(pt.image.image, _box(dets.boxes[k]), what, layer)
-                ),
-                None,
-            )
-            if agreed is None:
-                rejected[0] += len(dets)
+            agreed = None
+            for k in np.argsort(-dets.scores):
+                answer = ctx.perception.box_answer(pt.image.image, _box(dets.boxes[k]), what, layer)
+                if answer is not None and answer.present:
+                    agreed = int(k)
+                    break
+                if isinstance(answer, Unanswered):
+                    unasked[0] += 1
+                else:
+                    rejected[0] += 1
             ev = CandidateEvidence(
                 label=pt.target.id.split("@")[0],
                 x_m=pt.target.x_m,
@@ -128,6 +152,7 @@ class DroneFind:
         tiles = surface_views(ctx, kinds)
         if ids:
             tiles = [t for t in tiles if t[0].id.split(":")[1] in ids]
+        tiles, hidden = edge_views(ctx, tiles)
         if kinds:  # "is there a cup on desk 2?": a cup the cameras see on the table is not the answer
             on = [f for f in furniture if (f.id in ids if ids else f.kind in kinds)]
             places = [p for p in places if any(on_item(f, p) for f in on)]
@@ -164,20 +189,102 @@ class DroneFind:
                 f"vision-language model, asked about the detector's box, confirmed {it}."
             )
         else:
-            doubt = (
-                f" The detector marked {count_of(rejected[0], 'box', 'boxes')} that a second look did not confirm "
-                f"(something that looks like a {what}, or nothing)."
-                if rejected[0]
-                else ""
-            )
             summary = (
                 f"The drone checked {count_of(looked, 'camera candidate')} and {count_of(searched, 'surface view')} "
-                f"and did not find your {plural_of(what) if every else what}.{doubt}"
+                f"and did not find your {plural_of(what) if every else what}."
+                f"{doubt_words(what, rejected[0], unasked[0])}{hidden_words(ctx, hidden)}"
             )
             locs = []
         return leg_outcome(
             index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence
         )
+
+
+def doubt_words(what: str, rejected: int, unasked: int) -> str:
+    """What the detector's unconfirmed boxes of a failed search were: ``rejected`` boxes the VLM, asked about
+    each, said no to (a look-alike, or nothing), ``unasked`` boxes whose check failed (the model did not answer: a
+    find there is neither confirmed nor ruled out)."""
+    out = ""
+    if rejected:
+        out += (
+            f" The detector marked {count_of(rejected, 'box', 'boxes')} that the vision-language model, asked "
+            f"about {'it' if rejected == 1 else 'each'}, did not confirm (something that looks like a {what}, or "
+            "nothing)."
+        )
+    if unasked:
+        out += (
+            f" The detector marked {count_of(unasked, 'box', 'boxes')} that could not be checked: the "
+            f"vision-language model failed to answer, so {'it' if unasked == 1 else 'they'} may be your {what}."
+        )
+    return out
+
+
+def edge_views(
+    ctx: LegContext, tiles: Sequence[tuple[Target, float]]
+) -> tuple[list[tuple[Target, float]], list[Target]]:
+    """``tiles`` (surface close-up views, each with its area m²) that the drone can fly, and those it cannot.
+
+    A tile over a no-fly footprint (a bed under a zone that keeps the drone off it) is imaged from beside the zone:
+    of the first points clear of it (``near_no_fly``) in 16 directions, at most EDGE_MAX_SHIFT_M away and in a room,
+    the one from which the nadir camera frames the tile's centre (EDGE_FRAME_MARGIN inside the frame) lowest, at
+    most CEILING_CLEARANCE_M under the ceiling; a tile whose centre no such view holds is returned as hidden."""
+    plan = ctx.space.plan
+    top_m = plan.ceiling_m - CEILING_CLEARANCE_M
+    kept: list[tuple[Target, float]] = []
+    hidden: list[Target] = []
+    for t, area in tiles:
+        if reachable(ctx, t) is not None:
+            kept.append((t, area))
+            continue
+        best: tuple[float, float, float] | None = None  # (z, x, y) of the lowest view
+        for a in np.linspace(0.0, 2 * math.pi, 16, endpoint=False):
+            for r in np.arange(0.05, EDGE_MAX_SHIFT_M + 1e-9, 0.05):
+                x, y = t.x_m + r * math.cos(a), t.y_m + r * math.sin(a)
+                if near_no_fly(ctx, x, y):
+                    continue
+                z = _lowest_view_m(t, float(x), float(y), top_m) if plan.room_of(x, y) else None
+                if z is not None and (best is None or z < best[0]):
+                    best = (z, float(x), float(y))
+                break  # the first clear point this way: farther out is only higher
+        if best is None:
+            hidden.append(t)
+        else:
+            z, x, y = best
+            kept.append((dataclasses.replace(t, x_m=x, y_m=y, z_m=round(z, 2)), area))
+    return kept, hidden
+
+
+def _lowest_view_m(tile: Target, x_m: float, y_m: float, top_m: float) -> float | None:
+    """The lowest height (m, from the tile's own up to ``top_m``) from which the nadir close-up camera at
+    (``x_m``, ``y_m``) frames the surface point under ``tile`` EDGE_FRAME_MARGIN inside the frame; None if none."""
+    cam = DEFAULT_PARAMS.camera
+    spot = np.array([[tile.x_m, tile.y_m, tile.z_m - SEARCH_HEIGHT_M]])
+    mu, mv = EDGE_FRAME_MARGIN * cam.width_px, EDGE_FRAME_MARGIN * cam.height_px
+    for z in np.arange(tile.z_m, top_m + 1e-9, 0.05):
+        mount = CameraMount(
+            id="edge",
+            at=(x_m, y_m, float(z)),
+            pitch_deg=-90.0,
+            hfov_deg=cam.hfov_deg,
+            resolution=(cam.width_px, cam.height_px),
+        )
+        uv, front = project(mount, spot)
+        u, v = float(uv[0, 0]), float(uv[0, 1])
+        if front[0] and mu <= u <= cam.width_px - mu and mv <= v <= cam.height_px - mv:
+            return float(z)
+    return None
+
+
+def hidden_words(ctx: LegContext, hidden: Sequence[Target]) -> str:
+    """The surfaces some of whose spots no close-up could see (no-fly zones), for a failed search's answer."""
+    ids = list(dict.fromkeys(t.id.split(":")[1] for t in hidden if t.id.count(":") >= 2))
+    if not ids:
+        return ""
+    kinds = {f.id: f.kind.replace("_", " ") for f in ctx.space.plan.furniture}
+    names = [f"the {kinds.get(i, i)} ({i})" for i in ids]
+    return (
+        f" Part of {', '.join(names)} lies in a no-fly zone where no close-up could see it: it may be there."
+    )
 
 
 def search_prior(
