@@ -276,3 +276,17 @@ def test_a_vlm_that_times_out_is_named_as_a_timeout(serve: Callable) -> None:
     assert result.status == "answered" and "°C" in result.answer, result.answer
     assert [u.why for u in result.degraded[:3]] == ["timeout"] * 3, result.degraded[:3]
     assert "failed 3 times (timeout)" in result.answer
+
+
+def test_a_find_whose_box_checks_fail_says_so_instead_of_not_confirmed(serve: Callable) -> None:
+    """Every VLM call fails (500): the close-ups' detector boxes could not be checked. The answer says that (they
+    may be the phone), not that a second look did not confirm them (issue 23's wording bug)."""
+    server = serve(lambda n: (500, ERROR, 0.0))
+    session = open_session(config=DeploymentConfig(vlm=f"{server.address}?timeout=5&attempts=1&backoff=0"))
+    result = session.ask("where is my phone?")
+    assert result.status == "answered", result.answer
+    assert not result.locations
+    assert "that could not be checked: the vision-language model failed to answer" in result.answer, (
+        result.answer
+    )
+    assert "did not confirm (something that looks like" not in result.answer, result.answer
