@@ -97,3 +97,23 @@ def test_unconfirmed_boxes_say_whether_the_model_refused_or_failed() -> None:
     both = doubt_words("keys", 1, 3)
     assert "1 box that" in both and "3 boxes that could not be checked" in both
     assert doubt_words("phone", 0, 0) == ""
+
+
+def test_keys_in_the_middle_of_a_no_fly_bed_are_found_in_a_zoomed_ceiling_view(tmp_path: Path) -> None:
+    """Keys in the bed's middle, where no close-up from beside the zone reaches: the ceiling cameras' mosaic,
+    zoomed over that spot, shows them; the detector's box there is confirmed by the VLM, and the answer says
+    "probably" and why, without flying (the drone is not needed for it)."""
+    text = HOME.read_text()
+    path = tmp_path / "home_keys_mid_bed.yaml"
+    path.write_text(
+        text.replace(
+            "\nobjects:\n", "\nobjects:\n  - {id: keys_lost, cls: keys, at: [1.45, 5.75], on: bed1}\n"
+        )
+    )
+    result = open_session(str(path), seed=7, stage=False).ask("where are my keys?")
+    assert result.status == "answered", result.answer
+    assert result.locations, result.answer
+    loc = result.locations[0]
+    assert abs(loc.x_m - 1.45) < 0.3 and abs(loc.y_m - 5.75) < 0.3, (loc, result.answer)
+    assert "probably on the bed" in result.answer and "zoomed view" in result.answer, result.answer
+    assert result.drone_time_s == 0.0

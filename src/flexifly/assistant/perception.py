@@ -248,6 +248,46 @@ class Perception:
         layer = labels.crop(crop) if labels is not None else None
         return self.ask(np.ascontiguousarray(image[y0:y1, x0:x1]), question_for(target), target, layer)
 
+    def zoom(
+        self,
+        snap: Snapshot,
+        area_m: tuple[float, float, float, float],
+        target: str,
+        min_score: float,
+    ) -> list[Place]:
+        """Places of ``target`` in one zoomed crop of the ceiling mosaic over floor area ``area_m`` (x0, y0, x1,
+        y1 m, world frame): the detector on the crop, each of its boxes scoring at least ``min_score`` asked about
+        again (:meth:`box_answer`), the confirmed ones on the floor; best first.
+
+        For a spot no close-up can reach (a surface under a no-fly zone): a crop of a metre or so of the 1 cm/px
+        mosaic, resized to the models' input, shows a phone or keys at several times the pixels that the space's
+        whole-room crops do, as ARCK's zoomed crops do."""
+        fmap = snap.floor_map
+        w, h = fmap.size_px
+        u0, v1 = fmap.floor_to_px(area_m[0], area_m[1])
+        u1, v0 = fmap.floor_to_px(area_m[2], area_m[3])
+        x0, y0 = max(math.floor(min(u0, u1)), 0), max(math.floor(min(v0, v1)), 0)
+        x1, y1 = min(math.ceil(max(u0, u1)), w), min(math.ceil(max(v0, v1)), h)
+        if x1 - x0 < 2 or y1 - y0 < 2:
+            return []
+        img = np.ascontiguousarray(snap.rgb()[y0:y1, x0:x1])
+        layer = snap.labels.crop((x0, y0, x1, y1)) if snap.labels is not None else None
+        dets = self.detect(img, [target], layer)
+        places = []
+        for k in np.argsort(-dets.scores):
+            score = float(dets.scores[k])
+            if score < min_score:
+                continue
+            bx0, by0, bx1, by1 = (float(v) for v in dets.boxes[k])
+            answer = self.box_answer(img, (bx0, by0, bx1, by1), target, layer)
+            if answer is None or not answer.present:
+                continue
+            box = (bx0 + x0, by0 + y0, bx1 + x0, by1 + y0)
+            xyz = self._to_world(fmap, box)
+            if xyz is not None:
+                places.append(Place(target, *xyz, score, box))
+        return merge_places(places)
+
     def snapshot(self) -> Snapshot:
         """Read every camera and stitch the frames into a floor map (from the cache when one was given).
 

@@ -51,6 +51,9 @@ CONFIRM_SCORE = 0.2
 #: least EDGE_FRAME_MARGIN of the frame from its border, but never higher than CEILING_CLEARANCE_M under the
 #: ceiling (a small quadrotor's ceiling effect draws it up within a few rotor diameters; 0.4 m keeps it clear)
 EDGE_MAX_SHIFT_M = 1.2
+#: a spot no close-up can see is looked at in a ceiling-mosaic crop this many times its tile's side (the tiles
+#: overlap a little; a thing on a tile's border is then whole in one crop)
+HIDDEN_CROP_SCALE = 1.4
 EDGE_FRAME_MARGIN = 0.08
 CEILING_CLEARANCE_M = 0.4
 #: search prior (see ``search_prior``): a yes from the VLM for a crop multiplies the odds that the target is in it
@@ -152,6 +155,7 @@ class DroneFind:
         tiles = surface_views(ctx, kinds)
         if ids:
             tiles = [t for t in tiles if t[0].id.split(":")[1] in ids]
+        surface_area = {t.id: a for t, a in tiles}
         tiles, hidden = edge_views(ctx, tiles)
         if kinds:  # "is there a cup on desk 2?": a cup the cameras see on the table is not the answer
             on = [f for f in furniture if (f.id in ids if ids else f.kind in kinds)]
@@ -166,7 +170,22 @@ class DroneFind:
             not is_plural(what)
             and re.search(rf"\b{re.escape(plural_of(what))}\b", leg.text.lower()) is not None
         )
-        if targets:
+        # spots no close-up can see first (no flight): the ceiling cameras' zoomed crop over each, the detector's
+        # box confirmed by the VLM as in a close-up; a probable find (fewer pixels than a close-up has) that ends
+        # the search as a close-up's would
+        zoomed = False
+        snap = ctx.snapshot
+        for t in hidden:
+            if snap is None:  # no survey picture to zoom into (never after ``find``'s survey)
+                break
+            half = HIDDEN_CROP_SCALE * math.sqrt(surface_area.get(t.id, 1.0)) / 2
+            area = (t.x_m - half, t.y_m - half, t.x_m + half, t.y_m + half)
+            for p in ctx.perception.zoom(snap, area, what, CONFIRM_SCORE):
+                found.append(Location(x_m=p.x_m, y_m=p.y_m, z_m=p.z_m, label=what, score=p.score))
+                zoomed = True
+            if found and not every:
+                break
+        if targets and not (zoomed and not every):
             ctx.fly(
                 [MissionLeg(f"leg{index}", LegKind.IMAGE, tuple(targets))],
                 on_point=check,
@@ -188,6 +207,12 @@ class DroneFind:
                 f"Your {name} {verb} {'; '.join(spots)}; the drone's detector found {it} in a close-up and the "
                 f"vision-language model, asked about the detector's box, confirmed {it}."
             )
+            if zoomed:
+                summary = (
+                    f"Your {name} {verb} probably {'; '.join(spots)}: no close-up could look there (a no-fly "
+                    f"zone), but in the ceiling cameras' zoomed view the detector marked {it} and the "
+                    f"vision-language model, asked about the box, confirmed {it}."
+                )
         else:
             summary = (
                 f"The drone checked {count_of(looked, 'camera candidate')} and {count_of(searched, 'surface view')} "
