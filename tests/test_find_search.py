@@ -8,8 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from flexifly.assistant.perception import Perception
 from flexifly.assistant.tasks.find import (
     CEILING_CLEARANCE_M,
+    CONFIRM_SCORE,
     EDGE_FRAME_MARGIN,
     doubt_words,
     edge_views,
@@ -18,8 +20,10 @@ from flexifly.assistant.tasks.places import near_no_fly, reachable, surface_view
 from flexifly.drone.params import DEFAULT_PARAMS
 from flexifly.mission.layouts import SEARCH_HEIGHT_M
 from flexifly.sim.session import open_session
+from flexifly.sim.space import SimSpace
 from flexifly.world.geometry import project
 from flexifly.world.model import CameraMount
+from flexifly.world.world import World
 
 HOME = Path(__file__).resolve().parents[1] / "src" / "flexifly" / "world" / "scenarios" / "home.yaml"
 
@@ -99,10 +103,10 @@ def test_unconfirmed_boxes_say_whether_the_model_refused_or_failed() -> None:
     assert doubt_words("phone", 0, 0) == ""
 
 
-def test_keys_in_the_middle_of_a_no_fly_bed_are_found_in_a_zoomed_ceiling_view(tmp_path: Path) -> None:
-    """Keys in the bed's middle, where no close-up from beside the zone reaches: the ceiling cameras' mosaic,
-    zoomed over that spot, shows them; the detector's box there is confirmed by the VLM, and the answer says
-    "probably" and why, without flying (the drone is not needed for it)."""
+def test_a_zoomed_ceiling_crop_finds_keys_that_no_close_up_can_reach(tmp_path: Path) -> None:
+    """Keys in the bed's middle, where no close-up from beside the zone reaches: a crop of the ceiling mosaic over
+    that spot, zoomed to the models' input, shows them; the detector's box there is confirmed by the VLM most of
+    the time, and a crop over a bare part of the bed seldom confirms anything (each call draws afresh)."""
     text = HOME.read_text()
     path = tmp_path / "home_keys_mid_bed.yaml"
     path.write_text(
@@ -110,10 +114,13 @@ def test_keys_in_the_middle_of_a_no_fly_bed_are_found_in_a_zoomed_ceiling_view(t
             "\nobjects:\n", "\nobjects:\n  - {id: keys_lost, cls: keys, at: [1.45, 5.75], on: bed1}\n"
         )
     )
-    result = open_session(str(path), seed=7, stage=False).ask("where are my keys?")
-    assert result.status == "answered", result.answer
-    assert result.locations, result.answer
-    loc = result.locations[0]
-    assert abs(loc.x_m - 1.45) < 0.3 and abs(loc.y_m - 5.75) < 0.3, (loc, result.answer)
-    assert "probably on the bed" in result.answer and "zoomed view" in result.answer, result.answer
-    assert result.drone_time_s == 0.0
+    space = SimSpace.build(World.load(str(path)), 7)
+    perception = Perception(space.plan, space.cameras, sim=space.sim, seed=7)
+    snap = perception.snapshot()
+    n = 40
+    over_keys = [perception.zoom(snap, (1.0, 5.3, 1.9, 6.2), "keys", CONFIRM_SCORE) for _ in range(n)]
+    hits = sum(any(abs(p.x_m - 1.45) < 0.15 and abs(p.y_m - 5.75) < 0.15 for p in ps) for ps in over_keys)
+    bare = sum(bool(perception.zoom(snap, (0.6, 4.95, 1.2, 5.4), "keys", CONFIRM_SCORE)) for _ in range(n))
+    assert hits >= 0.6 * n, (hits, bare)
+    assert bare <= 0.1 * n, bare
+    assert all(abs(p.z_m - 0.5) < 0.05 for ps in over_keys for p in ps), "a find lies on the bed's top"
