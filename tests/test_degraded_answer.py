@@ -290,3 +290,26 @@ def test_a_find_whose_box_checks_fail_says_so_instead_of_not_confirmed(serve: Ca
         result.answer
     )
     assert "did not confirm (something that looks like" not in result.answer, result.answer
+
+
+def test_boxes_the_vlm_refused_get_a_second_closer_look(serve: Callable) -> None:
+    """A VLM that answers every question "no" (a working model that never agrees): the search finds nothing, so each
+    detector box it refused is looked at again in a second, lower close-up centred on it (issue 23), at most
+    SECOND_LOOKS of them, and the answer says so; nothing is confirmed."""
+    from flexifly.assistant.tasks.find import SECOND_LOOKS
+
+    server = serve(lambda n: (200, ollama_reply(False), 0.0))
+    session = open_session(config=DeploymentConfig(vlm=f"{server.address}?timeout=5&attempts=1&backoff=0"))
+    result = session.ask("where is my phone?")
+    assert result.status == "answered", result.answer
+    assert not result.locations and not result.degraded
+    evidence = [c for leg in result.legs for c in leg.candidates]
+    again = [c for c in evidence if c.source == "second look"]
+    assert 1 <= len(again) <= SECOND_LOOKS, result.answer
+    assert all(not c.verdict for c in evidence)
+    assert f"looked again at {len(again)} refused box" in result.answer, result.answer
+    assert "did not confirm (something that looks like a phone" in result.answer
+    plan = session.space.plan
+    tops = [f.top_m for f in plan.furniture]
+    # each second look's spot lies on a surface of the floor plan (the refused box's), checked like any close-up
+    assert all(any(abs(c.z_m - t) < 1e-6 for t in tops) for c in again), [c.z_m for c in again]

@@ -15,7 +15,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from flexifly.assistant.degraded import Unanswered
-from flexifly.assistant.perception import Survey, merge_places
+from flexifly.assistant.perception import MERGE_RADIUS_M, Survey, merge_places
 from flexifly.assistant.planning.plan import Leg, Modality, TargetKind, TaskPlan
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.assistant.tasks.context import Job, LegContext, evidence_at, leg_outcome, location
@@ -54,6 +54,10 @@ EDGE_MAX_SHIFT_M = 1.2
 #: a spot no close-up can see is looked at in a ceiling-mosaic crop this many times its tile's side (the tiles
 #: overlap a little; a thing on a tile's border is then whole in one crop)
 HIDDEN_CROP_SCALE = 1.4
+#: a detector box the VLM refused is looked at again after a search that found nothing, from this height above its
+#: surface (the search's is SEARCH_HEIGHT_M: a lower look, about 1.6 times the pixels on a side), at most this many
+SECOND_LOOK_HEIGHT_M = 0.7
+SECOND_LOOKS = 4
 EDGE_FRAME_MARGIN = 0.08
 CEILING_CLEARANCE_M = 0.4
 #: search prior (see ``search_prior``): a yes from the VLM for a crop multiplies the odds that the target is in it
@@ -108,7 +112,15 @@ class DroneFind:
         evidence: list[CandidateEvidence] = []
         found: list[Location] = []
         surface_z = {place_id(p): p.z_m for p in places}
+        camera_ids = set(surface_z)
+
+        def source_of(target_id: str) -> str:
+            if target_id in camera_ids:
+                return "camera"
+            return "second look" if target_id.startswith("again:") else "search"
+
         rejected = [0]  # detector boxes the VLM, asked about them, said no to
+        refused: list[Target] = []  # a second look's viewpoint over each refused box (surface z in surface_z)
         unasked = [0]  # detector boxes whose VLM check failed (a model error: no answer, not a no)
 
         def check(pt: PointResult) -> None:
@@ -130,12 +142,16 @@ class DroneFind:
                     unasked[0] += 1
                 else:
                     rejected[0] += 1
+                    bx, by = closeup_floor_xy(pt.image.view, _box(dets.boxes[k]), z)
+                    again = f"again:{len(refused)}"
+                    surface_z[again] = z
+                    refused.append(Target(again, bx, by, z + SECOND_LOOK_HEIGHT_M, float(dets.scores[k])))
             ev = CandidateEvidence(
                 label=pt.target.id.split("@")[0],
                 x_m=pt.target.x_m,
                 y_m=pt.target.y_m,
                 z_m=z,
-                source="camera" if pt.target.id in surface_z else "search",
+                source=source_of(pt.target.id),
                 verdict=agreed is not None,
                 image_ids=[ctx.image_sink(f"closeup {what}", pt.image.image)],
             )
@@ -156,6 +172,7 @@ class DroneFind:
         if ids:
             tiles = [t for t in tiles if t[0].id.split(":")[1] in ids]
         surface_area = {t.id: a for t, a in tiles}
+        surface_z.update({t.id: t.z_m - SEARCH_HEIGHT_M for t, _ in tiles})  # edge views fly higher
         tiles, hidden = edge_views(ctx, tiles)
         if kinds:  # "is there a cup on desk 2?": a cup the cameras see on the table is not the answer
             on = [f for f in furniture if (f.id in ids if ids else f.kind in kinds)]
@@ -191,8 +208,21 @@ class DroneFind:
                 on_point=check,
                 until=None if every else (lambda: bool(found)),
             )
+        if not found and refused:
+            # a box the VLM refused is ambiguous (a look-alike, or the target the VLM missed): a second close-up,
+            # lower and centred on the box, is a new look at more pixels; the likeliest (highest scored) first
+            looks: list[Target] = []
+            for t in sorted(refused, key=lambda t: -t.find_probability):
+                if all(math.hypot(t.x_m - u.x_m, t.y_m - u.y_m) >= MERGE_RADIUS_M for u in looks):
+                    looks.append(t)
+            ctx.fly(
+                [MissionLeg(f"leg{index}again", LegKind.IMAGE, tuple(_as_search(looks[:SECOND_LOOKS])))],
+                on_point=check,
+                until=None if every else (lambda: bool(found)),
+            )
         looked = sum(ev.source == "camera" for ev in evidence)
-        searched = len(evidence) - looked
+        again = sum(ev.source == "second look" for ev in evidence)
+        searched = len(evidence) - looked - again
         if found:
             ranked = merge_places(found)  # one thing seen in two close-ups is one
             locs = ranked if every else ranked[:1]
@@ -214,15 +244,24 @@ class DroneFind:
                     f"vision-language model, asked about the box, confirmed {it}."
                 )
         else:
+            closer = count_of(again, "refused box", "refused boxes")
             summary = (
-                f"The drone checked {count_of(looked, 'camera candidate')} and {count_of(searched, 'surface view')} "
-                f"and did not find your {plural_of(what) if every else what}."
+                f"The drone checked {count_of(looked, 'camera candidate')} and {count_of(searched, 'surface view')}"
+                f"{f', looked again at {closer} from closer,' if again else ''}"
+                f" and did not find your {plural_of(what) if every else what}."
                 f"{doubt_words(what, rejected[0], unasked[0])}{hidden_words(ctx, hidden)}"
             )
             locs = []
         return leg_outcome(
             index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence
         )
+
+
+def _as_search(spots: Sequence[Target]) -> list[Target]:
+    """``spots`` (their ``find_probability`` holding the detector's score) as a search: probabilities in
+    proportion to the scores, so the mission looks at the likeliest first and ends when one confirms."""
+    total = sum(t.find_probability for t in spots) or 1.0
+    return [dataclasses.replace(t, find_probability=min(1.0, t.find_probability / total)) for t in spots]
 
 
 def doubt_words(what: str, rejected: int, unasked: int) -> str:
