@@ -4,11 +4,18 @@ boxes were refused by the VLM or could not be checked at all."""
 
 from __future__ import annotations
 
+import base64
+import json
+import struct
+import threading
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from flexifly.assistant.perception import Perception
+from flexifly.assistant.session import DeploymentConfig
 from flexifly.assistant.tasks.find import (
     CEILING_CLEARANCE_M,
     CONFIRM_SCORE,
@@ -124,3 +131,58 @@ def test_a_zoomed_ceiling_crop_finds_keys_that_no_close_up_can_reach(tmp_path: P
     assert hits >= 0.6 * n, (hits, bare)
     assert bare <= 0.1 * n, bare
     assert all(abs(p.z_m - 0.5) < 0.05 for ps in over_keys for p in ps), "a find lies on the bed's top"
+
+
+class _FirstBoxYes:
+    """A VLM at the wire (Ollama's /api/chat) that says yes to the first small oblong crop it is shown (a detector
+    box's crop, under 300 px a side; the ceiling crops are square windows) and no to everything else: a look-alike
+    taken for the target once, then never again."""
+
+    def __init__(self) -> None:
+        self.small = 0
+        outer = self
+
+        class Handler(BaseHTTPRequestHandler):
+            def log_message(self, *args: object) -> None:
+                pass
+
+            def do_POST(self) -> None:
+                body = json.loads(self.rfile.read(int(self.headers.get("Content-Length", 0))))
+                png = base64.b64decode(body["messages"][-1]["images"][0])
+                w, h = struct.unpack(">II", png[16:24])
+                small = max(w, h) < 300 and w != h
+                outer.small += small
+                present = small and outer.small == 1
+                content = json.dumps({"present": present, "objects": [], "description": "A surface."})
+                reply = json.dumps(
+                    {"model": "llava", "created_at": "2026-01-01T00:00:00Z", "done": True,
+                     "message": {"role": "assistant", "content": content}}
+                ).encode()  # fmt: skip
+                self.send_response(200)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(reply)))
+                self.end_headers()
+                self.wfile.write(reply)
+
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.address = f"ollama://127.0.0.1:{self.httpd.server_address[1]}/llava"
+        threading.Thread(target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
+
+
+def test_a_find_that_a_closer_look_does_not_confirm_is_answered_as_probable() -> None:
+    """The first box the VLM confirms is checked again from closer (RECHECK_HEIGHTS_M); no closer look confirms it,
+    so the search goes on, finds nothing surer, and answers that find as probable, saying why."""
+    pytest.importorskip("ollama")
+    server = _FirstBoxYes()
+    try:
+        vlm = f"{server.address}?timeout=5&attempts=1&backoff=0"
+        result = open_session(config=DeploymentConfig(vlm=vlm), seed=2).ask("where is my phone?")
+    finally:
+        server.httpd.shutdown()
+        server.httpd.server_close()
+    assert result.status == "answered", result.answer
+    assert len(result.locations) == 1, (result.answer, server.small)
+    assert "probably" in result.answer and "a closer look did not confirm it again" in result.answer
+    evidence = [c for leg in result.legs for c in leg.candidates]
+    assert not any(c.verdict for c in evidence), "no close-up counts as a sure find"
+    assert server.small >= 2, "the confirmed box was never looked at again"

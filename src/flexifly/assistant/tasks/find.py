@@ -58,6 +58,12 @@ HIDDEN_CROP_SCALE = 1.4
 #: surface (the search's is SEARCH_HEIGHT_M: a lower look, about 1.6 times the pixels on a side), at most this many
 SECOND_LOOK_HEIGHT_M = 0.7
 SECOND_LOOKS = 4
+#: a find confirmed in one close-up is checked again from closer before the search ends (a look-alike is taken for
+#: the target in one look in a few per cent of views, the target is confirmed again nearly always): a close-up
+#: centred on it from each of these heights above its surface in turn, until one confirms (RECHECK_SETTLE_S of
+#: hover first, as a search point's); with none, the find is kept as probable and the search goes on
+RECHECK_HEIGHTS_M = (0.7, 0.9)
+RECHECK_SETTLE_S = 0.3
 EDGE_FRAME_MARGIN = 0.08
 CEILING_CLEARANCE_M = 0.4
 #: search prior (see ``search_prior``): a yes from the VLM for a crop multiplies the odds that the target is in it
@@ -123,43 +129,76 @@ class DroneFind:
         refused: list[Target] = []  # a second look's viewpoint over each refused box (surface z in surface_z)
         unasked = [0]  # detector boxes whose VLM check failed (a model error: no answer, not a no)
 
-        def check(pt: PointResult) -> None:
-            if pt.image is None:
-                return
-            z = surface_z.get(pt.target.id, pt.target.z_m - SEARCH_HEIGHT_M)
-            layer = ctx.space.closeup_labels(pt.image.labels_view)
-            dets = ctx.perception.detect(pt.image.image, [what], layer)
+        probable: list[Location] = []  # confirmed in one close-up, not in the closer looks that followed
+
+        def confirmed_in(
+            image: np.ndarray, labels_view: Any, view: Any, z: float, main: bool
+        ) -> tuple[float, float, float] | None:
+            """The floor (x, y) m and score of the best box the VLM confirms in one close-up; a ``main`` look
+            (not a re-check) counts its refused and unchecked boxes and queues the refused ones for a second look."""
+            layer = ctx.space.closeup_labels(labels_view)
+            dets = ctx.perception.detect(image, [what], layer)
             dets = dets[dets.scores >= CONFIRM_SCORE]
             # a box is a find only when the VLM, asked about the box's crop, agrees: the detector's score says
             # nothing about what the box is on (a look-alike or a hallucination scores like the target)
-            agreed = None
             for k in np.argsort(-dets.scores):
-                answer = ctx.perception.box_answer(pt.image.image, _box(dets.boxes[k]), what, layer)
+                answer = ctx.perception.box_answer(image, _box(dets.boxes[k]), what, layer)
+                bx, by = closeup_floor_xy(view, _box(dets.boxes[k]), z)
                 if answer is not None and answer.present:
-                    agreed = int(k)
-                    break
+                    return bx, by, float(dets.scores[k])
+                if not main:
+                    continue
                 if isinstance(answer, Unanswered):
                     unasked[0] += 1
                 else:
                     rejected[0] += 1
-                    bx, by = closeup_floor_xy(pt.image.view, _box(dets.boxes[k]), z)
                     again = f"again:{len(refused)}"
                     surface_z[again] = z
                     refused.append(Target(again, bx, by, z + SECOND_LOOK_HEIGHT_M, float(dets.scores[k])))
+            return None
+
+        def recheck(x: float, y: float, z: float, back_z: float) -> bool:
+            """Whether a closer close-up centred on a find, from each of RECHECK_HEIGHTS_M above its surface in
+            turn, confirms it again (one agreeing look is enough; a spot the drone may not fly to counts as
+            confirmed: the one look stands). The drone hovers there and returns to its search point after."""
+            drone = ctx.space.drone
+            here = drone.pose()
+            tried = False
+            for h in RECHECK_HEIGHTS_M:
+                t = reachable(ctx, Target("recheck", x, y, z + h))
+                if t is None or math.hypot(t.x_m - x, t.y_m - y) > 0.05:
+                    return not tried
+                tried = True
+                if not drone.go_to(x, y, z + h).arrived:
+                    break
+                drone.hover(RECHECK_SETTLE_S)
+                shot = drone.carrier.capture()
+                got = confirmed_in(shot.image, shot.labels_view, shot.view, z, main=False)
+                if got is not None and math.hypot(got[0] - x, got[1] - y) < MERGE_RADIUS_M:
+                    drone.go_to(here.x_m, here.y_m, back_z)
+                    return True
+            drone.go_to(here.x_m, here.y_m, back_z)
+            return not tried
+
+        def check(pt: PointResult) -> None:
+            if pt.image is None:
+                return
+            z = surface_z.get(pt.target.id, pt.target.z_m - SEARCH_HEIGHT_M)
+            got = confirmed_in(pt.image.image, pt.image.labels_view, pt.image.view, z, main=True)
+            sure = got is not None and recheck(got[0], got[1], z, pt.target.z_m)
             ev = CandidateEvidence(
                 label=pt.target.id.split("@")[0],
                 x_m=pt.target.x_m,
                 y_m=pt.target.y_m,
                 z_m=z,
                 source=source_of(pt.target.id),
-                verdict=agreed is not None,
+                verdict=sure,
                 image_ids=[ctx.image_sink(f"closeup {what}", pt.image.image)],
             )
             evidence.append(ev)
-            if agreed is not None:
-                k = agreed
-                x, y = closeup_floor_xy(pt.image.view, _box(dets.boxes[k]), z)
-                found.append(Location(x_m=x, y_m=y, z_m=z, label=what, score=float(dets.scores[k])))
+            if got is not None:
+                loc = Location(x_m=got[0], y_m=got[1], z_m=z, label=what, score=got[2])
+                (found if sure else probable).append(loc)
 
         # one search: the candidates and every surface (the candidates' too, a second look from another framing; only
         # the named ones: "is my phone on the desk?"), in the order that finds the target soonest on average; it ends
@@ -220,6 +259,9 @@ class DroneFind:
                 on_point=check,
                 until=None if every else (lambda: bool(found)),
             )
+        unsure = not found and bool(probable)
+        if unsure:
+            found = probable
         looked = sum(ev.source == "camera" for ev in evidence)
         again = sum(ev.source == "second look" for ev in evidence)
         searched = len(evidence) - looked - again
@@ -237,6 +279,12 @@ class DroneFind:
                 f"Your {name} {verb} {'; '.join(spots)}; the drone's detector found {it} in a close-up and the "
                 f"vision-language model, asked about the detector's box, confirmed {it}."
             )
+            if unsure:
+                summary = (
+                    f"Your {name} {verb} probably {'; '.join(spots)}: the drone's detector found {it} in a close-up "
+                    f"and the vision-language model, asked about the box, confirmed {it}, but a closer look did not "
+                    f"confirm {it} again (something that looks like a {what} may be there instead)."
+                )
             if zoomed:
                 summary = (
                     f"Your {name} {verb} probably {'; '.join(spots)}: no close-up could look there (a no-fly "
