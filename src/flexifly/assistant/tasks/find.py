@@ -44,7 +44,7 @@ CLOSEUP_HEIGHT_M = 0.9  # camera module height above a candidate's surface
 #: the target, GroundingDINO #84), so the check on the box's crop carries the precision and the threshold only
 #: trades boxes asked about against targets missed. Calibrated on the development runs (bench tasks --seed 101, the
 #: two find scenarios, 20 trials a space): at 0.35 the phone or keys, seen whole in a close-up, got a box scoring
-#: 0.28-0.34 and went unconfirmed in 3 of 120 trials, with no look-alike boxes below 0.35 confirmed
+#: 0.28-0.34 and went unconfirmed in 3 of 120 trials (then the search went on and missed it)
 CONFIRM_SCORE = 0.2
 #: a close-up of a surface spot inside a no-fly footprint (a bed under a "no flying over the bed" zone) is taken from
 #: the nearest point clear of the zone at most EDGE_MAX_SHIFT_M away, high enough that the spot is in the frame at
