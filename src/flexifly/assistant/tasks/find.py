@@ -6,6 +6,7 @@ tell)."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 import statistics
 from collections.abc import Sequence
@@ -13,23 +14,58 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from flexifly.assistant.perception import Survey, merge_places
+from flexifly.assistant.degraded import Unanswered
+from flexifly.assistant.perception import MERGE_RADIUS_M, Survey, merge_places
 from flexifly.assistant.planning.plan import Leg, Modality, TargetKind, TaskPlan
 from flexifly.assistant.result import CandidateEvidence, LegOutcome, Location
 from flexifly.assistant.tasks.context import Job, LegContext, evidence_at, leg_outcome, location
-from flexifly.assistant.tasks.places import on_item, place_id, surface_views, where_words
+from flexifly.assistant.tasks.places import (
+    near_no_fly,
+    on_item,
+    place_id,
+    reachable,
+    surface_views,
+    where_words,
+)
 from flexifly.assistant.tasks.systems import BySystem
 from flexifly.assistant.tasks.words import count_of, is_plural, plural_of
 from flexifly.drone.modules import CAMERA
+from flexifly.drone.params import DEFAULT_PARAMS
 from flexifly.mission.layouts import SEARCH_HEIGHT_M
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, PointResult, Target
 from flexifly.world.catalog import OBJECT_CLASSES
-from flexifly.world.geometry import pixel_to_plane
+from flexifly.world.geometry import pixel_to_plane, project
 from flexifly.world.model import CameraMount
 
 CLOSEUP_HEIGHT_M = 0.9  # camera module height above a candidate's surface
-CONFIRM_SCORE = 0.35  # a close-up confirms at Grounding DINO's usual box threshold
+#: a close-up's detector boxes scoring at least this go to the VLM's box check. Lower than Grounding DINO's usual
+#: 0.35 box threshold: a detector's score tells how well a thing was seen, not what it is (a look-alike scores like
+#: the target, GroundingDINO #84), so the check on the box's crop carries the precision and the threshold only
+#: trades boxes asked about against targets missed. Calibrated on the development runs (bench tasks --seed 101, the
+#: two find scenarios, 20 trials a space): at 0.35 the phone or keys, seen whole in a close-up, got a box scoring
+#: 0.28-0.34 and went unconfirmed in 3 of 120 trials (then the search went on and missed it)
+CONFIRM_SCORE = 0.2
+#: a close-up of a surface spot inside a no-fly footprint (a bed under a "no flying over the bed" zone) is taken from
+#: the nearest point clear of the zone at most EDGE_MAX_SHIFT_M away, high enough that the spot is in the frame at
+#: least EDGE_FRAME_MARGIN of the frame from its border, but never higher than CEILING_CLEARANCE_M under the
+#: ceiling (a small quadrotor's ceiling effect draws it up within a few rotor diameters; 0.4 m keeps it clear)
+EDGE_MAX_SHIFT_M = 1.2
+#: a spot no close-up can see is looked at in a ceiling-mosaic crop this many times its tile's side (the tiles
+#: overlap a little; a thing on a tile's border is then whole in one crop)
+HIDDEN_CROP_SCALE = 1.4
+#: a detector box the VLM refused is looked at again after a search that found nothing, from this height above its
+#: surface (the search's is SEARCH_HEIGHT_M: a lower look, about 1.6 times the pixels on a side), at most this many
+SECOND_LOOK_HEIGHT_M = 0.7
+SECOND_LOOKS = 4
+#: a find confirmed in one close-up is checked again from closer before the search ends (a look-alike is taken for
+#: the target in one look in a few per cent of views, the target is confirmed again nearly always): a close-up
+#: centred on it from each of these heights above its surface in turn, until one confirms (RECHECK_SETTLE_S of
+#: hover first, as a search point's); with none, the find is kept as probable and the search goes on
+RECHECK_HEIGHTS_M = (0.7, 0.9)
+RECHECK_SETTLE_S = 0.3
+EDGE_FRAME_MARGIN = 0.08
+CEILING_CLEARANCE_M = 0.4
 #: search prior (see ``search_prior``): a yes from the VLM for a crop multiplies the odds that the target is in it
 #: by its likelihood ratio, recall / false-yes rate; POPE (Li et al. 2023) measures LLaVA-class models asking "Is
 #: there a <object> in the image?" on COCO at about 0.8 recall and 0.1 false yes, so 8. A no is not used: small
@@ -82,39 +118,85 @@ class DroneFind:
         evidence: list[CandidateEvidence] = []
         found: list[Location] = []
         surface_z = {place_id(p): p.z_m for p in places}
-        rejected = [0]  # detector boxes the VLM did not confirm
+        camera_ids = set(surface_z)
+
+        def source_of(target_id: str) -> str:
+            if target_id in camera_ids:
+                return "camera"
+            return "second look" if target_id.startswith("again:") else "search"
+
+        rejected = [0]  # detector boxes the VLM, asked about them, said no to
+        refused: list[Target] = []  # a second look's viewpoint over each refused box (surface z in surface_z)
+        unasked = [0]  # detector boxes whose VLM check failed (a model error: no answer, not a no)
+
+        probable: list[Location] = []  # confirmed in one close-up, not in the closer looks that followed
+
+        def confirmed_in(
+            image: np.ndarray, labels_view: Any, view: Any, z: float, main: bool
+        ) -> tuple[float, float, float] | None:
+            """The floor (x, y) m and score of the best box the VLM confirms in one close-up; a ``main`` look
+            (not a re-check) counts its refused and unchecked boxes and queues the refused ones for a second look."""
+            layer = ctx.space.closeup_labels(labels_view)
+            dets = ctx.perception.detect(image, [what], layer)
+            dets = dets[dets.scores >= CONFIRM_SCORE]
+            # a box is a find only when the VLM, asked about the box's crop, agrees: the detector's score says
+            # nothing about what the box is on (a look-alike or a hallucination scores like the target)
+            for k in np.argsort(-dets.scores):
+                answer = ctx.perception.box_answer(image, _box(dets.boxes[k]), what, layer)
+                bx, by = closeup_floor_xy(view, _box(dets.boxes[k]), z)
+                if answer is not None and answer.present:
+                    return bx, by, float(dets.scores[k])
+                if not main:
+                    continue
+                if isinstance(answer, Unanswered):
+                    unasked[0] += 1
+                else:
+                    rejected[0] += 1
+                    again = f"again:{len(refused)}"
+                    surface_z[again] = z
+                    refused.append(Target(again, bx, by, z + SECOND_LOOK_HEIGHT_M, float(dets.scores[k])))
+            return None
+
+        def recheck(x: float, y: float, z: float, back_z: float) -> bool:
+            """Whether a closer close-up centred on a find, from each of RECHECK_HEIGHTS_M above its surface in
+            turn, confirms it again (one agreeing look is enough; a spot the drone may not fly to counts as
+            confirmed: the one look stands). The drone hovers there and returns to its search point after."""
+            drone = ctx.space.drone
+            here = drone.pose()
+            tried = False
+            for h in RECHECK_HEIGHTS_M:
+                t = reachable(ctx, Target("recheck", x, y, z + h))
+                if t is None or math.hypot(t.x_m - x, t.y_m - y) > 0.05:
+                    return not tried
+                tried = True
+                if not drone.go_to(x, y, z + h).arrived:
+                    break
+                drone.hover(RECHECK_SETTLE_S)
+                shot = drone.carrier.capture()
+                got = confirmed_in(shot.image, shot.labels_view, shot.view, z, main=False)
+                if got is not None and math.hypot(got[0] - x, got[1] - y) < MERGE_RADIUS_M:
+                    drone.go_to(here.x_m, here.y_m, back_z)
+                    return True
+            drone.go_to(here.x_m, here.y_m, back_z)
+            return not tried
 
         def check(pt: PointResult) -> None:
             if pt.image is None:
                 return
             z = surface_z.get(pt.target.id, pt.target.z_m - SEARCH_HEIGHT_M)
-            layer = ctx.space.closeup_labels(pt.image.labels_view)
-            dets = ctx.perception.detect(pt.image.image, [what], layer)
-            dets = dets[dets.scores >= CONFIRM_SCORE]
-            # a box is a find only when the VLM, asked about the box's crop, agrees: the detector's score says
-            # nothing about what the box is on (a look-alike or a hallucination scores like the target)
-            agreed = next(
-                (
-                    int(k)
-                    for k in np.argsort(-dets.scores)
-                    if ctx.perception.check_box(pt.image.image, _box(dets.boxes[k]), what, layer)
-                ),
-                None,
-            )
-            if agreed is None:
-                rejected[0] += len(dets)
+            got = confirmed_in(pt.image.image, pt.image.labels_view, pt.image.view, z, main=True)
+            sure = got is not None and recheck(got[0], got[1], z, pt.target.z_m)
             ev = CandidateEvidence(
                 **pt.target.point_fields(label=pt.target.id.split("@")[0]),
                 z_m=z,
-                source="camera" if pt.target.id in surface_z else "search",
-                verdict=agreed is not None,
+                source=source_of(pt.target.id),
+                verdict=sure,
                 image_ids=[ctx.image_sink(f"closeup {what}", pt.image.image)],
             )
             evidence.append(ev)
-            if agreed is not None:
-                k = agreed
-                x, y = closeup_floor_xy(pt.image.view, _box(dets.boxes[k]), z)
-                found.append(Location(x_m=x, y_m=y, z_m=z, label=what, score=float(dets.scores[k])))
+            if got is not None:
+                loc = Location(x_m=got[0], y_m=got[1], z_m=z, label=what, score=got[2])
+                (found if sure else probable).append(loc)
 
         # one search: the candidates and every surface (the candidates' too, a second look from another framing; only
         # the named ones: "is my phone on the desk?"), in the order that finds the target soonest on average; it ends
@@ -126,6 +208,9 @@ class DroneFind:
         tiles = surface_views(ctx, kinds)
         if ids:
             tiles = [t for t in tiles if t[0].id.split(":")[1] in ids]
+        surface_area = {t.id: a for t, a in tiles}
+        surface_z.update({t.id: t.z_m - SEARCH_HEIGHT_M for t, _ in tiles})  # edge views fly higher
+        tiles, hidden = edge_views(ctx, tiles)
         if kinds:  # "is there a cup on desk 2?": a cup the cameras see on the table is not the answer
             on = [f for f in furniture if (f.id in ids if ids else f.kind in kinds)]
             places = [p for p in places if any(on_item(f, p) for f in on)]
@@ -140,14 +225,45 @@ class DroneFind:
             not is_plural(what)
             and re.search(rf"\b{re.escape(plural_of(what))}\b", leg.text.lower()) is not None
         )
-        if targets:
+        # spots no close-up can see first (no flight): the ceiling cameras' zoomed crop over each, the detector's
+        # box confirmed by the VLM as in a close-up; a probable find (fewer pixels than a close-up has) that ends
+        # the search as a close-up's would
+        zoomed = False
+        snap = ctx.snapshot
+        for t in hidden:
+            if snap is None:  # no survey picture to zoom into (never after ``find``'s survey)
+                break
+            half = HIDDEN_CROP_SCALE * math.sqrt(surface_area.get(t.id, 1.0)) / 2
+            area = (t.x_m - half, t.y_m - half, t.x_m + half, t.y_m + half)
+            for p in ctx.perception.zoom(snap, area, what, CONFIRM_SCORE):
+                found.append(Location(x_m=p.x_m, y_m=p.y_m, z_m=p.z_m, label=what, score=p.score))
+                zoomed = True
+            if found and not every:
+                break
+        if targets and not (zoomed and not every):
             ctx.fly(
                 [MissionLeg(f"leg{index}", LegKind.IMAGE, tuple(targets))],
                 on_point=check,
                 until=None if every else (lambda: bool(found)),
             )
+        if not found and refused:
+            # a box the VLM refused is ambiguous (a look-alike, or the target the VLM missed): a second close-up,
+            # lower and centred on the box, is a new look at more pixels; the likeliest (highest scored) first
+            looks: list[Target] = []
+            for t in sorted(refused, key=lambda t: -t.find_probability):
+                if all(math.hypot(t.x_m - u.x_m, t.y_m - u.y_m) >= MERGE_RADIUS_M for u in looks):
+                    looks.append(t)
+            ctx.fly(
+                [MissionLeg(f"leg{index}again", LegKind.IMAGE, tuple(_as_search(looks[:SECOND_LOOKS])))],
+                on_point=check,
+                until=None if every else (lambda: bool(found)),
+            )
+        unsure = not found and bool(probable)
+        if unsure:
+            found = probable
         looked = sum(ev.source == "camera" for ev in evidence)
-        searched = len(evidence) - looked
+        again = sum(ev.source == "second look" for ev in evidence)
+        searched = len(evidence) - looked - again
         if found:
             ranked = merge_places(found)  # one thing seen in two close-ups is one
             locs = ranked if every else ranked[:1]
@@ -162,21 +278,124 @@ class DroneFind:
                 f"Your {name} {verb} {'; '.join(spots)}; the drone's detector found {it} in a close-up and the "
                 f"vision-language model, asked about the detector's box, confirmed {it}."
             )
+            if unsure:
+                summary = (
+                    f"Your {name} {verb} probably {'; '.join(spots)}: the drone's detector found {it} in a close-up "
+                    f"and the vision-language model, asked about the box, confirmed {it}, but a closer look did not "
+                    f"confirm {it} again (something that looks like a {what} may be there instead)."
+                )
+            if zoomed:
+                summary = (
+                    f"Your {name} {verb} probably {'; '.join(spots)}: no close-up could look there (a no-fly "
+                    f"zone), but in the ceiling cameras' zoomed view the detector marked {it} and the "
+                    f"vision-language model, asked about the box, confirmed {it}."
+                )
         else:
-            doubt = (
-                f" The detector marked {count_of(rejected[0], 'box', 'boxes')} that a second look did not confirm "
-                f"(something that looks like a {what}, or nothing)."
-                if rejected[0]
-                else ""
-            )
+            closer = count_of(again, "refused box", "refused boxes")
             summary = (
-                f"The drone checked {count_of(looked, 'camera candidate')} and {count_of(searched, 'surface view')} "
-                f"and did not find your {plural_of(what) if every else what}.{doubt}"
+                f"The drone checked {count_of(looked, 'camera candidate')} and {count_of(searched, 'surface view')}"
+                f"{f', looked again at {closer} from closer,' if again else ''}"
+                f" and did not find your {plural_of(what) if every else what}."
+                f"{doubt_words(what, rejected[0], unasked[0])}{hidden_words(ctx, hidden)}"
             )
             locs = []
         return leg_outcome(
             index, task, "camera", "done", summary=summary, locations=locs, candidates=evidence
         )
+
+
+def _as_search(spots: Sequence[Target]) -> list[Target]:
+    """``spots`` (their ``find_probability`` holding the detector's score) as a search: probabilities in
+    proportion to the scores, so the mission looks at the likeliest first and ends when one confirms."""
+    total = sum(t.find_probability for t in spots) or 1.0
+    return [dataclasses.replace(t, find_probability=min(1.0, t.find_probability / total)) for t in spots]
+
+
+def doubt_words(what: str, rejected: int, unasked: int) -> str:
+    """What the detector's unconfirmed boxes of a failed search were: ``rejected`` boxes the VLM, asked about
+    each, said no to (a look-alike, or nothing), ``unasked`` boxes whose check failed (the model did not answer: a
+    find there is neither confirmed nor ruled out)."""
+    out = ""
+    if rejected:
+        out += (
+            f" The detector marked {count_of(rejected, 'box', 'boxes')} that the vision-language model, asked "
+            f"about {'it' if rejected == 1 else 'each'}, did not confirm (something that looks like a {what}, or "
+            "nothing)."
+        )
+    if unasked:
+        out += (
+            f" The detector marked {count_of(unasked, 'box', 'boxes')} that could not be checked: the "
+            f"vision-language model failed to answer, so {'it' if unasked == 1 else 'they'} may be your {what}."
+        )
+    return out
+
+
+def edge_views(
+    ctx: LegContext, tiles: Sequence[tuple[Target, float]]
+) -> tuple[list[tuple[Target, float]], list[Target]]:
+    """``tiles`` (surface close-up views, each with its area m²) that the drone can fly, and those it cannot.
+
+    A tile over a no-fly footprint (a bed under a zone that keeps the drone off it) is imaged from beside the zone:
+    of the first points clear of it (``near_no_fly``) in 16 directions, at most EDGE_MAX_SHIFT_M away and in a room,
+    the one from which the nadir camera frames the tile's centre (EDGE_FRAME_MARGIN inside the frame) lowest, at
+    most CEILING_CLEARANCE_M under the ceiling; a tile whose centre no such view holds is returned as hidden."""
+    plan = ctx.space.plan
+    top_m = plan.ceiling_m - CEILING_CLEARANCE_M
+    kept: list[tuple[Target, float]] = []
+    hidden: list[Target] = []
+    for t, area in tiles:
+        if reachable(ctx, t) is not None:
+            kept.append((t, area))
+            continue
+        best: tuple[float, float, float] | None = None  # (z, x, y) of the lowest view
+        for a in np.linspace(0.0, 2 * math.pi, 16, endpoint=False):
+            for r in np.arange(0.05, EDGE_MAX_SHIFT_M + 1e-9, 0.05):
+                x, y = t.x_m + r * math.cos(a), t.y_m + r * math.sin(a)
+                if near_no_fly(ctx, x, y):
+                    continue
+                z = _lowest_view_m(t, float(x), float(y), top_m) if plan.room_of(x, y) else None
+                if z is not None and (best is None or z < best[0]):
+                    best = (z, float(x), float(y))
+                break  # the first clear point this way: farther out is only higher
+        if best is None:
+            hidden.append(t)
+        else:
+            z, x, y = best
+            kept.append((dataclasses.replace(t, x_m=x, y_m=y, z_m=round(z, 2)), area))
+    return kept, hidden
+
+
+def _lowest_view_m(tile: Target, x_m: float, y_m: float, top_m: float) -> float | None:
+    """The lowest height (m, from the tile's own up to ``top_m``) from which the nadir close-up camera at
+    (``x_m``, ``y_m``) frames the surface point under ``tile`` EDGE_FRAME_MARGIN inside the frame; None if none."""
+    cam = DEFAULT_PARAMS.camera
+    spot = np.array([[tile.x_m, tile.y_m, tile.z_m - SEARCH_HEIGHT_M]])
+    mu, mv = EDGE_FRAME_MARGIN * cam.width_px, EDGE_FRAME_MARGIN * cam.height_px
+    for z in np.arange(tile.z_m, top_m + 1e-9, 0.05):
+        mount = CameraMount(
+            id="edge",
+            at=(x_m, y_m, float(z)),
+            pitch_deg=-90.0,
+            hfov_deg=cam.hfov_deg,
+            resolution=(cam.width_px, cam.height_px),
+        )
+        uv, front = project(mount, spot)
+        u, v = float(uv[0, 0]), float(uv[0, 1])
+        if front[0] and mu <= u <= cam.width_px - mu and mv <= v <= cam.height_px - mv:
+            return float(z)
+    return None
+
+
+def hidden_words(ctx: LegContext, hidden: Sequence[Target]) -> str:
+    """The surfaces some of whose spots no close-up could see (no-fly zones), for a failed search's answer."""
+    ids = list(dict.fromkeys(t.id.split(":")[1] for t in hidden if t.id.count(":") >= 2))
+    if not ids:
+        return ""
+    kinds = {f.id: f.kind.replace("_", " ") for f in ctx.space.plan.furniture}
+    names = [f"the {kinds.get(i, i)} ({i})" for i in ids]
+    return (
+        f" Part of {', '.join(names)} lies in a no-fly zone where no close-up could see it: it may be there."
+    )
 
 
 def search_prior(
