@@ -70,7 +70,7 @@ def test_people_in_a_room_or_on_a_seat() -> None:
     )
     assert ask("is anyone in the living room?")[0] is True
     state, said = ask("is the sofa free?")
-    assert state is False and said.startswith("No: 1 person on the sofa")
+    assert state is False and said.startswith("No: 1 person on sofa 1")  # the plan names its only sofa
     assert ask("is the armchair taken?")[0] is False
     state, said = ask("is anyone in the office?")
     assert state is None and said == "This space has no office."

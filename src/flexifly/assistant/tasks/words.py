@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
-from flexifly.assistant.planning.lexicon import ROOMS
+from flexifly.assistant.planning.lexicon import ROOMS, SEAT_LABELS
 from flexifly.world.model import Furniture
 
 
@@ -59,10 +59,14 @@ def state_words(what: str, event: str | None, on: bool) -> str:
 
 
 def at_words(labels: Sequence[str]) -> str:
-    """ " in the kitchen" / " on the sofa" / " at bench 2" for an answer about people."""
+    """ " in the kitchen" / " on the sofa" / " on sofa 1" / " at desk 2" for an answer about people: on a seat,
+    at anything else."""
     if not labels:
         return ""
     label = labels[0]
     if label in ROOMS.values():
         return f" in the {label}"
-    return f" at {label}" if label[-1:].isdigit() else f" on the {label}"
+    numbered = label[-1:].isdigit()
+    if label.rstrip("0123456789 ") in SEAT_LABELS:
+        return f" on {label}" if numbered else f" on the {label}"
+    return f" at {label}" if numbered else f" on the {label}"
