@@ -85,9 +85,9 @@ def test_exact_tour_is_optimal_and_beats_nearest_first() -> None:
     assert plan_tour(start, big).length_m < 0.95 * nearest_first(start, big).length_m
 
 
-def test_open_path_is_the_shortest_way_to_a_last_point_and_parked_plans_use_it() -> None:
-    """With the answer at the last point, the route minimises the path to it (brute force agrees); the full
-    round trip can only be longer than the closed optimum, and a plan without ``open_end`` keeps the closed tour."""
+def test_open_path_is_the_shortest_way_to_a_last_point() -> None:
+    """The shortest path from the start through every point, ending anywhere (brute force agrees); never longer
+    than the closed optimum's way to its last point."""
     rng = np.random.default_rng(7)
     start = (0.0, 0.0, 1.0)
     shorter = 0
@@ -108,18 +108,33 @@ def test_open_path_is_the_shortest_way_to_a_last_point_and_parked_plans_use_it()
         shorter += path < closed_path - 1e-6
     assert shorter >= 1
     assert solve_open_path(np.zeros((20, 20)), exact_max=12) is None
-    ts = tuple(Target(f"p{i}", float(x), float(y)) for i, (x, y, _) in enumerate(pts))
-    legs = [Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))]
-    open_plan = plan_mission(legs, PAD, "light", open_end=True)
-    closed_plan = plan_mission(legs, PAD, "light")
+
+
+def test_a_parked_plan_flies_the_shortest_round_trip_in_the_direction_that_answers_sooner() -> None:
+    """With the answer at the last point (``open_end``) the sortie is still the shortest round trip (the battery
+    a command draws is the whole flight's, the way back included), flown in whichever direction reaches its last
+    point sooner: never a longer flight than the closed plan, never a later answer than the closed plan's."""
+    rng = np.random.default_rng(11)
     pad = (PAD.x_m, PAD.y_m, 1.2)
 
     def to_last(plan) -> float:
         order = [pad, *((t.x_m, t.y_m, 1.2) for t in plan.stages[0].sorties[0].targets)]
         return sum(np.hypot(a[0] - b[0], a[1] - b[1]) for a, b in itertools.pairwise(order))
 
-    assert to_last(open_plan) <= to_last(closed_plan) + 1e-9
-    assert open_plan.stages[0].sorties[0].length_m >= closed_plan.stages[0].sorties[0].length_m - 1e-9
+    turned = 0
+    for k in range(6):
+        pts = [(float(rng.uniform(0, 8)), float(rng.uniform(0, 6))) for _ in range(6)]
+        ts = tuple(Target(f"p{k}_{i}", x, y) for i, (x, y) in enumerate(pts))
+        legs = [Leg("light", LegKind.SENSE, ts, (Quantity.LIGHT,))]
+        open_plan = plan_mission(legs, PAD, "light", open_end=True)
+        closed_plan = plan_mission(legs, PAD, "light")
+        (opened,) = open_plan.stages[0].sorties
+        (closed,) = closed_plan.stages[0].sorties
+        assert opened.length_m == pytest.approx(closed.length_m)
+        assert to_last(open_plan) <= to_last(closed_plan) + 1e-9
+        turned += to_last(open_plan) < to_last(closed_plan) - 1e-6
+        assert {t.id for t in opened.targets} == {t.id for t in ts}
+    assert turned >= 1  # the direction matters on some of them
 
 
 def test_no_fly_zone_detour() -> None:

@@ -32,7 +32,6 @@ from flexifly.mission.route import (
     Rect,
     distance_matrix,
     search_order,
-    solve_open_path,
     solve_tour,
     tour_cost,
 )
@@ -212,8 +211,8 @@ def split_sorties(
     """Tour ``targets`` and cut the tour into sorties that each fit ``budget_j`` (J).
 
     ``open_end``: the last sortie ends where the answer is ready (the executor parks there and the answer does
-    not wait for the flight back), so it takes the shortest path to its last point
-    (:func:`~flexifly.mission.route.solve_open_path`) where that still fits the budget with the return.
+    not wait for the flight back), so its shortest round trip is flown in the direction that reaches the last point
+    sooner.
 
     The travel distances are computed once (station first); the whole tour and every sortie's tour are exact up to
     12 points (:func:`~flexifly.mission.route.solve_tour`); larger trial cuts use local search without kicks (a tour
@@ -249,20 +248,25 @@ def split_sorties(
             return sub, search_order(sub, [t.find_probability for t in ts], look_m)[0]
         return sub, solve_tour(sub, exact_max=12, kicks=0 if trial else None)[0]
 
+    def index_of(ts: Sequence[Target], t: Target) -> int:
+        """``t``'s node in the distance matrix of ``ts`` (the station is node 0)."""
+        return next(k for k, u in enumerate(ts) if u is t) + 1
+
     def estimate(ts: Sequence[Target], trial: bool = False, keep_order: bool = False) -> Sortie:
         return build(ts, *tour(ts, trial, keep_order))
 
     def last(ts: Sequence[Target], sub: np.ndarray, seq: list[int]) -> Sortie:
-        """The last sortie (``seq`` its closed tour): with ``open_end`` the shortest way to its last point where
-        the round trip fits. A search keeps its order: leaving the way back out of its expected cost found
+        """The last sortie (``seq`` its closed tour): with ``open_end`` the shortest round trip still, flown in
+        the direction that reaches its last point sooner (the answer goes out there, the flight back after it).
+        The shortest way to the last point alone (:func:`~flexifly.mission.route.solve_open_path`) answered a
+        few seconds sooner but flew the longest way back, from the far end of the room: the battery a command
+        draws is the whole flight's. A search keeps its order: leaving the way back out of its expected cost found
         objects later on the built-in office (30 + 30 find trials: 43.2 s vs 42.1 s to the answer)."""
         closed = build(ts, sub, seq)
-        if not open_end or search:
+        if not open_end or search or len(seq) < 4:
             return closed
-        opened = solve_open_path(sub, tour=seq)
-        if opened is not None and (sortie := build(ts, sub, opened)).energy_j <= budget_j:
-            return sortie
-        return closed
+        back = build(ts, sub, [seq[0], *seq[-2:0:-1], seq[-1]])
+        return min((closed, back), key=lambda so: so.length_m - sub[index_of(ts, so.targets[-1]), 0])
 
     everything = list(targets)
     whole_tour = tour(everything)
