@@ -18,12 +18,14 @@ from flexifly.assistant.result import LegOutcome
 from flexifly.assistant.tasks.context import Job, LegContext, evidence_at, leg_outcome, location, quantity_of
 from flexifly.assistant.tasks.legs import modality_of
 from flexifly.assistant.tasks.places import PLAN_MERGE_RADIUS_M, reference_target, sense_point
+from flexifly.assistant.tasks.sentinel import CHECK_S, SETTLE_S, PadSentinel, station_shares_air
 from flexifly.assistant.tasks.systems import BySystem, SensorGrid
 from flexifly.drone.modules import module_for_quantity
 from flexifly.mission.layouts import MAX_PATROL_POINTS
 from flexifly.mission.plan import FlightModel, first_sortie_needs_service
 from flexifly.mission.result import Leg as MissionLeg
 from flexifly.mission.result import LegKind, MissionResult, PointResult
+from flexifly.world.catalog import OBJECT_CLASSES
 from flexifly.world.quantities import Quantity
 
 PATROL_PERIOD_S = 30.0  # surveillance: time between patrols (camera snapshots or drone sorties)
@@ -96,7 +98,18 @@ class DroneWatch(CamerasWatch):
     """FlexiFly: the cameras look, and the drone patrols and confirms with its sensor (see :func:`drone_watch`)."""
 
     def sensed(self, ctx: LegContext, patrol: Patrol) -> LegOutcome:
-        return drone_watch(ctx, patrol.index, patrol.leg, patrol.places, patrol.end_s)
+        places = plan_vouched(patrol.places)
+        return drone_watch(ctx, patrol.index, patrol.leg, places, patrol.end_s)
+
+
+def plan_vouched(places: Sequence[Place]) -> list[Place]:
+    """The watched places the floor plan vouches for: where it lists items of the watch's kinds (a stove, benches),
+    a camera find that names no movable thing (an "oven" where the plan has no stove: the plan calls a hob or an
+    oven a stove) is left out, as fixed appliances and furniture neither appear nor move; what can be moved (a pan,
+    a pot) the cameras find stays. Without such plan items every find stays."""
+    if all(p.from_detector for p in places):
+        return list(places)
+    return [p for p in places if not p.from_detector or p.label.replace(" ", "_") in OBJECT_CLASSES]
 
 
 class GridWatch:
@@ -164,9 +177,18 @@ class Watch:
         self.ambient_t_s = 0.0
         self.place_of: dict[str, Place] = {}
         self.found: tuple[Place, PointResult, Any, Measured, float] | None = None
+        #: a sortie that reads every place before it decides (:func:`sortie` with ``whole``): the hits so far
+        self.hits: dict[str, tuple[Place, PointResult, Any, Measured, float]] | None = None
 
     def _reading(self, pt: PointResult) -> Any:
         return next((r for r in pt.readings if r.quantity is self.q), None)
+
+    def pad_reference(self, sentinel: PadSentinel) -> None:
+        """Take the sentinel's baseline, the air at the station before any rise, as the ambient reference when it
+        is newer than the last one (a patrol then flies no reference point: one point less)."""
+        if sentinel.baseline is not None and sentinel.baseline_t_s > self.ambient_t_s:
+            self.ambient = Measured("ambient at the station", sentinel.baseline, sentinel.baseline_error())
+            self.ambient_t_s = sentinel.baseline_t_s
 
     def on_point(self, pt: PointResult) -> None:
         rd = self._reading(pt)
@@ -183,7 +205,10 @@ class Watch:
         hit, _ = above_reference(Measured(p.label, rd.value, rd.uncertainty), self.ambient, self.threshold)
         if hit:  # the alert goes out when both readings are in
             alert_s = max(float(rd.series.arrays()[0][-1]), self.ambient_t_s)
-            self.found = (p, pt, rd, self.ambient, alert_s)
+            if self.hits is not None:
+                self.hits[pt.target.id] = (p, pt, rd, self.ambient, alert_s)
+            else:
+                self.found = (p, pt, rd, self.ambient, alert_s)
 
 
 def alert(
@@ -224,11 +249,15 @@ def sortie(
     legs: list[MissionLeg],
     places: Sequence[Place],
     watch: Watch,
+    whole: bool = False,
 ) -> MissionResult:
     """One watch sortie flying ``legs`` (:func:`patrol_legs` of ``places``: a reading at each, then the ambient
-    reference); the drone turns back at the first hit."""
+    reference); the drone turns back at the first hit. With ``whole`` (the air at the pad rose: a room's air is
+    up, so every place in it may read above a reference outside it) it reads every place and alerts at the
+    highest hit, once the last reading is in."""
     targets = legs[0].targets[: len(places)]
     watch.place_of = {t.id: p for p, t in zip(places, targets, strict=True)}
+    watch.hits = {} if whole else None
     res = ctx.fly(
         legs,
         on_point=watch.on_point,
@@ -237,6 +266,13 @@ def sortie(
     )
     for pt in res.points:  # points read before this sortie's ambient reference
         watch.check(pt)
+    if watch.hits:
+        read_s = [
+            float(r.series.arrays()[0][-1]) for pt in res.points for r in pt.readings if r.quantity is watch.q
+        ]
+        p, pt, rd, ref, _ = max(watch.hits.values(), key=lambda h: h[2].value)
+        watch.found = (p, pt, rd, ref, max([*read_s, watch.ambient_t_s]))
+    watch.hits = None
     return res
 
 
@@ -303,12 +339,31 @@ def quiet_watch(index: int, leg: Leg) -> LegOutcome:
     )
 
 
+def sentinel_split(
+    ctx: LegContext, index: int, leg: Leg, places: Sequence[Place]
+) -> tuple[list[Place], list[Place]]:
+    """The watched places the docked drone's sentinel covers (their room shares air with the station's, and a
+    sortie from the pad reads each within half the alert bound, leaving the other half for the room's air to rise
+    at the pad) and those still patrolled."""
+    covered: list[Place] = []
+    patrolled: list[Place] = []
+    for p in places:
+        ok = station_shares_air(ctx.space.plan, p.x_m, p.y_m)
+        if ok:
+            plan = ctx.plan(patrol_legs(ctx, index, leg, [p], reference=False), park=False)
+            ok = plan is not None and plan.estimated_duration_s <= ALERT_BOUND_S / 2
+        (covered if ok else patrolled).append(p)
+    return covered, patrolled
+
+
 def drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], end_s: float) -> LegOutcome:
     """Camera + FlexiFly watch. While the drone is docked the ceiling cameras look every PATROL_PERIOD_S on the
-    watch's clock; a new visual cue (a puddle) sends the drone straight there to confirm with its sensor. The drone
-    also patrols the candidate places, for events no camera sees (fumes, smoke), when its sensor is warm, the last
-    patrol started :func:`patrol_gap_s` ago (it rests on the pad in between) and a patrol (with the battery
-    service it needs) would end within the watch."""
+    watch's clock; a new visual cue (a puddle) sends the drone straight there to confirm with its sensor. The docked
+    drone's own module reads the air at the pad (:class:`~flexifly.assistant.tasks.sentinel.PadSentinel`): when it
+    rises, the drone flies to the places whose rooms share air with the station's. The places it cannot watch
+    that way are patrolled, for events no camera sees (fumes, smoke), when the sensor is warm, the last patrol
+    started :func:`patrol_gap_s` ago (it rests on the pad in between) and a patrol (with the battery service it
+    needs) would end within the watch."""
     q = quantity_of(leg)
     watch = Watch(q, leg.threshold_above_ambient or 0.0)
     cue_labels = EVENT_CUES.get(modality_of(leg), ())
@@ -317,6 +372,13 @@ def drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], 
     pending: list[Place] = []
     last: MissionResult | None = None
     last_start_s = -math.inf
+    covered, patrolled = sentinel_split(ctx, index, leg, places) if places else ([], [])
+    sentinel = PadSentinel(q, watch.threshold) if ctx.space.plan.station is not None else None
+    alarm: MissionResult | None = None
+    alarm_start_s = -math.inf
+    held: list[
+        Place
+    ] = []  # cues in rooms the sentinel watches: read with the watched places when the pad's air rises
     prepare_module(ctx, q)
 
     looked_s = t_start
@@ -329,27 +391,64 @@ def drone_watch(ctx: LegContext, index: int, leg: Leg, places: Sequence[Place], 
         k = (ctx.now_s - t_start) / PATROL_PERIOD_S
         return abs(k - round(k)) < 1e-6 and ctx.now_s - looked_s >= PATROL_PERIOD_S - 1e-6
 
+    flights: list[MissionResult] = []
+
+    def fly(legs: list[MissionLeg], where: Sequence[Place], whole: bool = False) -> MissionResult:
+        if sentinel is not None:
+            sentinel.disarm()  # the drone leaves the pad: a fresh baseline once it is back
+        flights.append(sortie(ctx, legs, where, watch, whole))
+        return flights[-1]
+
     while ctx.now_s < end_s and not ctx.cancelled():
         if cue_labels and on_tick():
             looked_s = ctx.now_s
             pending.extend(new_cues(ctx, cue_labels, known))
         while pending and ctx.now_s < end_s:
             cue = [pending.pop(0)]
-            sortie(ctx, patrol_legs(ctx, index, leg, cue), cue, watch)
+            if (
+                sentinel is not None
+                and sentinel.ready
+                and station_shares_air(ctx.space.plan, cue[0].x_m, cue[0].y_m)
+            ):
+                held.extend(
+                    cue
+                )  # the air at the pad would show it: read with every watched place when it rises
+                continue
+            fly(patrol_legs(ctx, index, leg, cue), cue)
             if watch.found is not None:
                 return alert(leg, index, q, watch.found)
         module = ctx.space.drone.module
         warm = (
             module is None or q not in module.quantities or ctx.space.drone.carrier.ready_at_s(q) <= ctx.now_s
         )
-        patrol = patrol_legs(ctx, index, leg, places, reference_due(ctx, watch)) if places and warm else None
+        if sentinel is not None and warm and module is not None and q in module.quantities:
+            if not sentinel.armed:  # the module warmed up on the pad, or the drone is back from a sortie
+                sentinel.arm(ctx.now_s, SETTLE_S if flights else 0.0)
+            gap_ok = alarm is None or ctx.now_s >= alarm_start_s + patrol_gap_s(flight_s(alarm)) - 1e-6
+            risen = sentinel.rise(ctx.space.drone.carrier, ctx.now_s)
+            watch.pad_reference(sentinel)
+            if covered and gap_ok and risen is not None:
+                where = [*covered, *held]
+                legs = patrol_legs(ctx, index, leg, where, reference_due(ctx, watch))
+                if patrol_fits(ctx, legs, alarm, end_s):
+                    held = []
+                    alarm_start_s = ctx.now_s
+                    alarm = fly(legs, where, whole=True)
+                    if watch.found is not None:
+                        return alert(leg, index, q, watch.found)
+        patrol = (
+            patrol_legs(ctx, index, leg, patrolled, reference_due(ctx, watch)) if patrolled and warm else None
+        )
         due = last is None or ctx.now_s >= last_start_s + patrol_gap_s(flight_s(last)) - 1e-6
         if patrol is not None and due and patrol_fits(ctx, patrol, last, end_s):
             last_start_s = ctx.now_s
-            last = sortie(ctx, patrol, places, watch)
+            last = fly(patrol, patrolled)
             if watch.found is not None:
                 return alert(leg, index, q, watch.found)
-        ctx.wait(max(next_tick() - ctx.now_s, 0.0))
+        step = next_tick() - ctx.now_s
+        if sentinel is not None and sentinel.armed:
+            step = min(step, CHECK_S)
+        ctx.wait(max(step, 0.0))
     return quiet_watch(index, leg)
 
 
