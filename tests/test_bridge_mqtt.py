@@ -18,6 +18,7 @@ pytest.importorskip("paho.mqtt.client")
 import paho.mqtt.client as paho
 from fastapi.testclient import TestClient
 
+from flexifly.assistant.session import DeploymentConfig
 from flexifly.bridge import build_bridge
 from flexifly.bridge.mqtt import MqttSettings
 from flexifly.errors import ConfigError
@@ -86,9 +87,14 @@ def served_port(served: Served) -> int:
 class Served:
     """The real session and web app with the bridge, run with its lifespan (so the bridge starts and stops)."""
 
-    def __init__(self, db: Path, scenario: str, url: str, webhook: str | None = None) -> None:
+    def __init__(
+        self, db: Path, scenario: str, url: str, webhook: str | None = None, pace: float = 0.0
+    ) -> None:
         self.store = open_store(f"sqlite:///{db}")
-        self.session = open_session(scenario=scenario, seed=0, store=self.store)
+        # pace: simulated seconds per wall-clock second (``serve`` runs at 4): at 0 a whole flight can pass
+        # between two of the bridge's state polls, which a dashboard watching a live drone never sees
+        config = DeploymentConfig(sim_pace=pace)
+        self.session = open_session(scenario=scenario, seed=0, store=self.store, config=config)
         self.bridge = build_bridge(f"{url}?node={NODE}", webhook)
         assert self.bridge is not None
         self.app = create_app(self.session, self.store, integrations=(self.bridge,))
@@ -124,7 +130,7 @@ def broker(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Broker]:
 @pytest.fixture(scope="module")
 def office(broker: Broker, tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Served, Listener]]:
     ha = Listener(broker.port, "ha-office")
-    served = Served(tmp_path_factory.mktemp("office") / "flexifly.db", "office", broker.url)
+    served = Served(tmp_path_factory.mktemp("office") / "flexifly.db", "office", broker.url, pace=8.0)
     yield served, ha
     served.close()
     ha.close()

@@ -46,8 +46,10 @@ def test_the_picture_names_every_checked_place_once_and_no_two_names_overlap(war
             name = picture.candidate_name(c, furniture)
             assert f"{name}: {c.value:.1f} °C" in texts
         assert len({picture.candidate_name(c, furniture) for c in cands}) == len(cands)  # no two share a name
-        # the answer's place named once, with its reading (not a second bare "sofa" beside "sofa: 28.9 °C")
-        assert [t for t in texts if t.startswith("sofa")] == ["sofa: 28.9 °C"] and "chair 6" in result.answer
+        # the answer's place named once, with its reading (not a second bare "sofa" beside "sofa: 29.0 °C")
+        sofa = next(c for c in cands if picture.candidate_name(c, furniture) == "sofa")
+        assert [t for t in texts if t.startswith("sofa")] == [f"sofa: {sofa.value:.1f} °C"]
+        assert "chair 6" in result.answer
         # a legend entry for every kind of mark, and the readings panel with one line per checked place
         legend = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
         for kind in (
