@@ -33,6 +33,10 @@ from flexifly.cli.main import main
             "--out /proc/no-such-folder/m.png: folder /proc/no-such-folder does not exist",
         ),
         (
+            ["ask", "where is my phone?", "--out", "/tmp"],
+            "--out /tmp is a folder: give the picture's file name",
+        ),
+        (
             ["ask", "where is my phone?", "--seed", "-5"],
             "Invalid value for '--seed'",
         ),  # was a numpy traceback

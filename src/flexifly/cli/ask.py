@@ -49,6 +49,10 @@ def ask(
         check_text(a, "--answer")
     if out is not None and not out.parent.is_dir():
         raise ConfigError(f"--out {out}: folder {out.parent} does not exist")
+    if out is not None and out.is_dir():
+        raise ConfigError(
+            f"--out {out} is a folder: give the picture's file name, e.g. {out / 'mission.png'}"
+        )
     from flexifly.assistant.session import DeploymentConfig
     from flexifly.sim.session import open_session
     from flexifly.store.base import open_store
