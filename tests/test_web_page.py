@@ -206,7 +206,9 @@ def test_page_command_clarify_fly_answer(server: tuple[str, str]) -> None:
             "!document.getElementById('answer').hidden && document.getElementById('answer-text').textContent"
         )
         assert b.js("document.querySelectorAll('#timeline li').length") >= 4
-        # the readings' labels on the map are placed clear of each other (neighbouring seats' labels overlapped)
+        # the readings' labels on the map are placed clear of each other (neighbouring seats' labels overlapped);
+        # the map draws them as the readings' events arrive, which may be after the status says answered
+        b.wait("document.querySelectorAll('#overlay text.label').length >= 4", timeout_s=30)
         overlaps = b.js(
             "(() => { const bs = [...document.querySelectorAll('#overlay text.label')].map(t => t.getBBox());"
             " let n = 0; for (let i = 0; i < bs.length; i++) for (let j = i + 1; j < bs.length; j++) {"
